@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(dsr_consensus VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Accelerated consensus through delayed self reinforcement, over Fast DDS")
+
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_BINARY_DIR)
+  message(FATAL_ERROR "In-source builds are refused: use cmake -S . -B build")
+endif()
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+add_library(dsr_warnings INTERFACE)
+target_compile_options(dsr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+
+add_subdirectory(core)
+add_subdirectory(cli)
+add_subdirectory(sim)
+
+option(DSR_WITH_DDS "Build the Fast DDS agent, source and monitor programs" ON)
+if(DSR_WITH_DDS)
+  find_package(fastcdr REQUIRED)
+  find_package(fastrtps 2.9 REQUIRED)
+  add_subdirectory(idl)
+  add_subdirectory(dds)
+  add_subdirectory(agent)
+  add_subdirectory(source)
+  add_subdirectory(monitor)
+endif()
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

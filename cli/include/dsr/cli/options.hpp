@@ -1,0 +1,44 @@
+#pragma once
+// Command-line and INI options shared by every program (Boost.Program_options).
+#include <boost/program_options.hpp>
+#include <functional>
+#include <string>
+
+#include "dsr/core/scenario.hpp"
+
+namespace dsr::cli {
+
+namespace po = boost::program_options;
+
+class CommandLine {
+ public:
+  CommandLine(std::string program, std::string summary);
+
+  /// The program's own options, added by its main before Parse.
+  po::options_description& own() { return own_; }
+  /// Parses argv and, with --config FILE, an INI file (command line wins). Returns false when
+  /// --help was printed. Throws std::invalid_argument naming the option, file and line.
+  bool Parse(int argc, char** argv);
+
+  ScenarioOptions scenario() const;
+  bool has(const std::string& name) const { return values_.count(name) > 0; }
+  template <typename T>
+  T get(const std::string& name) const {
+    return values_[name].as<T>();
+  }
+  const std::string& program() const { return program_; }
+
+ private:
+  void CheckConfigKeys(const std::string& path) const;
+  std::string program_;
+  std::string summary_;
+  po::options_description own_;
+  po::options_description scenario_;
+  po::options_description general_;
+  po::variables_map values_;
+};
+
+/// Runs `body`, turning any exception into one line "program: message" and exit status 2.
+int RunMain(const std::string& program, const std::function<int()>& body);
+
+}  // namespace dsr::cli

@@ -1,0 +1,123 @@
+#include "dsr/cli/options.hpp"
+
+#include <fstream>
+#include <iostream>
+#include <set>
+
+namespace dsr::cli {
+
+CommandLine::CommandLine(std::string program, std::string summary)
+    : program_(std::move(program)),
+      summary_(std::move(summary)),
+      own_("Options of " + program_),
+      scenario_("Scenario (shared by dsr-sim, dsr-agent, dsr-source and dsr-monitor)"),
+      general_("General") {
+  const ScenarioOptions d;
+  // clang-format off
+  scenario_.add_options()
+    ("graph", po::value<std::string>()->default_value(d.graph),
+        "network: a graph file or grid:RxC (row-major ids, source on the last agent)")
+    ("gamma", po::value<double>(), "update gain gamma (default gamma_bar / 2, Lemma 1)")
+    ("beta", po::value<double>()->default_value(d.beta, "0.95"),
+        "DSR gain beta (0 = standard consensus)")
+    ("profile", po::value<std::string>()->default_value(d.profile),
+        "source profile: step, ramp or csv:FILE (time,value rows in seconds)")
+    ("zd", po::value<double>()->default_value(d.zd, "0.02"), "desired consensus value Zd")
+    ("ramp-time", po::value<double>()->default_value(d.ramp_time, "0.25"),
+        "ramp duration Tr of the ramp profile [s]")
+    ("dt", po::value<double>()->default_value(d.dt, "7.5131e-4"), "time step dt [s]")
+    ("steps", po::value<long long>()->default_value(d.steps), "number of steps N (rows k = 0..N)")
+    ("allow-unstable", po::bool_switch(), "accept gamma >= gamma_bar");
+  general_.add_options()
+    ("config", po::value<std::string>(), "INI file with any of these options (key = value)")
+    ("help,h", "print this help");
+  // clang-format on
+}
+
+void CommandLine::CheckConfigKeys(const std::string& path) const {
+  // Boost names an unknown key but not its line: check the keys first, with line numbers.
+  std::ifstream file(path);
+  if (!file) throw std::invalid_argument(path + ": cannot open config file");
+  std::string raw, section;
+  int line = 0;
+  while (std::getline(file, raw)) {
+    ++line;
+    const size_t start = raw.find_first_not_of(" \t\r");
+    if (start == std::string::npos || raw[start] == '#' || raw[start] == ';') continue;
+    std::string text = raw.substr(start);
+    if (text[0] == '[') {
+      const size_t end = text.find(']');
+      if (end == std::string::npos)
+        throw std::invalid_argument(path + ":" + std::to_string(line) + ": malformed section");
+      section = text.substr(1, end - 1) + ".";
+      continue;
+    }
+    const size_t eq = text.find('=');
+    if (eq == std::string::npos)
+      throw std::invalid_argument(path + ":" + std::to_string(line) + ": expected key = value");
+    std::string key = text.substr(0, eq);
+    key.erase(key.find_last_not_of(" \t") + 1);
+    key = section + key;
+    const bool known = own_.find_nothrow(key, false) || scenario_.find_nothrow(key, false);
+    if (!known || key == "config" || key == "help")
+      throw std::invalid_argument(path + ":" + std::to_string(line) + ": unknown option '" + key +
+                                  "' for " + program_);
+  }
+}
+
+bool CommandLine::Parse(int argc, char** argv) {
+  po::options_description all;
+  all.add(own_).add(scenario_).add(general_);
+  try {
+    po::store(po::command_line_parser(argc, argv).options(all).run(), values_);
+  } catch (const po::error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  if (values_.count("help")) {
+    std::cout << program_ << ": " << summary_ << "\n\n" << all << "\n";
+    return false;
+  }
+  if (values_.count("config")) {
+    const std::string path = values_["config"].as<std::string>();
+    CheckConfigKeys(path);
+    po::options_description from_file;
+    from_file.add(own_).add(scenario_);
+    std::ifstream file(path);
+    try {
+      po::store(po::parse_config_file(file, from_file, false), values_);
+    } catch (const po::error& e) {
+      throw std::invalid_argument(path + ": " + e.what());
+    }
+  }
+  try {
+    po::notify(values_);
+  } catch (const po::error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  return true;
+}
+
+ScenarioOptions CommandLine::scenario() const {
+  ScenarioOptions o;
+  o.graph = get<std::string>("graph");
+  if (has("gamma")) o.gamma = get<double>("gamma");
+  o.beta = get<double>("beta");
+  o.profile = get<std::string>("profile");
+  o.zd = get<double>("zd");
+  o.ramp_time = get<double>("ramp-time");
+  o.dt = get<double>("dt");
+  o.steps = get<long long>("steps");
+  o.allow_unstable = get<bool>("allow-unstable");
+  return o;
+}
+
+int RunMain(const std::string& program, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    std::cerr << program << ": " << e.what() << std::endl;
+    return 2;
+  }
+}
+
+}  // namespace dsr::cli

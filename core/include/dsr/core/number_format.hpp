@@ -1,0 +1,13 @@
+#pragma once
+#include <string>
+
+namespace dsr {
+
+/// 17 significant digits: parsing the text gives back the same double bit for bit.
+std::string FormatExact(double value);
+/// Up to 6 significant digits, for labels and messages.
+std::string FormatShort(double value);
+/// Parses a whole token as a finite double; throws std::invalid_argument naming `what`.
+double ParseDouble(const std::string& token, const std::string& what);
+
+}  // namespace dsr

@@ -1,0 +1,51 @@
+#pragma once
+// One run's parameters, shared by dsr-sim and every process of a distributed run.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "dsr/core/dsr_law.hpp"
+#include "dsr/core/graph.hpp"
+#include "dsr/core/profile.hpp"
+#include "dsr/core/trajectory.hpp"
+
+namespace dsr {
+
+/// The paper's sampling time: dt = T_s / k_Ts = 1 s / 1331.
+inline constexpr double kPaperDt = 7.5131e-4;
+inline constexpr double kPaperZd = 0.02;
+inline constexpr double kPaperBeta = 0.95;
+
+/// What a user asks for, before validation.
+struct ScenarioOptions {
+  std::string graph = "grid:5x5";
+  std::optional<double> gamma;  ///< default gamma_bar / 2
+  double beta = kPaperBeta;
+  std::string profile = "step";
+  double zd = kPaperZd;
+  double ramp_time = 0.25;  ///< seconds
+  double dt = kPaperDt;
+  long long steps = 2000;
+  bool allow_unstable = false;
+};
+
+/// A validated scenario: the graph, the gains, the source profile and the horizon.
+struct Scenario {
+  Graph graph;
+  double gamma_bar = 0.0;
+  DsrGains gains;
+  SourceProfile profile;
+  double dt = 0.0;
+  long long steps = 0;
+
+  /// Validates the options; throws std::invalid_argument naming the option or file.
+  static Scenario Build(const ScenarioOptions& options);
+  /// A hash of everything that decides the trajectory: processes of one run compare it.
+  std::uint64_t Fingerprint() const;
+  double zd() const { return profile.Final(); }
+};
+
+/// The reference simulator: every agent steps through DsrAgentLaw from the same Z[k].
+Trajectory Simulate(const Scenario& scenario);
+
+}  // namespace dsr

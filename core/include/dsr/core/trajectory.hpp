@@ -1,0 +1,31 @@
+#pragma once
+// A run's record: Zs[k] and Z_i[k] for k = 0..steps, the CSV contract, and the JSON metrics.
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace dsr {
+
+struct Trajectory {
+  double dt = 0.0;
+  std::vector<double> zs;              ///< Zs[k], k = 0..steps
+  std::vector<std::vector<double>> z;  ///< z[k][i-1] = Z_i[k]
+  long long steps() const { return static_cast<long long>(z.size()) - 1; }
+  int agents() const { return z.empty() ? 0 : static_cast<int>(z.front().size()); }
+};
+
+/// The header `step,t,zs,z1,...,zn`.
+std::string CsvHeader(int agents);
+/// One row `k,t,zs,z1,...,zn` with 17 significant digits (round-trips exactly).
+std::string CsvRow(long long k, double dt, double zs, const double* z, int agents);
+void WriteCsv(const Trajectory& trajectory, std::ostream& out);
+/// Reads a CSV written by WriteCsv; errors name the file and line.
+Trajectory ReadCsv(const std::string& path);
+
+/// Writes what `write` prints to `path` through a temporary file and a rename, so a failed run
+/// never leaves a half-written output. Throws naming the path.
+void WriteFileAtomically(const std::string& path,
+                         const std::function<void(std::ostream&)>& write);
+
+}  // namespace dsr

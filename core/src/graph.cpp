@@ -1,0 +1,246 @@
+#include "dsr/core/graph.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <queue>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "dsr/core/number_format.hpp"
+
+namespace dsr {
+
+double AgentRow::SelfWeight() const {
+  double sum = 0.0;
+  for (const InLink& link : in) sum += link.weight;
+  return sum + source_weight;
+}
+
+std::vector<int> Graph::Listeners(int id) const {
+  std::vector<int> out;
+  for (const AgentRow& r : rows_)
+    for (const InLink& link : r.in)
+      if (link.from == id) out.push_back(r.id);
+  return out;
+}
+
+double Graph::PositionX(int id) const { return static_cast<double>((id - 1) % layout_cols_); }
+double Graph::PositionY(int id) const { return static_cast<double>((id - 1) / layout_cols_); }
+
+std::string Graph::ToDot() const {
+  std::ostringstream dot;
+  dot << "digraph dsr {\n  // an arrow j -> i means agent i listens to j (a_ij), s is the source\n";
+  dot << "  s [label=\"source\", shape=doublecircle, style=filled, fillcolor=gold];\n";
+  for (const AgentRow& r : rows_) {
+    dot << "  " << r.id << " [label=\"" << r.id << "\"";
+    if (r.source_weight != 0.0) dot << ", style=filled, fillcolor=red, fontcolor=white";
+    dot << ", pos=\"" << PositionX(r.id) << "," << -PositionY(r.id) << "!\"];\n";
+  }
+  for (const AgentRow& r : rows_) {
+    if (r.source_weight != 0.0)
+      dot << "  s -> " << r.id << " [label=\"" << FormatShort(r.source_weight) << "\"];\n";
+    for (const InLink& link : r.in)
+      dot << "  " << link.from << " -> " << r.id << " [label=\"" << FormatShort(link.weight)
+          << "\"];\n";
+  }
+  dot << "}\n";
+  return dot.str();
+}
+
+Graph Graph::Grid(int rows, int cols) {
+  if (rows < 1 || cols < 1 || rows * cols < 2 || rows * cols > 100000)
+    throw std::invalid_argument("grid:" + std::to_string(rows) + "x" + std::to_string(cols) +
+                                ": need 2..100000 agents");
+  Graph g;
+  g.name_ = "grid:" + std::to_string(rows) + "x" + std::to_string(cols);
+  g.layout_cols_ = cols;
+  const int n = rows * cols;
+  g.rows_.resize(static_cast<size_t>(n));
+  g.initial_.assign(static_cast<size_t>(n), 0.0);
+  for (int id = 1; id <= n; ++id) {
+    AgentRow& r = g.rows_[static_cast<size_t>(id - 1)];
+    r.id = id;
+    const int row = (id - 1) / cols, col = (id - 1) % cols;
+    // ascending id: up, left, right, down
+    if (row > 0) r.in.push_back({id - cols, 1.0});
+    if (col > 0) r.in.push_back({id - 1, 1.0});
+    if (col + 1 < cols) r.in.push_back({id + 1, 1.0});
+    if (row + 1 < rows) r.in.push_back({id + cols, 1.0});
+  }
+  g.rows_.back().source_weight = 1.0;  // the paper's leader: the last agent
+  return g;
+}
+
+namespace {
+
+[[noreturn]] void Fail(const std::string& file, int line, const std::string& what) {
+  throw std::invalid_argument(file + ":" + std::to_string(line) + ": " + what);
+}
+
+int ParseId(const std::string& token, int n, const std::string& file, int line) {
+  size_t used = 0;
+  long value = 0;
+  try {
+    value = std::stol(token, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != token.size()) Fail(file, line, "bad agent id '" + token + "'");
+  if (value < 1 || value > n)
+    Fail(file, line, "agent " + token + " out of range 1.." + std::to_string(n));
+  return static_cast<int>(value);
+}
+
+double ParseNumber(const std::string& token, const std::string& file, int line) {
+  return ParseDouble(token, file + ":" + std::to_string(line));
+}
+
+double ParseWeight(const std::vector<std::string>& words, size_t index, const std::string& file,
+                   int line) {
+  if (words.size() <= index) return 1.0;
+  const double w = ParseNumber(words[index], file, line);
+  if (!(w > 0.0)) Fail(file, line, "non-positive weight " + words[index]);
+  return w;
+}
+
+void ExpectWordCount(const std::vector<std::string>& words, size_t min, size_t max,
+                     const std::string& usage, const std::string& file, int line) {
+  if (words.size() < min || words.size() > max) Fail(file, line, "expected '" + usage + "'");
+}
+
+}  // namespace
+
+Graph Graph::Parse(const std::string& text, const std::string& file) {
+  Graph g;
+  g.name_ = file;
+  std::set<std::pair<int, int>> edges;  // (to, from)
+  std::vector<bool> has_initial;
+  bool any_source = false;
+  std::istringstream in(text);
+  std::string raw;
+  int line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    const size_t hash = raw.find('#');
+    if (hash != std::string::npos) raw.erase(hash);
+    std::istringstream fields(raw);
+    std::vector<std::string> words;
+    for (std::string w; fields >> w;) words.push_back(w);
+    if (words.empty()) continue;
+    const std::string& keyword = words[0];
+    const int n = g.size();
+    if (keyword == "agents") {
+      if (n > 0) Fail(file, line, "'agents' given twice");
+      ExpectWordCount(words, 2, 2, "agents N", file, line);
+      const double count = ParseNumber(words[1], file, line);
+      if (count != std::floor(count) || count < 2 || count > 100000)
+        Fail(file, line, "agent count must be a whole number in 2..100000, got " + words[1]);
+      const auto size = static_cast<size_t>(count);
+      g.rows_.resize(size);
+      for (size_t i = 0; i < size; ++i) g.rows_[i].id = static_cast<int>(i + 1);
+      g.initial_.assign(size, 0.0);
+      has_initial.assign(size, false);
+      continue;
+    }
+    const bool known = keyword == "edge" || keyword == "link" || keyword == "source" ||
+                       keyword == "initial";
+    if (!known) Fail(file, line, "unknown keyword '" + keyword + "'");
+    if (n == 0) Fail(file, line, "'agents N' must come first");
+    if (keyword == "edge" || keyword == "link") {
+      ExpectWordCount(words, 3, 4, keyword + " I J [W]", file, line);
+      const int i = ParseId(words[1], n, file, line);
+      const int j = ParseId(words[2], n, file, line);
+      if (i == j) Fail(file, line, "self loop on agent " + words[1]);
+      const double w = ParseWeight(words, 3, file, line);
+      auto add = [&](int to, int from) {
+        if (!edges.emplace(to, from).second)
+          Fail(file, line,
+               "duplicate edge: agent " + std::to_string(to) + " already listens to agent " +
+                   std::to_string(from));
+        g.rows_[static_cast<size_t>(to - 1)].in.push_back({from, w});
+      };
+      add(i, j);
+      if (keyword == "link") add(j, i);
+    } else if (keyword == "source") {
+      ExpectWordCount(words, 2, 3, "source I [W]", file, line);
+      const int i = ParseId(words[1], n, file, line);
+      AgentRow& r = g.rows_[static_cast<size_t>(i - 1)];
+      if (r.source_weight != 0.0) Fail(file, line, "duplicate source link to agent " + words[1]);
+      r.source_weight = ParseWeight(words, 2, file, line);
+      any_source = true;
+    } else {  // initial
+      ExpectWordCount(words, 3, 3, "initial I Z0", file, line);
+      const int i = ParseId(words[1], n, file, line);
+      if (has_initial[static_cast<size_t>(i - 1)])
+        Fail(file, line, "duplicate initial state for agent " + words[1]);
+      has_initial[static_cast<size_t>(i - 1)] = true;
+      g.initial_[static_cast<size_t>(i - 1)] = ParseNumber(words[2], file, line);
+    }
+  }
+  if (g.size() == 0) Fail(file, line, "no 'agents N' line");
+  if (!any_source) Fail(file, line, "no source link: at least one 'source I' is needed");
+  for (AgentRow& r : g.rows_)
+    std::sort(r.in.begin(), r.in.end(),
+              [](const InLink& a, const InLink& b) { return a.from < b.from; });
+  g.layout_cols_ = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(g.size()))));
+  g.Validate();
+  return g;
+}
+
+void Graph::Validate() const {
+  // Assumption 1: a directed path from the source to every agent. Information flows
+  // from j to i when i listens to j, so walk the listeners from the pinned agents.
+  const auto n = rows_.size();
+  std::vector<std::vector<int>> listeners(n);
+  for (const AgentRow& r : rows_)
+    for (const InLink& link : r.in) listeners[static_cast<size_t>(link.from - 1)].push_back(r.id);
+  std::vector<bool> reached(n, false);
+  std::queue<int> frontier;
+  for (const AgentRow& r : rows_)
+    if (r.source_weight != 0.0) {
+      reached[static_cast<size_t>(r.id - 1)] = true;
+      frontier.push(r.id);
+    }
+  while (!frontier.empty()) {
+    const int id = frontier.front();
+    frontier.pop();
+    for (int next : listeners[static_cast<size_t>(id - 1)])
+      if (!reached[static_cast<size_t>(next - 1)]) {
+        reached[static_cast<size_t>(next - 1)] = true;
+        frontier.push(next);
+      }
+  }
+  std::string missing;
+  int count = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (!reached[i]) {
+      if (count < 20) missing += (missing.empty() ? "" : " ") + std::to_string(i + 1);
+      ++count;
+    }
+  if (count > 0)
+    throw std::invalid_argument(name_ + ": no directed path from the source to agent" +
+                                (count > 1 ? "s " : " ") + missing + (count > 20 ? " ..." : "") +
+                                " (Assumption 1)");
+}
+
+Graph Graph::LoadFile(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) throw std::invalid_argument(path + ": cannot open graph file");
+  std::ostringstream text;
+  text << file.rdbuf();
+  return Parse(text.str(), path);
+}
+
+Graph Graph::Load(const std::string& spec) {
+  static const std::regex grid(R"(grid:(\d{1,6})x(\d{1,6}))");
+  std::smatch m;
+  if (std::regex_match(spec, m, grid)) return Grid(std::stoi(m[1]), std::stoi(m[2]));
+  if (spec.rfind("grid:", 0) == 0)
+    throw std::invalid_argument("--graph " + spec + ": expected grid:RxC, e.g. grid:5x5");
+  return LoadFile(spec);
+}
+
+}  // namespace dsr

@@ -1,0 +1,108 @@
+#include "dsr/core/profile.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "dsr/core/number_format.hpp"
+
+namespace dsr {
+
+SourceProfile SourceProfile::Step(double zd) {
+  SourceProfile p;
+  p.kind_ = Kind::kStep;
+  p.zd_ = zd;
+  p.description_ = "step to " + FormatShort(zd);
+  return p;
+}
+
+SourceProfile SourceProfile::Ramp(double zd, double ramp_time) {
+  if (!(ramp_time > 0.0) || !std::isfinite(ramp_time))
+    throw std::invalid_argument("--ramp-time: must be a positive number of seconds, got " +
+                                FormatShort(ramp_time));
+  SourceProfile p;
+  p.kind_ = Kind::kRamp;
+  p.zd_ = zd;
+  p.ramp_time_ = ramp_time;
+  p.description_ = "sinusoidal-acceleration ramp to " + FormatShort(zd) + " in " +
+                   FormatShort(ramp_time) + " s";
+  return p;
+}
+
+SourceProfile SourceProfile::Table(std::vector<std::pair<double, double>> points,
+                                   std::string name) {
+  if (points.empty()) throw std::invalid_argument(name + ": no (time,value) rows");
+  SourceProfile p;
+  p.kind_ = Kind::kTable;
+  p.points_ = std::move(points);
+  p.zd_ = p.points_.back().second;
+  p.description_ = "table " + name;
+  return p;
+}
+
+SourceProfile SourceProfile::LoadCsv(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) throw std::invalid_argument(path + ": cannot open profile file");
+  std::vector<std::pair<double, double>> points;
+  std::string raw;
+  int line = 0;
+  while (std::getline(file, raw)) {
+    ++line;
+    const size_t hash = raw.find('#');
+    if (hash != std::string::npos) raw.erase(hash);
+    raw.erase(std::remove_if(raw.begin(), raw.end(), [](char c) { return std::isspace(c); }),
+              raw.end());
+    if (raw.empty()) continue;
+    const std::string where = path + ":" + std::to_string(line);
+    const size_t comma = raw.find(',');
+    if (comma == std::string::npos || raw.find(',', comma + 1) != std::string::npos)
+      throw std::invalid_argument(where + ": expected 'time,value'");
+    const std::string t = raw.substr(0, comma), v = raw.substr(comma + 1);
+    if (points.empty() && !t.empty() && std::isalpha(static_cast<unsigned char>(t[0])))
+      continue;  // a header row
+    points.emplace_back(ParseDouble(t, where), ParseDouble(v, where));
+    if (points.size() > 1 && !(points.back().first > points[points.size() - 2].first))
+      throw std::invalid_argument(where + ": times must increase");
+  }
+  return Table(std::move(points), path);
+}
+
+SourceProfile SourceProfile::FromSpec(const std::string& spec, double zd, double ramp_time) {
+  if (!std::isfinite(zd) || zd == 0.0)
+    throw std::invalid_argument("--zd: must be a finite non-zero value, got " + FormatShort(zd));
+  if (spec == "step") return Step(zd);
+  if (spec == "ramp") return Ramp(zd, ramp_time);
+  if (spec.rfind("csv:", 0) == 0 && spec.size() > 4) return LoadCsv(spec.substr(4));
+  throw std::invalid_argument("--profile: unknown profile '" + spec +
+                              "' (expected step, ramp or csv:FILE)");
+}
+
+double SourceProfile::At(long long k, double dt) const {
+  const double t = static_cast<double>(k) * dt;
+  switch (kind_) {
+    case Kind::kStep:
+      return k >= 1 ? zd_ : 0.0;
+    case Kind::kRamp: {
+      const double tau = std::min(t / ramp_time_, 1.0);
+      const double two_pi = 2.0 * M_PI;
+      return zd_ * (tau - std::sin(two_pi * tau) / two_pi);
+    }
+    case Kind::kTable: {
+      if (t <= points_.front().first) return points_.front().second;
+      if (t >= points_.back().first) return points_.back().second;
+      const auto upper = std::upper_bound(
+          points_.begin(), points_.end(), t,
+          [](double time, const std::pair<double, double>& p) { return time < p.first; });
+      const auto lower = upper - 1;
+      const double f = (t - lower->first) / (upper->first - lower->first);
+      return lower->second + f * (upper->second - lower->second);
+    }
+  }
+  return 0.0;
+}
+
+double SourceProfile::Final() const { return zd_; }
+
+}  // namespace dsr

@@ -1,0 +1,6 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_subdirectory(unit)
+if(DSR_WITH_DDS)
+  add_subdirectory(integration)
+endif()
