@@ -3,6 +3,7 @@
 add_library(dsr_core STATIC
   src/dsr_law.cpp
   src/graph.cpp
+  src/inbox.cpp
   src/laplacian.cpp
   src/metrics.cpp
   src/number_format.cpp

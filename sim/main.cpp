@@ -57,7 +57,8 @@ int Run(int argc, char** argv) {
     ("metrics-json", dsr::cli::po::value<std::string>(), "write the metrics as JSON")
     ("dot", dsr::cli::po::value<std::string>(), "write the network as Graphviz DOT")
     ("tune", dsr::cli::po::bool_switch(), "print the best beta (and heavy-ball gains) for this graph")
-    ("paper", dsr::cli::po::bool_switch(), "print the paper's values beside ours (Markdown)");
+    ("paper", dsr::cli::po::bool_switch(), "print the paper's values beside ours (Markdown)")
+    ("print-agents", dsr::cli::po::bool_switch(), "print the number of agents of --graph and exit");
   // clang-format on
   if (!cli.Parse(argc, argv)) return 0;
   if (cli.get<bool>("paper")) {
@@ -65,6 +66,10 @@ int Run(int argc, char** argv) {
     return 0;
   }
   const dsr::Scenario s = dsr::Scenario::Build(cli.scenario());
+  if (cli.get<bool>("print-agents")) {
+    std::cout << s.graph.size() << "\n";
+    return 0;
+  }
   if (cli.has("dot")) {
     const std::string dot = s.graph.ToDot();
     dsr::WriteFileAtomically(cli.get<std::string>("dot"), [&](std::ostream& o) { o << dot; });

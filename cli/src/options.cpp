@@ -11,6 +11,8 @@ CommandLine::CommandLine(std::string program, std::string summary)
       summary_(std::move(summary)),
       own_("Options of " + program_),
       scenario_("Scenario (shared by dsr-sim, dsr-agent, dsr-source and dsr-monitor)"),
+      distributed_("Distributed run (dsr-agent, dsr-source, dsr-monitor; accepted and ignored by "
+                   "dsr-sim, so one INI file serves every program)"),
       general_("General") {
   const ScenarioOptions d;
   // clang-format off
@@ -28,6 +30,21 @@ CommandLine::CommandLine(std::string program, std::string summary)
     ("dt", po::value<double>()->default_value(d.dt, "7.5131e-4"), "time step dt [s]")
     ("steps", po::value<long long>()->default_value(d.steps), "number of steps N (rows k = 0..N)")
     ("allow-unstable", po::bool_switch(), "accept gamma >= gamma_bar");
+  distributed_.add_options()
+    ("domain", po::value<int>()->default_value(0), "DDS domain id (0..232)")
+    ("run-id", po::value<std::string>()->default_value("dsr"),
+        "run name: part of every topic name and sample, so concurrent runs never mix")
+    ("dds-profile", po::value<std::string>(),
+        "Fast DDS XML file; its participant profile 'dsr_participant' (or default profile) "
+        "replaces the loopback-only default")
+    ("transport", po::value<std::string>()->default_value("shm+udp"),
+        "default transports: shm+udp (shared memory + UDPv4 on 127.0.0.1), shm, or udp")
+    ("reliable", po::bool_switch(), "reliable agent-state and source topics (default best-effort, "
+        "a lost sample is recovered from the next one or a republish)")
+    ("timeout", po::value<double>()->default_value(5.0), "longest wait for any one sample [s]")
+    ("ready-timeout", po::value<double>()->default_value(30.0),
+        "longest wait for the start barrier [s]")
+    ("no-monitor", po::bool_switch(), "run without a monitor process");
   general_.add_options()
     ("config", po::value<std::string>(), "INI file with any of these options (key = value)")
     ("help,h", "print this help");
@@ -58,7 +75,8 @@ void CommandLine::CheckConfigKeys(const std::string& path) const {
     std::string key = text.substr(0, eq);
     key.erase(key.find_last_not_of(" \t") + 1);
     key = section + key;
-    const bool known = own_.find_nothrow(key, false) || scenario_.find_nothrow(key, false);
+    const bool known = own_.find_nothrow(key, false) || scenario_.find_nothrow(key, false) ||
+                       distributed_.find_nothrow(key, false);
     if (!known || key == "config" || key == "help")
       throw std::invalid_argument(path + ":" + std::to_string(line) + ": unknown option '" + key +
                                   "' for " + program_);
@@ -67,7 +85,7 @@ void CommandLine::CheckConfigKeys(const std::string& path) const {
 
 bool CommandLine::Parse(int argc, char** argv) {
   po::options_description all;
-  all.add(own_).add(scenario_).add(general_);
+  all.add(own_).add(scenario_).add(distributed_).add(general_);
   try {
     po::store(po::command_line_parser(argc, argv).options(all).run(), values_);
   } catch (const po::error& e) {
@@ -81,7 +99,7 @@ bool CommandLine::Parse(int argc, char** argv) {
     const std::string path = values_["config"].as<std::string>();
     CheckConfigKeys(path);
     po::options_description from_file;
-    from_file.add(own_).add(scenario_);
+    from_file.add(own_).add(scenario_).add(distributed_);
     std::ifstream file(path);
     try {
       po::store(po::parse_config_file(file, from_file, false), values_);

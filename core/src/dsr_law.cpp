@@ -20,8 +20,9 @@ double DsrAgentLaw::Step(const double* neighbour_z, double zs) {
   const double v = gains_.gamma * (self_weight_ * state_.z - neighbour_sum);
   const double v_prev = state_.k == 0 ? v : state_.v_prev;
   const double beta = gains_.beta;
-  const double z_next =
-      state_.z - (v + beta * (v - v_prev)) + beta * (state_.z - state_.z_prev) + gamma_source_ * zs;
+  double z_next = state_.z - (v + beta * (v - v_prev)) + beta * (state_.z - state_.z_prev);
+  // An agent without a source link never sees Zs: adding 0 * Zs could still flip -0.0 to +0.0.
+  if (row_.source_weight != 0.0) z_next += gamma_source_ * zs;
   state_ = DsrState{state_.k + 1, z_next, state_.z, v};
   return z_next;
 }

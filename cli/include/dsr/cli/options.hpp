@@ -34,6 +34,7 @@ class CommandLine {
   std::string summary_;
   po::options_description own_;
   po::options_description scenario_;
+  po::options_description distributed_;
   po::options_description general_;
   po::variables_map values_;
 };

@@ -28,7 +28,8 @@ class DsrAgentLaw {
   /// Continues from a state held elsewhere (a resumed agent).
   DsrAgentLaw(AgentRow row, DsrGains gains, const DsrState& state);
 
-  /// One step k -> k+1. `neighbour_z[m]` is Z_j[k] of row().in[m] (ascending id), `zs` is Zs[k].
+  /// One step k -> k+1. `neighbour_z[m]` is Z_j[k] of row().in[m] (ascending id), `zs` is Zs[k]
+  /// (not read when B_i = 0).
   /// v_i[k] = gamma K_i Z[k];
   /// Z_i[k+1] = Z_i[k] - (v_i[k] + beta (v_i[k] - v_i[k-1])) + beta (Z_i[k] - Z_i[k-1])
   ///            + gamma B_i Zs[k].

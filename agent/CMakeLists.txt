@@ -1,0 +1,2 @@
+add_executable(dsr-agent main.cpp agent_node.cpp)
+target_link_libraries(dsr-agent PRIVATE dsr::node dsr::core dsr_warnings)

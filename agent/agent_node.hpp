@@ -1,0 +1,63 @@
+#pragma once
+// One agent of the network as its own process: it publishes its state, listens to exactly its
+// in-neighbours (and the source when B_i != 0), and steps the core DSR law in lockstep.
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "dsr/core/dsr_law.hpp"
+#include "dsr/core/inbox.hpp"
+#include "dsr/core/scenario.hpp"
+#include "dsr/dds/run_control.hpp"
+#include "dsr/node/common.hpp"
+
+namespace dsr {
+
+class AgentNode {
+ public:
+  AgentNode(const Scenario& scenario, int id, const node::NodeOptions& options);
+  ~AgentNode();
+  /// Barrier, lockstep to the last step, then waits for the coordinator's shutdown.
+  /// Returns the process exit status.
+  int Run();
+
+ private:
+  void OnNeighbourState(const dsr_msgs::AgentState& s);
+  void OnSource(const dsr_msgs::SourceValue& s);
+  void NoteOffer(StepInbox::Offer offer, const std::string& sender, std::int64_t step);
+  void AdvanceLocked();
+  void PublishStateLocked();
+  void FlushRecordLocked();
+  bool BarrierMatched() const;
+  std::string StallMessageLocked() const;
+  int Fail(const std::string& message);
+
+  const std::string name_;
+  const int id_;
+  const std::int64_t steps_;
+  const node::NodeOptions options_;
+  const bool pinned_;
+  const int listeners_;
+
+  dds::Participant participant_;
+  dds::RunControl control_;
+  std::unique_ptr<dds::Writer<dsr_msgs::AgentStatePubSubType>> state_writer_;
+  std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> record_writer_;
+  std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> neighbour_readers_;
+  std::unique_ptr<dds::Reader<dsr_msgs::SourceValuePubSubType>> source_reader_;
+
+  std::mutex mutex_;  // everything below: the receive threads step the law
+  bool started_ = false;
+  DsrAgentLaw law_;
+  StepInbox neighbours_;
+  StepInbox source_;
+  std::vector<double> gathered_;
+  dsr_msgs::AgentState state_sample_;
+  dsr_msgs::Record record_;
+  std::string problem_;  // first bad-input report, kept for the log
+  long long dropped_ = 0;
+  node::Clock::time_point last_progress_;
+};
+
+}  // namespace dsr

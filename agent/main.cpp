@@ -1,0 +1,23 @@
+// dsr-agent --id I: one agent of the network, as its own process.
+#include <iostream>
+
+#include "agent_node.hpp"
+
+int main(int argc, char** argv) {
+  return dsr::cli::RunMain("dsr-agent", [&] {
+    dsr::cli::CommandLine cli("dsr-agent", "one agent of a distributed DSR consensus network");
+    cli.own().add_options()("id", dsr::cli::po::value<int>(), "this agent's id, 1-based as in the graph file");
+    if (!cli.Parse(argc, argv)) return 0;
+    if (!cli.has("id")) throw std::invalid_argument("--id is required (1..n)");
+    const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
+    const int id = cli.get<int>("id");
+    if (id < 1 || id > scenario.graph.size())
+      throw std::invalid_argument("--id " + std::to_string(id) + ": not an agent of " +
+                                  scenario.graph.name() + " (1.." +
+                                  std::to_string(scenario.graph.size()) + ")");
+    dsr::node::InstallStopHandlers();
+    const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2);
+    dsr::AgentNode agent(scenario, id, options);
+    return agent.Run();
+  });
+}

@@ -1,0 +1,123 @@
+#pragma once
+// Typed writers and readers that count their matches and hand each sample to a callback.
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "dsr/dds/participant.hpp"
+
+namespace dsr::dds {
+
+/// Liveliness or deadline trouble reported by a reader (the writer it names is gone or late).
+enum class ReaderEvent { kLivelinessLost, kDeadlineMissed };
+
+template <typename PubSubType>
+class Writer : public fdds::DataWriterListener {
+ public:
+  using Sample = typename PubSubType::type;
+
+  Writer(Participant& participant, const std::string& topic, const fdds::DataWriterQos& qos)
+      : participant_(participant) {
+    fdds::Topic* t = participant.TopicFor(topic, fdds::TypeSupport(new PubSubType()));
+    writer_ = participant.publisher()->create_datawriter(t, qos, this,
+                                                         fdds::StatusMask::publication_matched());
+    if (!writer_) throw std::runtime_error("cannot create a writer on " + topic);
+  }
+  ~Writer() override {
+    writer_->set_listener(nullptr);
+    participant_.publisher()->delete_datawriter(writer_);
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  bool Write(Sample& sample) { return writer_->write(&sample); }
+  /// Waits until every matched reliable reader has acknowledged what was written.
+  bool WaitForAcknowledgments(std::chrono::milliseconds timeout) {
+    const auto ms = timeout.count();
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+               static_cast<int32_t>(ms / 1000), static_cast<uint32_t>((ms % 1000) * 1000000))) ==
+           ReturnCode_t::RETCODE_OK;
+  }
+  int matched() const { return matched_.load(); }
+  fdds::DataWriter* raw() { return writer_; }
+
+  void on_publication_matched(fdds::DataWriter*,
+                              const fdds::PublicationMatchedStatus& status) override {
+    matched_.store(status.current_count);
+    participant_.signal().Notify();
+  }
+
+ private:
+  Participant& participant_;
+  fdds::DataWriter* writer_ = nullptr;
+  std::atomic<int> matched_{0};
+};
+
+/// Calls `on_sample` on the DDS receive thread for every valid sample, in arrival order.
+template <typename PubSubType>
+class Reader : public fdds::DataReaderListener {
+ public:
+  using Sample = typename PubSubType::type;
+  using Callback = std::function<void(const Sample&)>;
+  using EventCallback = std::function<void(ReaderEvent)>;
+
+  Reader(Participant& participant, const std::string& topic, const fdds::DataReaderQos& qos,
+         Callback on_sample, EventCallback on_event = {})
+      : participant_(participant),
+        on_sample_(std::move(on_sample)),
+        on_event_(std::move(on_event)) {
+    fdds::Topic* t = participant.TopicFor(topic, fdds::TypeSupport(new PubSubType()));
+    fdds::StatusMask mask = fdds::StatusMask::data_available();
+    mask << fdds::StatusMask::subscription_matched() << fdds::StatusMask::liveliness_changed()
+         << fdds::StatusMask::requested_deadline_missed();
+    reader_ = participant.subscriber()->create_datareader(t, qos, this, mask);
+    if (!reader_) throw std::runtime_error("cannot create a reader on " + topic);
+  }
+  /// Deleting the reader waits for a callback in progress: after this, none runs.
+  ~Reader() override {
+    reader_->set_listener(nullptr);
+    participant_.subscriber()->delete_datareader(reader_);
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  int matched() const { return matched_.load(); }
+
+  void on_data_available(fdds::DataReader* reader) override {
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) on_sample_(sample_);
+  }
+  void on_subscription_matched(fdds::DataReader*,
+                               const fdds::SubscriptionMatchedStatus& status) override {
+    matched_.store(status.current_count);
+    participant_.signal().Notify();
+  }
+  void on_liveliness_changed(fdds::DataReader*,
+                             const fdds::LivelinessChangedStatus& status) override {
+    if (status.not_alive_count_change > 0 && on_event_) on_event_(ReaderEvent::kLivelinessLost);
+  }
+  void on_requested_deadline_missed(fdds::DataReader*,
+                                    const fdds::RequestedDeadlineMissedStatus&) override {
+    if (on_event_) on_event_(ReaderEvent::kDeadlineMissed);
+  }
+
+ private:
+  Participant& participant_;
+  Callback on_sample_;
+  EventCallback on_event_;
+  Sample sample_;
+  fdds::DataReader* reader_ = nullptr;
+  std::atomic<int> matched_{0};
+};
+
+}  // namespace dsr::dds

@@ -1,0 +1,76 @@
+#pragma once
+// The thin DDS layer: a participant with this machine's safe default transports, and
+// typed writers and readers that count their matches. No mathematics here.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+
+namespace dsr::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+/// How a process joins the DDS network.
+struct DdsOptions {
+  int domain = 0;
+  std::string run_id = "dsr";
+  /// Optional Fast DDS XML file. Its participant profile "dsr_participant" (or its default
+  /// profile) replaces the safe default below.
+  std::string profile_file;
+  /// Transports of the safe default: "shm+udp" (shared memory plus UDPv4 on 127.0.0.1),
+  /// "shm" or "udp" (UDPv4 on 127.0.0.1 only).
+  std::string transport = "shm+udp";
+  /// Participants expected on this host: sizes unicast discovery (maxInitialPeersRange).
+  int participants = 32;
+};
+
+/// A 64-bit hash of the run id: every sample carries it.
+std::uint64_t RunIdHash(const std::string& run_id);
+
+/// Wakes waiters when any match count changes (or anything else worth re-checking).
+class Signal {
+ public:
+  void Notify();
+  /// Waits until `ready()` holds or `timeout` passes; returns ready().
+  bool WaitUntil(const std::function<bool()>& ready, std::chrono::milliseconds timeout);
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+};
+
+/// Owns the DDS participant. Writers and readers made on it must be destroyed before it.
+class Participant {
+ public:
+  Participant(const DdsOptions& options, const std::string& name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  /// The topic `dsr/<run id>/<suffix>`, created once per name.
+  fdds::Topic* TopicFor(const std::string& suffix, fdds::TypeSupport type);
+  fdds::Publisher* publisher() { return publisher_; }
+  fdds::Subscriber* subscriber() { return subscriber_; }
+  std::uint64_t run_hash() const { return run_hash_; }
+  Signal& signal() { return signal_; }
+
+ private:
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::string run_id_;
+  std::uint64_t run_hash_;
+  std::map<std::string, fdds::Topic*> topics_;
+  Signal signal_;
+};
+
+}  // namespace dsr::dds

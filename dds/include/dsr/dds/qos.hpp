@@ -1,0 +1,24 @@
+#pragma once
+// The QoS of each topic, sized explicitly (Fast DDS's defaults drop samples past 10 instances).
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+namespace dsr::dds {
+
+/// Agent states and source values: the lockstep's hot path.
+struct StreamQos {
+  bool reliable = false;  ///< best-effort recovers a lost sample from the next one (z_prev)
+  int depth = 32;
+};
+eprosima::fastdds::dds::DataWriterQos StreamWriterQos(const StreamQos& q);
+eprosima::fastdds::dds::DataReaderQos StreamReaderQos(const StreamQos& q);
+
+/// Record batches for the monitor: reliable, deep enough to ride out a busy monitor.
+eprosima::fastdds::dds::DataWriterQos RecordWriterQos();
+eprosima::fastdds::dds::DataReaderQos RecordReaderQos(int writers);
+
+/// The start barrier and the end: reliable and transient-local, so a late joiner still sees it.
+eprosima::fastdds::dds::DataWriterQos ControlWriterQos();
+eprosima::fastdds::dds::DataReaderQos ControlReaderQos();
+
+}  // namespace dsr::dds

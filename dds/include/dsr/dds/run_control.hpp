@@ -1,0 +1,65 @@
+#pragma once
+// The run-control protocol on two small topics: every process sends READY (its endpoints are all
+// matched), FINISHED and ABORT up to the coordinator (the source), which sends GO, SHUTDOWN and
+// ABORT down to everyone. Reliable and transient-local: nothing is lost to a late match.
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dsr/dds/endpoints.hpp"
+#include "dsr_messagesPubSubTypes.h"
+
+namespace dsr::dds {
+
+enum class Role : std::uint32_t { kAgent = 0, kSource = 1, kMonitor = 2 };
+
+/// "agent 7", "source", "monitor".
+std::string PeerName(Role role, std::uint32_t id);
+
+class RunControl {
+ public:
+  /// A coordinator reads the up topic and writes the down topic; everyone else the reverse.
+  RunControl(Participant& participant, Role role, std::uint32_t id, std::uint64_t fingerprint,
+             bool coordinator);
+  ~RunControl() { reader_.reset(); }  // its callback uses the members below
+
+  bool Matched() const;
+  void Send(dsr_msgs::ControlKind kind, std::int64_t step = 0, const std::string& text = "");
+  /// Waits until what was sent is acknowledged, so it survives this process ending.
+  bool Flush(std::chrono::milliseconds timeout) { return writer_->WaitForAcknowledgments(timeout); }
+
+  // What came down (non-coordinators).
+  bool go() const { return go_.load(); }
+  bool shutdown() const { return shutdown_.load(); }
+  std::optional<std::string> abort_reason() const;
+
+  // What came up (coordinator). Keys are PeerName()s.
+  struct PeerStatus {
+    bool ready = false;
+    bool finished = false;
+    std::int64_t finished_step = 0;
+  };
+  std::map<std::string, PeerStatus> peers() const;
+
+ private:
+  void OnControl(const dsr_msgs::Control& c);
+
+  Participant& participant_;
+  Role role_;
+  std::uint32_t id_;
+  std::uint64_t fingerprint_;
+  bool coordinator_;
+  std::unique_ptr<Writer<dsr_msgs::ControlPubSubType>> writer_;
+  std::unique_ptr<Reader<dsr_msgs::ControlPubSubType>> reader_;
+  std::atomic<bool> go_{false}, shutdown_{false};
+  mutable std::mutex mutex_;
+  std::optional<std::string> abort_reason_;
+  std::map<std::string, PeerStatus> peers_;
+};
+
+}  // namespace dsr::dds

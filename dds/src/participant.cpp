@@ -1,0 +1,120 @@
+#include "dsr/dds/participant.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <stdexcept>
+
+namespace dsr::dds {
+
+std::uint64_t RunIdHash(const std::string& run_id) {
+  std::uint64_t hash = 14695981039346656037ull;  // FNV-1a
+  for (unsigned char c : run_id) hash = (hash ^ c) * 1099511628211ull;
+  return hash;
+}
+
+void Signal::Notify() {
+  { std::lock_guard<std::mutex> lock(mutex_); }
+  changed_.notify_all();
+}
+
+bool Signal::WaitUntil(const std::function<bool()>& ready, std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  return changed_.wait_for(lock, timeout, ready);
+}
+
+namespace {
+
+using eprosima::fastrtps::rtps::IPLocator;
+using eprosima::fastrtps::rtps::Locator_t;
+
+Locator_t Loopback() {
+  Locator_t locator;
+  locator.kind = LOCATOR_KIND_UDPv4;
+  IPLocator::setIPv4(locator, 127, 0, 0, 1);
+  locator.port = 0;  // 0: Fast DDS uses the well-known port of this participant
+  return locator;
+}
+
+// Shared memory plus UDPv4 bound to 127.0.0.1, unicast discovery, no multicast anywhere.
+fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::string& name) {
+  fdds::DomainParticipantQos qos;
+  qos.name(name);
+  auto& transport = qos.transport();
+  transport.use_builtin_transports = false;
+  const bool shm = options.transport == "shm+udp" || options.transport == "shm";
+  const bool udp = options.transport == "shm+udp" || options.transport == "udp";
+  if (!shm && !udp)
+    throw std::invalid_argument("--transport: expected shm+udp, shm or udp, got '" +
+                                options.transport + "'");
+  if (shm) transport.user_transports.push_back(
+      std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  auto& builtin = qos.wire_protocol().builtin;
+  if (udp) {
+    auto descriptor = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    descriptor->interfaceWhiteList = {"127.0.0.1"};
+    descriptor->maxInitialPeersRange = static_cast<uint32_t>(options.participants);
+    transport.user_transports.push_back(descriptor);
+    // With an explicit unicast metatraffic locator and an empty multicast list, Fast DDS adds
+    // no multicast locator; the initial peer reaches every participant id on loopback.
+    builtin.metatrafficUnicastLocatorList.push_back(Loopback());
+    builtin.initialPeersList.push_back(Loopback());
+    builtin.avoid_builtin_multicast = true;
+  }
+  return qos;
+}
+
+fdds::DomainParticipantQos ProfileQos(const DdsOptions& options, const std::string& name) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  if (factory->load_XML_profiles_file(options.profile_file) != ReturnCode_t::RETCODE_OK)
+    throw std::invalid_argument("--dds-profile " + options.profile_file +
+                                ": cannot load the Fast DDS XML profile");
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile("dsr_participant", qos) != ReturnCode_t::RETCODE_OK)
+    factory->get_default_participant_qos(qos);
+  qos.name(name);
+  return qos;
+}
+
+}  // namespace
+
+Participant::Participant(const DdsOptions& options, const std::string& name)
+    : run_id_(options.run_id), run_hash_(RunIdHash(options.run_id)) {
+  if (options.domain < 0 || options.domain > 232)
+    throw std::invalid_argument("--domain: must be in 0..232, got " + std::to_string(options.domain));
+  if (run_id_.empty() || run_id_.size() > 64 ||
+      run_id_.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
+          std::string::npos)
+    throw std::invalid_argument("--run-id: 1..64 characters of [A-Za-z0-9_.-], got '" + run_id_ + "'");
+  const fdds::DomainParticipantQos qos =
+      options.profile_file.empty() ? SafeDefaultQos(options, name) : ProfileQos(options, name);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos);
+  if (!participant_) throw std::runtime_error("cannot create the DDS participant (domain " +
+                                              std::to_string(options.domain) + ")");
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create publisher/subscriber");
+}
+
+Participant::~Participant() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+fdds::Topic* Participant::TopicFor(const std::string& suffix, fdds::TypeSupport type) {
+  const std::string name = "dsr/" + run_id_ + "/" + suffix;
+  auto found = topics_.find(name);
+  if (found != topics_.end()) return found->second;
+  if (!participant_->find_type(type.get_type_name()).get()) type.register_type(participant_);
+  fdds::Topic* topic = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (!topic) throw std::runtime_error("cannot create topic " + name);
+  topics_.emplace(name, topic);
+  return topic;
+}
+
+}  // namespace dsr::dds

@@ -1,0 +1,73 @@
+#include "dsr/dds/qos.hpp"
+
+namespace dsr::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+template <typename Qos>
+void KeepLast(Qos& qos, int depth, int samples) {
+  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = depth;
+  qos.resource_limits().max_instances = 1;
+  qos.resource_limits().max_samples_per_instance = samples;
+  qos.resource_limits().max_samples = samples;
+  qos.resource_limits().allocated_samples = depth;
+}
+
+}  // namespace
+
+fdds::DataWriterQos StreamWriterQos(const StreamQos& q) {
+  fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
+  qos.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  KeepLast(qos, q.depth, q.depth);
+  qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  return qos;
+}
+
+fdds::DataReaderQos StreamReaderQos(const StreamQos& q) {
+  fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
+  qos.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  KeepLast(qos, q.depth, q.depth);
+  return qos;
+}
+
+fdds::DataWriterQos RecordWriterQos() {
+  fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
+  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  KeepLast(qos, 512, 512);
+  qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  return qos;
+}
+
+fdds::DataReaderQos RecordReaderQos(int writers) {
+  fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
+  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  // One unkeyed topic written by every agent: the history is shared, so size it for all.
+  const int depth = 64 * (writers + 1);
+  KeepLast(qos, depth, depth);
+  return qos;
+}
+
+fdds::DataWriterQos ControlWriterQos() {
+  fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
+  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  KeepLast(qos, 16, 16);
+  return qos;
+}
+
+fdds::DataReaderQos ControlReaderQos() {
+  fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
+  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  KeepLast(qos, 4096, 4096);
+  return qos;
+}
+
+}  // namespace dsr::dds

@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# The paper's network as real processes: one dsr-agent per agent, dsr-source, dsr-monitor.
+# Builds if needed, shows the monitor's live readout, writes runs/<name>/ and checks the run
+# against the reference simulator. Every other option is passed to every program, e.g.
+#   launch/run.sh --beta 0 --steps 2000
+#   launch/run.sh --graph my-network.txt --profile ramp --name my-run
+# Own options: --name NAME, --runs-dir DIR, --build-dir DIR, --no-build, --no-reference.
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build="${DSR_BUILD_DIR:-$root/build}"
+runs="$root/runs"
+name="run-$(date +%Y%m%d-%H%M%S)-$$"
+do_build=1
+reference=1
+pass=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --name) name="$2"; shift 2 ;;
+    --runs-dir) runs="$2"; shift 2 ;;
+    --build-dir) build="$2"; shift 2 ;;
+    --no-build) do_build=0; shift ;;
+    --no-reference) reference=0; shift ;;
+    -h|--help) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) pass+=("$1"); shift ;;
+  esac
+done
+case "$name" in *[!A-Za-z0-9_.-]*|"") echo "run.sh: --name: use [A-Za-z0-9_.-]" >&2; exit 2 ;; esac
+
+if [ "$do_build" = 1 ]; then
+  "$root/scripts/install-deps.sh"
+  if [ ! -f "$build/CMakeCache.txt" ]; then
+    cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF >/dev/null
+  fi
+  cmake --build "$build" -j "$(nproc)" --target dsr-agent dsr-source dsr-monitor dsr-sim >/dev/null
+fi
+sim="$build/sim/dsr-sim"
+agent="$build/agent/dsr-agent"
+source_bin="$build/source/dsr-source"
+monitor="$build/monitor/dsr-monitor"
+
+# The scenario is validated once here, with one clear line, before any process starts.
+n=$("$sim" "${pass[@]}" --print-agents) || exit 2
+dir="$runs/$name"
+mkdir -p "$dir"
+common=(--run-id "$name" "${pass[@]}")
+printf '%q ' "$0" "$@" > "$dir/command.txt"; echo >> "$dir/command.txt"
+
+pids=()
+cleanup() {
+  local status=$?
+  trap - EXIT INT TERM
+  local alive=()
+  for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive+=("$p"); done
+  if [ ${#alive[@]} -gt 0 ]; then
+    kill -TERM "${alive[@]}" 2>/dev/null || true
+    for _ in $(seq 50); do
+      local left=0
+      for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && left=1; done
+      [ "$left" = 0 ] && break
+      sleep 0.1
+    done
+    for p in "${alive[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+    # Segments of processes that had to be killed; fastdds only removes unlocked ones.
+    command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
+  fi
+  exit "$status"
+}
+trap cleanup EXIT
+trap 'exit 130' INT
+trap 'exit 143' TERM
+
+launch_time=$(date +%s.%N)
+for i in $(seq 1 "$n"); do
+  "$agent" --id "$i" "${common[@]}" >"$dir/agent-$i.log" 2>&1 &
+  pids+=($!)
+done
+"$source_bin" "${common[@]}" >"$dir/source.log" 2>&1 &
+pids+=($!)
+echo "run.sh: $n agents, the source and the monitor; run id $name; output in $dir"
+set +e
+"$monitor" "${common[@]}" --launch-time "$launch_time" --csv "$dir/trajectory.csv" \
+  --metrics-json "$dir/metrics.json" 2> >(tee "$dir/monitor.err" >&2) | tee "$dir/monitor.log"
+monitor_status=${PIPESTATUS[0]}
+failed=0
+for i in "${!pids[@]}"; do
+  wait "${pids[$i]}"
+  s=$?
+  if [ "$s" != 0 ]; then
+    failed=1
+    who="agent $((i + 1))"; [ "$i" = "$n" ] && who="source"
+    echo "run.sh: $who exited with status $s: $(tail -n 1 "$dir/$( [ "$i" = "$n" ] && echo source || echo "agent-$((i + 1))").log")" >&2
+  fi
+done
+pids=()
+set -e
+if [ "$monitor_status" != 0 ] || [ "$failed" != 0 ]; then
+  echo "run.sh: the run failed (monitor status $monitor_status); logs in $dir" >&2
+  exit 1
+fi
+
+if [ "$reference" = 1 ]; then
+  "$sim" "${pass[@]}" --csv "$dir/reference.csv" --metrics-json "$dir/reference.json" >"$dir/reference.log"
+  if cmp -s "$dir/trajectory.csv" "$dir/reference.csv"; then
+    echo "run.sh: the distributed trajectory is bit-identical to dsr-sim ($dir/reference.csv)"
+  else
+    echo "run.sh: the distributed trajectory DIFFERS from dsr-sim: $(cmp "$dir/trajectory.csv" "$dir/reference.csv" | head -1)" >&2
+    exit 1
+  fi
+fi
+echo "run.sh: results in $dir (trajectory.csv, metrics.json, logs)"

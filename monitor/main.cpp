@@ -1,0 +1,27 @@
+// dsr-monitor: records a distributed run and shows it live.
+#include "monitor_node.hpp"
+
+int main(int argc, char** argv) {
+  return dsr::cli::RunMain("dsr-monitor", [&] {
+    namespace po = dsr::cli::po;
+    dsr::cli::CommandLine cli("dsr-monitor", "records and shows a distributed DSR consensus run");
+    // clang-format off
+    cli.own().add_options()
+      ("csv", po::value<std::string>(), "write the trajectory CSV (same contract as dsr-sim)")
+      ("metrics-json", po::value<std::string>(), "write the metrics JSON (dsr-sim's keys plus steps_per_s, ready_s)")
+      ("quiet", po::bool_switch(), "no live readout")
+      ("launch-time", po::value<double>(), "wall-clock launch time [s since the epoch], for ready_s");
+    // clang-format on
+    if (!cli.Parse(argc, argv)) return 0;
+    const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
+    dsr::MonitorOutputs outputs;
+    if (cli.has("csv")) outputs.csv = cli.get<std::string>("csv");
+    if (cli.has("metrics-json")) outputs.metrics_json = cli.get<std::string>("metrics-json");
+    outputs.quiet = cli.get<bool>("quiet");
+    if (cli.has("launch-time")) outputs.launch_time = cli.get<double>("launch-time");
+    dsr::node::InstallStopHandlers();
+    dsr::MonitorNode monitor(scenario, dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2),
+                             outputs);
+    return monitor.Run();
+  });
+}

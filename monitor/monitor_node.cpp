@@ -1,0 +1,212 @@
+#include "monitor_node.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "dsr/core/metrics.hpp"
+#include "dsr/core/number_format.hpp"
+
+namespace dsr {
+
+MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& options,
+                         MonitorOutputs outputs)
+    : scenario_(scenario),
+      options_(options),
+      outputs_(std::move(outputs)),
+      start_wall_(node::WallSeconds()),
+      participant_(options.dds, "dsr-monitor"),
+      control_(participant_, dds::Role::kMonitor, 0, scenario.Fingerprint(), false) {
+  const auto rows = static_cast<size_t>(scenario.steps + 1);
+  const auto n = static_cast<size_t>(scenario.graph.size());
+  trajectory_.dt = scenario.dt;
+  trajectory_.zs.assign(rows, 0.0);
+  trajectory_.z.assign(rows, std::vector<double>(n, 0.0));
+  next_step_.assign(n + 1, 0);
+  reader_ = std::make_unique<dds::Reader<dsr_msgs::RecordPubSubType>>(
+      participant_, "record", dds::RecordReaderQos(scenario.graph.size() + 1),
+      [this](const dsr_msgs::Record& r) { OnRecord(r); });
+}
+
+MonitorNode::~MonitorNode() { reader_.reset(); }
+
+void MonitorNode::OnRecord(const dsr_msgs::Record& r) {
+  if (r.run_id() != participant_.run_hash()) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  last_record_ = node::Clock::now();
+  const auto column = static_cast<size_t>(r.agent());
+  const std::string who = column == 0 ? "the source" : "agent " + std::to_string(column);
+  if (column >= next_step_.size()) {
+    if (problem_.empty()) problem_ = "monitor: record from unknown agent " + std::to_string(column);
+    return;
+  }
+  std::int64_t& next = next_step_[column];
+  if (r.first_step() < next) {
+    ++duplicates_;
+    return;
+  }
+  const std::int64_t last = r.first_step() + static_cast<std::int64_t>(r.values().size()) - 1;
+  if (r.first_step() > next || last > scenario_.steps) {
+    if (problem_.empty())
+      problem_ = "monitor: lost the record of " + who + " for steps " + std::to_string(next) +
+                 ".." + std::to_string(r.first_step() - 1);
+    return;
+  }
+  for (size_t m = 0; m < r.values().size(); ++m) {
+    const auto k = static_cast<size_t>(r.first_step()) + m;
+    if (column == 0)
+      trajectory_.zs[k] = r.values()[m];
+    else
+      trajectory_.z[k][column - 1] = r.values()[m];
+  }
+  next = last + 1;
+}
+
+std::int64_t MonitorNode::CompleteThroughLocked() const {
+  return *std::min_element(next_step_.begin(), next_step_.end()) - 1;
+}
+
+std::string MonitorNode::LaggardLocked() const {
+  const auto slowest = std::min_element(next_step_.begin(), next_step_.end());
+  const auto column = slowest - next_step_.begin();
+  return (column == 0 ? std::string("the source") : "agent " + std::to_string(column)) +
+         " after step " + std::to_string(*slowest - 1);
+}
+
+void MonitorNode::Readout(bool final_line) {
+  if (outputs_.quiet) return;
+  std::int64_t k;
+  std::vector<double> z;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    k = std::max<std::int64_t>(CompleteThroughLocked(), 0);
+    z = trajectory_.z[static_cast<size_t>(k)];
+  }
+  const auto now = node::Clock::now();
+  const double window = std::chrono::duration<double>(now - last_readout_time_).count();
+  const double rate = window > 0 ? static_cast<double>(k - last_readout_step_) / window : 0.0;
+  last_readout_step_ = k;
+  last_readout_time_ = now;
+  double mean = 0.0, lo = z.front(), hi = z.front();
+  for (double zi : z) {
+    mean += zi;
+    lo = std::min(lo, zi);
+    hi = std::max(hi, zi);
+  }
+  mean /= static_cast<double>(z.size());
+  const double zd = scenario_.zd();
+  const bool inside = std::abs(lo - zd) <= 0.02 * std::abs(zd) && std::abs(hi - zd) <= 0.02 * std::abs(zd);
+  const int width = 30;
+  const int filled = static_cast<int>(width * static_cast<double>(k) / static_cast<double>(scenario_.steps));
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "\r[%-*s] step %lld of %lld  %7.0f steps/s  mean Z %.5g  spread %.3g  |mean-Zd| %.3g  %s",
+                width, std::string(static_cast<size_t>(filled), '#').c_str(),
+                static_cast<long long>(k), static_cast<long long>(scenario_.steps), rate, mean, hi - lo,
+                std::abs(mean - zd), inside ? "within 2%   " : "outside 2%  ");
+  std::cout << line << (final_line ? "\n" : "") << std::flush;
+}
+
+int MonitorNode::Finish(double ready_s, double run_s) {
+  const TransitionMetrics m = ComputeMetrics(trajectory_, scenario_.zd());
+  const double steps_per_s = run_s > 0 ? static_cast<double>(scenario_.steps) / run_s : 0.0;
+  if (!outputs_.csv.empty())
+    WriteFileAtomically(outputs_.csv, [&](std::ostream& o) { WriteCsv(trajectory_, o); });
+  if (!outputs_.metrics_json.empty()) {
+    const std::string json = MetricsJson(
+        scenario_.graph.size(), scenario_.gamma_bar, scenario_.gains.gamma, scenario_.gains.beta, m,
+        {{"steps", std::to_string(scenario_.steps)},
+         {"steps_per_s", FormatExact(steps_per_s)},
+         {"ready_s", FormatExact(ready_s)},
+         {"run_s", FormatExact(run_s)},
+         {"complete", "true"},
+         {"duplicate_records", std::to_string(duplicates_)}});
+    WriteFileAtomically(outputs_.metrics_json, [&](std::ostream& o) { o << json; });
+  }
+  std::cout << "monitor: " << scenario_.graph.size() << " agents, " << scenario_.steps
+            << " steps recorded in full; ready " << FormatShort(ready_s) << " s after launch, "
+            << FormatShort(steps_per_s) << " steps/s\n";
+  if (m.settled)
+    std::cout << "monitor: settled at k = " << m.settling_steps << " (T_s = " << FormatShort(m.settling_time)
+              << " s), Delta = " << FormatShort(m.delta) << " (Zd Delta = " << FormatShort(m.delta_zd)
+              << "), Delta* = " << FormatShort(m.delta_star) << "\n";
+  else
+    std::cout << "monitor: not settled within " << scenario_.steps << " steps\n";
+  return 0;
+}
+
+int MonitorNode::Run() {
+  using namespace std::chrono;
+  auto& signal = participant_.signal();
+  const int writers = scenario_.graph.size() + 1;
+  const bool matched = signal.WaitUntil(
+      [&] { return node::StopRequested() || (control_.Matched() && reader_->matched() >= writers); },
+      options_.ready_timeout);
+  if (node::StopRequested()) return 128 + node::StopSignal();
+  if (!matched) {
+    std::cerr << "monitor: start barrier not reached: " << reader_->matched() << " of " << writers
+              << " record writers matched" << (control_.Matched() ? "" : ", no control topics")
+              << std::endl;
+    return 3;
+  }
+  control_.Send(dsr_msgs::READY);
+  if (!signal.WaitUntil([&] { return control_.go() || control_.abort_reason() || node::StopRequested(); },
+                        options_.ready_timeout)) {
+    std::cerr << "monitor: no GO from the source after the start barrier" << std::endl;
+    return 3;
+  }
+  const double launch = outputs_.launch_time.value_or(start_wall_);
+  const double ready_s = node::WallSeconds() - launch;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    go_time_ = last_record_ = last_readout_time_ = node::Clock::now();
+  }
+  auto last_print = node::Clock::now() - seconds(1);
+  while (true) {
+    if (node::StopRequested()) {
+      Readout(true);
+      std::cerr << "monitor: stopped by signal; nothing written" << std::endl;
+      return 128 + node::StopSignal();
+    }
+    if (const auto reason = control_.abort_reason()) {
+      Readout(true);
+      std::cerr << "monitor: run aborted: " << *reason << std::endl;
+      return 3;
+    }
+    bool complete;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!problem_.empty()) {
+        std::cerr << problem_ << std::endl;
+        control_.Send(dsr_msgs::ABORT, CompleteThroughLocked(), problem_);
+        control_.Flush(milliseconds(1000));
+        return 3;
+      }
+      complete = CompleteThroughLocked() >= scenario_.steps;
+      if (!complete && node::Clock::now() - last_record_ > options_.timeout) {
+        const std::string message = "monitor: no record from " + LaggardLocked() + " for " +
+                                    std::to_string(duration_cast<seconds>(options_.timeout).count()) + " s";
+        std::cerr << "\n" << message << std::endl;
+        control_.Send(dsr_msgs::ABORT, CompleteThroughLocked(), message);
+        control_.Flush(milliseconds(1000));
+        return 3;
+      }
+    }
+    if (complete) break;
+    if (node::Clock::now() - last_print > milliseconds(250)) {
+      Readout(false);
+      last_print = node::Clock::now();
+    }
+    signal.WaitUntil([&] { return control_.abort_reason().has_value(); }, milliseconds(20));
+  }
+  const double run_s = duration<double>(node::Clock::now() - go_time_).count();
+  Readout(true);
+  const int status = Finish(ready_s, run_s);
+  control_.Send(dsr_msgs::FINISHED, scenario_.steps);
+  control_.Flush(options_.timeout);
+  return status;
+}
+
+}  // namespace dsr

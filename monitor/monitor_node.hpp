@@ -1,0 +1,55 @@
+#pragma once
+// The monitor process: records every step of every agent and the source, shows a live readout,
+// and writes the same CSV and JSON metrics as dsr-sim.
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dsr/core/scenario.hpp"
+#include "dsr/dds/run_control.hpp"
+#include "dsr/node/common.hpp"
+
+namespace dsr {
+
+struct MonitorOutputs {
+  std::string csv;
+  std::string metrics_json;
+  bool quiet = false;
+  std::optional<double> launch_time;  ///< wall-clock seconds of the launch, for ready_s
+};
+
+class MonitorNode {
+ public:
+  MonitorNode(const Scenario& scenario, const node::NodeOptions& options, MonitorOutputs outputs);
+  ~MonitorNode();
+  int Run();
+
+ private:
+  void OnRecord(const dsr_msgs::Record& r);
+  std::int64_t CompleteThroughLocked() const;  // every column recorded for k <= this
+  std::string LaggardLocked() const;
+  void Readout(bool final_line);
+  int Finish(double ready_s, double run_s);
+
+  const Scenario& scenario_;
+  const node::NodeOptions options_;
+  const MonitorOutputs outputs_;
+  const double start_wall_;
+
+  dds::Participant participant_;
+  dds::RunControl control_;
+  std::unique_ptr<dds::Reader<dsr_msgs::RecordPubSubType>> reader_;
+
+  mutable std::mutex mutex_;
+  Trajectory trajectory_;
+  std::vector<std::int64_t> next_step_;  // per column (0 = source, i = agent i): next expected k
+  std::string problem_;                  // first gap or bad record: the run fails with it
+  long long duplicates_ = 0;
+  node::Clock::time_point go_time_, last_record_;
+  std::int64_t last_readout_step_ = 0;
+  node::Clock::time_point last_readout_time_;
+};
+
+}  // namespace dsr

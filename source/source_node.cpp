@@ -1,0 +1,177 @@
+#include "source_node.hpp"
+
+#include <algorithm>
+#include <iostream>
+
+namespace dsr {
+
+namespace {
+// How far Zs may run ahead of the slowest pinned agent: enough that a pinned agent never waits
+// for the source, small enough that a pinned agent's inbox stays tiny.
+constexpr std::int64_t kLookahead = 8;
+constexpr size_t kRecordBatch = 64;
+constexpr auto kRepublishAfter = std::chrono::milliseconds(20);
+}  // namespace
+
+SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& options)
+    : scenario_(scenario),
+      options_(options),
+      expected_peers_(scenario.graph.size() + (options.expect_monitor ? 1 : 0)),
+      participant_(options.dds, "dsr-source"),
+      control_(participant_, dds::Role::kSource, 0, scenario.Fingerprint(), true) {
+  for (const AgentRow& r : scenario.graph.rows())
+    if (r.source_weight != 0.0) pinned_.push_back(r.id);
+  pinned_progress_.assign(pinned_.size(), -1);
+  writer_ = std::make_unique<dds::Writer<dsr_msgs::SourceValuePubSubType>>(
+      participant_, "source", dds::StreamWriterQos(options.stream));
+  if (options.expect_monitor)
+    record_writer_ = std::make_unique<dds::Writer<dsr_msgs::RecordPubSubType>>(
+        participant_, "record", dds::RecordWriterQos());
+  for (int id : pinned_)
+    pinned_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
+        participant_, "state/" + std::to_string(id), dds::StreamReaderQos(options.stream),
+        [this](const dsr_msgs::AgentState& s) { OnPinnedState(s); }));
+  sample_.run_id(participant_.run_hash());
+  record_.run_id(participant_.run_hash());
+  record_.agent(0);
+}
+
+SourceNode::~SourceNode() { pinned_readers_.clear(); }
+
+bool SourceNode::BarrierMatched() const {
+  if (writer_->matched() < static_cast<int>(pinned_.size())) return false;
+  if (record_writer_ && record_writer_->matched() < 1) return false;
+  for (const auto& reader : pinned_readers_)
+    if (reader->matched() < 1) return false;
+  return true;
+}
+
+std::vector<std::string> SourceNode::NotReady() const {
+  const auto peers = control_.peers();
+  std::vector<std::string> missing;
+  auto check = [&](const std::string& name) {
+    const auto found = peers.find(name);
+    if (found == peers.end() || !found->second.ready) missing.push_back(name);
+  };
+  for (const AgentRow& r : scenario_.graph.rows()) check("agent " + std::to_string(r.id));
+  if (options_.expect_monitor) check("monitor");
+  return missing;
+}
+
+std::vector<std::string> SourceNode::NotFinished() const {
+  const auto peers = control_.peers();
+  std::vector<std::string> missing;
+  auto check = [&](const std::string& name) {
+    const auto found = peers.find(name);
+    if (found == peers.end() || !found->second.finished) missing.push_back(name);
+  };
+  for (const AgentRow& r : scenario_.graph.rows()) check("agent " + std::to_string(r.id));
+  if (options_.expect_monitor) check("monitor");
+  return missing;
+}
+
+void SourceNode::OnPinnedState(const dsr_msgs::AgentState& s) {
+  if (s.run_id() != participant_.run_hash()) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (size_t i = 0; i < pinned_.size(); ++i)
+    if (pinned_[i] == static_cast<int>(s.agent()))
+      pinned_progress_[i] = std::max(pinned_progress_[i], s.step());
+  PublishAheadLocked();
+}
+
+void SourceNode::PublishLocked(std::int64_t k) {
+  sample_.step(k);
+  sample_.zs(scenario_.profile.At(k, scenario_.dt));
+  writer_->Write(sample_);
+}
+
+void SourceNode::PublishAheadLocked() {
+  if (!started_) return;
+  const std::int64_t slowest = *std::min_element(pinned_progress_.begin(), pinned_progress_.end());
+  const std::int64_t target = std::min<std::int64_t>(scenario_.steps, std::max<std::int64_t>(slowest, 0) + kLookahead);
+  while (published_ < target) {
+    PublishLocked(++published_);
+    last_progress_ = node::Clock::now();
+    if (!record_writer_) continue;
+    if (record_.values().empty()) record_.first_step(published_);
+    record_.values().push_back(sample_.zs());
+    if (record_.values().size() == kRecordBatch || published_ == scenario_.steps) {
+      record_writer_->Write(record_);
+      record_.values().clear();
+    }
+  }
+}
+
+int SourceNode::Abort(const std::string& message) {
+  std::cerr << "source: " << message << std::endl;
+  control_.Send(dsr_msgs::ABORT, published_, message);
+  control_.Flush(std::chrono::milliseconds(1000));
+  return 3;
+}
+
+namespace {
+std::string Join(const std::vector<std::string>& names) {
+  std::string out;
+  for (size_t i = 0; i < names.size() && i < 12; ++i) out += (i ? ", " : "") + names[i];
+  if (names.size() > 12) out += ", ... (" + std::to_string(names.size()) + " in all)";
+  return out;
+}
+}  // namespace
+
+int SourceNode::Run() {
+  using namespace std::chrono;
+  auto& signal = participant_.signal();
+  // Everyone READY (each has matched all its endpoints) and our own endpoints matched.
+  const bool ready = signal.WaitUntil(
+      [&] {
+        return node::StopRequested() || control_.abort_reason() ||
+               (BarrierMatched() && NotReady().empty());
+      },
+      options_.ready_timeout);
+  if (node::StopRequested()) return 128 + node::StopSignal();
+  if (const auto reason = control_.abort_reason()) return Abort(*reason);
+  if (!ready) {
+    const auto missing = NotReady();
+    return Abort("start barrier not reached after " +
+                 std::to_string(duration_cast<seconds>(options_.ready_timeout).count()) +
+                 " s: not ready: " + (missing.empty() ? "the source's own readers" : Join(missing)));
+  }
+  control_.Send(dsr_msgs::GO);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    started_ = true;
+    last_progress_ = node::Clock::now();
+    PublishAheadLocked();
+  }
+  auto last_republish = node::Clock::now();
+  while (true) {
+    if (node::StopRequested()) return 128 + node::StopSignal();
+    if (const auto reason = control_.abort_reason()) return Abort(*reason);
+    if (NotFinished().empty()) break;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const auto now = node::Clock::now();
+      // A pinned agent may have lost a value: send the window again.
+      if (now - last_progress_ > kRepublishAfter && now - last_republish > kRepublishAfter) {
+        const std::int64_t slowest =
+            *std::min_element(pinned_progress_.begin(), pinned_progress_.end());
+        for (std::int64_t k = std::max<std::int64_t>(slowest, 0); k <= published_; ++k)
+          PublishLocked(k);
+        last_republish = now;
+      }
+      if (now - last_progress_ > options_.timeout + options_.timeout && published_ < scenario_.steps)
+        return Abort("no progress of the pinned agents past step " +
+                     std::to_string(*std::min_element(pinned_progress_.begin(), pinned_progress_.end())) +
+                     " for " + std::to_string(2 * duration_cast<seconds>(options_.timeout).count()) + " s");
+      if (published_ >= scenario_.steps && now - last_progress_ > options_.timeout * 4)
+        return Abort("not finished after the last step: " + Join(NotFinished()));
+    }
+    signal.WaitUntil([&] { return control_.abort_reason().has_value() || NotFinished().empty(); },
+                     milliseconds(10));
+  }
+  control_.Send(dsr_msgs::SHUTDOWN);
+  control_.Flush(options_.timeout);
+  return 0;
+}
+
+}  // namespace dsr

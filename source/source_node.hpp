@@ -1,0 +1,49 @@
+#pragma once
+// The source process: publishes Zs[k] step by step with the network, and coordinates the run
+// (start barrier, fingerprints, end, abort).
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "dsr/core/scenario.hpp"
+#include "dsr/dds/run_control.hpp"
+#include "dsr/node/common.hpp"
+
+namespace dsr {
+
+class SourceNode {
+ public:
+  SourceNode(const Scenario& scenario, const node::NodeOptions& options);
+  ~SourceNode();
+  int Run();
+
+ private:
+  void OnPinnedState(const dsr_msgs::AgentState& s);
+  void PublishAheadLocked();
+  void PublishLocked(std::int64_t k);
+  bool BarrierMatched() const;
+  std::vector<std::string> NotReady() const;
+  std::vector<std::string> NotFinished() const;
+  int Abort(const std::string& message);
+
+  const Scenario& scenario_;
+  const node::NodeOptions options_;
+  std::vector<int> pinned_;  // agents with B_i != 0
+  int expected_peers_;
+
+  dds::Participant participant_;
+  dds::RunControl control_;
+  std::unique_ptr<dds::Writer<dsr_msgs::SourceValuePubSubType>> writer_;
+  std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> record_writer_;
+  std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> pinned_readers_;
+
+  std::mutex mutex_;
+  bool started_ = false;
+  std::vector<std::int64_t> pinned_progress_;  // latest step seen from each pinned agent
+  std::int64_t published_ = -1;                // highest k whose Zs[k] went out
+  dsr_msgs::SourceValue sample_;
+  dsr_msgs::Record record_;
+  node::Clock::time_point last_progress_;
+};
+
+}  // namespace dsr

@@ -1,0 +1,30 @@
+# Unit tests: the core library (dsr_unit_tests) and dsr-sim's command line (dsr_cli_tests).
+# Both are fast and deterministic, link no DDS, and carry the ctest label `unit`.
+
+add_executable(dsr_unit_tests
+  bad_graphs.cpp
+  dsr_law_test.cpp
+  graph_test.cpp
+  laplacian_test.cpp
+  metrics_test.cpp
+  profile_test.cpp
+  reference.cpp
+  scenario_test.cpp
+  temp_dir.cpp
+  trajectory_test.cpp
+  tuning_test.cpp)
+target_link_libraries(dsr_unit_tests PRIVATE dsr::core GTest::gtest_main dsr_warnings)
+gtest_discover_tests(dsr_unit_tests DISCOVERY_MODE PRE_TEST
+                     PROPERTIES LABELS unit TIMEOUT 120)
+
+# Runs the dsr-sim binary as a child process and checks its exit status, stderr and outputs.
+add_executable(dsr_cli_tests
+  bad_graphs.cpp
+  child_process.cpp
+  cli_test.cpp
+  temp_dir.cpp)
+target_link_libraries(dsr_cli_tests PRIVATE GTest::gtest_main dsr_warnings)
+target_compile_definitions(dsr_cli_tests PRIVATE DSR_SIM_PATH="$<TARGET_FILE:dsr-sim>")
+add_dependencies(dsr_cli_tests dsr-sim)
+gtest_discover_tests(dsr_cli_tests DISCOVERY_MODE PRE_TEST
+                     PROPERTIES LABELS unit TIMEOUT 120)

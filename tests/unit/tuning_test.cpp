@@ -1,0 +1,91 @@
+// The spectral radius of the DSR recursion against simulated decay, and the best beta.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "dsr/core/laplacian.hpp"
+#include "dsr/core/tuning.hpp"
+#include "reference.hpp"
+
+namespace dsr::test {
+namespace {
+
+struct DecayCase {
+  double beta;
+  long long from, to;  ///< the window of the measurement: radius^to stays far above rounding
+};
+
+// The error envelope: the largest ||Z[k] - Zd 1|| over [from, from + width). With beta = 0.95 the
+// dominant roots are complex (a period of about 130 steps), so single norms oscillate.
+constexpr long long kEnvelopeWidth = 150;
+
+double Envelope(const Trajectory& t, long long from, double zd) {
+  double largest = 0.0;
+  for (long long k = from; k < from + kEnvelopeWidth; ++k)
+    largest = std::max(largest, ErrorNorm(t.z[static_cast<size_t>(k)], zd));
+  return largest;
+}
+
+class SpectralDecayTest : public ::testing::TestWithParam<DecayCase> {};
+
+TEST_P(SpectralDecayTest, SimulatedRateMatchesSpectralRadius) {
+  const DecayCase c = GetParam();
+  const double zd = 0.02;
+  const Graph g = Graph::Grid(5, 5);
+  const Scenario s =
+      MakeScenarioAtFraction(g, 0.5, c.beta, SourceProfile::Step(zd), c.to + kEnvelopeWidth);
+  const double radius = DsrSpectralRadius(Eigenvalues(PinnedLaplacian(g)), s.gains.gamma, c.beta);
+  const Trajectory t = Simulate(s);
+  const double early = Envelope(t, c.from, zd), late = Envelope(t, c.to, zd);
+  ASSERT_GT(late, 1e-6 * zd) << "window too late: rounding noise would dominate";
+  ASSERT_LT(late, 0.1 * early) << "window too short to measure a rate";
+  const double rate = std::pow(late / early, 1.0 / static_cast<double>(c.to - c.from));
+  EXPECT_NEAR(rate, radius, 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(GridAtHalfGammaBar, SpectralDecayTest,
+                         ::testing::Values(DecayCase{0.0, 1500, 2500}, DecayCase{0.5, 1500, 2500},
+                                           DecayCase{0.95, 300, 700}),
+                         [](const ::testing::TestParamInfo<DecayCase>& info) {
+                           return "Beta" + std::to_string(std::lround(info.param.beta * 100));
+                         });
+
+TEST(BestBeta, GridAtThePapersGamma) {
+  const auto eigenvalues = Eigenvalues(PinnedLaplacian(Graph::Grid(5, 5)));
+  const double gamma = 0.1382;
+  const BetaTuning best = BestBeta(eigenvalues, gamma);
+  EXPECT_NEAR(best.beta, 0.8975, 0.002);
+  EXPECT_DOUBLE_EQ(best.radius, DsrSpectralRadius(eigenvalues, gamma, best.beta));
+  EXPECT_LT(best.radius, DsrSpectralRadius(eigenvalues, gamma, 0.95));
+  EXPECT_LT(best.radius, DsrSpectralRadius(eigenvalues, gamma, 0.0));
+  for (double offset : {-0.01, 0.01})
+    EXPECT_LT(best.radius, DsrSpectralRadius(eigenvalues, gamma, best.beta + offset));
+}
+
+TEST(SpectralRadius, SingleModeByHand) {
+  // One eigenvalue 2, gamma 0.25: mu = 0.5. beta = 0: the root 1 - mu. beta = 1: the roots of
+  // z^2 - z + 0.5, |z| = sqrt(0.5).
+  EXPECT_DOUBLE_EQ(DsrSpectralRadius({{2.0, 0.0}}, 0.25, 0.0), 0.5);
+  EXPECT_DOUBLE_EQ(DsrSpectralRadius({{2.0, 0.0}}, 0.25, 1.0), std::sqrt(0.5));
+  // Complex lambda = 1 + i, gamma = 0.5, beta = 0: |1 - 0.5 - 0.5 i| = sqrt(0.5).
+  EXPECT_DOUBLE_EQ(DsrSpectralRadius({{1.0, 1.0}}, 0.5, 0.0), std::sqrt(0.5));
+}
+
+TEST(PredictedSettlingSteps, CeilOfLogRatio) {
+  EXPECT_EQ(PredictedSettlingSteps(0.5), 6);  // 0.5^6 = 0.0156 <= 0.02 < 0.5^5
+  EXPECT_EQ(PredictedSettlingSteps(0.9, 0.1), 22);
+  EXPECT_FALSE(PredictedSettlingSteps(1.0).has_value());
+  EXPECT_FALSE(PredictedSettlingSteps(1.5).has_value());
+}
+
+TEST(HeavyBallGains, RealSpectrumOnlyAndTextbookFormula) {
+  const auto gains = HeavyBallGains({{1.0, 0.0}, {4.0, 0.0}, {9.0, 0.0}});
+  ASSERT_TRUE(gains.has_value());
+  EXPECT_DOUBLE_EQ(gains->gamma, 4.0 / 16.0);  // 4 / (sqrt 9 + sqrt 1)^2
+  EXPECT_DOUBLE_EQ(gains->beta, 0.25);        // ((3 - 1) / (3 + 1))^2
+  EXPECT_FALSE(HeavyBallGains(Eigenvalues(PinnedLaplacian(CycleGraph()))).has_value());
+}
+
+}  // namespace
+}  // namespace dsr::test
