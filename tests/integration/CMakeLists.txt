@@ -1,0 +1,20 @@
+# Multi-process tests over loopback: the real programs, compared with dsr-sim.
+add_executable(dsr_integration_tests distributed_test.cpp processes.cpp)
+target_link_libraries(dsr_integration_tests PRIVATE GTest::gtest_main dsr_warnings)
+target_compile_definitions(dsr_integration_tests PRIVATE
+  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
+  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
+  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
+  DSR_SIM="$<TARGET_FILE:dsr-sim>"
+  DSR_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+add_dependencies(dsr_integration_tests dsr-agent dsr-source dsr-monitor dsr-sim)
+# Serial: each test runs up to 27 processes on this 2-core machine, and checks /dev/shm.
+gtest_discover_tests(dsr_integration_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes)
+
+# The strongest loopback check: a fresh network namespace holding only `lo`.
+add_test(NAME integration.netns_loopback_only
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/in_netns.sh $<TARGET_FILE:dsr_integration_tests>
+          --gtest_filter=DistributedRun.RunsInANetworkNamespaceWithOnlyLoopback)
+set_tests_properties(integration.netns_loopback_only PROPERTIES
+  LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes SKIP_RETURN_CODE 77)

@@ -1,0 +1,177 @@
+// The distributed run against the reference: real processes over loopback, each test with its
+// own DDS domain and run id. The monitor's CSV must equal dsr-sim's byte for byte.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "processes.hpp"
+
+namespace dsr::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunResult {
+  std::string csv, reference_csv, metrics_json;
+  bool ended_in_time = false;
+  std::vector<Child> children;
+  std::vector<SocketReport> sockets;  // one per child: everything seen while all were alive
+  int scans = 0;
+};
+
+class DistributedRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    static int counter = 0;
+    ++counter;
+    dir_ = fs::temp_directory_path() / ("dsr-it-" + std::to_string(getpid()) + "-" + std::to_string(counter));
+    fs::create_directories(dir_);
+    // A domain and run id of this test alone: concurrent runs never see each other.
+    domain_ = 1 + static_cast<int>((static_cast<unsigned>(getpid()) * 7u + static_cast<unsigned>(counter)) % 200u);
+    run_id_ = "it-" + std::to_string(getpid()) + "-" + std::to_string(counter);
+    shm_before_ = SharedMemoryEntries();
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+    else std::cerr << "logs kept in " << dir_ << "\n";
+  }
+
+  std::string Path(const std::string& file) const { return (dir_ / file).string(); }
+
+  // Runs n agents, the source and the monitor with `scenario` options, and dsr-sim alongside.
+  RunResult Run(int agents, const std::vector<std::string>& scenario, bool inspect_sockets = false) {
+    std::vector<std::string> common = scenario;
+    common.insert(common.end(), {"--domain", std::to_string(domain_), "--run-id", run_id_});
+    ProcessGroup group;
+    for (int id = 1; id <= agents; ++id) {
+      std::vector<std::string> argv{DSR_AGENT, "--id", std::to_string(id)};
+      argv.insert(argv.end(), common.begin(), common.end());
+      group.Spawn("agent " + std::to_string(id), argv, Path("agent-" + std::to_string(id) + ".log"));
+    }
+    std::vector<std::string> source{DSR_SOURCE};
+    source.insert(source.end(), common.begin(), common.end());
+    group.Spawn("source", source, Path("source.log"));
+    std::vector<std::string> monitor{DSR_MONITOR, "--quiet", "--csv", Path("run.csv"), "--metrics-json",
+                                     Path("run.json")};
+    monitor.insert(monitor.end(), common.begin(), common.end());
+    group.Spawn("monitor", monitor, Path("monitor.log"));
+    std::vector<std::string> sim{DSR_SIM, "--csv", Path("reference.csv")};
+    sim.insert(sim.end(), scenario.begin(), scenario.end());
+
+    RunResult result;
+    result.ended_in_time = group.WaitAll(std::chrono::seconds(120), [&] {
+      if (!inspect_sockets) return;
+      // Accumulate every address seen over the run: processes open sockets at different times.
+      result.sockets.resize(group.children().size());
+      for (size_t i = 0; i < group.children().size(); ++i) {
+        const SocketReport now = InspectSockets(group.children()[i].pid);
+        SocketReport& all = result.sockets[i];
+        all.sockets = std::max(all.sockets, now.sockets);
+        using List = std::vector<std::string> SocketReport::*;
+        for (List list : {&SocketReport::local_addresses, &SocketReport::remote_addresses,
+                          &SocketReport::multicast_groups})
+          (all.*list).insert((all.*list).end(), (now.*list).begin(), (now.*list).end());
+      }
+      ++result.scans;
+    });
+    result.children = group.children();
+    ProcessGroup reference;
+    reference.Spawn("dsr-sim", sim, Path("sim.log"));
+    EXPECT_TRUE(reference.WaitAll(std::chrono::seconds(60)));
+    EXPECT_EQ(reference.at("dsr-sim").status, 0) << ReadFile(Path("sim.log"));
+    result.csv = ReadFile(Path("run.csv"));
+    result.reference_csv = ReadFile(Path("reference.csv"));
+    result.metrics_json = ReadFile(Path("run.json"));
+    return result;
+  }
+
+  void ExpectCleanRun(const RunResult& r) {
+    EXPECT_TRUE(r.ended_in_time) << "some process had to be killed";
+    for (const Child& c : r.children)
+      EXPECT_EQ(c.status, 0) << c.name << " exited with " << c.status << ":\n" << ReadFile(c.log);
+    ASSERT_FALSE(r.csv.empty()) << "the monitor wrote no CSV";
+    EXPECT_TRUE(r.csv == r.reference_csv) << "the distributed CSV differs from dsr-sim's";
+    EXPECT_EQ(SharedMemoryEntries(), shm_before_) << "/dev/shm entries left behind";
+  }
+
+  fs::path dir_;
+  int domain_ = 0;
+  std::string run_id_;
+  std::vector<std::string> shm_before_;
+};
+
+size_t DataRows(const std::string& csv) {
+  return static_cast<size_t>(std::count(csv.begin(), csv.end(), '\n')) - 1;
+}
+
+TEST_F(DistributedRun, StandardLawOnThePaperGridIsBitIdenticalOverItsWholeSettling) {
+  const RunResult r = Run(25, {"--graph", "grid:5x5", "--beta", "0", "--steps", "1400"});
+  ExpectCleanRun(r);
+  EXPECT_EQ(DataRows(r.csv), 1401u);
+  EXPECT_NE(r.metrics_json.find("\"settling_steps\": 1366"), std::string::npos) << r.metrics_json;
+}
+
+TEST_F(DistributedRun, DsrOnThePaperGridIsBitIdentical) {
+  const RunResult r = Run(25, {"--graph", "grid:5x5", "--beta", "0.95", "--steps", "600"});
+  ExpectCleanRun(r);
+  EXPECT_EQ(DataRows(r.csv), 601u);
+  for (const char* key : {"\"steps_per_s\"", "\"ready_s\"", "\"delta_star\""})
+    EXPECT_NE(r.metrics_json.find(key), std::string::npos) << key;
+}
+
+TEST_F(DistributedRun, DirectedWeightedGraphWithComplexEigenvaluesIsBitIdentical) {
+  const RunResult r = Run(6, {"--graph", DSR_TEST_DATA "/directed6.txt", "--steps", "500",
+                              "--profile", "ramp", "--ramp-time", "0.1"});
+  ExpectCleanRun(r);
+  EXPECT_EQ(DataRows(r.csv), 501u);
+}
+
+TEST_F(DistributedRun, ReliableStreamsGiveTheSameBits) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--reliable"});
+  ExpectCleanRun(r);
+}
+
+// No socket of any process is bound to, or connected to, anything but loopback, and no
+// process joins a multicast group.
+TEST_F(DistributedRun, EverySocketStaysOnLoopback) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "3000"}, true);
+  ExpectCleanRun(r);
+  ASSERT_GT(r.scans, 0) << "the run ended before its sockets could be inspected";
+  ASSERT_EQ(r.sockets.size(), r.children.size());
+  for (size_t i = 0; i < r.sockets.size(); ++i) {
+    const SocketReport& s = r.sockets[i];
+    const std::string& who = r.children[i].name;
+    EXPECT_GT(s.sockets, 0) << who << " has no UDP socket: the default should use UDPv4 on 127.0.0.1";
+    for (const std::string& a : s.local_addresses) EXPECT_EQ(a, "127.0.0.1") << who << " binds " << a;
+    for (const std::string& a : s.remote_addresses)
+      EXPECT_TRUE(a == "0.0.0.0" || a == "127.0.0.1") << who << " talks to " << a;
+    EXPECT_TRUE(s.multicast_groups.empty()) << who << " joined " << s.multicast_groups.front();
+  }
+}
+
+// Run by ctest inside a fresh network namespace where only `lo` exists (see CMakeLists.txt).
+TEST_F(DistributedRun, RunsInANetworkNamespaceWithOnlyLoopback) {
+  if (!std::getenv("DSR_IN_NETNS")) GTEST_SKIP() << "run by ctest under unshare --net";
+  std::vector<std::string> interfaces;  // /proc/net/dev is this namespace's; /sys may not be
+  std::istringstream dev(ReadFile("/proc/net/dev"));
+  std::string line;
+  while (std::getline(dev, line)) {
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    const size_t start = line.find_first_not_of(' ');
+    interfaces.push_back(line.substr(start, colon - start));
+  }
+  ASSERT_EQ(interfaces, std::vector<std::string>{"lo"});
+  const RunResult r = Run(25, {"--graph", "grid:5x5", "--steps", "500"});
+  ExpectCleanRun(r);
+}
+
+}  // namespace
+}  // namespace dsr::test

@@ -1,0 +1,170 @@
+#include "processes.hpp"
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+extern char** environ;
+
+namespace dsr::test {
+
+ProcessGroup::~ProcessGroup() {
+  for (Child& c : children_)
+    if (c.running()) kill(c.pid, SIGKILL);
+  Reap(true);
+}
+
+Child& ProcessGroup::Spawn(const std::string& name, const std::vector<std::string>& argv,
+                           const std::string& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  const int error = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (error != 0) throw std::runtime_error("cannot spawn " + argv[0]);
+  children_.push_back(Child{name, pid, log, -1});
+  return children_.back();
+}
+
+bool ProcessGroup::Reap(bool block) {
+  bool any = false;
+  for (Child& c : children_) {
+    if (!c.running()) continue;
+    int status = 0;
+    const pid_t r = waitpid(c.pid, &status, block ? 0 : WNOHANG);
+    if (r == c.pid) {
+      c.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      any = true;
+    }
+  }
+  return any;
+}
+
+bool ProcessGroup::WaitAll(std::chrono::milliseconds timeout, const std::function<void()>& while_running) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  auto all_ended = [&] {
+    return std::none_of(children_.begin(), children_.end(), [](const Child& c) { return c.running(); });
+  };
+  while (!all_ended() && std::chrono::steady_clock::now() < deadline) {
+    Reap(false);
+    const bool all_alive =
+        std::all_of(children_.begin(), children_.end(), [](const Child& c) { return c.running(); });
+    if (all_alive && while_running) while_running();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));  // polling interval, not a sync
+  }
+  if (all_ended()) return true;
+  for (Child& c : children_)
+    if (c.running()) kill(c.pid, SIGTERM);
+  const auto kill_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (!all_ended() && std::chrono::steady_clock::now() < kill_deadline) {
+    Reap(false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  for (Child& c : children_)
+    if (c.running()) kill(c.pid, SIGKILL);
+  Reap(true);
+  return false;
+}
+
+const Child& ProcessGroup::at(const std::string& name) const {
+  for (const Child& c : children_)
+    if (c.name == name) return c;
+  throw std::out_of_range("no child " + name);
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> SharedMemoryEntries() {
+  std::vector<std::string> entries;
+  if (DIR* dir = opendir("/dev/shm")) {
+    while (dirent* e = readdir(dir))
+      if (e->d_name[0] != '.') entries.emplace_back(e->d_name);
+    closedir(dir);
+  }
+  std::sort(entries.begin(), entries.end());
+  return entries;
+}
+
+namespace {
+
+// "0100007F:1CE9" -> "127.0.0.1" (the kernel prints the address in host byte order, little endian)
+std::string Ipv4FromProc(const std::string& hex) {
+  const unsigned long value = std::stoul(hex.substr(0, 8), nullptr, 16);
+  std::ostringstream out;
+  out << (value & 0xff) << '.' << ((value >> 8) & 0xff) << '.' << ((value >> 16) & 0xff) << '.'
+      << ((value >> 24) & 0xff);
+  return out.str();
+}
+
+std::set<std::string> SocketInodes(pid_t pid) {
+  std::set<std::string> inodes;
+  const std::string fd_dir = "/proc/" + std::to_string(pid) + "/fd";
+  if (DIR* dir = opendir(fd_dir.c_str())) {
+    while (dirent* e = readdir(dir)) {
+      char target[256];
+      const ssize_t len = readlink((fd_dir + "/" + e->d_name).c_str(), target, sizeof target - 1);
+      if (len <= 0) continue;
+      target[len] = 0;
+      const std::string t = target;
+      if (t.rfind("socket:[", 0) == 0) inodes.insert(t.substr(8, t.size() - 9));
+    }
+    closedir(dir);
+  }
+  return inodes;
+}
+
+}  // namespace
+
+SocketReport InspectSockets(pid_t pid) {
+  SocketReport report;
+  const std::set<std::string> inodes = SocketInodes(pid);
+  const std::string net = "/proc/" + std::to_string(pid) + "/net/";
+  for (const char* table : {"udp", "tcp", "udp6", "tcp6", "raw"}) {
+    std::ifstream in(net + table);
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      std::istringstream f(line);
+      std::string slot, local, remote, state, queues, timer, retr, uid, timeout, inode;
+      f >> slot >> local >> remote >> state >> queues >> timer >> retr >> uid >> timeout >> inode;
+      if (!inodes.count(inode)) continue;
+      ++report.sockets;
+      const bool v6 = std::string(table).find('6') != std::string::npos;
+      report.local_addresses.push_back(v6 ? "ipv6:" + local : Ipv4FromProc(local));
+      report.remote_addresses.push_back(v6 ? "ipv6:" + remote : Ipv4FromProc(remote));
+    }
+  }
+  std::ifstream igmp(net + "igmp");  // group lines start with a tab; interface lines do not
+  std::string line;
+  while (std::getline(igmp, line)) {
+    if (line.empty() || line[0] != '\t') continue;
+    std::istringstream f(line);
+    std::string group;
+    f >> group;
+    if (group != "010000E0") report.multicast_groups.push_back(Ipv4FromProc(group));
+  }
+  return report;
+}
+
+}  // namespace dsr::test

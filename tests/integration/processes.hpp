@@ -1,0 +1,51 @@
+#pragma once
+// Child processes for multi-process tests: posix_spawn (no fork in a threaded test binary),
+// output to files (a full pipe would deadlock), every wait bounded, cleanup by PID only.
+#include <sys/types.h>
+
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace dsr::test {
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  std::string log;  // stdout and stderr
+  int status = -1;  // exit status once ended; 128+signal if killed
+  bool running() const { return pid > 0 && status < 0; }
+};
+
+class ProcessGroup {
+ public:
+  ~ProcessGroup();  // SIGKILLs whatever is still running
+  Child& Spawn(const std::string& name, const std::vector<std::string>& argv, const std::string& log);
+  /// Reaps children until all have ended or `timeout` passes; `while_running` is called on every
+  /// poll while all children are alive. Then SIGTERM, and SIGKILL 3 s later, for the rest.
+  /// Returns true if every child ended by itself in time.
+  bool WaitAll(std::chrono::milliseconds timeout, const std::function<void()>& while_running = {});
+  std::vector<Child>& children() { return children_; }
+  const Child& at(const std::string& name) const;
+
+ private:
+  bool Reap(bool block);
+  std::vector<Child> children_;
+};
+
+std::string ReadFile(const std::string& path);
+/// Entries of /dev/shm.
+std::vector<std::string> SharedMemoryEntries();
+
+/// Local and remote IPv4 addresses ("a.b.c.d") of every inet socket the process holds,
+/// and the multicast groups joined in its network namespace.
+struct SocketReport {
+  std::vector<std::string> local_addresses;
+  std::vector<std::string> remote_addresses;
+  std::vector<std::string> multicast_groups;  // besides 224.0.0.1, which every interface joins
+  int sockets = 0;
+};
+SocketReport InspectSockets(pid_t pid);
+
+}  // namespace dsr::test
