@@ -37,6 +37,12 @@ const std::vector<BadGraphCase>& BadGraphCases() {
   return cases;
 }
 
+void PrintTo(const BadGraphCase& c, std::ostream* out) { *out << c.name; }
+
+std::string BadGraphCaseName(const ::testing::TestParamInfo<BadGraphCase>& param) {
+  return param.param.name;
+}
+
 std::string ExpectedMessage(const BadGraphCase& c, const std::string& file) {
   return file + (c.line > 0 ? ":" + std::to_string(c.line) : std::string()) + ": " + c.message;
 }

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstring>
 #include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,8 @@ std::vector<LawCase> LawCases() {
   };
 }
 
-std::string LawCaseName(const ::testing::TestParamInfo<LawCase>& info) { return info.param.name; }
+void PrintTo(const LawCase& c, std::ostream* out) { *out << c.name; }
+std::string LawCaseName(const ::testing::TestParamInfo<LawCase>& param) { return param.param.name; }
 
 class LawTest : public ::testing::TestWithParam<LawCase> {
  protected:

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -29,9 +30,7 @@ TEST_P(BadGraphTest, ParseThrowsNamingFileAndLine) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Parser, BadGraphTest, ::testing::ValuesIn(BadGraphCases()),
-                         [](const ::testing::TestParamInfo<BadGraphCase>& info) {
-                           return info.param.name;
-                         });
+                         BadGraphCaseName);
 
 TEST(GraphParse, FileFeatures) {
   const Graph g = Graph::Parse(
@@ -131,9 +130,10 @@ TEST(GraphDot, ContainsEveryEdge) {
                                                           "dot.graph")}) {
     const std::string dot = g.ToDot();
     EXPECT_EQ(dot.rfind("digraph dsr {", 0), 0u);
-    size_t arrows = 0;
-    for (size_t at = dot.find(" -> "); at != std::string::npos; at = dot.find(" -> ", at + 1))
-      ++arrows;
+    size_t arrows = 0;  // edge statements, the comment aside
+    std::istringstream lines(dot);
+    for (std::string line; std::getline(lines, line);)
+      if (line.rfind("  //", 0) != 0 && line.find(" -> ") != std::string::npos) ++arrows;
     size_t expected_arrows = 0;
     for (const AgentRow& r : g.rows()) {
       for (const InLink& link : r.in) {

@@ -25,6 +25,15 @@ TEST(PinnedLaplacian, InverseKTimesBIsOnesOnDirectedWeightedGraph) {
   ExpectInverseKTimesBIsOnes(DirectedGraph());
 }
 
+// The directed test network is what the law tests need it to be.
+TEST(PinnedLaplacian, DirectedGraphHasComplexEigenvaluesAndInitialStates) {
+  const Graph g = DirectedGraph();
+  const auto eigenvalues = Eigenvalues(PinnedLaplacian(g));
+  EXPECT_TRUE(std::any_of(eigenvalues.begin(), eigenvalues.end(),
+                          [](const std::complex<double>& l) { return std::abs(l.imag()) > 0.1; }));
+  EXPECT_TRUE(std::all_of(g.initial().begin(), g.initial().end(), [](double z) { return z != 0.0; }));
+}
+
 TEST(PinnedLaplacian, EntriesOfTheCycle) {
   const Eigen::MatrixXd k = PinnedLaplacian(CycleGraph());
   Eigen::MatrixXd expected(3, 3);
@@ -64,8 +73,11 @@ TEST(LemmaOne, DirectedCycleHasComplexEigenvaluesAndTheirBound) {
   EXPECT_NEAR(product.real(), kCycleA * kCycleB * kCycleSource, 1e-12);      // det K
   EXPECT_NEAR(GammaBar(eigenvalues), by_hand, 1e-15);
   // The bound comes from the complex pair, not from 2 / (the real eigenvalue).
-  for (const std::complex<double>& l : eigenvalues)
-    if (l.imag() == 0.0) EXPECT_GT(2.0 / l.real(), GammaBar(eigenvalues) * 1.5);
+  for (const std::complex<double>& l : eigenvalues) {
+    if (l.imag() == 0.0) {
+      EXPECT_GT(2.0 / l.real(), GammaBar(eigenvalues) * 1.5);
+    }
+  }
 }
 
 // Below the bound the step response settles; just above it (beta = 0) the error grows.

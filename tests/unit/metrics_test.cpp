@@ -43,11 +43,12 @@ TEST(Settling, NotSettledWhenTheLastRowIsOutside) {
   EXPECT_NEAR(m.delta, 0.1 / 1.0 * 0.03, 1e-15);
 }
 
-// Two agents, zd = 2, dt = 0.5. Spreads |Z[k] - mean|_1: k=1 {1,3}: 2; k=2 {1.5,2.5}: 1;
-// k=3 {2.01,1.99}: 0.02; k=4 {2,2}: 0. Settles at k = 3 (tolerance 0.04; 1.5 is outside).
+// Two agents, zd = 2, dt = 0.5. Spreads |Z[k] - mean|_1: k=0 {0,0.2}: 0.2 (not counted);
+// k=1 {1,3}: 2; k=2 {1.5,2.5}: 1; k=3 {2.01,1.99}: 0.02 (counted); k=4 {2,2.03}: 0.03 (not).
+// Settles at k = 3 (tolerance 0.04; 1.5 is outside).
 const Trajectory& TwoAgents() {
   static const Trajectory t =
-      MakeTrajectory(0.5, {{0.0, 0.0}, {1.0, 3.0}, {1.5, 2.5}, {2.01, 1.99}, {2.0, 2.0}});
+      MakeTrajectory(0.5, {{0.0, 0.2}, {1.0, 3.0}, {1.5, 2.5}, {2.01, 1.99}, {2.0, 2.03}});
   return t;
 }
 
@@ -66,10 +67,11 @@ TEST(Deviation, DeltaByHand) {
 
 TEST(Formation, DistortionFromTheIntegratedVelocities) {
   // X[k+1] = X[k] + dt Z[k]: shifts after each step (0.5 * running sums of Z[0..k]):
-  // (0,0), (0.5,1.5), (1.25,2.75), (2.255,3.745): distortion from the mean 0, 0.5, 0.75, 0.745.
+  // (0,0.1), (0.5,1.6), (1.25,2.85), (2.255,3.845): distortion from the mean 0.05, 0.55, 0.8,
+  // 0.795. Z[4] moves nothing: X is recorded up to X[steps] = X[4].
   const TransitionMetrics m = ComputeMetrics(TwoAgents(), 2.0);
-  EXPECT_NEAR(m.formation_distortion_final, 0.745, 1e-12);
-  EXPECT_NEAR(m.formation_distortion_peak, 0.75, 1e-12);
+  EXPECT_NEAR(m.formation_distortion_final, 0.795, 1e-12);
+  EXPECT_NEAR(m.formation_distortion_peak, 0.8, 1e-12);
 }
 
 TEST(MetricsJson, EveryKeyAndNullsWhenNotSettled) {

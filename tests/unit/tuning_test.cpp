@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ostream>
+#include <string>
+#include <vector>
 
 #include "dsr/core/laplacian.hpp"
 #include "dsr/core/tuning.hpp"
@@ -13,18 +16,31 @@ namespace {
 
 struct DecayCase {
   double beta;
-  long long from, to;  ///< the window of the measurement: radius^to stays far above rounding
+  long long from, to;  ///< the window: late enough for one mode, radius^to far above rounding
 };
 
-// The error envelope: the largest ||Z[k] - Zd 1|| over [from, from + width). With beta = 0.95 the
-// dominant roots are complex (a period of about 130 steps), so single norms oscillate.
-constexpr long long kEnvelopeWidth = 150;
+void PrintTo(const DecayCase& c, std::ostream* out) { *out << "beta " << c.beta; }
 
-double Envelope(const Trajectory& t, long long from, double zd) {
-  double largest = 0.0;
-  for (long long k = from; k < from + kEnvelopeWidth; ++k)
-    largest = std::max(largest, ErrorNorm(t.z[static_cast<size_t>(k)], zd));
-  return largest;
+// The measured per-step decay of ||Z[k] - Zd 1|| over [from, to]. With beta = 0.95 the dominant
+// roots are complex and the norm oscillates (a period of about 130 steps); a damped oscillation
+// peaks at the same phase every half period, so the rate is taken between its first and last
+// local maxima in the window. Without oscillation it is the ratio of the end points.
+double MeasuredRate(const Trajectory& t, long long from, long long to, double zd) {
+  auto error = [&](long long k) { return ErrorNorm(t.z[static_cast<size_t>(k)], zd); };
+  std::vector<long long> peaks;
+  for (long long k = from + 1; k < to; ++k)
+    if (error(k) > error(k - 1) && error(k) >= error(k + 1)) peaks.push_back(k);
+  if (peaks.size() >= 2) {
+    from = peaks.front();
+    to = peaks.back();
+  }
+  EXPECT_GE(to - from, 200) << "window too short to measure a rate";
+  EXPECT_GT(error(to), 1e-9 * zd) << "window too late: rounding noise would dominate";
+  return std::pow(error(to) / error(from), 1.0 / static_cast<double>(to - from));
+}
+
+std::string DecayCaseName(const ::testing::TestParamInfo<DecayCase>& param) {
+  return "Beta" + std::to_string(std::lround(param.param.beta * 100));
 }
 
 class SpectralDecayTest : public ::testing::TestWithParam<DecayCase> {};
@@ -33,23 +49,15 @@ TEST_P(SpectralDecayTest, SimulatedRateMatchesSpectralRadius) {
   const DecayCase c = GetParam();
   const double zd = 0.02;
   const Graph g = Graph::Grid(5, 5);
-  const Scenario s =
-      MakeScenarioAtFraction(g, 0.5, c.beta, SourceProfile::Step(zd), c.to + kEnvelopeWidth);
+  const Scenario s = MakeScenarioAtFraction(g, 0.5, c.beta, SourceProfile::Step(zd), c.to);
   const double radius = DsrSpectralRadius(Eigenvalues(PinnedLaplacian(g)), s.gains.gamma, c.beta);
-  const Trajectory t = Simulate(s);
-  const double early = Envelope(t, c.from, zd), late = Envelope(t, c.to, zd);
-  ASSERT_GT(late, 1e-6 * zd) << "window too late: rounding noise would dominate";
-  ASSERT_LT(late, 0.1 * early) << "window too short to measure a rate";
-  const double rate = std::pow(late / early, 1.0 / static_cast<double>(c.to - c.from));
-  EXPECT_NEAR(rate, radius, 1e-3);
+  EXPECT_NEAR(MeasuredRate(Simulate(s), c.from, c.to, zd), radius, 1e-3);
 }
 
 INSTANTIATE_TEST_SUITE_P(GridAtHalfGammaBar, SpectralDecayTest,
                          ::testing::Values(DecayCase{0.0, 1500, 2500}, DecayCase{0.5, 1500, 2500},
                                            DecayCase{0.95, 300, 700}),
-                         [](const ::testing::TestParamInfo<DecayCase>& info) {
-                           return "Beta" + std::to_string(std::lround(info.param.beta * 100));
-                         });
+                         DecayCaseName);
 
 TEST(BestBeta, GridAtThePapersGamma) {
   const auto eigenvalues = Eigenvalues(PinnedLaplacian(Graph::Grid(5, 5)));

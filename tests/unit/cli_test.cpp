@@ -1,0 +1,102 @@
+// dsr-sim as a user runs it: exit status, one-line errors on stderr, and its output files.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "bad_graphs.hpp"
+#include "child_process.hpp"
+#include "expect_text.hpp"
+#include "temp_dir.hpp"
+
+namespace dsr::test {
+namespace {
+
+class DsrSim : public ::testing::Test {
+ protected:
+  ChildResult Run(std::vector<std::string> args) const {
+    args.insert(args.begin(), DSR_SIM_PATH);
+    const ChildResult r = RunChild(args, dir_.path());
+    EXPECT_FALSE(r.timed_out) << "dsr-sim did not finish within the deadline";
+    EXPECT_EQ(r.signal, 0) << "dsr-sim was killed by a signal";
+    return r;
+  }
+
+  // Status 2 and exactly one line "dsr-sim: ..." on stderr containing `fragment`.
+  void ExpectUsageError(const std::vector<std::string>& args, const std::string& fragment) const {
+    const ChildResult r = Run(args);
+    EXPECT_EQ(r.exit_status, 2) << "stderr: " << r.err;
+    EXPECT_EQ(r.err.rfind("dsr-sim: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.back(), '\n');
+    EXPECT_TRUE(Contains(r.err, fragment));
+  }
+
+  TempDir dir_;
+};
+
+class DsrSimBadGraph : public DsrSim, public ::testing::WithParamInterface<BadGraphCase> {};
+
+TEST_P(DsrSimBadGraph, ExitsTwoNamingFileAndLine) {
+  const BadGraphCase& c = GetParam();
+  const std::string path = dir_.Write(c.name + ".graph", c.text);
+  ExpectUsageError({"--graph", path, "--steps", "5"}, ExpectedMessage(c, path));
+}
+
+INSTANTIATE_TEST_SUITE_P(GraphFiles, DsrSimBadGraph, ::testing::ValuesIn(BadGraphCases()),
+                         BadGraphCaseName);
+
+TEST_F(DsrSim, MissingGraphFile) {
+  const std::string path = dir_.File("missing.graph");
+  ExpectUsageError({"--graph", path}, path + ": cannot open graph file");
+}
+
+TEST_F(DsrSim, UnknownOption) { ExpectUsageError({"--bogus"}, "'--bogus'"); }
+
+TEST_F(DsrSim, BadProfile) {
+  ExpectUsageError({"--profile", "wave"}, "--profile: unknown profile 'wave'");
+}
+
+TEST_F(DsrSim, GammaAboveTheBound) {
+  ExpectUsageError({"--gamma", "0.3"}, "--gamma 0.3 is not below the stability bound gamma_bar = ");
+}
+
+TEST_F(DsrSim, ConfigFileWithUnknownKey) {
+  const std::string path = dir_.Write("run.ini", "# a run\nbeta = 0.5\n\ncolour = red\n");
+  ExpectUsageError({"--config", path}, path + ":4: unknown option 'colour'");
+}
+
+size_t LineCount(const std::string& text) {
+  return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+TEST_F(DsrSim, WritesCsvAndMetricsJson) {
+  const std::string csv = dir_.File("run.csv"), json = dir_.File("run.json");
+  const ChildResult r = Run({"--steps", "50", "--csv", csv, "--metrics-json", json});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const std::string table = ReadFile(csv);
+  EXPECT_EQ(LineCount(table), 51u + 1u);
+  EXPECT_EQ(table.substr(0, table.find('\n')).substr(0, 14), "step,t,zs,z1,z");
+  EXPECT_TRUE(Contains(table, "\n50,"));
+  const std::string metrics = ReadFile(json);
+  for (const char* key : {"n", "gamma_bar", "gamma", "beta", "settled", "settling_steps",
+                          "settling_time", "delta", "delta_star", "delta_zd"})
+    EXPECT_TRUE(Contains(metrics, "\"" + std::string(key) + "\": ")) << key;
+  EXPECT_TRUE(Contains(metrics, "\"n\": 25,"));
+}
+
+TEST_F(DsrSim, ConfigFileEqualsTheCommandLine) {
+  const std::string config = dir_.Write("run.ini", "# the standard law, briefly\nbeta = 0\n"
+                                                   "steps = 30\n");
+  const std::string from_file = dir_.File("file.csv"), from_args = dir_.File("args.csv");
+  ASSERT_EQ(Run({"--config", config, "--csv", from_file}).exit_status, 0);
+  ASSERT_EQ(Run({"--beta", "0", "--steps", "30", "--csv", from_args}).exit_status, 0);
+  const std::string expected = ReadFile(from_args);
+  EXPECT_EQ(LineCount(expected), 31u + 1u);
+  EXPECT_EQ(ReadFile(from_file), expected);
+}
+
+}  // namespace
+}  // namespace dsr::test
