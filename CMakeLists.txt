@@ -35,6 +35,8 @@ if(DSR_WITH_DDS)
   add_subdirectory(agent)
   add_subdirectory(source)
   add_subdirectory(monitor)
+  add_subdirectory(support)
+  add_subdirectory(bench)
 endif()
 
 include(CTest)

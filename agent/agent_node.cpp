@@ -159,11 +159,14 @@ int AgentNode::Run() {
     return 3;
   }
   control_.Send(dsr_msgs::READY);
+  std::cout << name_ << ": endpoints matched " << node::SecondsSince(created_) << " s after start"
+            << std::endl;
   if (!signal.WaitUntil([&] { return control_.go() || control_.abort_reason() || node::StopRequested(); },
                         options_.ready_timeout)) {
     std::cerr << name_ << ": no GO from the source after the start barrier" << std::endl;
     return 3;
   }
+  std::cout << name_ << ": GO " << node::SecondsSince(created_) << " s after start" << std::endl;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     started_ = true;

@@ -33,6 +33,7 @@ class AgentNode {
   std::string StallMessageLocked() const;
   int Fail(const std::string& message);
 
+  const node::Clock::time_point created_ = node::Clock::now();
   const std::string name_;
   const int id_;
   const std::int64_t steps_;

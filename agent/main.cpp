@@ -1,5 +1,9 @@
 // dsr-agent --id I: one agent of the network, as its own process.
+#include <unistd.h>
+
 #include <iostream>
+
+#include "dsr/core/partition.hpp"
 
 #include "agent_node.hpp"
 
@@ -17,6 +21,9 @@ int main(int argc, char** argv) {
                                   std::to_string(scenario.graph.size()) + ")");
     dsr::node::InstallStopHandlers();
     const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2);
+    const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+    dsr::node::ApplyCpuAffinity(options.cpu_affinity,
+        dsr::PartitionAgents(scenario.graph, static_cast<int>(cpus))[static_cast<size_t>(id - 1)]);
     dsr::AgentNode agent(scenario, id, options);
     return agent.Run();
   });

@@ -7,6 +7,7 @@ add_library(dsr_core STATIC
   src/laplacian.cpp
   src/metrics.cpp
   src/number_format.cpp
+  src/partition.cpp
   src/profile.cpp
   src/scenario.cpp
   src/trajectory.cpp

@@ -1,4 +1,7 @@
 // dsr-source: publishes Zs[k] and coordinates a distributed run.
+#include <unistd.h>
+
+#include "dsr/core/partition.hpp"
 #include "source_node.hpp"
 
 int main(int argc, char** argv) {
@@ -7,7 +10,14 @@ int main(int argc, char** argv) {
     if (!cli.Parse(argc, argv)) return 0;
     const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
     dsr::node::InstallStopHandlers();
-    dsr::SourceNode source(scenario, dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2));
+    const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2);
+    // "auto": the core of the first agent the source feeds, which it talks to every step.
+    int pinned = 0;
+    while (scenario.graph.rows()[static_cast<size_t>(pinned)].source_weight == 0.0) ++pinned;
+    const auto cpus = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
+    dsr::node::ApplyCpuAffinity(options.cpu_affinity,
+                                dsr::PartitionAgents(scenario.graph, cpus)[static_cast<size_t>(pinned)]);
+    dsr::SourceNode source(scenario, options);
     return source.Run();
   });
 }

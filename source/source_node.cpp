@@ -137,6 +137,8 @@ int SourceNode::Run() {
                  " s: not ready: " + (missing.empty() ? "the source's own readers" : Join(missing)));
   }
   control_.Send(dsr_msgs::GO);
+  std::cout << "source: everyone ready, GO " << node::SecondsSince(created_) << " s after start"
+            << std::endl;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     started_ = true;

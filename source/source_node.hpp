@@ -26,6 +26,7 @@ class SourceNode {
   std::vector<std::string> NotFinished() const;
   int Abort(const std::string& message);
 
+  const node::Clock::time_point created_ = node::Clock::now();
   const Scenario& scenario_;
   const node::NodeOptions options_;
   std::vector<int> pinned_;  // agents with B_i != 0

@@ -44,7 +44,10 @@ CommandLine::CommandLine(std::string program, std::string summary)
     ("timeout", po::value<double>()->default_value(5.0), "longest wait for any one sample [s]")
     ("ready-timeout", po::value<double>()->default_value(30.0),
         "longest wait for the start barrier [s]")
-    ("no-monitor", po::bool_switch(), "run without a monitor process");
+    ("no-monitor", po::bool_switch(), "run without a monitor process")
+    ("cpu-affinity", po::value<std::string>()->default_value("none"),
+        "none, auto (agents on the cores of a breadth-first split of the graph, the source "
+        "with its pinned agent) or a CPU list like 0,1");
   general_.add_options()
     ("config", po::value<std::string>(), "INI file with any of these options (key = value)")
     ("help,h", "print this help");

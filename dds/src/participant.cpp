@@ -50,8 +50,14 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
   if (!shm && !udp)
     throw std::invalid_argument("--transport: expected shm+udp, shm or udp, got '" +
                                 options.transport + "'");
-  if (shm) transport.user_transports.push_back(
-      std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  if (shm) {
+    auto descriptor = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    descriptor->segment_size(256 * 1024);  // our samples are tens of bytes; 512 KB is the default
+    transport.user_transports.push_back(descriptor);
+  }
+  // A send buffer per sending thread is the default guess: start with two, grow if needed.
+  qos.allocation().send_buffers.preallocated_number = 2;
+  qos.allocation().send_buffers.dynamic = true;
   auto& builtin = qos.wire_protocol().builtin;
   if (udp) {
     auto descriptor = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();

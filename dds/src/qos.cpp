@@ -1,5 +1,7 @@
 #include "dsr/dds/qos.hpp"
 
+#include <algorithm>
+
 namespace dsr::dds {
 
 namespace fdds = eprosima::fastdds::dds;
@@ -13,7 +15,9 @@ void KeepLast(Qos& qos, int depth, int samples) {
   qos.resource_limits().max_instances = 1;
   qos.resource_limits().max_samples_per_instance = samples;
   qos.resource_limits().max_samples = samples;
-  qos.resource_limits().allocated_samples = depth;
+  // Limits sized for the worst case, memory allocated as needed: preallocating a deep history
+  // costs every process megabytes it never uses.
+  qos.resource_limits().allocated_samples = std::min(depth, 16);
 }
 
 }  // namespace
@@ -39,7 +43,7 @@ fdds::DataWriterQos RecordWriterQos() {
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-  KeepLast(qos, 512, 512);
+  KeepLast(qos, 64, 64);
   qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
   return qos;
 }

@@ -1,6 +1,11 @@
 #include "dsr/node/common.hpp"
 
+#include <sched.h>
+#include <unistd.h>
+
 #include <csignal>
+#include <sstream>
+#include <stdexcept>
 
 namespace dsr::node {
 
@@ -26,7 +31,35 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes) {
   o.timeout = Seconds(cli, "timeout");
   o.ready_timeout = Seconds(cli, "ready-timeout");
   o.expect_monitor = !cli.get<bool>("no-monitor");
+  o.cpu_affinity = cli.get<std::string>("cpu-affinity");
   return o;
+}
+
+void ApplyCpuAffinity(const std::string& spec, int auto_cpu) {
+  if (spec == "none" || (spec == "auto" && auto_cpu < 0)) return;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+  if (spec == "auto") {
+    CPU_SET(static_cast<size_t>(auto_cpu % cpus), &set);
+  } else {
+    std::stringstream list(spec);
+    for (std::string item; std::getline(list, item, ',');) {
+      size_t used = 0;
+      int cpu = -1;
+      try {
+        cpu = std::stoi(item, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != item.size() || cpu < 0 || cpu >= cpus)
+        throw std::invalid_argument("--cpu-affinity: expected none, auto or CPUs in 0.." +
+                                    std::to_string(cpus - 1) + ", got '" + spec + "'");
+      CPU_SET(static_cast<size_t>(cpu), &set);
+    }
+  }
+  if (sched_setaffinity(0, sizeof set, &set) != 0)
+    throw std::runtime_error("--cpu-affinity " + spec + ": sched_setaffinity failed");
 }
 
 namespace {

@@ -1,6 +1,6 @@
 # Multi-process tests over loopback: the real programs, compared with dsr-sim.
-add_executable(dsr_integration_tests distributed_test.cpp processes.cpp)
-target_link_libraries(dsr_integration_tests PRIVATE GTest::gtest_main dsr_warnings)
+add_executable(dsr_integration_tests distributed_test.cpp)
+target_link_libraries(dsr_integration_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
 target_compile_definitions(dsr_integration_tests PRIVATE
   DSR_AGENT="$<TARGET_FILE:dsr-agent>"
   DSR_SOURCE="$<TARGET_FILE:dsr-source>"

@@ -11,9 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "processes.hpp"
+#include "dsr/support/processes.hpp"
 
 namespace dsr::test {
+using namespace dsr::support;
 namespace {
 
 namespace fs = std::filesystem;

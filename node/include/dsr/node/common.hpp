@@ -17,7 +17,12 @@ struct NodeOptions {
   std::chrono::milliseconds timeout{5000};  ///< longest wait for any one thing
   std::chrono::milliseconds ready_timeout{30000};  ///< start barrier
   bool expect_monitor = true;
+  std::string cpu_affinity = "none";
 };
+
+/// Applies --cpu-affinity before any thread starts (DDS threads inherit it). `auto_cpu` is the
+/// core "auto" means for this process, or -1 to leave it unpinned. Throws on a bad list.
+void ApplyCpuAffinity(const std::string& spec, int auto_cpu);
 
 /// From the distributed-run options every CommandLine has (--domain, --run-id, ...).
 NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes);

@@ -1,9 +1,10 @@
-#include "processes.hpp"
+#include "dsr/support/processes.hpp"
 
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,7 +17,7 @@
 
 extern char** environ;
 
-namespace dsr::test {
+namespace dsr::support {
 
 ProcessGroup::~ProcessGroup() {
   for (Child& c : children_)
@@ -47,9 +48,12 @@ bool ProcessGroup::Reap(bool block) {
   for (Child& c : children_) {
     if (!c.running()) continue;
     int status = 0;
-    const pid_t r = waitpid(c.pid, &status, block ? 0 : WNOHANG);
+    rusage usage{};
+    const pid_t r = wait4(c.pid, &status, block ? 0 : WNOHANG, &usage);
     if (r == c.pid) {
       c.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      c.cpu_seconds = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                      1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
       any = true;
     }
   }
@@ -167,4 +171,19 @@ SocketReport InspectSockets(pid_t pid) {
   return report;
 }
 
-}  // namespace dsr::test
+MemoryUsage ReadMemory(pid_t pid) {
+  MemoryUsage usage;
+  std::ifstream in("/proc/" + std::to_string(pid) + "/smaps_rollup");
+  std::string line;
+  while (std::getline(in, line)) {  // the first line is an address range, then "Key: value kB"
+    std::istringstream fields(line);
+    std::string key;
+    long value = 0;
+    if (!(fields >> key >> value)) continue;
+    if (key == "Pss:") usage.pss_kib = value;
+    if (key == "Rss:") usage.rss_kib = value;
+  }
+  return usage;
+}
+
+}  // namespace dsr::support

@@ -8,13 +8,14 @@
 #include <string>
 #include <vector>
 
-namespace dsr::test {
+namespace dsr::support {
 
 struct Child {
   std::string name;
   pid_t pid = -1;
   std::string log;  // stdout and stderr
   int status = -1;  // exit status once ended; 128+signal if killed
+  double cpu_seconds = 0.0;  // user + system, once ended
   bool running() const { return pid > 0 && status < 0; }
 };
 
@@ -48,4 +49,11 @@ struct SocketReport {
 };
 SocketReport InspectSockets(pid_t pid);
 
-}  // namespace dsr::test
+/// Proportional and resident set sizes of a process, in KiB (from /proc/PID/smaps_rollup).
+struct MemoryUsage {
+  long pss_kib = 0;
+  long rss_kib = 0;
+};
+MemoryUsage ReadMemory(pid_t pid);
+
+}  // namespace dsr::support

@@ -1,0 +1,227 @@
+// dsr-bench: the distributed network's speed, start-up time and memory on this machine, with the
+// one-hop DDS latency measured in the same run, as one Markdown table. Lockstep results are
+// checked bit for bit against dsr-sim.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "dsr/cli/options.hpp"
+#include "dsr/support/processes.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using dsr::support::Child;
+using dsr::support::ProcessGroup;
+using dsr::support::ReadFile;
+
+struct Scenario {
+  std::string label;
+  int agents;
+  std::vector<std::string> args;  // scenario options
+};
+
+struct Result {
+  bool ok = false;
+  std::string failure;
+  double steps_per_s = 0, ready_s = 0, cpu_ms_per_step = 0;
+  double pss_mb = 0, rss_mb = 0;
+  bool identical = false;
+};
+
+double JsonNumber(const std::string& json, const std::string& key) {
+  const std::regex pattern("\"" + key + "\": ([-0-9.eE+]+)");
+  std::smatch m;
+  return std::regex_search(json, m, pattern) ? std::stod(m[1]) : -1.0;
+}
+
+// utime + stime of a live process, in seconds.
+double CpuSecondsOf(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t close = text.rfind(')');
+  if (close == std::string::npos) return 0.0;
+  std::istringstream fields(text.substr(close + 2));
+  std::string field;
+  double utime = 0, stime = 0;
+  for (int i = 3; fields >> field; ++i) {
+    if (i == 14) utime = std::stod(field);
+    if (i == 15) {
+      stime = std::stod(field);
+      break;
+    }
+  }
+  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+class Bench {
+ public:
+  explicit Bench(fs::path dir) : dir_(std::move(dir)) { fs::create_directories(dir_); }
+
+  Result RunScenario(const Scenario& s, int index) {
+    const fs::path run = dir_ / ("s" + std::to_string(index));
+    fs::create_directories(run);
+    auto path = [&](const std::string& f) { return (run / f).string(); };
+    std::vector<std::string> common = s.args;
+    common.insert(common.end(), {"--domain", std::to_string(100 + index), "--run-id",
+                                 "bench-" + std::to_string(getpid()) + "-" + std::to_string(index)});
+    ProcessGroup group;
+    for (int id = 1; id <= s.agents; ++id) {
+      std::vector<std::string> argv{DSR_AGENT, "--id", std::to_string(id)};
+      argv.insert(argv.end(), common.begin(), common.end());
+      group.Spawn("agent " + std::to_string(id), argv, path("agent-" + std::to_string(id) + ".log"));
+    }
+    std::vector<std::string> source{DSR_SOURCE};
+    source.insert(source.end(), common.begin(), common.end());
+    group.Spawn("source", source, path("source.log"));
+    std::vector<std::string> monitor{DSR_MONITOR, "--quiet", "--csv", path("run.csv"),
+                                     "--metrics-json", path("run.json")};
+    monitor.insert(monitor.end(), common.begin(), common.end());
+    group.Spawn("monitor", monitor, path("monitor.log"));
+
+    Result r;
+    double cpu_at_go = -1;
+    long pss_sum = 0, rss_sum = 0, samples = 0;
+    auto last_sample = std::chrono::steady_clock::now();
+    const bool in_time = group.WaitAll(std::chrono::seconds(600), [&] {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_sample < std::chrono::milliseconds(250)) return;
+      last_sample = now;
+      if (cpu_at_go < 0 && ReadFile(path("source.log")).find(" GO ") != std::string::npos) {
+        cpu_at_go = 0;  // CPU spent before the first step (discovery) is not a step's cost
+        for (const Child& c : group.children()) cpu_at_go += CpuSecondsOf(c.pid);
+      }
+      if (cpu_at_go < 0) return;
+      for (int i = 0; i < s.agents; ++i) {
+        const auto m = dsr::support::ReadMemory(group.children()[static_cast<size_t>(i)].pid);
+        pss_sum += m.pss_kib;
+        rss_sum += m.rss_kib;
+        ++samples;
+      }
+    });
+    double cpu_total = 0;
+    for (const Child& c : group.children()) {
+      cpu_total += c.cpu_seconds;
+      if (c.status != 0 && r.failure.empty())
+        r.failure = c.name + " exited with " + std::to_string(c.status) + ", logs in " + run.string();
+    }
+    if (!in_time && r.failure.empty()) r.failure = "timed out, logs in " + run.string();
+    const std::string json = ReadFile(path("run.json"));
+    const double steps = JsonNumber(json, "steps");
+    r.steps_per_s = JsonNumber(json, "steps_per_s");
+    r.ready_s = JsonNumber(json, "ready_s");
+    if (cpu_at_go >= 0 && steps > 0) r.cpu_ms_per_step = 1000.0 * (cpu_total - cpu_at_go) / steps;
+    if (samples > 0) {
+      r.pss_mb = static_cast<double>(pss_sum) / static_cast<double>(samples) / 1024.0;
+      r.rss_mb = static_cast<double>(rss_sum) / static_cast<double>(samples) / 1024.0;
+    }
+    // The same scenario through the reference simulator: the bits must agree.
+    std::vector<std::string> sim{DSR_SIM, "--csv", path("reference.csv")};
+    sim.insert(sim.end(), s.args.begin(), s.args.end());
+    ProcessGroup reference;
+    reference.Spawn("dsr-sim", sim, path("sim.log"));
+    reference.WaitAll(std::chrono::seconds(120));
+    const std::string csv = ReadFile(path("run.csv"));
+    r.identical = !csv.empty() && csv == ReadFile(path("reference.csv"));
+    r.ok = r.failure.empty();
+    if (r.ok) fs::remove_all(run);
+    return r;
+  }
+
+  // One-hop latency floor: p50 and p99 round trip between two processes, in microseconds.
+  bool PingPong(const std::vector<std::string>& qos, double& p50, double& p99) {
+    const fs::path run = dir_ / "pingpong";
+    fs::create_directories(run);
+    std::vector<std::string> common{"--domain", "99", "--run-id", "pingpong-" + std::to_string(getpid())};
+    common.insert(common.end(), qos.begin(), qos.end());
+    ProcessGroup group;
+    std::vector<std::string> pong{DSR_PINGPONG, "--role", "pong"}, ping{DSR_PINGPONG, "--role", "ping"};
+    pong.insert(pong.end(), common.begin(), common.end());
+    ping.insert(ping.end(), common.begin(), common.end());
+    group.Spawn("pong", pong, (run / "pong.log").string());
+    group.Spawn("ping", ping, (run / "ping.log").string());
+    group.WaitAll(std::chrono::seconds(120));
+    const std::string out = ReadFile((run / "ping.log").string());
+    std::smatch m;
+    if (!std::regex_search(out, m, std::regex("p50 ([0-9.]+) p90 [0-9.]+ p99 ([0-9.]+)"))) return false;
+    p50 = std::stod(m[1]);
+    p99 = std::stod(m[2]);
+    fs::remove_all(run);
+    return true;
+  }
+
+ private:
+  fs::path dir_;
+};
+
+std::string Fixed(double v, int digits) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
+  return buffer;
+}
+
+int Run(int argc, char** argv) {
+  namespace po = dsr::cli::po;
+  dsr::cli::CommandLine cli("dsr-bench", "benchmark of the distributed DSR network");
+  // clang-format off
+  cli.own().add_options()
+    ("grids", po::value<std::string>()->default_value("3x3,5x5,7x7,10x10"), "square grids to run")
+    ("bench-steps", po::value<long long>()->default_value(5000), "lockstep steps per scenario")
+    ("work-dir", po::value<std::string>()->default_value("/tmp/dsr-bench"), "logs of failed runs")
+    ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--reliable\"");
+  // clang-format on
+  if (!cli.Parse(argc, argv)) return 0;
+  const std::string steps = std::to_string(cli.get<long long>("bench-steps"));
+  std::vector<std::string> extra;
+  {
+    std::istringstream words(cli.get<std::string>("extra"));
+    for (std::string w; words >> w;) extra.push_back(w);
+  }
+  std::vector<Scenario> scenarios;
+  std::stringstream grids(cli.get<std::string>("grids"));
+  for (std::string g; std::getline(grids, g, ',');) {
+    const size_t x = g.find('x');
+    if (x == std::string::npos) throw std::invalid_argument("--grids: expected RxC items, got '" + g + "'");
+    const int agents = std::stoi(g.substr(0, x)) * std::stoi(g.substr(x + 1));
+    Scenario s{"grid:" + g + " lockstep", agents, {"--graph", "grid:" + g, "--steps", steps}};
+    s.args.insert(s.args.end(), extra.begin(), extra.end());
+    scenarios.push_back(s);
+  }
+  Bench bench(cli.get<std::string>("work-dir") + "/" + std::to_string(getpid()));
+  double p50 = 0, p99 = 0;
+  const bool have_floor = bench.PingPong(extra, p50, p99);
+  const double hop_ms = p50 / 2000.0;
+  std::cout << "one DDS hop (2-process ping-pong, same transport and QoS): round trip p50 "
+            << Fixed(p50, 1) << " us, p99 " << Fixed(p99, 1) << " us; one hop = " << Fixed(hop_ms * 1000, 1)
+            << " us\n\n";
+  std::cout << "| scenario | processes | steps/s | ms/step | steps per hop-time (ms/step / hop) | ready s | PSS/agent MB | RSS/agent MB | CPU ms/step (all processes) | bit-identical to dsr-sim |\n";
+  std::cout << "|---|---|---|---|---|---|---|---|---|---|\n" << std::flush;
+  int failures = 0;
+  for (size_t i = 0; i < scenarios.size(); ++i) {
+    const Scenario& s = scenarios[i];
+    const Result r = bench.RunScenario(s, static_cast<int>(i));
+    if (!r.ok || !r.identical) ++failures;
+    const double ms_per_step = r.steps_per_s > 0 ? 1000.0 / r.steps_per_s : 0.0;
+    std::cout << "| " << s.label << " | " << s.agents + 2 << " | " << Fixed(r.steps_per_s, 0) << " | "
+              << Fixed(ms_per_step, 3) << " | " << (have_floor ? Fixed(ms_per_step / hop_ms, 1) : "-") << " | "
+              << Fixed(r.ready_s, 2) << " | " << Fixed(r.pss_mb, 2) << " | " << Fixed(r.rss_mb, 1) << " | "
+              << Fixed(r.cpu_ms_per_step, 3) << " | " << (r.identical ? "yes" : "NO") << " |";
+    if (!r.ok) std::cout << " " << r.failure;
+    std::cout << "\n" << std::flush;
+  }
+  return failures == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return dsr::cli::RunMain("dsr-bench", [&] { return Run(argc, argv); });
+}
