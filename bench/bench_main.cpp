@@ -176,11 +176,14 @@ int Run(int argc, char** argv) {
     ("grids", po::value<std::string>()->default_value("3x3,5x5,7x7,10x10"), "square grids to run")
     ("bench-steps", po::value<long long>()->default_value(5000), "lockstep steps per scenario")
     ("work-dir", po::value<std::string>()->default_value("/tmp/dsr-bench"), "logs of failed runs")
-    ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--reliable\"");
+    ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"");
   // clang-format on
   if (!cli.Parse(argc, argv)) return 0;
   const std::string steps = std::to_string(cli.get<long long>("bench-steps"));
-  std::vector<std::string> extra;
+  // The distributed-run options given to dsr-bench itself go to every process it starts.
+  std::vector<std::string> extra{"--cpu-affinity", cli.get<std::string>("cpu-affinity"),
+                                 "--transport", cli.get<std::string>("transport")};
+  if (cli.get<bool>("reliable")) extra.push_back("--reliable");
   {
     std::istringstream words(cli.get<std::string>("extra"));
     for (std::string w; words >> w;) extra.push_back(w);

@@ -54,6 +54,26 @@ CommandLine::CommandLine(std::string program, std::string summary)
   // clang-format on
 }
 
+namespace {
+
+// The line of an INI file that sets `option` ("--beta" or "beta"), 0 if none does.
+int LineOfKey(const std::string& path, std::string option) {
+  option.erase(0, option.find_first_not_of('-'));
+  std::ifstream file(path);
+  std::string raw;
+  for (int line = 1; std::getline(file, raw); ++line) {
+    const size_t eq = raw.find('=');
+    if (eq == std::string::npos) continue;
+    std::string key = raw.substr(0, eq);
+    key.erase(0, key.find_first_not_of(" \t"));
+    key.erase(key.find_last_not_of(" \t") + 1);
+    if (key == option) return line;
+  }
+  return 0;
+}
+
+}  // namespace
+
 void CommandLine::CheckConfigKeys(const std::string& path) const {
   // Boost names an unknown key but not its line: check the keys first, with line numbers.
   std::ifstream file(path);
@@ -106,6 +126,9 @@ bool CommandLine::Parse(int argc, char** argv) {
     std::ifstream file(path);
     try {
       po::store(po::parse_config_file(file, from_file, false), values_);
+    } catch (const po::error_with_option_name& e) {
+      throw std::invalid_argument(path + ":" + std::to_string(LineOfKey(path, e.get_option_name())) +
+                                  ": " + e.what());
     } catch (const po::error& e) {
       throw std::invalid_argument(path + ": " + e.what());
     }

@@ -37,7 +37,7 @@ std::string Graph::ToDot() const {
   for (const AgentRow& r : rows_) {
     dot << "  " << r.id << " [label=\"" << r.id << "\"";
     if (r.source_weight != 0.0) dot << ", style=filled, fillcolor=red, fontcolor=white";
-    dot << ", pos=\"" << PositionX(r.id) << "," << -PositionY(r.id) << "!\"];\n";
+    dot << ", pos=\"" << PositionX(r.id) << "," << 0.0 - PositionY(r.id) << "!\"];\n";
   }
   for (const AgentRow& r : rows_) {
     if (r.source_weight != 0.0)
@@ -51,7 +51,8 @@ std::string Graph::ToDot() const {
 }
 
 Graph Graph::Grid(int rows, int cols) {
-  if (rows < 1 || cols < 1 || rows * cols < 2 || rows * cols > 100000)
+  const long long agents = static_cast<long long>(rows) * cols;  // no int overflow
+  if (rows < 1 || cols < 1 || agents < 2 || agents > 100000)
     throw std::invalid_argument("grid:" + std::to_string(rows) + "x" + std::to_string(cols) +
                                 ": need 2..100000 agents");
   Graph g;

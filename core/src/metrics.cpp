@@ -31,7 +31,7 @@ double Distortion(const std::vector<double>& shift) {
   mean /= static_cast<double>(shift.size());
   double worst = 0.0;
   for (double s : shift) worst = std::max(worst, std::abs(s - mean));
-  return worst;
+  return std::isfinite(mean) ? worst : mean;  // a diverged run says so
 }
 
 }  // namespace
@@ -64,23 +64,23 @@ TransitionMetrics ComputeMetrics(const Trajectory& t, double zd, double band) {
 
 std::string MetricsJson(int n, double gamma_bar, double gamma, double beta,
                         const TransitionMetrics& m, const std::vector<JsonExtra>& extra) {
-  auto settled_or_null = [&](double value) { return m.settled ? FormatExact(value) : "null"; };
+  auto settled_or_null = [&](double value) { return m.settled ? JsonNumber(value) : "null"; };
   std::ostringstream json;
   json << "{\n"
        << "  \"n\": " << n << ",\n"
-       << "  \"gamma_bar\": " << FormatExact(gamma_bar) << ",\n"
-       << "  \"gamma\": " << FormatExact(gamma) << ",\n"
-       << "  \"beta\": " << FormatExact(beta) << ",\n"
+       << "  \"gamma_bar\": " << JsonNumber(gamma_bar) << ",\n"
+       << "  \"gamma\": " << JsonNumber(gamma) << ",\n"
+       << "  \"beta\": " << JsonNumber(beta) << ",\n"
        << "  \"settled\": " << (m.settled ? "true" : "false") << ",\n"
        << "  \"settling_steps\": " << (m.settled ? std::to_string(m.settling_steps) : "null")
        << ",\n"
        << "  \"settling_time\": " << settled_or_null(m.settling_time) << ",\n"
-       << "  \"delta\": " << FormatExact(m.delta) << ",\n"
+       << "  \"delta\": " << JsonNumber(m.delta) << ",\n"
        << "  \"delta_star\": " << settled_or_null(m.delta_star) << ",\n"
-       << "  \"delta_zd\": " << FormatExact(m.delta_zd) << ",\n"
-       << "  \"formation_distortion_final\": " << FormatExact(m.formation_distortion_final)
+       << "  \"delta_zd\": " << JsonNumber(m.delta_zd) << ",\n"
+       << "  \"formation_distortion_final\": " << JsonNumber(m.formation_distortion_final)
        << ",\n"
-       << "  \"formation_distortion_peak\": " << FormatExact(m.formation_distortion_peak);
+       << "  \"formation_distortion_peak\": " << JsonNumber(m.formation_distortion_peak);
   for (const JsonExtra& e : extra) json << ",\n  \"" << e.key << "\": " << e.value;
   json << "\n}\n";
   return json.str();

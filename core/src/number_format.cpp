@@ -1,7 +1,9 @@
 #include "dsr/core/number_format.hpp"
 
 #include <cmath>
+#include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace dsr {
@@ -19,16 +21,16 @@ std::string FormatShort(double value) {
 }
 
 double ParseDouble(const std::string& token, const std::string& what) {
-  size_t used = 0;
-  double value = 0;
-  try {
-    value = std::stod(token, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != token.size() || !std::isfinite(value))
+  // strtod, not stod: stod throws on subnormals, which WriteCsv can print.
+  const char* begin = token.c_str();
+  char* end = nullptr;
+  const double value = std::strtod(begin, &end);
+  if (token.empty() || std::isspace(static_cast<unsigned char>(token[0])) ||
+      end != begin + token.size() || !std::isfinite(value))
     throw std::invalid_argument(what + ": bad number '" + token + "'");
   return value;
 }
+
+std::string JsonNumber(double value) { return std::isfinite(value) ? FormatExact(value) : "null"; }
 
 }  // namespace dsr

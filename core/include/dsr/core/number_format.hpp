@@ -7,6 +7,8 @@ namespace dsr {
 std::string FormatExact(double value);
 /// Up to 6 significant digits, for labels and messages.
 std::string FormatShort(double value);
+/// FormatExact, or null for NaN and infinities (JSON has no such numbers).
+std::string JsonNumber(double value);
 /// Parses a whole token as a finite double; throws std::invalid_argument naming `what`.
 double ParseDouble(const std::string& token, const std::string& what);
 
