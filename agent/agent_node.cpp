@@ -1,5 +1,7 @@
 #include "agent_node.hpp"
 
+#include "dsr/core/number_format.hpp"
+
 #include <iostream>
 
 namespace dsr {
@@ -17,9 +19,11 @@ constexpr auto kRepublishAfter = std::chrono::milliseconds(20);
 
 }  // namespace
 
-AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& options)
+AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& options,
+                     node::Clock::time_point created)
     : name_("agent " + std::to_string(id)),
       id_(id),
+      created_(created),
       steps_(scenario.steps),
       options_(options),
       pinned_(scenario.graph.row(id).source_weight != 0.0),
@@ -143,6 +147,8 @@ int AgentNode::Fail(const std::string& message) {
 
 int AgentNode::Run() {
   using namespace std::chrono;
+  std::cout << name_ << ": DDS entities created " << FormatShort(node::SecondsSince(created_))
+            << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   auto& signal = participant_.signal();
   if (!signal.WaitUntil([&] { return BarrierMatched() || node::StopRequested(); },
                         options_.ready_timeout)) {
@@ -159,14 +165,15 @@ int AgentNode::Run() {
     return 3;
   }
   control_.Send(dsr_msgs::READY);
-  std::cout << name_ << ": endpoints matched " << node::SecondsSince(created_) << " s after start"
-            << std::endl;
+  std::cout << name_ << ": endpoints matched " << FormatShort(node::SecondsSince(created_))
+            << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   if (!signal.WaitUntil([&] { return control_.go() || control_.abort_reason() || node::StopRequested(); },
                         options_.ready_timeout)) {
     std::cerr << name_ << ": no GO from the source after the start barrier" << std::endl;
     return 3;
   }
-  std::cout << name_ << ": GO " << node::SecondsSince(created_) << " s after start" << std::endl;
+  std::cout << name_ << ": GO " << FormatShort(node::SecondsSince(created_))
+            << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     started_ = true;

@@ -16,7 +16,9 @@ namespace dsr {
 
 class AgentNode {
  public:
-  AgentNode(const Scenario& scenario, int id, const node::NodeOptions& options);
+  /// `created` is when the process started, for the start-up timings in its log.
+  AgentNode(const Scenario& scenario, int id, const node::NodeOptions& options,
+            node::Clock::time_point created);
   ~AgentNode();
   /// Barrier, lockstep to the last step, then waits for the coordinator's shutdown.
   /// Returns the process exit status.
@@ -33,9 +35,9 @@ class AgentNode {
   std::string StallMessageLocked() const;
   int Fail(const std::string& message);
 
-  const node::Clock::time_point created_ = node::Clock::now();
   const std::string name_;
   const int id_;
+  const node::Clock::time_point created_;
   const std::int64_t steps_;
   const node::NodeOptions options_;
   const bool pinned_;

@@ -8,6 +8,7 @@
 #include "agent_node.hpp"
 
 int main(int argc, char** argv) {
+  const auto started = dsr::node::Clock::now();
   return dsr::cli::RunMain("dsr-agent", [&] {
     dsr::cli::CommandLine cli("dsr-agent", "one agent of a distributed DSR consensus network");
     cli.own().add_options()("id", dsr::cli::po::value<int>(), "this agent's id, 1-based as in the graph file");
@@ -24,7 +25,7 @@ int main(int argc, char** argv) {
     const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
     dsr::node::ApplyCpuAffinity(options.cpu_affinity,
         dsr::PartitionAgents(scenario.graph, static_cast<int>(cpus))[static_cast<size_t>(id - 1)]);
-    dsr::AgentNode agent(scenario, id, options);
+    dsr::AgentNode agent(scenario, id, options, started);
     return agent.Run();
   });
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <iostream>
 
+#include "dsr/core/number_format.hpp"
+
 namespace dsr {
 
 namespace {
@@ -122,6 +124,8 @@ int SourceNode::Run() {
   using namespace std::chrono;
   auto& signal = participant_.signal();
   // Everyone READY (each has matched all its endpoints) and our own endpoints matched.
+  signal.WaitUntil([&] { return node::StopRequested() || BarrierMatched(); }, options_.ready_timeout);
+  std::cout << "source: own endpoints matched, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   const bool ready = signal.WaitUntil(
       [&] {
         return node::StopRequested() || control_.abort_reason() ||
@@ -137,8 +141,8 @@ int SourceNode::Run() {
                  " s: not ready: " + (missing.empty() ? "the source's own readers" : Join(missing)));
   }
   control_.Send(dsr_msgs::GO);
-  std::cout << "source: everyone ready, GO " << node::SecondsSince(created_) << " s after start"
-            << std::endl;
+  std::cout << "source: everyone ready, GO " << FormatShort(node::SecondsSince(created_))
+            << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     started_ = true;

@@ -59,6 +59,12 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
   qos.allocation().send_buffers.preallocated_number = 2;
   qos.allocation().send_buffers.dynamic = true;
   auto& builtin = qos.wire_protocol().builtin;
+  // Processes of one run start over a second or more on a busy machine. Fast DDS announces itself
+  // 5 times in 0.5 s, then every 3 s: a late starter then waits up to 3 s to hear of the early
+  // ones. Announce quickly for the whole start-up window instead.
+  builtin.discovery_config.initial_announcements.count = 30;
+  builtin.discovery_config.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 100000000);
+  builtin.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
   if (udp) {
     auto descriptor = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     descriptor->interfaceWhiteList = {"127.0.0.1"};

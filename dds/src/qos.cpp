@@ -20,6 +20,12 @@ void KeepLast(Qos& qos, int depth, int samples) {
   qos.resource_limits().allocated_samples = std::min(depth, 16);
 }
 
+// A reliable writer repairs a lost sample only after its next heartbeat, every 3 s by default:
+// on the start barrier and the record that is the run's whole latency budget.
+void FastRepair(fdds::DataWriterQos& qos) {
+  qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
+}
+
 }  // namespace
 
 fdds::DataWriterQos StreamWriterQos(const StreamQos& q) {
@@ -28,6 +34,7 @@ fdds::DataWriterQos StreamWriterQos(const StreamQos& q) {
   qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   KeepLast(qos, q.depth, q.depth);
   qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  if (q.reliable) FastRepair(qos);
   return qos;
 }
 
@@ -45,6 +52,7 @@ fdds::DataWriterQos RecordWriterQos() {
   qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   KeepLast(qos, 64, 64);
   qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  FastRepair(qos);
   return qos;
 }
 
@@ -63,6 +71,7 @@ fdds::DataWriterQos ControlWriterQos() {
   qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   KeepLast(qos, 16, 16);
+  FastRepair(qos);
   return qos;
 }
 
