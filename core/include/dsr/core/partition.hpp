@@ -7,9 +7,8 @@
 
 namespace dsr {
 
-/// Splits the agents into `parts` groups of near-equal size, contiguous in breadth-first order
-/// from the pinned agents (neighbours land in the same group). Returns the group of each agent,
-/// indexed by id - 1.
+/// Splits the agents into `parts` groups of near-equal size along the graph's Fiedler vector
+/// (neighbours land in the same group). Returns the group of each agent, indexed by id - 1.
 std::vector<int> PartitionAgents(const Graph& graph, int parts);
 
 }  // namespace dsr
