@@ -2,6 +2,8 @@
 
 #include "dsr/core/number_format.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 
 namespace dsr {
@@ -25,17 +27,19 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
       id_(id),
       created_(created),
       steps_(scenario.steps),
+      dt_(scenario.dt),
       options_(options),
       pinned_(scenario.graph.row(id).source_weight != 0.0),
       listeners_(static_cast<int>(scenario.graph.Listeners(id).size()) + (pinned_ ? 1 : 0)),
       participant_(options.dds, "dsr-agent-" + std::to_string(id)),
       control_(participant_, dds::Role::kAgent, static_cast<std::uint32_t>(id),
-               scenario.Fingerprint(), false),
+               node::RunFingerprint(scenario, options), false),
       law_(scenario.graph.row(id), scenario.gains,
            scenario.graph.initial()[static_cast<size_t>(id - 1)]),
       neighbours_(NeighbourIds(scenario.graph.row(id)), 0),
       source_({0}, 0),
-      gathered_(scenario.graph.row(id).in.size()) {
+      gathered_(scenario.graph.row(id).in.size(), 0.0),
+      latest_step_(scenario.graph.row(id).in.size(), -1) {
   const AgentRow& row = law_.row();
   state_writer_ = std::make_unique<dds::Writer<dsr_msgs::AgentStatePubSubType>>(
       participant_, "state/" + std::to_string(id), dds::StreamWriterQos(options.stream));
@@ -50,6 +54,11 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
     source_reader_ = std::make_unique<dds::Reader<dsr_msgs::SourceValuePubSubType>>(
         participant_, "source", dds::StreamReaderQos(options.stream),
         [this](const dsr_msgs::SourceValue& s) { OnSource(s); });
+  if (options.realtime && options.expect_monitor)
+    report_writer_ = std::make_unique<dds::Writer<dsr_msgs::AgentReportPubSubType>>(
+        participant_, "report", dds::ControlWriterQos());
+  report_.run_id(participant_.run_hash());
+  report_.agent(static_cast<std::uint32_t>(id));
   state_sample_.run_id(participant_.run_hash());
   state_sample_.agent(static_cast<std::uint32_t>(id));
   record_.run_id(participant_.run_hash());
@@ -65,6 +74,7 @@ AgentNode::~AgentNode() {
 bool AgentNode::BarrierMatched() const {
   if (!control_.Matched() || state_writer_->matched() < listeners_) return false;
   if (record_writer_ && record_writer_->matched() < 1) return false;
+  if (report_writer_ && report_writer_->matched() < 1) return false;
   for (const auto& reader : neighbour_readers_)
     if (reader->matched() < 1) return false;
   return !source_reader_ || source_reader_->matched() >= 1;
@@ -85,6 +95,16 @@ void AgentNode::NoteOffer(StepInbox::Offer offer, const std::string& sender, std
 void AgentNode::OnNeighbourState(const dsr_msgs::AgentState& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (options_.realtime) {  // keep the newest state of each neighbour
+    const auto& in = law_.row().in;
+    for (size_t m = 0; m < in.size(); ++m)
+      if (in[m].from == static_cast<int>(s.agent()) && s.step() > latest_step_[m] &&
+          std::isfinite(s.z())) {
+        latest_step_[m] = s.step();
+        gathered_[m] = s.z();
+      }
+    return;
+  }
   NoteOffer(neighbours_.Put(static_cast<int>(s.agent()), s.step(), s.z(), s.z_prev()),
             "agent " + std::to_string(s.agent()), s.step());
   AdvanceLocked();
@@ -93,12 +113,19 @@ void AgentNode::OnNeighbourState(const dsr_msgs::AgentState& s) {
 void AgentNode::OnSource(const dsr_msgs::SourceValue& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (options_.realtime) {
+    if (s.step() > latest_zs_step_ && std::isfinite(s.zs())) {
+      latest_zs_step_ = s.step();
+      latest_zs_ = s.zs();
+    }
+    return;
+  }
   NoteOffer(source_.Put(0, s.step(), s.zs()), "the source", s.step());
   AdvanceLocked();
 }
 
 void AgentNode::AdvanceLocked() {
-  if (!started_) return;
+  if (!started_ || options_.realtime) return;
   while (law_.state().k < steps_ && neighbours_.Complete() && (!pinned_ || source_.Complete())) {
     neighbours_.Take(gathered_.data());
     double zs = 0.0;
@@ -145,8 +172,7 @@ int AgentNode::Fail(const std::string& message) {
   return 3;
 }
 
-int AgentNode::Run() {
-  using namespace std::chrono;
+int AgentNode::Barrier() {
   std::cout << name_ << ": DDS entities created " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   auto& signal = participant_.signal();
@@ -164,6 +190,7 @@ int AgentNode::Run() {
     std::cerr << name_ << ": start barrier not reached: missing" << missing << std::endl;
     return 3;
   }
+  if (node::StopRequested()) return 128 + node::StopSignal();
   control_.Send(dsr_msgs::READY);
   std::cout << name_ << ": endpoints matched " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
@@ -172,15 +199,67 @@ int AgentNode::Run() {
     std::cerr << name_ << ": no GO from the source after the start barrier" << std::endl;
     return 3;
   }
+  if (node::StopRequested()) return 128 + node::StopSignal();
+  if (const auto reason = control_.abort_reason()) {
+    std::cerr << name_ << ": run aborted: " << *reason << std::endl;
+    return 3;
+  }
   std::cout << name_ << ": GO " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
-  {
+  std::lock_guard<std::mutex> lock(mutex_);
+  started_ = true;
+  last_progress_ = node::Clock::now();
+  PublishStateLocked();  // Z[0]
+  AdvanceLocked();
+  return 0;
+}
+
+int AgentNode::RunClock() {
+  const std::string warning = node::RaiseClockThreadPriority(options_.rt_priority);
+  if (!warning.empty()) std::cerr << name_ << ": " << warning << std::endl;
+  const auto dt_ns = static_cast<std::int64_t>(dt_ * 1e9);
+  // All clocks tick together. Spreading the agents' phases over the period was measured worse
+  // here (17% late against 2% at dt = 0.75 ms): the receive threads then never get a quiet gap.
+  const std::int64_t start = control_.start_ns();
+  for (std::int64_t k = 0; k < steps_; ++k) {
+    if (node::StopRequested()) return 128 + node::StopSignal();
+    if (control_.abort_reason()) return 0;  // Supervise reports it
+    const std::int64_t due = start + k * dt_ns;
+    node::SleepUntilWallNs(due);
     std::lock_guard<std::mutex> lock(mutex_);
-    started_ = true;
+    if (node::WallNs() - due > dt_ns) report_.late(report_.late() + 1);
+    for (std::int64_t step : latest_step_) {
+      const std::int64_t stale = step < 0 ? k + 1 : k - step;  // nothing yet: older than Z[0]
+      report_.stale_sum(report_.stale_sum() + stale);
+      report_.stale_max(std::max<std::int64_t>(report_.stale_max(), stale));
+      report_.stale_inputs(report_.stale_inputs() + 1);
+      if (stale == 0) report_.fresh_inputs(report_.fresh_inputs() + 1);
+    }
+    law_.Step(gathered_.data(), latest_zs_);
+    report_.updates(report_.updates() + 1);
+    PublishStateLocked();
     last_progress_ = node::Clock::now();
-    PublishStateLocked();  // Z[0]
-    AdvanceLocked();
   }
+  if (report_writer_) report_writer_->Write(report_);
+  const double late_percent = 100.0 * static_cast<double>(report_.late()) / static_cast<double>(steps_);
+  std::cout << name_ << ": real time: " << report_.late() << " of " << steps_ << " updates late ("
+            << FormatShort(late_percent) << "%), mean input staleness "
+            << FormatShort(static_cast<double>(report_.stale_sum()) /
+                           static_cast<double>(std::max<std::int64_t>(report_.stale_inputs(), 1)))
+            << " steps, max " << report_.stale_max() << std::endl;
+  return 0;
+}
+
+int AgentNode::Run() {
+  if (const int status = Barrier()) return status;
+  if (options_.realtime)
+    if (const int status = RunClock()) return status;
+  return Supervise();
+}
+
+int AgentNode::Supervise() {
+  using namespace std::chrono;
+  auto& signal = participant_.signal();
   bool finished_sent = false;
   auto last_republish = node::Clock::now();
   while (true) {
@@ -199,7 +278,8 @@ int AgentNode::Run() {
         finished_sent = true;
       }
       // A neighbour may have lost our last sample, or may still need it: send it again.
-      if (now - last_progress_ > kRepublishAfter && now - last_republish > kRepublishAfter) {
+      if (!options_.realtime && now - last_progress_ > kRepublishAfter &&
+          now - last_republish > kRepublishAfter) {
         state_writer_->Write(state_sample_);
         last_republish = now;
       }
@@ -209,7 +289,7 @@ int AgentNode::Run() {
                     " but no SHUTDOWN from the source");
     }
     signal.WaitUntil([&] { return control_.shutdown() || control_.abort_reason().has_value(); },
-                     milliseconds(10));
+                     milliseconds(20));
   }
   return 0;
 }

@@ -25,6 +25,9 @@ class AgentNode {
   int Run();
 
  private:
+  int Barrier();                 // 0 once GO came, else the exit status
+  int RunClock();                // real-time mode: one update every dt on this agent's clock
+  int Supervise();               // until SHUTDOWN: finish, republish, detect stalls
   void OnNeighbourState(const dsr_msgs::AgentState& s);
   void OnSource(const dsr_msgs::SourceValue& s);
   void NoteOffer(StepInbox::Offer offer, const std::string& sender, std::int64_t step);
@@ -39,6 +42,7 @@ class AgentNode {
   const int id_;
   const node::Clock::time_point created_;
   const std::int64_t steps_;
+  const double dt_;
   const node::NodeOptions options_;
   const bool pinned_;
   const int listeners_;
@@ -49,6 +53,7 @@ class AgentNode {
   std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> record_writer_;
   std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> neighbour_readers_;
   std::unique_ptr<dds::Reader<dsr_msgs::SourceValuePubSubType>> source_reader_;
+  std::unique_ptr<dds::Writer<dsr_msgs::AgentReportPubSubType>> report_writer_;
 
   std::mutex mutex_;  // everything below: the receive threads step the law
   bool started_ = false;
@@ -56,6 +61,11 @@ class AgentNode {
   StepInbox neighbours_;
   StepInbox source_;
   std::vector<double> gathered_;
+  // Real-time mode: the latest input from each in-neighbour (row order) and from the source.
+  std::vector<std::int64_t> latest_step_;
+  double latest_zs_ = 0.0;
+  std::int64_t latest_zs_step_ = -1;
+  dsr_msgs::AgentReport report_;
   dsr_msgs::AgentState state_sample_;
   dsr_msgs::Record record_;
   std::string problem_;  // first bad-input report, kept for the log

@@ -27,6 +27,7 @@ struct Scenario {
   std::string label;
   int agents;
   std::vector<std::string> args;  // scenario options
+  bool realtime = false;
 };
 
 struct Result {
@@ -35,6 +36,7 @@ struct Result {
   double steps_per_s = 0, ready_s = 0, cpu_ms_per_step = 0;
   double pss_mb = 0, rss_mb = 0;
   bool identical = false;
+  std::string json;  // the monitor's metrics
 };
 
 double JsonNumber(const std::string& json, const std::string& key) {
@@ -123,6 +125,12 @@ class Bench {
       r.pss_mb = static_cast<double>(pss_sum) / static_cast<double>(samples) / 1024.0;
       r.rss_mb = static_cast<double>(rss_sum) / static_cast<double>(samples) / 1024.0;
     }
+    r.json = json;
+    r.ok = r.failure.empty();
+    if (s.realtime) {  // real time is not meant to equal the lockstep bits
+      if (r.ok) fs::remove_all(run);
+      return r;
+    }
     // The same scenario through the reference simulator: the bits must agree.
     std::vector<std::string> sim{DSR_SIM, "--csv", path("reference.csv")};
     sim.insert(sim.end(), s.args.begin(), s.args.end());
@@ -131,7 +139,6 @@ class Bench {
     reference.WaitAll(std::chrono::seconds(120));
     const std::string csv = ReadFile(path("run.csv"));
     r.identical = !csv.empty() && csv == ReadFile(path("reference.csv"));
-    r.ok = r.failure.empty();
     if (r.ok) fs::remove_all(run);
     return r;
   }
@@ -176,7 +183,9 @@ int Run(int argc, char** argv) {
     ("grids", po::value<std::string>()->default_value("3x3,5x5,7x7,10x10"), "square grids to run")
     ("bench-steps", po::value<long long>()->default_value(5000), "lockstep steps per scenario")
     ("work-dir", po::value<std::string>()->default_value("/tmp/dsr-bench"), "logs of failed runs")
-    ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"");
+    ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"")
+    ("realtime-dts", po::value<std::string>()->default_value("0.00075131,0.0015"),
+        "dt values [s] of the real-time runs on grid:5x5 (empty: none)");
   // clang-format on
   if (!cli.Parse(argc, argv)) return 0;
   const std::string steps = std::to_string(cli.get<long long>("bench-steps"));
@@ -208,6 +217,14 @@ int Run(int argc, char** argv) {
   std::cout << "| scenario | processes | steps/s | ms/step | steps per hop-time (ms/step / hop) | ready s | PSS/agent MB | RSS/agent MB | CPU ms/step (all processes) | bit-identical to dsr-sim |\n";
   std::cout << "|---|---|---|---|---|---|---|---|---|---|\n" << std::flush;
   int failures = 0;
+  std::vector<Scenario> realtime;
+  std::stringstream dts(cli.get<std::string>("realtime-dts"));
+  for (std::string dt; std::getline(dts, dt, ',');) {
+    Scenario s{"grid:5x5 real time, dt = " + dt + " s", 25,
+               {"--graph", "grid:5x5", "--steps", steps, "--mode", "realtime", "--dt", dt}, true};
+    s.args.insert(s.args.end(), extra.begin(), extra.end());
+    realtime.push_back(s);
+  }
   for (size_t i = 0; i < scenarios.size(); ++i) {
     const Scenario& s = scenarios[i];
     const Result r = bench.RunScenario(s, static_cast<int>(i));
@@ -217,6 +234,25 @@ int Run(int argc, char** argv) {
               << Fixed(ms_per_step, 3) << " | " << (have_floor ? Fixed(ms_per_step / hop_ms, 1) : "-") << " | "
               << Fixed(r.ready_s, 2) << " | " << Fixed(r.pss_mb, 2) << " | " << Fixed(r.rss_mb, 1) << " | "
               << Fixed(r.cpu_ms_per_step, 3) << " | " << (r.identical ? "yes" : "NO") << " |";
+    if (!r.ok) std::cout << " " << r.failure;
+    std::cout << "\n" << std::flush;
+  }
+  if (!realtime.empty()) {
+    std::cout << "\n| real-time run | late updates | input staleness mean / max [steps] | inputs as fresh as lockstep | T_s real time / lockstep [s] | Delta* real time / lockstep |\n"
+              << "|---|---|---|---|---|---|\n";
+  }
+  for (size_t i = 0; i < realtime.size(); ++i) {
+    const Result r = bench.RunScenario(realtime[i], static_cast<int>(scenarios.size() + i));
+    if (!r.ok) ++failures;
+    auto num = [&](const std::string& key, int digits) {
+      const double v = JsonNumber(r.json, key);
+      return v < 0 ? std::string("-") : Fixed(v, digits);
+    };
+    std::cout << "| " << realtime[i].label << " | " << Fixed(100.0 * JsonNumber(r.json, "late_fraction"), 2)
+              << "% | " << num("staleness_mean_steps", 2) << " / " << num("staleness_max_steps", 0) << " | "
+              << Fixed(100.0 * JsonNumber(r.json, "fresh_input_fraction"), 1) << "% | "
+              << num("settling_time", 4) << " / " << num("lockstep_settling_time", 4) << " | "
+              << num("delta_star", 3) << " / " << num("lockstep_delta_star", 3) << " |";
     if (!r.ok) std::cout << " " << r.failure;
     std::cout << "\n" << std::flush;
   }

@@ -18,7 +18,7 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
       outputs_(std::move(outputs)),
       start_wall_(node::WallSeconds()),
       participant_(options.dds, "dsr-monitor"),
-      control_(participant_, dds::Role::kMonitor, 0, scenario.Fingerprint(), false) {
+      control_(participant_, dds::Role::kMonitor, 0, node::RunFingerprint(scenario, options), false) {
   const auto rows = static_cast<size_t>(scenario.steps + 1);
   const auto n = static_cast<size_t>(scenario.graph.size());
   trajectory_.dt = scenario.dt;
@@ -28,9 +28,62 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
   reader_ = std::make_unique<dds::Reader<dsr_msgs::RecordPubSubType>>(
       participant_, "record", dds::RecordReaderQos(scenario.graph.size() + 1),
       [this](const dsr_msgs::Record& r) { OnRecord(r); });
+  if (options.realtime) {
+    reports_.resize(n);
+    report_reader_ = std::make_unique<dds::Reader<dsr_msgs::AgentReportPubSubType>>(
+        participant_, "report", dds::ControlReaderQos(),
+        [this](const dsr_msgs::AgentReport& r) { OnReport(r); });
+  }
 }
 
-MonitorNode::~MonitorNode() { reader_.reset(); }
+MonitorNode::~MonitorNode() {
+  reader_.reset();
+  report_reader_.reset();
+}
+
+void MonitorNode::OnReport(const dsr_msgs::AgentReport& r) {
+  if (r.run_id() != participant_.run_hash()) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (r.agent() >= 1 && r.agent() <= reports_.size()) reports_[r.agent() - 1] = r;
+  last_record_ = node::Clock::now();
+}
+
+std::vector<JsonExtra> MonitorNode::RealtimeSummary(const TransitionMetrics& realtime) {
+  long long updates = 0, late = 0, stale_sum = 0, stale_max = 0, inputs = 0, fresh = 0;
+  for (const auto& r : reports_) {
+    updates += r->updates();
+    late += r->late();
+    stale_sum += r->stale_sum();
+    stale_max = std::max<long long>(stale_max, r->stale_max());
+    inputs += r->stale_inputs();
+    fresh += r->fresh_inputs();
+  }
+  // What the same scenario reaches in lockstep, for comparison.
+  const TransitionMetrics lockstep = ComputeMetrics(Simulate(scenario_), scenario_.zd());
+  const double late_fraction = updates ? static_cast<double>(late) / static_cast<double>(updates) : 0.0;
+  const double mean_stale = inputs ? static_cast<double>(stale_sum) / static_cast<double>(inputs) : 0.0;
+  const double fresh_fraction = inputs ? static_cast<double>(fresh) / static_cast<double>(inputs) : 0.0;
+  auto settled = [](const TransitionMetrics& m, double v) { return m.settled ? JsonNumber(v) : "null"; };
+  std::cout << "monitor: real time: " << late << " of " << updates << " updates late ("
+            << FormatShort(100.0 * late_fraction) << "%), input staleness mean "
+            << FormatShort(mean_stale) << " max " << stale_max << " steps ("
+            << FormatShort(100.0 * fresh_fraction) << "% as fresh as lockstep)\n"
+            << "monitor:            settling time   Delta*\n"
+            << "monitor: real time  " << (realtime.settled ? FormatShort(realtime.settling_time) + " s" : "not settled")
+            << "      " << FormatShort(realtime.delta_star) << "\n"
+            << "monitor: lockstep   " << (lockstep.settled ? FormatShort(lockstep.settling_time) + " s" : "not settled")
+            << "      " << FormatShort(lockstep.delta_star) << "\n";
+  return {{"mode", "\"realtime\""},
+          {"updates", std::to_string(updates)},
+          {"late_updates", std::to_string(late)},
+          {"late_fraction", JsonNumber(late_fraction)},
+          {"staleness_mean_steps", JsonNumber(mean_stale)},
+          {"staleness_max_steps", std::to_string(stale_max)},
+          {"fresh_input_fraction", JsonNumber(fresh_fraction)},
+          {"lockstep_settling_time", settled(lockstep, lockstep.settling_time)},
+          {"lockstep_delta_star", settled(lockstep, lockstep.delta_star)},
+          {"lockstep_delta", JsonNumber(lockstep.delta)}};
+}
 
 void MonitorNode::OnRecord(const dsr_msgs::Record& r) {
   if (r.run_id() != participant_.run_hash()) return;
@@ -112,17 +165,23 @@ void MonitorNode::Readout(bool final_line) {
 int MonitorNode::Finish(double ready_s, double run_s) {
   const TransitionMetrics m = ComputeMetrics(trajectory_, scenario_.zd());
   const double steps_per_s = run_s > 0 ? static_cast<double>(scenario_.steps) / run_s : 0.0;
+  std::vector<JsonExtra> extra{{"steps", std::to_string(scenario_.steps)},
+                               {"steps_per_s", FormatExact(steps_per_s)},
+                               {"ready_s", FormatExact(ready_s)},
+                               {"run_s", FormatExact(run_s)},
+                               {"complete", "true"},
+                               {"duplicate_records", std::to_string(duplicates_)}};
+  if (options_.realtime) {
+    const auto summary = RealtimeSummary(m);
+    extra.insert(extra.end(), summary.begin(), summary.end());
+  } else {
+    extra.push_back({"mode", "\"lockstep\""});
+  }
   if (!outputs_.csv.empty())
     WriteFileAtomically(outputs_.csv, [&](std::ostream& o) { WriteCsv(trajectory_, o); });
   if (!outputs_.metrics_json.empty()) {
-    const std::string json = MetricsJson(
-        scenario_.graph.size(), scenario_.gamma_bar, scenario_.gains.gamma, scenario_.gains.beta, m,
-        {{"steps", std::to_string(scenario_.steps)},
-         {"steps_per_s", FormatExact(steps_per_s)},
-         {"ready_s", FormatExact(ready_s)},
-         {"run_s", FormatExact(run_s)},
-         {"complete", "true"},
-         {"duplicate_records", std::to_string(duplicates_)}});
+    const std::string json = MetricsJson(scenario_.graph.size(), scenario_.gamma_bar,
+                                         scenario_.gains.gamma, scenario_.gains.beta, m, extra);
     WriteFileAtomically(outputs_.metrics_json, [&](std::ostream& o) { o << json; });
   }
   std::cout << "monitor: " << scenario_.graph.size() << " agents, " << scenario_.steps
@@ -142,7 +201,11 @@ int MonitorNode::Run() {
   auto& signal = participant_.signal();
   const int writers = scenario_.graph.size() + 1;
   const bool matched = signal.WaitUntil(
-      [&] { return node::StopRequested() || (control_.Matched() && reader_->matched() >= writers); },
+      [&] {
+        return node::StopRequested() ||
+               (control_.Matched() && reader_->matched() >= writers &&
+                (!report_reader_ || report_reader_->matched() >= writers - 1));
+      },
       options_.ready_timeout);
   if (node::StopRequested()) return 128 + node::StopSignal();
   if (!matched) {
@@ -185,7 +248,8 @@ int MonitorNode::Run() {
         control_.Flush(milliseconds(1000));
         return 3;
       }
-      complete = CompleteThroughLocked() >= scenario_.steps;
+      complete = CompleteThroughLocked() >= scenario_.steps &&
+                 std::all_of(reports_.begin(), reports_.end(), [](const auto& r) { return r.has_value(); });
       if (!complete && node::Clock::now() - last_record_ > options_.timeout) {
         const std::string message = "monitor: no record from " + LaggardLocked() + " for " +
                                     std::to_string(duration_cast<seconds>(options_.timeout).count()) + " s";

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dsr/core/metrics.hpp"
 #include "dsr/core/scenario.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/common.hpp"
@@ -28,6 +29,8 @@ class MonitorNode {
 
  private:
   void OnRecord(const dsr_msgs::Record& r);
+  void OnReport(const dsr_msgs::AgentReport& r);
+  std::vector<JsonExtra> RealtimeSummary(const TransitionMetrics& realtime);
   std::int64_t CompleteThroughLocked() const;  // every column recorded for k <= this
   std::string LaggardLocked() const;
   void Readout(bool final_line);
@@ -41,12 +44,14 @@ class MonitorNode {
   dds::Participant participant_;
   dds::RunControl control_;
   std::unique_ptr<dds::Reader<dsr_msgs::RecordPubSubType>> reader_;
+  std::unique_ptr<dds::Reader<dsr_msgs::AgentReportPubSubType>> report_reader_;
 
   mutable std::mutex mutex_;
   Trajectory trajectory_;
   std::vector<std::int64_t> next_step_;  // per column (0 = source, i = agent i): next expected k
   std::string problem_;                  // first gap or bad record: the run fails with it
   long long duplicates_ = 0;
+  std::vector<std::optional<dsr_msgs::AgentReport>> reports_;  // real-time mode, by agent
   node::Clock::time_point go_time_, last_record_;
   std::int64_t last_readout_step_ = 0;
   node::Clock::time_point last_readout_time_;

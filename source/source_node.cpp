@@ -20,7 +20,7 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
       options_(options),
       expected_peers_(scenario.graph.size() + (options.expect_monitor ? 1 : 0)),
       participant_(options.dds, "dsr-source"),
-      control_(participant_, dds::Role::kSource, 0, scenario.Fingerprint(), true) {
+      control_(participant_, dds::Role::kSource, 0, node::RunFingerprint(scenario, options), true) {
   for (const AgentRow& r : scenario.graph.rows())
     if (r.source_weight != 0.0) pinned_.push_back(r.id);
   pinned_progress_.assign(pinned_.size(), -1);
@@ -88,19 +88,24 @@ void SourceNode::PublishLocked(std::int64_t k) {
 }
 
 void SourceNode::PublishAheadLocked() {
-  if (!started_) return;
+  if (!started_ || options_.realtime) return;
   const std::int64_t slowest = *std::min_element(pinned_progress_.begin(), pinned_progress_.end());
   const std::int64_t target = std::min<std::int64_t>(scenario_.steps, std::max<std::int64_t>(slowest, 0) + kLookahead);
   while (published_ < target) {
-    PublishLocked(++published_);
+    PublishRecordedLocked(published_ + 1);
     last_progress_ = node::Clock::now();
-    if (!record_writer_) continue;
-    if (record_.values().empty()) record_.first_step(published_);
-    record_.values().push_back(sample_.zs());
-    if (record_.values().size() == kRecordBatch || published_ == scenario_.steps) {
-      record_writer_->Write(record_);
-      record_.values().clear();
-    }
+  }
+}
+
+void SourceNode::PublishRecordedLocked(std::int64_t k) {
+  PublishLocked(k);
+  published_ = k;
+  if (!record_writer_) return;
+  if (record_.values().empty()) record_.first_step(k);
+  record_.values().push_back(sample_.zs());
+  if (record_.values().size() == kRecordBatch || k == scenario_.steps) {
+    record_writer_->Write(record_);
+    record_.values().clear();
   }
 }
 
@@ -140,14 +145,30 @@ int SourceNode::Run() {
                  std::to_string(duration_cast<seconds>(options_.ready_timeout).count()) +
                  " s: not ready: " + (missing.empty() ? "the source's own readers" : Join(missing)));
   }
-  control_.Send(dsr_msgs::GO);
+  // Real time: step 0 starts a moment after GO, so every process has heard it by then.
+  const std::int64_t start_ns = node::WallNs() + 300000000;
+  control_.Send(dsr_msgs::GO, 0, "", start_ns);
   std::cout << "source: everyone ready, GO " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     started_ = true;
     last_progress_ = node::Clock::now();
-    PublishAheadLocked();
+    if (options_.realtime)
+      PublishRecordedLocked(0);  // Zs[0]; then Zs[k+1] at slot k, as the agents publish Z[k+1]
+    else
+      PublishAheadLocked();
+  }
+  if (options_.realtime) {
+    const std::string warning = node::RaiseClockThreadPriority(options_.rt_priority);
+    if (!warning.empty()) std::cerr << "source: " << warning << std::endl;
+    const auto dt_ns = static_cast<std::int64_t>(scenario_.dt * 1e9);
+    for (std::int64_t k = 0; k < scenario_.steps && !node::StopRequested() && !control_.abort_reason(); ++k) {
+      node::SleepUntilWallNs(start_ns + k * dt_ns);
+      std::lock_guard<std::mutex> lock(mutex_);
+      PublishRecordedLocked(k + 1);
+      last_progress_ = node::Clock::now();
+    }
   }
   auto last_republish = node::Clock::now();
   while (true) {
@@ -158,7 +179,8 @@ int SourceNode::Run() {
       std::lock_guard<std::mutex> lock(mutex_);
       const auto now = node::Clock::now();
       // A pinned agent may have lost a value: send the window again.
-      if (now - last_progress_ > kRepublishAfter && now - last_republish > kRepublishAfter) {
+      if (!options_.realtime && now - last_progress_ > kRepublishAfter &&
+          now - last_republish > kRepublishAfter) {
         const std::int64_t slowest =
             *std::min_element(pinned_progress_.begin(), pinned_progress_.end());
         for (std::int64_t k = std::max<std::int64_t>(slowest, 0); k <= published_; ++k)

@@ -21,6 +21,7 @@ class SourceNode {
   void OnPinnedState(const dsr_msgs::AgentState& s);
   void PublishAheadLocked();
   void PublishLocked(std::int64_t k);
+  void PublishRecordedLocked(std::int64_t k);  // publish Zs[k] and add it to the record
   bool BarrierMatched() const;
   std::vector<std::string> NotReady() const;
   std::vector<std::string> NotFinished() const;

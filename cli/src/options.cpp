@@ -45,6 +45,15 @@ CommandLine::CommandLine(std::string program, std::string summary)
     ("ready-timeout", po::value<double>()->default_value(30.0),
         "longest wait for the start barrier [s]")
     ("no-monitor", po::bool_switch(), "run without a monitor process")
+    ("delivery", po::value<std::string>()->default_value("data-sharing"),
+        "how agent states travel on one host: data-sharing (Fast DDS zero-copy pools) or "
+        "transport (shared-memory/UDP messages)")
+    ("mode", po::value<std::string>()->default_value("lockstep"),
+        "lockstep (step k+1 once every input of step k is in: bit-identical to dsr-sim) or "
+        "realtime (every agent updates on its own clock every dt with the latest inputs it has)")
+    ("rt-priority", po::value<int>()->default_value(20),
+        "real-time mode: SCHED_FIFO priority of the clock thread (1..99, 0 = normal scheduling; "
+        "without the privilege it warns and runs normally)")
     ("cpu-affinity", po::value<std::string>()->default_value("none"),
         "none, auto (agents on the cores of a breadth-first split of the graph, the source "
         "with its pinned agent) or a CPU list like 0,1");

@@ -8,6 +8,14 @@ namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
+// Data sharing only where it pays, on the per-step streams. Fast DDS 2.9's data-sharing reader
+// can spin forever once it rejects a sample (fixed upstream in 2026, not in 2.9: eProsima/Fast-DDS
+// PR 6490), hanging even its own deletion; the low-rate topics travel by transport instead.
+template <typename Qos>
+void NoDataSharing(Qos& qos) {
+  qos.data_sharing().off();
+}
+
 template <typename Qos>
 void KeepLast(Qos& qos, int depth, int samples) {
   qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
@@ -30,6 +38,7 @@ void FastRepair(fdds::DataWriterQos& qos) {
 
 fdds::DataWriterQos StreamWriterQos(const StreamQos& q) {
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
+  if (!q.data_sharing) qos.data_sharing().off();
   qos.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
   qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   KeepLast(qos, q.depth, q.depth);
@@ -40,6 +49,7 @@ fdds::DataWriterQos StreamWriterQos(const StreamQos& q) {
 
 fdds::DataReaderQos StreamReaderQos(const StreamQos& q) {
   fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
+  if (!q.data_sharing) qos.data_sharing().off();
   qos.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
   qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   KeepLast(qos, q.depth, q.depth);
@@ -50,9 +60,10 @@ fdds::DataWriterQos RecordWriterQos() {
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-  KeepLast(qos, 64, 64);
+  KeepLast(qos, 256, 256);  // 16k steps of slack for a busy monitor
   qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
   FastRepair(qos);
+  NoDataSharing(qos);
   return qos;
 }
 
@@ -63,6 +74,7 @@ fdds::DataReaderQos RecordReaderQos(int writers) {
   // One unkeyed topic written by every agent: the history is shared, so size it for all.
   const int depth = 64 * (writers + 1);
   KeepLast(qos, depth, depth);
+  NoDataSharing(qos);
   return qos;
 }
 
@@ -72,6 +84,7 @@ fdds::DataWriterQos ControlWriterQos() {
   qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   KeepLast(qos, 16, 16);
   FastRepair(qos);
+  NoDataSharing(qos);
   return qos;
 }
 
@@ -80,6 +93,7 @@ fdds::DataReaderQos ControlReaderQos() {
   qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   KeepLast(qos, 4096, 4096);
+  NoDataSharing(qos);
   return qos;
 }
 

@@ -34,7 +34,8 @@ RunControl::RunControl(Participant& participant, Role role, std::uint32_t id,
 
 bool RunControl::Matched() const { return writer_->matched() >= 1 && reader_->matched() >= 1; }
 
-void RunControl::Send(dsr_msgs::ControlKind kind, std::int64_t step, const std::string& text) {
+void RunControl::Send(dsr_msgs::ControlKind kind, std::int64_t step, const std::string& text,
+                      std::int64_t time_ns) {
   dsr_msgs::Control c;
   c.run_id(participant_.run_hash());
   c.fingerprint(fingerprint_);
@@ -42,6 +43,7 @@ void RunControl::Send(dsr_msgs::ControlKind kind, std::int64_t step, const std::
   c.sender_role(static_cast<std::uint32_t>(role_));
   c.sender_id(id_);
   c.step(step);
+  c.time_ns(time_ns);
   c.text(text.substr(0, 200));
   writer_->Write(c);
 }
@@ -79,6 +81,7 @@ void RunControl::OnControl(const dsr_msgs::Control& c) {
         if (!abort_reason_) abort_reason_ = c.text();
         break;
       case dsr_msgs::GO:
+        start_ns_.store(c.time_ns());
         go_.store(true);
         break;
       case dsr_msgs::SHUTDOWN:

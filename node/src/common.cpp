@@ -1,6 +1,12 @@
 #include "dsr/node/common.hpp"
 
 #include <sched.h>
+#include <time.h>
+
+#include <pthread.h>
+
+#include <cerrno>
+#include <cstring>
 #include <unistd.h>
 
 #include <csignal>
@@ -28,11 +34,50 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes) {
   o.dds.transport = cli.get<std::string>("transport");
   o.dds.participants = processes + 8;
   o.stream.reliable = cli.get<bool>("reliable");
+  const std::string delivery = cli.get<std::string>("delivery");
+  if (delivery != "data-sharing" && delivery != "transport")
+    throw std::invalid_argument("--delivery: expected data-sharing or transport, got '" + delivery + "'");
+  o.stream.data_sharing = delivery == "data-sharing";
   o.timeout = Seconds(cli, "timeout");
   o.ready_timeout = Seconds(cli, "ready-timeout");
   o.expect_monitor = !cli.get<bool>("no-monitor");
   o.cpu_affinity = cli.get<std::string>("cpu-affinity");
+  const std::string mode = cli.get<std::string>("mode");
+  if (mode != "lockstep" && mode != "realtime")
+    throw std::invalid_argument("--mode: expected lockstep or realtime, got '" + mode + "'");
+  o.realtime = mode == "realtime";
+  o.rt_priority = cli.get<int>("rt-priority");
+  if (o.rt_priority < 0 || o.rt_priority > 99)
+    throw std::invalid_argument("--rt-priority: expected 0..99, got " + std::to_string(o.rt_priority));
   return o;
+}
+
+std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options) {
+  return scenario.Fingerprint() ^ (options.realtime ? 0x9e3779b97f4a7c15ull : 0ull);
+}
+
+std::string RaiseClockThreadPriority(int priority) {
+  if (priority == 0) return "";
+  sched_param param{};
+  param.sched_priority = priority;
+  // Only this thread: the DDS threads keep normal scheduling and cannot starve the machine.
+  const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  return error == 0 ? "" : "cannot use SCHED_FIFO priority " + std::to_string(priority) + " (" +
+                               std::strerror(error) + "): the clock runs with normal scheduling";
+}
+
+void SleepUntilWallNs(std::int64_t ns) {
+  timespec when{};
+  when.tv_sec = static_cast<time_t>(ns / 1000000000);
+  when.tv_nsec = static_cast<long>(ns % 1000000000);
+  while (clock_nanosleep(CLOCK_REALTIME, TIMER_ABSTIME, &when, nullptr) == EINTR) {
+  }
+}
+
+std::int64_t WallNs() {
+  timespec now{};
+  clock_gettime(CLOCK_REALTIME, &now);
+  return static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
 }
 
 void ApplyCpuAffinity(const std::string& spec, int auto_cpu) {

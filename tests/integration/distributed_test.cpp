@@ -93,12 +93,14 @@ class DistributedRun : public ::testing::Test {
     return result;
   }
 
-  void ExpectCleanRun(const RunResult& r) {
+  void ExpectCleanRun(const RunResult& r, bool bit_identical = true) {
     EXPECT_TRUE(r.ended_in_time) << "some process had to be killed";
     for (const Child& c : r.children)
       EXPECT_EQ(c.status, 0) << c.name << " exited with " << c.status << ":\n" << ReadFile(c.log);
     ASSERT_FALSE(r.csv.empty()) << "the monitor wrote no CSV";
-    EXPECT_TRUE(r.csv == r.reference_csv) << "the distributed CSV differs from dsr-sim's";
+    if (bit_identical) {
+      EXPECT_TRUE(r.csv == r.reference_csv) << "the distributed CSV differs from dsr-sim's";
+    }
     EXPECT_EQ(SharedMemoryEntries(), shm_before_) << "/dev/shm entries left behind";
   }
 
@@ -137,6 +139,18 @@ TEST_F(DistributedRun, DirectedWeightedGraphWithComplexEigenvaluesIsBitIdentical
 TEST_F(DistributedRun, ReliableStreamsGiveTheSameBits) {
   const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--reliable"});
   ExpectCleanRun(r);
+}
+
+// Real time: every agent on its own clock with the latest inputs. Not the lockstep's bits, but
+// every step recorded and the lateness and staleness reported beside the lockstep values.
+TEST_F(DistributedRun, RealTimeModeRecordsEveryStepAndReportsLateness) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "400", "--dt", "0.003", "--mode", "realtime"});
+  ExpectCleanRun(r, false);
+  EXPECT_EQ(DataRows(r.csv), 401u);
+  EXPECT_NE(r.csv, r.reference_csv);
+  for (const char* key : {"\"mode\": \"realtime\"", "\"late_fraction\"", "\"staleness_mean_steps\"",
+                          "\"fresh_input_fraction\"", "\"lockstep_settling_time\"", "\"updates\": 3600"})
+    EXPECT_NE(r.metrics_json.find(key), std::string::npos) << key << " in\n" << r.metrics_json;
 }
 
 // No socket of any process is bound to, or connected to, anything but loopback, and no

@@ -5,6 +5,7 @@ add_executable(dsr_unit_tests
   bad_graphs.cpp
   dsr_law_test.cpp
   graph_test.cpp
+  inbox_test.cpp
   laplacian_test.cpp
   metrics_test.cpp
   profile_test.cpp

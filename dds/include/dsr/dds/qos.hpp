@@ -9,6 +9,9 @@ namespace dsr::dds {
 struct StreamQos {
   bool reliable = false;  ///< best-effort recovers a lost sample from the next one (z_prev)
   int depth = 32;
+  /// Fast DDS data sharing (zero-copy pools, a listener thread per reader) rather than the
+  /// transport (one receive thread per participant).
+  bool data_sharing = true;
 };
 eprosima::fastdds::dds::DataWriterQos StreamWriterQos(const StreamQos& q);
 eprosima::fastdds::dds::DataReaderQos StreamReaderQos(const StreamQos& q);

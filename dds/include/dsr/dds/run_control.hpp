@@ -29,12 +29,15 @@ class RunControl {
   ~RunControl() { reader_.reset(); }  // its callback uses the members below
 
   bool Matched() const;
-  void Send(dsr_msgs::ControlKind kind, std::int64_t step = 0, const std::string& text = "");
+  void Send(dsr_msgs::ControlKind kind, std::int64_t step = 0, const std::string& text = "",
+            std::int64_t time_ns = 0);
   /// Waits until what was sent is acknowledged, so it survives this process ending.
   bool Flush(std::chrono::milliseconds timeout) { return writer_->WaitForAcknowledgments(timeout); }
 
   // What came down (non-coordinators).
   bool go() const { return go_.load(); }
+  /// The GO's start time (real-time mode), nanoseconds since the epoch.
+  std::int64_t start_ns() const { return start_ns_.load(); }
   bool shutdown() const { return shutdown_.load(); }
   std::optional<std::string> abort_reason() const;
 
@@ -57,6 +60,7 @@ class RunControl {
   std::unique_ptr<Writer<dsr_msgs::ControlPubSubType>> writer_;
   std::unique_ptr<Reader<dsr_msgs::ControlPubSubType>> reader_;
   std::atomic<bool> go_{false}, shutdown_{false};
+  std::atomic<std::int64_t> start_ns_{0};
   mutable std::mutex mutex_;
   std::optional<std::string> abort_reason_;
   std::map<std::string, PeerStatus> peers_;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "dsr/cli/options.hpp"
+#include "dsr/core/scenario.hpp"
 #include "dsr/dds/participant.hpp"
 #include "dsr/dds/qos.hpp"
 
@@ -18,7 +19,20 @@ struct NodeOptions {
   std::chrono::milliseconds ready_timeout{30000};  ///< start barrier
   bool expect_monitor = true;
   std::string cpu_affinity = "none";
+  bool realtime = false;  ///< --mode realtime
+  int rt_priority = 20;   ///< SCHED_FIFO priority of the clock thread in real-time mode
 };
+
+/// Gives the calling thread SCHED_FIFO `priority` (0: leave it). Returns a warning, or "".
+std::string RaiseClockThreadPriority(int priority);
+
+/// The fingerprint every process of a run must share: the scenario and the mode.
+std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options);
+
+/// Sleeps until `ns` nanoseconds since the epoch (CLOCK_REALTIME, shared by the processes of
+/// a host). Returns at once if that time has passed.
+void SleepUntilWallNs(std::int64_t ns);
+std::int64_t WallNs();
 
 /// Applies --cpu-affinity before any thread starts (DDS threads inherit it). `auto_cpu` is the
 /// core "auto" means for this process, or -1 to leave it unpinned. Throws on a bad list.
