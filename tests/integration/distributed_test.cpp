@@ -171,6 +171,26 @@ TEST_F(DistributedRun, EverySocketStaysOnLoopback) {
   }
 }
 
+// --dds-profile replaces the default participant: this profile is shared memory only, so no
+// process opens a single socket.
+TEST_F(DistributedRun, AnXmlProfileReplacesTheDefaultTransports) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "2000", "--dds-profile",
+                              DSR_PROFILES "/shm-only.xml"}, true);
+  ExpectCleanRun(r);
+  ASSERT_GT(r.scans, 0);
+  for (size_t i = 0; i < r.sockets.size(); ++i)
+    EXPECT_EQ(r.sockets[i].sockets, 0) << r.children[i].name << " opened a socket";
+}
+
+TEST_F(DistributedRun, AMissingXmlProfileIsOneClearError) {
+  ProcessGroup group;
+  group.Spawn("agent", {DSR_AGENT, "--id", "1", "--dds-profile", "/nonexistent.xml"}, Path("agent.log"));
+  ASSERT_TRUE(group.WaitAll(std::chrono::seconds(30)));
+  EXPECT_EQ(group.at("agent").status, 2);
+  EXPECT_NE(ReadFile(Path("agent.log")).find("--dds-profile /nonexistent.xml: cannot load"), std::string::npos)
+      << ReadFile(Path("agent.log"));
+}
+
 // Run by ctest inside a fresh network namespace where only `lo` exists (see CMakeLists.txt).
 TEST_F(DistributedRun, RunsInANetworkNamespaceWithOnlyLoopback) {
   if (!std::getenv("DSR_IN_NETNS")) GTEST_SKIP() << "run by ctest under unshare --net";
