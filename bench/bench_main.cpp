@@ -149,6 +149,7 @@ class Bench {
     fs::create_directories(run);
     std::vector<std::string> common{"--domain", "99", "--run-id", "pingpong-" + std::to_string(getpid())};
     common.insert(common.end(), qos.begin(), qos.end());
+    common.insert(common.end(), {"--discovery", "simple"});  // no source: no discovery server
     ProcessGroup group;
     std::vector<std::string> pong{DSR_PINGPONG, "--role", "pong"}, ping{DSR_PINGPONG, "--role", "ping"};
     pong.insert(pong.end(), common.begin(), common.end());
@@ -204,6 +205,8 @@ int Run(int argc, char** argv) {
     if (x == std::string::npos) throw std::invalid_argument("--grids: expected RxC items, got '" + g + "'");
     const int agents = std::stoi(g.substr(0, x)) * std::stoi(g.substr(x + 1));
     Scenario s{"grid:" + g + " lockstep", agents, {"--graph", "grid:" + g, "--steps", steps}};
+    // Past 50 processes on 2 cores, discovery alone can take longer than the default barrier wait.
+    if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     scenarios.push_back(s);
   }

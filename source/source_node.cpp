@@ -8,6 +8,11 @@
 namespace dsr {
 
 namespace {
+dds::DdsOptions AsDiscoveryServer(dds::DdsOptions options) {
+  options.discovery_server = options.discovery == "server";
+  return options;
+}
+
 // How far Zs may run ahead of the slowest pinned agent: enough that a pinned agent never waits
 // for the source, small enough that a pinned agent's inbox stays tiny.
 constexpr std::int64_t kLookahead = 8;
@@ -19,7 +24,7 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
     : scenario_(scenario),
       options_(options),
       expected_peers_(scenario.graph.size() + (options.expect_monitor ? 1 : 0)),
-      participant_(options.dds, "dsr-source"),
+      participant_(AsDiscoveryServer(options.dds), "dsr-source"),
       control_(participant_, dds::Role::kSource, 0, node::RunFingerprint(scenario, options), true) {
   for (const AgentRow& r : scenario.graph.rows())
     if (r.source_weight != 0.0) pinned_.push_back(r.id);

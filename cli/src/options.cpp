@@ -39,6 +39,11 @@ CommandLine::CommandLine(std::string program, std::string summary)
         "replaces the loopback-only default")
     ("transport", po::value<std::string>()->default_value("shm+udp"),
         "default transports: shm+udp (shared memory + UDPv4 on 127.0.0.1), shm, or udp")
+    ("discovery", po::value<std::string>()->default_value("server"),
+        "server (the source is the run's discovery server on 127.0.0.1, the others its clients: "
+        "discovery grows with n) or simple (everyone announces to everyone over loopback unicast)")
+    ("discovery-port", po::value<int>()->default_value(0),
+        "UDP port of the discovery server on 127.0.0.1 (0: derived from domain and run id, 6800..7299)")
     ("reliable", po::bool_switch(), "reliable agent-state and source topics (default best-effort, "
         "a lost sample is recovered from the next one or a republish)")
     ("timeout", po::value<double>()->default_value(5.0), "longest wait for any one sample [s]")

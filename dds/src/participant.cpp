@@ -26,17 +26,56 @@ bool Signal::WaitUntil(const std::function<bool()>& ready, std::chrono::millisec
   return changed_.wait_for(lock, timeout, ready);
 }
 
+int DiscoveryPort(const DdsOptions& options) {
+  if (options.discovery_port != 0) return options.discovery_port;
+  // Below Fast DDS's own port range (7400 and up), one of 500 per domain and run id.
+  return 6800 + static_cast<int>((RunIdHash(options.run_id) + static_cast<std::uint64_t>(options.domain)) % 500);
+}
+
 namespace {
 
 using eprosima::fastrtps::rtps::IPLocator;
 using eprosima::fastrtps::rtps::Locator_t;
 
-Locator_t Loopback() {
+Locator_t Loopback(int port = 0) {
   Locator_t locator;
   locator.kind = LOCATOR_KIND_UDPv4;
   IPLocator::setIPv4(locator, 127, 0, 0, 1);
-  locator.port = 0;  // 0: Fast DDS uses the well-known port of this participant
+  locator.port = static_cast<uint32_t>(port);  // 0: the well-known port of this participant
   return locator;
+}
+
+// The server's GUID prefix, which its clients must know: derived from the run id.
+eprosima::fastrtps::rtps::GuidPrefix_t ServerPrefix(const DdsOptions& options) {
+  eprosima::fastrtps::rtps::GuidPrefix_t prefix;
+  const std::uint64_t hash = RunIdHash(options.run_id + "/discovery");
+  const char tag[4] = {'D', 'S', 'R', 's'};
+  for (int i = 0; i < 4; ++i) prefix.value[i] = static_cast<eprosima::fastrtps::rtps::octet>(tag[i]);
+  for (int i = 0; i < 8; ++i)
+    prefix.value[4 + i] = static_cast<eprosima::fastrtps::rtps::octet>((hash >> (8 * i)) & 0xff);
+  return prefix;
+}
+
+void UseDiscoveryServer(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
+  using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
+  auto& builtin = qos.wire_protocol().builtin;
+  const int port = DiscoveryPort(options);
+  builtin.initialPeersList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  if (options.discovery_server) {
+    builtin.discovery_config.discoveryProtocol = DiscoveryProtocol_t::SERVER;
+    qos.wire_protocol().prefix = ServerPrefix(options);
+    builtin.metatrafficUnicastLocatorList.push_back(Loopback(port));
+  } else {
+    builtin.discovery_config.discoveryProtocol = DiscoveryProtocol_t::CLIENT;
+    builtin.metatrafficUnicastLocatorList.push_back(Loopback());
+    eprosima::fastdds::rtps::RemoteServerAttributes server;
+    server.guidPrefix = ServerPrefix(options);
+    server.metatrafficUnicastLocatorList.push_back(Loopback(port));
+    builtin.discovery_config.m_DiscoveryServers.push_back(server);
+  }
+  // A client started before the server asks again every 100 ms, not 450.
+  builtin.discovery_config.discoveryServer_client_syncperiod = eprosima::fastrtps::Duration_t(0, 100000000);
 }
 
 // Shared memory plus UDPv4 bound to 127.0.0.1, unicast discovery, no multicast anywhere.
@@ -76,6 +115,14 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
     builtin.initialPeersList.push_back(Loopback());
     builtin.avoid_builtin_multicast = true;
   }
+  if (options.discovery == "server") {
+    if (!udp)
+      throw std::invalid_argument("--discovery server runs over UDPv4: use --transport shm+udp or udp, "
+                                  "or --discovery simple");
+    UseDiscoveryServer(options, qos);
+  } else if (options.discovery != "simple") {
+    throw std::invalid_argument("--discovery: expected server or simple, got '" + options.discovery + "'");
+  }
   return qos;
 }
 
@@ -105,8 +152,13 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
       options.profile_file.empty() ? SafeDefaultQos(options, name) : ProfileQos(options, name);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos);
-  if (!participant_) throw std::runtime_error("cannot create the DDS participant (domain " +
-                                              std::to_string(options.domain) + ")");
+  if (!participant_) {
+    std::string why = "cannot create the DDS participant (domain " + std::to_string(options.domain) + ")";
+    if (options.discovery_server && options.profile_file.empty())
+      why += ": is UDP port " + std::to_string(DiscoveryPort(options)) +
+             " on 127.0.0.1 taken (another run with the same domain and run id?); see --discovery-port";
+    throw std::runtime_error(why);
+  }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create publisher/subscriber");

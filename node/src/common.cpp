@@ -33,6 +33,10 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes) {
   if (cli.has("dds-profile")) o.dds.profile_file = cli.get<std::string>("dds-profile");
   o.dds.transport = cli.get<std::string>("transport");
   o.dds.participants = processes + 8;
+  o.dds.discovery = cli.get<std::string>("discovery");
+  o.dds.discovery_port = cli.get<int>("discovery-port");
+  if (o.dds.discovery_port < 0 || o.dds.discovery_port > 65535)
+    throw std::invalid_argument("--discovery-port: expected 0..65535");
   o.stream.reliable = cli.get<bool>("reliable");
   const std::string delivery = cli.get<std::string>("delivery");
   if (delivery != "data-sharing" && delivery != "transport")

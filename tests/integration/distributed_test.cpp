@@ -141,13 +141,23 @@ TEST_F(DistributedRun, ReliableStreamsGiveTheSameBits) {
   ExpectCleanRun(r);
 }
 
-// Real time: every agent on its own clock with the latest inputs. Not the lockstep's bits, but
-// every step recorded and the lateness and staleness reported beside the lockstep values.
+// The default discovery makes the source the run's discovery server; simple discovery (every
+// participant announcing itself to every other on loopback) must work as well.
+TEST_F(DistributedRun, SimpleDiscoveryGivesTheSameBits) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--discovery", "simple"}, true);
+  ExpectCleanRun(r);
+  ASSERT_GT(r.scans, 0);
+  for (size_t i = 0; i < r.sockets.size(); ++i)
+    for (const std::string& a : r.sockets[i].local_addresses)
+      EXPECT_EQ(a, "127.0.0.1") << r.children[i].name << " binds " << a;
+}
+
+// Real time: every agent on its own clock with the latest inputs. Every step recorded, and the
+// lateness and staleness reported beside the lockstep values.
 TEST_F(DistributedRun, RealTimeModeRecordsEveryStepAndReportsLateness) {
   const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "400", "--dt", "0.003", "--mode", "realtime"});
   ExpectCleanRun(r, false);
-  EXPECT_EQ(DataRows(r.csv), 401u);
-  EXPECT_NE(r.csv, r.reference_csv);
+  EXPECT_EQ(DataRows(r.csv), 401u);  // (equal to lockstep's bits when every input was fresh)
   for (const char* key : {"\"mode\": \"realtime\"", "\"late_fraction\"", "\"staleness_mean_steps\"",
                           "\"fresh_input_fraction\"", "\"lockstep_settling_time\"", "\"updates\": 3600"})
     EXPECT_NE(r.metrics_json.find(key), std::string::npos) << key << " in\n" << r.metrics_json;

@@ -31,7 +31,18 @@ struct DdsOptions {
   std::string transport = "shm+udp";
   /// Participants expected on this host: sizes unicast discovery (maxInitialPeersRange).
   int participants = 32;
+  /// "simple": every participant announces itself to every other over loopback unicast.
+  /// "server": the source process is the run's discovery server and the others its clients,
+  /// so discovery traffic grows with n instead of n^2.
+  std::string discovery = "server";
+  /// UDP port of the discovery server on 127.0.0.1; 0 derives one from the domain and run id.
+  int discovery_port = 0;
+  /// This participant is the discovery server (the source, with discovery = "server").
+  bool discovery_server = false;
 };
+
+/// The discovery server's port for these options.
+int DiscoveryPort(const DdsOptions& options);
 
 /// A 64-bit hash of the run id: every sample carries it.
 std::uint64_t RunIdHash(const std::string& run_id);
