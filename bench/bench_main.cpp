@@ -76,18 +76,7 @@ class Bench {
     common.insert(common.end(), {"--domain", std::to_string(100 + index), "--run-id",
                                  "bench-" + std::to_string(getpid()) + "-" + std::to_string(index)});
     ProcessGroup group;
-    for (int id = 1; id <= s.agents; ++id) {
-      std::vector<std::string> argv{DSR_AGENT, "--id", std::to_string(id)};
-      argv.insert(argv.end(), common.begin(), common.end());
-      group.Spawn("agent " + std::to_string(id), argv, path("agent-" + std::to_string(id) + ".log"));
-    }
-    std::vector<std::string> source{DSR_SOURCE};
-    source.insert(source.end(), common.begin(), common.end());
-    group.Spawn("source", source, path("source.log"));
-    std::vector<std::string> monitor{DSR_MONITOR, "--quiet", "--csv", path("run.csv"),
-                                     "--metrics-json", path("run.json")};
-    monitor.insert(monitor.end(), common.begin(), common.end());
-    group.Spawn("monitor", monitor, path("monitor.log"));
+    dsr::support::SpawnNetwork(group, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, s.agents, common, run.string());
 
     Result r;
     double cpu_at_go = -1;

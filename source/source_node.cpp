@@ -53,24 +53,12 @@ bool SourceNode::BarrierMatched() const {
   return true;
 }
 
-std::vector<std::string> SourceNode::NotReady() const {
+std::vector<std::string> SourceNode::PeersWithout(bool dds::RunControl::PeerStatus::*flag) const {
   const auto peers = control_.peers();
   std::vector<std::string> missing;
   auto check = [&](const std::string& name) {
     const auto found = peers.find(name);
-    if (found == peers.end() || !found->second.ready) missing.push_back(name);
-  };
-  for (const AgentRow& r : scenario_.graph.rows()) check("agent " + std::to_string(r.id));
-  if (options_.expect_monitor) check("monitor");
-  return missing;
-}
-
-std::vector<std::string> SourceNode::NotFinished() const {
-  const auto peers = control_.peers();
-  std::vector<std::string> missing;
-  auto check = [&](const std::string& name) {
-    const auto found = peers.find(name);
-    if (found == peers.end() || !found->second.finished) missing.push_back(name);
+    if (found == peers.end() || !(found->second.*flag)) missing.push_back(name);
   };
   for (const AgentRow& r : scenario_.graph.rows()) check("agent " + std::to_string(r.id));
   if (options_.expect_monitor) check("monitor");
@@ -139,13 +127,13 @@ int SourceNode::Run() {
   const bool ready = signal.WaitUntil(
       [&] {
         return node::StopRequested() || control_.abort_reason() ||
-               (BarrierMatched() && NotReady().empty());
+               (BarrierMatched() && PeersWithout(&dds::RunControl::PeerStatus::ready).empty());
       },
       options_.ready_timeout);
   if (node::StopRequested()) return 128 + node::StopSignal();
   if (const auto reason = control_.abort_reason()) return Abort(*reason);
   if (!ready) {
-    const auto missing = NotReady();
+    const auto missing = PeersWithout(&dds::RunControl::PeerStatus::ready);
     return Abort("start barrier not reached after " +
                  std::to_string(duration_cast<seconds>(options_.ready_timeout).count()) +
                  " s: not ready: " + (missing.empty() ? "the source's own readers" : Join(missing)));
@@ -179,7 +167,7 @@ int SourceNode::Run() {
   while (true) {
     if (node::StopRequested()) return 128 + node::StopSignal();
     if (const auto reason = control_.abort_reason()) return Abort(*reason);
-    if (NotFinished().empty()) break;
+    if (PeersWithout(&dds::RunControl::PeerStatus::finished).empty()) break;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       const auto now = node::Clock::now();
@@ -197,9 +185,9 @@ int SourceNode::Run() {
                      std::to_string(*std::min_element(pinned_progress_.begin(), pinned_progress_.end())) +
                      " for " + std::to_string(2 * duration_cast<seconds>(options_.timeout).count()) + " s");
       if (published_ >= scenario_.steps && now - last_progress_ > options_.timeout * 4)
-        return Abort("not finished after the last step: " + Join(NotFinished()));
+        return Abort("not finished after the last step: " + Join(PeersWithout(&dds::RunControl::PeerStatus::finished)));
     }
-    signal.WaitUntil([&] { return control_.abort_reason().has_value() || NotFinished().empty(); },
+    signal.WaitUntil([&] { return control_.abort_reason().has_value() || PeersWithout(&dds::RunControl::PeerStatus::finished).empty(); },
                      milliseconds(10));
   }
   control_.Send(dsr_msgs::SHUTDOWN);

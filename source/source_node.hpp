@@ -23,8 +23,8 @@ class SourceNode {
   void PublishLocked(std::int64_t k);
   void PublishRecordedLocked(std::int64_t k);  // publish Zs[k] and add it to the record
   bool BarrierMatched() const;
-  std::vector<std::string> NotReady() const;
-  std::vector<std::string> NotFinished() const;
+  /// Peers (agents, the monitor) that have not yet sent READY (or FINISHED).
+  std::vector<std::string> PeersWithout(bool dds::RunControl::PeerStatus::*flag) const;
   int Abort(const std::string& message);
 
   const node::Clock::time_point created_ = node::Clock::now();

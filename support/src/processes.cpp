@@ -92,6 +92,21 @@ const Child& ProcessGroup::at(const std::string& name) const {
   throw std::out_of_range("no child " + name);
 }
 
+void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agents,
+                  const std::vector<std::string>& common, const std::string& dir) {
+  auto spawn = [&](const std::string& name, std::vector<std::string> argv, const std::string& log) {
+    argv.insert(argv.end(), common.begin(), common.end());
+    group.Spawn(name, argv, dir + "/" + log);
+  };
+  for (int id = 1; id <= agents; ++id)
+    spawn("agent " + std::to_string(id), {programs.agent, "--id", std::to_string(id)},
+          "agent-" + std::to_string(id) + ".log");
+  spawn("source", {programs.source}, "source.log");
+  spawn("monitor",
+        {programs.monitor, "--quiet", "--csv", dir + "/run.csv", "--metrics-json", dir + "/run.json"},
+        "monitor.log");
+}
+
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;

@@ -51,18 +51,7 @@ class DistributedRun : public ::testing::Test {
     std::vector<std::string> common = scenario;
     common.insert(common.end(), {"--domain", std::to_string(domain_), "--run-id", run_id_});
     ProcessGroup group;
-    for (int id = 1; id <= agents; ++id) {
-      std::vector<std::string> argv{DSR_AGENT, "--id", std::to_string(id)};
-      argv.insert(argv.end(), common.begin(), common.end());
-      group.Spawn("agent " + std::to_string(id), argv, Path("agent-" + std::to_string(id) + ".log"));
-    }
-    std::vector<std::string> source{DSR_SOURCE};
-    source.insert(source.end(), common.begin(), common.end());
-    group.Spawn("source", source, Path("source.log"));
-    std::vector<std::string> monitor{DSR_MONITOR, "--quiet", "--csv", Path("run.csv"), "--metrics-json",
-                                     Path("run.json")};
-    monitor.insert(monitor.end(), common.begin(), common.end());
-    group.Spawn("monitor", monitor, Path("monitor.log"));
+    SpawnNetwork(group, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, agents, common, dir_.string());
     std::vector<std::string> sim{DSR_SIM, "--csv", Path("reference.csv")};
     sim.insert(sim.end(), scenario.begin(), scenario.end());
 

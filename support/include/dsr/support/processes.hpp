@@ -35,6 +35,15 @@ class ProcessGroup {
   std::vector<Child> children_;
 };
 
+/// The three programs of a distributed run.
+struct NetworkPrograms {
+  std::string agent, source, monitor;
+};
+/// Starts agents 1..n ("agent I", log agent-I.log), the source ("source") and the monitor
+/// ("monitor", --quiet, writing run.csv and run.json), all with `common` options, logs in `dir`.
+void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agents,
+                  const std::vector<std::string>& common, const std::string& dir);
+
 std::string ReadFile(const std::string& path);
 /// Entries of /dev/shm.
 std::vector<std::string> SharedMemoryEntries();
