@@ -215,7 +215,6 @@ int MonitorNode::Run() {
     return 3;
   }
   control_.Send(dsr_msgs::READY);
-  std::cout << "monitor: endpoints matched, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   if (!signal.WaitUntil([&] { return control_.go() || control_.abort_reason() || node::StopRequested(); },
                         options_.ready_timeout)) {
     std::cerr << "monitor: no GO from the source after the start barrier" << std::endl;
