@@ -4,7 +4,9 @@
 # against the reference simulator. Every other option is passed to every program, e.g.
 #   launch/run.sh --beta 0 --steps 2000
 #   launch/run.sh --graph my-network.txt --profile ramp --name my-run
-# Own options: --name NAME, --runs-dir DIR, --build-dir DIR, --no-build, --no-reference.
+#   launch/run.sh --compare          # the same network without DSR, with DSR, with the tuned beta
+# Own options: --name NAME, --runs-dir DIR, --build-dir DIR, --no-build, --no-reference,
+# --compare, --no-plots.
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -13,6 +15,8 @@ runs="$root/runs"
 name="run-$(date +%Y%m%d-%H%M%S)-$$"
 do_build=1
 reference=1
+compare=0
+plots=1
 pass=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -21,7 +25,9 @@ while [ $# -gt 0 ]; do
     --build-dir) build="$2"; shift 2 ;;
     --no-build) do_build=0; shift ;;
     --no-reference) reference=0; shift ;;
-    -h|--help) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --compare) compare=1; shift ;;
+    --no-plots) plots=0; shift ;;
+    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) pass+=("$1"); shift ;;
   esac
 done
@@ -40,6 +46,57 @@ sim="$build/sim/dsr-sim"
 agent="$build/agent/dsr-agent"
 source_bin="$build/source/dsr-source"
 monitor="$build/monitor/dsr-monitor"
+
+if [ "$compare" = 1 ]; then
+  # Three runs of the same network: the standard law, DSR with the chosen beta (default 0.95),
+  # and DSR with the beta that minimises the spectral radius (dsr-sim --tune).
+  others=() beta=0.95
+  for ((i = 0; i < ${#pass[@]}; ++i)); do
+    if [ "${pass[$i]}" = --beta ]; then beta="${pass[$((i + 1))]}"; ((++i)); else others+=("${pass[$i]}"); fi
+  done
+  tuned=$("$sim" "${others[@]}" --tune | awk '/best beta/ { sub(/.*beta /, ""); sub(/:.*/, ""); print; exit }')
+  flags=(--no-build --runs-dir "$runs")
+  [ "$reference" = 0 ] && flags+=(--no-reference)
+  [ "$plots" = 0 ] && flags+=(--no-plots)
+  for variant in "standard 0" "dsr $beta" "tuned $tuned"; do
+    set -- $variant
+    echo "run.sh --compare: $1 law, beta = $2"
+    "$0" "${flags[@]}" --name "$name-$1" "${others[@]}" --beta "$2" || exit 1
+  done
+  json() { awk -v key="\"$2\":" '$1 == key { v = $2; sub(/,$/, "", v); print v }' "$runs/$name-$1/metrics.json"; }
+  echo
+  echo "| law | beta | settling time T_s [s] | Delta | Zd * Delta | Delta* [1/s] | T_s / standard | Delta* / standard |"
+  echo "|---|---|---|---|---|---|---|---|"
+  for law in standard dsr tuned; do
+    awk -v law="$law" -v b="$(json $law beta)" -v ts="$(json $law settling_time)" -v d="$(json $law delta)" \
+        -v dz="$(json $law delta_zd)" -v ds="$(json $law delta_star)" \
+        -v ts0="$(json standard settling_time)" -v ds0="$(json standard delta_star)" 'BEGIN {
+      ratio = (ts == "null" || ts0 == "null") ? "-" : sprintf("%.3f", ts / ts0)
+      dratio = (ds == "null" || ds0 == "null") ? "-" : sprintf("%.3f", ds / ds0)
+      tss = ts == "null" ? "not settled" : sprintf("%.4g", ts)
+      dss = ds == "null" ? "-" : sprintf("%.4g", ds)
+      printf "| %s | %.4g | %s | %.4g | %.4g | %s | %s | %s |\n", law, b, tss, d, dz, dss, ratio, dratio }'
+  done
+  if [ "$plots" = 1 ] && command -v gnuplot >/dev/null; then
+    gnuplot <<GP
+set terminal pngcairo size 1500,500 font "sans,10"
+set output "$runs/$name-compare.png"
+set datafile separator ","
+set multiplot layout 1,3 title "the same network without DSR, with DSR, with the tuned beta"
+set xlabel "time t [s]"
+set ylabel "Z [m/s]"
+set grid
+$(for law in standard dsr tuned; do
+  f="$runs/$name-$law/trajectory.csv"; n=$(head -1 "$f" | awk -F, '{print NF - 3}')
+  echo "set title \"$law (beta $(json $law beta | awk '{ printf "%g", $1 }'))\""
+  echo "plot for [i=4:$((n + 3))] \"$f\" every ::1 using 2:i with lines notitle, \"$f\" every ::1 using 2:3 with lines lw 3 dt 2 lc rgb \"black\" title \"Z_s\""
+done)
+unset multiplot
+GP
+    echo "run.sh --compare: side by side in $runs/$name-compare.png"
+  fi
+  exit 0
+fi
 
 # The scenario is validated once here, with one clear line, before any process starts.
 n=$("$sim" "${pass[@]}" --print-agents) || exit 2
@@ -110,4 +167,9 @@ if [ "$reference" = 1 ]; then
     exit 1
   fi
 fi
-echo "run.sh: results in $dir (trajectory.csv, metrics.json, logs)"
+"$sim" "${pass[@]}" --dot "$dir/network.dot" --print-agents >/dev/null
+if [ "$plots" = 1 ] && command -v gnuplot >/dev/null; then
+  beta=$(awk '$1 == "\"beta\":" { v = $2; sub(/,$/, "", v); print v + 0 }' "$dir/metrics.json")
+  "$root/launch/plot.sh" "$dir" "$name ($n agents, beta = $beta)" >/dev/null || echo "run.sh: plotting failed" >&2
+fi
+echo "run.sh: results in $dir (trajectory.csv, metrics.json, states.png, formation.png, network.png, logs)"

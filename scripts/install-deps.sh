@@ -8,6 +8,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev libboost-program-options-dev libgtest-dev
   iproute2 procps util-linux
+  gnuplot-nox graphviz
 )
 
 missing=()

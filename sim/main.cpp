@@ -66,13 +66,13 @@ int Run(int argc, char** argv) {
     return 0;
   }
   const dsr::Scenario s = dsr::Scenario::Build(cli.scenario());
-  if (cli.get<bool>("print-agents")) {
-    std::cout << s.graph.size() << "\n";
-    return 0;
-  }
   if (cli.has("dot")) {
     const std::string dot = s.graph.ToDot();
     dsr::WriteFileAtomically(cli.get<std::string>("dot"), [&](std::ostream& o) { o << dot; });
+  }
+  if (cli.get<bool>("print-agents")) {
+    std::cout << s.graph.size() << "\n";
+    return 0;
   }
   if (cli.get<bool>("tune")) PrintTuning(s);
 

@@ -33,7 +33,15 @@ double Graph::PositionY(int id) const { return static_cast<double>((id - 1) / la
 std::string Graph::ToDot() const {
   std::ostringstream dot;
   dot << "digraph dsr {\n  // an arrow j -> i means agent i listens to j (a_ij), s is the source\n";
-  dot << "  s [label=\"source\", shape=doublecircle, style=filled, fillcolor=gold];\n";
+  // The source sits beside the first agent it feeds, so a pinned layout (neato -n) can draw it.
+  int pinned = 1;
+  for (const AgentRow& r : rows_)
+    if (r.source_weight != 0.0) {
+      pinned = r.id;
+      break;
+    }
+  dot << "  s [label=\"source\", shape=doublecircle, style=filled, fillcolor=gold, pos=\""
+      << PositionX(pinned) + 1.0 << "," << 0.0 - PositionY(pinned) - 0.5 << "!\"];\n";
   for (const AgentRow& r : rows_) {
     dot << "  " << r.id << " [label=\"" << r.id << "\"";
     if (r.source_weight != 0.0) dot << ", style=filled, fillcolor=red, fontcolor=white";

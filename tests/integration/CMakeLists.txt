@@ -19,3 +19,9 @@ add_test(NAME integration.netns_loopback_only
           --gtest_filter=DistributedRun.RunsInANetworkNamespaceWithOnlyLoopback)
 set_tests_properties(integration.netns_loopback_only PROPERTIES
   LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes SKIP_RETURN_CODE 77)
+
+# The README's main command, end to end on a small graph.
+add_test(NAME integration.launch_script
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launch_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(integration.launch_script PROPERTIES
+  LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes)

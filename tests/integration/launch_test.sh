@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# launch/run.sh end to end on a small graph: exit 0, bit-identical to dsr-sim, every output and
+# figure written, no process left behind, /dev/shm as before.
+set -euo pipefail
+build="$1"
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+shm_before=$(ls /dev/shm | sort)
+name="launch-test-$$"
+"$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name" \
+  --graph grid:3x3 --steps 300 --domain $((1 + $$ % 200)) > "$work/out.log" 2>&1 || {
+  cat "$work/out.log"; echo "launch_test: run.sh failed" >&2; exit 1; }
+grep -q "bit-identical to dsr-sim" "$work/out.log" || { cat "$work/out.log"; exit 1; }
+for f in trajectory.csv metrics.json reference.csv network.dot agent-9.log source.log monitor.log \
+         command.txt; do
+  [ -s "$work/$name/$f" ] || { echo "launch_test: $f missing" >&2; exit 1; }
+done
+if command -v gnuplot >/dev/null; then
+  for f in states.png formation.png; do
+    [ -s "$work/$name/$f" ] || { echo "launch_test: $f missing" >&2; exit 1; }
+  done
+fi
+[ "$(ls /dev/shm | sort)" = "$shm_before" ] || { echo "launch_test: /dev/shm entries left" >&2; exit 1; }
+echo "launch_test: ok"
