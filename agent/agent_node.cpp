@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <sstream>
 
 namespace dsr {
 
@@ -49,11 +50,13 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
   for (const InLink& link : row.in)
     neighbour_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
         participant_, "state/" + std::to_string(link.from), dds::StreamReaderQos(options.stream),
-        [this](const dsr_msgs::AgentState& s) { OnNeighbourState(s); }));
+        [this](const dsr_msgs::AgentState& s) { OnNeighbourState(s); },
+        [this, from = link.from](dds::ReaderEvent e) { OnLost("agent " + std::to_string(from), e); }));
   if (pinned_)
     source_reader_ = std::make_unique<dds::Reader<dsr_msgs::SourceValuePubSubType>>(
         participant_, "source", dds::StreamReaderQos(options.stream),
-        [this](const dsr_msgs::SourceValue& s) { OnSource(s); });
+        [this](const dsr_msgs::SourceValue& s) { OnSource(s); },
+        [this](dds::ReaderEvent e) { OnLost("the source", e); });
   if (options.realtime && options.expect_monitor)
     report_writer_ = std::make_unique<dds::Writer<dsr_msgs::AgentReportPubSubType>>(
         participant_, "report", dds::ControlWriterQos());
@@ -90,6 +93,23 @@ void AgentNode::NoteOffer(StepInbox::Offer offer, const std::string& sender, std
   problem_ = name_ + ": dropped " + what[static_cast<int>(offer)] + " from " + sender +
              " for step " + std::to_string(step);
   std::cerr << problem_ << std::endl;
+}
+
+void AgentNode::OnLost(const std::string& who, dds::ReaderEvent event) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    // Leaving is normal once this agent has finished: the source ends the run when all have.
+    if (!fault_.empty() || law_.state().k >= steps_) return;
+    std::ostringstream text;
+    text << name_ << ": " << who;
+    if (event == dds::ReaderEvent::kWriterLeft)
+      text << " left the run";
+    else
+      text << " lost (silent for " << options_.stream.liveliness_s << " s)";
+    text << " at step " << law_.state().k;
+    fault_ = text.str();
+  }
+  participant_.signal().Notify();
 }
 
 void AgentNode::OnNeighbourState(const dsr_msgs::AgentState& s) {
@@ -137,13 +157,14 @@ void AgentNode::AdvanceLocked() {
 }
 
 void AgentNode::PublishStateLocked() {
+  if (!state_writer_) return;  // left the run after a fault
   const DsrState& st = law_.state();
   state_sample_.step(st.k);
   state_sample_.z(st.z);
   state_sample_.z_prev(st.z_prev);
   state_sample_.v_prev(st.v_prev);
   state_writer_->Write(state_sample_);
-  if (!record_writer_) return;
+  if (!record_writer_) return;  // no monitor, or left the run
   if (record_.values().empty()) record_.first_step(st.k);
   record_.values().push_back(st.z);
   if (record_.values().size() == kRecordBatch || st.k == steps_) FlushRecordLocked();
@@ -165,11 +186,11 @@ std::string AgentNode::StallMessageLocked() const {
          std::to_string(static_cast<int>(waited)) + " s";
 }
 
-int AgentNode::Fail(const std::string& message) {
+int AgentNode::Fail(const std::string& message, int status) {
   std::cerr << message << std::endl;
-  control_.Send(dsr_msgs::ABORT, law_.state().k, message);
-  control_.Flush(std::chrono::milliseconds(500));
-  return 3;
+  control_.Send(dsr_msgs::ABORT, 0, message);
+  control_.Flush(std::chrono::milliseconds(300));  // a dead peer never acknowledges
+  return status;
 }
 
 int AgentNode::Barrier() {
@@ -223,7 +244,7 @@ int AgentNode::RunClock() {
   const std::int64_t start = control_.start_ns();
   for (std::int64_t k = 0; k < steps_; ++k) {
     if (node::StopRequested()) return 128 + node::StopSignal();
-    if (control_.abort_reason()) return 0;  // Supervise reports it
+    if (control_.abort_reason() || HasFault()) return 0;  // Supervise reports it
     const std::int64_t due = start + k * dt_ns;
     node::SleepUntilWallNs(due);
     std::lock_guard<std::mutex> lock(mutex_);
@@ -261,7 +282,7 @@ int AgentNode::Supervise() {
   using namespace std::chrono;
   auto& signal = participant_.signal();
   bool finished_sent = false;
-  auto last_republish = node::Clock::now();
+  auto last_republish = node::Clock::now(), last_assert = node::Clock::now();
   while (true) {
     if (node::StopRequested()) return 128 + node::StopSignal();
     if (const auto reason = control_.abort_reason()) {
@@ -269,29 +290,59 @@ int AgentNode::Supervise() {
       return 3;
     }
     if (control_.shutdown()) break;
+    // Decide under the lock, act after it: deleting an entity or waiting for acknowledgments
+    // waits for DDS threads whose callbacks take this lock.
+    std::string failure;
+    int status = 3;
+    std::unique_ptr<dds::Writer<dsr_msgs::AgentStatePubSubType>> leaving_state;
+    std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> leaving_record;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       const auto now = node::Clock::now();
       const bool done = law_.state().k >= steps_;
-      if (done && !finished_sent) {
-        control_.Send(dsr_msgs::FINISHED, law_.state().k);
-        finished_sent = true;
+      if (!fault_.empty()) {
+        // Leave at once: our listeners see this writer go and stop too, in milliseconds
+        // instead of a liveliness lease per hop.
+        leaving_state = std::move(state_writer_);
+        leaving_record = std::move(record_writer_);
+        failure = fault_;
+        status = 4;
+      } else if (!done && now - last_progress_ > options_.timeout) {
+        failure = StallMessageLocked();
+      } else if (done && now - last_progress_ > options_.timeout + options_.timeout) {
+        failure = name_ + ": finished step " + std::to_string(steps_) + " but no SHUTDOWN from the source";
+      } else {
+        // Our neighbours judge us alive by our stream; while we wait, say so.
+        if (now - last_assert > milliseconds(100)) {
+          state_writer_->AssertLiveliness();
+          last_assert = now;
+        }
+        if (done && !finished_sent) {
+          control_.Send(dsr_msgs::FINISHED, law_.state().k);
+          finished_sent = true;
+        }
+        // A neighbour may have lost our last sample, or may still need it: send it again.
+        if (!options_.realtime && now - last_progress_ > kRepublishAfter &&
+            now - last_republish > kRepublishAfter) {
+          state_writer_->Write(state_sample_);
+          last_republish = now;
+        }
       }
-      // A neighbour may have lost our last sample, or may still need it: send it again.
-      if (!options_.realtime && now - last_progress_ > kRepublishAfter &&
-          now - last_republish > kRepublishAfter) {
-        state_writer_->Write(state_sample_);
-        last_republish = now;
-      }
-      if (!done && now - last_progress_ > options_.timeout) return Fail(StallMessageLocked());
-      if (done && now - last_progress_ > options_.timeout + options_.timeout)
-        return Fail(name_ + ": finished step " + std::to_string(steps_) +
-                    " but no SHUTDOWN from the source");
     }
-    signal.WaitUntil([&] { return control_.shutdown() || control_.abort_reason().has_value(); },
+    if (!failure.empty()) {
+      leaving_state.reset();
+      leaving_record.reset();
+      return Fail(failure, status);
+    }
+    signal.WaitUntil([&] { return control_.shutdown() || control_.abort_reason().has_value() || HasFault(); },
                      milliseconds(20));
   }
   return 0;
+}
+
+bool AgentNode::HasFault() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return !fault_.empty();
 }
 
 }  // namespace dsr

@@ -36,7 +36,9 @@ class AgentNode {
   void FlushRecordLocked();
   bool BarrierMatched() const;
   std::string StallMessageLocked() const;
-  int Fail(const std::string& message);
+  int Fail(const std::string& message, int status = 3);
+  void OnLost(const std::string& who, dds::ReaderEvent event);  // a peer died or left early
+  bool HasFault();
 
   const std::string name_;
   const int id_;
@@ -69,6 +71,7 @@ class AgentNode {
   dsr_msgs::AgentState state_sample_;
   dsr_msgs::Record record_;
   std::string problem_;  // first bad-input report, kept for the log
+  std::string fault_;    // first lost peer: the run stops with it
   long long dropped_ = 0;
   node::Clock::time_point last_progress_;
 };

@@ -27,7 +27,16 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
   next_step_.assign(n + 1, 0);
   reader_ = std::make_unique<dds::Reader<dsr_msgs::RecordPubSubType>>(
       participant_, "record", dds::RecordReaderQos(scenario.graph.size() + 1),
-      [this](const dsr_msgs::Record& r) { OnRecord(r); });
+      [this](const dsr_msgs::Record& r) { OnRecord(r); },
+      [this](dds::ReaderEvent e) {
+        if (e != dds::ReaderEvent::kWriterLeft) return;
+        std::lock_guard<std::mutex> lock(mutex_);
+        // A writer leaving before its record is complete: the process died or gave up.
+        if (problem_.empty() && go_seen_ && CompleteThroughLocked() < scenario_.steps)
+          problem_ = "monitor: a process left the run before the end (record complete through step " +
+                     std::to_string(CompleteThroughLocked()) + ")";
+        participant_.signal().Notify();
+      });
   if (options.realtime) {
     reports_.resize(n);
     report_reader_ = std::make_unique<dds::Reader<dsr_msgs::AgentReportPubSubType>>(
@@ -196,6 +205,42 @@ int MonitorNode::Finish(double ready_s, double run_s) {
   return 0;
 }
 
+void MonitorNode::WriteIncompleteLocked(const std::string& fault) {
+  // Every step that every agent and the source completed, marked incomplete: never a row with
+  // a hole, never a silent truncation.
+  const std::int64_t through = CompleteThroughLocked();
+  Trajectory part;
+  part.dt = trajectory_.dt;
+  for (std::int64_t k = 0; k <= through; ++k) {
+    part.zs.push_back(trajectory_.zs[static_cast<size_t>(k)]);
+    part.z.push_back(trajectory_.z[static_cast<size_t>(k)]);
+  }
+  const TransitionMetrics m = through >= 1 ? ComputeMetrics(part, scenario_.zd()) : TransitionMetrics{};
+  std::string quoted;
+  for (char c : fault) quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  const std::vector<JsonExtra> extra{{"steps", std::to_string(scenario_.steps)},
+                                     {"complete", "false"},
+                                     {"complete_through", std::to_string(through)},
+                                     {"fault", "\"" + quoted + "\""}};
+  if (!outputs_.csv.empty())
+    WriteFileAtomically(outputs_.csv, [&](std::ostream& o) {
+      if (through >= 0) WriteCsv(part, o);
+      else o << CsvHeader(scenario_.graph.size()) << '\n';
+    });
+  if (!outputs_.metrics_json.empty()) {
+    const std::string json = MetricsJson(scenario_.graph.size(), scenario_.gamma_bar, scenario_.gains.gamma,
+                                         scenario_.gains.beta, m, extra);
+    WriteFileAtomically(outputs_.metrics_json, [&](std::ostream& o) { o << json; });
+  }
+  std::cerr << "monitor: run incomplete; steps 0.." << through << " of every agent written, marked incomplete"
+            << std::endl;
+}
+
+bool MonitorNode::HasProblem() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return !problem_.empty();
+}
+
 int MonitorNode::Run() {
   using namespace std::chrono;
   auto& signal = participant_.signal();
@@ -225,6 +270,7 @@ int MonitorNode::Run() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     go_time_ = last_record_ = last_readout_time_ = node::Clock::now();
+    go_seen_ = true;
   }
   auto last_print = node::Clock::now() - seconds(1);
   while (true) {
@@ -236,6 +282,8 @@ int MonitorNode::Run() {
     if (const auto reason = control_.abort_reason()) {
       Readout(true);
       std::cerr << "monitor: run aborted: " << *reason << std::endl;
+      std::lock_guard<std::mutex> lock(mutex_);
+      WriteIncompleteLocked(*reason);
       return 3;
     }
     bool complete;
@@ -244,7 +292,8 @@ int MonitorNode::Run() {
       if (!problem_.empty()) {
         std::cerr << problem_ << std::endl;
         control_.Send(dsr_msgs::ABORT, CompleteThroughLocked(), problem_);
-        control_.Flush(milliseconds(1000));
+        WriteIncompleteLocked(problem_);
+        control_.Flush(milliseconds(300));
         return 3;
       }
       complete = CompleteThroughLocked() >= scenario_.steps &&
@@ -254,7 +303,8 @@ int MonitorNode::Run() {
                                     std::to_string(duration_cast<seconds>(options_.timeout).count()) + " s";
         std::cerr << "\n" << message << std::endl;
         control_.Send(dsr_msgs::ABORT, CompleteThroughLocked(), message);
-        control_.Flush(milliseconds(1000));
+        WriteIncompleteLocked(message);
+        control_.Flush(milliseconds(300));
         return 3;
       }
     }
@@ -263,7 +313,7 @@ int MonitorNode::Run() {
       Readout(false);
       last_print = node::Clock::now();
     }
-    signal.WaitUntil([&] { return control_.abort_reason().has_value(); }, milliseconds(20));
+    signal.WaitUntil([&] { return control_.abort_reason().has_value() || HasProblem(); }, milliseconds(20));
   }
   const double run_s = duration<double>(node::Clock::now() - go_time_).count();
   Readout(true);

@@ -35,6 +35,8 @@ class MonitorNode {
   std::string LaggardLocked() const;
   void Readout(bool final_line);
   int Finish(double ready_s, double run_s);
+  void WriteIncompleteLocked(const std::string& fault);
+  bool HasProblem();
 
   const Scenario& scenario_;
   const node::NodeOptions options_;
@@ -51,6 +53,7 @@ class MonitorNode {
   std::vector<std::int64_t> next_step_;  // per column (0 = source, i = agent i): next expected k
   std::string problem_;                  // first gap or bad record: the run fails with it
   long long duplicates_ = 0;
+  bool go_seen_ = false;
   std::vector<std::optional<dsr_msgs::AgentReport>> reports_;  // real-time mode, by agent
   node::Clock::time_point go_time_, last_record_;
   std::int64_t last_readout_step_ = 0;

@@ -37,7 +37,17 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
   for (int id : pinned_)
     pinned_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
         participant_, "state/" + std::to_string(id), dds::StreamReaderQos(options.stream),
-        [this](const dsr_msgs::AgentState& s) { OnPinnedState(s); }));
+        [this](const dsr_msgs::AgentState& s) { OnPinnedState(s); },
+        [this, id](dds::ReaderEvent e) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          if (fault_.empty() && published_ < scenario_.steps)
+            fault_ = "agent " + std::to_string(id) +
+                     (e == dds::ReaderEvent::kWriterLeft
+                          ? " left the run"
+                          : " lost (silent for " + FormatShort(options_.stream.liveliness_s) + " s)") +
+                     " after Zs[" + std::to_string(published_) + "]";
+          participant_.signal().Notify();
+        }));
   sample_.run_id(participant_.run_hash());
   record_.run_id(participant_.run_hash());
   record_.agent(0);
@@ -65,6 +75,11 @@ std::vector<std::string> SourceNode::PeersWithout(bool dds::RunControl::PeerStat
   return missing;
 }
 
+bool SourceNode::HasFault() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return !fault_.empty();
+}
+
 void SourceNode::OnPinnedState(const dsr_msgs::AgentState& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
@@ -75,6 +90,7 @@ void SourceNode::OnPinnedState(const dsr_msgs::AgentState& s) {
 }
 
 void SourceNode::PublishLocked(std::int64_t k) {
+  if (!writer_) return;  // left the run after a fault
   sample_.step(k);
   sample_.zs(scenario_.profile.At(k, scenario_.dt));
   writer_->Write(sample_);
@@ -93,7 +109,7 @@ void SourceNode::PublishAheadLocked() {
 void SourceNode::PublishRecordedLocked(std::int64_t k) {
   PublishLocked(k);
   published_ = k;
-  if (!record_writer_) return;
+  if (!record_writer_) return;  // no monitor, or left the run
   if (record_.values().empty()) record_.first_step(k);
   record_.values().push_back(sample_.zs());
   if (record_.values().size() == kRecordBatch || k == scenario_.steps) {
@@ -102,11 +118,11 @@ void SourceNode::PublishRecordedLocked(std::int64_t k) {
   }
 }
 
-int SourceNode::Abort(const std::string& message) {
+int SourceNode::Abort(const std::string& message, int status) {
   std::cerr << "source: " << message << std::endl;
   control_.Send(dsr_msgs::ABORT, published_, message);
-  control_.Flush(std::chrono::milliseconds(1000));
-  return 3;
+  control_.Flush(std::chrono::milliseconds(300));  // a dead peer never acknowledges
+  return status;
 }
 
 namespace {
@@ -163,14 +179,29 @@ int SourceNode::Run() {
       last_progress_ = node::Clock::now();
     }
   }
-  auto last_republish = node::Clock::now();
+  auto last_republish = node::Clock::now(), last_assert = node::Clock::now();
   while (true) {
     if (node::StopRequested()) return 128 + node::StopSignal();
     if (const auto reason = control_.abort_reason()) return Abort(*reason);
     if (PeersWithout(&dds::RunControl::PeerStatus::finished).empty()) break;
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!fault_.empty()) {
+        const std::string fault = fault_;
+        // Leave at once, so the pinned agents see it and stop too; delete after unlocking:
+        // deletion waits for DDS threads whose callbacks take this lock.
+        auto leaving = std::move(writer_);
+        auto leaving_record = std::move(record_writer_);
+        lock.unlock();
+        leaving.reset();
+        leaving_record.reset();
+        return Abort(fault, 4);
+      }
       const auto now = node::Clock::now();
+      if (now - last_assert > milliseconds(100)) {  // the pinned agents judge us by our stream
+        writer_->AssertLiveliness();
+        last_assert = now;
+      }
       // A pinned agent may have lost a value: send the window again.
       if (!options_.realtime && now - last_progress_ > kRepublishAfter &&
           now - last_republish > kRepublishAfter) {
@@ -180,14 +211,23 @@ int SourceNode::Run() {
           PublishLocked(k);
         last_republish = now;
       }
+      std::string failure;
       if (now - last_progress_ > options_.timeout + options_.timeout && published_ < scenario_.steps)
-        return Abort("no progress of the pinned agents past step " +
-                     std::to_string(*std::min_element(pinned_progress_.begin(), pinned_progress_.end())) +
-                     " for " + std::to_string(2 * duration_cast<seconds>(options_.timeout).count()) + " s");
-      if (published_ >= scenario_.steps && now - last_progress_ > options_.timeout * 4)
-        return Abort("not finished after the last step: " + Join(PeersWithout(&dds::RunControl::PeerStatus::finished)));
+        failure = "no progress of the pinned agents past step " +
+                  std::to_string(*std::min_element(pinned_progress_.begin(), pinned_progress_.end())) +
+                  " for " + std::to_string(2 * duration_cast<seconds>(options_.timeout).count()) + " s";
+      else if (published_ >= scenario_.steps && now - last_progress_ > options_.timeout * 4)
+        failure = "not finished after the last step: " +
+                  Join(PeersWithout(&dds::RunControl::PeerStatus::finished));
+      if (!failure.empty()) {
+        lock.unlock();  // Abort waits for acknowledgments: never under this lock
+        return Abort(failure);
+      }
     }
-    signal.WaitUntil([&] { return control_.abort_reason().has_value() || PeersWithout(&dds::RunControl::PeerStatus::finished).empty(); },
+    signal.WaitUntil([&] {
+          return control_.abort_reason().has_value() || HasFault() ||
+                 PeersWithout(&dds::RunControl::PeerStatus::finished).empty();
+        },
                      milliseconds(10));
   }
   control_.Send(dsr_msgs::SHUTDOWN);

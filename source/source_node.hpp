@@ -25,7 +25,8 @@ class SourceNode {
   bool BarrierMatched() const;
   /// Peers (agents, the monitor) that have not yet sent READY (or FINISHED).
   std::vector<std::string> PeersWithout(bool dds::RunControl::PeerStatus::*flag) const;
-  int Abort(const std::string& message);
+  int Abort(const std::string& message, int status = 3);
+  bool HasFault();
 
   const node::Clock::time_point created_ = node::Clock::now();
   const Scenario& scenario_;
@@ -43,6 +44,7 @@ class SourceNode {
   bool started_ = false;
   std::vector<std::int64_t> pinned_progress_;  // latest step seen from each pinned agent
   std::int64_t published_ = -1;                // highest k whose Zs[k] went out
+  std::string fault_;  // a pinned agent lost: the run stops with it
   dsr_msgs::SourceValue sample_;
   dsr_msgs::Record record_;
   node::Clock::time_point last_progress_;

@@ -47,6 +47,8 @@ CommandLine::CommandLine(std::string program, std::string summary)
     ("reliable", po::bool_switch(), "reliable agent-state and source topics (default best-effort, "
         "a lost sample is recovered from the next one or a republish)")
     ("timeout", po::value<double>()->default_value(5.0), "longest wait for any one sample [s]")
+    ("liveliness", po::value<double>()->default_value(0.8),
+        "a process whose streams are silent this long is reported lost and the run stops [s]")
     ("ready-timeout", po::value<double>()->default_value(30.0),
         "longest wait for the start barrier [s]")
     ("no-monitor", po::bool_switch(), "run without a monitor process")

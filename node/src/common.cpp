@@ -43,6 +43,7 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes) {
     throw std::invalid_argument("--delivery: expected data-sharing or transport, got '" + delivery + "'");
   o.stream.data_sharing = delivery == "data-sharing";
   o.timeout = Seconds(cli, "timeout");
+  o.stream.liveliness_s = std::chrono::duration<double>(Seconds(cli, "liveliness")).count();
   o.ready_timeout = Seconds(cli, "ready-timeout");
   o.expect_monitor = !cli.get<bool>("no-monitor");
   o.cpu_affinity = cli.get<std::string>("cpu-affinity");

@@ -39,7 +39,11 @@ Child& ProcessGroup::Spawn(const std::string& name, const std::vector<std::strin
   const int error = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (error != 0) throw std::runtime_error("cannot spawn " + argv[0]);
-  children_.push_back(Child{name, pid, log, -1});
+  Child child;
+  child.name = name;
+  child.pid = pid;
+  child.log = log;
+  children_.push_back(child);
   return children_.back();
 }
 
@@ -52,6 +56,7 @@ bool ProcessGroup::Reap(bool block) {
     const pid_t r = wait4(c.pid, &status, block ? 0 : WNOHANG, &usage);
     if (r == c.pid) {
       c.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      c.ended_at = std::chrono::steady_clock::now();
       c.cpu_seconds = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
                       1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
       any = true;
@@ -93,7 +98,7 @@ const Child& ProcessGroup::at(const std::string& name) const {
 }
 
 void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agents,
-                  const std::vector<std::string>& common, const std::string& dir) {
+                  const std::vector<std::string>& common, const std::string& dir, bool readout) {
   auto spawn = [&](const std::string& name, std::vector<std::string> argv, const std::string& log) {
     argv.insert(argv.end(), common.begin(), common.end());
     group.Spawn(name, argv, dir + "/" + log);
@@ -102,9 +107,10 @@ void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agen
     spawn("agent " + std::to_string(id), {programs.agent, "--id", std::to_string(id)},
           "agent-" + std::to_string(id) + ".log");
   spawn("source", {programs.source}, "source.log");
-  spawn("monitor",
-        {programs.monitor, "--quiet", "--csv", dir + "/run.csv", "--metrics-json", dir + "/run.json"},
-        "monitor.log");
+  std::vector<std::string> monitor{programs.monitor, "--csv", dir + "/run.csv", "--metrics-json",
+                                   dir + "/run.json"};
+  if (!readout) monitor.push_back("--quiet");
+  spawn("monitor", monitor, "monitor.log");
 }
 
 std::string ReadFile(const std::string& path) {
@@ -112,6 +118,15 @@ std::string ReadFile(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
+}
+
+bool WaitForText(const std::string& path, const std::string& text, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (ReadFile(path).find(text) == std::string::npos) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));  // polling interval, not a sync
+  }
+  return true;
 }
 
 std::vector<std::string> SharedMemoryEntries() {

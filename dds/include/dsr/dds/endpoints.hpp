@@ -18,7 +18,7 @@
 namespace dsr::dds {
 
 /// Liveliness or deadline trouble reported by a reader (the writer it names is gone or late).
-enum class ReaderEvent { kLivelinessLost, kDeadlineMissed };
+enum class ReaderEvent { kLivelinessLost, kDeadlineMissed, kWriterLeft };
 
 template <typename PubSubType>
 class Writer : public fdds::DataWriterListener {
@@ -40,6 +40,8 @@ class Writer : public fdds::DataWriterListener {
   Writer& operator=(const Writer&) = delete;
 
   bool Write(Sample& sample) { return writer_->write(&sample); }
+  /// MANUAL_BY_TOPIC liveliness: every write asserts it; a writer with nothing to write says so.
+  void AssertLiveliness() { writer_->assert_liveliness(); }
   /// Waits until every matched reliable reader has acknowledged what was written.
   bool WaitForAcknowledgments(std::chrono::milliseconds timeout) {
     const auto ms = timeout.count();
@@ -100,6 +102,7 @@ class Reader : public fdds::DataReaderListener {
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& status) override {
     matched_.store(status.current_count);
+    if (status.current_count_change < 0 && on_event_) on_event_(ReaderEvent::kWriterLeft);
     participant_.signal().Notify();
   }
   void on_liveliness_changed(fdds::DataReader*,

@@ -12,6 +12,9 @@ struct StreamQos {
   /// Fast DDS data sharing (zero-copy pools, a listener thread per reader) rather than the
   /// transport (one receive thread per participant).
   bool data_sharing = true;
+  /// MANUAL_BY_TOPIC liveliness lease: a writer silent this long (killed) is reported by its
+  /// readers. AUTOMATIC liveliness never reports a SIGKILLed writer in Fast DDS 2.9.1.
+  double liveliness_s = 0.8;
 };
 eprosima::fastdds::dds::DataWriterQos StreamWriterQos(const StreamQos& q);
 eprosima::fastdds::dds::DataReaderQos StreamReaderQos(const StreamQos& q);

@@ -16,6 +16,7 @@ struct Child {
   std::string log;  // stdout and stderr
   int status = -1;  // exit status once ended; 128+signal if killed
   double cpu_seconds = 0.0;  // user + system, once ended
+  std::chrono::steady_clock::time_point ended_at;  // when it was reaped
   bool running() const { return pid > 0 && status < 0; }
 };
 
@@ -40,11 +41,14 @@ struct NetworkPrograms {
   std::string agent, source, monitor;
 };
 /// Starts agents 1..n ("agent I", log agent-I.log), the source ("source") and the monitor
-/// ("monitor", --quiet, writing run.csv and run.json), all with `common` options, logs in `dir`.
+/// ("monitor", writing run.csv and run.json; --quiet unless `readout`), all with `common`
+/// options, logs in `dir`.
 void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agents,
-                  const std::vector<std::string>& common, const std::string& dir);
+                  const std::vector<std::string>& common, const std::string& dir, bool readout = false);
 
 std::string ReadFile(const std::string& path);
+/// Polls `path` until it contains `text` or `timeout` passes; returns whether it did.
+bool WaitForText(const std::string& path, const std::string& text, std::chrono::milliseconds timeout);
 /// Entries of /dev/shm.
 std::vector<std::string> SharedMemoryEntries();
 
