@@ -138,9 +138,14 @@ done
 pids+=($!)
 echo "run.sh: $n agents, the source and the monitor; run id $name; output in $dir"
 set +e
+# In the background and waited for, so a signal to this script runs the cleanup at once.
 "$monitor" "${common[@]}" --launch-time "$launch_time" --csv "$dir/trajectory.csv" \
-  --metrics-json "$dir/metrics.json" 2> >(tee "$dir/monitor.err" >&2) | tee "$dir/monitor.log"
-monitor_status=${PIPESTATUS[0]}
+  --metrics-json "$dir/metrics.json" > >(tee "$dir/monitor.log") 2> >(tee "$dir/monitor.err" >&2) &
+monitor_pid=$!
+pids+=("$monitor_pid")
+wait "$monitor_pid"
+monitor_status=$?
+unset 'pids[-1]'
 failed=0
 for i in "${!pids[@]}"; do
   wait "${pids[$i]}"

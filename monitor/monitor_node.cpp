@@ -148,9 +148,12 @@ void MonitorNode::Readout(bool final_line) {
   }
   const auto now = node::Clock::now();
   const double window = std::chrono::duration<double>(now - last_readout_time_).count();
-  const double rate = window > 0 ? static_cast<double>(k - last_readout_step_) / window : 0.0;
-  last_readout_step_ = k;
-  last_readout_time_ = now;
+  if (window >= 0.1 || final_line) {  // a rate over a shorter window is noise
+    readout_rate_ = window > 0 ? static_cast<double>(k - last_readout_step_) / window : 0.0;
+    last_readout_step_ = k;
+    last_readout_time_ = now;
+  }
+  const double rate = readout_rate_;
   double mean = 0.0, lo = z.front(), hi = z.front();
   for (double zi : z) {
     mean += zi;

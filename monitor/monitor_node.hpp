@@ -57,6 +57,7 @@ class MonitorNode {
   std::vector<std::optional<dsr_msgs::AgentReport>> reports_;  // real-time mode, by agent
   node::Clock::time_point go_time_, last_record_;
   std::int64_t last_readout_step_ = 0;
+  double readout_rate_ = 0.0;
   node::Clock::time_point last_readout_time_;
 };
 
