@@ -95,6 +95,23 @@ void AgentNode::NoteOffer(StepInbox::Offer offer, const std::string& sender, std
   std::cerr << problem_ << std::endl;
 }
 
+void AgentNode::NoteHeardLocked(int sender) {
+  if (last_heard_.empty()) return;  // set up at GO
+  const auto& in = law_.row().in;
+  for (size_t m = 0; m < in.size(); ++m)
+    if (in[m].from == sender) last_heard_[m] = node::Clock::now();
+  if (sender == 0 && pinned_) last_heard_.back() = node::Clock::now();
+}
+
+std::string AgentNode::SilentPeerLocked(node::Clock::time_point now) const {
+  const auto limit = std::chrono::duration<double>(options_.stream.liveliness_s);
+  const auto& in = law_.row().in;
+  for (size_t m = 0; m < last_heard_.size(); ++m)
+    if (now - last_heard_[m] > limit)
+      return m < in.size() ? "agent " + std::to_string(in[m].from) : std::string("the source");
+  return "";
+}
+
 void AgentNode::OnLost(const std::string& who, dds::ReaderEvent event) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -115,6 +132,7 @@ void AgentNode::OnLost(const std::string& who, dds::ReaderEvent event) {
 void AgentNode::OnNeighbourState(const dsr_msgs::AgentState& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  NoteHeardLocked(static_cast<int>(s.agent()));
   if (options_.realtime) {  // keep the newest state of each neighbour
     const auto& in = law_.row().in;
     for (size_t m = 0; m < in.size(); ++m)
@@ -133,6 +151,7 @@ void AgentNode::OnNeighbourState(const dsr_msgs::AgentState& s) {
 void AgentNode::OnSource(const dsr_msgs::SourceValue& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  NoteHeardLocked(0);
   if (options_.realtime) {
     if (s.step() > latest_zs_step_ && std::isfinite(s.zs())) {
       latest_zs_step_ = s.step();
@@ -230,6 +249,7 @@ int AgentNode::Barrier() {
   std::lock_guard<std::mutex> lock(mutex_);
   started_ = true;
   last_progress_ = node::Clock::now();
+  last_heard_.assign(law_.row().in.size() + (pinned_ ? 1 : 0), last_progress_);
   PublishStateLocked();  // Z[0]
   AdvanceLocked();
   return 0;
@@ -282,7 +302,7 @@ int AgentNode::Supervise() {
   using namespace std::chrono;
   auto& signal = participant_.signal();
   bool finished_sent = false;
-  auto last_republish = node::Clock::now(), last_assert = node::Clock::now();
+  auto last_republish = node::Clock::now();
   while (true) {
     if (node::StopRequested()) return 128 + node::StopSignal();
     if (const auto reason = control_.abort_reason()) {
@@ -307,22 +327,24 @@ int AgentNode::Supervise() {
         leaving_record = std::move(record_writer_);
         failure = fault_;
         status = 4;
+      } else if (const std::string silent = SilentPeerLocked(now); !done && !silent.empty()) {
+        failure = name_ + ": " + silent + " lost (silent for " + FormatShort(options_.stream.liveliness_s) +
+                  " s) at step " + std::to_string(law_.state().k);
+        status = 4;
+        leaving_state = std::move(state_writer_);
+        leaving_record = std::move(record_writer_);
       } else if (!done && now - last_progress_ > options_.timeout) {
         failure = StallMessageLocked();
       } else if (done && now - last_progress_ > options_.timeout + options_.timeout) {
         failure = name_ + ": finished step " + std::to_string(steps_) + " but no SHUTDOWN from the source";
       } else {
-        // Our neighbours judge us alive by our stream; while we wait, say so.
-        if (now - last_assert > milliseconds(100)) {
-          state_writer_->AssertLiveliness();
-          last_assert = now;
-        }
         if (done && !finished_sent) {
           control_.Send(dsr_msgs::FINISHED, law_.state().k);
           finished_sent = true;
         }
-        // A neighbour may have lost our last sample, or may still need it: send it again.
-        if (!options_.realtime && now - last_progress_ > kRepublishAfter &&
+        // A neighbour may have lost our last sample, or may still need it, and it judges us
+        // alive by our stream: send it again.
+        if ((!options_.realtime || done) && now - last_progress_ > kRepublishAfter &&
             now - last_republish > kRepublishAfter) {
           state_writer_->Write(state_sample_);
           last_republish = now;

@@ -39,6 +39,8 @@ class AgentNode {
   int Fail(const std::string& message, int status = 3);
   void OnLost(const std::string& who, dds::ReaderEvent event);  // a peer died or left early
   bool HasFault();
+  void NoteHeardLocked(int sender);  // 0: the source
+  std::string SilentPeerLocked(node::Clock::time_point now) const;  // "" if all were heard
 
   const std::string name_;
   const int id_;
@@ -74,6 +76,7 @@ class AgentNode {
   std::string fault_;    // first lost peer: the run stops with it
   long long dropped_ = 0;
   node::Clock::time_point last_progress_;
+  std::vector<node::Clock::time_point> last_heard_;  // in-neighbours (row order), then the source
 };
 
 }  // namespace dsr

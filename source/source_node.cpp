@@ -84,8 +84,10 @@ void SourceNode::OnPinnedState(const dsr_msgs::AgentState& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
   for (size_t i = 0; i < pinned_.size(); ++i)
-    if (pinned_[i] == static_cast<int>(s.agent()))
+    if (pinned_[i] == static_cast<int>(s.agent())) {
       pinned_progress_[i] = std::max(pinned_progress_[i], s.step());
+      if (!last_heard_.empty()) last_heard_[i] = node::Clock::now();  // set up at GO
+    }
   PublishAheadLocked();
 }
 
@@ -163,6 +165,7 @@ int SourceNode::Run() {
     std::lock_guard<std::mutex> lock(mutex_);
     started_ = true;
     last_progress_ = node::Clock::now();
+    last_heard_.assign(pinned_.size(), last_progress_);
     if (options_.realtime)
       PublishRecordedLocked(0);  // Zs[0]; then Zs[k+1] at slot k, as the agents publish Z[k+1]
     else
@@ -179,7 +182,7 @@ int SourceNode::Run() {
       last_progress_ = node::Clock::now();
     }
   }
-  auto last_republish = node::Clock::now(), last_assert = node::Clock::now();
+  auto last_republish = node::Clock::now();
   while (true) {
     if (node::StopRequested()) return 128 + node::StopSignal();
     if (const auto reason = control_.abort_reason()) return Abort(*reason);
@@ -198,12 +201,13 @@ int SourceNode::Run() {
         return Abort(fault, 4);
       }
       const auto now = node::Clock::now();
-      if (now - last_assert > milliseconds(100)) {  // the pinned agents judge us by our stream
-        writer_->AssertLiveliness();
-        last_assert = now;
-      }
+      // A live pinned agent sends at least every 20 ms (a step or a republish).
+      for (size_t i = 0; i < pinned_.size() && published_ < scenario_.steps && fault_.empty(); ++i)
+        if (now - last_heard_[i] > duration<double>(options_.stream.liveliness_s))
+          fault_ = "agent " + std::to_string(pinned_[i]) + " lost (silent for " +
+                   FormatShort(options_.stream.liveliness_s) + " s) after Zs[" + std::to_string(published_) + "]";
       // A pinned agent may have lost a value: send the window again.
-      if (!options_.realtime && now - last_progress_ > kRepublishAfter &&
+      if ((!options_.realtime || published_ >= scenario_.steps) && now - last_progress_ > kRepublishAfter &&
           now - last_republish > kRepublishAfter) {
         const std::int64_t slowest =
             *std::min_element(pinned_progress_.begin(), pinned_progress_.end());

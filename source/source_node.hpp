@@ -43,6 +43,7 @@ class SourceNode {
   std::mutex mutex_;
   bool started_ = false;
   std::vector<std::int64_t> pinned_progress_;  // latest step seen from each pinned agent
+  std::vector<node::Clock::time_point> last_heard_;  // from each pinned agent
   std::int64_t published_ = -1;                // highest k whose Zs[k] went out
   std::string fault_;  // a pinned agent lost: the run stops with it
   dsr_msgs::SourceValue sample_;

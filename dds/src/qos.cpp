@@ -34,13 +34,6 @@ void FastRepair(fdds::DataWriterQos& qos) {
   qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
 }
 
-template <typename Qos>
-void ManualLiveliness(Qos& qos, double lease_s) {
-  qos.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
-  qos.liveliness().lease_duration = eprosima::fastrtps::Duration_t(lease_s);
-  qos.liveliness().announcement_period = eprosima::fastrtps::Duration_t(lease_s / 4.0);
-}
-
 }  // namespace
 
 fdds::DataWriterQos StreamWriterQos(const StreamQos& q) {
@@ -51,7 +44,6 @@ fdds::DataWriterQos StreamWriterQos(const StreamQos& q) {
   KeepLast(qos, q.depth, q.depth);
   qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
   if (q.reliable) FastRepair(qos);
-  ManualLiveliness(qos, q.liveliness_s);
   return qos;
 }
 
@@ -61,7 +53,6 @@ fdds::DataReaderQos StreamReaderQos(const StreamQos& q) {
   qos.reliability().kind = q.reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
   qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   KeepLast(qos, q.depth, q.depth);
-  ManualLiveliness(qos, q.liveliness_s);
   return qos;
 }
 

@@ -40,8 +40,6 @@ class Writer : public fdds::DataWriterListener {
   Writer& operator=(const Writer&) = delete;
 
   bool Write(Sample& sample) { return writer_->write(&sample); }
-  /// MANUAL_BY_TOPIC liveliness: every write asserts it; a writer with nothing to write says so.
-  void AssertLiveliness() { writer_->assert_liveliness(); }
   /// Waits until every matched reliable reader has acknowledged what was written.
   bool WaitForAcknowledgments(std::chrono::milliseconds timeout) {
     const auto ms = timeout.count();

@@ -12,8 +12,10 @@ struct StreamQos {
   /// Fast DDS data sharing (zero-copy pools, a listener thread per reader) rather than the
   /// transport (one receive thread per participant).
   bool data_sharing = true;
-  /// MANUAL_BY_TOPIC liveliness lease: a writer silent this long (killed) is reported by its
-  /// readers. AUTOMATIC liveliness never reports a SIGKILLed writer in Fast DDS 2.9.1.
+  /// A live process sends on its stream at least every 20 ms (its state, or a republish while it
+  /// waits); one silent this long is reported lost. Checked by the application: MANUAL_BY_TOPIC
+  /// liveliness (AUTOMATIC never reports a SIGKILLed writer in 2.9.1) cost 40% of the lockstep
+  /// rate here, since every sample restarts a timer.
   double liveliness_s = 0.8;
 };
 eprosima::fastdds::dds::DataWriterQos StreamWriterQos(const StreamQos& q);
