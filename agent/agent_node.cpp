@@ -18,6 +18,7 @@ std::vector<int> NeighbourIds(const AgentRow& row) {
 }
 
 constexpr size_t kRecordBatch = 64;  // values per Record sample (the IDL bound)
+constexpr std::int64_t kLeavingStep = -1;  // a state sample with this step: "I am leaving"
 constexpr auto kRepublishAfter = std::chrono::milliseconds(20);
 
 }  // namespace
@@ -115,6 +116,13 @@ std::string AgentNode::SilentPeerLocked(node::Clock::time_point now) const {
 void AgentNode::OnLost(const std::string& who, dds::ReaderEvent event) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    OnLostLocked(who, event);
+  }
+  participant_.signal().Notify();
+}
+
+void AgentNode::OnLostLocked(const std::string& who, dds::ReaderEvent event) {
+  {
     // Leaving is normal once this agent has finished: the source ends the run when all have.
     if (!fault_.empty() || law_.state().k >= steps_) return;
     std::ostringstream text;
@@ -126,12 +134,16 @@ void AgentNode::OnLost(const std::string& who, dds::ReaderEvent event) {
     text << " at step " << law_.state().k;
     fault_ = text.str();
   }
-  participant_.signal().Notify();
 }
 
 void AgentNode::OnNeighbourState(const dsr_msgs::AgentState& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (s.step() == kLeavingStep) {  // a neighbour stopping after a fault says so before it goes
+    OnLostLocked("agent " + std::to_string(s.agent()), dds::ReaderEvent::kWriterLeft);
+    participant_.signal().Notify();
+    return;
+  }
   NoteHeardLocked(static_cast<int>(s.agent()));
   if (options_.realtime) {  // keep the newest state of each neighbour
     const auto& in = law_.row().in;
@@ -151,6 +163,11 @@ void AgentNode::OnNeighbourState(const dsr_msgs::AgentState& s) {
 void AgentNode::OnSource(const dsr_msgs::SourceValue& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (s.step() == kLeavingStep) {
+    OnLostLocked("the source", dds::ReaderEvent::kWriterLeft);
+    participant_.signal().Notify();
+    return;
+  }
   NoteHeardLocked(0);
   if (options_.realtime) {
     if (s.step() > latest_zs_step_ && std::isfinite(s.zs())) {
@@ -352,6 +369,19 @@ int AgentNode::Supervise() {
       }
     }
     if (!failure.empty()) {
+      if (leaving_state) {
+        // Tell our listeners before we go: the discovery server that would tell them of a
+        // deleted writer may be the very process that died.
+        dsr_msgs::AgentState leaving = state_sample_;
+        leaving.step(kLeavingStep);
+        leaving_state->Write(leaving);
+      }
+      if (leaving_record) {  // and the monitor, for the same reason
+        dsr_msgs::Record last = record_;
+        last.first_step(kLeavingStep);
+        last.values().clear();
+        leaving_record->Write(last);
+      }
       leaving_state.reset();
       leaving_record.reset();
       return Fail(failure, status);

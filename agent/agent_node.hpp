@@ -38,6 +38,7 @@ class AgentNode {
   std::string StallMessageLocked() const;
   int Fail(const std::string& message, int status = 3);
   void OnLost(const std::string& who, dds::ReaderEvent event);  // a peer died or left early
+  void OnLostLocked(const std::string& who, dds::ReaderEvent event);
   bool HasFault();
   void NoteHeardLocked(int sender);  // 0: the source
   std::string SilentPeerLocked(node::Clock::time_point now) const;  // "" if all were heard

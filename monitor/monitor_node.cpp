@@ -104,6 +104,13 @@ void MonitorNode::OnRecord(const dsr_msgs::Record& r) {
     if (problem_.empty()) problem_ = "monitor: record from unknown agent " + std::to_string(column);
     return;
   }
+  if (r.first_step() < 0) {  // a process leaving after a fault says so before it goes
+    if (problem_.empty())
+      problem_ = "monitor: " + who + " left the run (record complete through step " +
+                 std::to_string(CompleteThroughLocked()) + ")";
+    participant_.signal().Notify();
+    return;
+  }
   std::int64_t& next = next_step_[column];
   if (r.first_step() < next) {
     ++duplicates_;

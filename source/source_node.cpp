@@ -83,6 +83,12 @@ bool SourceNode::HasFault() {
 void SourceNode::OnPinnedState(const dsr_msgs::AgentState& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (s.step() < 0) {  // a pinned agent leaving after a fault
+    if (fault_.empty() && published_ < scenario_.steps)
+      fault_ = "agent " + std::to_string(s.agent()) + " left the run after Zs[" + std::to_string(published_) + "]";
+    participant_.signal().Notify();
+    return;
+  }
   for (size_t i = 0; i < pinned_.size(); ++i)
     if (pinned_[i] == static_cast<int>(s.agent())) {
       pinned_progress_[i] = std::max(pinned_progress_[i], s.step());
@@ -196,6 +202,11 @@ int SourceNode::Run() {
         auto leaving = std::move(writer_);
         auto leaving_record = std::move(record_writer_);
         lock.unlock();
+        if (leaving) {  // tell the pinned agents before going (see AgentNode::Supervise)
+          dsr_msgs::SourceValue last = sample_;
+          last.step(-1);
+          leaving->Write(last);
+        }
         leaving.reset();
         leaving_record.reset();
         return Abort(fault, 4);

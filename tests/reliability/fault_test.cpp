@@ -84,14 +84,20 @@ TEST_F(Fault, AKilledAgentIsNamedAndEveryProcessStopsSoonWithTheCompleteStepsKep
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), through + 2) << "header plus rows 0..complete_through";
 }
 
-TEST_F(Fault, AKilledSourceIsNamedByItsPinnedAgent) {
-  KillMidRun("source");
+TEST_F(Fault, AKilledSourceIsNamedByItsPinnedAgentAndEveryProcessStopsSoon) {
+  const auto killed_at = KillMidRun("source");
   ASSERT_TRUE(group_.WaitAll(seconds(30)));
   EXPECT_NE(ReadFile(Path("agent-9.log")).find("the source lost"), std::string::npos)
       << ReadFile(Path("agent-9.log"));
+  double last_exit_s = 0;
   for (const Child& c : group_.children()) {
-    if (c.name != "source") EXPECT_NE(c.status, 0) << c.name;
+    if (c.name == "source") continue;
+    EXPECT_NE(c.status, 0) << c.name;
+    last_exit_s = std::max(last_exit_s, std::chrono::duration<double>(c.ended_at - killed_at).count());
   }
+  // Without the source (also the discovery server) the stop travels by "leaving" samples.
+  EXPECT_LT(last_exit_s, 6.0);
+  EXPECT_NE(ReadFile(Path("run.json")).find("\"complete\": false"), std::string::npos);
 }
 
 }  // namespace
