@@ -312,7 +312,11 @@ int AgentNode::Run() {
   if (const int status = Barrier()) return status;
   if (options_.realtime)
     if (const int status = RunClock()) return status;
-  return Supervise();
+  const int status = Supervise();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (dropped_ > 0)
+    std::cerr << name_ << ": dropped " << dropped_ << " bad sample(s); the first: " << problem_ << std::endl;
+  return status;
 }
 
 int AgentNode::Supervise() {
