@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
-#include <sstream>
 
 namespace dsr {
 
@@ -52,12 +51,12 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
     neighbour_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
         participant_, "state/" + std::to_string(link.from), dds::StreamReaderQos(options.stream),
         [this](const dsr_msgs::AgentState& s) { OnNeighbourState(s); },
-        [this, from = link.from](dds::ReaderEvent e) { OnLost("agent " + std::to_string(from), e); }));
+        [this, from = link.from] { OnLeft("agent " + std::to_string(from)); }));
   if (pinned_)
     source_reader_ = std::make_unique<dds::Reader<dsr_msgs::SourceValuePubSubType>>(
         participant_, "source", dds::StreamReaderQos(options.stream),
         [this](const dsr_msgs::SourceValue& s) { OnSource(s); },
-        [this](dds::ReaderEvent e) { OnLost("the source", e); });
+        [this] { OnLeft("the source"); });
   if (options.realtime && options.expect_monitor)
     report_writer_ = std::make_unique<dds::Writer<dsr_msgs::AgentReportPubSubType>>(
         participant_, "report", dds::ControlWriterQos());
@@ -113,34 +112,25 @@ std::string AgentNode::SilentPeerLocked(node::Clock::time_point now) const {
   return "";
 }
 
-void AgentNode::OnLost(const std::string& who, dds::ReaderEvent event) {
+void AgentNode::OnLeft(const std::string& who) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    OnLostLocked(who, event);
+    LostLocked(who, "left the run");
   }
   participant_.signal().Notify();
 }
 
-void AgentNode::OnLostLocked(const std::string& who, dds::ReaderEvent event) {
-  {
-    // Leaving is normal once this agent has finished: the source ends the run when all have.
-    if (!fault_.empty() || law_.state().k >= steps_) return;
-    std::ostringstream text;
-    text << name_ << ": " << who;
-    if (event == dds::ReaderEvent::kWriterLeft)
-      text << " left the run";
-    else
-      text << " lost (silent for " << options_.stream.liveliness_s << " s)";
-    text << " at step " << law_.state().k;
-    fault_ = text.str();
-  }
+void AgentNode::LostLocked(const std::string& who, const std::string& how) {
+  // Leaving is normal once this agent has finished: the source ends the run when all have.
+  if (!fault_.empty() || law_.state().k >= steps_) return;
+  fault_ = name_ + ": " + who + " " + how + " at step " + std::to_string(law_.state().k);
 }
 
 void AgentNode::OnNeighbourState(const dsr_msgs::AgentState& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (s.step() == kLeavingStep) {  // a neighbour stopping after a fault says so before it goes
-    OnLostLocked("agent " + std::to_string(s.agent()), dds::ReaderEvent::kWriterLeft);
+    LostLocked("agent " + std::to_string(s.agent()), "left the run");
     participant_.signal().Notify();
     return;
   }
@@ -164,7 +154,7 @@ void AgentNode::OnSource(const dsr_msgs::SourceValue& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (s.step() == kLeavingStep) {
-    OnLostLocked("the source", dds::ReaderEvent::kWriterLeft);
+    LostLocked("the source", "left the run");
     participant_.signal().Notify();
     return;
   }
@@ -341,6 +331,8 @@ int AgentNode::Supervise() {
       std::lock_guard<std::mutex> lock(mutex_);
       const auto now = node::Clock::now();
       const bool done = law_.state().k >= steps_;
+      if (const std::string silent = SilentPeerLocked(now); !silent.empty())
+        LostLocked(silent, "lost (silent for " + FormatShort(options_.stream.liveliness_s) + " s)");
       if (!fault_.empty()) {
         // Leave at once: our listeners see this writer go and stop too, in milliseconds
         // instead of a liveliness lease per hop.
@@ -348,12 +340,6 @@ int AgentNode::Supervise() {
         leaving_record = std::move(record_writer_);
         failure = fault_;
         status = 4;
-      } else if (const std::string silent = SilentPeerLocked(now); !done && !silent.empty()) {
-        failure = name_ + ": " + silent + " lost (silent for " + FormatShort(options_.stream.liveliness_s) +
-                  " s) at step " + std::to_string(law_.state().k);
-        status = 4;
-        leaving_state = std::move(state_writer_);
-        leaving_record = std::move(record_writer_);
       } else if (!done && now - last_progress_ > options_.timeout) {
         failure = StallMessageLocked();
       } else if (done && now - last_progress_ > options_.timeout + options_.timeout) {

@@ -37,8 +37,9 @@ class AgentNode {
   bool BarrierMatched() const;
   std::string StallMessageLocked() const;
   int Fail(const std::string& message, int status = 3);
-  void OnLost(const std::string& who, dds::ReaderEvent event);  // a peer died or left early
-  void OnLostLocked(const std::string& who, dds::ReaderEvent event);
+  void OnLeft(const std::string& who);  // a peer's writer went away before the end
+  /// Records the first lost peer (not after this agent finished): the run stops with it.
+  void LostLocked(const std::string& who, const std::string& how);
   bool HasFault();
   void NoteHeardLocked(int sender);  // 0: the source
   std::string SilentPeerLocked(node::Clock::time_point now) const;  // "" if all were heard

@@ -28,8 +28,7 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
   reader_ = std::make_unique<dds::Reader<dsr_msgs::RecordPubSubType>>(
       participant_, "record", dds::RecordReaderQos(scenario.graph.size() + 1),
       [this](const dsr_msgs::Record& r) { OnRecord(r); },
-      [this](dds::ReaderEvent e) {
-        if (e != dds::ReaderEvent::kWriterLeft) return;
+      [this] {
         std::lock_guard<std::mutex> lock(mutex_);
         // A writer leaving before its record is complete: the process died or gave up.
         if (problem_.empty() && go_seen_ && CompleteThroughLocked() < scenario_.steps)

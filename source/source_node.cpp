@@ -38,14 +38,11 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
     pinned_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
         participant_, "state/" + std::to_string(id), dds::StreamReaderQos(options.stream),
         [this](const dsr_msgs::AgentState& s) { OnPinnedState(s); },
-        [this, id](dds::ReaderEvent e) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          if (fault_.empty() && published_ < scenario_.steps)
-            fault_ = "agent " + std::to_string(id) +
-                     (e == dds::ReaderEvent::kWriterLeft
-                          ? " left the run"
-                          : " lost (silent for " + FormatShort(options_.stream.liveliness_s) + " s)") +
-                     " after Zs[" + std::to_string(published_) + "]";
+        [this, id] {
+          {
+            std::lock_guard<std::mutex> lock(mutex_);
+            PinnedLostLocked(id, "left the run");
+          }
           participant_.signal().Notify();
         }));
   sample_.run_id(participant_.run_hash());
@@ -75,6 +72,12 @@ std::vector<std::string> SourceNode::PeersWithout(bool dds::RunControl::PeerStat
   return missing;
 }
 
+void SourceNode::PinnedLostLocked(int id, const std::string& how) {
+  // Leaving is normal once the last Zs is out: the run is ending.
+  if (!fault_.empty() || published_ >= scenario_.steps) return;
+  fault_ = "agent " + std::to_string(id) + " " + how + " after Zs[" + std::to_string(published_) + "]";
+}
+
 bool SourceNode::HasFault() {
   std::lock_guard<std::mutex> lock(mutex_);
   return !fault_.empty();
@@ -84,8 +87,7 @@ void SourceNode::OnPinnedState(const dsr_msgs::AgentState& s) {
   if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (s.step() < 0) {  // a pinned agent leaving after a fault
-    if (fault_.empty() && published_ < scenario_.steps)
-      fault_ = "agent " + std::to_string(s.agent()) + " left the run after Zs[" + std::to_string(published_) + "]";
+    PinnedLostLocked(static_cast<int>(s.agent()), "left the run");
     participant_.signal().Notify();
     return;
   }
@@ -213,10 +215,9 @@ int SourceNode::Run() {
       }
       const auto now = node::Clock::now();
       // A live pinned agent sends at least every 20 ms (a step or a republish).
-      for (size_t i = 0; i < pinned_.size() && published_ < scenario_.steps && fault_.empty(); ++i)
+      for (size_t i = 0; i < pinned_.size(); ++i)
         if (now - last_heard_[i] > duration<double>(options_.stream.liveliness_s))
-          fault_ = "agent " + std::to_string(pinned_[i]) + " lost (silent for " +
-                   FormatShort(options_.stream.liveliness_s) + " s) after Zs[" + std::to_string(published_) + "]";
+          PinnedLostLocked(pinned_[i], "lost (silent for " + FormatShort(options_.stream.liveliness_s) + " s)");
       // A pinned agent may have lost a value: send the window again.
       if ((!options_.realtime || published_ >= scenario_.steps) && now - last_progress_ > kRepublishAfter &&
           now - last_republish > kRepublishAfter) {

@@ -27,6 +27,7 @@ class SourceNode {
   std::vector<std::string> PeersWithout(bool dds::RunControl::PeerStatus::*flag) const;
   int Abort(const std::string& message, int status = 3);
   bool HasFault();
+  void PinnedLostLocked(int id, const std::string& how);  // the first lost pinned agent
 
   const node::Clock::time_point created_ = node::Clock::now();
   const Scenario& scenario_;

@@ -17,8 +17,6 @@
 
 namespace dsr::dds {
 
-/// Liveliness or deadline trouble reported by a reader (the writer it names is gone or late).
-enum class ReaderEvent { kLivelinessLost, kDeadlineMissed, kWriterLeft };
 
 template <typename PubSubType>
 class Writer : public fdds::DataWriterListener {
@@ -68,17 +66,16 @@ class Reader : public fdds::DataReaderListener {
  public:
   using Sample = typename PubSubType::type;
   using Callback = std::function<void(const Sample&)>;
-  using EventCallback = std::function<void(ReaderEvent)>;
+  using LeftCallback = std::function<void()>;  // a matched writer went away
 
   Reader(Participant& participant, const std::string& topic, const fdds::DataReaderQos& qos,
-         Callback on_sample, EventCallback on_event = {})
+         Callback on_sample, LeftCallback on_writer_left = {})
       : participant_(participant),
         on_sample_(std::move(on_sample)),
-        on_event_(std::move(on_event)) {
+        on_writer_left_(std::move(on_writer_left)) {
     fdds::Topic* t = participant.TopicFor(topic, fdds::TypeSupport(new PubSubType()));
     fdds::StatusMask mask = fdds::StatusMask::data_available();
-    mask << fdds::StatusMask::subscription_matched() << fdds::StatusMask::liveliness_changed()
-         << fdds::StatusMask::requested_deadline_missed();
+    mask << fdds::StatusMask::subscription_matched();
     reader_ = participant.subscriber()->create_datareader(t, qos, this, mask);
     if (!reader_) throw std::runtime_error("cannot create a reader on " + topic);
   }
@@ -100,22 +97,13 @@ class Reader : public fdds::DataReaderListener {
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& status) override {
     matched_.store(status.current_count);
-    if (status.current_count_change < 0 && on_event_) on_event_(ReaderEvent::kWriterLeft);
+    if (status.current_count_change < 0 && on_writer_left_) on_writer_left_();
     participant_.signal().Notify();
   }
-  void on_liveliness_changed(fdds::DataReader*,
-                             const fdds::LivelinessChangedStatus& status) override {
-    if (status.not_alive_count_change > 0 && on_event_) on_event_(ReaderEvent::kLivelinessLost);
-  }
-  void on_requested_deadline_missed(fdds::DataReader*,
-                                    const fdds::RequestedDeadlineMissedStatus&) override {
-    if (on_event_) on_event_(ReaderEvent::kDeadlineMissed);
-  }
-
  private:
   Participant& participant_;
   Callback on_sample_;
-  EventCallback on_event_;
+  LeftCallback on_writer_left_;
   Sample sample_;
   fdds::DataReader* reader_ = nullptr;
   std::atomic<int> matched_{0};
