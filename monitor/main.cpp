@@ -10,6 +10,8 @@ int main(int argc, char** argv) {
       ("csv", po::value<std::string>(), "write the trajectory CSV (same contract as dsr-sim)")
       ("metrics-json", po::value<std::string>(), "write the metrics JSON (dsr-sim's keys plus steps_per_s, ready_s)")
       ("quiet", po::bool_switch(), "no live readout")
+      ("json", po::bool_switch(), "for scripts: the metrics JSON on stdout at the end (also of a failed run), "
+                                  "no live readout, the summary lines on stderr")
       ("launch-time", po::value<double>(), "wall-clock launch time [s since the epoch], for ready_s");
     // clang-format on
     if (!cli.Parse(argc, argv)) return 0;
@@ -18,6 +20,7 @@ int main(int argc, char** argv) {
     if (cli.has("csv")) outputs.csv = cli.get<std::string>("csv");
     if (cli.has("metrics-json")) outputs.metrics_json = cli.get<std::string>("metrics-json");
     outputs.quiet = cli.get<bool>("quiet");
+    outputs.json = cli.get<bool>("json");
     if (cli.has("launch-time")) outputs.launch_time = cli.get<double>("launch-time");
     dsr::node::InstallStopHandlers();
     const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2);

@@ -11,8 +11,7 @@
 
 namespace dsr {
 
-MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& options,
-                         MonitorOutputs outputs)
+MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& options, MonitorOutputs outputs)
     : scenario_(scenario),
       options_(options),
       outputs_(std::move(outputs)),
@@ -72,15 +71,17 @@ std::vector<JsonExtra> MonitorNode::RealtimeSummary(const TransitionMetrics& rea
   const double mean_stale = inputs ? static_cast<double>(stale_sum) / static_cast<double>(inputs) : 0.0;
   const double fresh_fraction = inputs ? static_cast<double>(fresh) / static_cast<double>(inputs) : 0.0;
   auto settled = [](const TransitionMetrics& m, double v) { return m.settled ? JsonNumber(v) : "null"; };
-  std::cout << "monitor: real time: " << late << " of " << updates << " updates late ("
-            << FormatShort(100.0 * late_fraction) << "%), input staleness mean "
-            << FormatShort(mean_stale) << " max " << stale_max << " steps ("
-            << FormatShort(100.0 * fresh_fraction) << "% as fresh as lockstep)\n"
-            << "monitor:            settling time   Delta*\n"
-            << "monitor: real time  " << (realtime.settled ? FormatShort(realtime.settling_time) + " s" : "not settled")
-            << "      " << FormatShort(realtime.delta_star) << "\n"
-            << "monitor: lockstep   " << (lockstep.settled ? FormatShort(lockstep.settling_time) + " s" : "not settled")
-            << "      " << FormatShort(lockstep.delta_star) << "\n";
+  Say() << "monitor: real time: " << late << " of " << updates << " updates late ("
+        << FormatShort(100.0 * late_fraction) << "%), input staleness mean " << FormatShort(mean_stale)
+        << " max " << stale_max << " steps (" << FormatShort(100.0 * fresh_fraction)
+        << "% as fresh as lockstep)\n"
+        << "monitor:            settling time   Delta*\n"
+        << "monitor: real time  "
+        << (realtime.settled ? FormatShort(realtime.settling_time) + " s" : "not settled") << "      "
+        << FormatShort(realtime.delta_star) << "\n"
+        << "monitor: lockstep   "
+        << (lockstep.settled ? FormatShort(lockstep.settling_time) + " s" : "not settled") << "      "
+        << FormatShort(lockstep.delta_star) << "\n";
   return {{"mode", "\"realtime\""},
           {"updates", std::to_string(updates)},
           {"late_updates", std::to_string(late)},
@@ -118,8 +119,8 @@ void MonitorNode::OnRecord(const dsr_msgs::Record& r) {
   const std::int64_t last = r.first_step() + static_cast<std::int64_t>(r.values().size()) - 1;
   if (r.first_step() > next || last > scenario_.steps) {
     if (problem_.empty())
-      problem_ = "monitor: lost the record of " + who + " for steps " + std::to_string(next) +
-                 ".." + std::to_string(r.first_step() - 1);
+      problem_ = "monitor: lost the record of " + who + " for steps " + std::to_string(next) + ".." +
+                 std::to_string(r.first_step() - 1);
     return;
   }
   for (size_t m = 0; m < r.values().size(); ++m) {
@@ -139,12 +140,18 @@ std::int64_t MonitorNode::CompleteThroughLocked() const {
 std::string MonitorNode::LaggardLocked() const {
   const auto slowest = std::min_element(next_step_.begin(), next_step_.end());
   const auto column = slowest - next_step_.begin();
-  return (column == 0 ? std::string("the source") : "agent " + std::to_string(column)) +
-         " after step " + std::to_string(*slowest - 1);
+  return (column == 0 ? std::string("the source") : "agent " + std::to_string(column)) + " after step " +
+         std::to_string(*slowest - 1);
+}
+
+std::ostream& MonitorNode::Say() const { return outputs_.json ? std::cerr : std::cout; }
+
+void MonitorNode::EmitJson(const std::string& json) const {
+  if (outputs_.json) std::cout << json << std::flush;
 }
 
 void MonitorNode::Readout(bool final_line) {
-  if (outputs_.quiet) return;
+  if (outputs_.quiet || outputs_.json) return;
   std::int64_t k;
   std::vector<double> z;
   {
@@ -174,9 +181,9 @@ void MonitorNode::Readout(bool final_line) {
   char line[256];
   std::snprintf(line, sizeof line,
                 "\r[%-*s] step %lld of %lld  %7.0f steps/s  mean Z %.5g  spread %.3g  |mean-Zd| %.3g  %s",
-                width, std::string(static_cast<size_t>(filled), '#').c_str(),
-                static_cast<long long>(k), static_cast<long long>(scenario_.steps), rate, mean, hi - lo,
-                std::abs(mean - zd), inside ? "within 2%   " : "outside 2%  ");
+                width, std::string(static_cast<size_t>(filled), '#').c_str(), static_cast<long long>(k),
+                static_cast<long long>(scenario_.steps), rate, mean, hi - lo, std::abs(mean - zd),
+                inside ? "within 2%   " : "outside 2%  ");
   std::cout << line << (final_line ? "\n" : "") << std::flush;
 }
 
@@ -197,20 +204,20 @@ int MonitorNode::Finish(double ready_s, double run_s) {
   }
   if (!outputs_.csv.empty())
     WriteFileAtomically(outputs_.csv, [&](std::ostream& o) { WriteCsv(trajectory_, o); });
-  if (!outputs_.metrics_json.empty()) {
-    const std::string json = MetricsJson(scenario_.graph.size(), scenario_.gamma_bar,
-                                         scenario_.gains.gamma, scenario_.gains.beta, m, extra);
+  const std::string json = MetricsJson(scenario_.graph.size(), scenario_.gamma_bar, scenario_.gains.gamma,
+                                       scenario_.gains.beta, m, extra);
+  if (!outputs_.metrics_json.empty())
     WriteFileAtomically(outputs_.metrics_json, [&](std::ostream& o) { o << json; });
-  }
-  std::cout << "monitor: " << scenario_.graph.size() << " agents, " << scenario_.steps
-            << " steps recorded in full; ready " << FormatShort(ready_s) << " s after launch, "
-            << FormatShort(steps_per_s) << " steps/s\n";
+  EmitJson(json);
+  Say() << "monitor: " << scenario_.graph.size() << " agents, " << scenario_.steps
+        << " steps recorded in full; ready " << FormatShort(ready_s) << " s after launch, "
+        << FormatShort(steps_per_s) << " steps/s\n";
   if (m.settled)
-    std::cout << "monitor: settled at k = " << m.settling_steps << " (T_s = " << FormatShort(m.settling_time)
-              << " s), Delta = " << FormatShort(m.delta) << " (Zd Delta = " << FormatShort(m.delta_zd)
-              << "), Delta* = " << FormatShort(m.delta_star) << "\n";
+    Say() << "monitor: settled at k = " << m.settling_steps << " (T_s = " << FormatShort(m.settling_time)
+          << " s), Delta = " << FormatShort(m.delta) << " (Zd Delta = " << FormatShort(m.delta_zd)
+          << "), Delta* = " << FormatShort(m.delta_star) << "\n";
   else
-    std::cout << "monitor: not settled within " << scenario_.steps << " steps\n";
+    Say() << "monitor: not settled within " << scenario_.steps << " steps\n";
   return 0;
 }
 
@@ -233,14 +240,16 @@ void MonitorNode::WriteIncompleteLocked(const std::string& fault) {
                                      {"fault", "\"" + quoted + "\""}};
   if (!outputs_.csv.empty())
     WriteFileAtomically(outputs_.csv, [&](std::ostream& o) {
-      if (through >= 0) WriteCsv(part, o);
-      else o << CsvHeader(scenario_.graph.size()) << '\n';
+      if (through >= 0)
+        WriteCsv(part, o);
+      else
+        o << CsvHeader(scenario_.graph.size()) << '\n';
     });
-  if (!outputs_.metrics_json.empty()) {
-    const std::string json = MetricsJson(scenario_.graph.size(), scenario_.gamma_bar, scenario_.gains.gamma,
-                                         scenario_.gains.beta, m, extra);
+  const std::string json = MetricsJson(scenario_.graph.size(), scenario_.gamma_bar, scenario_.gains.gamma,
+                                       scenario_.gains.beta, m, extra);
+  if (!outputs_.metrics_json.empty())
     WriteFileAtomically(outputs_.metrics_json, [&](std::ostream& o) { o << json; });
-  }
+  EmitJson(json);
   std::cerr << "monitor: run incomplete; steps 0.." << through << " of every agent written, marked incomplete"
             << std::endl;
 }
@@ -256,16 +265,14 @@ int MonitorNode::Run() {
   const int writers = scenario_.graph.size() + 1;
   const bool matched = signal.WaitUntil(
       [&] {
-        return node::StopRequested() ||
-               (control_.Matched() && reader_->matched() >= writers &&
-                (!report_reader_ || report_reader_->matched() >= writers - 1));
+        return node::StopRequested() || (control_.Matched() && reader_->matched() >= writers &&
+                                         (!report_reader_ || report_reader_->matched() >= writers - 1));
       },
       options_.ready_timeout);
   if (node::StopRequested()) return 128 + node::StopSignal();
   if (!matched) {
     std::cerr << "monitor: start barrier not reached: " << reader_->matched() << " of " << writers
-              << " record writers matched" << (control_.Matched() ? "" : ", no control topics")
-              << std::endl;
+              << " record writers matched" << (control_.Matched() ? "" : ", no control topics") << std::endl;
     return 3;
   }
   control_.Send(dsr_msgs::READY);

@@ -18,6 +18,8 @@ struct MonitorOutputs {
   std::string csv;
   std::string metrics_json;
   bool quiet = false;
+  /// The metrics JSON on stdout at the end (complete or not), the human lines on stderr: for scripts.
+  bool json = false;
   std::optional<double> launch_time;  ///< wall-clock seconds of the launch, for ready_s
 };
 
@@ -37,6 +39,8 @@ class MonitorNode {
   int Finish(double ready_s, double run_s);
   void WriteIncompleteLocked(const std::string& fault);
   bool HasProblem();
+  std::ostream& Say() const;  // where the human-readable lines go
+  void EmitJson(const std::string& json) const;
 
   const Scenario& scenario_;
   const node::NodeOptions options_;

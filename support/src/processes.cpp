@@ -98,7 +98,8 @@ const Child& ProcessGroup::at(const std::string& name) const {
 }
 
 void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agents,
-                  const std::vector<std::string>& common, const std::string& dir, bool readout) {
+                  const std::vector<std::string>& common, const std::string& dir, bool readout,
+                  const std::vector<std::string>& monitor_options) {
   auto spawn = [&](const std::string& name, std::vector<std::string> argv, const std::string& log) {
     argv.insert(argv.end(), common.begin(), common.end());
     group.Spawn(name, argv, dir + "/" + log);
@@ -110,6 +111,7 @@ void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agen
   std::vector<std::string> monitor{programs.monitor, "--csv", dir + "/run.csv", "--metrics-json",
                                    dir + "/run.json"};
   if (!readout) monitor.push_back("--quiet");
+  monitor.insert(monitor.end(), monitor_options.begin(), monitor_options.end());
   spawn("monitor", monitor, "monitor.log");
 }
 

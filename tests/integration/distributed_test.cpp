@@ -47,11 +47,13 @@ class DistributedRun : public ::testing::Test {
   std::string Path(const std::string& file) const { return (dir_ / file).string(); }
 
   // Runs n agents, the source and the monitor with `scenario` options, and dsr-sim alongside.
-  RunResult Run(int agents, const std::vector<std::string>& scenario, bool inspect_sockets = false) {
+  RunResult Run(int agents, const std::vector<std::string>& scenario, bool inspect_sockets = false,
+                const std::vector<std::string>& monitor_options = {}) {
     std::vector<std::string> common = scenario;
     common.insert(common.end(), {"--domain", std::to_string(domain_), "--run-id", run_id_});
     ProcessGroup group;
-    SpawnNetwork(group, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, agents, common, dir_.string());
+    SpawnNetwork(group, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, agents, common, dir_.string(), false,
+                 monitor_options);
     std::vector<std::string> sim{DSR_SIM, "--csv", Path("reference.csv")};
     sim.insert(sim.end(), scenario.begin(), scenario.end());
 
@@ -139,6 +141,17 @@ TEST_F(DistributedRun, SimpleDiscoveryGivesTheSameBits) {
   for (size_t i = 0; i < r.sockets.size(); ++i)
     for (const std::string& a : r.sockets[i].local_addresses)
       EXPECT_EQ(a, "127.0.0.1") << r.children[i].name << " binds " << a;
+}
+
+// For scripts: the monitor prints the metrics JSON on stdout (the same as its file) and no readout.
+TEST_F(DistributedRun, MonitorJsonPrintsTheMetricsForScripts) {
+  const RunResult r = Run(4, {"--graph", "grid:2x2", "--steps", "200"}, false, {"--json"});
+  ExpectCleanRun(r);
+  const std::string log = ReadFile(Path("monitor.log"));
+  ASSERT_FALSE(r.metrics_json.empty());
+  EXPECT_NE(log.find(r.metrics_json), std::string::npos) << log;
+  EXPECT_EQ(log.find('\r'), std::string::npos) << "a live readout in --json mode";
+  EXPECT_NE(log.find("monitor: 4 agents, 200 steps recorded in full"), std::string::npos) << log;
 }
 
 // Real time: every agent on its own clock with the latest inputs. Every step recorded, and the

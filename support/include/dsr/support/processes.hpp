@@ -41,10 +41,11 @@ struct NetworkPrograms {
   std::string agent, source, monitor;
 };
 /// Starts agents 1..n ("agent I", log agent-I.log), the source ("source") and the monitor
-/// ("monitor", writing run.csv and run.json; --quiet unless `readout`), all with `common`
-/// options, logs in `dir`.
+/// ("monitor", writing run.csv and run.json; --quiet unless `readout`; plus `monitor_options`),
+/// all with `common` options, logs in `dir`.
 void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agents,
-                  const std::vector<std::string>& common, const std::string& dir, bool readout = false);
+                  const std::vector<std::string>& common, const std::string& dir, bool readout = false,
+                  const std::vector<std::string>& monitor_options = {});
 
 std::string ReadFile(const std::string& path);
 /// Polls `path` until it contains `text` or `timeout` passes; returns whether it did.
