@@ -25,3 +25,9 @@ add_test(NAME integration.launch_script
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/launch_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration.launch_script PROPERTIES
   LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes)
+
+# Three hosts as network namespaces on a bridge, Fast DDS's discovery server on one (needs root).
+add_test(NAME integration.multihost_namespaces
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(integration.multihost_namespaces PROPERTIES
+  LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes SKIP_RETURN_CODE 77)

@@ -1,0 +1,228 @@
+#!/usr/bin/env bash
+# The network spread over several hosts, shown on one machine: every host is a network namespace
+# with its own IP on a bridge (10.77.0.H/24), its own /dev/shm, and only UDPv4 on its own address.
+# Discovery goes through Fast DDS's Discovery Server (`fast-discovery-server`, Debian's
+# fastdds-tools) on host 1, which also runs the source and the monitor; the agents are split
+# across the hosts in blocks. Each process gets the same XML profile a real machine would use
+# (written to runs/<name>/host-H/profile.xml; see the README), and the trajectory is checked bit
+# for bit against dsr-sim. Needs root (network namespaces).
+#   launch/multihost.sh                       # the paper's 5x5 grid on 3 hosts
+#   launch/multihost.sh --hosts 2 --graph grid:3x3 --steps 500
+# Own options: --hosts N (2..9, default 3), --port P (discovery server, default 11811),
+# --name NAME, --runs-dir DIR, --build-dir DIR, --no-build, --quiet. Every other option goes to
+# every program.
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+self="$root/launch/multihost.sh"
+
+# --- Role 3: one host. Runs its share of the processes in the background, by PID. -------------
+if [ "${DSR_MULTIHOST_ROLE:-}" = host ]; then
+  : "${HOST:?}" "${DIR:?}" "${BUILD:?}"
+  mount -t tmpfs -o size=64m dsr-shm /dev/shm  # this host's own shared memory
+  read -r -a common < "$DIR/common.args"
+  read -r -a ids < "$DIR/host-$HOST/agents"
+  hostdir="$DIR/host-$HOST"
+  profile=(--dds-profile "$hostdir/profile.xml")
+  pids=()
+  stop() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; }
+  trap 'stop; exit 143' TERM INT
+  server=""
+  if [ "$HOST" = 1 ]; then
+    fast-discovery-server -x "$hostdir/server.xml" > "$hostdir/discovery-server.log" 2>&1 &
+    server=$!
+  fi
+  for i in "${ids[@]}"; do
+    "$BUILD/agent/dsr-agent" --id "$i" "${common[@]}" "${profile[@]}" > "$hostdir/agent-$i.log" 2>&1 &
+    pids+=($!)
+  done
+  monitor_pid=""
+  if [ "$HOST" = 1 ]; then
+    "$BUILD/source/dsr-source" "${common[@]}" "${profile[@]}" > "$hostdir/source.log" 2>&1 &
+    pids+=($!)
+    quiet=(); [ "${QUIET:-0}" = 1 ] && quiet=(--quiet)
+    "$BUILD/monitor/dsr-monitor" "${common[@]}" "${profile[@]}" "${quiet[@]}" --csv "$DIR/trajectory.csv" \
+      --metrics-json "$DIR/metrics.json" > >(tee "$hostdir/monitor.log") 2> "$hostdir/monitor.err" &
+    monitor_pid=$!
+    pids+=("$monitor_pid")
+  fi
+  # What this host's sockets are bound to, once its processes run: the test checks it.
+  for _ in $(seq 400); do
+    grep -q ": GO " "$hostdir/agent-${ids[0]}.log" 2>/dev/null && break
+    sleep 0.05  # polling a log, bounded at 20 s
+  done
+  ss -uanH > "$hostdir/sockets.txt" 2>&1 || true
+  ip -br -4 addr > "$hostdir/interfaces.txt" 2>&1 || true
+  failed=0
+  for p in "${pids[@]}"; do wait "$p" || failed=1; done
+  [ -n "$server" ] && { kill -TERM "$server" 2>/dev/null || true; wait "$server" 2>/dev/null || true; }
+  [ -n "$(ls -A /dev/shm)" ] && echo "multihost.sh: host $HOST: /dev/shm not empty: $(ls /dev/shm)" >&2
+  exit "$failed"
+fi
+
+# --- Role 2: the switch. A private network and mount namespace holding the bridge. ----------
+if [ "${DSR_MULTIHOST_ROLE:-}" = switch ]; then
+  : "${HOSTS:?}" "${DIR:?}" "${BUILD:?}"
+  mount --make-rprivate /
+  mkdir -p /run/netns && mount -t tmpfs dsr-netns /run/netns  # these namespaces vanish with us
+  ip link add br0 type bridge
+  ip link set br0 up
+  for h in $(seq "$HOSTS"); do
+    ip netns add "host$h"
+    ip link add "veth$h" type veth peer name eth0 netns "host$h"
+    ip link set "veth$h" master br0 up
+    ip -n "host$h" addr add "10.77.0.$h/24" dev eth0
+    ip -n "host$h" link set eth0 up
+    ip -n "host$h" link set lo up
+  done
+  hosts_pids=()
+  trap 'for p in "${hosts_pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; exit 143' TERM INT
+  for h in $(seq "$HOSTS"); do
+    # A mount namespace per host, so each has its own /dev/shm.
+    DSR_MULTIHOST_ROLE=host HOST=$h ip netns exec "host$h" unshare --mount -- "$self" &
+    hosts_pids+=($!)
+  done
+  failed=0
+  for h in $(seq "$HOSTS"); do
+    wait "${hosts_pids[$((h - 1))]}" || { failed=1; echo "multihost.sh: host $h failed; logs in $DIR/host-$h" >&2; }
+  done
+  exit "$failed"
+fi
+
+# --- Role 1: the launcher, outside the namespaces. --------------------------------------------
+build="${DSR_BUILD_DIR:-$root/build}"
+runs="$root/runs"
+name="multihost-$(date +%Y%m%d-%H%M%S)-$$"
+hosts=3 port=11811 do_build=1 quiet=0
+pass=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --hosts) hosts="$2"; shift 2 ;;
+    --port) port="$2"; shift 2 ;;
+    --name) name="$2"; shift 2 ;;
+    --runs-dir) runs="$2"; shift 2 ;;
+    --build-dir) build="$2"; shift 2 ;;
+    --no-build) do_build=0; shift ;;
+    --quiet) quiet=1; shift ;;
+    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --dds-profile|--transport|--discovery|--discovery-port|--delivery)
+      echo "multihost.sh: $1 is set per host by this script" >&2; exit 2 ;;
+    *) pass+=("$1"); shift ;;
+  esac
+done
+case "$hosts" in [2-9]) ;; *) echo "multihost.sh: --hosts: expected 2..9, got '$hosts'" >&2; exit 2 ;; esac
+case "$port" in ''|*[!0-9]*) echo "multihost.sh: --port: expected a UDP port, got '$port'" >&2; exit 2 ;; esac
+case "$name" in *[!A-Za-z0-9_.-]*|"") echo "multihost.sh: --name: use [A-Za-z0-9_.-]" >&2; exit 2 ;; esac
+if [ "$(id -u)" != 0 ] || ! unshare --net true 2>/dev/null; then
+  echo "multihost.sh: needs root to create network namespaces" >&2
+  exit 77
+fi
+case " ${pass[*]:-} " in *" --graph"*) ;; *) pass+=(--graph grid:5x5) ;; esac
+case " ${pass[*]:-} " in *" --cpu-affinity"*) ;; *) pass+=(--cpu-affinity auto) ;; esac
+for arg in "${pass[@]}"; do
+  case "$arg" in *[[:space:]]*) echo "multihost.sh: options with spaces are not supported: '$arg'" >&2; exit 2 ;; esac
+done
+
+if [ "$do_build" = 1 ]; then
+  "$root/scripts/install-deps.sh"
+  [ -f "$build/CMakeCache.txt" ] ||
+    cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF >/dev/null
+  cmake --build "$build" -j "$(nproc)" --target dsr-agent dsr-source dsr-monitor dsr-sim >/dev/null
+fi
+sim="$build/sim/dsr-sim"
+n=$("$sim" "${pass[@]}" --print-agents) || exit 2
+dir="$runs/$name"
+mkdir -p "$dir"
+# Transport delivery: data sharing is for processes of one host.
+echo "--run-id $name --delivery transport ${pass[*]}" > "$dir/common.args"
+
+# The discovery server's GUID prefix: Fast DDS's default for server id 0, as `fastdds discovery -i 0`.
+prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41"
+udp_only() {  # UDPv4 on this host's address only: no shared memory, no multicast
+  cat <<XML
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>udp_host</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>$1</address></interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+XML
+}
+locator() { echo "<locator><udpv4><address>$1</address>${2:+<port>$2</port>}</udpv4></locator>"; }
+for h in $(seq "$hosts"); do
+  ip="10.77.0.$h"
+  mkdir -p "$dir/host-$h"
+  # Agents in contiguous blocks: host h gets ids (h-1)*n/hosts+1 .. h*n/hosts.
+  echo $(seq $(((h - 1) * n / hosts + 1)) $((h * n / hosts))) > "$dir/host-$h/agents"
+  cat > "$dir/host-$h/profile.xml" <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- A client of the run's discovery server at 10.77.0.1:$port, over UDPv4 on $ip only. -->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+$(udp_only "$ip")
+    <participant profile_name="dsr_participant" is_default_profile="true">
+      <rtps>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports><transport_id>udp_host</transport_id></userTransports>
+        <defaultUnicastLocatorList>$(locator "$ip")</defaultUnicastLocatorList>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <discoveryServersList>
+              <RemoteServer prefix="$prefix">
+                <metatrafficUnicastLocatorList>$(locator 10.77.0.1 "$port")</metatrafficUnicastLocatorList>
+              </RemoteServer>
+            </discoveryServersList>
+            <clientAnnouncementPeriod><sec>0</sec><nanosec>100000000</nanosec></clientAnnouncementPeriod>
+          </discovery_config>
+          <metatrafficUnicastLocatorList>$(locator "$ip")</metatrafficUnicastLocatorList>
+        </builtin>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+XML
+done
+cat > "$dir/host-1/server.xml" <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- The run's discovery server on 10.77.0.1:$port, for fast-discovery-server -x. -->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+$(udp_only 10.77.0.1)
+    <participant profile_name="dsr_discovery_server" is_default_profile="true">
+      <rtps>
+        <prefix>$prefix</prefix>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports><transport_id>udp_host</transport_id></userTransports>
+        <builtin>
+          <discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config>
+          <metatrafficUnicastLocatorList>$(locator 10.77.0.1 "$port")</metatrafficUnicastLocatorList>
+        </builtin>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+XML
+printf '%q ' "$0" "$@" > "$dir/command.txt"; echo >> "$dir/command.txt"
+
+echo "multihost.sh: $n agents on $hosts hosts (10.77.0.1..$hosts), discovery server 10.77.0.1:$port; output in $dir"
+for h in $(seq "$hosts"); do echo "multihost.sh:   host $h: agents $(cat "$dir/host-$h/agents")$([ "$h" = 1 ] && echo "+ source, monitor, discovery server")"; done
+set +e
+DSR_MULTIHOST_ROLE=switch HOSTS=$hosts DIR=$dir BUILD=$build QUIET=$quiet unshare --mount --net -- "$self" &
+switch=$!
+trap 'kill -TERM "$switch" 2>/dev/null; wait "$switch"; exit 130' INT TERM
+wait "$switch"
+status=$?
+set -e
+if [ "$status" != 0 ]; then
+  echo "multihost.sh: the run failed; logs in $dir/host-*" >&2
+  exit 1
+fi
+"$sim" "${pass[@]}" --csv "$dir/reference.csv" > "$dir/reference.log"
+if cmp -s "$dir/trajectory.csv" "$dir/reference.csv"; then
+  echo "multihost.sh: the trajectory over $hosts hosts is bit-identical to dsr-sim ($dir/reference.csv)"
+else
+  echo "multihost.sh: the trajectory DIFFERS from dsr-sim: $(cmp "$dir/trajectory.csv" "$dir/reference.csv" | head -1)" >&2
+  exit 1
+fi

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# launch/multihost.sh on the paper's grid over 3 namespace hosts: bit-identical to dsr-sim, every
+# host's sockets bound to its own address only, the agents really split, nothing left in /dev/shm.
+set -euo pipefail
+build="$1"
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+fail() { echo "multihost_test: $*" >&2; exit 1; }
+shm_before=$(ls /dev/shm | sort)
+name="multihost-test-$$"
+set +e
+"$root/launch/multihost.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name" --quiet \
+  --graph grid:5x5 --steps 600 --domain $((1 + $$ % 200)) > "$work/out.log" 2>&1
+status=$?
+set -e
+[ "$status" = 77 ] && { cat "$work/out.log"; exit 77; }
+[ "$status" = 0 ] || { cat "$work/out.log"; tail -n 3 "$work/$name"/host-*/*.log; fail "multihost.sh exited $status"; }
+grep -q "bit-identical to dsr-sim" "$work/out.log" || { cat "$work/out.log"; fail "not compared"; }
+agents=0
+for h in 1 2 3; do
+  d="$work/$name/host-$h"
+  grep -q "10.77.0.$h/24" "$d/interfaces.txt" || fail "host $h has no address 10.77.0.$h: $(cat "$d/interfaces.txt")"
+  [ -s "$d/sockets.txt" ] || fail "host $h: no socket list"
+  # Column 4 of `ss -uanH` is the local address:port.
+  others=$(awk -v ip="10.77.0.$h" '{ a = $4; sub(/:[0-9]+$/, "", a); if (a != ip) print a }' "$d/sockets.txt")
+  [ -z "$others" ] || fail "host $h binds beyond 10.77.0.$h: $others"
+  for f in "$d"/agent-*.log; do grep -q "GO" "$f" || fail "$f never started"; agents=$((agents + 1)); done
+done
+[ "$agents" = 25 ] || fail "$agents agent logs, expected 25"
+grep -q "Server Addresses:   UDPv4:\[10.77.0.1\]" "$work/$name/host-1/discovery-server.log" ||
+  fail "the discovery server did not run on host 1"
+[ "$(ls /dev/shm | sort)" = "$shm_before" ] || fail "/dev/shm entries left"
+echo "multihost_test: ok"
