@@ -18,6 +18,17 @@ add_library(dsr_warnings INTERFACE)
 target_compile_options(dsr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion)
 
+# The fuzz build instruments everything it compiles, the libraries under test included.
+option(DSR_FUZZ "Build the libFuzzer targets of fuzz/ (clang; ASan and UBSan everywhere)" OFF)
+if(DSR_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DSR_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++ cmake ... -DDSR_FUZZ=ON")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 
@@ -37,6 +48,10 @@ if(DSR_WITH_DDS)
   add_subdirectory(monitor)
   add_subdirectory(support)
   add_subdirectory(bench)
+endif()
+
+if(DSR_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 include(CTest)

@@ -1,8 +1,13 @@
 #include "dsr/cli/options.hpp"
 
+#include <cstring>
 #include <fstream>
 #include <iostream>
-#include <set>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include "dsr/core/number_format.hpp"
 
 namespace dsr::cli {
 
@@ -72,54 +77,66 @@ CommandLine::CommandLine(std::string program, std::string summary)
 
 namespace {
 
-// The line of an INI file that sets `option` ("--beta" or "beta"), 0 if none does.
-int LineOfKey(const std::string& path, std::string option) {
-  option.erase(0, option.find_first_not_of('-'));
-  std::ifstream file(path);
-  std::string raw;
-  for (int line = 1; std::getline(file, raw); ++line) {
-    const size_t eq = raw.find('=');
-    if (eq == std::string::npos) continue;
-    std::string key = raw.substr(0, eq);
-    key.erase(0, key.find_first_not_of(" \t"));
-    key.erase(key.find_last_not_of(" \t") + 1);
-    if (key == option) return line;
+// One "key = value" line of an INI file.
+struct ConfigEntry {
+  int line = 0;
+  std::string key;  ///< with its "[section]" as a "section." prefix
+  std::string value;
+};
+
+std::string Trim(const std::string& text) {
+  const size_t begin = text.find_first_not_of(" \t\r");
+  if (begin == std::string::npos) return {};
+  return text.substr(begin, text.find_last_not_of(" \t\r") - begin + 1);
+}
+
+// The INI syntax Boost's parse_config_file reads, plus ';' comment lines: '#' starts a comment
+// anywhere, "[section]" prefixes the keys after it, every other line is "key = value".
+std::vector<ConfigEntry> ScanConfig(const std::string& text, const std::string& path) {
+  std::vector<ConfigEntry> entries;
+  std::istringstream in(text);
+  std::string raw, section;
+  for (int line = 1; std::getline(in, raw); ++line) {
+    const std::string where = path + ":" + std::to_string(line);
+    if (Trim(raw).rfind(';', 0) == 0) continue;
+    const std::string content = Trim(raw.substr(0, raw.find('#')));
+    if (content.empty()) continue;
+    if (content.front() == '[') {
+      const std::string name =
+          content.back() == ']' ? Trim(content.substr(1, content.size() - 2)) : std::string();
+      if (name.empty()) throw std::invalid_argument(where + ": malformed section, expected [name]");
+      section = name + ".";
+      continue;
+    }
+    const size_t eq = content.find('=');
+    if (eq == std::string::npos) throw std::invalid_argument(where + ": expected key = value");
+    const std::string key = Trim(content.substr(0, eq));
+    if (key.empty()) throw std::invalid_argument(where + ": expected key = value, got no key");
+    entries.push_back({line, section + key, Trim(content.substr(eq + 1))});
   }
-  return 0;
+  return entries;
+}
+
+// Boost's what() substitutes the option and the value into its message until no placeholder is
+// left, so a value such as "%value%" makes it loop for ever: with a '%' in the input, the message
+// names the option alone.
+std::string Describe(const po::error& e, bool input_has_percent) {
+  const auto* named = dynamic_cast<const po::error_with_option_name*>(&e);
+  if (named == nullptr || !input_has_percent) return Printable(e.what());
+  return "invalid use of option '" + Printable(named->get_option_name()) + "'";
 }
 
 }  // namespace
 
-void CommandLine::CheckConfigKeys(const std::string& path) const {
-  // Boost names an unknown key but not its line: check the keys first, with line numbers.
-  std::ifstream file(path);
-  if (!file) throw std::invalid_argument(path + ": cannot open config file");
-  std::string raw, section;
-  int line = 0;
-  while (std::getline(file, raw)) {
-    ++line;
-    const size_t start = raw.find_first_not_of(" \t\r");
-    if (start == std::string::npos || raw[start] == '#' || raw[start] == ';') continue;
-    std::string text = raw.substr(start);
-    if (text[0] == '[') {
-      const size_t end = text.find(']');
-      if (end == std::string::npos)
-        throw std::invalid_argument(path + ":" + std::to_string(line) + ": malformed section");
-      section = text.substr(1, end - 1) + ".";
-      continue;
-    }
-    const size_t eq = text.find('=');
-    if (eq == std::string::npos)
-      throw std::invalid_argument(path + ":" + std::to_string(line) + ": expected key = value");
-    std::string key = text.substr(0, eq);
-    key.erase(key.find_last_not_of(" \t") + 1);
-    key = section + key;
-    const bool known = own_.find_nothrow(key, false) || scenario_.find_nothrow(key, false) ||
-                       distributed_.find_nothrow(key, false);
-    if (!known || key == "config" || key == "help")
-      throw std::invalid_argument(path + ":" + std::to_string(line) + ": unknown option '" + key +
-                                  "' for " + program_);
+void CommandLine::CheckConfigKey(const std::string& key, const std::string& where) const {
+  bool known = false;
+  try {
+    known = own_.find_nothrow(key, false) || scenario_.find_nothrow(key, false) ||
+            distributed_.find_nothrow(key, false);
+  } catch (const po::error&) {  // ambiguous_option: a key that matches several options
   }
+  if (!known || key == "config" || key == "help")
+    throw std::invalid_argument(where + ": unknown option '" + Printable(key) + "' for " + program_);
 }
 
 bool CommandLine::Parse(int argc, char** argv) {
@@ -128,7 +145,9 @@ bool CommandLine::Parse(int argc, char** argv) {
   try {
     po::store(po::command_line_parser(argc, argv).options(all).run(), values_);
   } catch (const po::error& e) {
-    throw std::invalid_argument(e.what());
+    bool percent = false;
+    for (int i = 0; i < argc; ++i) percent = percent || std::strchr(argv[i], '%') != nullptr;
+    throw std::invalid_argument(Describe(e, percent));
   }
   if (values_.count("help")) {
     std::cout << program_ << ": " << summary_ << "\n\n" << all << "\n";
@@ -136,18 +155,11 @@ bool CommandLine::Parse(int argc, char** argv) {
   }
   if (values_.count("config")) {
     const std::string path = values_["config"].as<std::string>();
-    CheckConfigKeys(path);
-    po::options_description from_file;
-    from_file.add(own_).add(scenario_).add(distributed_);
     std::ifstream file(path);
-    try {
-      po::store(po::parse_config_file(file, from_file, false), values_);
-    } catch (const po::error_with_option_name& e) {
-      throw std::invalid_argument(path + ":" + std::to_string(LineOfKey(path, e.get_option_name())) +
-                                  ": " + e.what());
-    } catch (const po::error& e) {
-      throw std::invalid_argument(path + ": " + e.what());
-    }
+    if (!file) throw std::invalid_argument(path + ": cannot open config file");
+    std::ostringstream text;
+    text << file.rdbuf();
+    StoreConfig(text.str(), path);
   }
   try {
     po::notify(values_);
@@ -155,6 +167,49 @@ bool CommandLine::Parse(int argc, char** argv) {
     throw std::invalid_argument(e.what());
   }
   return true;
+}
+
+void CommandLine::ParseConfig(const std::string& text, const std::string& file_name) {
+  StoreConfig(text, file_name);
+  try {
+    po::notify(values_);
+  } catch (const po::error& e) {
+    throw std::invalid_argument(e.what());
+  }
+}
+
+void CommandLine::StoreConfig(const std::string& text, const std::string& path) {
+  // Read here, not by po::parse_config_file, so that every error names its line.
+  po::options_description from_file;
+  from_file.add(own_).add(scenario_).add(distributed_);
+  po::parsed_options parsed(&from_file);
+  const std::vector<ConfigEntry> entries = ScanConfig(text, path);
+  std::map<std::string, const ConfigEntry*> entry_of;
+  for (const ConfigEntry& entry : entries) {
+    const std::string where = path + ":" + std::to_string(entry.line);
+    CheckConfigKey(entry.key, where);
+    const auto [first, inserted] = entry_of.emplace(entry.key, &entry);
+    if (!inserted)
+      throw std::invalid_argument(where + ": option '" + entry.key + "' set twice (first on line " +
+                                  std::to_string(first->second->line) + ")");
+    po::option option(entry.key, {entry.value});
+    option.original_tokens = {entry.key, entry.value};
+    parsed.options.push_back(option);
+  }
+  try {
+    po::store(parsed, values_);
+  } catch (const po::error_with_option_name& e) {
+    // Every key is known and set once by now: the error is a value Boost cannot read.
+    std::string name = e.get_option_name();
+    name.erase(0, name.find_first_not_of('-'));
+    const auto found = entry_of.find(name);
+    if (found == entry_of.end()) throw std::invalid_argument(path + ": " + Describe(e, true));
+    const ConfigEntry& entry = *found->second;
+    throw std::invalid_argument(path + ":" + std::to_string(entry.line) + ": " +
+                                Describe(e, entry.value.find('%') != std::string::npos));
+  } catch (const po::error& e) {
+    throw std::invalid_argument(path + ": " + Printable(e.what()));
+  }
 }
 
 ScenarioOptions CommandLine::scenario() const {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <queue>
 #include <regex>
 #include <set>
@@ -85,8 +86,10 @@ Graph Graph::Grid(int rows, int cols) {
 
 namespace {
 
+// Line 0 (an empty file) names the whole file: "FILE: what".
 [[noreturn]] void Fail(const std::string& file, int line, const std::string& what) {
-  throw std::invalid_argument(file + ":" + std::to_string(line) + ": " + what);
+  throw std::invalid_argument(file + (line > 0 ? ":" + std::to_string(line) : std::string()) +
+                              ": " + Printable(what));
 }
 
 int ParseId(const std::string& token, int n, const std::string& file, int line) {
@@ -127,6 +130,7 @@ Graph Graph::Parse(const std::string& text, const std::string& file) {
   g.name_ = file;
   std::set<std::pair<int, int>> edges;  // (to, from)
   std::vector<bool> has_initial;
+  std::vector<int> last_line;  // per agent, the last line adding to K_ii
   bool any_source = false;
   std::istringstream in(text);
   std::string raw;
@@ -152,6 +156,7 @@ Graph Graph::Parse(const std::string& text, const std::string& file) {
       for (size_t i = 0; i < size; ++i) g.rows_[i].id = static_cast<int>(i + 1);
       g.initial_.assign(size, 0.0);
       has_initial.assign(size, false);
+      last_line.assign(size, 0);
       continue;
     }
     const bool known = keyword == "edge" || keyword == "link" || keyword == "source" ||
@@ -170,6 +175,7 @@ Graph Graph::Parse(const std::string& text, const std::string& file) {
                "duplicate edge: agent " + std::to_string(to) + " already listens to agent " +
                    std::to_string(from));
         g.rows_[static_cast<size_t>(to - 1)].in.push_back({from, w});
+        last_line[static_cast<size_t>(to - 1)] = line;
       };
       add(i, j);
       if (keyword == "link") add(j, i);
@@ -179,6 +185,7 @@ Graph Graph::Parse(const std::string& text, const std::string& file) {
       AgentRow& r = g.rows_[static_cast<size_t>(i - 1)];
       if (r.source_weight != 0.0) Fail(file, line, "duplicate source link to agent " + words[1]);
       r.source_weight = ParseWeight(words, 2, file, line);
+      last_line[static_cast<size_t>(i - 1)] = line;
       any_source = true;
     } else {  // initial
       ExpectWordCount(words, 3, 3, "initial I Z0", file, line);
@@ -191,9 +198,14 @@ Graph Graph::Parse(const std::string& text, const std::string& file) {
   }
   if (g.size() == 0) Fail(file, line, "no 'agents N' line");
   if (!any_source) Fail(file, line, "no source link: at least one 'source I' is needed");
-  for (AgentRow& r : g.rows_)
+  for (AgentRow& r : g.rows_) {
     std::sort(r.in.begin(), r.in.end(),
               [](const InLink& a, const InLink& b) { return a.from < b.from; });
+    if (!std::isfinite(r.SelfWeight()))
+      Fail(file, last_line[static_cast<size_t>(r.id - 1)],
+           "the weights into agent " + std::to_string(r.id) + " add up to more than " +
+               FormatShort(std::numeric_limits<double>::max()));
+  }
   g.layout_cols_ = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(g.size()))));
   g.Validate();
   return g;
@@ -248,7 +260,7 @@ Graph Graph::Load(const std::string& spec) {
   std::smatch m;
   if (std::regex_match(spec, m, grid)) return Grid(std::stoi(m[1]), std::stoi(m[2]));
   if (spec.rfind("grid:", 0) == 0)
-    throw std::invalid_argument("--graph " + spec + ": expected grid:RxC, e.g. grid:5x5");
+    throw std::invalid_argument("--graph " + Printable(spec) + ": expected grid:RxC, e.g. grid:5x5");
   return LoadFile(spec);
 }
 

@@ -42,9 +42,8 @@ SourceProfile SourceProfile::Table(std::vector<std::pair<double, double>> points
   return p;
 }
 
-SourceProfile SourceProfile::LoadCsv(const std::string& path) {
-  std::ifstream file(path);
-  if (!file) throw std::invalid_argument(path + ": cannot open profile file");
+SourceProfile SourceProfile::ParseCsv(const std::string& text, const std::string& path) {
+  std::istringstream file(text);
   std::vector<std::pair<double, double>> points;
   std::string raw;
   int line = 0;
@@ -67,6 +66,14 @@ SourceProfile SourceProfile::LoadCsv(const std::string& path) {
       throw std::invalid_argument(where + ": times must increase");
   }
   return Table(std::move(points), path);
+}
+
+SourceProfile SourceProfile::LoadCsv(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) throw std::invalid_argument(path + ": cannot open profile file");
+  std::ostringstream text;
+  text << file.rdbuf();
+  return ParseCsv(text.str(), path);
 }
 
 SourceProfile SourceProfile::FromSpec(const std::string& spec, double zd, double ramp_time) {
@@ -97,7 +104,10 @@ double SourceProfile::At(long long k, double dt) const {
           [](double time, const std::pair<double, double>& p) { return time < p.first; });
       const auto lower = upper - 1;
       const double f = (t - lower->first) / (upper->first - lower->first);
-      return lower->second + f * (upper->second - lower->second);
+      const double rise = upper->second - lower->second;
+      // Values of opposite signs near the largest double overflow `rise`: blend them instead.
+      if (!std::isfinite(rise)) return (1.0 - f) * lower->second + f * upper->second;
+      return lower->second + f * rise;
     }
   }
   return 0.0;

@@ -41,6 +41,10 @@ void WriteCsv(const Trajectory& trajectory, std::ostream& out) {
 Trajectory ReadCsv(const std::string& path) {
   std::ifstream file(path);
   if (!file) throw std::invalid_argument(path + ": cannot open CSV");
+  return ReadCsv(file, path);
+}
+
+Trajectory ReadCsv(std::istream& file, const std::string& path) {
   Trajectory t;
   std::string line;
   if (!std::getline(file, line) || line.rfind("step,t,zs", 0) != 0)

@@ -33,6 +33,13 @@ const std::vector<BadGraphCase>& BadGraphCases() {
        "agent count must be a whole number in 2..100000, got 2.5"},
       {"EdgeWordCount", "agents 3\nsource 3\nedge 1\n", 3, "expected 'edge I J [W]'"},
       {"NoAgentsLine", "# nothing\n\n", 2, "no 'agents N' line"},
+      // Found by fuzz/graph_file_fuzz: an empty file was named as line 0.
+      {"EmptyFile", "", 0, "no 'agents N' line"},
+      // Found by fuzz/graph_file_fuzz: finite weights whose sum K_ii is infinite were accepted.
+      {"WeightsOverflow", "agents 2\nsource 1\nedge 2 1 1e308\nsource 2 1e308\n", 4,
+       "the weights into agent 2 add up to more than 1.79769e+308"},
+      // Found by fuzz/graph_file_fuzz: control characters were copied into the message.
+      {"ControlCharacter", "agents 3\nsource 3\nedge 1 2 \x1b[31m\n", 3, "bad number '\\x1b[31m'"},
   };
   return cases;
 }

@@ -67,6 +67,39 @@ TEST_F(DsrSim, ConfigFileWithUnknownKey) {
   ExpectUsageError({"--config", path}, path + ":4: unknown option 'colour'");
 }
 
+// INI files fuzz/config_ini_fuzz found a crash, a hang or an unclear message for.
+TEST_F(DsrSim, ConfigFileSyntaxErrorsNameTheLine) {
+  struct Bad {
+    const char* text;
+    const char* where_and_what;  ///< after the path
+  };
+  const Bad cases[] = {
+      {"beta = 0.5\n[]\n", ":2: malformed section, expected [name]"},  // was FILE:0:
+      {"[scenario]x\n", ":1: malformed section, expected [name]"},      // was FILE:0:
+      {"steps = 5\n= 3\n", ":2: expected key = value, got no key"},    // ambiguous_option escaped
+      {"beta = 0.5\nbeta = 0.25\n", ":2: option 'beta' set twice (first on line 1)"},
+      {"steps = %value%\n", ":1: invalid use of option 'steps'"},        // Boost's what() looped
+      {"steps = many\n", ":1: the argument ('many') for option 'steps' is invalid"},
+      {"run-id = a\x01\ncolour\x01 = red\n", ":2: unknown option 'colour\\x01'"},
+  };
+  int index = 0;
+  for (const Bad& c : cases) {
+    const std::string path = dir_.Write("bad" + std::to_string(index++) + ".ini", c.text);
+    ExpectUsageError({"--config", path}, path + c.where_and_what);
+  }
+}
+
+TEST_F(DsrSim, ConfigFileSemicolonComments) {  // were "invalid line" errors from Boost
+  const std::string path = dir_.Write("run.ini", "; the standard law\nbeta = 0\n  ; steps = 9\n"
+                                                 "steps = 3 # short\n");
+  const ChildResult r = Run({"--config", path, "--print-agents"});
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+}
+
+TEST_F(DsrSim, PercentPlaceholderOnTheCommandLine) {  // Boost's what() looped for ever
+  ExpectUsageError({"--steps", "%value%"}, "invalid use of option '--steps'");
+}
+
 size_t LineCount(const std::string& text) {
   return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
 }

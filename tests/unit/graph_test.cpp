@@ -87,6 +87,11 @@ TEST(GraphLoad, FileAndErrors) {
                        "grid:1x1: need 2..100000 agents"));
 }
 
+TEST(GraphLoad, SpecWithANewlineGivesOneLine) {  // found by fuzz/graph_spec_fuzz
+  EXPECT_EQ(InvalidArgumentMessage([] { Graph::Load("grid:5x\n5"); }),
+            "--graph grid:5x\\n5: expected grid:RxC, e.g. grid:5x5");
+}
+
 // Neighbours by brute force over coordinates, independent of the grid builder's arithmetic.
 std::vector<int> GridNeighbours(int id, int rows, int cols) {
   std::vector<int> out;

@@ -58,6 +58,19 @@ TEST(TableProfile, CsvFileInterpolatesAndClamps) {
   EXPECT_EQ(p.Final(), -1.0);
 }
 
+TEST(TableProfile, InterpolatesBetweenTheLargestValuesOfOppositeSigns) {  // found by fuzzing
+  const SourceProfile p = SourceProfile::ParseCsv("0,-1e308\n1,1e308\n", "wide.csv");
+  EXPECT_EQ(p.At(0, 0.5), -1e308);
+  EXPECT_EQ(p.At(1, 0.5), 0.0);  // was inf: 1e308 - (-1e308) overflows
+  EXPECT_EQ(p.At(2, 0.5), 1e308);
+  EXPECT_EQ(p.At(1, 0.25), -0.5e308);
+}
+
+TEST(TableProfile, ParseCsvNamesTheGivenFile) {
+  EXPECT_EQ(InvalidArgumentMessage([] { SourceProfile::ParseCsv("0,1\n1,\x01\n", "p.csv"); }),
+            "p.csv:2: bad number '\\x01'");
+}
+
 TEST(TableProfile, CsvErrorsNameFileAndLine) {
   const TempDir dir;
   struct Bad {

@@ -93,6 +93,8 @@ TEST(Csv, ReadErrorsNameFileAndLine) {
       {"step,t,zs,z1\n0,0,0,0\n1,0.1,0\n", ":3: expected 4 columns"},
       {"step,t,zs,z1\n0,0,0,0\n2,0.1,0,0\n", ":3: step out of order"},
       {"step,t,zs,z1\n0,0,0,zero\n", ":2: bad number 'zero'"},
+      // Found by fuzz/trajectory_csv_fuzz: a CR of a CRLF file went into the message.
+      {"step,t,zs,z1\n0,0,0,0\r\n", ":2: bad number '0\\r'"},
   };
   int index = 0;
   for (const Bad& c : cases) {

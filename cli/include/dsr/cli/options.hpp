@@ -19,6 +19,8 @@ class CommandLine {
   /// Parses argv and, with --config FILE, an INI file (command line wins). Returns false when
   /// --help was printed. Throws std::invalid_argument naming the option, file and line.
   bool Parse(int argc, char** argv);
+  /// Parses INI text as --config FILE does, `file_name` naming it in errors (tests, fuzzing).
+  void ParseConfig(const std::string& text, const std::string& file_name);
 
   ScenarioOptions scenario() const;
   bool has(const std::string& name) const { return values_.count(name) > 0; }
@@ -29,7 +31,8 @@ class CommandLine {
   const std::string& program() const { return program_; }
 
  private:
-  void CheckConfigKeys(const std::string& path) const;
+  void CheckConfigKey(const std::string& key, const std::string& where) const;
+  void StoreConfig(const std::string& text, const std::string& path);
   std::string program_;
   std::string summary_;
   po::options_description own_;

@@ -9,6 +9,8 @@ std::string FormatExact(double value);
 std::string FormatShort(double value);
 /// FormatExact, or null for NaN and infinities (JSON has no such numbers).
 std::string JsonNumber(double value);
+/// `text` with control characters escaped (\r, \t, \x01, ...): a message quoting it stays one line.
+std::string Printable(const std::string& text);
 /// Parses a whole token as a finite double; throws std::invalid_argument naming `what`.
 double ParseDouble(const std::string& token, const std::string& what);
 

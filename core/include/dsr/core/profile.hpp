@@ -17,7 +17,10 @@ class SourceProfile {
   static SourceProfile Ramp(double zd, double ramp_time);
   /// (time, value) points, linearly interpolated, held constant outside their range.
   static SourceProfile Table(std::vector<std::pair<double, double>> points, std::string name);
-  /// Reads "time,value" rows (an optional header, '#' comments); errors name file and line.
+  /// Parses "time,value" rows (an optional header, '#' comments);
+  /// errors are std::invalid_argument("FILE:LINE: ...").
+  static SourceProfile ParseCsv(const std::string& text, const std::string& file_name);
+  /// ParseCsv of the file at `path`.
   static SourceProfile LoadCsv(const std::string& path);
   /// "step", "ramp" or "csv:FILE".
   static SourceProfile FromSpec(const std::string& spec, double zd, double ramp_time);

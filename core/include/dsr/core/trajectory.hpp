@@ -20,8 +20,10 @@ std::string CsvHeader(int agents);
 /// One row `k,t,zs,z1,...,zn` with 17 significant digits (round-trips exactly).
 std::string CsvRow(long long k, double dt, double zs, const double* z, int agents);
 void WriteCsv(const Trajectory& trajectory, std::ostream& out);
-/// Reads a CSV written by WriteCsv; errors name the file and line.
+/// Reads a CSV written by WriteCsv; errors are std::invalid_argument("FILE:LINE: ...").
 Trajectory ReadCsv(const std::string& path);
+/// ReadCsv from a stream; `file_name` names it in errors.
+Trajectory ReadCsv(std::istream& in, const std::string& file_name);
 
 /// Writes what `write` prints to `path` through a temporary file and a rename, so a failed run
 /// never leaves a half-written output. Throws naming the path.
