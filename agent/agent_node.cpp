@@ -32,7 +32,7 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
       options_(options),
       pinned_(scenario.graph.row(id).source_weight != 0.0),
       listeners_(static_cast<int>(scenario.graph.Listeners(id).size()) + (pinned_ ? 1 : 0)),
-      participant_(options.dds, "dsr-agent-" + std::to_string(id)),
+      participant_(dds::WithParticipantId(options.dds, id), "dsr-agent-" + std::to_string(id)),
       control_(participant_, dds::Role::kAgent, static_cast<std::uint32_t>(id),
                node::RunFingerprint(scenario, options), false),
       law_(scenario.graph.row(id), scenario.gains,
@@ -234,7 +234,8 @@ int AgentNode::Barrier() {
       if (neighbour_readers_[m]->matched() < 1)
         missing += " agent " + std::to_string(law_.row().in[m].from) + ";";
     if (source_reader_ && source_reader_->matched() < 1) missing += " the source;";
-    std::cerr << name_ << ": start barrier not reached: missing" << missing << std::endl;
+    std::cerr << name_ << ": start barrier not reached: missing" << missing << " (knows "
+              << participant_.participants_known() << " other participants)" << std::endl;
     return 3;
   }
   if (node::StopRequested()) return 128 + node::StopSignal();

@@ -130,12 +130,14 @@ trap 'exit 130' INT
 trap 'exit 143' TERM
 
 launch_time=$(date +%s.%N)
+# The source first: it is the run's discovery server.
+"$source_bin" "${common[@]}" >"$dir/source.log" 2>&1 &
+source_pid=$!
 for i in $(seq 1 "$n"); do
   "$agent" --id "$i" "${common[@]}" >"$dir/agent-$i.log" 2>&1 &
   pids+=($!)
 done
-"$source_bin" "${common[@]}" >"$dir/source.log" 2>&1 &
-pids+=($!)
+pids+=("$source_pid")
 echo "run.sh: $n agents, the source and the monitor; run id $name; output in $dir"
 set +e
 # In the background and waited for, so a signal to this script runs the cleanup at once.

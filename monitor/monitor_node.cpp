@@ -16,7 +16,7 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
       options_(options),
       outputs_(std::move(outputs)),
       start_wall_(node::WallSeconds()),
-      participant_(options.dds, "dsr-monitor"),
+      participant_(dds::WithParticipantId(options.dds, scenario.graph.size() + 1), "dsr-monitor"),
       control_(participant_, dds::Role::kMonitor, 0, node::RunFingerprint(scenario, options), false) {
   const auto rows = static_cast<size_t>(scenario.steps + 1);
   const auto n = static_cast<size_t>(scenario.graph.size());

@@ -10,7 +10,7 @@ namespace dsr {
 namespace {
 dds::DdsOptions AsDiscoveryServer(dds::DdsOptions options) {
   options.discovery_server = options.discovery == "server";
-  return options;
+  return dds::WithParticipantId(options, 0);
 }
 
 // How far Zs may run ahead of the slowest pinned agent: enough that a pinned agent never waits
@@ -54,6 +54,9 @@ SourceNode::~SourceNode() { pinned_readers_.clear(); }
 
 bool SourceNode::BarrierMatched() const {
   if (writer_->matched() < static_cast<int>(pinned_.size())) return false;
+  // A peer can be READY (its reader matched our writer) before our writer has matched its
+  // reader: GO sent then would not reach it.
+  if (control_.ReadersMatched() < scenario_.graph.size() + (options_.expect_monitor ? 1 : 0)) return false;
   if (record_writer_ && record_writer_->matched() < 1) return false;
   for (const auto& reader : pinned_readers_)
     if (reader->matched() < 1) return false;
@@ -161,8 +164,10 @@ int SourceNode::Run() {
   if (!ready) {
     const auto missing = PeersWithout(&dds::RunControl::PeerStatus::ready);
     return Abort("start barrier not reached after " +
-                 std::to_string(duration_cast<seconds>(options_.ready_timeout).count()) +
-                 " s: not ready: " + (missing.empty() ? "the source's own readers" : Join(missing)));
+                 std::to_string(duration_cast<seconds>(options_.ready_timeout).count()) + " s: not ready: " +
+                 (missing.empty() ? "the source's own endpoints (its control writer matched " +
+                                        std::to_string(control_.ReadersMatched()) + " readers)"
+                                  : Join(missing)));
   }
   // Real time: step 0 starts a moment after GO, so every process has heard it by then.
   const std::int64_t start_ns = node::WallNs() + 300000000;

@@ -17,19 +17,38 @@ std::uint64_t RunIdHash(const std::string& run_id) {
 }
 
 void Signal::Notify() {
-  { std::lock_guard<std::mutex> lock(mutex_); }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++generation_;
+  }
   changed_.notify_all();
 }
 
 bool Signal::WaitUntil(const std::function<bool()>& ready, std::chrono::milliseconds timeout) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  return changed_.wait_for(lock, timeout, ready);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (true) {
+    std::uint64_t seen;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      seen = generation_;
+    }
+    // Evaluated unlocked: a predicate taking a node's lock while a callback holding that lock
+    // notifies would otherwise deadlock (seen with 102 processes).
+    if (ready()) return true;
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!changed_.wait_until(lock, deadline, [&] { return generation_ != seen; })) return ready();
+  }
 }
 
 int DiscoveryPort(const DdsOptions& options) {
   if (options.discovery_port != 0) return options.discovery_port;
   // Below Fast DDS's own port range (7400 and up), one of 500 per domain and run id.
   return 6800 + static_cast<int>((RunIdHash(options.run_id) + static_cast<std::uint64_t>(options.domain)) % 500);
+}
+
+DdsOptions WithParticipantId(DdsOptions options, int participant_id) {
+  options.participant_id = participant_id;
+  return options;
 }
 
 namespace {
@@ -75,7 +94,7 @@ void UseDiscoveryServer(const DdsOptions& options, fdds::DomainParticipantQos& q
     builtin.discovery_config.m_DiscoveryServers.push_back(server);
   }
   // A client started before the server asks again every 100 ms, not 450.
-  builtin.discovery_config.discoveryServer_client_syncperiod = eprosima::fastrtps::Duration_t(0, 100000000);
+  builtin.discovery_config.discoveryServer_client_syncperiod = eprosima::fastrtps::Duration_t(0, 450000000);
 }
 
 // Shared memory plus UDPv4 bound to 127.0.0.1, unicast discovery, no multicast anywhere.
@@ -108,6 +127,11 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
     auto descriptor = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     descriptor->interfaceWhiteList = {"127.0.0.1"};
     descriptor->maxInitialPeersRange = static_cast<uint32_t>(options.participants);
+    // Discovery arrives in bursts (the server relays every endpoint to every client): with the
+    // 208 KiB default, 10% of datagrams were dropped for a full receive buffer at 102 processes.
+    // The kernel caps this at net.core.rmem_max.
+    descriptor->receiveBufferSize = 4u << 20;
+    descriptor->sendBufferSize = 1u << 20;
     transport.user_transports.push_back(descriptor);
     // With an explicit unicast metatraffic locator and an empty multicast list, Fast DDS adds
     // no multicast locator; the initial peer reaches every participant id on loopback.
@@ -148,10 +172,12 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
       run_id_.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
           std::string::npos)
     throw std::invalid_argument("--run-id: 1..64 characters of [A-Za-z0-9_.-], got '" + run_id_ + "'");
-  const fdds::DomainParticipantQos qos =
+  fdds::DomainParticipantQos qos =
       options.profile_file.empty() ? SafeDefaultQos(options, name) : ProfileQos(options, name);
+  if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.participant_id;
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos, &discovery_,
+                                             fdds::StatusMask::none());
   if (!participant_) {
     std::string why = "cannot create the DDS participant (domain " + std::to_string(options.domain) + ")";
     if (options.discovery_server && options.profile_file.empty())
@@ -162,6 +188,13 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create publisher/subscriber");
+}
+
+void Participant::Discovery::on_participant_discovery(
+    fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
+  using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+  if (info.status == Status::DISCOVERED_PARTICIPANT) ++known_;
+  if (info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT) --known_;
 }
 
 Participant::~Participant() {

@@ -34,6 +34,8 @@ RunControl::RunControl(Participant& participant, Role role, std::uint32_t id,
 
 bool RunControl::Matched() const { return writer_->matched() >= 1 && reader_->matched() >= 1; }
 
+int RunControl::ReadersMatched() const { return writer_->matched(); }
+
 void RunControl::Send(dsr_msgs::ControlKind kind, std::int64_t step, const std::string& text,
                       std::int64_t time_ns) {
   dsr_msgs::Control c;

@@ -2,11 +2,13 @@
 // The thin DDS layer: a participant with this machine's safe default transports, and
 // typed writers and readers that count their matches. No mathematics here.
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -39,7 +41,14 @@ struct DdsOptions {
   int discovery_port = 0;
   /// This participant is the discovery server (the source, with discovery = "server").
   bool discovery_server = false;
+  /// The RTPS participant id, which fixes its well-known ports: the source 0, agent I is I, the
+  /// monitor n + 1. -1 lets Fast DDS probe for a free one, which gives up after 100 tries and
+  /// leaves the 101st participant on a host deaf, with no receive port at all (seen at 102).
+  int participant_id = -1;
 };
+
+/// `options` for the participant with this id (see DdsOptions::participant_id).
+DdsOptions WithParticipantId(DdsOptions options, int participant_id);
 
 /// The discovery server's port for these options.
 int DiscoveryPort(const DdsOptions& options);
@@ -48,6 +57,8 @@ int DiscoveryPort(const DdsOptions& options);
 std::uint64_t RunIdHash(const std::string& run_id);
 
 /// Wakes waiters when any match count changes (or anything else worth re-checking).
+/// `ready()` runs without the signal's lock held, and Notify() may be called under any lock:
+/// DDS callbacks notify while holding their node's lock, and predicates take that lock too.
 class Signal {
  public:
   void Notify();
@@ -57,6 +68,7 @@ class Signal {
  private:
   std::mutex mutex_;
   std::condition_variable changed_;
+  std::uint64_t generation_ = 0;  // counts notifications: none is lost between check and wait
 };
 
 /// Owns the DDS participant. Writers and readers made on it must be destroyed before it.
@@ -73,8 +85,22 @@ class Participant {
   fdds::Subscriber* subscriber() { return subscriber_; }
   std::uint64_t run_hash() const { return run_hash_; }
   Signal& signal() { return signal_; }
+  /// Remote participants discovered and not lost: says whether a stuck start is discovery's.
+  int participants_known() const { return known_.load(); }
 
  private:
+  // Counts remote participants; only the participant-level callback, nothing else.
+  class Discovery : public fdds::DomainParticipantListener {
+   public:
+    explicit Discovery(std::atomic<int>& known) : known_(known) {}
+    void on_participant_discovery(fdds::DomainParticipant*,
+                                  eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+
+   private:
+    std::atomic<int>& known_;
+  };
+  std::atomic<int> known_{0};
+  Discovery discovery_{known_};
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

@@ -29,6 +29,8 @@ class RunControl {
   ~RunControl() { reader_.reset(); }  // its callback uses the members below
 
   bool Matched() const;
+  /// Readers our control writer has matched: the coordinator's GO reaches only these.
+  int ReadersMatched() const;
   void Send(dsr_msgs::ControlKind kind, std::int64_t step = 0, const std::string& text = "",
             std::int64_t time_ns = 0);
   /// Waits until what was sent is acknowledged, so it survives this process ending.
