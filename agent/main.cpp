@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
                                   scenario.graph.name() + " (1.." +
                                   std::to_string(scenario.graph.size()) + ")");
     dsr::node::InstallStopHandlers();
-    const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2);
+    const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(id));
     const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
     dsr::node::ApplyCpuAffinity(options.cpu_affinity,
         dsr::PartitionAgents(scenario.graph, static_cast<int>(cpus))[static_cast<size_t>(id - 1)]);

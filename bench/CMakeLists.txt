@@ -10,5 +10,6 @@ target_compile_definitions(dsr-bench PRIVATE
   DSR_SOURCE="$<TARGET_FILE:dsr-source>"
   DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
   DSR_SIM="$<TARGET_FILE:dsr-sim>"
-  DSR_PINGPONG="$<TARGET_FILE:dsr-pingpong>")
+  DSR_PINGPONG="$<TARGET_FILE:dsr-pingpong>"
+  DSR_MAKE_SECURITY="${PROJECT_SOURCE_DIR}/security/make-security.sh")
 add_dependencies(dsr-bench dsr-agent dsr-source dsr-monitor dsr-sim dsr-pingpong)

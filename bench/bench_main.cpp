@@ -159,6 +159,41 @@ class Bench {
   fs::path dir_;
 };
 
+// The DDS Security files of grid:`g` in `dir`, made by security/make-security.sh. Returns "" on
+// success, else why not: the secure rows are then left out, the rest of the table is not.
+std::string MakeCertificates(const std::string& g, const fs::path& dir) {
+  const std::string log = (dir.parent_path() / ("certificates-" + g + ".log")).string();
+  ProcessGroup group;
+  group.Spawn("make-security.sh", {DSR_MAKE_SECURITY, "--graph", "grid:" + g, "--out", dir.string(),
+                                   "--dsr-sim", DSR_SIM, "--force"}, log);
+  if (!group.WaitAll(std::chrono::seconds(300))) return "make-security.sh timed out";
+  if (group.at("make-security.sh").status == 0) return "";
+  std::string text = ReadFile(log);
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  return text.substr(text.rfind('\n') + 1);
+}
+
+bool Contains(const std::vector<std::string>& args, const std::string& option) {
+  return std::find(args.begin(), args.end(), option) != args.end();
+}
+
+// Beside a grid's plain row: the same grid with --secure, and without security but with the two
+// settings --secure implies (transport delivery, simple discovery), which cost something alone.
+void AddSecureRows(const Scenario& plain, const std::string& certificates, std::vector<Scenario>& scenarios) {
+  Scenario transport = plain;
+  transport.label += ", --delivery transport --discovery simple";
+  if (!Contains(transport.args, "--delivery")) transport.args.insert(transport.args.end(), {"--delivery", "transport"});
+  if (!Contains(transport.args, "--discovery")) transport.args.insert(transport.args.end(), {"--discovery", "simple"});
+  scenarios.push_back(transport);
+  Scenario secure = plain;
+  secure.label += ", --secure";
+  secure.args.insert(secure.args.end(), {"--secure", certificates});
+  // Measured: the security handshakes alone have held the start barrier for 15-19 s on a busy
+  // 2-core machine (1.8-3.5 s when it was quiet); the default 30 s wait is too close.
+  if (!Contains(secure.args, "--ready-timeout")) secure.args.insert(secure.args.end(), {"--ready-timeout", "120"});
+  scenarios.push_back(secure);
+}
+
 std::string Fixed(double v, int digits) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
@@ -175,7 +210,9 @@ int Run(int argc, char** argv) {
     ("work-dir", po::value<std::string>()->default_value("/tmp/dsr-bench"), "logs of failed runs")
     ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"")
     ("realtime-dts", po::value<std::string>()->default_value("0.00075131,0.0015"),
-        "dt values [s] of the real-time runs on grid:5x5 (empty: none)");
+        "dt values [s] of the real-time runs on grid:5x5 (empty: none)")
+    ("secure-grids", po::value<std::string>()->default_value("3x3"),
+        "grids also run with DDS Security (--secure), beside their plain row (empty: none)");
   // clang-format on
   if (!cli.Parse(argc, argv)) return 0;
   const std::string steps = std::to_string(cli.get<long long>("bench-steps"));
@@ -188,6 +225,10 @@ int Run(int argc, char** argv) {
     for (std::string w; words >> w;) extra.push_back(w);
   }
   std::vector<Scenario> scenarios;
+  const fs::path work = cli.get<std::string>("work-dir") + "/" + std::to_string(getpid());
+  const std::string secure_grids = "," + cli.get<std::string>("secure-grids") + ",";
+  std::vector<std::string> notes;
+  std::vector<fs::path> certificate_dirs;  // removed at the end: they hold a CA's private key
   std::stringstream grids(cli.get<std::string>("grids"));
   for (std::string g; std::getline(grids, g, ',');) {
     const size_t x = g.find('x');
@@ -198,8 +239,16 @@ int Run(int argc, char** argv) {
     if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     scenarios.push_back(s);
+    if (secure_grids.find("," + g + ",") == std::string::npos) continue;
+    const fs::path certificates = work / ("certificates-" + g);
+    fs::create_directories(work);
+    if (const std::string why = MakeCertificates(g, certificates); !why.empty())
+      notes.push_back("grid:" + g + " --secure left out: " + why);
+    else
+      AddSecureRows(s, certificates.string(), scenarios);
+    certificate_dirs.push_back(certificates);
   }
-  Bench bench(cli.get<std::string>("work-dir") + "/" + std::to_string(getpid()));
+  Bench bench(work);
   double p50 = 0, p99 = 0;
   const bool have_floor = bench.PingPong(extra, p50, p99);
   const double hop_ms = p50 / 2000.0;
@@ -229,6 +278,7 @@ int Run(int argc, char** argv) {
     if (!r.ok) std::cout << " " << r.failure;
     std::cout << "\n" << std::flush;
   }
+  for (const std::string& note : notes) std::cout << "\n" << note << "\n";
   if (!realtime.empty()) {
     std::cout << "\n| real-time run | late updates | input staleness mean / max [steps] | inputs as fresh as lockstep | T_s real time / lockstep [s] | Delta* real time / lockstep |\n"
               << "|---|---|---|---|---|---|\n";
@@ -248,6 +298,7 @@ int Run(int argc, char** argv) {
     if (!r.ok) std::cout << " " << r.failure;
     std::cout << "\n" << std::flush;
   }
+  for (const fs::path& dir : certificate_dirs) fs::remove_all(dir);
   return failures == 0 ? 0 : 1;
 }
 

@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
     outputs.quiet = cli.get<bool>("quiet");
     if (cli.has("launch-time")) outputs.launch_time = cli.get<double>("launch-time");
     dsr::node::InstallStopHandlers();
-    const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2);
+    const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "monitor");
     dsr::node::ApplyCpuAffinity(options.cpu_affinity, -1);  // "auto": free to run anywhere
     dsr::MonitorNode monitor(scenario, options, outputs);
     return monitor.Run();

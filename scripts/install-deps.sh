@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libboost-program-options-dev libgtest-dev
   iproute2 procps util-linux
   gnuplot-nox graphviz
+  openssl
 )
 
 missing=()

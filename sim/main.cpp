@@ -49,6 +49,16 @@ void PrintTuning(const dsr::Scenario& s) {
   }
 }
 
+// What security/make-security.sh needs to write each agent's permissions: who it listens to.
+void PrintNeighbours(const dsr::Graph& graph) {
+  for (const dsr::AgentRow& row : graph.rows()) {
+    std::cout << row.id << ":";
+    for (const dsr::InLink& link : row.in) std::cout << " " << link.from;
+    if (row.source_weight != 0.0) std::cout << " source";
+    std::cout << "\n";
+  }
+}
+
 int Run(int argc, char** argv) {
   dsr::cli::CommandLine cli("dsr-sim", "reference simulator of consensus with delayed self reinforcement");
   // clang-format off
@@ -58,7 +68,9 @@ int Run(int argc, char** argv) {
     ("dot", dsr::cli::po::value<std::string>(), "write the network as Graphviz DOT")
     ("tune", dsr::cli::po::bool_switch(), "print the best beta (and heavy-ball gains) for this graph")
     ("paper", dsr::cli::po::bool_switch(), "print the paper's values beside ours (Markdown)")
-    ("print-agents", dsr::cli::po::bool_switch(), "print the number of agents of --graph and exit");
+    ("print-agents", dsr::cli::po::bool_switch(), "print the number of agents of --graph and exit")
+    ("print-neighbours", dsr::cli::po::bool_switch(),
+        "print one line per agent, \"I: j k ...\", its in-neighbours (\"source\" when pinned), and exit");
   // clang-format on
   if (!cli.Parse(argc, argv)) return 0;
   if (cli.get<bool>("paper")) {
@@ -72,6 +84,10 @@ int Run(int argc, char** argv) {
   }
   if (cli.get<bool>("print-agents")) {
     std::cout << s.graph.size() << "\n";
+    return 0;
+  }
+  if (cli.get<bool>("print-neighbours")) {
+    PrintNeighbours(s.graph);
     return 0;
   }
   if (cli.get<bool>("tune")) PrintTuning(s);

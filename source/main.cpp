@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
     if (!cli.Parse(argc, argv)) return 0;
     const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
     dsr::node::InstallStopHandlers();
-    const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2);
+    const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "source");
     // "auto": the core of the first agent the source feeds, which it talks to every step.
     int pinned = 0;
     while (scenario.graph.rows()[static_cast<size_t>(pinned)].source_weight == 0.0) ++pinned;

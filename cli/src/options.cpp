@@ -61,6 +61,11 @@ CommandLine::CommandLine(std::string program, std::string summary)
     ("rt-priority", po::value<int>()->default_value(20),
         "real-time mode: SCHED_FIFO priority of the clock thread (1..99, 0 = normal scheduling; "
         "without the privilege it warns and runs normally)")
+    ("secure", po::value<std::string>()->default_value(""),
+        "DDS Security from DIR, made by security/make-security.sh: only processes with a certificate "
+        "of its CA join, data and discovery are encrypted, each process may use only its own topics. "
+        "Implies --delivery transport (Fast DDS refuses data sharing on protected topics) and "
+        "--discovery simple (Fast DDS 2.9 has no secure discovery server)")
     ("cpu-affinity", po::value<std::string>()->default_value("none"),
         "none, auto (agents on the cores of a breadth-first split of the graph, the source "
         "with its pinned agent) or a CPU list like 0,1");

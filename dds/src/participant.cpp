@@ -6,6 +6,8 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 namespace dsr::dds {
@@ -30,6 +32,21 @@ int DiscoveryPort(const DdsOptions& options) {
   if (options.discovery_port != 0) return options.discovery_port;
   // Below Fast DDS's own port range (7400 and up), one of 500 per domain and run id.
   return 6800 + static_cast<int>((RunIdHash(options.run_id) + static_cast<std::uint64_t>(options.domain)) % 500);
+}
+
+SecurityFiles SecurityFilesOf(const DdsOptions& options) {
+  if (options.identity.empty())
+    throw std::invalid_argument("--secure: this program has no DDS Security identity");
+  const std::string dir = options.secure_dir + "/";
+  const std::string own = dir + options.identity + "/";
+  SecurityFiles files{dir + "ca.cert.pem", dir + "governance.smime", own + "cert.pem", own + "key.pem",
+                      own + "permissions.smime"};
+  for (const std::string* file :
+       {&files.ca, &files.governance, &files.certificate, &files.private_key, &files.permissions})
+    if (!std::ifstream(*file))
+      throw std::invalid_argument("--secure " + options.secure_dir + ": cannot read " + *file +
+                                  " (make the files with security/make-security.sh)");
+  return files;
 }
 
 namespace {
@@ -126,6 +143,27 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
   return qos;
 }
 
+// Fast DDS 2.9 takes "file://" followed by the path (the plugins reject "file:/...").
+std::string FileUri(const std::string& path) { return "file://" + std::filesystem::absolute(path).string(); }
+
+// The builtin plugins of DDS Security: PKI-DH authentication, permissions checked against the
+// signed governance and permissions documents, AES-GCM-GMAC for what the governance protects.
+void AddSecurity(const SecurityFiles& files, fdds::DomainParticipantQos& qos) {
+  auto& properties = qos.properties().properties();
+  auto add_file = [&](const std::string& name, const std::string& path) {
+    properties.emplace_back(name, FileUri(path));
+  };
+  properties.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  add_file("dds.sec.auth.builtin.PKI-DH.identity_ca", files.ca);
+  add_file("dds.sec.auth.builtin.PKI-DH.identity_certificate", files.certificate);
+  add_file("dds.sec.auth.builtin.PKI-DH.private_key", files.private_key);
+  properties.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  add_file("dds.sec.access.builtin.Access-Permissions.permissions_ca", files.ca);
+  add_file("dds.sec.access.builtin.Access-Permissions.governance", files.governance);
+  add_file("dds.sec.access.builtin.Access-Permissions.permissions", files.permissions);
+  properties.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 fdds::DomainParticipantQos ProfileQos(const DdsOptions& options, const std::string& name) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   if (factory->load_XML_profiles_file(options.profile_file) != ReturnCode_t::RETCODE_OK)
@@ -148,13 +186,22 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
       run_id_.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
           std::string::npos)
     throw std::invalid_argument("--run-id: 1..64 characters of [A-Za-z0-9_.-], got '" + run_id_ + "'");
-  const fdds::DomainParticipantQos qos =
+  fdds::DomainParticipantQos qos =
       options.profile_file.empty() ? SafeDefaultQos(options, name) : ProfileQos(options, name);
+  const bool secure = !options.secure_dir.empty();
+  if (secure) {
+    const SecurityFiles files = SecurityFilesOf(options);
+    AddSecurity(files, qos);
+    refusal_hint_ = ": not allowed by " + files.permissions + "?";
+  }
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos);
   if (!participant_) {
     std::string why = "cannot create the DDS participant (domain " + std::to_string(options.domain) + ")";
-    if (options.discovery_server && options.profile_file.empty())
+    if (secure)
+      why += ": DDS Security refused the files of " + options.identity + " in " + options.secure_dir +
+             " (certificate not signed by ca.cert.pem, key not matching it, or a document badly signed?)";
+    else if (options.discovery_server && options.profile_file.empty())
       why += ": is UDP port " + std::to_string(DiscoveryPort(options)) +
              " on 127.0.0.1 taken (another run with the same domain and run id?); see --discovery-port";
     throw std::runtime_error(why);

@@ -24,9 +24,31 @@ std::chrono::milliseconds Seconds(const cli::CommandLine& cli, const std::string
   return std::chrono::milliseconds(static_cast<long long>(s * 1000.0));
 }
 
+// What --secure changes besides the participant's properties: two defaults that Fast DDS 2.9
+// cannot combine with DDS Security. Given explicitly, they are an error rather than ignored.
+void UseSecurity(const cli::CommandLine& cli, const std::string& identity, NodeOptions& o) {
+  o.dds.identity = identity;
+  dds::SecurityFilesOf(o.dds);  // a missing file is named now, before any DDS work
+  if (o.stream.data_sharing) {
+    // Fast DDS refuses data sharing on a protected topic: it would bypass the encryption.
+    if (!cli.defaulted("delivery"))
+      throw std::invalid_argument("--delivery data-sharing: not possible with --secure (data sharing "
+                                  "bypasses DDS Security); use --delivery transport");
+    o.stream.data_sharing = false;
+  }
+  if (o.dds.discovery == "server") {
+    // Measured: with security on, the clients of a 2.9 discovery server never match an endpoint
+    // (a secure discovery server came with Fast DDS 2.10).
+    if (!cli.defaulted("discovery"))
+      throw std::invalid_argument("--discovery server: Fast DDS 2.9 has no secure discovery server; "
+                                  "use --discovery simple with --secure");
+    o.dds.discovery = "simple";
+  }
+}
+
 }  // namespace
 
-NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes) {
+NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity) {
   NodeOptions o;
   o.dds.domain = cli.get<int>("domain");
   o.dds.run_id = cli.get<std::string>("run-id");
@@ -42,6 +64,8 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes) {
   if (delivery != "data-sharing" && delivery != "transport")
     throw std::invalid_argument("--delivery: expected data-sharing or transport, got '" + delivery + "'");
   o.stream.data_sharing = delivery == "data-sharing";
+  o.dds.secure_dir = cli.get<std::string>("secure");
+  if (!o.dds.secure_dir.empty()) UseSecurity(cli, identity, o);
   o.timeout = Seconds(cli, "timeout");
   o.stream.liveliness_s = std::chrono::duration<double>(Seconds(cli, "liveliness")).count();
   o.ready_timeout = Seconds(cli, "ready-timeout");

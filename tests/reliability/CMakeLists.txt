@@ -1,4 +1,4 @@
-# Faults over loopback: processes killed mid-run. Label `reliability`.
+# Faults over loopback (processes killed mid-run) and DDS Security. Label `reliability`.
 add_executable(dsr_reliability_tests fault_test.cpp)
 target_link_libraries(dsr_reliability_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
 target_compile_definitions(dsr_reliability_tests PRIVATE
@@ -7,4 +7,21 @@ target_compile_definitions(dsr_reliability_tests PRIVATE
   DSR_MONITOR="$<TARGET_FILE:dsr-monitor>")
 add_dependencies(dsr_reliability_tests dsr-agent dsr-source dsr-monitor)
 gtest_discover_tests(dsr_reliability_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS reliability TIMEOUT 300 RESOURCE_LOCK dsr_processes)
+
+# DDS Security: certificates made by security/make-security.sh in the test fixture, and a
+# test-only participant that tries to read, inject and impersonate.
+add_executable(dsr-security-probe security_probe.cpp)
+target_link_libraries(dsr-security-probe PRIVATE dsr::node dsr_warnings)
+add_executable(dsr_security_tests security_test.cpp)
+target_link_libraries(dsr_security_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
+target_compile_definitions(dsr_security_tests PRIVATE
+  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
+  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
+  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
+  DSR_SIM="$<TARGET_FILE:dsr-sim>"
+  DSR_PROBE="$<TARGET_FILE:dsr-security-probe>"
+  DSR_MAKE_SECURITY="${PROJECT_SOURCE_DIR}/security/make-security.sh")
+add_dependencies(dsr_security_tests dsr-agent dsr-source dsr-monitor dsr-sim dsr-security-probe)
+gtest_discover_tests(dsr_security_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS reliability TIMEOUT 300 RESOURCE_LOCK dsr_processes)

@@ -22,6 +22,8 @@ class CommandLine {
 
   ScenarioOptions scenario() const;
   bool has(const std::string& name) const { return values_.count(name) > 0; }
+  /// True when `name` has its default value: given neither on the command line nor in --config.
+  bool defaulted(const std::string& name) const { return !has(name) || values_[name].defaulted(); }
   template <typename T>
   T get(const std::string& name) const {
     return values_[name].as<T>();

@@ -28,7 +28,8 @@ class Writer : public fdds::DataWriterListener {
     fdds::Topic* t = participant.TopicFor(topic, fdds::TypeSupport(new PubSubType()));
     writer_ = participant.publisher()->create_datawriter(t, qos, this,
                                                          fdds::StatusMask::publication_matched());
-    if (!writer_) throw std::runtime_error("cannot create a writer on " + topic);
+    if (!writer_)
+      throw std::runtime_error("cannot create a writer on " + topic + participant.refusal_hint());
   }
   ~Writer() override {
     writer_->set_listener(nullptr);
@@ -77,7 +78,8 @@ class Reader : public fdds::DataReaderListener {
     fdds::StatusMask mask = fdds::StatusMask::data_available();
     mask << fdds::StatusMask::subscription_matched();
     reader_ = participant.subscriber()->create_datareader(t, qos, this, mask);
-    if (!reader_) throw std::runtime_error("cannot create a reader on " + topic);
+    if (!reader_)
+      throw std::runtime_error("cannot create a reader on " + topic + participant.refusal_hint());
   }
   /// Deleting the reader waits for a callback in progress: after this, none runs.
   ~Reader() override {

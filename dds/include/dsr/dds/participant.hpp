@@ -39,7 +39,18 @@ struct DdsOptions {
   int discovery_port = 0;
   /// This participant is the discovery server (the source, with discovery = "server").
   bool discovery_server = false;
+  /// DDS Security: a directory made by security/make-security.sh, or "" for none.
+  std::string secure_dir;
+  /// Whose certificate and permissions under secure_dir: agent-<I>, source or monitor.
+  std::string identity;
 };
+
+/// The DDS Security files of `options.identity` under `options.secure_dir`.
+struct SecurityFiles {
+  std::string ca, governance, certificate, private_key, permissions;
+};
+/// Throws std::invalid_argument naming the first file that is missing or unreadable.
+SecurityFiles SecurityFilesOf(const DdsOptions& options);
 
 /// The discovery server's port for these options.
 int DiscoveryPort(const DdsOptions& options);
@@ -73,6 +84,8 @@ class Participant {
   fdds::Subscriber* subscriber() { return subscriber_; }
   std::uint64_t run_hash() const { return run_hash_; }
   Signal& signal() { return signal_; }
+  /// Why creating an endpoint may have failed, beyond a bad QoS: "" without security.
+  const std::string& refusal_hint() const { return refusal_hint_; }
 
  private:
   fdds::DomainParticipant* participant_ = nullptr;
@@ -82,6 +95,7 @@ class Participant {
   std::uint64_t run_hash_;
   std::map<std::string, fdds::Topic*> topics_;
   Signal signal_;
+  std::string refusal_hint_;
 };
 
 }  // namespace dsr::dds

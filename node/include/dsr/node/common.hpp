@@ -39,7 +39,8 @@ std::int64_t WallNs();
 void ApplyCpuAffinity(const std::string& spec, int auto_cpu);
 
 /// From the distributed-run options every CommandLine has (--domain, --run-id, ...).
-NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes);
+/// `identity` names this process's files under --secure DIR: agent-<I>, source or monitor.
+NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity = "");
 
 /// SIGINT and SIGTERM only set a flag; the main loop notices and ends cleanly.
 void InstallStopHandlers();

@@ -1,0 +1,188 @@
+#!/usr/bin/env bash
+# Makes the DDS Security files of one network, for `--secure DIR` on every program:
+#   security/make-security.sh --graph grid:5x5 --out DIR [--dsr-sim PATH] [--force]
+# DIR/ca.cert.pem                  the CA (ECDSA prime256v1): identity CA and permissions CA
+# DIR/governance.xml, .smime       authentication required, discovery, liveliness and data
+#                                  encrypted, messages signed, read and write access control on dsr/*
+# DIR/<p>/cert.pem, key.pem        one identity per process p: agent-1..agent-n, source, monitor
+# DIR/<p>/permissions.xml, .smime  what p may publish and subscribe to; everything else is denied
+# DIR/private/ca.key.pem           the CA's key: only needed to sign more documents, keep it apart
+# The agents' permissions follow the graph: agent I publishes only its own state and subscribes
+# only to its in-neighbours' states and, when pinned, the source. The graph is read by dsr-sim
+# (--graph takes the programs' syntax). Everything is built in DIR.partial and renamed at the end,
+# so a failed run leaves no DIR behind.
+set -euo pipefail
+
+me=make-security.sh
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+graph="" out="" force=0
+sim="${DSR_SIM:-$root/build/sim/dsr-sim}"
+die() { echo "$me: $*" >&2; exit 2; }
+
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --graph) [ $# -ge 2 ] || die "--graph needs a value"; graph="$2"; shift 2 ;;
+    --out) [ $# -ge 2 ] || die "--out needs a directory"; out="$2"; shift 2 ;;
+    --dsr-sim) [ $# -ge 2 ] || die "--dsr-sim needs a path"; sim="$2"; shift 2 ;;
+    --force) force=1; shift ;;
+    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) die "unknown argument '$1' (see --help)" ;;
+  esac
+done
+[ -n "$graph" ] || die "--graph is required (grid:RxC or a graph file)"
+[ -n "$out" ] || die "--out DIR is required"
+out="${out%/}"
+[ -x "$sim" ] || die "dsr-sim not found at $sim: build it or pass --dsr-sim PATH"
+command -v openssl >/dev/null || die "openssl not found: scripts/install-deps.sh installs it"
+if [ -e "$out" ] && [ "$force" = 0 ]; then die "$out exists: remove it or pass --force"; fi
+
+# "I: j k ... [source]" per agent; dsr-sim prints its own one-line error on a bad graph.
+neighbours=$("$sim" --graph "$graph" --print-neighbours 2>&1) || die "${neighbours##*$'\n'}"
+
+partial="$out.partial"
+rm -rf "$partial"
+mkdir -p "$partial/private"
+chmod 700 "$partial/private"
+log="$partial/openssl.log"
+trap 'rm -rf "$partial"' EXIT
+# openssl talks a lot: keep it in a log and show only its last line when it fails.
+ssl() {
+  openssl "$@" >>"$log" 2>&1 || die "openssl $1 failed: $(tail -n 1 "$log")"
+}
+
+# Validity: certificates for ten years, permissions from 2020 to 2099 (the documents are
+# re-made with the certificates anyway). Fast DDS compares these dates with its clock.
+days=3650
+not_before=2020-01-01T00:00:00
+not_after=2099-12-31T23:59:59
+
+ca_key="$partial/private/ca.key.pem"
+ca_cert="$partial/ca.cert.pem"
+ssl ecparam -name prime256v1 -genkey -noout -out "$ca_key"
+ssl req -new -x509 -sha256 -key "$ca_key" -out "$ca_cert" -days "$days" -subj "/O=dsr/CN=dsr CA" \
+  -addext "basicConstraints=critical,CA:TRUE" -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature"
+
+# Fast DDS needs S/MIME signed by the permissions CA, with the document as text.
+sign() { ssl smime -sign -text -in "$1" -out "$2" -signer "$ca_cert" -inkey "$ca_key"; }
+
+# The subject exactly as Fast DDS prints it (RFC 2253), for the permissions' subject_name.
+make_identity() {
+  local name="$1" dir="$partial/$1"
+  mkdir -p "$dir"
+  ssl ecparam -name prime256v1 -genkey -noout -out "$dir/key.pem"
+  chmod 600 "$dir/key.pem"
+  ssl req -new -sha256 -key "$dir/key.pem" -out "$dir/req.pem" -subj "/O=dsr/CN=$name"
+  printf 'basicConstraints=CA:FALSE\nkeyUsage=critical,digitalSignature,keyAgreement\n' >"$dir/ext.cnf"
+  ssl x509 -req -sha256 -in "$dir/req.pem" -CA "$ca_cert" -CAkey "$ca_key" -CAcreateserial \
+    -out "$dir/cert.pem" -days "$days" -extfile "$dir/ext.cnf"
+  rm -f "$dir/req.pem" "$dir/ext.cnf"
+}
+
+topics() {  # <topic> lines for run-id wildcards: topics state/1 record -> dsr/*/state/1 ...
+  local t
+  for t in "$@"; do printf '            <topic>dsr/*/%s</topic>\n' "$t"; done
+}
+
+# permissions <process> "<published suffixes>" "<subscribed suffixes>"
+permissions() {
+  local name="$1" subject
+  subject=$(openssl x509 -in "$partial/$name/cert.pem" -noout -subject -nameopt RFC2253 2>>"$log") ||
+    die "openssl x509 failed: $(tail -n 1 "$log")"
+  subject="${subject#subject=}"
+  # shellcheck disable=SC2086  # the suffix lists are word lists on purpose
+  cat >"$partial/$name/permissions.xml" <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-Security/20170801/omg_shared_ca_permissions.xsd">
+  <permissions>
+    <grant name="$name">
+      <subject_name>$subject</subject_name>
+      <validity>
+        <not_before>$not_before</not_before>
+        <not_after>$not_after</not_after>
+      </validity>
+      <allow_rule>
+        <domains><id_range><min>0</min><max>232</max></id_range></domains>
+        <publish>
+          <topics>
+$(topics $2)
+          </topics>
+        </publish>
+        <subscribe>
+          <topics>
+$(topics $3)
+          </topics>
+        </subscribe>
+      </allow_rule>
+      <default>DENY</default>
+    </grant>
+  </permissions>
+</dds>
+XML
+  sign "$partial/$name/permissions.xml" "$partial/$name/permissions.smime"
+}
+
+cat >"$partial/governance.xml" <<'XML'
+<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-Security/20170801/omg_shared_ca_governance.xsd">
+  <domain_access_rules>
+    <domain_rule>
+      <domains><id_range><min>0</min><max>232</max></id_range></domains>
+      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
+      <enable_join_access_control>true</enable_join_access_control>
+      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
+      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
+      <!-- SIGN: every RTPS message is authenticated; the data and its metadata are already
+           encrypted below, encrypting the whole message again would only cost time. -->
+      <rtps_protection_kind>SIGN</rtps_protection_kind>
+      <topic_access_rules>
+        <topic_rule>
+          <topic_expression>dsr/*</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
+      </topic_access_rules>
+    </domain_rule>
+  </domain_access_rules>
+</dds>
+XML
+sign "$partial/governance.xml" "$partial/governance.smime"
+
+# The topics each program really opens (agent/, source/, monitor/ and dds/src/run_control.cpp).
+pinned=()
+while IFS= read -r line; do
+  id="${line%%:*}"
+  [[ "$id" =~ ^[0-9]+$ ]] || die "unexpected line from dsr-sim --print-neighbours: '$line'"
+  subscribe="control/down"
+  for from in ${line#*:}; do
+    if [ "$from" = source ]; then subscribe+=" source"; pinned+=("$id"); else subscribe+=" state/$from"; fi
+  done
+  make_identity "agent-$id"
+  permissions "agent-$id" "state/$id record report control/up" "$subscribe"
+done <<<"$neighbours"
+[ ${#pinned[@]} -gt 0 ] || die "no agent of $graph is pinned to the source"
+
+make_identity source
+source_reads="control/up"
+for id in "${pinned[@]}"; do source_reads+=" state/$id"; done
+permissions source "source record control/down" "$source_reads"
+
+make_identity monitor
+permissions monitor "control/up" "record report control/down"
+
+rm -f "$log" "$partial/ca.cert.srl"
+trap - EXIT
+if [ -e "$out" ]; then
+  rm -rf "$out.old"
+  mv "$out" "$out.old"
+  mv "$partial" "$out"
+  rm -rf "$out.old"
+else
+  mv "$partial" "$out"
+fi
+echo "$me: $(wc -l <<<"$neighbours") agents, the source and the monitor; files in $out"

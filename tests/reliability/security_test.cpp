@@ -1,0 +1,186 @@
+// DDS Security (--secure DIR): a secure run gives the reference's bits; a participant without a
+// certificate of the run's CA neither reads nor injects anything; a certified agent cannot open
+// another agent's topics; a missing file is named before any DDS work.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dsr/support/processes.hpp"
+
+namespace dsr::test {
+namespace {
+
+using namespace dsr::support;
+namespace fs = std::filesystem;
+using std::chrono::seconds;
+
+// The certificates of a 3x3 grid, made once by the script the README documents: one set of the
+// run's CA and one of a foreign CA, for an intruder whose certificate is valid but not ours.
+class Security : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    certificates_ = fs::temp_directory_path() / ("dsr-security-" + std::to_string(getpid()));
+    fs::create_directories(certificates_);
+    MakeCertificates("run");
+    MakeCertificates("foreign");
+  }
+  static void TearDownTestSuite() { fs::remove_all(certificates_); }
+  static void MakeCertificates(const std::string& name) {
+    ProcessGroup group;
+    const std::string log = (certificates_ / (name + ".log")).string();
+    group.Spawn("make-security.sh", {DSR_MAKE_SECURITY, "--graph", "grid:3x3", "--out",
+                                     (certificates_ / name).string(), "--dsr-sim", DSR_SIM}, log);
+    ASSERT_TRUE(group.WaitAll(seconds(120))) << ReadFile(log);
+    ASSERT_EQ(group.at("make-security.sh").status, 0) << ReadFile(log);
+  }
+  static std::string Certificates(const std::string& name) { return (certificates_ / name).string(); }
+
+  void SetUp() override {
+    static int counter = 0;
+    ++counter;
+    const std::string tag = std::to_string(getpid()) + "-" + std::to_string(counter);
+    dir_ = fs::temp_directory_path() / ("dsr-sec-" + tag);
+    fs::create_directories(dir_);
+    shm_before_ = SharedMemoryEntries();
+    // Simple discovery given explicitly: the unsecured intruders must look where the run is.
+    domain_ = std::to_string(1 + (getpid() * 11 + counter) % 200);
+    run_id_ = "sec-" + tag;
+    // A handshake retried on a loaded machine can hold the start barrier well past the default.
+    run_ = {"--domain", domain_, "--run-id", run_id_, "--discovery", "simple", "--ready-timeout", "90"};
+  }
+  void TearDown() override {
+    // Only a process that had to be SIGKILLed leaves segments: remove what this test left.
+    for (const std::string& entry : SharedMemoryEntries())
+      if (!std::binary_search(shm_before_.begin(), shm_before_.end(), entry))
+        fs::remove(fs::path("/dev/shm") / entry);
+    if (!HasFailure()) fs::remove_all(dir_);
+    else std::cerr << "logs kept in " << dir_ << "\n";
+  }
+
+  std::string Path(const std::string& file) const { return (dir_ / file).string(); }
+  std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) const {
+    args.insert(args.end(), more.begin(), more.end());
+    args.insert(args.end(), run_.begin(), run_.end());
+    return args;
+  }
+  // A dsr-security-probe, started in `group`, log `name`.log.
+  void SpawnProbe(ProcessGroup& group, const std::string& name, const std::vector<std::string>& args) {
+    group.Spawn(name, With({DSR_PROBE}, args), Path(name + ".log"));
+  }
+  // Runs the secure 3x3 network to the end and checks it against dsr-sim.
+  void ExpectSecureRunIsBitIdentical(const std::vector<std::string>& scenario) {
+    ProcessGroup network;
+    SpawnNetwork(network, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, 9,
+                 With(scenario, {"--secure", Certificates("run")}), dir_.string());
+    EXPECT_TRUE(network.WaitAll(seconds(150))) << "some process had to be killed";
+    for (const Child& c : network.children())
+      EXPECT_EQ(c.status, 0) << c.name << " exited with " << c.status << ":\n" << ReadFile(c.log);
+    ProcessGroup reference;
+    std::vector<std::string> sim{DSR_SIM, "--csv", Path("reference.csv")};
+    sim.insert(sim.end(), scenario.begin(), scenario.end());
+    reference.Spawn("dsr-sim", sim, Path("sim.log"));
+    ASSERT_TRUE(reference.WaitAll(seconds(60)));
+    const std::string csv = ReadFile(Path("run.csv"));
+    ASSERT_FALSE(csv.empty()) << "the monitor wrote no CSV";
+    EXPECT_TRUE(csv == ReadFile(Path("reference.csv"))) << "the secure run differs from dsr-sim";
+    for (const Child& c : network.children())
+      EXPECT_EQ(ReadFile(c.log).find("dropped"), std::string::npos) << c.name << ":\n" << ReadFile(c.log);
+  }
+
+  static fs::path certificates_;
+  fs::path dir_;
+  std::string domain_, run_id_;
+  std::vector<std::string> shm_before_, run_;
+};
+
+fs::path Security::certificates_;
+
+TEST_F(Security, ASecureRunIsBitIdenticalToTheReference) {
+  ExpectSecureRunIsBitIdentical({"--graph", "grid:3x3", "--steps", "400"});
+  EXPECT_EQ(SharedMemoryEntries(), shm_before_) << "/dev/shm entries left behind";
+}
+
+// Intruders join first and stay for the whole run: one with no certificate at all, one with a
+// valid certificate of another CA. Each writes forged states of agent 5 and listens to topics of
+// the run. Neither ever matches an endpoint, receives a sample or changes a bit of the run.
+TEST_F(Security, ParticipantsWithoutACertificateOfTheRunsCaNeitherReadNorInject) {
+  ProcessGroup intruders;
+  SpawnProbe(intruders, "unsecured", {"--write", "state/5", "--read", "state/1", "state/4", "source", "record",
+                                      "control/down", "control/up"});
+  SpawnProbe(intruders, "foreign", {"--secure", Certificates("foreign"), "--as", "agent-5", "--write",
+                                    "state/5", "--read", "state/4", "control/down"});
+  for (const char* name : {"unsecured", "foreign"})
+    ASSERT_TRUE(WaitForText(Path(std::string(name) + ".log"), "probe: ready", seconds(60)))
+        << ReadFile(Path(std::string(name) + ".log"));
+
+  ExpectSecureRunIsBitIdentical({"--graph", "grid:3x3", "--steps", "1500"});
+
+  for (Child& c : intruders.children()) kill(c.pid, SIGTERM);
+  ASSERT_TRUE(intruders.WaitAll(seconds(30)));
+  for (const Child& c : intruders.children()) {
+    EXPECT_EQ(c.status, 0) << c.name << ":\n" << ReadFile(c.log);
+    EXPECT_NE(ReadFile(c.log).find("probe: matched 0, samples 0"), std::string::npos)
+        << c.name << ":\n" << ReadFile(c.log);
+  }
+  EXPECT_EQ(SharedMemoryEntries(), shm_before_) << "/dev/shm entries left behind";
+}
+
+// Agent 1's certificate and permissions are valid, but they grant only agent 1's own topics:
+// Fast DDS refuses to create a writer on agent 5's state or a reader on a non-neighbour's.
+TEST_F(Security, AnAgentMayNeitherPublishAnotherAgentsStateNorReadANonNeighbour) {
+  ProcessGroup probes;
+  const std::string run = Certificates("run");
+  SpawnProbe(probes, "impersonator", {"--secure", run, "--as", "agent-1", "--write", "state/5"});
+  SpawnProbe(probes, "eavesdropper", {"--secure", run, "--as", "agent-1", "--read", "state/9"});
+  // The same probe within agent 5's own permissions is accepted: the refusals above are theirs.
+  SpawnProbe(probes, "agent-5", {"--secure", run, "--as", "agent-5", "--write", "state/5", "--read",
+                                 "state/4", "control/down"});
+  ASSERT_TRUE(WaitForText(Path("agent-5.log"), "probe: ready", seconds(60))) << ReadFile(Path("agent-5.log"));
+  kill(probes.at("agent-5").pid, SIGTERM);
+  ASSERT_TRUE(probes.WaitAll(seconds(60)));
+
+  EXPECT_EQ(probes.at("agent-5").status, 0) << ReadFile(Path("agent-5.log"));
+  const std::string impersonator = ReadFile(Path("impersonator.log"));
+  EXPECT_EQ(probes.at("impersonator").status, 2) << impersonator;
+  EXPECT_NE(impersonator.find("dsr-security-probe: cannot create a writer on state/5: not allowed by " + run +
+                              "/agent-1/permissions.smime"),
+            std::string::npos)
+      << impersonator;
+  EXPECT_EQ(impersonator.find("probe: ready"), std::string::npos) << impersonator;
+  const std::string eavesdropper = ReadFile(Path("eavesdropper.log"));
+  EXPECT_EQ(probes.at("eavesdropper").status, 2) << eavesdropper;
+  EXPECT_NE(eavesdropper.find("dsr-security-probe: cannot create a reader on state/9"), std::string::npos)
+      << eavesdropper;
+  EXPECT_EQ(SharedMemoryEntries(), shm_before_) << "/dev/shm entries left behind";
+}
+
+// Every program checks the files of its own identity before it creates a participant, and
+// refuses an option Fast DDS 2.9 cannot combine with security rather than ignoring it.
+TEST_F(Security, AMissingFileOrAnIncompatibleOptionIsNamedInOneLineBeforeAnyDdsWork) {
+  const fs::path partial = dir_ / "partial";
+  fs::copy(Certificates("run"), partial, fs::copy_options::recursive);
+  fs::remove(partial / "agent-3" / "key.pem");
+  ProcessGroup group;
+  group.Spawn("agent 3", With({DSR_AGENT, "--id", "3", "--graph", "grid:3x3", "--secure", partial.string()}, {}),
+              Path("agent-3.log"));
+  group.Spawn("agent 4", {DSR_AGENT, "--id", "4", "--graph", "grid:3x3", "--secure", Certificates("run"),
+                          "--discovery", "server", "--run-id", run_id_, "--domain", domain_},
+              Path("agent-4.log"));
+  ASSERT_TRUE(group.WaitAll(seconds(60)));
+  EXPECT_EQ(group.at("agent 3").status, 2);
+  EXPECT_EQ(ReadFile(Path("agent-3.log")), "dsr-agent: --secure " + partial.string() + ": cannot read " +
+                                               partial.string() +
+                                               "/agent-3/key.pem (make the files with security/make-security.sh)\n");
+  EXPECT_EQ(group.at("agent 4").status, 2);
+  EXPECT_EQ(ReadFile(Path("agent-4.log")),
+            "dsr-agent: --discovery server: Fast DDS 2.9 has no secure discovery server; use --discovery "
+            "simple with --secure\n");
+}
+
+}  // namespace
+}  // namespace dsr::test
