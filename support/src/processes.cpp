@@ -142,6 +142,55 @@ std::vector<std::string> SharedMemoryEntries() {
 
 namespace {
 
+// Every /dev/shm entry some readable process maps (a segment) or holds open (a lock file).
+std::set<std::string> SharedMemoryInUse() {
+  std::set<std::string> used;
+  const std::string prefix = "/dev/shm/";
+  DIR* proc = opendir("/proc");
+  if (!proc) return used;
+  while (dirent* p = readdir(proc)) {
+    if (p->d_name[0] < '0' || p->d_name[0] > '9') continue;
+    const std::string base = std::string("/proc/") + p->d_name;
+    std::ifstream maps(base + "/maps");
+    for (std::string line; std::getline(maps, line);)
+      if (const size_t at = line.find(prefix); at != std::string::npos)
+        used.insert(line.substr(at + prefix.size(), line.find(' ', at) - at - prefix.size()));
+    if (DIR* fds = opendir((base + "/fd").c_str())) {
+      while (dirent* e = readdir(fds)) {
+        char target[512];
+        const ssize_t len = readlink((base + "/fd/" + e->d_name).c_str(), target, sizeof target - 1);
+        if (len <= 0) continue;
+        target[len] = 0;
+        if (std::string(target).rfind(prefix, 0) == 0) used.insert(target + prefix.size());
+      }
+      closedir(fds);
+    }
+  }
+  closedir(proc);
+  return used;
+}
+
+}  // namespace
+
+std::vector<std::string> SharedMemoryLeftBehind(const std::vector<std::string>& before) {
+  const std::set<std::string> in_use = SharedMemoryInUse();
+  // Fast DDS opens a port's named semaphore "sem.<port>_mutex" only while it uses it: it is in
+  // use as long as its port segment is.
+  auto used = [&](const std::string& entry) {
+    const std::string sem = "sem.", mutex = "_mutex";
+    if (entry.rfind(sem, 0) == 0 && entry.size() > sem.size() + mutex.size() &&
+        entry.compare(entry.size() - mutex.size(), mutex.size(), mutex) == 0)
+      return in_use.count(entry.substr(sem.size(), entry.size() - sem.size() - mutex.size())) > 0;
+    return in_use.count(entry) > 0;
+  };
+  std::vector<std::string> left;
+  for (const std::string& entry : SharedMemoryEntries())
+    if (!std::binary_search(before.begin(), before.end(), entry) && !used(entry)) left.push_back(entry);
+  return left;
+}
+
+namespace {
+
 // "0100007F:1CE9" -> "127.0.0.1" (the kernel prints the address in host byte order, little endian)
 std::string Ipv4FromProc(const std::string& hex) {
   const unsigned long value = std::stoul(hex.substr(0, 8), nullptr, 16);

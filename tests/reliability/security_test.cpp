@@ -54,10 +54,9 @@ class Security : public ::testing::Test {
     run_ = {"--domain", domain_, "--run-id", run_id_, "--discovery", "simple", "--ready-timeout", "90"};
   }
   void TearDown() override {
-    // Only a process that had to be SIGKILLed leaves segments: remove what this test left.
-    for (const std::string& entry : SharedMemoryEntries())
-      if (!std::binary_search(shm_before_.begin(), shm_before_.end(), entry))
-        fs::remove(fs::path("/dev/shm") / entry);
+    // Only a process that had to be SIGKILLed leaves segments: remove those, and only those (other
+    // runs may be using /dev/shm beside this test).
+    for (const std::string& entry : SharedMemoryLeftBehind(shm_before_)) fs::remove(fs::path("/dev/shm") / entry);
     if (!HasFailure()) fs::remove_all(dir_);
     else std::cerr << "logs kept in " << dir_ << "\n";
   }
@@ -102,7 +101,7 @@ fs::path Security::certificates_;
 
 TEST_F(Security, ASecureRunIsBitIdenticalToTheReference) {
   ExpectSecureRunIsBitIdentical({"--graph", "grid:3x3", "--steps", "400"});
-  EXPECT_EQ(SharedMemoryEntries(), shm_before_) << "/dev/shm entries left behind";
+  EXPECT_TRUE(SharedMemoryLeftBehind(shm_before_).empty()) << "/dev/shm entries left behind";
 }
 
 // Intruders join first and stay for the whole run: one with no certificate at all, one with a
@@ -127,7 +126,7 @@ TEST_F(Security, ParticipantsWithoutACertificateOfTheRunsCaNeitherReadNorInject)
     EXPECT_NE(ReadFile(c.log).find("probe: matched 0, samples 0"), std::string::npos)
         << c.name << ":\n" << ReadFile(c.log);
   }
-  EXPECT_EQ(SharedMemoryEntries(), shm_before_) << "/dev/shm entries left behind";
+  EXPECT_TRUE(SharedMemoryLeftBehind(shm_before_).empty()) << "/dev/shm entries left behind";
 }
 
 // Agent 1's certificate and permissions are valid, but they grant only agent 1's own topics:
@@ -156,7 +155,7 @@ TEST_F(Security, AnAgentMayNeitherPublishAnotherAgentsStateNorReadANonNeighbour)
   EXPECT_EQ(probes.at("eavesdropper").status, 2) << eavesdropper;
   EXPECT_NE(eavesdropper.find("dsr-security-probe: cannot create a reader on state/9"), std::string::npos)
       << eavesdropper;
-  EXPECT_EQ(SharedMemoryEntries(), shm_before_) << "/dev/shm entries left behind";
+  EXPECT_TRUE(SharedMemoryLeftBehind(shm_before_).empty()) << "/dev/shm entries left behind";
 }
 
 // Every program checks the files of its own identity before it creates a participant, and

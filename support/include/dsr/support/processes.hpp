@@ -51,6 +51,9 @@ std::string ReadFile(const std::string& path);
 bool WaitForText(const std::string& path, const std::string& text, std::chrono::milliseconds timeout);
 /// Entries of /dev/shm.
 std::vector<std::string> SharedMemoryEntries();
+/// Entries of /dev/shm that are not in `before` (sorted) and that no process maps or holds open:
+/// what dead processes left. Segments of runs going on beside a test are not counted.
+std::vector<std::string> SharedMemoryLeftBehind(const std::vector<std::string>& before);
 
 /// Local and remote IPv4 addresses ("a.b.c.d") of every inet socket the process holds,
 /// and the multicast groups joined in its network namespace.
