@@ -298,7 +298,10 @@ int Run(int argc, char** argv) {
     if (!r.ok) std::cout << " " << r.failure;
     std::cout << "\n" << std::flush;
   }
-  for (const fs::path& dir : certificate_dirs) fs::remove_all(dir);
+  for (const fs::path& dir : certificate_dirs) {
+    fs::remove_all(dir);
+    fs::remove(dir.string() + ".log");
+  }
   return failures == 0 ? 0 : 1;
 }
 
