@@ -10,6 +10,7 @@ packages=(
   iproute2 procps util-linux
   gnuplot-nox graphviz
   clang libclang-rt-14-dev
+  openssl
 )
 
 missing=()

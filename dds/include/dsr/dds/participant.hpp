@@ -45,10 +45,21 @@ struct DdsOptions {
   /// monitor n + 1. -1 lets Fast DDS probe for a free one, which gives up after 100 tries and
   /// leaves the 101st participant on a host deaf, with no receive port at all (seen at 102).
   int participant_id = -1;
+  /// DDS Security: a directory made by security/make-security.sh, or "" for none.
+  std::string secure_dir;
+  /// Whose certificate and permissions under secure_dir: agent-<I>, source or monitor.
+  std::string identity;
 };
 
 /// `options` for the participant with this id (see DdsOptions::participant_id).
 DdsOptions WithParticipantId(DdsOptions options, int participant_id);
+
+/// The DDS Security files of `options.identity` under `options.secure_dir`.
+struct SecurityFiles {
+  std::string ca, governance, certificate, private_key, permissions;
+};
+/// Throws std::invalid_argument naming the first file that is missing or unreadable.
+SecurityFiles SecurityFilesOf(const DdsOptions& options);
 
 /// The discovery server's port for these options.
 int DiscoveryPort(const DdsOptions& options);
@@ -87,6 +98,8 @@ class Participant {
   Signal& signal() { return signal_; }
   /// Remote participants discovered and not lost: says whether a stuck start is discovery's.
   int participants_known() const { return known_.load(); }
+  /// Why creating an endpoint may have failed, beyond a bad QoS: "" without security.
+  const std::string& refusal_hint() const { return refusal_hint_; }
 
  private:
   // Counts remote participants; only the participant-level callback, nothing else.
@@ -108,6 +121,7 @@ class Participant {
   std::uint64_t run_hash_;
   std::map<std::string, fdds::Topic*> topics_;
   Signal signal_;
+  std::string refusal_hint_;
 };
 
 }  // namespace dsr::dds
