@@ -92,7 +92,7 @@ class DistributedRun : public ::testing::Test {
     if (bit_identical) {
       EXPECT_TRUE(r.csv == r.reference_csv) << "the distributed CSV differs from dsr-sim's";
     }
-    EXPECT_EQ(SharedMemoryEntries(), shm_before_) << "/dev/shm entries left behind";
+    EXPECT_EQ(SharedMemoryLeftBehind(shm_before_), std::vector<std::string>{}) << "/dev/shm entries left behind";
   }
 
   fs::path dir_;
@@ -141,6 +141,39 @@ TEST_F(DistributedRun, SimpleDiscoveryGivesTheSameBits) {
   for (size_t i = 0; i < r.sockets.size(); ++i)
     for (const std::string& a : r.sockets[i].local_addresses)
       EXPECT_EQ(a, "127.0.0.1") << r.children[i].name << " binds " << a;
+}
+
+// Two runs at once on one machine, one in the same domain under another run id and one in
+// another domain: neither disturbs the other, both bit-identical to the reference.
+TEST_F(DistributedRun, TwoRunsSideBySideAreBothBitIdentical) {
+  const std::vector<std::string> scenario{"--graph", "grid:3x3", "--steps", "2000"};
+  struct Side {
+    std::string name, domain;
+    ProcessGroup group;
+  };
+  Side sides[3] = {{"a", std::to_string(domain_), {}},
+                   {"b", std::to_string(domain_), {}},
+                   {"c", std::to_string(domain_ % 200 + 1), {}}};
+  for (Side& side : sides) {
+    std::vector<std::string> common = scenario;
+    common.insert(common.end(), {"--domain", side.domain, "--run-id", run_id_ + "-" + side.name});
+    fs::create_directories(dir_ / side.name);
+    SpawnNetwork(side.group, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, 9, common, (dir_ / side.name).string());
+  }
+  ProcessGroup reference;
+  std::vector<std::string> sim{DSR_SIM, "--csv", Path("reference.csv")};
+  sim.insert(sim.end(), scenario.begin(), scenario.end());
+  reference.Spawn("dsr-sim", sim, Path("sim.log"));
+  ASSERT_TRUE(reference.WaitAll(std::chrono::seconds(60)));
+  const std::string expected = ReadFile(Path("reference.csv"));
+  ASSERT_FALSE(expected.empty());
+  for (Side& side : sides) {
+    EXPECT_TRUE(side.group.WaitAll(std::chrono::seconds(120))) << "run " << side.name;
+    for (const Child& c : side.group.children())
+      EXPECT_EQ(c.status, 0) << "run " << side.name << ": " << c.name << ":\n" << ReadFile(c.log);
+    EXPECT_TRUE(ReadFile((dir_ / side.name / "run.csv").string()) == expected) << "run " << side.name << " differs";
+  }
+  EXPECT_EQ(SharedMemoryLeftBehind(shm_before_), std::vector<std::string>{});
 }
 
 // For scripts: the monitor prints the metrics JSON on stdout (the same as its file) and no readout.

@@ -33,11 +33,10 @@ class Fault : public ::testing::Test {
   }
   void TearDown() override {
     group_.WaitAll(seconds(10));
-    // A SIGKILLed process cannot remove its shared memory: remove what this run left.
-    for (const std::string& entry : SharedMemoryEntries())
-      if (!std::binary_search(shm_before_.begin(), shm_before_.end(), entry))
-        fs::remove(fs::path("/dev/shm") / entry);
-    EXPECT_EQ(SharedMemoryEntries(), shm_before_);
+    // A SIGKILLed process cannot remove its shared memory: remove what this run left, never a
+    // segment that a live process (of a run beside this test) still maps or holds open.
+    for (const std::string& entry : SharedMemoryLeftBehind(shm_before_)) fs::remove(fs::path("/dev/shm") / entry);
+    EXPECT_EQ(SharedMemoryLeftBehind(shm_before_), std::vector<std::string>{});
     if (!HasFailure()) fs::remove_all(dir_);
   }
   std::string Path(const std::string& f) const { return (dir_ / f).string(); }
