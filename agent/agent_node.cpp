@@ -114,7 +114,7 @@ std::string AgentNode::SilentPeerLocked(node::Clock::time_point now) const {
 
 void AgentNode::OnLeft(const std::string& who) {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<node::PiMutex> lock(mutex_);
     LostLocked(who, "left the run");
   }
   participant_.signal().Notify();
@@ -128,7 +128,7 @@ void AgentNode::LostLocked(const std::string& who, const std::string& how) {
 
 void AgentNode::OnNeighbourState(const dsr_msgs::AgentState& s) {
   if (s.run_id() != participant_.run_hash()) return;
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<node::PiMutex> lock(mutex_);
   if (s.step() == kLeavingStep) {  // a neighbour stopping after a fault says so before it goes
     LostLocked("agent " + std::to_string(s.agent()), "left the run");
     participant_.signal().Notify();
@@ -152,7 +152,7 @@ void AgentNode::OnNeighbourState(const dsr_msgs::AgentState& s) {
 
 void AgentNode::OnSource(const dsr_msgs::SourceValue& s) {
   if (s.run_id() != participant_.run_hash()) return;
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<node::PiMutex> lock(mutex_);
   if (s.step() == kLeavingStep) {
     LostLocked("the source", "left the run");
     participant_.signal().Notify();
@@ -254,7 +254,7 @@ int AgentNode::Barrier() {
   }
   std::cout << name_ << ": GO " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<node::PiMutex> lock(mutex_);
   started_ = true;
   last_progress_ = node::Clock::now();
   last_heard_.assign(law_.row().in.size() + (pinned_ ? 1 : 0), last_progress_);
@@ -275,7 +275,7 @@ int AgentNode::RunClock() {
     if (control_.abort_reason() || HasFault()) return 0;  // Supervise reports it
     const std::int64_t due = start + k * dt_ns;
     node::SleepUntilWallNs(due);
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<node::PiMutex> lock(mutex_);
     if (node::WallNs() - due > dt_ns) report_.late(report_.late() + 1);
     for (std::int64_t step : latest_step_) {
       const std::int64_t stale = step < 0 ? k + 1 : k - step;  // nothing yet: older than Z[0]
@@ -304,7 +304,7 @@ int AgentNode::Run() {
   if (options_.realtime)
     if (const int status = RunClock()) return status;
   const int status = Supervise();
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<node::PiMutex> lock(mutex_);
   if (dropped_ > 0)
     std::cerr << name_ << ": dropped " << dropped_ << " bad sample(s); the first: " << problem_ << std::endl;
   return status;
@@ -329,7 +329,7 @@ int AgentNode::Supervise() {
     std::unique_ptr<dds::Writer<dsr_msgs::AgentStatePubSubType>> leaving_state;
     std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> leaving_record;
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<node::PiMutex> lock(mutex_);
       const auto now = node::Clock::now();
       const bool done = law_.state().k >= steps_;
       if (const std::string silent = SilentPeerLocked(now); !silent.empty())
@@ -384,7 +384,7 @@ int AgentNode::Supervise() {
 }
 
 bool AgentNode::HasFault() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<node::PiMutex> lock(mutex_);
   return !fault_.empty();
 }
 

@@ -61,7 +61,7 @@ class AgentNode {
   std::unique_ptr<dds::Reader<dsr_msgs::SourceValuePubSubType>> source_reader_;
   std::unique_ptr<dds::Writer<dsr_msgs::AgentReportPubSubType>> report_writer_;
 
-  std::mutex mutex_;  // everything below: the receive threads step the law
+  node::PiMutex mutex_;  // everything below: the receive threads step the law
   bool started_ = false;
   DsrAgentLaw law_;
   StepInbox neighbours_;

@@ -40,7 +40,7 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
         [this](const dsr_msgs::AgentState& s) { OnPinnedState(s); },
         [this, id] {
           {
-            std::lock_guard<std::mutex> lock(mutex_);
+            std::lock_guard<node::PiMutex> lock(mutex_);
             PinnedLostLocked(id, "left the run");
           }
           participant_.signal().Notify();
@@ -82,13 +82,13 @@ void SourceNode::PinnedLostLocked(int id, const std::string& how) {
 }
 
 bool SourceNode::HasFault() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<node::PiMutex> lock(mutex_);
   return !fault_.empty();
 }
 
 void SourceNode::OnPinnedState(const dsr_msgs::AgentState& s) {
   if (s.run_id() != participant_.run_hash()) return;
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<node::PiMutex> lock(mutex_);
   if (s.step() < 0) {  // a pinned agent leaving after a fault
     PinnedLostLocked(static_cast<int>(s.agent()), "left the run");
     participant_.signal().Notify();
@@ -175,7 +175,7 @@ int SourceNode::Run() {
   std::cout << "source: everyone ready, GO " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<node::PiMutex> lock(mutex_);
     started_ = true;
     last_progress_ = node::Clock::now();
     last_heard_.assign(pinned_.size(), last_progress_);
@@ -190,7 +190,7 @@ int SourceNode::Run() {
     const auto dt_ns = static_cast<std::int64_t>(scenario_.dt * 1e9);
     for (std::int64_t k = 0; k < scenario_.steps && !node::StopRequested() && !control_.abort_reason(); ++k) {
       node::SleepUntilWallNs(start_ns + k * dt_ns);
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<node::PiMutex> lock(mutex_);
       PublishRecordedLocked(k + 1);
       last_progress_ = node::Clock::now();
     }
@@ -201,7 +201,7 @@ int SourceNode::Run() {
     if (const auto reason = control_.abort_reason()) return Abort(*reason);
     if (PeersWithout(&dds::RunControl::PeerStatus::finished).empty()) break;
     {
-      std::unique_lock<std::mutex> lock(mutex_);
+      std::unique_lock<node::PiMutex> lock(mutex_);
       if (!fault_.empty()) {
         const std::string fault = fault_;
         // Leave at once, so the pinned agents see it and stop too; delete after unlocking:

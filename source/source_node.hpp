@@ -41,7 +41,7 @@ class SourceNode {
   std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> record_writer_;
   std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> pinned_readers_;
 
-  std::mutex mutex_;
+  node::PiMutex mutex_;
   bool started_ = false;
   std::vector<std::int64_t> pinned_progress_;  // latest step seen from each pinned agent
   std::vector<node::Clock::time_point> last_heard_;  // from each pinned agent

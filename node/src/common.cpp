@@ -12,6 +12,7 @@
 #include <csignal>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 namespace dsr::node {
 
@@ -84,6 +85,25 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
 std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options) {
   return scenario.Fingerprint() ^ (options.realtime ? 0x9e3779b97f4a7c15ull : 0ull);
 }
+
+PiMutex::PiMutex() {
+  pthread_mutexattr_t attributes;
+  pthread_mutexattr_init(&attributes);
+  pthread_mutexattr_setprotocol(&attributes, PTHREAD_PRIO_INHERIT);
+  pthread_mutex_init(&mutex_, &attributes);
+  pthread_mutexattr_destroy(&attributes);
+}
+
+PiMutex::~PiMutex() { pthread_mutex_destroy(&mutex_); }
+
+void PiMutex::lock() {
+  const int error = pthread_mutex_lock(&mutex_);
+  if (error != 0) throw std::system_error(error, std::generic_category(), "pthread_mutex_lock");
+}
+
+void PiMutex::unlock() { pthread_mutex_unlock(&mutex_); }
+
+bool PiMutex::try_lock() { return pthread_mutex_trylock(&mutex_) == 0; }
 
 std::string RaiseClockThreadPriority(int priority) {
   if (priority == 0) return "";

@@ -1,5 +1,7 @@
 #pragma once
 // What the agent, source and monitor programs share: DDS options, stop signals, timing.
+#include <pthread.h>
+
 #include <atomic>
 #include <chrono>
 #include <string>
@@ -21,6 +23,24 @@ struct NodeOptions {
   std::string cpu_affinity = "none";
   bool realtime = false;  ///< --mode realtime
   int rt_priority = 20;   ///< SCHED_FIFO priority of the clock thread in real-time mode
+};
+
+/// A mutex with priority inheritance. The real-time clock thread (SCHED_FIFO) shares its node's
+/// state with DDS receive threads of normal priority: a receive thread holding the lock and
+/// preempted by another process would make the clock late; holding it, it now runs at the
+/// clock's priority until it lets go. Lockable, so std::lock_guard and std::unique_lock work.
+class PiMutex {
+ public:
+  PiMutex();
+  ~PiMutex();
+  PiMutex(const PiMutex&) = delete;
+  PiMutex& operator=(const PiMutex&) = delete;
+  void lock();
+  void unlock();
+  bool try_lock();
+
+ private:
+  pthread_mutex_t mutex_;
 };
 
 /// Gives the calling thread SCHED_FIFO `priority` (0: leave it). Returns a warning, or "".
