@@ -37,8 +37,8 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
                node::RunFingerprint(scenario, options), false),
       law_(scenario.graph.row(id), scenario.gains,
            scenario.graph.initial()[static_cast<size_t>(id - 1)]),
-      neighbours_(NeighbourIds(scenario.graph.row(id)), 0),
-      source_({0}, 0),
+      neighbours_(NeighbourIds(scenario.graph.row(id)), 0, LockstepWindow(scenario.graph, id), scenario.steps),
+      source_({0}, 0, StepInbox::kUnbounded, scenario.steps),
       gathered_(scenario.graph.row(id).in.size(), 0.0),
       latest_step_(scenario.graph.row(id).in.size(), -1) {
   const AgentRow& row = law_.row();
@@ -50,13 +50,18 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
   for (const InLink& link : row.in)
     neighbour_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
         participant_, "state/" + std::to_string(link.from), dds::StreamReaderQos(options.stream),
-        [this](const dsr_msgs::AgentState& s) { OnNeighbourState(s); },
-        [this, from = link.from] { OnLeft("agent " + std::to_string(from)); }));
+        [this, from = link.from](const dsr_msgs::AgentState& s) { OnNeighbourState(from, s); },
+        [this, from = link.from](int remaining) {
+          // Another writer on its topic going (a refused duplicate, a probe) is no loss.
+          if (remaining == 0) OnLeft("agent " + std::to_string(from));
+        }));
   if (pinned_)
     source_reader_ = std::make_unique<dds::Reader<dsr_msgs::SourceValuePubSubType>>(
         participant_, "source", dds::StreamReaderQos(options.stream),
         [this](const dsr_msgs::SourceValue& s) { OnSource(s); },
-        [this] { OnLeft("the source"); });
+        [this](int remaining) {
+          if (remaining == 0) OnLeft("the source");
+        });
   if (options.realtime && options.expect_monitor)
     report_writer_ = std::make_unique<dds::Writer<dsr_msgs::AgentReportPubSubType>>(
         participant_, "report", dds::ControlWriterQos());
@@ -83,16 +88,61 @@ bool AgentNode::BarrierMatched() const {
   return !source_reader_ || source_reader_->matched() >= 1;
 }
 
-void AgentNode::NoteOffer(StepInbox::Offer offer, const std::string& sender, std::int64_t step) {
+namespace {
+// Why a sample was dropped: the inbox's refusals, then what the agent checks before the inbox.
+enum Drop { kConflict, kTooFarAhead, kNotFinite, kUnknownSender, kOtherRun, kWrongTopic, kDropReasons };
+const char* const kDropWhat[kDropReasons] = {"a conflicting value", "a step too far ahead", "a non-finite value",
+                                             "an unexpected sender", "a sample of another run",
+                                             "a sample naming another agent"};
+const char* const kDropCounted[kDropReasons] = {"conflicting", "too far ahead", "not finite",
+                                                "unexpected sender", "of another run",
+                                                "naming another agent than its topic"};
+}  // namespace
+
+bool AgentNode::NoteOffer(StepInbox::Offer offer, const std::string& sender, std::int64_t step) {
   using Offer = StepInbox::Offer;
-  if (offer == Offer::kStored || offer == Offer::kDuplicate || offer == Offer::kStale) return;
-  ++dropped_;
+  switch (offer) {
+    case Offer::kStored:
+      return true;
+    case Offer::kDuplicate:
+    case Offer::kStale:
+      ++ignored_;  // republished or late: normal, and harmless
+      return true;
+    case Offer::kConflict:
+      NoteDropLocked(kConflict, sender, step);
+      break;
+    case Offer::kTooFarAhead:
+      NoteDropLocked(kTooFarAhead, sender, step);
+      break;
+    case Offer::kNotFinite:
+      NoteDropLocked(kNotFinite, sender, step);
+      break;
+    case Offer::kUnknownSender:
+      NoteDropLocked(kUnknownSender, sender, step);
+      break;
+  }
+  return false;
+}
+
+void AgentNode::NoteDropLocked(int reason, const std::string& sender, std::int64_t step) {
+  ++dropped_[static_cast<size_t>(reason)];
   if (!problem_.empty()) return;
-  static const char* const what[] = {"", "", "a conflicting value", "", "a step too far ahead",
-                                     "a non-finite value", "an unexpected sender"};
-  problem_ = name_ + ": dropped " + what[static_cast<int>(offer)] + " from " + sender +
-             " for step " + std::to_string(step);
+  problem_ = name_ + ": dropped " + kDropWhat[reason] + " from " + sender + " for step " + std::to_string(step);
   std::cerr << problem_ << std::endl;
+}
+
+std::string AgentNode::DropSummaryLocked() const {
+  long long total = 0;
+  std::string counts;
+  for (int r = 0; r < kDropReasons; ++r) {
+    const long long n = dropped_[static_cast<size_t>(r)];
+    if (n == 0) continue;
+    total += n;
+    counts += (counts.empty() ? "" : ", ") + std::to_string(n) + " " + kDropCounted[r];
+  }
+  if (total == 0) return "";
+  return name_ + ": dropped " + std::to_string(total) + " bad sample(s) (" + counts + "; also ignored " +
+         std::to_string(ignored_) + " repeated or past-step ones); the first: " + problem_;
 }
 
 void AgentNode::NoteHeardLocked(int sender) {
@@ -126,47 +176,59 @@ void AgentNode::LostLocked(const std::string& who, const std::string& how) {
   fault_ = name_ + ": " + who + " " + how + " at step " + std::to_string(law_.state().k);
 }
 
-void AgentNode::OnNeighbourState(const dsr_msgs::AgentState& s) {
-  if (s.run_id() != participant_.run_hash()) return;
+void AgentNode::OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s) {
   std::lock_guard<std::mutex> lock(mutex_);
+  const std::string topic = "state/" + std::to_string(topic_agent);
+  if (s.run_id() != participant_.run_hash()) {  // a run on the same domain, or garbage
+    NoteDropLocked(kOtherRun, topic, s.step());
+    return;
+  }
+  if (static_cast<int>(s.agent()) != topic_agent) {  // only agent J writes state/J
+    NoteDropLocked(kWrongTopic, "agent " + std::to_string(s.agent()) + " on " + topic, s.step());
+    return;
+  }
   if (s.step() == kLeavingStep) {  // a neighbour stopping after a fault says so before it goes
     LostLocked("agent " + std::to_string(s.agent()), "left the run");
     participant_.signal().Notify();
     return;
   }
-  NoteHeardLocked(static_cast<int>(s.agent()));
+  const std::string sender = "agent " + std::to_string(topic_agent);
   if (options_.realtime) {  // keep the newest state of each neighbour
+    if (!std::isfinite(s.z())) return NoteDropLocked(kNotFinite, sender, s.step());
+    if (s.step() > steps_) return NoteDropLocked(kTooFarAhead, sender, s.step());
+    NoteHeardLocked(topic_agent);
     const auto& in = law_.row().in;
     for (size_t m = 0; m < in.size(); ++m)
-      if (in[m].from == static_cast<int>(s.agent()) && s.step() > latest_step_[m] &&
-          std::isfinite(s.z())) {
+      if (in[m].from == topic_agent && s.step() > latest_step_[m]) {
         latest_step_[m] = s.step();
         gathered_[m] = s.z();
       }
     return;
   }
-  NoteOffer(neighbours_.Put(static_cast<int>(s.agent()), s.step(), s.z(), s.z_prev()),
-            "agent " + std::to_string(s.agent()), s.step());
+  if (NoteOffer(neighbours_.Put(topic_agent, s.step(), s.z(), s.z_prev()), sender, s.step()))
+    NoteHeardLocked(topic_agent);  // a bad sample is no sign of life
   AdvanceLocked();
 }
 
 void AgentNode::OnSource(const dsr_msgs::SourceValue& s) {
-  if (s.run_id() != participant_.run_hash()) return;
   std::lock_guard<std::mutex> lock(mutex_);
+  if (s.run_id() != participant_.run_hash()) return NoteDropLocked(kOtherRun, "source", s.step());
   if (s.step() == kLeavingStep) {
     LostLocked("the source", "left the run");
     participant_.signal().Notify();
     return;
   }
-  NoteHeardLocked(0);
   if (options_.realtime) {
-    if (s.step() > latest_zs_step_ && std::isfinite(s.zs())) {
+    if (!std::isfinite(s.zs())) return NoteDropLocked(kNotFinite, "the source", s.step());
+    if (s.step() > steps_) return NoteDropLocked(kTooFarAhead, "the source", s.step());
+    NoteHeardLocked(0);
+    if (s.step() > latest_zs_step_) {
       latest_zs_step_ = s.step();
       latest_zs_ = s.zs();
     }
     return;
   }
-  NoteOffer(source_.Put(0, s.step(), s.zs()), "the source", s.step());
+  if (NoteOffer(source_.Put(0, s.step(), s.zs()), "the source", s.step())) NoteHeardLocked(0);
   AdvanceLocked();
 }
 
@@ -223,7 +285,7 @@ int AgentNode::Barrier() {
   std::cout << name_ << ": DDS entities created " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   auto& signal = participant_.signal();
-  if (!signal.WaitUntil([&] { return BarrierMatched() || node::StopRequested(); },
+  if (!signal.WaitUntil([&] { return BarrierMatched() || control_.abort_reason() || node::StopRequested(); },
                         options_.ready_timeout)) {
     std::string missing;
     if (state_writer_->matched() < listeners_)
@@ -239,15 +301,25 @@ int AgentNode::Barrier() {
     return 3;
   }
   if (node::StopRequested()) return 128 + node::StopSignal();
+  if (const auto reason = control_.abort_reason()) {
+    std::cerr << name_ << ": run aborted: " << *reason << std::endl;
+    return 3;
+  }
   control_.Send(dsr_msgs::READY);
   std::cout << name_ << ": endpoints matched " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
-  if (!signal.WaitUntil([&] { return control_.go() || control_.abort_reason() || node::StopRequested(); },
-                        options_.ready_timeout)) {
+  if (!signal.WaitUntil(
+          [&] { return control_.go() || control_.abort_reason() || control_.refused() || node::StopRequested(); },
+          options_.ready_timeout)) {
     std::cerr << name_ << ": no GO from the source after the start barrier" << std::endl;
     return 3;
   }
   if (node::StopRequested()) return 128 + node::StopSignal();
+  if (const auto refused = control_.refused()) {
+    // Before any step, and without an ABORT: the run belongs to the process that holds the id.
+    std::cerr << name_ << ": refusing to run: " << *refused << std::endl;
+    return 2;
+  }
   if (const auto reason = control_.abort_reason()) {
     std::cerr << name_ << ": run aborted: " << *reason << std::endl;
     return 3;
@@ -305,8 +377,7 @@ int AgentNode::Run() {
     if (const int status = RunClock()) return status;
   const int status = Supervise();
   std::lock_guard<std::mutex> lock(mutex_);
-  if (dropped_ > 0)
-    std::cerr << name_ << ": dropped " << dropped_ << " bad sample(s); the first: " << problem_ << std::endl;
+  if (const std::string summary = DropSummaryLocked(); !summary.empty()) std::cerr << summary << std::endl;
   return status;
 }
 

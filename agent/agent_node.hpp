@@ -1,6 +1,7 @@
 #pragma once
 // One agent of the network as its own process: it publishes its state, listens to exactly its
 // in-neighbours (and the source when B_i != 0), and steps the core DSR law in lockstep.
+#include <array>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -28,9 +29,12 @@ class AgentNode {
   int Barrier();                 // 0 once GO came, else the exit status
   int RunClock();                // real-time mode: one update every dt on this agent's clock
   int Supervise();               // until SHUTDOWN: finish, republish, detect stalls
-  void OnNeighbourState(const dsr_msgs::AgentState& s);
+  void OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s);
   void OnSource(const dsr_msgs::SourceValue& s);
-  void NoteOffer(StepInbox::Offer offer, const std::string& sender, std::int64_t step);
+  /// Counts what the inbox refused; true if the sample was good (stored, or a harmless repeat).
+  bool NoteOffer(StepInbox::Offer offer, const std::string& sender, std::int64_t step);
+  void NoteDropLocked(int reason, const std::string& sender, std::int64_t step);
+  std::string DropSummaryLocked() const;  // "" if nothing was dropped
   void AdvanceLocked();
   void PublishStateLocked();
   void FlushRecordLocked();
@@ -76,7 +80,8 @@ class AgentNode {
   dsr_msgs::Record record_;
   std::string problem_;  // first bad-input report, kept for the log
   std::string fault_;    // first lost peer: the run stops with it
-  long long dropped_ = 0;
+  std::array<long long, 6> dropped_{};  // by reason (see agent_node.cpp)
+  long long ignored_ = 0;               // repeats and past steps: normal traffic
   node::Clock::time_point last_progress_;
   std::vector<node::Clock::time_point> last_heard_;  // in-neighbours (row order), then the source
 };

@@ -27,7 +27,8 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
   reader_ = std::make_unique<dds::Reader<dsr_msgs::RecordPubSubType>>(
       participant_, "record", dds::RecordReaderQos(scenario.graph.size() + 1),
       [this](const dsr_msgs::Record& r) { OnRecord(r); },
-      [this] {
+      [this, writers = scenario.graph.size() + 1](int remaining) {
+        if (remaining >= writers) return;  // a refused duplicate's writer went
         std::lock_guard<std::mutex> lock(mutex_);
         // A writer leaving before its record is complete: the process died or gave up.
         if (problem_.empty() && go_seen_ && CompleteThroughLocked() < scenario_.steps)
@@ -250,8 +251,12 @@ void MonitorNode::WriteIncompleteLocked(const std::string& fault) {
   if (!outputs_.metrics_json.empty())
     WriteFileAtomically(outputs_.metrics_json, [&](std::ostream& o) { o << json; });
   EmitJson(json);
-  std::cerr << "monitor: run incomplete; steps 0.." << through << " of every agent written, marked incomplete"
-            << std::endl;
+  if (through < 0)
+    std::cerr << "monitor: run incomplete before any step; only the CSV header written, marked incomplete"
+              << std::endl;
+  else
+    std::cerr << "monitor: run incomplete; steps 0.." << through << " of every agent written, marked incomplete"
+              << std::endl;
 }
 
 bool MonitorNode::HasProblem() {
@@ -265,21 +270,28 @@ int MonitorNode::Run() {
   const int writers = scenario_.graph.size() + 1;
   const bool matched = signal.WaitUntil(
       [&] {
-        return node::StopRequested() || (control_.Matched() && reader_->matched() >= writers &&
+        return node::StopRequested() || control_.abort_reason() ||
+               (control_.Matched() && reader_->matched() >= writers &&
                                          (!report_reader_ || report_reader_->matched() >= writers - 1));
       },
       options_.ready_timeout);
   if (node::StopRequested()) return 128 + node::StopSignal();
-  if (!matched) {
+  if (!matched && !control_.abort_reason()) {
     std::cerr << "monitor: start barrier not reached: " << reader_->matched() << " of " << writers
               << " record writers matched" << (control_.Matched() ? "" : ", no control topics") << std::endl;
     return 3;
   }
-  control_.Send(dsr_msgs::READY);
-  if (!signal.WaitUntil([&] { return control_.go() || control_.abort_reason() || node::StopRequested(); },
+  if (!control_.abort_reason()) control_.Send(dsr_msgs::READY);
+  if (!signal.WaitUntil([&] {
+        return control_.go() || control_.abort_reason() || control_.refused() || node::StopRequested();
+      },
                         options_.ready_timeout)) {
     std::cerr << "monitor: no GO from the source after the start barrier" << std::endl;
     return 3;
+  }
+  if (const auto refused = control_.refused()) {  // nothing written: the run is the other's
+    std::cerr << "monitor: refusing to run: " << *refused << std::endl;
+    return 2;
   }
   const double launch = outputs_.launch_time.value_or(start_wall_);
   const double ready_s = node::WallSeconds() - launch;

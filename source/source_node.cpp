@@ -37,8 +37,9 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
   for (int id : pinned_)
     pinned_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
         participant_, "state/" + std::to_string(id), dds::StreamReaderQos(options.stream),
-        [this](const dsr_msgs::AgentState& s) { OnPinnedState(s); },
-        [this, id] {
+        [this, id](const dsr_msgs::AgentState& s) { OnPinnedState(id, s); },
+        [this, id](int remaining) {
+          if (remaining > 0) return;  // another writer on its topic (a refused duplicate) went
           {
             std::lock_guard<std::mutex> lock(mutex_);
             PinnedLostLocked(id, "left the run");
@@ -86,14 +87,18 @@ bool SourceNode::HasFault() {
   return !fault_.empty();
 }
 
-void SourceNode::OnPinnedState(const dsr_msgs::AgentState& s) {
-  if (s.run_id() != participant_.run_hash()) return;
+void SourceNode::OnPinnedState(int topic_agent, const dsr_msgs::AgentState& s) {
+  // Only this run's samples of the topic's own agent, for a step of the run, move the source.
+  if (s.run_id() != participant_.run_hash() || static_cast<int>(s.agent()) != topic_agent) return;
+  if (s.step() != -1 && (s.step() < 0 || s.step() > scenario_.steps)) return;
   std::lock_guard<std::mutex> lock(mutex_);
-  if (s.step() < 0) {  // a pinned agent leaving after a fault
+  if (s.step() == -1) {  // a pinned agent leaving after a fault
     PinnedLostLocked(static_cast<int>(s.agent()), "left the run");
     participant_.signal().Notify();
     return;
   }
+  // In lockstep a pinned agent's Z[k] needs Zs[k-1]: a later step is no pinned agent's.
+  if (!options_.realtime && s.step() > published_ + 1) return;
   for (size_t i = 0; i < pinned_.size(); ++i)
     if (pinned_[i] == static_cast<int>(s.agent())) {
       pinned_progress_[i] = std::max(pinned_progress_[i], s.step());
@@ -160,7 +165,14 @@ int SourceNode::Run() {
       },
       options_.ready_timeout);
   if (node::StopRequested()) return 128 + node::StopSignal();
-  if (const auto reason = control_.abort_reason()) return Abort(*reason);
+  if (const auto reason = control_.abort_reason()) {
+    // Before the start, some peers may not have matched our control writer yet: give them a
+    // moment, so the ABORT reaches them instead of leaving them to their barrier's timeout.
+    const int expected = scenario_.graph.size() + (options_.expect_monitor ? 1 : 0);
+    signal.WaitUntil([&] { return node::StopRequested() || control_.ReadersMatched() >= expected; },
+                     options_.timeout);
+    return Abort(*reason);
+  }
   if (!ready) {
     const auto missing = PeersWithout(&dds::RunControl::PeerStatus::ready);
     return Abort("start barrier not reached after " +

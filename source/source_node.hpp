@@ -18,7 +18,7 @@ class SourceNode {
   int Run();
 
  private:
-  void OnPinnedState(const dsr_msgs::AgentState& s);
+  void OnPinnedState(int topic_agent, const dsr_msgs::AgentState& s);
   void PublishAheadLocked();
   void PublishLocked(std::int64_t k);
   void PublishRecordedLocked(std::int64_t k);  // publish Zs[k] and add it to the record

@@ -4,13 +4,17 @@
 #include <cmath>
 #include <cstring>
 
+#include "dsr/core/graph.hpp"
+
 namespace dsr {
 
-StepInbox::StepInbox(std::vector<int> senders, std::int64_t first_step, std::int64_t max_ahead)
+StepInbox::StepInbox(std::vector<int> senders, std::int64_t first_step, std::int64_t max_ahead,
+                     std::int64_t last_step)
     : senders_(std::move(senders)),
       lanes_(senders_.size(), Lane{{}, {}, first_step - 1}),
       next_step_(first_step),
-      max_ahead_(max_ahead) {}
+      max_ahead_(max_ahead),
+      last_step_(last_step) {}
 
 std::optional<size_t> StepInbox::LaneOf(int sender) const {
   // Few senders (the in-degree): a linear scan beats anything cleverer.
@@ -20,9 +24,7 @@ std::optional<size_t> StepInbox::LaneOf(int sender) const {
 }
 
 StepInbox::Offer StepInbox::Store(Lane& lane, std::int64_t step, double value) {
-  if (!std::isfinite(value)) return Offer::kNotFinite;
   if (step < next_step_) return Offer::kStale;
-  if (step - next_step_ >= max_ahead_) return Offer::kTooFarAhead;
   const auto index = static_cast<size_t>(step - next_step_);
   if (lane.values.size() <= index) {
     lane.values.resize(index + 1, 0.0);
@@ -42,9 +44,17 @@ StepInbox::Offer StepInbox::Put(int sender, std::int64_t step, double value,
                                 std::optional<double> previous) {
   const auto lane = LaneOf(sender);
   if (!lane) return Offer::kUnknownSender;
-  if (previous && step - 1 >= next_step_) {
-    const Offer earlier = Store(lanes_[*lane], step - 1, *previous);
-    if (earlier == Offer::kNotFinite || earlier == Offer::kConflict) return earlier;
+  // Judge the whole sample before storing any of it.
+  if (!std::isfinite(value) || (previous && !std::isfinite(*previous))) return Offer::kNotFinite;
+  if (step < next_step_) return Offer::kStale;  // before the subtraction below: no overflow
+  if (step > last_step_ || step - next_step_ >= max_ahead_) return Offer::kTooFarAhead;
+  if (previous && step > next_step_) {
+    Lane& l = lanes_[*lane];
+    const auto index = static_cast<size_t>(step - 1 - next_step_);
+    if (index < l.present.size() && l.present[index] &&
+        std::memcmp(&l.values[index], &*previous, sizeof(double)) != 0)
+      return Offer::kConflict;  // its Z[step-1] contradicts what we hold: keep neither
+    Store(l, step - 1, *previous);
   }
   return Store(lanes_[*lane], step, value);
 }
@@ -72,6 +82,33 @@ std::optional<int> StepInbox::FirstMissing() const {
 std::int64_t StepInbox::Latest(int sender) const {
   const auto lane = LaneOf(sender);
   return lane ? lanes_[*lane].latest : next_step_ - 1;
+}
+
+std::int64_t LockstepWindow(const Graph& graph, int id) {
+  // Breadth-first from `id` along "is listened to by" links (agent x -> every y with x in in(y)).
+  const int n = graph.size();
+  std::vector<std::vector<int>> listeners(static_cast<size_t>(n + 1));
+  for (const AgentRow& row : graph.rows())
+    for (const InLink& link : row.in) listeners[static_cast<size_t>(link.from)].push_back(row.id);
+  std::vector<std::int64_t> distance(static_cast<size_t>(n + 1), -1);
+  std::deque<int> queue{id};
+  distance[static_cast<size_t>(id)] = 0;
+  while (!queue.empty()) {
+    const int x = queue.front();
+    queue.pop_front();
+    for (int y : listeners[static_cast<size_t>(x)])
+      if (distance[static_cast<size_t>(y)] < 0) {
+        distance[static_cast<size_t>(y)] = distance[static_cast<size_t>(x)] + 1;
+        queue.push_back(y);
+      }
+  }
+  std::int64_t farthest = 0;
+  for (const InLink& link : graph.row(id).in) {
+    const std::int64_t d = distance[static_cast<size_t>(link.from)];
+    if (d < 0) return StepInbox::kUnbounded;
+    farthest = std::max(farthest, d);
+  }
+  return farthest + 1;
 }
 
 }  // namespace dsr

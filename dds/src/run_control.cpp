@@ -1,10 +1,34 @@
 #include "dsr/dds/run_control.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+#include <random>
 #include <sstream>
 
 #include "dsr/dds/qos.hpp"
 
 namespace dsr::dds {
+
+namespace {
+
+std::int64_t NowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// Unpredictable and never 0 (0 means "no instance yet").
+std::uint64_t DrawInstance() {
+  std::random_device device;
+  std::uint64_t token = (static_cast<std::uint64_t>(device()) << 32) ^ device();
+  token ^= static_cast<std::uint64_t>(NowNs()) * 0x9e3779b97f4a7c15ull ^ static_cast<std::uint64_t>(getpid());
+  return token ? token : 1;
+}
+
+}  // namespace
 
 std::string PeerName(Role role, std::uint32_t id) {
   switch (role) {
@@ -24,7 +48,9 @@ RunControl::RunControl(Participant& participant, Role role, std::uint32_t id,
       role_(role),
       id_(id),
       fingerprint_(fingerprint),
-      coordinator_(coordinator) {
+      coordinator_(coordinator),
+      instance_(DrawInstance()),
+      started_ns_(NowNs()) {
   const std::string out = coordinator ? "control/down" : "control/up";
   const std::string in = coordinator ? "control/up" : "control/down";
   writer_ = std::make_unique<Writer<dsr_msgs::ControlPubSubType>>(participant, out, ControlWriterQos());
@@ -36,9 +62,8 @@ bool RunControl::Matched() const { return writer_->matched() >= 1 && reader_->ma
 
 int RunControl::ReadersMatched() const { return writer_->matched(); }
 
-void RunControl::Send(dsr_msgs::ControlKind kind, std::int64_t step, const std::string& text,
-                      std::int64_t time_ns) {
-  dsr_msgs::Control c;
+void RunControl::Fill(dsr_msgs::Control& c, dsr_msgs::ControlKind kind, std::int64_t step,
+                      const std::string& text, std::int64_t time_ns) const {
   c.run_id(participant_.run_hash());
   c.fingerprint(fingerprint_);
   c.kind(kind);
@@ -47,7 +72,64 @@ void RunControl::Send(dsr_msgs::ControlKind kind, std::int64_t step, const std::
   c.step(step);
   c.time_ns(time_ns);
   c.text(text.substr(0, 200));
+  c.instance(instance_);
+  c.started_ns(started_ns_);
+  c.pid(static_cast<std::uint32_t>(getpid()));
+}
+
+void RunControl::Send(dsr_msgs::ControlKind kind, std::int64_t step, const std::string& text,
+                      std::int64_t time_ns) {
+  dsr_msgs::Control c;
+  Fill(c, kind, step, text, time_ns);
+  if (coordinator_ && kind == dsr_msgs::GO) {
+    // From now on the accepted instances are final; GO names them.
+    std::lock_guard<std::mutex> lock(mutex_);
+    go_sent_ = true;
+    for (const auto& [name, peer] : peers_) c.instances().push_back(peer.instance);
+  }
   writer_->Write(c);
+}
+
+std::optional<std::string> RunControl::refused() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return refused_;
+}
+
+bool RunControl::AcceptInstanceLocked(const std::string& sender, const dsr_msgs::Control& c,
+                                      std::optional<dsr_msgs::Control>& refuse) {
+  PeerStatus& peer = peers_[sender];
+  if (peer.instance == 0 || peer.instance == c.instance()) {
+    peer.instance = c.instance();
+    peer.started_ns = c.started_ns();
+    peer.pid = c.pid();
+    return true;
+  }
+  // Two processes claim one identity. Before GO the later-started one is refused, whichever
+  // spoke first; after GO the one the run started with stays.
+  const bool newcomer_first = !go_sent_ && (c.started_ns() < peer.started_ns ||
+                                            (c.started_ns() == peer.started_ns && c.instance() < peer.instance));
+  std::uint64_t refused = c.instance();
+  std::uint32_t refused_pid = c.pid();
+  if (newcomer_first) {
+    refused = peer.instance;
+    refused_pid = peer.pid;
+    peer = PeerStatus{};
+    peer.instance = c.instance();
+    peer.started_ns = c.started_ns();
+    peer.pid = c.pid();
+  }
+  if (std::find(refused_instances_.begin(), refused_instances_.end(), refused) == refused_instances_.end()) {
+    refused_instances_.push_back(refused);
+    std::ostringstream text;
+    text << sender << " is already process " << peer.pid << " in run " << participant_.run_id() << " (domain "
+         << participant_.domain() << "); a second " << sender << " may not join";
+    refuse.emplace();
+    Fill(*refuse, dsr_msgs::REFUSE, 0, text.str(), 0);
+    refuse->instances().push_back(refused);
+    std::cerr << PeerName(role_, id_) << ": refused a second " << sender << " (process " << refused_pid
+              << "): " << sender << " is process " << peer.pid << std::endl;
+  }
+  return newcomer_first;
 }
 
 std::optional<std::string> RunControl::abort_reason() const {
@@ -63,35 +145,71 @@ std::map<std::string, RunControl::PeerStatus> RunControl::peers() const {
 void RunControl::OnControl(const dsr_msgs::Control& c) {
   if (c.run_id() != participant_.run_hash()) return;  // another run on the same topic name
   const std::string sender = PeerName(static_cast<Role>(c.sender_role()), c.sender_id());
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (c.fingerprint() != fingerprint_ && !abort_reason_) {
+  std::optional<dsr_msgs::Control> refuse;
+  Handle(sender, c, refuse);
+  // Written outside the lock: a write may wait for the transport.
+  if (refuse) writer_->Write(*refuse);
+  participant_.signal().Notify();
+}
+
+void RunControl::Handle(const std::string& sender, const dsr_msgs::Control& c,
+                              std::optional<dsr_msgs::Control>& refuse) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (coordinator_) {
+    if (!AcceptInstanceLocked(sender, c, refuse)) return;  // a second process of one identity
+  } else if (coordinator_instance_ == 0) {
+    coordinator_instance_ = c.instance();
+    coordinator_pid_ = c.pid();
+  } else if (c.instance() != coordinator_instance_) {
+    if (!abort_reason_)
+      abort_reason_ = "two sources in run " + participant_.run_id() + " (processes " +
+                      std::to_string(coordinator_pid_) + " and " + std::to_string(c.pid()) +
+                      "): start one source per run";
+    return;
+  }
+  if (c.kind() == dsr_msgs::ABORT) {  // its text says why, even from a mismatched peer
+    if (!abort_reason_) abort_reason_ = c.text();
+    return;
+  }
+  if (c.fingerprint() != fingerprint_) {
+    if (!abort_reason_) {
       std::ostringstream why;
       why << sender << " runs a different scenario (fingerprint " << std::hex << c.fingerprint()
           << ", expected " << fingerprint_ << "): same graph and parameters everywhere";
       abort_reason_ = why.str();
     }
-    switch (c.kind()) {
-      case dsr_msgs::READY:
-        peers_[sender].ready = true;
-        break;
-      case dsr_msgs::FINISHED:
-        peers_[sender].finished = true;
-        peers_[sender].finished_step = c.step();
-        break;
-      case dsr_msgs::ABORT:
-        if (!abort_reason_) abort_reason_ = c.text();
-        break;
-      case dsr_msgs::GO:
-        start_ns_.store(c.time_ns());
-        go_.store(true);
-        break;
-      case dsr_msgs::SHUTDOWN:
-        shutdown_.store(true);
-        break;
-    }
+    return;  // nothing it says counts
   }
-  participant_.signal().Notify();
+  const auto mine = [&] {
+    return std::find(c.instances().begin(), c.instances().end(), instance_) != c.instances().end();
+  };
+  switch (c.kind()) {
+    case dsr_msgs::READY:
+      peers_[sender].ready = true;
+      break;
+    case dsr_msgs::FINISHED:
+      peers_[sender].finished = true;
+      peers_[sender].finished_step = c.step();
+      break;
+    case dsr_msgs::GO:
+      if (!mine()) {
+        if (!refused_)
+          refused_ = "the run started with another process as " + PeerName(role_, id_) + "; a second " +
+                     PeerName(role_, id_) + " may not join";
+        break;
+      }
+      start_ns_.store(c.time_ns());
+      go_.store(true);
+      break;
+    case dsr_msgs::SHUTDOWN:
+      shutdown_.store(true);
+      break;
+    case dsr_msgs::REFUSE:
+      if (mine() && !refused_) refused_ = c.text();
+      break;
+    case dsr_msgs::ABORT:
+      break;
+  }
 }
 
 }  // namespace dsr::dds

@@ -25,3 +25,17 @@ target_compile_definitions(dsr_security_tests PRIVATE
 add_dependencies(dsr_security_tests dsr-agent dsr-source dsr-monitor dsr-sim dsr-security-probe)
 gtest_discover_tests(dsr_security_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS reliability TIMEOUT 300 RESOURCE_LOCK dsr_processes)
+
+# Bad input at start and on the wire: a duplicate agent id, a different scenario, forged samples
+# (written by dsr-security-probe --inject).
+add_executable(dsr_wire_tests wire_test.cpp)
+target_link_libraries(dsr_wire_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
+target_compile_definitions(dsr_wire_tests PRIVATE
+  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
+  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
+  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
+  DSR_SIM="$<TARGET_FILE:dsr-sim>"
+  DSR_PROBE="$<TARGET_FILE:dsr-security-probe>")
+add_dependencies(dsr_wire_tests dsr-agent dsr-source dsr-monitor dsr-sim dsr-security-probe)
+gtest_discover_tests(dsr_wire_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS reliability TIMEOUT 120 RESOURCE_LOCK dsr_processes)

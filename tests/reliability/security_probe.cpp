@@ -1,11 +1,19 @@
-// dsr-security-probe (test only): a participant that tries what DDS Security must stop. It joins
-// a run's domain with the certificate it is given (or none), opens the topics it is told to, and
-// until SIGTERM writes forged agent states and counts what it receives. On SIGTERM it prints
-// "probe: matched N, samples M" and exits 0; an endpoint the permissions refuse ends it at once
-// with the programs' one-line error and status 2.
+// dsr-security-probe (test only): a participant that tries what DDS Security must stop, and a
+// generic wire probe. It joins a run's domain with the certificate it is given (or none), opens
+// the topics it is told to, and until SIGTERM writes forged agent states and counts what it
+// receives. With --inject state/J it reads agent J's real states and writes, one every 2 ms,
+// samples every agent must recognise as bad and drop: non-finite values, past and negative
+// steps, steps far ahead or past any run's end, exact repeats, another run's id, and another
+// agent's id on J's topic. On SIGTERM it prints "probe: matched N, samples M, injected I" and
+// exits 0; an endpoint the permissions refuse ends it at once with the programs' one-line error
+// and status 2.
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <iostream>
+#include <limits>
+#include <mutex>
+#include <optional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,10 +65,102 @@ std::unique_ptr<Tap> MakeTap(Participant& participant, const std::string& suffix
 }
 
 // The agent id a state topic belongs to: "state/5" -> 5.
-std::uint32_t AgentOf(const std::string& suffix) {
-  if (suffix.rfind("state/", 0) != 0) throw std::invalid_argument("--write " + suffix + ": expected state/J");
+std::uint32_t AgentOf(const std::string& suffix, const std::string& option = "--write") {
+  if (suffix.rfind("state/", 0) != 0) throw std::invalid_argument(option + " " + suffix + ": expected state/J");
   return static_cast<std::uint32_t>(std::stoul(suffix.substr(6)));
 }
+
+constexpr double kForged = 1.0e6;  // far from any agent's value: marks what the probe wrote
+
+// Follows agent J's real states on state/J and writes bad variants of the latest one.
+class Injector {
+ public:
+  Injector(Participant& participant, const std::string& suffix, std::uint32_t claimed_sender,
+           const dsr::dds::StreamQos& stream)
+      : agent_(AgentOf(suffix, "--inject")),
+        claimed_sender_(claimed_sender),
+        run_hash_(participant.run_hash()),
+        writer_(participant, suffix, dsr::dds::StreamWriterQos(stream)),
+        reader_(participant, suffix, dsr::dds::StreamReaderQos(stream),
+                [this](const dsr_msgs::AgentState& s) { OnState(s); }) {}
+
+  /// Writes the next bad sample, if a real state has been seen yet.
+  void InjectOne() {
+    dsr_msgs::AgentState s;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!latest_) return;
+      s = *latest_;
+    }
+    const std::int64_t k = s.step();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double inf = std::numeric_limits<double>::infinity();
+    const long round = count_ / 8;
+    switch (count_ % 8) {
+      case 0:  // NaN for the very step the listeners may be waiting for
+        s.z(nan);
+        s.z_prev(nan);
+        break;
+      case 1:  // infinities for the next step
+        s.step(k + 1);
+        s.z(round % 2 ? inf : -inf);
+        s.z_prev(inf);
+        break;
+      case 2:  // a step every listener has consumed (J's step k needs their step k - 1)
+        if (k < 3) return;
+        s.step(k - 2 - round % 2);
+        s.z(kForged);
+        s.z_prev(kForged);
+        break;
+      case 3:  // negative steps (never -1: that one says "I am leaving")
+        s.step(round % 2 ? -7 : std::numeric_limits<std::int64_t>::min());
+        s.z(kForged);
+        break;
+      case 4:  // far ahead, or past the end of any run
+        s.step(round % 2 ? k + 1000 : std::numeric_limits<std::int64_t>::max());
+        s.z(kForged);
+        s.z_prev(kForged);
+        break;
+      case 5:  // the real sample again
+        break;
+      case 6:  // another run's id on this run's topic
+        s.run_id(run_hash_ ^ 1);
+        s.step(k + 1);
+        s.z(kForged);
+        s.z_prev(kForged);
+        break;
+      case 7:  // another agent's id on J's topic
+        s.agent(claimed_sender_);
+        s.step(k + 1);
+        s.z(kForged);
+        s.z_prev(kForged);
+        break;
+    }
+    ++count_;
+    writer_.Write(s);
+    ++injected_;
+  }
+  int matched() const { return writer_.matched() + reader_.matched(); }
+  long injected() const { return injected_; }
+
+ private:
+  void OnState(const dsr_msgs::AgentState& s) {
+    // Our own writes come back through this participant: keep only J's real states.
+    if (s.run_id() != run_hash_ || s.agent() != agent_ || s.step() < 0 || !std::isfinite(s.z()) ||
+        s.z() == kForged)
+      return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!latest_ || s.step() > latest_->step()) latest_ = s;
+  }
+
+  std::uint32_t agent_, claimed_sender_;
+  std::uint64_t run_hash_;
+  dsr::dds::Writer<dsr_msgs::AgentStatePubSubType> writer_;
+  dsr::dds::Reader<dsr_msgs::AgentStatePubSubType> reader_;
+  std::mutex mutex_;
+  std::optional<dsr_msgs::AgentState> latest_;
+  long count_ = 0, injected_ = 0;
+};
 
 int Run(int argc, char** argv) {
   namespace po = dsr::cli::po;
@@ -69,7 +169,11 @@ int Run(int argc, char** argv) {
   cli.own().add_options()
     ("as", po::value<std::string>()->default_value(""), "identity under --secure DIR (agent-I, source, monitor)")
     ("write", po::value<std::string>(), "state/J: write forged states of agent J on it")
-    ("read", po::value<std::vector<std::string>>()->multitoken(), "topics to count samples on");
+    ("read", po::value<std::vector<std::string>>()->multitoken(), "topics to count samples on")
+    ("inject", po::value<std::vector<std::string>>()->multitoken(),
+     "state/J...: write bad variants of agent J's real states on its topic")
+    ("claim", po::value<std::uint32_t>()->default_value(0),
+     "the agent id the wrong-sender variant names (0: J + 1)");
   // clang-format on
   if (!cli.Parse(argc, argv)) return 0;
   dsr::node::InstallStopHandlers();
@@ -87,6 +191,13 @@ int Run(int argc, char** argv) {
   if (cli.has("read"))
     for (const std::string& suffix : cli.get<std::vector<std::string>>("read"))
       taps.push_back(MakeTap(participant, suffix, options.stream));
+  std::vector<std::unique_ptr<Injector>> injectors;
+  if (cli.has("inject"))
+    for (const std::string& suffix : cli.get<std::vector<std::string>>("inject")) {
+      const std::uint32_t claim = cli.get<std::uint32_t>("claim");
+      injectors.push_back(std::make_unique<Injector>(participant, suffix,
+                                                     claim ? claim : AgentOf(suffix, "--inject") + 1, options.stream));
+    }
   std::cout << "probe: ready" << std::endl;
 
   // Samples that look real: this run's id, a plausible step, a value far from any agent's.
@@ -99,15 +210,20 @@ int Run(int argc, char** argv) {
       forged.step(step % 1000);
       writer->Write(forged);
     }
+    for (const auto& injector : injectors) injector->InjectOne();
     int matched = writer ? writer->matched() : 0;
     for (const auto& tap : taps) matched += tap->matched();
+    for (const auto& injector : injectors) matched += injector->matched();
     most_matched = std::max(most_matched, matched);
     // The pace of the forgeries, not a synchronisation: SIGTERM ends the loop.
     participant.signal().WaitUntil([] { return dsr::node::StopRequested(); }, std::chrono::milliseconds(2));
   }
   long samples = 0;
   for (const auto& tap : taps) samples += tap->samples();
-  std::cout << "probe: matched " << most_matched << ", samples " << samples << std::endl;
+  long injected = 0;
+  for (const auto& injector : injectors) injected += injector->injected();
+  std::cout << "probe: matched " << most_matched << ", samples " << samples << ", injected " << injected
+            << std::endl;
   return 0;
 }
 

@@ -67,6 +67,80 @@ TEST(StepInbox, ClassifiesWhatItRefuses) {
   EXPECT_FALSE(inbox.Complete());
 }
 
+TEST(StepInbox, RefusesAWholeSampleWhoseValueOrPreviousIsNotFinite) {
+  const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
+  StepInbox inbox({1}, 0, 100);
+  EXPECT_EQ(inbox.Put(1, 1, nan, 0.5), Offer::kNotFinite);
+  EXPECT_EQ(inbox.Put(1, 1, 0.5, -inf), Offer::kNotFinite);
+  EXPECT_EQ(inbox.Put(1, 1, inf, nan), Offer::kNotFinite);
+  EXPECT_FALSE(inbox.Complete()) << "the finite half of a refused sample was kept";
+  EXPECT_EQ(inbox.Latest(1), -1);
+}
+
+TEST(StepInbox, RefusesStepsPastTheWindowOrTheLastStepWithoutKeepingTheirPrevious) {
+  StepInbox inbox({1}, 0, 2, 10);
+  EXPECT_EQ(inbox.Put(1, 2, 9.0, 8.0), Offer::kTooFarAhead);  // step 1 would be in the window
+  EXPECT_FALSE(inbox.Complete());
+  EXPECT_EQ(inbox.Latest(1), -1);
+  EXPECT_EQ(inbox.Put(1, 1, 1.0, 0.0), Offer::kStored);  // the edge of the window
+  double out = 0;
+  for (int k = 0; k < 9; ++k) {
+    ASSERT_TRUE(inbox.Complete());
+    inbox.Take(&out);
+    EXPECT_EQ(inbox.Put(1, k + 2, k + 2.0, k + 1.0), Offer::kStored) << k;
+  }
+  EXPECT_EQ(inbox.next_step(), 9);
+  EXPECT_EQ(inbox.Put(1, 11, 11.0, 10.0), Offer::kTooFarAhead) << "past the last step";
+  EXPECT_EQ(inbox.Put(1, std::numeric_limits<std::int64_t>::max(), 1.0, 1.0), Offer::kTooFarAhead);
+}
+
+TEST(StepInbox, PastAndNegativeStepsAreStaleEvenAtTheExtremes) {
+  StepInbox inbox({1}, 5);
+  EXPECT_EQ(inbox.Put(1, 4, 1.0, 1.0), Offer::kStale);
+  EXPECT_EQ(inbox.Put(1, -7, 1.0, 1.0), Offer::kStale);
+  EXPECT_EQ(inbox.Put(1, std::numeric_limits<std::int64_t>::min(), 1.0, 1.0), Offer::kStale);
+  EXPECT_FALSE(inbox.Complete());
+}
+
+TEST(StepInbox, ASampleWhosePreviousContradictsAHeldValueIsRefusedWhole) {
+  StepInbox inbox({1}, 0);
+  EXPECT_EQ(inbox.Put(1, 0, 0.5), Offer::kStored);
+  EXPECT_EQ(inbox.Put(1, 1, 7.0, 0.25), Offer::kConflict);
+  double out = 0;
+  inbox.Take(&out);
+  EXPECT_EQ(out, 0.5);
+  EXPECT_FALSE(inbox.Complete()) << "the step after a contradicting previous was kept";
+  EXPECT_EQ(inbox.Put(1, 1, 0.75, 0.5), Offer::kStored) << "the true step 1 is still welcome";
+  EXPECT_TRUE(inbox.Complete());
+}
+
+TEST(StepInbox, ARepeatedSampleIsADuplicateWhetherHeldOrConsumed) {
+  StepInbox inbox({1}, 0);
+  EXPECT_EQ(inbox.Put(1, 1, 0.75, 0.5), Offer::kStored);
+  EXPECT_EQ(inbox.Put(1, 1, 0.75, 0.5), Offer::kDuplicate);
+  double out = 0;
+  inbox.Take(&out);
+  inbox.Take(&out);
+  EXPECT_EQ(inbox.Put(1, 1, 0.75, 0.5), Offer::kStale);
+}
+
+TEST(LockstepWindow, IsTwoStepsOnAnUndirectedGraph) {
+  const Graph grid = Graph::Grid(3, 3);
+  for (int id = 1; id <= grid.size(); ++id) EXPECT_EQ(LockstepWindow(grid, id), 2) << id;
+}
+
+TEST(LockstepWindow, FollowsTheShortestReturnPathOnADirectedRing) {
+  // A ring 1 -> 2 -> 3 -> 4 -> 1: agent 1 listens to 4, which hears of 1 through 2 and 3.
+  const Graph ring = Graph::Parse("agents 4\nsource 1\nedge 2 1\nedge 3 2\nedge 4 3\nedge 1 4\n", "ring");
+  EXPECT_EQ(LockstepWindow(ring, 1), 4);
+  EXPECT_EQ(LockstepWindow(ring, 3), 4);
+}
+
+TEST(LockstepWindow, IsUnboundedForANeighbourThatDoesNotDependOnTheAgent) {
+  const Graph chain = Graph::Parse("agents 2\nsource 1\nedge 2 1\n", "chain");
+  EXPECT_EQ(LockstepWindow(chain, 2), StepInbox::kUnbounded);
+}
+
 int CutLinks(const Graph& g, const std::vector<int>& part) {
   int cut = 0;
   for (const AgentRow& r : g.rows())

@@ -4,9 +4,12 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <limits>
 #include <vector>
 
 namespace dsr {
+
+class Graph;
 
 class StepInbox {
  public:
@@ -15,17 +18,22 @@ class StepInbox {
     kDuplicate,     ///< the same value again (a republished sample): ignored
     kConflict,      ///< a different value for a step already held: ignored, worth reporting
     kStale,         ///< a step already consumed
-    kTooFarAhead,   ///< beyond the window: the sender ran away
+    kTooFarAhead,   ///< beyond the window or the last step: no sender of the run can be there
     kNotFinite,     ///< NaN or infinity
     kUnknownSender  ///< not one of the expected senders
   };
 
+  static constexpr std::int64_t kUnbounded = std::numeric_limits<std::int64_t>::max();
+
   /// `senders` in the order Gather writes them (ascending agent id for neighbours).
-  /// `first_step` is the first step this inbox waits for.
-  StepInbox(std::vector<int> senders, std::int64_t first_step, std::int64_t max_ahead = 1 << 20);
+  /// `first_step` is the first step this inbox waits for. A step at or beyond
+  /// next_step() + `max_ahead`, or after `last_step`, is refused.
+  StepInbox(std::vector<int> senders, std::int64_t first_step, std::int64_t max_ahead = 1 << 20,
+            std::int64_t last_step = kUnbounded);
 
   /// Offers Z_sender[step]. Also offers `previous` as Z_sender[step - 1] when given, so a lost
-  /// sample is recovered from the next one.
+  /// sample is recovered from the next one. A sample is taken whole or not at all: nothing of a
+  /// refused one is stored.
   Offer Put(int sender, std::int64_t step, double value,
             std::optional<double> previous = std::nullopt);
   /// True when every sender's value for the next step is held.
@@ -52,6 +60,14 @@ class StepInbox {
   std::vector<Lane> lanes_;
   std::int64_t next_step_;
   std::int64_t max_ahead_;
+  std::int64_t last_step_;
 };
+
+/// The `max_ahead` of agent `id`'s neighbour inbox in lockstep: an in-neighbour j publishes
+/// Z_j[m] only once it holds Z_i[m - d] for d the length of the shortest path i -> ... -> j along
+/// "is listened to by" links, so it is never more than d steps past the step agent i waits for.
+/// Returns max d + 1 over i's in-neighbours, or StepInbox::kUnbounded if one of them does not
+/// depend on i at all (a directed graph).
+std::int64_t LockstepWindow(const Graph& graph, int id);
 
 }  // namespace dsr

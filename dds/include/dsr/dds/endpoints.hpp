@@ -67,7 +67,8 @@ class Reader : public fdds::DataReaderListener {
  public:
   using Sample = typename PubSubType::type;
   using Callback = std::function<void(const Sample&)>;
-  using LeftCallback = std::function<void()>;  // a matched writer went away
+  /// A matched writer went away; the argument is how many remain matched.
+  using LeftCallback = std::function<void(int remaining)>;
 
   Reader(Participant& participant, const std::string& topic, const fdds::DataReaderQos& qos,
          Callback on_sample, LeftCallback on_writer_left = {})
@@ -99,7 +100,7 @@ class Reader : public fdds::DataReaderListener {
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& status) override {
     matched_.store(status.current_count);
-    if (status.current_count_change < 0 && on_writer_left_) on_writer_left_();
+    if (status.current_count_change < 0 && on_writer_left_) on_writer_left_(status.current_count);
     participant_.signal().Notify();
   }
  private:

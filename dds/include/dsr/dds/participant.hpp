@@ -95,6 +95,8 @@ class Participant {
   fdds::Publisher* publisher() { return publisher_; }
   fdds::Subscriber* subscriber() { return subscriber_; }
   std::uint64_t run_hash() const { return run_hash_; }
+  const std::string& run_id() const { return run_id_; }
+  int domain() const { return static_cast<int>(participant_->get_domain_id()); }
   Signal& signal() { return signal_; }
   /// Remote participants discovered and not lost: says whether a stuck start is discovery's.
   int participants_known() const { return known_.load(); }

@@ -2,6 +2,9 @@
 // The run-control protocol on two small topics: every process sends READY (its endpoints are all
 // matched), FINISHED and ABORT up to the coordinator (the source), which sends GO, SHUTDOWN and
 // ABORT down to everyone. Reliable and transient-local: nothing is lost to a late match.
+// Every message names its sender's process instance (a random token drawn at start): the
+// coordinator keeps one instance per identity and sends REFUSE to any other, and GO lists the
+// accepted instances, so a second process started with the same identity never starts.
 #include <atomic>
 #include <cstdint>
 #include <map>
@@ -42,29 +45,50 @@ class RunControl {
   std::int64_t start_ns() const { return start_ns_.load(); }
   bool shutdown() const { return shutdown_.load(); }
   std::optional<std::string> abort_reason() const;
+  /// Set when the coordinator refused this process: another process holds its identity.
+  std::optional<std::string> refused() const;
+  std::uint64_t instance() const { return instance_; }
 
   // What came up (coordinator). Keys are PeerName()s.
   struct PeerStatus {
     bool ready = false;
     bool finished = false;
     std::int64_t finished_step = 0;
+    std::uint64_t instance = 0;  // the process accepted for this identity
+    std::int64_t started_ns = 0;
+    std::uint32_t pid = 0;
   };
   std::map<std::string, PeerStatus> peers() const;
 
  private:
   void OnControl(const dsr_msgs::Control& c);
+  void Handle(const std::string& sender, const dsr_msgs::Control& c,
+                    std::optional<dsr_msgs::Control>& refuse);
+  /// Coordinator: whether `c` comes from the instance accepted for `sender`; fills `refuse`
+  /// with an instance to refuse (the newcomer, or before GO the later-started of the two).
+  bool AcceptInstanceLocked(const std::string& sender, const dsr_msgs::Control& c,
+                            std::optional<dsr_msgs::Control>& refuse);
+  void Fill(dsr_msgs::Control& c, dsr_msgs::ControlKind kind, std::int64_t step, const std::string& text,
+            std::int64_t time_ns) const;
 
   Participant& participant_;
   Role role_;
   std::uint32_t id_;
   std::uint64_t fingerprint_;
   bool coordinator_;
+  const std::uint64_t instance_;
+  const std::int64_t started_ns_;
   std::unique_ptr<Writer<dsr_msgs::ControlPubSubType>> writer_;
   std::unique_ptr<Reader<dsr_msgs::ControlPubSubType>> reader_;
   std::atomic<bool> go_{false}, shutdown_{false};
   std::atomic<std::int64_t> start_ns_{0};
   mutable std::mutex mutex_;
   std::optional<std::string> abort_reason_;
+  std::optional<std::string> refused_;
+  bool go_sent_ = false;  // coordinator: the accepted instances are final
+  std::vector<std::uint64_t> refused_instances_;  // coordinator: each refused once
+  std::uint64_t coordinator_instance_ = 0;        // others: the source they follow
+  std::uint32_t coordinator_pid_ = 0;
   std::map<std::string, PeerStatus> peers_;
 };
 

@@ -1,0 +1,189 @@
+// Bad input on the wire and at start: a second process with an agent's id refuses to run before any
+// step and the run goes on; a process with another scenario stops everyone, named; forged samples
+// on an agent's state topic are dropped and counted and change no bit of the trajectory.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "dsr/support/processes.hpp"
+
+namespace dsr::test {
+namespace {
+
+using namespace dsr::support;
+namespace fs = std::filesystem;
+using std::chrono::seconds;
+
+class Wire : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    static int counter = 0;
+    ++counter;
+    const std::string tag = std::to_string(getpid()) + "-" + std::to_string(counter);
+    dir_ = fs::temp_directory_path() / ("dsr-wire-" + tag);
+    fs::create_directories(dir_);
+    shm_before_ = SharedMemoryEntries();
+    // A domain and run id of this test alone.
+    run_ = {"--domain", std::to_string(1 + (getpid() * 13 + counter) % 200), "--run-id", "wire-" + tag};
+  }
+  void TearDown() override {
+    // Only a process that had to be SIGKILLed leaves segments: remove those, and only those.
+    const auto left = SharedMemoryLeftBehind(shm_before_);
+    for (const std::string& entry : left) fs::remove(fs::path("/dev/shm") / entry);
+    EXPECT_TRUE(left.empty()) << left.size() << " /dev/shm entries left behind";
+    if (!HasFailure()) fs::remove_all(dir_);
+    else std::cerr << "logs kept in " << dir_ << "\n";
+  }
+
+  std::string Path(const std::string& file) const { return (dir_ / file).string(); }
+  std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more = {}) const {
+    args.insert(args.end(), more.begin(), more.end());
+    args.insert(args.end(), run_.begin(), run_.end());
+    return args;
+  }
+  // Agent `id` of `scenario` in `group`, named "agent I" (log agent-I.log) unless told otherwise.
+  void SpawnAgent(ProcessGroup& group, int id, const std::vector<std::string>& scenario,
+                  const std::string& name = "") {
+    const std::string n = name.empty() ? "agent-" + std::to_string(id) : name;
+    group.Spawn(name.empty() ? "agent " + std::to_string(id) : name,
+                With({DSR_AGENT, "--id", std::to_string(id)}, scenario), Path(n + ".log"));
+  }
+  void SpawnSourceAndMonitor(ProcessGroup& group, const std::vector<std::string>& scenario) {
+    group.Spawn("source", With({DSR_SOURCE}, scenario), Path("source.log"));
+    group.Spawn("monitor", With({DSR_MONITOR, "--quiet", "--csv", Path("run.csv"), "--metrics-json", Path("run.json")},
+                                scenario),
+                Path("monitor.log"));
+  }
+  // The network ended by itself, every process with status 0, the CSV equal to dsr-sim's.
+  void ExpectBitIdenticalRun(ProcessGroup& network, const std::vector<std::string>& scenario) {
+    EXPECT_TRUE(network.WaitAll(seconds(60))) << "some process had to be killed";
+    for (const Child& c : network.children())
+      EXPECT_EQ(c.status, 0) << c.name << " exited with " << c.status << ":\n" << ReadFile(c.log);
+    ProcessGroup reference;
+    std::vector<std::string> sim{DSR_SIM, "--csv", Path("reference.csv")};
+    sim.insert(sim.end(), scenario.begin(), scenario.end());
+    reference.Spawn("dsr-sim", sim, Path("sim.log"));
+    ASSERT_TRUE(reference.WaitAll(seconds(60)));
+    const std::string csv = ReadFile(Path("run.csv"));
+    ASSERT_FALSE(csv.empty()) << "the monitor wrote no CSV";
+    EXPECT_TRUE(csv == ReadFile(Path("reference.csv"))) << "the run differs from dsr-sim";
+  }
+
+  fs::path dir_;
+  std::vector<std::string> shm_before_, run_;
+};
+
+const std::vector<std::string> kGrid{"--graph", "grid:3x3", "--steps", "1500"};
+
+// The duplicate starts after the first agent 5 and before the barrier can complete (agent 9 is
+// started only once the duplicate has gone): it is refused before GO, the run then completes.
+TEST_F(Wire, ASecondAgentWithTheSameIdRefusesBeforeTheStartAndTheRunGoesOn) {
+  ProcessGroup network, duplicate;
+  for (int id = 1; id <= 8; ++id) SpawnAgent(network, id, kGrid);
+  SpawnSourceAndMonitor(network, kGrid);
+  ASSERT_TRUE(WaitForText(Path("agent-5.log"), "DDS entities created", seconds(30))) << ReadFile(Path("agent-5.log"));
+  SpawnAgent(duplicate, 5, kGrid, "agent-5-again");
+  ASSERT_TRUE(duplicate.WaitAll(seconds(30))) << ReadFile(Path("agent-5-again.log"));
+  SpawnAgent(network, 9, kGrid);
+  ExpectBitIdenticalRun(network, kGrid);
+
+  const std::string log = ReadFile(Path("agent-5-again.log"));
+  EXPECT_EQ(duplicate.at("agent-5-again").status, 2) << log;
+  EXPECT_TRUE(std::regex_search(log, std::regex("agent 5: refusing to run: agent 5 is already process [0-9]+ in run wire-"
+                                                "[0-9-]+ \\(domain [0-9]+\\); a second agent 5 may not join\n")))
+      << log;
+  EXPECT_EQ(log.find(": GO "), std::string::npos) << log;
+  EXPECT_NE(ReadFile(Path("source.log")).find("source: refused a second agent 5 (process " +
+                                              std::to_string(duplicate.at("agent-5-again").pid) + ")"),
+            std::string::npos)
+      << ReadFile(Path("source.log"));
+}
+
+// The same, joining a run under way: the GO it finds names the other agent 5, so it never steps.
+TEST_F(Wire, ASecondAgentJoiningARunUnderWayRefusesAndChangesNoBit) {
+  const std::vector<std::string> scenario{"--graph", "grid:3x3", "--steps", "20000"};
+  ProcessGroup network, duplicate;
+  for (int id = 1; id <= 9; ++id) SpawnAgent(network, id, scenario);
+  SpawnSourceAndMonitor(network, scenario);
+  ASSERT_TRUE(WaitForText(Path("agent-5.log"), ": GO ", seconds(30))) << ReadFile(Path("agent-5.log"));
+  SpawnAgent(duplicate, 5, scenario, "agent-5-again");
+  ASSERT_TRUE(duplicate.WaitAll(seconds(30))) << ReadFile(Path("agent-5-again.log"));
+  for (const Child& c : network.children()) EXPECT_TRUE(c.running()) << c.name << " stopped early";
+  ExpectBitIdenticalRun(network, scenario);
+  const std::string log = ReadFile(Path("agent-5-again.log"));
+  EXPECT_EQ(duplicate.at("agent-5-again").status, 2) << log;
+  EXPECT_NE(log.find("agent 5: refusing to run: "), std::string::npos) << log;
+  EXPECT_EQ(log.find(": GO "), std::string::npos) << log;
+}
+
+// Agent 5 started with another --beta: the source names it, everyone stops non-zero before any
+// step, and the monitor writes nothing as complete.
+TEST_F(Wire, AnAgentWithADifferentBetaStopsEveryoneNamedAndNothingIsWrittenAsComplete) {
+  const std::vector<std::string> scenario{"--graph", "grid:3x3", "--steps", "1500", "--beta", "0.9"};
+  std::vector<std::string> odd = scenario;
+  odd.back() = "0.8";
+  ProcessGroup network;
+  for (int id = 1; id <= 9; ++id) SpawnAgent(network, id, id == 5 ? odd : scenario);
+  SpawnSourceAndMonitor(network, scenario);
+  ASSERT_TRUE(network.WaitAll(seconds(40))) << "some process had to be killed";
+  for (const Child& c : network.children()) {
+    const std::string log = ReadFile(c.log);
+    EXPECT_NE(c.status, 0) << c.name << ":\n" << log;
+    EXPECT_NE(log.find("agent 5 runs a different scenario"), std::string::npos) << c.name << ":\n" << log;
+    EXPECT_EQ(log.find(": GO "), std::string::npos) << c.name << ":\n" << log;
+  }
+  const std::string json = ReadFile(Path("run.json"));
+  EXPECT_NE(json.find("\"complete\": false"), std::string::npos) << json;
+  EXPECT_EQ(json.find("\"complete\": true"), std::string::npos) << json;
+  const std::string csv = ReadFile(Path("run.csv"));
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1) << "only the header: " << csv;
+}
+
+// A probe follows agents 3 and 9 (9 is also read by the source) and writes bad variants of their
+// states on their own topics for the whole run, naming agent 5 (an in-neighbour of every
+// listener of 3 and 9) in the wrong-sender ones. Every listener drops and counts them by reason;
+// the run stays bit-identical to dsr-sim.
+TEST_F(Wire, BadSamplesOnStateTopicsAreDroppedCountedAndChangeNoBit) {
+  const std::vector<std::string> scenario{"--graph", "grid:3x3", "--steps", "3000"};
+  ProcessGroup probe;
+  probe.Spawn("probe", With({DSR_PROBE, "--inject", "state/3", "state/9", "--claim", "5"}), Path("probe.log"));
+  ASSERT_TRUE(WaitForText(Path("probe.log"), "probe: ready", seconds(30))) << ReadFile(Path("probe.log"));
+  ProcessGroup network;
+  for (int id = 1; id <= 9; ++id) SpawnAgent(network, id, scenario);
+  SpawnSourceAndMonitor(network, scenario);
+  ExpectBitIdenticalRun(network, scenario);
+  kill(probe.at("probe").pid, SIGTERM);
+  ASSERT_TRUE(probe.WaitAll(seconds(20)));
+  const std::string probe_log = ReadFile(Path("probe.log"));
+  EXPECT_EQ(probe.at("probe").status, 0) << probe_log;
+  std::smatch injected;
+  ASSERT_TRUE(std::regex_search(probe_log, injected, std::regex("injected ([0-9]+)"))) << probe_log;
+  EXPECT_GE(std::stol(injected[1]), 80) << probe_log;
+
+  for (int id : {2, 6, 8}) {  // the listeners of agents 3 and 9
+    const std::string log = ReadFile(Path("agent-" + std::to_string(id) + ".log"));
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(log, m, std::regex("agent " + std::to_string(id) +
+                                                     ": dropped ([0-9]+) bad sample\\(s\\) \\(([^;]*); also ignored "
+                                                     "([0-9]+) repeated or past-step ones\\); the first: ")))
+        << log;
+    const std::string reasons = m[2];
+    for (const char* reason : {"not finite", "too far ahead", "of another run", "naming another agent than its topic"})
+      EXPECT_TRUE(std::regex_search(reasons, std::regex("[1-9][0-9]* " + std::string(reason))))
+          << "agent " << id << " counted no sample " << reason << ": " << reasons;
+    EXPECT_EQ(reasons.find("conflicting"), std::string::npos) << reasons;
+    EXPECT_GT(std::stol(m[3]), 0);
+  }
+  for (int id : {1, 4, 5, 7}) {  // listen to neither 3 nor 9
+    const std::string log = ReadFile(Path("agent-" + std::to_string(id) + ".log"));
+    EXPECT_EQ(log.find("dropped"), std::string::npos) << log;
+  }
+}
+
+}  // namespace
+}  // namespace dsr::test
