@@ -21,5 +21,10 @@ if command -v gnuplot >/dev/null; then
     [ -s "$work/$name/$f" ] || { echo "launch_test: $f missing" >&2; exit 1; }
   done
 fi
-[ "$(ls /dev/shm | sort)" = "$shm_before" ] || { echo "launch_test: /dev/shm entries left" >&2; exit 1; }
+# New entries that no live process maps or holds open: what this run left (other jobs' live
+# segments are theirs).
+left=$(comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) | while read -r e; do
+  grep -qs "/dev/shm/$e" /proc/[0-9]*/maps || ls -l /proc/[0-9]*/fd 2>/dev/null | grep -q "/dev/shm/$e" || echo "$e"
+done)
+[ -z "$left" ] || { echo "$(basename "$0"): /dev/shm entries left: $left" >&2; exit 1; }
 echo "launch_test: ok"

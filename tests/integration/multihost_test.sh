@@ -30,5 +30,10 @@ done
 [ "$agents" = 25 ] || fail "$agents agent logs, expected 25"
 grep -q "Server Addresses:   UDPv4:\[10.77.0.1\]" "$work/$name/host-1/discovery-server.log" ||
   fail "the discovery server did not run on host 1"
-[ "$(ls /dev/shm | sort)" = "$shm_before" ] || fail "/dev/shm entries left"
+# New entries that no live process maps or holds open: what this run left (other jobs' live
+# segments are theirs).
+left=$(comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) | while read -r e; do
+  grep -qs "/dev/shm/$e" /proc/[0-9]*/maps || ls -l /proc/[0-9]*/fd 2>/dev/null | grep -q "/dev/shm/$e" || echo "$e"
+done)
+[ -z "$left" ] || { echo "$(basename "$0"): /dev/shm entries left: $left" >&2; exit 1; }
 echo "multihost_test: ok"
