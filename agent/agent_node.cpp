@@ -44,9 +44,11 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
   const AgentRow& row = law_.row();
   state_writer_ = std::make_unique<dds::Writer<dsr_msgs::AgentStatePubSubType>>(
       participant_, "state/" + std::to_string(id), dds::StreamWriterQos(options.stream));
-  if (options.expect_monitor)
+  if (options.expect_monitor) {
     record_writer_ = std::make_unique<dds::Writer<dsr_msgs::RecordPubSubType>>(
         participant_, "record", dds::RecordWriterQos());
+    monitor_ = std::make_unique<node::MonitorWatch>(participant_, options.stream.liveliness_s);
+  }
   for (const InLink& link : row.in)
     neighbour_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
         participant_, "state/" + std::to_string(link.from), dds::StreamReaderQos(options.stream),
@@ -72,11 +74,13 @@ AgentNode::~AgentNode() {
   // The readers' callbacks use the state below: stop them before it goes.
   neighbour_readers_.clear();
   source_reader_.reset();
+  monitor_.reset();
 }
 
 bool AgentNode::BarrierMatched() const {
   if (!control_.Matched() || state_writer_->matched() < listeners_) return false;
   if (record_writer_ && record_writer_->matched() < 1) return false;
+  if (monitor_ && !monitor_->Matched()) return false;
   if (report_writer_ && report_writer_->matched() < 1) return false;
   for (const auto& reader : neighbour_readers_)
     if (reader->matched() < 1) return false;
@@ -110,6 +114,22 @@ std::string AgentNode::SilentPeerLocked(node::Clock::time_point now) const {
     if (now - last_heard_[m] > limit)
       return m < in.size() ? "agent " + std::to_string(in[m].from) : std::string("the source");
   return "";
+}
+
+void AgentNode::WatchMonitorLocked() {
+  if (!monitor_) return;
+  std::string how;
+  const auto change = monitor_->Poll(how);
+  const std::int64_t k = law_.state().k;
+  // The monitor goes once it holds our last record: normal after our last step.
+  if (change == node::MonitorWatch::Change::kNone || k >= steps_) return;
+  if (change == node::MonitorWatch::Change::kBack)
+    std::cout << name_ << ": a monitor joined at step " << k << std::endl;
+  else if (options_.require_monitor)
+    LostLocked("the monitor", how);
+  else
+    std::cout << name_ << ": the monitor " << how << " at step " << k << "; the run goes on without it"
+              << std::endl;
 }
 
 void AgentNode::OnLeft(const std::string& who) {
@@ -229,6 +249,7 @@ int AgentNode::Barrier() {
     if (state_writer_->matched() < listeners_)
       missing += " " + std::to_string(listeners_ - state_writer_->matched()) + " state reader(s);";
     if (record_writer_ && record_writer_->matched() < 1) missing += " the monitor;";
+    if (monitor_ && !monitor_->Matched()) missing += " the monitor's heartbeat;";
     if (!control_.Matched()) missing += " the source's control topics;";
     for (size_t m = 0; m < neighbour_readers_.size(); ++m)
       if (neighbour_readers_[m]->matched() < 1)
@@ -254,6 +275,7 @@ int AgentNode::Barrier() {
   }
   std::cout << name_ << ": GO " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
+  if (monitor_) monitor_->Start();
   std::lock_guard<std::mutex> lock(mutex_);
   started_ = true;
   last_progress_ = node::Clock::now();
@@ -334,6 +356,7 @@ int AgentNode::Supervise() {
       const bool done = law_.state().k >= steps_;
       if (const std::string silent = SilentPeerLocked(now); !silent.empty())
         LostLocked(silent, "lost (silent for " + FormatShort(options_.stream.liveliness_s) + " s)");
+      WatchMonitorLocked();
       if (!fault_.empty()) {
         // Leave at once: our listeners see this writer go and stop too, in milliseconds
         // instead of a liveliness lease per hop.
@@ -349,6 +372,8 @@ int AgentNode::Supervise() {
         if (done && !finished_sent) {
           control_.Send(dsr_msgs::FINISHED, law_.state().k);
           finished_sent = true;
+          std::cout << name_ << ": finished step " << steps_ << " " << FormatShort(node::SecondsSince(created_))
+                    << " s after start" << std::endl;
         }
         // A neighbour may have lost our last sample, or may still need it, and it judges us
         // alive by our stream: send it again.

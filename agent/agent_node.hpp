@@ -11,6 +11,7 @@
 #include "dsr/core/scenario.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/common.hpp"
+#include "dsr/node/monitor_watch.hpp"
 
 namespace dsr {
 
@@ -43,6 +44,7 @@ class AgentNode {
   bool HasFault();
   void NoteHeardLocked(int sender);  // 0: the source
   std::string SilentPeerLocked(node::Clock::time_point now) const;  // "" if all were heard
+  void WatchMonitorLocked();  // says when the monitor goes or comes; a fault if required
 
   const std::string name_;
   const int id_;
@@ -60,6 +62,7 @@ class AgentNode {
   std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> neighbour_readers_;
   std::unique_ptr<dds::Reader<dsr_msgs::SourceValuePubSubType>> source_reader_;
   std::unique_ptr<dds::Writer<dsr_msgs::AgentReportPubSubType>> report_writer_;
+  std::unique_ptr<node::MonitorWatch> monitor_;  // none with --no-monitor
 
   std::mutex mutex_;  // everything below: the receive threads step the law
   bool started_ = false;

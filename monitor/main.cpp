@@ -12,7 +12,11 @@ int main(int argc, char** argv) {
       ("quiet", po::bool_switch(), "no live readout")
       ("json", po::bool_switch(), "for scripts: the metrics JSON on stdout at the end (also of a failed run), "
                                   "no live readout, the summary lines on stderr")
-      ("launch-time", po::value<double>(), "wall-clock launch time [s since the epoch], for ready_s");
+      ("launch-time", po::value<double>(), "wall-clock launch time [s since the epoch], for ready_s")
+      ("join", po::bool_switch(), "join a run under way (a restarted monitor, or a second one beside the "
+                                  "first): record from the first step complete for every agent, say which, "
+                                  "write rows K..N marked complete_from K (a monitor that finds GO already "
+                                  "sent joins by itself, but only --join takes a participant id of its own)");
     // clang-format on
     if (!cli.Parse(argc, argv)) return 0;
     const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
@@ -22,6 +26,7 @@ int main(int argc, char** argv) {
     outputs.quiet = cli.get<bool>("quiet");
     outputs.json = cli.get<bool>("json");
     if (cli.has("launch-time")) outputs.launch_time = cli.get<double>("launch-time");
+    outputs.join = cli.get<bool>("join");
     dsr::node::InstallStopHandlers();
     const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "monitor");
     dsr::node::ApplyCpuAffinity(options.cpu_affinity, -1);  // "auto": free to run anywhere

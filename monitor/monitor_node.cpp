@@ -16,7 +16,9 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
       options_(options),
       outputs_(std::move(outputs)),
       start_wall_(node::WallSeconds()),
-      participant_(dds::WithParticipantId(options.dds, scenario.graph.size() + 1), "dsr-monitor"),
+      // A monitor joining beside a live one takes the next id: two participants never share ports.
+      participant_(dds::WithParticipantId(options.dds, scenario.graph.size() + (outputs_.join ? 2 : 1)),
+                   "dsr-monitor"),
       control_(participant_, dds::Role::kMonitor, 0, node::RunFingerprint(scenario, options), false) {
   const auto rows = static_cast<size_t>(scenario.steps + 1);
   const auto n = static_cast<size_t>(scenario.graph.size());
@@ -24,6 +26,7 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
   trajectory_.zs.assign(rows, 0.0);
   trajectory_.z.assign(rows, std::vector<double>(n, 0.0));
   next_step_.assign(n + 1, 0);
+  first_step_.assign(n + 1, -1);
   reader_ = std::make_unique<dds::Reader<dsr_msgs::RecordPubSubType>>(
       participant_, "record", dds::RecordReaderQos(scenario.graph.size() + 1),
       [this](const dsr_msgs::Record& r) { OnRecord(r); },
@@ -35,6 +38,9 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
                      std::to_string(CompleteThroughLocked()) + ")";
         participant_.signal().Notify();
       });
+  beat_writer_ = std::make_unique<dds::Writer<dsr_msgs::MonitorBeatPubSubType>>(
+      participant_, "monitor", dds::BeatWriterQos());
+  beat_.run_id(participant_.run_hash());
   if (options.realtime) {
     reports_.resize(n);
     report_reader_ = std::make_unique<dds::Reader<dsr_msgs::AgentReportPubSubType>>(
@@ -46,6 +52,15 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
 MonitorNode::~MonitorNode() {
   reader_.reset();
   report_reader_.reset();
+}
+
+void MonitorNode::Beat(bool leaving) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    beat_.complete_through(CompleteThroughLocked());
+  }
+  beat_.leaving(leaving);
+  beat_writer_->Write(beat_);
 }
 
 void MonitorNode::OnReport(const dsr_msgs::AgentReport& r) {
@@ -112,6 +127,12 @@ void MonitorNode::OnRecord(const dsr_msgs::Record& r) {
     return;
   }
   std::int64_t& next = next_step_[column];
+  if (first_step_[column] < 0) {
+    // A monitor joining mid-run gets each column from the first batch written after its reader
+    // matched: the record is complete from the latest of these first steps on.
+    first_step_[column] = r.first_step();
+    next = r.first_step();
+  }
   if (r.first_step() < next) {
     ++duplicates_;
     return;
@@ -135,6 +156,23 @@ void MonitorNode::OnRecord(const dsr_msgs::Record& r) {
 
 std::int64_t MonitorNode::CompleteThroughLocked() const {
   return *std::min_element(next_step_.begin(), next_step_.end()) - 1;
+}
+
+std::int64_t MonitorNode::CompleteFromLocked() const {
+  if (std::any_of(first_step_.begin(), first_step_.end(), [](std::int64_t k) { return k < 0; })) return -1;
+  return *std::max_element(first_step_.begin(), first_step_.end());
+}
+
+void MonitorNode::WriteRowsLocked(std::int64_t from, std::int64_t through) const {
+  if (outputs_.csv.empty()) return;
+  const int n = scenario_.graph.size();
+  WriteFileAtomically(outputs_.csv, [&](std::ostream& o) {
+    o << CsvHeader(n) << '\n';
+    for (std::int64_t k = std::max<std::int64_t>(from, 0); k <= through; ++k)
+      o << CsvRow(k, trajectory_.dt, trajectory_.zs[static_cast<size_t>(k)],
+                  trajectory_.z[static_cast<size_t>(k)].data(), n)
+        << '\n';
+  });
 }
 
 std::string MonitorNode::LaggardLocked() const {
@@ -188,6 +226,28 @@ void MonitorNode::Readout(bool final_line) {
 }
 
 int MonitorNode::Finish(double ready_s, double run_s) {
+  std::int64_t from;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    from = CompleteFromLocked();
+    if (from > 0) {
+      // Joined mid-run: steps 0..from-1 are missing, so no metrics (they need the whole transition).
+      const std::vector<JsonExtra> extra{{"steps", std::to_string(scenario_.steps)},
+                                         {"complete", "false"},
+                                         {"complete_from", std::to_string(from)},
+                                         {"complete_through", std::to_string(scenario_.steps)},
+                                         {"duplicate_records", std::to_string(duplicates_)}};
+      WriteRowsLocked(from, scenario_.steps);
+      const std::string json = MetricsJson(scenario_.graph.size(), scenario_.gamma_bar, scenario_.gains.gamma,
+                                           scenario_.gains.beta, TransitionMetrics{}, extra);
+      if (!outputs_.metrics_json.empty())
+        WriteFileAtomically(outputs_.metrics_json, [&](std::ostream& o) { o << json; });
+      EmitJson(json);
+      Say() << "monitor: " << scenario_.graph.size() << " agents, steps " << from << ".." << scenario_.steps
+            << " recorded (joined mid-run: steps 0.." << from - 1 << " missing, marked incomplete; no metrics)\n";
+      return 0;
+    }
+  }
   const TransitionMetrics m = ComputeMetrics(trajectory_, scenario_.zd());
   const double steps_per_s = run_s > 0 ? static_cast<double>(scenario_.steps) / run_s : 0.0;
   std::vector<JsonExtra> extra{{"steps", std::to_string(scenario_.steps)},
@@ -225,33 +285,28 @@ void MonitorNode::WriteIncompleteLocked(const std::string& fault) {
   // Every step that every agent and the source completed, marked incomplete: never a row with
   // a hole, never a silent truncation.
   const std::int64_t through = CompleteThroughLocked();
+  const std::int64_t from = std::max<std::int64_t>(CompleteFromLocked(), 0);  // > 0: joined mid-run
   Trajectory part;
   part.dt = trajectory_.dt;
   for (std::int64_t k = 0; k <= through; ++k) {
     part.zs.push_back(trajectory_.zs[static_cast<size_t>(k)]);
     part.z.push_back(trajectory_.z[static_cast<size_t>(k)]);
   }
-  const TransitionMetrics m = through >= 1 ? ComputeMetrics(part, scenario_.zd()) : TransitionMetrics{};
+  const TransitionMetrics m = through >= 1 && from == 0 ? ComputeMetrics(part, scenario_.zd()) : TransitionMetrics{};
   std::string quoted;
   for (char c : fault) quoted += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-  const std::vector<JsonExtra> extra{{"steps", std::to_string(scenario_.steps)},
-                                     {"complete", "false"},
-                                     {"complete_through", std::to_string(through)},
-                                     {"fault", "\"" + quoted + "\""}};
-  if (!outputs_.csv.empty())
-    WriteFileAtomically(outputs_.csv, [&](std::ostream& o) {
-      if (through >= 0)
-        WriteCsv(part, o);
-      else
-        o << CsvHeader(scenario_.graph.size()) << '\n';
-    });
+  std::vector<JsonExtra> extra{{"steps", std::to_string(scenario_.steps)}, {"complete", "false"}};
+  if (from > 0) extra.push_back({"complete_from", std::to_string(from)});
+  extra.push_back({"complete_through", std::to_string(through)});
+  extra.push_back({"fault", "\"" + quoted + "\""});
+  WriteRowsLocked(from, through);
   const std::string json = MetricsJson(scenario_.graph.size(), scenario_.gamma_bar, scenario_.gains.gamma,
                                        scenario_.gains.beta, m, extra);
   if (!outputs_.metrics_json.empty())
     WriteFileAtomically(outputs_.metrics_json, [&](std::ostream& o) { o << json; });
   EmitJson(json);
-  std::cerr << "monitor: run incomplete; steps 0.." << through << " of every agent written, marked incomplete"
-            << std::endl;
+  std::cerr << "monitor: run incomplete; steps " << from << ".." << through
+            << " of every agent written, marked incomplete" << std::endl;
 }
 
 bool MonitorNode::HasProblem() {
@@ -266,21 +321,26 @@ int MonitorNode::Run() {
   const bool matched = signal.WaitUntil(
       [&] {
         return node::StopRequested() || (control_.Matched() && reader_->matched() >= writers &&
+                                         beat_writer_->matched() >= writers &&
                                          (!report_reader_ || report_reader_->matched() >= writers - 1));
       },
       options_.ready_timeout);
   if (node::StopRequested()) return 128 + node::StopSignal();
   if (!matched) {
     std::cerr << "monitor: start barrier not reached: " << reader_->matched() << " of " << writers
-              << " record writers matched" << (control_.Matched() ? "" : ", no control topics") << std::endl;
+              << " record writers matched, " << beat_writer_->matched() << " of " << writers
+              << " heartbeat readers" << (control_.Matched() ? "" : ", no control topics") << std::endl;
     return 3;
   }
-  control_.Send(dsr_msgs::READY);
+  // GO is kept for late readers (transient-local): seen already, the run is under way.
+  const bool joining = outputs_.join || control_.go();
+  if (!joining) control_.Send(dsr_msgs::READY);
   if (!signal.WaitUntil([&] { return control_.go() || control_.abort_reason() || node::StopRequested(); },
                         options_.ready_timeout)) {
-    std::cerr << "monitor: no GO from the source after the start barrier" << std::endl;
+    std::cerr << "monitor: no GO from the source " << (joining ? "to join" : "after the start barrier") << std::endl;
     return 3;
   }
+  if (joining) Say() << "monitor: joining a run under way" << std::endl;
   const double launch = outputs_.launch_time.value_or(start_wall_);
   const double ready_s = node::WallSeconds() - launch;
   {
@@ -291,35 +351,49 @@ int MonitorNode::Run() {
   auto last_print = node::Clock::now() - seconds(1);
   while (true) {
     if (node::StopRequested()) {
+      Beat(true);
       Readout(true);
       std::cerr << "monitor: stopped by signal; nothing written" << std::endl;
       return 128 + node::StopSignal();
     }
     if (const auto reason = control_.abort_reason()) {
+      Beat(true);
       Readout(true);
       std::cerr << "monitor: run aborted: " << *reason << std::endl;
       std::lock_guard<std::mutex> lock(mutex_);
       WriteIncompleteLocked(*reason);
       return 3;
     }
+    Beat(false);
     bool complete;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (!problem_.empty()) {
-        std::cerr << problem_ << std::endl;
-        control_.Send(dsr_msgs::ABORT, CompleteThroughLocked(), problem_);
-        WriteIncompleteLocked(problem_);
-        control_.Flush(milliseconds(300));
-        return 3;
+      if (!said_from_ && CompleteFromLocked() > 0) {
+        said_from_ = true;
+        Say() << (outputs_.quiet || outputs_.json ? "" : "\n") << "monitor: record complete from step "
+              << CompleteFromLocked() << " (joined mid-run)" << std::endl;
       }
+      std::string failure;
       complete = CompleteThroughLocked() >= scenario_.steps &&
                  std::all_of(reports_.begin(), reports_.end(), [](const auto& r) { return r.has_value(); });
-      if (!complete && node::Clock::now() - last_record_ > options_.timeout) {
-        const std::string message = "monitor: no record from " + LaggardLocked() + " for " +
-                                    std::to_string(duration_cast<seconds>(options_.timeout).count()) + " s";
-        std::cerr << "\n" << message << std::endl;
-        control_.Send(dsr_msgs::ABORT, CompleteThroughLocked(), message);
-        WriteIncompleteLocked(message);
+      if (!problem_.empty())
+        failure = problem_;
+      else if (!complete && node::Clock::now() - last_record_ > options_.timeout)
+        failure = "monitor: no record from " + LaggardLocked() + " for " +
+                  std::to_string(duration_cast<seconds>(options_.timeout).count()) + " s";
+      else if (!complete && control_.shutdown())
+        failure = "monitor: the run ended before the record was complete (" + LaggardLocked() + ")";
+      if (!failure.empty()) {
+        std::cerr << "\n" << failure << std::endl;
+        WriteIncompleteLocked(failure);
+        // A monitor that joined mid-run was never part of the run: it goes alone, unless required.
+        if (joining && !options_.require_monitor) {
+          beat_.leaving(true);
+          beat_.complete_through(CompleteThroughLocked());
+          beat_writer_->Write(beat_);
+          return 3;
+        }
+        control_.Send(dsr_msgs::ABORT, CompleteThroughLocked(), failure);
         control_.Flush(milliseconds(300));
         return 3;
       }
@@ -332,9 +406,11 @@ int MonitorNode::Run() {
     signal.WaitUntil([&] { return control_.abort_reason().has_value() || HasProblem(); }, milliseconds(20));
   }
   const double run_s = duration<double>(node::Clock::now() - go_time_).count();
+  // FINISHED before the files: writing a long run's CSV takes a while, and the source need not
+  // wait for it (nor take the silent heartbeat meanwhile for a lost monitor).
+  control_.Send(dsr_msgs::FINISHED, scenario_.steps);
   Readout(true);
   const int status = Finish(ready_s, run_s);
-  control_.Send(dsr_msgs::FINISHED, scenario_.steps);
   control_.Flush(options_.timeout);
   return status;
 }

@@ -21,6 +21,9 @@ struct MonitorOutputs {
   /// The metrics JSON on stdout at the end (complete or not), the human lines on stderr: for scripts.
   bool json = false;
   std::optional<double> launch_time;  ///< wall-clock seconds of the launch, for ready_s
+  /// --join: the run is under way (a monitor restarted, or one beside the first): no READY, and
+  /// a participant id of its own. A monitor that finds GO already sent joins without it too.
+  bool join = false;
 };
 
 class MonitorNode {
@@ -34,6 +37,11 @@ class MonitorNode {
   void OnReport(const dsr_msgs::AgentReport& r);
   std::vector<JsonExtra> RealtimeSummary(const TransitionMetrics& realtime);
   std::int64_t CompleteThroughLocked() const;  // every column recorded for k <= this
+  /// The first step recorded for every column (0 unless joined mid-run); -1 until each has one.
+  std::int64_t CompleteFromLocked() const;
+  void Beat(bool leaving);  // the heartbeat agents and the source watch
+  /// The record of steps from..through (every column recorded) as CSV rows.
+  void WriteRowsLocked(std::int64_t from, std::int64_t through) const;
   std::string LaggardLocked() const;
   void Readout(bool final_line);
   int Finish(double ready_s, double run_s);
@@ -51,13 +59,17 @@ class MonitorNode {
   dds::RunControl control_;
   std::unique_ptr<dds::Reader<dsr_msgs::RecordPubSubType>> reader_;
   std::unique_ptr<dds::Reader<dsr_msgs::AgentReportPubSubType>> report_reader_;
+  std::unique_ptr<dds::Writer<dsr_msgs::MonitorBeatPubSubType>> beat_writer_;
+  dsr_msgs::MonitorBeat beat_;
 
   mutable std::mutex mutex_;
   Trajectory trajectory_;
   std::vector<std::int64_t> next_step_;  // per column (0 = source, i = agent i): next expected k
+  std::vector<std::int64_t> first_step_; // per column: first k received, -1 before any
   std::string problem_;                  // first gap or bad record: the run fails with it
   long long duplicates_ = 0;
   bool go_seen_ = false;
+  bool said_from_ = false;  // "record complete from step K" printed
   std::vector<std::optional<dsr_msgs::AgentReport>> reports_;  // real-time mode, by agent
   node::Clock::time_point go_time_, last_record_;
   std::int64_t last_readout_step_ = 0;

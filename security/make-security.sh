@@ -158,7 +158,7 @@ pinned=()
 while IFS= read -r line; do
   id="${line%%:*}"
   [[ "$id" =~ ^[0-9]+$ ]] || die "unexpected line from dsr-sim --print-neighbours: '$line'"
-  subscribe="control/down"
+  subscribe="control/down monitor"
   for from in ${line#*:}; do
     if [ "$from" = source ]; then subscribe+=" source"; pinned+=("$id"); else subscribe+=" state/$from"; fi
   done
@@ -168,12 +168,12 @@ done <<<"$neighbours"
 [ ${#pinned[@]} -gt 0 ] || die "no agent of $graph is pinned to the source"
 
 make_identity source
-source_reads="control/up"
+source_reads="control/up monitor"
 for id in "${pinned[@]}"; do source_reads+=" state/$id"; done
 permissions source "source record control/down" "$source_reads"
 
 make_identity monitor
-permissions monitor "control/up" "record report control/down"
+permissions monitor "control/up monitor" "record report control/down"
 
 rm -f "$log" "$partial/ca.cert.srl"
 trap - EXIT

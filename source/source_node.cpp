@@ -31,9 +31,11 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
   pinned_progress_.assign(pinned_.size(), -1);
   writer_ = std::make_unique<dds::Writer<dsr_msgs::SourceValuePubSubType>>(
       participant_, "source", dds::StreamWriterQos(options.stream));
-  if (options.expect_monitor)
+  if (options.expect_monitor) {
     record_writer_ = std::make_unique<dds::Writer<dsr_msgs::RecordPubSubType>>(
         participant_, "record", dds::RecordWriterQos());
+    monitor_ = std::make_unique<node::MonitorWatch>(participant_, options.stream.liveliness_s);
+  }
   for (int id : pinned_)
     pinned_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
         participant_, "state/" + std::to_string(id), dds::StreamReaderQos(options.stream),
@@ -50,7 +52,10 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
   record_.agent(0);
 }
 
-SourceNode::~SourceNode() { pinned_readers_.clear(); }
+SourceNode::~SourceNode() {
+  pinned_readers_.clear();
+  monitor_.reset();
+}
 
 bool SourceNode::BarrierMatched() const {
   if (writer_->matched() < static_cast<int>(pinned_.size())) return false;
@@ -58,6 +63,7 @@ bool SourceNode::BarrierMatched() const {
   // reader: GO sent then would not reach it.
   if (control_.ReadersMatched() < scenario_.graph.size() + (options_.expect_monitor ? 1 : 0)) return false;
   if (record_writer_ && record_writer_->matched() < 1) return false;
+  if (monitor_ && !monitor_->Matched()) return false;
   for (const auto& reader : pinned_readers_)
     if (reader->matched() < 1) return false;
   return true;
@@ -79,6 +85,43 @@ void SourceNode::PinnedLostLocked(int id, const std::string& how) {
   // Leaving is normal once the last Zs is out: the run is ending.
   if (!fault_.empty() || published_ >= scenario_.steps) return;
   fault_ = "agent " + std::to_string(id) + " " + how + " after Zs[" + std::to_string(published_) + "]";
+}
+
+void SourceNode::WatchMonitorLocked() {
+  if (!monitor_) return;
+  std::string how;
+  const auto change = monitor_->Poll(how);
+  if (change == node::MonitorWatch::Change::kNone) return;
+  const std::string after = " after Zs[" + std::to_string(published_) + "]";
+  if (change == node::MonitorWatch::Change::kBack) {
+    monitor_present_ = true;
+    std::cout << "source: a monitor joined" << after << std::endl;
+    return;
+  }
+  monitor_present_ = false;
+  monitor_lost_ = true;
+  const auto peers = control_.peers();
+  const auto monitor = peers.find("monitor");
+  if (monitor != peers.end() && monitor->second.finished) return;  // it holds the whole record
+  if (options_.require_monitor) {
+    if (fault_.empty()) fault_ = "the monitor " + how + after;
+  } else {
+    std::cout << "source: the monitor " << how << after << "; the run goes on without it" << std::endl;
+  }
+}
+
+bool SourceNode::EndWithoutMonitorLocked(node::Clock::time_point now) {
+  if (!monitor_present_) {
+    std::cout << "source: every agent finished; the monitor is gone: ending without it" << std::endl;
+    return true;
+  }
+  if (options_.require_monitor) return false;  // "not finished after the last step" bounds this
+  if (!only_monitor_since_) only_monitor_since_ = now;
+  if (now - *only_monitor_since_ <= options_.timeout) return false;
+  std::cout << "source: every agent finished; no FINISHED from the monitor after "
+            << FormatShort(std::chrono::duration<double>(options_.timeout).count())
+            << " s: ending without it" << std::endl;
+  return true;
 }
 
 bool SourceNode::HasFault() {
@@ -179,6 +222,7 @@ int SourceNode::Run() {
     started_ = true;
     last_progress_ = node::Clock::now();
     last_heard_.assign(pinned_.size(), last_progress_);
+    if (monitor_) monitor_->Start();
     if (options_.realtime)
       PublishRecordedLocked(0);  // Zs[0]; then Zs[k+1] at slot k, as the agents publish Z[k+1]
     else
@@ -202,6 +246,7 @@ int SourceNode::Run() {
     if (PeersWithout(&dds::RunControl::PeerStatus::finished).empty()) break;
     {
       std::unique_lock<std::mutex> lock(mutex_);
+      WatchMonitorLocked();
       if (!fault_.empty()) {
         const std::string fault = fault_;
         // Leave at once, so the pinned agents see it and stop too; delete after unlocking:
@@ -219,6 +264,8 @@ int SourceNode::Run() {
         return Abort(fault, 4);
       }
       const auto now = node::Clock::now();
+      const auto unfinished = PeersWithout(&dds::RunControl::PeerStatus::finished);
+      if (unfinished == std::vector<std::string>{"monitor"} && EndWithoutMonitorLocked(now)) break;
       // A live pinned agent sends at least every 20 ms (a step or a republish).
       for (size_t i = 0; i < pinned_.size(); ++i)
         if (now - last_heard_[i] > duration<double>(options_.stream.liveliness_s))
@@ -252,7 +299,14 @@ int SourceNode::Run() {
                      milliseconds(10));
   }
   control_.Send(dsr_msgs::SHUTDOWN);
-  control_.Flush(options_.timeout);
+  bool monitor_lost;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    monitor_lost = monitor_lost_;
+  }
+  // A SIGKILLed monitor's control reader stays matched (its participant's lease is 20 s) and never
+  // acknowledges: then wait only as long as the live processes need.
+  control_.Flush(monitor_lost ? std::chrono::milliseconds(1000) : options_.timeout);
   return 0;
 }
 

@@ -1,13 +1,16 @@
 #pragma once
 // The source process: publishes Zs[k] step by step with the network, and coordinates the run
 // (start barrier, fingerprints, end, abort).
+#include <atomic>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 #include "dsr/core/scenario.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/common.hpp"
+#include "dsr/node/monitor_watch.hpp"
 
 namespace dsr {
 
@@ -28,6 +31,9 @@ class SourceNode {
   int Abort(const std::string& message, int status = 3);
   bool HasFault();
   void PinnedLostLocked(int id, const std::string& how);  // the first lost pinned agent
+  void WatchMonitorLocked();  // says when the monitor goes or comes; a fault if required
+  /// Only the monitor has not FINISHED: whether to end without it (gone, or late unless required).
+  bool EndWithoutMonitorLocked(node::Clock::time_point now);
 
   const node::Clock::time_point created_ = node::Clock::now();
   const Scenario& scenario_;
@@ -40,6 +46,7 @@ class SourceNode {
   std::unique_ptr<dds::Writer<dsr_msgs::SourceValuePubSubType>> writer_;
   std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> record_writer_;
   std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> pinned_readers_;
+  std::unique_ptr<node::MonitorWatch> monitor_;  // none with --no-monitor
 
   std::mutex mutex_;
   bool started_ = false;
@@ -50,6 +57,9 @@ class SourceNode {
   dsr_msgs::SourceValue sample_;
   dsr_msgs::Record record_;
   node::Clock::time_point last_progress_;
+  bool monitor_present_ = true;  // its heartbeat is on (or GO has not been sent)
+  bool monitor_lost_ = false;    // a monitor went: its control reader may linger, never acknowledging
+  std::optional<node::Clock::time_point> only_monitor_since_;  // every agent FINISHED, not the monitor
 };
 
 }  // namespace dsr

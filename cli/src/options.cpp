@@ -57,6 +57,8 @@ CommandLine::CommandLine(std::string program, std::string summary)
     ("ready-timeout", po::value<double>()->default_value(30.0),
         "longest wait for the start barrier [s]")
     ("no-monitor", po::bool_switch(), "run without a monitor process")
+    ("require-monitor", po::bool_switch(), "the monitor lost (killed, or silent for --liveliness) is a "
+        "fault that stops the run, like a lost agent; by default the run goes on without it")
     ("delivery", po::value<std::string>()->default_value("data-sharing"),
         "how agent states travel on one host: data-sharing (Fast DDS zero-copy pools) or "
         "transport (shared-memory/UDP messages)")

@@ -97,4 +97,22 @@ fdds::DataReaderQos ControlReaderQos() {
   return qos;
 }
 
+fdds::DataWriterQos BeatWriterQos() {
+  fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
+  qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  KeepLast(qos, 1, 1);
+  NoDataSharing(qos);
+  return qos;
+}
+
+fdds::DataReaderQos BeatReaderQos() {
+  fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
+  qos.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+  KeepLast(qos, 4, 4);  // two monitors side by side each keep their newest
+  NoDataSharing(qos);
+  return qos;
+}
+
 }  // namespace dsr::dds

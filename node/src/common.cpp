@@ -70,6 +70,9 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   o.stream.liveliness_s = std::chrono::duration<double>(Seconds(cli, "liveliness")).count();
   o.ready_timeout = Seconds(cli, "ready-timeout");
   o.expect_monitor = !cli.get<bool>("no-monitor");
+  o.require_monitor = cli.get<bool>("require-monitor");
+  if (o.require_monitor && !o.expect_monitor)
+    throw std::invalid_argument("--require-monitor: not possible with --no-monitor");
   o.cpu_affinity = cli.get<std::string>("cpu-affinity");
   const std::string mode = cli.get<std::string>("mode");
   if (mode != "lockstep" && mode != "realtime")

@@ -144,15 +144,10 @@ std::vector<std::string> SharedMemoryEntries() {
 
 namespace {
 
-// Every /dev/shm entry some readable process maps (a segment) or holds open (a lock file).
-std::set<std::string> SharedMemoryInUse() {
-  std::set<std::string> used;
+// The /dev/shm entries the process under `base` (/proc/PID) maps or holds open, into `used`.
+void SharedMemoryOf(const std::string& base, std::set<std::string>& used) {
   const std::string prefix = "/dev/shm/";
-  DIR* proc = opendir("/proc");
-  if (!proc) return used;
-  while (dirent* p = readdir(proc)) {
-    if (p->d_name[0] < '0' || p->d_name[0] > '9') continue;
-    const std::string base = std::string("/proc/") + p->d_name;
+  {
     std::ifstream maps(base + "/maps");
     for (std::string line; std::getline(maps, line);)
       if (const size_t at = line.find(prefix); at != std::string::npos)
@@ -168,11 +163,26 @@ std::set<std::string> SharedMemoryInUse() {
       closedir(fds);
     }
   }
+}
+
+// Every /dev/shm entry some readable process maps (a segment) or holds open (a lock file).
+std::set<std::string> SharedMemoryInUse() {
+  std::set<std::string> used;
+  DIR* proc = opendir("/proc");
+  if (!proc) return used;
+  while (dirent* p = readdir(proc))
+    if (p->d_name[0] >= '0' && p->d_name[0] <= '9') SharedMemoryOf(std::string("/proc/") + p->d_name, used);
   closedir(proc);
   return used;
 }
 
 }  // namespace
+
+std::vector<std::string> SharedMemoryHeldBy(pid_t pid) {
+  std::set<std::string> used;
+  SharedMemoryOf("/proc/" + std::to_string(pid), used);
+  return {used.begin(), used.end()};
+}
 
 std::vector<std::string> SharedMemoryLeftBehind(const std::vector<std::string>& before) {
   const std::set<std::string> in_use = SharedMemoryInUse();

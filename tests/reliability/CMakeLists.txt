@@ -9,6 +9,18 @@ add_dependencies(dsr_reliability_tests dsr-agent dsr-source dsr-monitor)
 gtest_discover_tests(dsr_reliability_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS reliability TIMEOUT 300 RESOURCE_LOCK dsr_processes)
 
+# The monitor killed, required, restarted and doubled: monitor_fault_test.cpp.
+add_executable(dsr_monitor_fault_tests monitor_fault_test.cpp)
+target_link_libraries(dsr_monitor_fault_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
+target_compile_definitions(dsr_monitor_fault_tests PRIVATE
+  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
+  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
+  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
+  DSR_SIM="$<TARGET_FILE:dsr-sim>")
+add_dependencies(dsr_monitor_fault_tests dsr-agent dsr-source dsr-monitor dsr-sim)
+gtest_discover_tests(dsr_monitor_fault_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS reliability TIMEOUT 300 RESOURCE_LOCK dsr_processes)
+
 # DDS Security: certificates made by security/make-security.sh in the test fixture, and a
 # test-only participant that tries to read, inject and impersonate.
 add_executable(dsr-security-probe security_probe.cpp)

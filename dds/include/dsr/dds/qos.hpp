@@ -29,4 +29,8 @@ eprosima::fastdds::dds::DataReaderQos RecordReaderQos(int writers);
 eprosima::fastdds::dds::DataWriterQos ControlWriterQos();
 eprosima::fastdds::dds::DataReaderQos ControlReaderQos();
 
+/// The monitor's heartbeat: best-effort, volatile, the newest only (a lost beat is replaced 20 ms on).
+eprosima::fastdds::dds::DataWriterQos BeatWriterQos();
+eprosima::fastdds::dds::DataReaderQos BeatReaderQos();
+
 }  // namespace dsr::dds

@@ -18,6 +18,8 @@ struct NodeOptions {
   std::chrono::milliseconds timeout{5000};  ///< longest wait for any one thing
   std::chrono::milliseconds ready_timeout{30000};  ///< start barrier
   bool expect_monitor = true;
+  /// --require-monitor: the monitor lost stops the run; by default the run goes on without it.
+  bool require_monitor = false;
   std::string cpu_affinity = "none";
   bool realtime = false;  ///< --mode realtime
   int rt_priority = 20;   ///< SCHED_FIFO priority of the clock thread in real-time mode

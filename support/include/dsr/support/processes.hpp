@@ -55,6 +55,8 @@ std::vector<std::string> SharedMemoryEntries();
 /// Entries of /dev/shm that are not in `before` (sorted) and that no process maps or holds open:
 /// what dead processes left. Segments of runs going on beside a test are not counted.
 std::vector<std::string> SharedMemoryLeftBehind(const std::vector<std::string>& before);
+/// The /dev/shm entries a live process maps or holds open (sorted): what it leaves if SIGKILLed.
+std::vector<std::string> SharedMemoryHeldBy(pid_t pid);
 
 /// Local and remote IPv4 addresses ("a.b.c.d") of every inet socket the process holds,
 /// and the multicast groups joined in its network namespace.
