@@ -20,6 +20,7 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
       participant_(dds::WithParticipantId(options.dds, scenario.graph.size() + (outputs_.join ? 2 : 1)),
                    "dsr-monitor"),
       control_(participant_, dds::Role::kMonitor, 0, node::RunFingerprint(scenario, options), false) {
+  if (outputs_.join) control_.JoinAsObserver();
   const auto rows = static_cast<size_t>(scenario.steps + 1);
   const auto n = static_cast<size_t>(scenario.graph.size());
   trajectory_.dt = scenario.dt;

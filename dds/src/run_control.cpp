@@ -98,6 +98,9 @@ std::optional<std::string> RunControl::refused() const {
 bool RunControl::AcceptInstanceLocked(const std::string& sender, const dsr_msgs::Control& c,
                                       std::optional<dsr_msgs::Control>& refuse) {
   PeerStatus& peer = peers_[sender];
+  // After GO, another monitor is one joining to observe (dsr-monitor --join): what it says counts
+  // for "monitor" (its FINISHED ends the run's wait for a monitor), and it takes nobody's place.
+  if (go_sent_ && peer.instance != 0 && sender == PeerName(Role::kMonitor, 0)) return true;
   if (peer.instance == 0 || peer.instance == c.instance()) {
     peer.instance = c.instance();
     peer.started_ns = c.started_ns();
@@ -192,10 +195,11 @@ void RunControl::Handle(const std::string& sender, const dsr_msgs::Control& c,
       peers_[sender].finished_step = c.step();
       break;
     case dsr_msgs::GO:
-      if (!mine()) {
+      if (!mine() && !observer_.load()) {
         if (!refused_)
           refused_ = "the run started with another process as " + PeerName(role_, id_) + "; a second " +
-                     PeerName(role_, id_) + " may not join";
+                     PeerName(role_, id_) + " may not join" +
+                     (role_ == Role::kMonitor ? " (dsr-monitor --join records a run under way)" : "");
         break;
       }
       start_ns_.store(c.time_ns());
@@ -205,7 +209,7 @@ void RunControl::Handle(const std::string& sender, const dsr_msgs::Control& c,
       shutdown_.store(true);
       break;
     case dsr_msgs::REFUSE:
-      if (mine() && !refused_) refused_ = c.text();
+      if (mine() && !refused_ && !observer_.load()) refused_ = c.text();
       break;
     case dsr_msgs::ABORT:
       break;

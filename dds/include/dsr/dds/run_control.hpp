@@ -48,6 +48,9 @@ class RunControl {
   /// Set when the coordinator refused this process: another process holds its identity.
   std::optional<std::string> refused() const;
   std::uint64_t instance() const { return instance_; }
+  /// A monitor joining a run under way (--join) observes it: the GO that started the run does not
+  /// name it, and that does not make it a second monitor to refuse.
+  void JoinAsObserver() { observer_.store(true); }
 
   // What came up (coordinator). Keys are PeerName()s.
   struct PeerStatus {
@@ -85,6 +88,7 @@ class RunControl {
   mutable std::mutex mutex_;
   std::optional<std::string> abort_reason_;
   std::optional<std::string> refused_;
+  std::atomic<bool> observer_{false};
   bool go_sent_ = false;  // coordinator: the accepted instances are final
   std::vector<std::uint64_t> refused_instances_;  // coordinator: each refused once
   std::uint64_t coordinator_instance_ = 0;        // others: the source they follow
