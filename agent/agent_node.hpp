@@ -68,7 +68,7 @@ class AgentNode {
   std::unique_ptr<dds::Writer<dsr_msgs::AgentReportPubSubType>> report_writer_;
   std::unique_ptr<node::MonitorWatch> monitor_;  // none with --no-monitor
 
-  node::PiMutex mutex_;  // everything below: the receive threads step the law
+  node::PiMutex mutex_{options_.realtime};  // everything below: the receive threads step the law
   bool started_ = false;
   DsrAgentLaw law_;
   StepInbox neighbours_;

@@ -48,7 +48,7 @@ class SourceNode {
   std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> pinned_readers_;
   std::unique_ptr<node::MonitorWatch> monitor_;  // none with --no-monitor
 
-  node::PiMutex mutex_;
+  node::PiMutex mutex_{options_.realtime};  // shared with the real-time clock thread
   bool started_ = false;
   std::vector<std::int64_t> pinned_progress_;  // latest step seen from each pinned agent
   std::vector<node::Clock::time_point> last_heard_;  // from each pinned agent

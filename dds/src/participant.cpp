@@ -111,7 +111,7 @@ void UseDiscoveryServer(const DdsOptions& options, fdds::DomainParticipantQos& q
     builtin.discovery_config.m_DiscoveryServers.push_back(server);
   }
   // A client started before the server asks again every 100 ms, not 450.
-  builtin.discovery_config.discoveryServer_client_syncperiod = eprosima::fastrtps::Duration_t(0, 450000000);
+  builtin.discovery_config.discoveryServer_client_syncperiod = eprosima::fastrtps::Duration_t(0, 100000000);
 }
 
 // Shared memory plus UDPv4 bound to 127.0.0.1, unicast discovery, no multicast anywhere.

@@ -31,9 +31,11 @@ struct NodeOptions {
 /// state with DDS receive threads of normal priority: a receive thread holding the lock and
 /// preempted by another process would make the clock late; holding it, it now runs at the
 /// clock's priority until it lets go. Lockable, so std::lock_guard and std::unique_lock work.
+/// Inheritance only where a clock thread exists: contended, a PI mutex always goes through the
+/// kernel, which cost lockstep a quarter of its rate (970 against 1326 steps/s on grid:5x5).
 class PiMutex {
  public:
-  PiMutex();
+  explicit PiMutex(bool inherit);
   ~PiMutex();
   PiMutex(const PiMutex&) = delete;
   PiMutex& operator=(const PiMutex&) = delete;
