@@ -55,7 +55,7 @@ if [ "$compare" = 1 ]; then
     if [ "${pass[$i]}" = --beta ]; then beta="${pass[$((i + 1))]}"; ((++i)); else others+=("${pass[$i]}"); fi
   done
   tuned=$("$sim" "${others[@]}" --tune | awk '/best beta/ { sub(/.*beta /, ""); sub(/:.*/, ""); print; exit }')
-  flags=(--no-build --runs-dir "$runs")
+  flags=(--no-build --build-dir "$build" --runs-dir "$runs")
   [ "$reference" = 0 ] && flags+=(--no-reference)
   [ "$plots" = 0 ] && flags+=(--no-plots)
   for variant in "standard 0" "dsr $beta" "tuned $tuned"; do

@@ -21,6 +21,16 @@ if command -v gnuplot >/dev/null; then
     [ -s "$work/$name/$f" ] || { echo "launch_test: $f missing" >&2; exit 1; }
   done
 fi
+# --compare: three runs (standard, DSR, tuned beta), one table, the plots side by side.
+"$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-cmp" --compare \
+  --graph grid:3x3 --steps 300 --domain $((1 + $$ % 200)) > "$work/compare.log" 2>&1 || {
+  cat "$work/compare.log"; echo "launch_test: run.sh --compare failed" >&2; exit 1; }
+for law in standard dsr tuned; do
+  grep -q "^| $law | " "$work/compare.log" || { cat "$work/compare.log"; echo "launch_test: no $law row" >&2; exit 1; }
+done
+if command -v gnuplot >/dev/null; then
+  [ -s "$work/$name-cmp-compare.png" ] || { echo "launch_test: compare.png missing" >&2; exit 1; }
+fi
 # New entries that no live process maps or holds open: what this run left (other jobs' live
 # segments are theirs).
 left=$(comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) | while read -r e; do
