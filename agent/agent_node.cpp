@@ -266,12 +266,16 @@ void AgentNode::AdvanceLocked() {
 
 void AgentNode::PublishStateLocked() {
   if (!state_writer_) return;  // left the run after a fault
+  RecordStateLocked();
+  state_writer_->Write(state_sample_);
+}
+
+void AgentNode::RecordStateLocked() {
   const DsrState& st = law_.state();
   state_sample_.step(st.k);
   state_sample_.z(st.z);
   state_sample_.z_prev(st.z_prev);
   state_sample_.v_prev(st.v_prev);
-  state_writer_->Write(state_sample_);
   if (!record_writer_) return;  // no monitor, or left the run
   if (record_.values().empty()) record_.first_step(st.k);
   record_.values().push_back(st.z);
@@ -357,6 +361,16 @@ int AgentNode::Barrier() {
   return 0;
 }
 
+void AgentNode::CountStalenessLocked(std::int64_t k) {
+  for (std::int64_t step : latest_step_) {
+    const std::int64_t stale = step < 0 ? k + 1 : k - step;  // nothing yet: older than Z[0]
+    report_.stale_sum(report_.stale_sum() + stale);
+    report_.stale_max(std::max<std::int64_t>(report_.stale_max(), stale));
+    report_.stale_inputs(report_.stale_inputs() + 1);
+    if (stale == 0) report_.fresh_inputs(report_.fresh_inputs() + 1);
+  }
+}
+
 int AgentNode::RunClock() {
   const std::string warning = node::RaiseClockThreadPriority(options_.rt_priority);
   if (!warning.empty()) std::cerr << name_ << ": " << warning << std::endl;
@@ -369,19 +383,21 @@ int AgentNode::RunClock() {
     if (control_.abort_reason() || HasFault()) return 0;  // Supervise reports it
     const std::int64_t due = start + k * dt_ns;
     node::SleepUntilWallNs(due);
-    std::lock_guard<node::PiMutex> lock(mutex_);
-    if (node::WallNs() - due > dt_ns) report_.late(report_.late() + 1);
-    for (std::int64_t step : latest_step_) {
-      const std::int64_t stale = step < 0 ? k + 1 : k - step;  // nothing yet: older than Z[0]
-      report_.stale_sum(report_.stale_sum() + stale);
-      report_.stale_max(std::max<std::int64_t>(report_.stale_max(), stale));
-      report_.stale_inputs(report_.stale_inputs() + 1);
-      if (stale == 0) report_.fresh_inputs(report_.fresh_inputs() + 1);
+    dsr_msgs::AgentState sample;
+    {
+      std::lock_guard<node::PiMutex> lock(mutex_);
+      if (node::WallNs() - due > dt_ns) report_.late(report_.late() + 1);
+      CountStalenessLocked(k);
+      law_.Step(gathered_.data(), latest_zs_);
+      report_.updates(report_.updates() + 1);
+      RecordStateLocked();
+      sample = state_sample_;
+      last_progress_ = node::Clock::now();
     }
-    law_.Step(gathered_.data(), latest_zs_);
-    report_.updates(report_.updates() + 1);
-    PublishStateLocked();
-    last_progress_ = node::Clock::now();
+    // Written outside the node lock: a write wakes every listener, and the receive threads
+    // storing neighbour states must not wait for that.
+    std::lock_guard<std::mutex> writing(state_writer_mutex_);
+    if (state_writer_) state_writer_->Write(sample);
   }
   if (report_writer_) report_writer_->Write(report_);
   const double late_percent = 100.0 * static_cast<double>(report_.late()) / static_cast<double>(steps_);
@@ -431,7 +447,10 @@ int AgentNode::Supervise() {
       if (!fault_.empty()) {
         // Leave at once: our listeners see this writer go and stop too, in milliseconds
         // instead of a liveliness lease per hop.
-        leaving_state = std::move(state_writer_);
+        {
+          std::lock_guard<std::mutex> writing(state_writer_mutex_);  // the clock may be writing
+          leaving_state = std::move(state_writer_);
+        }
         leaving_record = std::move(record_writer_);
         failure = fault_;
         status = 4;

@@ -38,6 +38,8 @@ class AgentNode {
   std::string DropSummaryLocked() const;  // "" if nothing was dropped
   void AdvanceLocked();
   void PublishStateLocked();
+  void RecordStateLocked();  // state_sample_ from the law, and the record batch
+  void CountStalenessLocked(std::int64_t k);
   void FlushRecordLocked();
   bool BarrierMatched() const;
   std::string StallMessageLocked() const;
@@ -80,6 +82,9 @@ class AgentNode {
   std::int64_t latest_zs_step_ = -1;
   dsr_msgs::AgentReport report_;
   dsr_msgs::AgentState state_sample_;
+  // Held by the real-time clock while it writes outside mutex_, and by whoever replaces
+  // state_writer_ (under mutex_ too): so the writer never goes while being written to.
+  std::mutex state_writer_mutex_;
   dsr_msgs::Record record_;
   std::string problem_;  // first bad-input report, kept for the log
   std::string fault_;    // first lost peer: the run stops with it
