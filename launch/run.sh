@@ -120,8 +120,15 @@ cleanup() {
       sleep 0.1
     done
     for p in "${alive[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-    # Segments of processes that had to be killed; fastdds only removes unlocked ones.
-    command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
+  fi
+  # What killed processes left in /dev/shm: entries that appeared during the run and that no
+  # live process maps or holds open (a run beside this one keeps its own). A clean run left none.
+  if [ -n "${shm_before+x}" ] && [ "$status" != 0 ]; then
+    comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) | while read -r entry; do
+      grep -qs "/dev/shm/$entry" /proc/[0-9]*/maps && continue
+      ls -l /proc/[0-9]*/fd 2>/dev/null | grep -q "/dev/shm/$entry" && continue
+      rm -f "/dev/shm/$entry"
+    done
   fi
   exit "$status"
 }
@@ -129,6 +136,7 @@ trap cleanup EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM
 
+shm_before=$(ls /dev/shm | sort)
 launch_time=$(date +%s.%N)
 # The source first: it is the run's discovery server.
 "$source_bin" "${common[@]}" >"$dir/source.log" 2>&1 &
