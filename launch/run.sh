@@ -121,14 +121,9 @@ cleanup() {
     done
     for p in "${alive[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
   fi
-  # What killed processes left in /dev/shm: entries that appeared during the run and that no
-  # live process maps or holds open (a run beside this one keeps its own). A clean run left none.
+  # What killed processes left in /dev/shm (a clean run leaves nothing; a run beside keeps its own).
   if [ -n "${shm_before+x}" ] && [ "$status" != 0 ]; then
-    comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) | while read -r entry; do
-      grep -qs "/dev/shm/$entry" /proc/[0-9]*/maps && continue
-      ls -l /proc/[0-9]*/fd 2>/dev/null | grep -q "/dev/shm/$entry" && continue
-      rm -f "/dev/shm/$entry"
-    done
+    "$root/launch/shm-left-behind.sh" <<<"$shm_before" | while read -r entry; do rm -f "/dev/shm/$entry"; done
   fi
   exit "$status"
 }

@@ -31,10 +31,6 @@ done
 if command -v gnuplot >/dev/null; then
   [ -s "$work/$name-cmp-compare.png" ] || { echo "launch_test: compare.png missing" >&2; exit 1; }
 fi
-# New entries that no live process maps or holds open: what this run left (other jobs' live
-# segments are theirs).
-left=$(comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) | while read -r e; do
-  grep -qs "/dev/shm/$e" /proc/[0-9]*/maps || ls -l /proc/[0-9]*/fd 2>/dev/null | grep -q "/dev/shm/$e" || echo "$e"
-done)
+left=$("$root/launch/shm-left-behind.sh" <<<"$shm_before")
 [ -z "$left" ] || { echo "$(basename "$0"): /dev/shm entries left: $left" >&2; exit 1; }
 echo "launch_test: ok"

@@ -30,10 +30,6 @@ done
 [ "$agents" = 25 ] || fail "$agents agent logs, expected 25"
 grep -q "Server Addresses:   UDPv4:\[10.77.0.1\]" "$work/$name/host-1/discovery-server.log" ||
   fail "the discovery server did not run on host 1"
-# New entries that no live process maps or holds open: what this run left (other jobs' live
-# segments are theirs).
-left=$(comm -13 <(echo "$shm_before") <(ls /dev/shm | sort) | while read -r e; do
-  grep -qs "/dev/shm/$e" /proc/[0-9]*/maps || ls -l /proc/[0-9]*/fd 2>/dev/null | grep -q "/dev/shm/$e" || echo "$e"
-done)
+left=$("$root/launch/shm-left-behind.sh" <<<"$shm_before")
 [ -z "$left" ] || { echo "$(basename "$0"): /dev/shm entries left: $left" >&2; exit 1; }
 echo "multihost_test: ok"
