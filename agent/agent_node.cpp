@@ -17,7 +17,6 @@ std::vector<int> NeighbourIds(const AgentRow& row) {
 }
 
 constexpr size_t kRecordBatch = 64;  // values per Record sample (the IDL bound)
-constexpr std::int64_t kLeavingStep = -1;  // a state sample with this step: "I am leaving"
 constexpr auto kRepublishAfter = std::chrono::milliseconds(20);
 
 }  // namespace
@@ -101,10 +100,13 @@ const char* const kDropWhat[kDropReasons] = {"a conflicting value", "a step too 
 const char* const kDropCounted[kDropReasons] = {"conflicting", "too far ahead", "not finite",
                                                 "unexpected sender", "of another run",
                                                 "naming another agent than its topic"};
+// Who sent a sample, for messages only: built on the rare paths that report, never per sample.
+std::string PeerLabel(int sender) { return sender == 0 ? "the source" : "agent " + std::to_string(sender); }
 }  // namespace
 
-bool AgentNode::NoteOffer(StepInbox::Offer offer, const std::string& sender, std::int64_t step) {
+bool AgentNode::NoteOffer(StepInbox::Offer offer, int sender_id, std::int64_t step) {
   using Offer = StepInbox::Offer;
+  int reason = kDropReasons;
   switch (offer) {
     case Offer::kStored:
       return true;
@@ -113,18 +115,19 @@ bool AgentNode::NoteOffer(StepInbox::Offer offer, const std::string& sender, std
       ++ignored_;  // republished or late: normal, and harmless
       return true;
     case Offer::kConflict:
-      NoteDropLocked(kConflict, sender, step);
+      reason = kConflict;
       break;
     case Offer::kTooFarAhead:
-      NoteDropLocked(kTooFarAhead, sender, step);
+      reason = kTooFarAhead;
       break;
     case Offer::kNotFinite:
-      NoteDropLocked(kNotFinite, sender, step);
+      reason = kNotFinite;
       break;
     case Offer::kUnknownSender:
-      NoteDropLocked(kUnknownSender, sender, step);
+      reason = kUnknownSender;
       break;
   }
+  NoteDropLocked(reason, PeerLabel(sender_id), step);
   return false;
 }
 
@@ -198,24 +201,23 @@ void AgentNode::LostLocked(const std::string& who, const std::string& how) {
 
 void AgentNode::OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s) {
   std::lock_guard<node::PiMutex> lock(mutex_);
-  const std::string topic = "state/" + std::to_string(topic_agent);
   if (s.run_id() != participant_.run_hash()) {  // a run on the same domain, or garbage
-    NoteDropLocked(kOtherRun, topic, s.step());
+    NoteDropLocked(kOtherRun, "state/" + std::to_string(topic_agent), s.step());
     return;
   }
   if (static_cast<int>(s.agent()) != topic_agent) {  // only agent J writes state/J
-    NoteDropLocked(kWrongTopic, "agent " + std::to_string(s.agent()) + " on " + topic, s.step());
+    NoteDropLocked(kWrongTopic, "agent " + std::to_string(s.agent()) + " on state/" + std::to_string(topic_agent),
+                   s.step());
     return;
   }
-  if (s.step() == kLeavingStep) {  // a neighbour stopping after a fault says so before it goes
+  if (s.step() == node::kLeavingStep) {  // a neighbour stopping after a fault says so before it goes
     LostLocked("agent " + std::to_string(s.agent()), "left the run");
     participant_.signal().Notify();
     return;
   }
-  const std::string sender = "agent " + std::to_string(topic_agent);
   if (options_.realtime) {  // keep the newest state of each neighbour
-    if (!std::isfinite(s.z())) return NoteDropLocked(kNotFinite, sender, s.step());
-    if (s.step() > steps_) return NoteDropLocked(kTooFarAhead, sender, s.step());
+    if (!std::isfinite(s.z())) return NoteDropLocked(kNotFinite, PeerLabel(topic_agent), s.step());
+    if (s.step() > steps_) return NoteDropLocked(kTooFarAhead, PeerLabel(topic_agent), s.step());
     NoteHeardLocked(topic_agent);
     const auto& in = law_.row().in;
     for (size_t m = 0; m < in.size(); ++m)
@@ -225,7 +227,7 @@ void AgentNode::OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s)
       }
     return;
   }
-  if (NoteOffer(neighbours_.Put(topic_agent, s.step(), s.z(), s.z_prev()), sender, s.step()))
+  if (NoteOffer(neighbours_.Put(topic_agent, s.step(), s.z(), s.z_prev()), topic_agent, s.step()))
     NoteHeardLocked(topic_agent);  // a bad sample is no sign of life
   AdvanceLocked();
 }
@@ -233,7 +235,7 @@ void AgentNode::OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s)
 void AgentNode::OnSource(const dsr_msgs::SourceValue& s) {
   std::lock_guard<node::PiMutex> lock(mutex_);
   if (s.run_id() != participant_.run_hash()) return NoteDropLocked(kOtherRun, "source", s.step());
-  if (s.step() == kLeavingStep) {
+  if (s.step() == node::kLeavingStep) {
     LostLocked("the source", "left the run");
     participant_.signal().Notify();
     return;
@@ -248,7 +250,7 @@ void AgentNode::OnSource(const dsr_msgs::SourceValue& s) {
     }
     return;
   }
-  if (NoteOffer(source_.Put(0, s.step(), s.zs()), "the source", s.step())) NoteHeardLocked(0);
+  if (NoteOffer(source_.Put(0, s.step(), s.zs()), 0, s.step())) NoteHeardLocked(0);
   AdvanceLocked();
 }
 
@@ -395,9 +397,9 @@ int AgentNode::RunClock() {
       last_progress_ = node::Clock::now();
     }
     // Written outside the node lock: a write wakes every listener, and the receive threads
-    // storing neighbour states must not wait for that.
-    std::lock_guard<std::mutex> writing(state_writer_mutex_);
-    if (state_writer_) state_writer_->Write(sample);
+    // storing neighbour states must not wait for that. Safe: only Supervise, which runs on this
+    // thread after the clock loop, ever replaces state_writer_.
+    state_writer_->Write(sample);
   }
   if (report_writer_) report_writer_->Write(report_);
   const double late_percent = 100.0 * static_cast<double>(report_.late()) / static_cast<double>(steps_);
@@ -447,10 +449,7 @@ int AgentNode::Supervise() {
       if (!fault_.empty()) {
         // Leave at once: our listeners see this writer go and stop too, in milliseconds
         // instead of a liveliness lease per hop.
-        {
-          std::lock_guard<std::mutex> writing(state_writer_mutex_);  // the clock may be writing
-          leaving_state = std::move(state_writer_);
-        }
+        leaving_state = std::move(state_writer_);
         leaving_record = std::move(record_writer_);
         failure = fault_;
         status = 4;
@@ -479,12 +478,12 @@ int AgentNode::Supervise() {
         // Tell our listeners before we go: the discovery server that would tell them of a
         // deleted writer may be the very process that died.
         dsr_msgs::AgentState leaving = state_sample_;
-        leaving.step(kLeavingStep);
+        leaving.step(node::kLeavingStep);
         leaving_state->Write(leaving);
       }
       if (leaving_record) {  // and the monitor, for the same reason
         dsr_msgs::Record last = record_;
-        last.first_step(kLeavingStep);
+        last.first_step(node::kLeavingStep);
         last.values().clear();
         leaving_record->Write(last);
       }

@@ -33,7 +33,8 @@ class AgentNode {
   void OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s);
   void OnSource(const dsr_msgs::SourceValue& s);
   /// Counts what the inbox refused; true if the sample was good (stored, or a harmless repeat).
-  bool NoteOffer(StepInbox::Offer offer, const std::string& sender, std::int64_t step);
+  /// Counts a refused offer from `sender_id` (0: the source); true if the sample was good.
+  bool NoteOffer(StepInbox::Offer offer, int sender_id, std::int64_t step);
   void NoteDropLocked(int reason, const std::string& sender, std::int64_t step);
   std::string DropSummaryLocked() const;  // "" if nothing was dropped
   void AdvanceLocked();
@@ -82,9 +83,6 @@ class AgentNode {
   std::int64_t latest_zs_step_ = -1;
   dsr_msgs::AgentReport report_;
   dsr_msgs::AgentState state_sample_;
-  // Held by the real-time clock while it writes outside mutex_, and by whoever replaces
-  // state_writer_ (under mutex_ too): so the writer never goes while being written to.
-  std::mutex state_writer_mutex_;
   dsr_msgs::Record record_;
   std::string problem_;  // first bad-input report, kept for the log
   std::string fault_;    // first lost peer: the run stops with it

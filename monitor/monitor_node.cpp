@@ -57,10 +57,16 @@ MonitorNode::~MonitorNode() {
 }
 
 void MonitorNode::Beat(bool leaving) {
+  std::int64_t through;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    beat_.complete_through(CompleteThroughLocked());
+    through = CompleteThroughLocked();
   }
+  Beat(leaving, through);
+}
+
+void MonitorNode::Beat(bool leaving, std::int64_t complete_through) {
+  beat_.complete_through(complete_through);
   beat_.leaving(leaving);
   beat_writer_->Write(beat_);
 }
@@ -401,9 +407,7 @@ int MonitorNode::Run() {
         WriteIncompleteLocked(failure);
         // A monitor that joined mid-run was never part of the run: it goes alone, unless required.
         if (joining && !options_.require_monitor) {
-          beat_.leaving(true);
-          beat_.complete_through(CompleteThroughLocked());
-          beat_writer_->Write(beat_);
+          Beat(true, CompleteThroughLocked());
           return 3;
         }
         control_.Send(dsr_msgs::ABORT, CompleteThroughLocked(), failure);

@@ -40,6 +40,7 @@ class MonitorNode {
   /// The first step recorded for every column (0 unless joined mid-run); -1 until each has one.
   std::int64_t CompleteFromLocked() const;
   void Beat(bool leaving);  // the heartbeat agents and the source watch
+  void Beat(bool leaving, std::int64_t complete_through);
   /// The record of steps from..through (every column recorded) as CSV rows.
   void WriteRowsLocked(std::int64_t from, std::int64_t through) const;
   std::string LaggardLocked() const;

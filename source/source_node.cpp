@@ -62,7 +62,7 @@ bool SourceNode::BarrierMatched() const {
   if (writer_->matched() < static_cast<int>(pinned_.size())) return false;
   // A peer can be READY (its reader matched our writer) before our writer has matched its
   // reader: GO sent then would not reach it.
-  if (control_.ReadersMatched() < scenario_.graph.size() + (options_.expect_monitor ? 1 : 0)) return false;
+  if (control_.ReadersMatched() < expected_peers_) return false;
   if (record_writer_ && record_writer_->matched() < 1) return false;
   if (monitor_ && !monitor_->Matched()) return false;
   for (const auto& reader : pinned_readers_)
@@ -133,9 +133,9 @@ bool SourceNode::HasFault() {
 void SourceNode::OnPinnedState(int topic_agent, const dsr_msgs::AgentState& s) {
   // Only this run's samples of the topic's own agent, for a step of the run, move the source.
   if (s.run_id() != participant_.run_hash() || static_cast<int>(s.agent()) != topic_agent) return;
-  if (s.step() != -1 && (s.step() < 0 || s.step() > scenario_.steps)) return;
+  if (s.step() != node::kLeavingStep && (s.step() < 0 || s.step() > scenario_.steps)) return;
   std::lock_guard<node::PiMutex> lock(mutex_);
-  if (s.step() == -1) {  // a pinned agent leaving after a fault
+  if (s.step() == node::kLeavingStep) {  // a pinned agent leaving after a fault
     PinnedLostLocked(static_cast<int>(s.agent()), "left the run");
     participant_.signal().Notify();
     return;
@@ -211,8 +211,7 @@ int SourceNode::Run() {
   if (const auto reason = control_.abort_reason()) {
     // Before the start, some peers may not have matched our control writer yet: give them a
     // moment, so the ABORT reaches them instead of leaving them to their barrier's timeout.
-    const int expected = scenario_.graph.size() + (options_.expect_monitor ? 1 : 0);
-    signal.WaitUntil([&] { return node::StopRequested() || control_.ReadersMatched() >= expected; },
+    signal.WaitUntil([&] { return node::StopRequested() || control_.ReadersMatched() >= expected_peers_; },
                      options_.timeout);
     return Abort(*reason);
   }
@@ -255,7 +254,8 @@ int SourceNode::Run() {
   while (true) {
     if (node::StopRequested()) return 128 + node::StopSignal();
     if (const auto reason = control_.abort_reason()) return Abort(*reason);
-    if (PeersWithout(&dds::RunControl::PeerStatus::finished).empty()) break;
+    const auto unfinished = PeersWithout(&dds::RunControl::PeerStatus::finished);
+    if (unfinished.empty()) break;
     {
       std::unique_lock<node::PiMutex> lock(mutex_);
       WatchMonitorLocked();
@@ -268,7 +268,7 @@ int SourceNode::Run() {
         lock.unlock();
         if (leaving) {  // tell the pinned agents before going (see AgentNode::Supervise)
           dsr_msgs::SourceValue last = sample_;
-          last.step(-1);
+          last.step(node::kLeavingStep);
           leaving->Write(last);
         }
         leaving.reset();
@@ -276,7 +276,6 @@ int SourceNode::Run() {
         return Abort(fault, 4);
       }
       const auto now = node::Clock::now();
-      const auto unfinished = PeersWithout(&dds::RunControl::PeerStatus::finished);
       if (unfinished == std::vector<std::string>{"monitor"} && EndWithoutMonitorLocked(now)) break;
       // A live pinned agent sends at least every 20 ms (a step or a republish).
       for (size_t i = 0; i < pinned_.size(); ++i)
@@ -297,8 +296,7 @@ int SourceNode::Run() {
                   std::to_string(*std::min_element(pinned_progress_.begin(), pinned_progress_.end())) +
                   " for " + std::to_string(2 * duration_cast<seconds>(options_.timeout).count()) + " s";
       else if (published_ >= scenario_.steps && now - last_progress_ > options_.timeout * 4)
-        failure = "not finished after the last step: " +
-                  Join(PeersWithout(&dds::RunControl::PeerStatus::finished));
+        failure = "not finished after the last step: " + Join(unfinished);
       if (!failure.empty()) {
         lock.unlock();  // Abort waits for acknowledgments: never under this lock
         return Abort(failure);

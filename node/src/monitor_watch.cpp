@@ -31,15 +31,13 @@ void MonitorWatch::Start() {
 
 void MonitorWatch::OnBeat(const dsr_msgs::MonitorBeat& beat) {
   if (beat.run_id() != participant_.run_hash()) return;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (beat.leaving()) {
-      left_ = "left the run";
-    } else {
-      heard_ = true;
-      last_beat_ = Clock::now();
-    }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!beat.leaving()) {  // the supervising loops poll every 10-20 ms: no wake-up per beat
+    heard_ = true;
+    last_beat_ = Clock::now();
+    return;
   }
+  left_ = "left the run";
   participant_.signal().Notify();
 }
 

@@ -13,6 +13,11 @@
 
 namespace dsr::node {
 
+/// The step of a "leaving" sample: a process stopping after a fault sends one on each of its
+/// streams (state, source value, record) before it goes, because the discovery server that
+/// would announce its deleted writers may be the process that died.
+constexpr std::int64_t kLeavingStep = -1;
+
 /// Options of a distributed run, beyond the scenario.
 struct NodeOptions {
   dds::DdsOptions dds;
