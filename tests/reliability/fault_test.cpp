@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <iostream>
 #include <regex>
 #include <string>
 #include <vector>
@@ -70,7 +71,8 @@ TEST_F(Fault, AKilledAgentIsNamedAndEveryProcessStopsSoonWithTheCompleteStepsKep
     last_exit_s = std::max(last_exit_s, std::chrono::duration<double>(c.ended_at - killed_at).count());
     messages += ReadFile(c.log);
   }
-  // The real figure (about 1.2 s) goes to the README; the bar here is generous for a busy CI.
+  // The real figure goes to the README (printed here); the bar is generous for a busy CI.
+  std::cout << "measured: every process ended " << last_exit_s << " s after agent 5 was killed\n";
   EXPECT_LT(last_exit_s, 6.0) << "the network took too long to stop";
   EXPECT_NE(messages.find("agent 5 lost"), std::string::npos) << messages;
   const std::string json = ReadFile(Path("run.json"));
@@ -95,6 +97,7 @@ TEST_F(Fault, AKilledSourceIsNamedByItsPinnedAgentAndEveryProcessStopsSoon) {
     last_exit_s = std::max(last_exit_s, std::chrono::duration<double>(c.ended_at - killed_at).count());
   }
   // Without the source (also the discovery server) the stop travels by "leaving" samples.
+  std::cout << "measured: every process ended " << last_exit_s << " s after the source was killed\n";
   EXPECT_LT(last_exit_s, 6.0);
   EXPECT_NE(ReadFile(Path("run.json")).find("\"complete\": false"), std::string::npos);
 }
