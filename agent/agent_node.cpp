@@ -22,7 +22,7 @@ constexpr auto kRepublishAfter = std::chrono::milliseconds(20);
 }  // namespace
 
 AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& options,
-                     node::Clock::time_point created)
+                     node::Clock::time_point created, bool resume)
     : name_("agent " + std::to_string(id)),
       id_(id),
       created_(created),
@@ -31,12 +31,14 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
       options_(options),
       pinned_(scenario.graph.row(id).source_weight != 0.0),
       listeners_(static_cast<int>(scenario.graph.Listeners(id).size()) + (pinned_ ? 1 : 0)),
+      resuming_(resume),
+      window_(LockstepWindow(scenario.graph, id)),
       participant_(dds::WithParticipantId(options.dds, id), "dsr-agent-" + std::to_string(id)),
       control_(participant_, dds::Role::kAgent, static_cast<std::uint32_t>(id),
                node::RunFingerprint(scenario, options), false),
       law_(scenario.graph.row(id), scenario.gains,
            scenario.graph.initial()[static_cast<size_t>(id - 1)]),
-      neighbours_(NeighbourIds(scenario.graph.row(id)), 0, LockstepWindow(scenario.graph, id), scenario.steps),
+      neighbours_(NeighbourIds(scenario.graph.row(id)), 0, window_, scenario.steps),
       source_({0}, 0, StepInbox::kUnbounded, scenario.steps),
       gathered_(scenario.graph.row(id).in.size(), 0.0),
       latest_step_(scenario.graph.row(id).in.size(), -1) {
@@ -48,14 +50,28 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
         participant_, "record", dds::RecordWriterQos());
     monitor_ = std::make_unique<node::MonitorWatch>(participant_, options.stream.liveliness_s);
   }
-  for (const InLink& link : row.in)
+  for (size_t m = 0; m < row.in.size(); ++m)
     neighbour_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
-        participant_, "state/" + std::to_string(link.from), dds::StreamReaderQos(options.stream),
-        [this, from = link.from](const dsr_msgs::AgentState& s) { OnNeighbourState(from, s); },
-        [this, from = link.from](int remaining) {
+        participant_, "state/" + std::to_string(row.in[m].from), dds::StreamReaderQos(options.stream),
+        [this, from = row.in[m].from, m](const dsr_msgs::AgentState& s) { OnNeighbourState(from, m, s); },
+        [this, from = row.in[m].from](int remaining) {
           // Another writer on its topic going (a refused duplicate, a probe) is no loss.
-          if (remaining == 0) OnLeft("agent " + std::to_string(from));
+          if (remaining > 0) return;
+          {
+            std::lock_guard<node::PiMutex> lock(mutex_);
+            LostAgentLocked(from, "left the run");
+          }
+          participant_.signal().Notify();
         }));
+  if (options.wait_on_fault)
+    custody_.assign(row.in.size(), StateCustody(id, 256));  // a record batch and more
+  if (resume) {
+    for (int listener : scenario.graph.Listeners(id)) holders_.push_back(listener);
+    if (pinned_) holders_.push_back(0);
+    custody_reader_ = std::make_unique<dds::Reader<dsr_msgs::CustodyPubSubType>>(
+        participant_, "custody", dds::ControlReaderQos(), [this](const dsr_msgs::Custody& c) { OnCustody(c); });
+    control_.ResumeAs();
+  }
   if (pinned_)
     source_reader_ = std::make_unique<dds::Reader<dsr_msgs::SourceValuePubSubType>>(
         participant_, "source", dds::StreamReaderQos(options.stream),
@@ -78,6 +94,7 @@ AgentNode::~AgentNode() {
   // The readers' callbacks use the state below: stop them before it goes.
   neighbour_readers_.clear();
   source_reader_.reset();
+  custody_reader_.reset();
   monitor_.reset();
 }
 
@@ -160,13 +177,12 @@ void AgentNode::NoteHeardLocked(int sender) {
   if (sender == 0 && pinned_) last_heard_.back() = node::Clock::now();
 }
 
-std::string AgentNode::SilentPeerLocked(node::Clock::time_point now) const {
+std::optional<size_t> AgentNode::SilentPeerLocked(node::Clock::time_point now) const {
   const auto limit = std::chrono::duration<double>(options_.stream.liveliness_s);
   const auto& in = law_.row().in;
   for (size_t m = 0; m < last_heard_.size(); ++m)
-    if (now - last_heard_[m] > limit)
-      return m < in.size() ? "agent " + std::to_string(in[m].from) : std::string("the source");
-  return "";
+    if (now - last_heard_[m] > limit && (m == in.size() || !lost_agents_.count(in[m].from))) return m;
+  return std::nullopt;
 }
 
 void AgentNode::WatchMonitorLocked() {
@@ -193,13 +209,20 @@ void AgentNode::OnLeft(const std::string& who) {
   participant_.signal().Notify();
 }
 
+void AgentNode::LostAgentLocked(int agent, const std::string& how) {
+  if (!options_.wait_on_fault) return LostLocked("agent " + std::to_string(agent), how);
+  if (law_.state().k >= steps_ || !lost_agents_.insert(agent).second) return;
+  pause_requests_.emplace_back(agent, name_ + ": agent " + std::to_string(agent) + " " + how + " at step " +
+                                          std::to_string(law_.state().k));
+}
+
 void AgentNode::LostLocked(const std::string& who, const std::string& how) {
   // Leaving is normal once this agent has finished: the source ends the run when all have.
   if (!fault_.empty() || law_.state().k >= steps_) return;
   fault_ = name_ + ": " + who + " " + how + " at step " + std::to_string(law_.state().k);
 }
 
-void AgentNode::OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s) {
+void AgentNode::OnNeighbourState(int topic_agent, size_t lane, const dsr_msgs::AgentState& s) {
   std::lock_guard<node::PiMutex> lock(mutex_);
   if (s.run_id() != participant_.run_hash()) {  // a run on the same domain, or garbage
     NoteDropLocked(kOtherRun, "state/" + std::to_string(topic_agent), s.step());
@@ -215,6 +238,7 @@ void AgentNode::OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s)
     participant_.signal().Notify();
     return;
   }
+  if (resuming_ && !resume_point_) return;  // --resume: the step to start from is not known yet
   if (options_.realtime) {  // keep the newest state of each neighbour
     if (!std::isfinite(s.z())) return NoteDropLocked(kNotFinite, PeerLabel(topic_agent), s.step());
     if (s.step() > steps_) return NoteDropLocked(kTooFarAhead, PeerLabel(topic_agent), s.step());
@@ -227,8 +251,10 @@ void AgentNode::OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s)
       }
     return;
   }
-  if (NoteOffer(neighbours_.Put(topic_agent, s.step(), s.z(), s.z_prev()), topic_agent, s.step()))
+  if (NoteOffer(neighbours_.Put(topic_agent, s.step(), s.z(), s.z_prev()), topic_agent, s.step())) {
     NoteHeardLocked(topic_agent);  // a bad sample is no sign of life
+    if (!custody_.empty() && std::isfinite(s.v_prev())) custody_[lane].Hold(s.step(), s.z(), s.z_prev(), s.v_prev());
+  }
   AdvanceLocked();
 }
 
@@ -250,6 +276,7 @@ void AgentNode::OnSource(const dsr_msgs::SourceValue& s) {
     }
     return;
   }
+  if (resuming_ && !resume_point_) return;  // --resume: the step to start from is not known yet
   if (NoteOffer(source_.Put(0, s.step(), s.zs()), 0, s.step())) NoteHeardLocked(0);
   AdvanceLocked();
 }
@@ -307,34 +334,37 @@ int AgentNode::Fail(const std::string& message, int status) {
   return status;
 }
 
+int AgentNode::ReportBarrierMissed() {
+  std::string missing;
+  if (state_writer_->matched() < listeners_)
+    missing += " " + std::to_string(listeners_ - state_writer_->matched()) + " state reader(s);";
+  if (record_writer_ && record_writer_->matched() < 1) missing += " the monitor;";
+  if (monitor_ && !monitor_->Matched()) missing += " the monitor's heartbeat;";
+  if (!control_.Matched()) missing += " the source's control topics;";
+  for (size_t m = 0; m < neighbour_readers_.size(); ++m)
+    if (neighbour_readers_[m]->matched() < 1) missing += " agent " + std::to_string(law_.row().in[m].from) + ";";
+  if (source_reader_ && source_reader_->matched() < 1) missing += " the source;";
+  std::cerr << name_ << ": start barrier not reached: missing" << missing << " (knows "
+            << participant_.participants_known() << " other participants)" << std::endl;
+  return 3;
+}
+
 int AgentNode::Barrier() {
   std::cout << name_ << ": DDS entities created " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   auto& signal = participant_.signal();
   if (!signal.WaitUntil([&] { return BarrierMatched() || control_.abort_reason() || node::StopRequested(); },
-                        options_.ready_timeout)) {
-    std::string missing;
-    if (state_writer_->matched() < listeners_)
-      missing += " " + std::to_string(listeners_ - state_writer_->matched()) + " state reader(s);";
-    if (record_writer_ && record_writer_->matched() < 1) missing += " the monitor;";
-    if (monitor_ && !monitor_->Matched()) missing += " the monitor's heartbeat;";
-    if (!control_.Matched()) missing += " the source's control topics;";
-    for (size_t m = 0; m < neighbour_readers_.size(); ++m)
-      if (neighbour_readers_[m]->matched() < 1)
-        missing += " agent " + std::to_string(law_.row().in[m].from) + ";";
-    if (source_reader_ && source_reader_->matched() < 1) missing += " the source;";
-    std::cerr << name_ << ": start barrier not reached: missing" << missing << " (knows "
-              << participant_.participants_known() << " other participants)" << std::endl;
-    return 3;
-  }
+                        options_.ready_timeout))
+    return ReportBarrierMissed();
   if (node::StopRequested()) return 128 + node::StopSignal();
   if (const auto reason = control_.abort_reason()) {
     std::cerr << name_ << ": run aborted: " << *reason << std::endl;
     return 3;
   }
-  control_.Send(dsr_msgs::READY);
   std::cout << name_ << ": endpoints matched " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
+  if (resuming_) return ResumeBarrier();
+  control_.Send(dsr_msgs::READY);
   if (!signal.WaitUntil(
           [&] { return control_.go() || control_.abort_reason() || control_.refused() || node::StopRequested(); },
           options_.ready_timeout)) {
@@ -361,6 +391,165 @@ int AgentNode::Barrier() {
   PublishStateLocked();  // Z[0]
   AdvanceLocked();
   return 0;
+}
+
+namespace {
+// The pause of the run that waits for `agent`, if any.
+std::optional<dds::RunControl::Pause> PauseFor(const dds::RunControl& control, int agent) {
+  for (const auto& pause : control.pauses())
+    if (static_cast<int>(pause.agent) == agent) return pause;
+  return std::nullopt;
+}
+}  // namespace
+
+int AgentNode::ResumeBarrier() {
+  auto& signal = participant_.signal();
+  if (holders_.empty()) {
+    std::cerr << name_ << ": cannot resume: no process listens to agent " << id_
+              << ", so none holds its state" << std::endl;
+    return 2;
+  }
+  // The run must be paused for this agent, and every listener must have said what it holds.
+  std::optional<dds::RunControl::Pause> pause;
+  signal.WaitUntil(  // what it found is judged below
+      [&] {
+        if (node::StopRequested() || control_.abort_reason()) return true;
+        pause = PauseFor(control_, id_);
+        std::lock_guard<node::PiMutex> lock(mutex_);
+        return pause && CustodyCompleteLocked(pause->number);
+      },
+      options_.ready_timeout);
+  if (node::StopRequested()) return 128 + node::StopSignal();
+  if (const auto reason = control_.abort_reason()) {
+    std::cerr << name_ << ": run aborted: " << *reason << std::endl;
+    return 3;
+  }
+  const std::string waited = FormatShort(std::chrono::duration<double>(options_.ready_timeout).count()) + " s";
+  if (!pause) {
+    std::cerr << name_ << ": cannot resume: run " << participant_.run_id() << " is not paused for agent " << id_
+              << " after " << waited << " (its processes need --on-fault wait, and the loss must be detected first)"
+              << std::endl;
+    return 2;
+  }
+  {
+    std::lock_guard<node::PiMutex> lock(mutex_);
+    std::string missing;
+    for (int holder : holders_)
+      if (!custody_received_.count(holder) || custody_received_.at(holder).pause() != pause->number)
+        missing += (missing.empty() ? "" : ", ") + PeerLabel(holder);
+    if (!missing.empty()) {
+      std::cerr << name_ << ": cannot resume: no state of agent " << id_ << " from " << missing << " after "
+                << waited << std::endl;
+      return 3;
+    }
+    if (const std::string why = AdoptCustodyLocked(pause->number); !why.empty()) {
+      std::cerr << name_ << ": cannot resume: " << why << std::endl;
+      return 3;
+    }
+  }
+  control_.Send(dsr_msgs::READY);
+  if (!signal.WaitUntil(
+          [&] { return control_.resumed() || control_.abort_reason() || control_.refused() || node::StopRequested(); },
+          options_.ready_timeout)) {
+    std::cerr << name_ << ": no RESUME from the source after " << waited << std::endl;
+    return 3;
+  }
+  if (node::StopRequested()) return 128 + node::StopSignal();
+  if (const auto refused = control_.refused()) {
+    std::cerr << name_ << ": refusing to run: " << *refused << std::endl;
+    return 2;
+  }
+  if (const auto reason = control_.abort_reason()) {
+    std::cerr << name_ << ": run aborted: " << *reason << std::endl;
+    return 3;
+  }
+  if (monitor_) monitor_->Start();
+  std::lock_guard<node::PiMutex> lock(mutex_);
+  std::cout << name_ << ": resumed at step " << law_.state().k << " (pause " << pause->number << "), "
+            << FormatShort(node::SecondsSince(created_)) << " s after start" << std::endl;
+  started_ = true;
+  last_progress_ = node::Clock::now();
+  last_heard_.assign(law_.row().in.size() + (pinned_ ? 1 : 0), last_progress_);
+  PublishResumedLocked();
+  AdvanceLocked();
+  return 0;
+}
+
+void AgentNode::OnCustody(const dsr_msgs::Custody& c) {
+  if (c.run_id() != participant_.run_hash() || static_cast<int>(c.agent()) != id_) return;
+  const int holder = static_cast<int>(c.holder());
+  if (std::find(holders_.begin(), holders_.end(), holder) == holders_.end()) return;
+  {
+    std::lock_guard<node::PiMutex> lock(mutex_);
+    auto held = custody_received_.find(holder);
+    if (held == custody_received_.end() || c.pause() >= held->second.pause()) custody_received_[holder] = c;
+  }
+  participant_.signal().Notify();
+}
+
+bool AgentNode::CustodyCompleteLocked(std::uint32_t pause) const {
+  for (int holder : holders_) {
+    const auto held = custody_received_.find(holder);
+    if (held == custody_received_.end() || held->second.pause() != pause) return false;
+  }
+  return true;
+}
+
+std::string AgentNode::AdoptCustodyLocked(std::uint32_t pause) {
+  std::vector<HeldState> held;
+  for (int holder : holders_) {
+    const dsr_msgs::Custody& c = custody_received_.at(holder);
+    HeldState h;
+    h.holder = holder;
+    h.any = c.held();
+    h.state = DsrState{c.step(), c.z(), c.z_prev(), c.v_prev()};
+    h.first = c.first();
+    h.values.assign(c.values().begin(), c.values().end());
+    const bool finite = std::isfinite(h.state.z) && std::isfinite(h.state.z_prev) && std::isfinite(h.state.v_prev) &&
+                        std::all_of(h.values.begin(), h.values.end(), [](double v) { return std::isfinite(v); });
+    if (h.any && (!finite || h.state.k < 0 || h.state.k > steps_ || h.values.empty() ||
+                  h.first + static_cast<std::int64_t>(h.values.size()) - 1 != h.state.k))
+      return PeerLabel(holder) + " sent a malformed state of agent " + std::to_string(id_) + " (pause " +
+             std::to_string(pause) + ")";
+    held.push_back(std::move(h));
+  }
+  std::string error;
+  auto point = ChooseResumePoint(held, error);
+  if (!point) return "the listeners of agent " + std::to_string(id_) + " disagree: " + error;
+  if (point->state.k >= 0) {
+    law_ = DsrAgentLaw(law_.row(), law_.gains(), point->state);
+    neighbours_ = StepInbox(NeighbourIds(law_.row()), point->state.k, window_, steps_);
+    source_ = StepInbox({0}, point->state.k, StepInbox::kUnbounded, steps_);
+    std::cout << name_ << ": resuming from step " << point->state.k << " as " << PeerLabel(point->from_holder)
+              << " holds it (Z[" << point->first << ".." << point->state.k << "] for the record), "
+              << FormatShort(node::SecondsSince(created_)) << " s after start" << std::endl;
+  } else {
+    std::cout << name_ << ": resuming from step 0: no listener holds a state of it" << std::endl;
+  }
+  resume_point_ = std::move(point);
+  return "";
+}
+
+void AgentNode::PublishResumedLocked() {
+  if (!resume_point_ || resume_point_->state.k < 0) return PublishStateLocked();  // Z[0], as at GO
+  const DsrState& st = law_.state();
+  state_sample_.step(st.k);
+  state_sample_.z(st.z);
+  state_sample_.z_prev(st.z_prev);
+  state_sample_.v_prev(st.v_prev);
+  state_writer_->Write(state_sample_);
+  if (!record_writer_) return;
+  // The monitor lost the batch that died with the process: send what the listeners kept. It
+  // takes the steps it lacks and checks the others against what it has.
+  const std::vector<double>& values = resume_point_->values;
+  for (size_t begin = 0; begin < values.size(); begin += kRecordBatch) {
+    const size_t end = std::min(values.size(), begin + kRecordBatch);
+    record_.first_step(resume_point_->first + static_cast<std::int64_t>(begin));
+    record_.values().assign(values.begin() + static_cast<std::ptrdiff_t>(begin),
+                            values.begin() + static_cast<std::ptrdiff_t>(end));
+    record_writer_->Write(record_);
+  }
+  record_.values().clear();
 }
 
 void AgentNode::CountStalenessLocked(std::int64_t k) {
@@ -433,6 +622,7 @@ int AgentNode::Supervise() {
       return 3;
     }
     if (control_.shutdown()) break;
+    FollowPauses();
     // Decide under the lock, act after it: deleting an entity or waiting for acknowledgments
     // waits for DDS threads whose callbacks take this lock.
     std::string failure;
@@ -443,8 +633,13 @@ int AgentNode::Supervise() {
       std::lock_guard<node::PiMutex> lock(mutex_);
       const auto now = node::Clock::now();
       const bool done = law_.state().k >= steps_;
-      if (const std::string silent = SilentPeerLocked(now); !silent.empty())
-        LostLocked(silent, "lost (silent for " + FormatShort(options_.stream.liveliness_s) + " s)");
+      if (const auto silent = SilentPeerLocked(now)) {
+        const std::string how = "lost (silent for " + FormatShort(options_.stream.liveliness_s) + " s)";
+        if (*silent < law_.row().in.size())
+          LostAgentLocked(law_.row().in[*silent].from, how);
+        else
+          LostLocked("the source", how);
+      }
       WatchMonitorLocked();
       if (!fault_.empty()) {
         // Leave at once: our listeners see this writer go and stop too, in milliseconds
@@ -453,9 +648,12 @@ int AgentNode::Supervise() {
         leaving_record = std::move(record_writer_);
         failure = fault_;
         status = 4;
-      } else if (!done && now - last_progress_ > options_.timeout) {
+      } else if (!paused_.empty() && now - paused_since_ > options_.wait_timeout + 2 * options_.timeout) {
+        failure = name_ + ": paused for " + FormatShort(duration<double>(now - paused_since_).count()) +
+                  " s with neither RESUME nor ABORT from the source";
+      } else if (paused_.empty() && !done && now - last_progress_ > options_.timeout) {
         failure = StallMessageLocked();
-      } else if (done && now - last_progress_ > options_.timeout + options_.timeout) {
+      } else if (paused_.empty() && done && now - last_progress_ > options_.timeout + options_.timeout) {
         failure = name_ + ": finished step " + std::to_string(steps_) + " but no SHUTDOWN from the source";
       } else {
         if (done && !finished_sent) {
@@ -495,6 +693,72 @@ int AgentNode::Supervise() {
                      milliseconds(20));
   }
   return 0;
+}
+
+void AgentNode::FollowPauses() {
+  if (!options_.wait_on_fault) return;
+  std::vector<std::pair<int, std::string>> requests;
+  {
+    std::lock_guard<node::PiMutex> lock(mutex_);
+    requests.swap(pause_requests_);
+  }
+  for (const auto& [agent, text] : requests) {
+    std::cout << text << "; asking the run to wait for it (--on-fault wait)" << std::endl;
+    control_.SendPause(static_cast<std::uint32_t>(agent), 0, text);
+  }
+  const auto pauses = control_.pauses();
+  std::vector<dds::RunControl::Pause> to_hold;
+  {
+    std::lock_guard<node::PiMutex> lock(mutex_);
+    const auto now = node::Clock::now();
+    const std::int64_t k = law_.state().k;
+    bool resumed = false;
+    for (auto followed = paused_.begin(); followed != paused_.end();) {
+      const bool still = std::any_of(pauses.begin(), pauses.end(),
+                                     [&](const auto& p) { return p.agent == followed->first; });
+      if (still) {
+        ++followed;
+        continue;
+      }
+      std::cout << name_ << ": agent " << followed->first << " resumed; going on from step " << k << std::endl;
+      lost_agents_.erase(static_cast<int>(followed->first));
+      followed = paused_.erase(followed);
+      resumed = true;
+    }
+    if (resumed) {  // every wait starts afresh
+      last_progress_ = now;
+      std::fill(last_heard_.begin(), last_heard_.end(), now);
+    }
+    for (const auto& pause : pauses) {
+      auto followed = paused_.find(pause.agent);
+      if (followed != paused_.end() && followed->second.number == pause.number) continue;
+      if (paused_.empty()) paused_since_ = now;
+      paused_[pause.agent] = pause;
+      std::cout << name_ << ": paused at step " << k << ": " << pause.text << "; waiting up to "
+                << FormatShort(std::chrono::duration<double>(options_.wait_timeout).count())
+                << " s for `dsr-agent --id " << pause.agent << " --resume`" << std::endl;
+      to_hold.push_back(pause);
+    }
+  }
+  for (const auto& pause : to_hold) PublishCustody(pause);
+}
+
+void AgentNode::PublishCustody(const dds::RunControl::Pause& pause) {
+  const auto& in = law_.row().in;
+  const auto lane = std::find_if(in.begin(), in.end(), [&](const InLink& l) { return l.from == static_cast<int>(pause.agent); });
+  if (lane == in.end() || custody_.empty()) return;  // not a listener of the lost agent
+  dsr_msgs::Custody c;
+  {
+    std::lock_guard<node::PiMutex> lock(mutex_);
+    const HeldState held = custody_[static_cast<size_t>(lane - in.begin())].Held();
+    c = node::CustodySample(participant_.run_hash(), pause.number, pause.agent, held);
+  }
+  // Created at the first pause, outside the lock (creating an entity waits for DDS threads):
+  // a run without faults never pays for it. Transient-local: the resumed agent comes later.
+  if (!custody_writer_)
+    custody_writer_ = std::make_unique<dds::Writer<dsr_msgs::CustodyPubSubType>>(participant_, "custody",
+                                                                                  dds::ControlWriterQos());
+  custody_writer_->Write(c);
 }
 
 bool AgentNode::HasFault() {

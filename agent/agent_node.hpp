@@ -2,11 +2,16 @@
 // One agent of the network as its own process: it publishes its state, listens to exactly its
 // in-neighbours (and the source when B_i != 0), and steps the core DSR law in lockstep.
 #include <array>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "dsr/core/custody.hpp"
 #include "dsr/core/dsr_law.hpp"
 #include "dsr/core/inbox.hpp"
 #include "dsr/core/scenario.hpp"
@@ -18,9 +23,10 @@ namespace dsr {
 
 class AgentNode {
  public:
-  /// `created` is when the process started, for the start-up timings in its log.
+  /// `created` is when the process started, for the start-up timings in its log. `resume`:
+  /// take the place of this agent, lost in a run paused for it (--on-fault wait).
   AgentNode(const Scenario& scenario, int id, const node::NodeOptions& options,
-            node::Clock::time_point created);
+            node::Clock::time_point created, bool resume = false);
   ~AgentNode();
   /// Barrier, lockstep to the last step, then waits for the coordinator's shutdown.
   /// Returns the process exit status.
@@ -28,9 +34,23 @@ class AgentNode {
 
  private:
   int Barrier();                 // 0 once GO came, else the exit status
+  int ReportBarrierMissed();
+  /// dsr-agent --resume, after the endpoints matched: the state the listeners hold, READY, and
+  /// the RESUME that names this process. 0, or the exit status.
+  int ResumeBarrier();
+  bool CustodyCompleteLocked(std::uint32_t pause) const;
+  /// The newest state the listeners agree on, adopted; "" or why not.
+  std::string AdoptCustodyLocked(std::uint32_t pause);
+  void PublishResumedLocked();  // the adopted state, and the record the monitor lost with it
+  void OnCustody(const dsr_msgs::Custody& c);
+  /// --on-fault wait: follows the pauses the source announces (messages, custody, timers).
+  void FollowPauses();
+  void PublishCustody(const dds::RunControl::Pause& pause);
+  /// A lost in-neighbour: stops the run, or (--on-fault wait) asks the source to pause it.
+  void LostAgentLocked(int agent, const std::string& how);
   int RunClock();                // real-time mode: one update every dt on this agent's clock
   int Supervise();               // until SHUTDOWN: finish, republish, detect stalls
-  void OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s);
+  void OnNeighbourState(int topic_agent, size_t lane, const dsr_msgs::AgentState& s);
   void OnSource(const dsr_msgs::SourceValue& s);
   /// Counts what the inbox refused; true if the sample was good (stored, or a harmless repeat).
   /// Counts a refused offer from `sender_id` (0: the source); true if the sample was good.
@@ -50,7 +70,9 @@ class AgentNode {
   void LostLocked(const std::string& who, const std::string& how);
   bool HasFault();
   void NoteHeardLocked(int sender);  // 0: the source
-  std::string SilentPeerLocked(node::Clock::time_point now) const;  // "" if all were heard
+  /// The first in-neighbour (row order; in.size() is the source) silent too long and not already
+  /// lost in a pause, if any.
+  std::optional<size_t> SilentPeerLocked(node::Clock::time_point now) const;
   void WatchMonitorLocked();  // says when the monitor goes or comes; a fault if required
 
   const std::string name_;
@@ -61,6 +83,9 @@ class AgentNode {
   const node::NodeOptions options_;
   const bool pinned_;
   const int listeners_;
+  const bool resuming_;
+  const std::int64_t window_;   // of the neighbour inbox
+  std::vector<int> holders_;    // --resume: who holds this agent's state (0: the source)
 
   dds::Participant participant_;
   dds::RunControl control_;
@@ -70,6 +95,8 @@ class AgentNode {
   std::unique_ptr<dds::Reader<dsr_msgs::SourceValuePubSubType>> source_reader_;
   std::unique_ptr<dds::Writer<dsr_msgs::AgentReportPubSubType>> report_writer_;
   std::unique_ptr<node::MonitorWatch> monitor_;  // none with --no-monitor
+  std::unique_ptr<dds::Writer<dsr_msgs::CustodyPubSubType>> custody_writer_;  // from the first pause
+  std::unique_ptr<dds::Reader<dsr_msgs::CustodyPubSubType>> custody_reader_;  // --resume
 
   node::PiMutex mutex_{options_.realtime};  // everything below: the receive threads step the law
   bool started_ = false;
@@ -90,6 +117,14 @@ class AgentNode {
   long long ignored_ = 0;               // repeats and past steps: normal traffic
   node::Clock::time_point last_progress_;
   std::vector<node::Clock::time_point> last_heard_;  // in-neighbours (row order), then the source
+  // --on-fault wait.
+  std::vector<StateCustody> custody_;    // what this agent holds of each in-neighbour (row order)
+  std::set<int> lost_agents_;            // in-neighbours lost, waited for
+  std::vector<std::pair<int, std::string>> pause_requests_;  // to send to the source
+  std::map<std::uint32_t, dds::RunControl::Pause> paused_;   // the pauses followed, by agent
+  node::Clock::time_point paused_since_;
+  std::map<int, dsr_msgs::Custody> custody_received_;  // --resume: by holder, the latest pause's
+  std::optional<ResumePoint> resume_point_;
 };
 
 }  // namespace dsr

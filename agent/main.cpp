@@ -11,7 +11,11 @@ int main(int argc, char** argv) {
   const auto started = dsr::node::Clock::now();
   return dsr::cli::RunMain("dsr-agent", [&] {
     dsr::cli::CommandLine cli("dsr-agent", "one agent of a distributed DSR consensus network");
-    cli.own().add_options()("id", dsr::cli::po::value<int>(), "this agent's id, 1-based as in the graph file");
+    cli.own().add_options()
+      ("id", dsr::cli::po::value<int>(), "this agent's id, 1-based as in the graph file")
+      ("resume", dsr::cli::po::bool_switch(),
+          "take the place of this agent, lost in a run paused for it (--on-fault wait): continue from "
+          "the state its listeners hold");
     if (!cli.Parse(argc, argv)) return 0;
     if (!cli.has("id")) throw std::invalid_argument("--id is required (1..n)");
     const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
@@ -25,7 +29,10 @@ int main(int argc, char** argv) {
     const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
     dsr::node::ApplyCpuAffinity(options.cpu_affinity,
         dsr::PartitionAgents(scenario.graph, static_cast<int>(cpus))[static_cast<size_t>(id - 1)]);
-    dsr::AgentNode agent(scenario, id, options, started);
+    const bool resume = cli.get<bool>("resume");
+    if (resume && !options.wait_on_fault)
+      throw std::invalid_argument("--resume: needs --on-fault wait, like every process of the run it rejoins");
+    dsr::AgentNode agent(scenario, id, options, started, resume);
     return agent.Run();
   });
 }

@@ -142,6 +142,12 @@ for i in $(seq 1 "$n"); do
 done
 pids+=("$source_pid")
 echo "run.sh: $n agents, the source and the monitor; run id $name; output in $dir"
+waiting=0
+case " ${pass[*]} " in *" --on-fault wait "*|*" --on-fault=wait "*) waiting=1 ;; esac
+if [ "$waiting" = 1 ]; then
+  echo "run.sh: --on-fault wait: a lost agent I pauses the run; to resume it, run (in $PWD):"
+  echo "  $(printf '%q ' "$agent" --id I --resume "${common[@]}")"
+fi
 set +e
 # In the background and waited for, so a signal to this script runs the cleanup at once.
 "$monitor" "${common[@]}" --launch-time "$launch_time" --csv "$dir/trajectory.csv" \
@@ -156,8 +162,13 @@ for i in "${!pids[@]}"; do
   wait "${pids[$i]}"
   s=$?
   if [ "$s" != 0 ]; then
-    failed=1
     who="agent $((i + 1))"; [ "$i" = "$n" ] && who="source"
+    if [ "$waiting" = 1 ] && [ "$s" = 137 ] && [ "$i" != "$n" ] && [ "$monitor_status" = 0 ]; then
+      # Killed, and the run finished all the same: a process started with --resume took its place.
+      echo "run.sh: $who was killed (SIGKILL); the run resumed it and finished" >&2
+      continue
+    fi
+    failed=1
     echo "run.sh: $who exited with status $s: $(tail -n 1 "$dir/$( [ "$i" = "$n" ] && echo source || echo "agent-$((i + 1))").log")" >&2
   fi
 done

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <sstream>
 
@@ -34,8 +35,9 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
       [this, writers = scenario.graph.size() + 1](int remaining) {
         if (remaining >= writers) return;  // a refused duplicate's writer went
         std::lock_guard<std::mutex> lock(mutex_);
-        // A writer leaving before its record is complete: the process died or gave up.
-        if (problem_.empty() && go_seen_ && CompleteThroughLocked() < scenario_.steps)
+        // A writer leaving before its record is complete: the process died or gave up. With
+        // --on-fault wait the run may pause for it instead; if it stops, an ABORT says so.
+        if (!options_.wait_on_fault && problem_.empty() && go_seen_ && CompleteThroughLocked() < scenario_.steps)
           problem_ = "monitor: a process left the run before the end (record complete through step " +
                      std::to_string(CompleteThroughLocked()) + ")";
         participant_.signal().Notify();
@@ -141,25 +143,56 @@ void MonitorNode::OnRecord(const dsr_msgs::Record& r) {
     first_step_[column] = r.first_step();
     next = r.first_step();
   }
-  if (r.first_step() < next) {
+  const std::int64_t last = r.first_step() + static_cast<std::int64_t>(r.values().size()) - 1;
+  if (last < next) {
     ++duplicates_;
     return;
   }
-  const std::int64_t last = r.first_step() + static_cast<std::int64_t>(r.values().size()) - 1;
   if (r.first_step() > next || last > scenario_.steps) {
     if (problem_.empty())
       problem_ = "monitor: lost the record of " + who + " for steps " + std::to_string(next) + ".." +
                  std::to_string(r.first_step() - 1);
     return;
   }
-  for (size_t m = 0; m < r.values().size(); ++m) {
-    const auto k = static_cast<size_t>(r.first_step()) + m;
-    if (column == 0)
-      trajectory_.zs[k] = r.values()[m];
-    else
-      trajectory_.z[k][column - 1] = r.values()[m];
+  auto value = [&](std::int64_t k) -> double& {
+    return column == 0 ? trajectory_.zs[static_cast<size_t>(k)]
+                       : trajectory_.z[static_cast<size_t>(k)][column - 1];
+  };
+  // A resumed agent sends again the steps before the ones that died with its predecessor: the
+  // ones held already must be the same bits, or the resumed run is not the same run.
+  for (std::int64_t k = r.first_step(); k < next; ++k) {
+    const double again = r.values()[static_cast<size_t>(k - r.first_step())];
+    if (std::memcmp(&again, &value(k), sizeof again) != 0) {
+      if (problem_.empty())
+        problem_ = "monitor: " + who + " sent a different value for step " + std::to_string(k) + " than before";
+      return;
+    }
   }
+  for (std::int64_t k = next; k <= last; ++k) value(k) = r.values()[static_cast<size_t>(k - r.first_step())];
   next = last + 1;
+}
+
+void MonitorNode::FollowPausesLocked(const std::vector<dds::RunControl::Pause>& pauses) {
+  const auto now = node::Clock::now();
+  for (auto followed = paused_.begin(); followed != paused_.end();) {
+    if (std::any_of(pauses.begin(), pauses.end(), [&](const auto& p) { return p.agent == followed->first; })) {
+      ++followed;
+      continue;
+    }
+    Say() << (outputs_.quiet || outputs_.json ? "" : "\n") << "monitor: agent " << followed->first
+          << " resumed after " << FormatShort(std::chrono::duration<double>(now - paused_since_).count())
+          << " s; recording on" << std::endl;
+    followed = paused_.erase(followed);
+    last_record_ = now;  // the wait for records starts afresh
+  }
+  for (const auto& pause : pauses) {
+    const auto followed = paused_.find(pause.agent);
+    if (followed != paused_.end() && followed->second == pause.number) continue;
+    if (paused_.empty()) paused_since_ = now;
+    paused_[pause.agent] = pause.number;
+    Say() << (outputs_.quiet || outputs_.json ? "" : "\n") << "monitor: run paused at step "
+          << CompleteThroughLocked() << " (record complete through it): " << pause.text << std::endl;
+  }
 }
 
 std::int64_t MonitorNode::CompleteThroughLocked() const {
@@ -384,9 +417,11 @@ int MonitorNode::Run() {
       return 3;
     }
     Beat(false);
+    const auto pauses = options_.wait_on_fault ? control_.pauses() : std::vector<dds::RunControl::Pause>{};
     bool complete;
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      FollowPausesLocked(pauses);
       if (!said_from_ && CompleteFromLocked() > 0) {
         said_from_ = true;
         Say() << (outputs_.quiet || outputs_.json ? "" : "\n") << "monitor: record complete from step "
@@ -397,7 +432,9 @@ int MonitorNode::Run() {
                  std::all_of(reports_.begin(), reports_.end(), [](const auto& r) { return r.has_value(); });
       if (!problem_.empty())
         failure = problem_;
-      else if (!complete && node::Clock::now() - last_record_ > options_.timeout)
+      else if (!paused_.empty() && node::Clock::now() - paused_since_ > options_.wait_timeout + 2 * options_.timeout)
+        failure = "monitor: paused with neither RESUME nor ABORT from the source";
+      else if (!complete && paused_.empty() && node::Clock::now() - last_record_ > options_.timeout)
         failure = "monitor: no record from " + LaggardLocked() + " for " +
                   std::to_string(duration_cast<seconds>(options_.timeout).count()) + " s";
       else if (!complete && control_.shutdown())

@@ -1,6 +1,7 @@
 #pragma once
 // The monitor process: records every step of every agent and the source, shows a live readout,
 // and writes the same CSV and JSON metrics as dsr-sim.
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -37,6 +38,8 @@ class MonitorNode {
   void OnReport(const dsr_msgs::AgentReport& r);
   std::vector<JsonExtra> RealtimeSummary(const TransitionMetrics& realtime);
   std::int64_t CompleteThroughLocked() const;  // every column recorded for k <= this
+  /// --on-fault wait: says when the run pauses and resumes; a pause holds the record timeout.
+  void FollowPausesLocked(const std::vector<dds::RunControl::Pause>& pauses);
   /// The first step recorded for every column (0 unless joined mid-run); -1 until each has one.
   std::int64_t CompleteFromLocked() const;
   void Beat(bool leaving);  // the heartbeat agents and the source watch
@@ -75,6 +78,8 @@ class MonitorNode {
   node::Clock::time_point go_time_, last_record_;
   std::int64_t last_readout_step_ = 0;
   double readout_rate_ = 0.0;
+  std::map<std::uint32_t, std::uint32_t> paused_;  // lost agents the run waits for: pause number
+  node::Clock::time_point paused_since_;
   node::Clock::time_point last_readout_time_;
 };
 

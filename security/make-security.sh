@@ -158,19 +158,20 @@ pinned=()
 while IFS= read -r line; do
   id="${line%%:*}"
   [[ "$id" =~ ^[0-9]+$ ]] || die "unexpected line from dsr-sim --print-neighbours: '$line'"
-  subscribe="control/down monitor"
+  subscribe="control/down monitor custody"
   for from in ${line#*:}; do
     if [ "$from" = source ]; then subscribe+=" source"; pinned+=("$id"); else subscribe+=" state/$from"; fi
   done
   make_identity "agent-$id"
-  permissions "agent-$id" "state/$id record report control/up" "$subscribe"
+  # custody: what it holds of a lost in-neighbour, and (--resume) what the others hold of it.
+  permissions "agent-$id" "state/$id record report control/up custody" "$subscribe"
 done <<<"$neighbours"
 [ ${#pinned[@]} -gt 0 ] || die "no agent of $graph is pinned to the source"
 
 make_identity source
 source_reads="control/up monitor"
 for id in "${pinned[@]}"; do source_reads+=" state/$id"; done
-permissions source "source record control/down" "$source_reads"
+permissions source "source record control/down custody" "$source_reads"
 
 make_identity monitor
 permissions monitor "control/up monitor" "record report control/down"

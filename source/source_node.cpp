@@ -1,6 +1,7 @@
 #include "source_node.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 
 #include "dsr/core/number_format.hpp"
@@ -48,6 +49,7 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
           }
           participant_.signal().Notify();
         }));
+  if (options.wait_on_fault) custody_.assign(pinned_.size(), StateCustody(0, 256));
   sample_.run_id(participant_.run_hash());
   record_.run_id(participant_.run_hash());
   record_.agent(0);
@@ -85,7 +87,64 @@ std::vector<std::string> SourceNode::PeersWithout(bool dds::RunControl::PeerStat
 void SourceNode::PinnedLostLocked(int id, const std::string& how) {
   // Leaving is normal once the last Zs is out: the run is ending.
   if (!fault_.empty() || published_ >= scenario_.steps) return;
-  fault_ = "agent " + std::to_string(id) + " " + how + " after Zs[" + std::to_string(published_) + "]";
+  const std::string what = "agent " + std::to_string(id) + " " + how + " after Zs[" + std::to_string(published_) + "]";
+  if (options_.wait_on_fault)
+    PauseLocked(static_cast<std::uint32_t>(id), "source: " + what);
+  else
+    fault_ = what;
+}
+
+void SourceNode::PauseLocked(std::uint32_t agent, const std::string& text) {
+  if (!started_ || paused_.count(agent) || !fault_.empty()) return;
+  const Paused pause{++pauses_, node::Clock::now(), text};
+  paused_[agent] = pause;
+  control_.SendPause(agent, pause.number, text);
+  if (std::find(pinned_.begin(), pinned_.end(), static_cast<int>(agent)) != pinned_.end())
+    custody_due_.push_back(agent);  // published by the main loop, outside the lock
+  std::cout << "source: pausing the run (pause " << pause.number << "): " << text << "; waiting up to "
+            << FormatShort(std::chrono::duration<double>(options_.wait_timeout).count())
+            << " s for `dsr-agent --id " << agent << " --resume`" << std::endl;
+}
+
+std::vector<std::uint32_t> SourceNode::FollowFaultsLocked(node::Clock::time_point now) {
+  std::vector<std::uint32_t> to_hold;
+  if (!options_.wait_on_fault) return to_hold;
+  for (const auto& request : control_.TakePauseRequests()) PauseLocked(request.agent, request.text);
+  to_hold.swap(custody_due_);
+  for (const auto& r : control_.TakeReplacements()) {
+    const auto pause = paused_.find(r.agent);
+    if (pause == paused_.end()) continue;
+    control_.SendResume(r.agent, pause->second.number, r.instance);
+    std::cout << "source: agent " << r.agent << " resumed as process " << r.pid << " after "
+              << FormatShort(std::chrono::duration<double>(now - pause->second.since).count())
+              << " s; the run goes on" << std::endl;
+    paused_.erase(pause);
+    agent_replaced_ = true;
+    last_progress_ = now;  // every wait starts afresh
+    std::fill(last_heard_.begin(), last_heard_.end(), now);
+  }
+  for (const auto& [agent, pause] : paused_)
+    if (now - pause.since > options_.wait_timeout && fault_.empty())
+      fault_ = pause.text + "; it did not resume within " +
+               FormatShort(std::chrono::duration<double>(options_.wait_timeout).count()) + " s (--wait-timeout)";
+  return to_hold;
+}
+
+void SourceNode::PublishCustody(std::uint32_t agent) {
+  dsr_msgs::Custody c;
+  {
+    std::lock_guard<node::PiMutex> lock(mutex_);
+    const auto pinned = std::find(pinned_.begin(), pinned_.end(), static_cast<int>(agent));
+    const auto pause = paused_.find(agent);
+    if (pinned == pinned_.end() || pause == paused_.end()) return;  // not ours to hold, or resumed
+    c = node::CustodySample(participant_.run_hash(), pause->second.number, agent,
+                            custody_[static_cast<size_t>(pinned - pinned_.begin())].Held());
+  }
+  // Created at the first pause, outside the lock; transient-local: the resumed agent comes later.
+  if (!custody_writer_)
+    custody_writer_ = std::make_unique<dds::Writer<dsr_msgs::CustodyPubSubType>>(participant_, "custody",
+                                                                                  dds::ControlWriterQos());
+  custody_writer_->Write(c);
 }
 
 void SourceNode::WatchMonitorLocked() {
@@ -146,6 +205,8 @@ void SourceNode::OnPinnedState(int topic_agent, const dsr_msgs::AgentState& s) {
     if (pinned_[i] == static_cast<int>(s.agent())) {
       pinned_progress_[i] = std::max(pinned_progress_[i], s.step());
       if (!last_heard_.empty()) last_heard_[i] = node::Clock::now();  // set up at GO
+      if (!custody_.empty() && std::isfinite(s.z()) && std::isfinite(s.z_prev()) && std::isfinite(s.v_prev()))
+        custody_[i].Hold(s.step(), s.z(), s.z_prev(), s.v_prev());
     }
   PublishAheadLocked();
 }
@@ -259,6 +320,11 @@ int SourceNode::Run() {
     {
       std::unique_lock<node::PiMutex> lock(mutex_);
       WatchMonitorLocked();
+      if (const auto to_hold = FollowFaultsLocked(node::Clock::now()); !to_hold.empty()) {
+        lock.unlock();  // creating the custody writer waits for DDS threads
+        for (std::uint32_t agent : to_hold) PublishCustody(agent);
+        lock.lock();
+      }
       if (!fault_.empty()) {
         const std::string fault = fault_;
         // Leave at once, so the pinned agents see it and stop too; delete after unlocking:
@@ -279,7 +345,8 @@ int SourceNode::Run() {
       if (unfinished == std::vector<std::string>{"monitor"} && EndWithoutMonitorLocked(now)) break;
       // A live pinned agent sends at least every 20 ms (a step or a republish).
       for (size_t i = 0; i < pinned_.size(); ++i)
-        if (now - last_heard_[i] > duration<double>(options_.stream.liveliness_s))
+        if (now - last_heard_[i] > duration<double>(options_.stream.liveliness_s) &&
+            !paused_.count(static_cast<std::uint32_t>(pinned_[i])))
           PinnedLostLocked(pinned_[i], "lost (silent for " + FormatShort(options_.stream.liveliness_s) + " s)");
       // A pinned agent may have lost a value: send the window again.
       if ((!options_.realtime || published_ >= scenario_.steps) && now - last_progress_ > kRepublishAfter &&
@@ -291,7 +358,9 @@ int SourceNode::Run() {
         last_republish = now;
       }
       std::string failure;
-      if (now - last_progress_ > options_.timeout + options_.timeout && published_ < scenario_.steps)
+      if (!paused_.empty()) {
+        // A paused run waits for the resume, bounded by --wait-timeout (FollowFaultsLocked).
+      } else if (now - last_progress_ > options_.timeout + options_.timeout && published_ < scenario_.steps)
         failure = "no progress of the pinned agents past step " +
                   std::to_string(*std::min_element(pinned_progress_.begin(), pinned_progress_.end())) +
                   " for " + std::to_string(2 * duration_cast<seconds>(options_.timeout).count()) + " s";
@@ -312,7 +381,7 @@ int SourceNode::Run() {
   bool monitor_lost;
   {
     std::lock_guard<node::PiMutex> lock(mutex_);
-    monitor_lost = monitor_lost_;
+    monitor_lost = monitor_lost_ || agent_replaced_;  // so is a replaced agent's
   }
   // A SIGKILLed monitor's control reader stays matched (its participant's lease is 20 s) and never
   // acknowledges: then wait only as long as the live processes need.

@@ -2,11 +2,13 @@
 // The source process: publishes Zs[k] step by step with the network, and coordinates the run
 // (start barrier, fingerprints, end, abort).
 #include <atomic>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <vector>
 
+#include "dsr/core/custody.hpp"
 #include "dsr/core/scenario.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/common.hpp"
@@ -30,7 +32,14 @@ class SourceNode {
   std::vector<std::string> PeersWithout(bool dds::RunControl::PeerStatus::*flag) const;
   int Abort(const std::string& message, int status = 3);
   bool HasFault();
-  void PinnedLostLocked(int id, const std::string& how);  // the first lost pinned agent
+  /// A lost pinned agent: the run stops, or (--on-fault wait) pauses for it.
+  void PinnedLostLocked(int id, const std::string& how);
+  /// --on-fault wait: pauses the run for lost agent `agent` (once per loss).
+  void PauseLocked(std::uint32_t agent, const std::string& text);
+  /// --on-fault wait: pause requests, resumed agents, the longest wait. Returns the pinned
+  /// agents whose custody to publish.
+  std::vector<std::uint32_t> FollowFaultsLocked(node::Clock::time_point now);
+  void PublishCustody(std::uint32_t agent);
   void WatchMonitorLocked();  // says when the monitor goes or comes; a fault if required
   /// Only the monitor has not FINISHED: whether to end without it (gone, or late unless required).
   bool EndWithoutMonitorLocked(node::Clock::time_point now);
@@ -47,6 +56,7 @@ class SourceNode {
   std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> record_writer_;
   std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> pinned_readers_;
   std::unique_ptr<node::MonitorWatch> monitor_;  // none with --no-monitor
+  std::unique_ptr<dds::Writer<dsr_msgs::CustodyPubSubType>> custody_writer_;  // from the first pause
 
   node::PiMutex mutex_{options_.realtime};  // shared with the real-time clock thread
   bool started_ = false;
@@ -60,6 +70,17 @@ class SourceNode {
   bool monitor_present_ = true;  // its heartbeat is on (or GO has not been sent)
   bool monitor_lost_ = false;    // a monitor went: its control reader may linger, never acknowledging
   std::optional<node::Clock::time_point> only_monitor_since_;  // every agent FINISHED, not the monitor
+  // --on-fault wait.
+  struct Paused {
+    std::uint32_t number = 0;
+    node::Clock::time_point since;
+    std::string text;
+  };
+  std::vector<StateCustody> custody_;         // what the source holds of each pinned agent
+  std::map<std::uint32_t, Paused> paused_;    // lost agents the run waits for
+  std::uint32_t pauses_ = 0;                  // pauses so far
+  std::vector<std::uint32_t> custody_due_;    // paused pinned agents whose custody to publish
+  bool agent_replaced_ = false;  // the lost process's control reader may linger, never acknowledging
 };
 
 }  // namespace dsr

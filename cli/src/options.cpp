@@ -53,7 +53,13 @@ CommandLine::CommandLine(std::string program, std::string summary)
         "a lost sample is recovered from the next one or a republish)")
     ("timeout", po::value<double>()->default_value(5.0), "longest wait for any one sample [s]")
     ("liveliness", po::value<double>()->default_value(0.8),
-        "a process whose streams are silent this long is reported lost and the run stops [s]")
+        "a process whose streams are silent this long is reported lost [s]")
+    ("on-fault", po::value<std::string>()->default_value("stop"),
+        "an agent lost mid-run: stop (every process ends, non-zero, the record kept up to the fault) "
+        "or wait (lockstep only: the run pauses until `dsr-agent --id I --resume` takes its place, "
+        "then finishes as if nothing happened; a lost source still stops the run)")
+    ("wait-timeout", po::value<double>()->default_value(120.0),
+        "--on-fault wait: longest pause for a lost agent to resume before the run stops [s]")
     ("ready-timeout", po::value<double>()->default_value(30.0),
         "longest wait for the start barrier [s]")
     ("no-monitor", po::bool_switch(), "run without a monitor process")

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <random>
 #include <sstream>
+#include <utility>
 
 #include "dsr/dds/qos.hpp"
 
@@ -90,6 +91,44 @@ void RunControl::Send(dsr_msgs::ControlKind kind, std::int64_t step, const std::
   writer_->Write(c);
 }
 
+void RunControl::SendPause(std::uint32_t agent, std::uint32_t pause, const std::string& text) {
+  dsr_msgs::Control c;
+  Fill(c, dsr_msgs::PAUSE, 0, text, 0);
+  c.subject(agent);
+  c.pause(pause);
+  if (coordinator_) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    replaceable_.insert(PeerName(Role::kAgent, agent));
+  }
+  writer_->Write(c);
+}
+
+void RunControl::SendResume(std::uint32_t agent, std::uint32_t pause, std::uint64_t instance) {
+  dsr_msgs::Control c;
+  Fill(c, dsr_msgs::RESUME, 0, "", 0);
+  c.subject(agent);
+  c.pause(pause);
+  c.instances().push_back(instance);
+  writer_->Write(c);
+}
+
+std::vector<RunControl::Pause> RunControl::pauses() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<Pause> out;
+  for (const auto& [agent, pause] : pauses_) out.push_back(pause);
+  return out;
+}
+
+std::vector<RunControl::Pause> RunControl::TakePauseRequests() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return std::exchange(pause_requests_, {});
+}
+
+std::vector<RunControl::Replacement> RunControl::TakeReplacements() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return std::exchange(replacements_, {});
+}
+
 std::optional<std::string> RunControl::refused() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return refused_;
@@ -101,6 +140,18 @@ bool RunControl::AcceptInstanceLocked(const std::string& sender, const dsr_msgs:
   // After GO, another monitor is one joining to observe (dsr-monitor --join): what it says counts
   // for "monitor" (its FINISHED ends the run's wait for a monitor), and it takes nobody's place.
   if (go_sent_ && peer.instance != 0 && sender == PeerName(Role::kMonitor, 0)) return true;
+  // A paused run waits for a new process of a lost agent (dsr-agent --resume): the first one to
+  // speak takes the place; it counts once it is READY.
+  if (go_sent_ && peer.instance != c.instance() && replaceable_.erase(sender)) {
+    peer = PeerStatus{};
+    peer.instance = c.instance();
+    peer.started_ns = c.started_ns();
+    peer.pid = c.pid();
+    replacing_.insert(sender);
+    std::cerr << PeerName(role_, id_) << ": process " << c.pid() << " takes the place of the lost " << sender
+              << std::endl;
+    return true;
+  }
   if (peer.instance == 0 || peer.instance == c.instance()) {
     peer.instance = c.instance();
     peer.started_ns = c.started_ns();
@@ -189,12 +240,14 @@ void RunControl::Handle(const std::string& sender, const dsr_msgs::Control& c,
   switch (c.kind()) {
     case dsr_msgs::READY:
       peers_[sender].ready = true;
+      if (replacing_.erase(sender)) replacements_.push_back({c.sender_id(), c.instance(), c.pid()});
       break;
     case dsr_msgs::FINISHED:
       peers_[sender].finished = true;
       peers_[sender].finished_step = c.step();
       break;
     case dsr_msgs::GO:
+      if (resuming_.load()) break;  // the run started without this process: RESUME names it
       if (!mine() && !observer_.load()) {
         if (!refused_)
           refused_ = "the run started with another process as " + PeerName(role_, id_) + "; a second " +
@@ -211,6 +264,18 @@ void RunControl::Handle(const std::string& sender, const dsr_msgs::Control& c,
     case dsr_msgs::REFUSE:
       if (mine() && !refused_ && !observer_.load()) refused_ = c.text();
       break;
+    case dsr_msgs::PAUSE:
+      if (coordinator_)
+        pause_requests_.push_back(Pause{c.subject(), c.pause(), c.text().to_string()});
+      else
+        pauses_[c.subject()] = Pause{c.subject(), c.pause(), c.text().to_string()};
+      break;
+    case dsr_msgs::RESUME: {
+      const auto paused = pauses_.find(c.subject());
+      if (paused != pauses_.end() && paused->second.number <= c.pause()) pauses_.erase(paused);
+      if (resuming_.load() && role_ == Role::kAgent && c.subject() == id_ && mine()) resumed_.store(true);
+      break;
+    }
     case dsr_msgs::ABORT:
       break;
   }

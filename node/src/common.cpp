@@ -47,6 +47,22 @@ void UseSecurity(const cli::CommandLine& cli, const std::string& identity, NodeO
   }
 }
 
+// --on-fault wait keeps the network alive beside a SIGKILLed process. A process killed inside
+// one of Fast DDS's shared-memory locks (a data-sharing reader's notification, a shared-memory
+// port) leaves it locked, and Fast DDS 2.9 throws "Interprocess mutex timeout" in the next
+// process that takes it, a second or two later: measured, 2 of 6 resumed runs lost a second
+// agent that way with data sharing, none of many over UDP. UDP on loopback has no such lock.
+void WaitOverUdp(const cli::CommandLine& cli, NodeOptions& o) {
+  if (!cli.defaulted("delivery") && o.stream.data_sharing)
+    throw std::invalid_argument("--delivery data-sharing: not with --on-fault wait (a killed process can leave "
+                                "its shared-memory locks held); use --delivery transport");
+  if (!cli.defaulted("transport") && o.dds.transport != "udp")
+    throw std::invalid_argument("--transport " + o.dds.transport + ": not with --on-fault wait (a killed process "
+                                "can leave its shared-memory locks held); use --transport udp");
+  o.stream.data_sharing = false;
+  o.dds.transport = "udp";
+}
+
 }  // namespace
 
 NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity) {
@@ -65,6 +81,11 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   if (delivery != "data-sharing" && delivery != "transport")
     throw std::invalid_argument("--delivery: expected data-sharing or transport, got '" + delivery + "'");
   o.stream.data_sharing = delivery == "data-sharing";
+  const std::string on_fault = cli.get<std::string>("on-fault");
+  if (on_fault != "stop" && on_fault != "wait")
+    throw std::invalid_argument("--on-fault: expected stop or wait, got '" + on_fault + "'");
+  o.wait_on_fault = on_fault == "wait";
+  if (o.wait_on_fault) WaitOverUdp(cli, o);
   o.dds.secure_dir = cli.get<std::string>("secure");
   if (!o.dds.secure_dir.empty()) UseSecurity(cli, identity, o);
   o.timeout = Seconds(cli, "timeout");
@@ -79,6 +100,9 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   if (mode != "lockstep" && mode != "realtime")
     throw std::invalid_argument("--mode: expected lockstep or realtime, got '" + mode + "'");
   o.realtime = mode == "realtime";
+  if (o.wait_on_fault && o.realtime)
+    throw std::invalid_argument("--on-fault wait: lockstep only (a real-time network does not stop its clocks)");
+  o.wait_timeout = Seconds(cli, "wait-timeout");
   o.rt_priority = cli.get<int>("rt-priority");
   if (o.rt_priority < 0 || o.rt_priority > 99)
     throw std::invalid_argument("--rt-priority: expected 0..99, got " + std::to_string(o.rt_priority));
@@ -86,7 +110,26 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
 }
 
 std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options) {
-  return scenario.Fingerprint() ^ (options.realtime ? 0x9e3779b97f4a7c15ull : 0ull);
+  // Mode and fault policy too: a process that would stop where the others wait breaks the run.
+  return scenario.Fingerprint() ^ (options.realtime ? 0x9e3779b97f4a7c15ull : 0ull) ^
+         (options.wait_on_fault ? 0x5851f42d4c957f2dull : 0ull);
+}
+
+dsr_msgs::Custody CustodySample(std::uint64_t run_hash, std::uint32_t pause, std::uint32_t agent,
+                                const HeldState& held) {
+  dsr_msgs::Custody c;
+  c.run_id(run_hash);
+  c.pause(pause);
+  c.agent(agent);
+  c.holder(static_cast<std::uint32_t>(held.holder));
+  c.held(held.any);
+  c.step(held.state.k);
+  c.z(held.state.z);
+  c.z_prev(held.state.z_prev);
+  c.v_prev(held.state.v_prev);
+  c.first(held.first);
+  c.values().assign(held.values.begin(), held.values.end());
+  return c;
 }
 
 PiMutex::PiMutex(bool inherit) {

@@ -51,3 +51,15 @@ target_compile_definitions(dsr_wire_tests PRIVATE
 add_dependencies(dsr_wire_tests dsr-agent dsr-source dsr-monitor dsr-sim dsr-security-probe)
 gtest_discover_tests(dsr_wire_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS reliability TIMEOUT 120 RESOURCE_LOCK dsr_processes)
+
+# --on-fault wait and dsr-agent --resume: a killed agent resumed, the run bit-identical.
+add_executable(dsr_fault_wait_tests fault_wait_test.cpp)
+target_link_libraries(dsr_fault_wait_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
+target_compile_definitions(dsr_fault_wait_tests PRIVATE
+  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
+  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
+  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
+  DSR_SIM="$<TARGET_FILE:dsr-sim>")
+add_dependencies(dsr_fault_wait_tests dsr-agent dsr-source dsr-monitor dsr-sim)
+gtest_discover_tests(dsr_fault_wait_tests DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS reliability TIMEOUT 300 RESOURCE_LOCK dsr_processes)

@@ -3,6 +3,7 @@
 
 add_executable(dsr_unit_tests
   bad_graphs.cpp
+  custody_test.cpp
   dsr_law_test.cpp
   graph_test.cpp
   inbox_test.cpp

@@ -40,6 +40,7 @@ class DsrAgentLaw {
 
   const DsrState& state() const { return state_; }
   const AgentRow& row() const { return row_; }
+  const DsrGains& gains() const { return gains_; }
 
  private:
   AgentRow row_;

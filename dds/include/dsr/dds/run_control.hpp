@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,11 @@ class RunControl {
   int ReadersMatched() const;
   void Send(dsr_msgs::ControlKind kind, std::int64_t step = 0, const std::string& text = "",
             std::int64_t time_ns = 0);
+  /// --on-fault wait. Up (anyone): agent `agent` is lost, `text` says how. Down (coordinator):
+  /// pause number `pause` waits for agent `agent`; from now on a new process may take its place.
+  void SendPause(std::uint32_t agent, std::uint32_t pause, const std::string& text);
+  /// Down (coordinator): agent `agent` is back as process `instance`; the run goes on.
+  void SendResume(std::uint32_t agent, std::uint32_t pause, std::uint64_t instance);
   /// Waits until what was sent is acknowledged, so it survives this process ending.
   bool Flush(std::chrono::milliseconds timeout) { return writer_->WaitForAcknowledgments(timeout); }
 
@@ -48,6 +54,28 @@ class RunControl {
   /// Set when the coordinator refused this process: another process holds its identity.
   std::optional<std::string> refused() const;
   std::uint64_t instance() const { return instance_; }
+  /// A paused run: what came down and has not been resumed yet (non-coordinators), or what came
+  /// up since the last call (coordinator: TakePauseRequests).
+  struct Pause {
+    std::uint32_t agent = 0;
+    std::uint32_t number = 0;
+    std::string text;
+  };
+  std::vector<Pause> pauses() const;
+  /// dsr-agent --resume: this process takes the place of a lost agent. The GO that started the
+  /// run does not name it: it waits for the RESUME that does.
+  void ResumeAs() { resuming_.store(true); }
+  bool resumed() const { return resumed_.load(); }
+  /// Coordinator: the PAUSE requests that came up since the last call.
+  std::vector<Pause> TakePauseRequests();
+  /// Coordinator: agents whose new process (dsr-agent --resume) has taken the lost one's place
+  /// and is READY, since the last call: (agent id, its instance, its pid).
+  struct Replacement {
+    std::uint32_t agent = 0;
+    std::uint64_t instance = 0;
+    std::uint32_t pid = 0;
+  };
+  std::vector<Replacement> TakeReplacements();
   /// A monitor joining a run under way (--join) observes it: the GO that started the run does not
   /// name it, and that does not make it a second monitor to refuse.
   void JoinAsObserver() { observer_.store(true); }
@@ -89,6 +117,12 @@ class RunControl {
   std::optional<std::string> abort_reason_;
   std::optional<std::string> refused_;
   std::atomic<bool> observer_{false};
+  std::atomic<bool> resuming_{false}, resumed_{false};
+  std::map<std::uint32_t, Pause> pauses_;       // others: paused for these agents
+  std::vector<Pause> pause_requests_;           // coordinator: came up, not yet taken
+  std::set<std::string> replaceable_;           // coordinator: lost agents a new process may replace
+  std::set<std::string> replacing_;             // coordinator: replaced, not yet READY
+  std::vector<Replacement> replacements_;       // coordinator: replaced and READY, not yet taken
   bool go_sent_ = false;  // coordinator: the accepted instances are final
   std::vector<std::uint64_t> refused_instances_;  // coordinator: each refused once
   std::uint64_t coordinator_instance_ = 0;        // others: the source they follow

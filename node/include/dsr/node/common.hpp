@@ -7,9 +7,11 @@
 #include <string>
 
 #include "dsr/cli/options.hpp"
+#include "dsr/core/custody.hpp"
 #include "dsr/core/scenario.hpp"
 #include "dsr/dds/participant.hpp"
 #include "dsr/dds/qos.hpp"
+#include "dsr_messagesPubSubTypes.h"
 
 namespace dsr::node {
 
@@ -27,6 +29,9 @@ struct NodeOptions {
   bool expect_monitor = true;
   /// --require-monitor: the monitor lost stops the run; by default the run goes on without it.
   bool require_monitor = false;
+  /// --on-fault wait: a lost agent pauses the run until a new process resumes it (lockstep).
+  bool wait_on_fault = false;
+  std::chrono::milliseconds wait_timeout{120000};  ///< longest pause for a resume
   std::string cpu_affinity = "none";
   bool realtime = false;  ///< --mode realtime
   int rt_priority = 20;   ///< SCHED_FIFO priority of the clock thread in real-time mode
@@ -57,6 +62,10 @@ std::string RaiseClockThreadPriority(int priority);
 
 /// The fingerprint every process of a run must share: the scenario and the mode.
 std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options);
+
+/// What a listener publishes of lost agent `agent` in pause `pause` (--on-fault wait).
+dsr_msgs::Custody CustodySample(std::uint64_t run_hash, std::uint32_t pause, std::uint32_t agent,
+                                const HeldState& held);
 
 /// Sleeps until `ns` nanoseconds since the epoch (CLOCK_REALTIME, shared by the processes of
 /// a host). Returns at once if that time has passed.

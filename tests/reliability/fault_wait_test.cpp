@@ -1,0 +1,174 @@
+// --on-fault wait: an agent SIGKILLed mid-run pauses the network; `dsr-agent --resume` started
+// again takes its place from the state its listeners hold, and the run ends bit-identical to
+// dsr-sim. Without a resume the pause ends after --wait-timeout, like --on-fault stop.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "dsr/support/processes.hpp"
+
+namespace dsr::test {
+namespace {
+
+using namespace dsr::support;
+namespace fs = std::filesystem;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+constexpr const char* kSteps = "30000";  // long enough to be killed mid-run on a fast machine
+
+class FaultWait : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("dsr-wait-" + std::to_string(getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    shm_before_ = SharedMemoryEntries();
+    common_ = {"--graph", "grid:3x3", "--steps", kSteps, "--domain", std::to_string(1 + getpid() % 200),
+               "--run-id", "wait-" + std::to_string(getpid()), "--on-fault", "wait"};
+  }
+  void TearDown() override {
+    group_.WaitAll(seconds(10));
+    for (const std::string& entry : SharedMemoryLeftBehind(shm_before_)) fs::remove(fs::path("/dev/shm") / entry);
+    EXPECT_EQ(SharedMemoryLeftBehind(shm_before_), std::vector<std::string>{});
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  void Start(const std::vector<std::string>& extra = {}) {
+    common_.insert(common_.end(), extra.begin(), extra.end());
+    SpawnNetwork(group_, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, 9, common_, dir_.string(), true);
+  }
+  std::string Path(const std::string& f) const { return (dir_ / f).string(); }
+  Child& ChildNamed(const std::string& name) {
+    for (Child& c : group_.children())
+      if (c.name == name) return c;
+    throw std::out_of_range(name);
+  }
+  // Kills `victim` once records are flowing; returns when.
+  std::chrono::steady_clock::time_point KillMidRun(const std::string& victim) {
+    EXPECT_TRUE(WaitForText(Path("agent-1.log"), ": GO ", seconds(60))) << ReadFile(Path("agent-1.log"));
+    EXPECT_TRUE(WaitForText(Path("monitor.log"), "within 2%", seconds(30))) << ReadFile(Path("monitor.log"));
+    kill(ChildNamed(victim).pid, SIGKILL);
+    return std::chrono::steady_clock::now();
+  }
+  Child& Resume(int id, const std::string& log, const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> argv{DSR_AGENT, "--id", std::to_string(id), "--resume"};
+    argv.insert(argv.end(), common_.begin(), common_.end());
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return group_.Spawn("resumed agent " + std::to_string(id), argv, Path(log));
+  }
+
+  fs::path dir_;
+  std::vector<std::string> shm_before_, common_;
+  ProcessGroup group_;
+};
+
+double SecondsBetween(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+TEST_F(FaultWait, AKilledAgentResumedFromWhatItsListenersHoldFinishesBitIdentical) {
+  Start();
+  // A --resume for an agent that is alive is refused: the run is not paused for it.
+  Child& early = Resume(3, "early-resume.log", {"--ready-timeout", "2"});
+  const auto killed_at = KillMidRun("agent 5");
+  ASSERT_TRUE(WaitForText(Path("monitor.log"), "monitor: run paused at step", seconds(20))) << ReadFile(Path("monitor.log"));
+  const auto paused_at = std::chrono::steady_clock::now();
+  Resume(5, "resumed-5.log");
+  ASSERT_TRUE(group_.WaitAll(seconds(120))) << "some process had to be killed";
+  const auto ended_at = std::chrono::steady_clock::now();
+
+  EXPECT_EQ(early.status, 2) << ReadFile(early.log);
+  EXPECT_NE(ReadFile(early.log).find("is not paused for agent 3"), std::string::npos) << ReadFile(early.log);
+  for (const Child& c : group_.children()) {
+    if (c.name == "agent 5" || &c == &early) continue;
+    EXPECT_EQ(c.status, 0) << c.name << ": " << ReadFile(c.log);
+  }
+  const std::string source = ReadFile(Path("source.log"));
+  EXPECT_TRUE(std::regex_search(source, std::regex("source: pausing the run \\(pause 1\\): agent [0-9]+: agent 5 lost")))
+      << source;
+  EXPECT_NE(source.find("source: agent 5 resumed as process"), std::string::npos) << source;
+  const std::string resumed = ReadFile(Path("resumed-5.log"));
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(resumed, m, std::regex("agent 5: resumed at step ([0-9]+) \\(pause 1\\), ([0-9.e-]+) s")))
+      << resumed;
+  EXPECT_GT(std::stol(m[1]), 0);
+  const std::string resumed_after = m[2];
+  EXPECT_NE(ReadFile(Path("agent-2.log")).find("agent 5 resumed; going on"), std::string::npos);
+  const std::string json = ReadFile(Path("run.json"));
+  EXPECT_NE(json.find("\"complete\": true"), std::string::npos) << json;
+
+  // The whole trajectory, the steps before the fault, those that died with agent 5's unsent
+  // record batch and those after, bit for bit.
+  ProcessGroup sim;
+  sim.Spawn("dsr-sim", {DSR_SIM, "--graph", "grid:3x3", "--steps", kSteps, "--csv", Path("sim.csv")}, Path("sim.log"));
+  ASSERT_TRUE(sim.WaitAll(seconds(60)));
+  EXPECT_TRUE(ReadFile(Path("run.csv")) == ReadFile(Path("sim.csv"))) << "the resumed run differs from dsr-sim";
+  std::cout << "measured: paused " << SecondsBetween(killed_at, paused_at) << " s after agent 5 was killed; the "
+            << "resumed agent ran again " << resumed_after << " s after its start; the run ended "
+            << SecondsBetween(paused_at, ended_at) << " s after that start\n";
+}
+
+TEST_F(FaultWait, WithoutAResumeThePauseEndsAfterTheWaitTimeoutWithTheStepsKept) {
+  Start({"--wait-timeout", "2"});
+  const auto killed_at = KillMidRun("agent 5");
+  ASSERT_TRUE(group_.WaitAll(seconds(60))) << "some process had to be killed";
+  double last_exit_s = 0;
+  for (const Child& c : group_.children()) {
+    if (c.name == "agent 5") continue;
+    EXPECT_NE(c.status, 0) << c.name << " exited 0 after a fault";
+    last_exit_s = std::max(last_exit_s, SecondsBetween(killed_at, c.ended_at));
+  }
+  std::cout << "measured: every process ended " << last_exit_s << " s after agent 5 was killed (--wait-timeout 2)\n";
+  EXPECT_LT(last_exit_s, 12.0);
+  const std::string source = ReadFile(Path("source.log"));
+  EXPECT_NE(source.find("it did not resume within 2 s (--wait-timeout)"), std::string::npos) << source;
+  const std::string json = ReadFile(Path("run.json"));
+  EXPECT_NE(json.find("\"complete\": false"), std::string::npos) << json;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(json, m, std::regex("\"complete_through\": (-?[0-9]+)"))) << json;
+  const long through = std::stol(m[1]);
+  EXPECT_GE(through, 1);
+  const std::string csv = ReadFile(Path("run.csv"));
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), through + 2) << "header plus rows 0..complete_through";
+}
+
+TEST_F(FaultWait, AKilledSourceStillStopsTheRun) {
+  Start();
+  const auto killed_at = KillMidRun("source");
+  ASSERT_TRUE(group_.WaitAll(seconds(60)));
+  double last_exit_s = 0;
+  for (const Child& c : group_.children()) {
+    if (c.name == "source") continue;
+    EXPECT_NE(c.status, 0) << c.name;
+    last_exit_s = std::max(last_exit_s, SecondsBetween(killed_at, c.ended_at));
+  }
+  std::cout << "measured: every process ended " << last_exit_s << " s after the source was killed\n";
+  EXPECT_LT(last_exit_s, 6.0);
+  EXPECT_NE(ReadFile(Path("agent-9.log")).find("the source lost"), std::string::npos) << ReadFile(Path("agent-9.log"));
+  EXPECT_NE(ReadFile(Path("run.json")).find("\"complete\": false"), std::string::npos);
+}
+
+TEST(FaultWaitOptions, ResumeNeedsWaitAndWaitNeedsLockstep) {
+  ProcessGroup group;
+  const std::string dir = fs::temp_directory_path().string();
+  const std::string log1 = dir + "/dsr-wait-opt1-" + std::to_string(getpid()) + ".log";
+  const std::string log2 = dir + "/dsr-wait-opt2-" + std::to_string(getpid()) + ".log";
+  group.Spawn("resume alone", {DSR_AGENT, "--id", "1", "--resume"}, log1);
+  group.Spawn("realtime wait", {DSR_AGENT, "--id", "1", "--on-fault", "wait", "--mode", "realtime"}, log2);
+  ASSERT_TRUE(group.WaitAll(seconds(30)));
+  EXPECT_EQ(group.at("resume alone").status, 2);
+  EXPECT_NE(ReadFile(log1).find("--resume: needs --on-fault wait"), std::string::npos) << ReadFile(log1);
+  EXPECT_EQ(group.at("realtime wait").status, 2);
+  EXPECT_NE(ReadFile(log2).find("--on-fault wait: lockstep only"), std::string::npos) << ReadFile(log2);
+  fs::remove(log1);
+  fs::remove(log2);
+}
+
+}  // namespace
+}  // namespace dsr::test
