@@ -171,6 +171,9 @@ std::string AgentNode::DropSummaryLocked() const {
 
 void AgentNode::NoteHeardLocked(int sender) {
   if (last_heard_.empty()) return;  // set up at GO
+  // Reported lost, yet here it is (a stall of the whole machine looks like a loss): say so, and
+  // the source ends the pause.
+  if (!lost_agents_.empty() && lost_agents_.count(sender)) heard_again_.insert(sender);
   const auto& in = law_.row().in;
   for (size_t m = 0; m < in.size(); ++m)
     if (in[m].from == sender) last_heard_[m] = node::Clock::now();
@@ -698,13 +701,21 @@ int AgentNode::Supervise() {
 void AgentNode::FollowPauses() {
   if (!options_.wait_on_fault) return;
   std::vector<std::pair<int, std::string>> requests;
+  std::set<int> heard_again;
   {
     std::lock_guard<node::PiMutex> lock(mutex_);
     requests.swap(pause_requests_);
+    for (int agent : heard_again_)
+      if (lost_agents_.count(agent)) heard_again.insert(agent);
+    heard_again_.clear();
   }
   for (const auto& [agent, text] : requests) {
     std::cout << text << "; asking the run to wait for it (--on-fault wait)" << std::endl;
     control_.SendPause(static_cast<std::uint32_t>(agent), 0, text);
+  }
+  for (int agent : heard_again) {
+    std::cout << name_ << ": agent " << agent << " heard again: it was not lost" << std::endl;
+    control_.SendResume(static_cast<std::uint32_t>(agent), 0, 0);
   }
   const auto pauses = control_.pauses();
   std::vector<dds::RunControl::Pause> to_hold;

@@ -120,6 +120,7 @@ class AgentNode {
   // --on-fault wait.
   std::vector<StateCustody> custody_;    // what this agent holds of each in-neighbour (row order)
   std::set<int> lost_agents_;            // in-neighbours lost, waited for
+  std::set<int> heard_again_;            // lost ones heard again: to report, once per loss
   std::vector<std::pair<int, std::string>> pause_requests_;  // to send to the source
   std::map<std::uint32_t, dds::RunControl::Pause> paused_;   // the pauses followed, by agent
   node::Clock::time_point paused_since_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <utility>
 
 #include "dsr/core/number_format.hpp"
 
@@ -111,6 +112,18 @@ std::vector<std::uint32_t> SourceNode::FollowFaultsLocked(node::Clock::time_poin
   if (!options_.wait_on_fault) return to_hold;
   for (const auto& request : control_.TakePauseRequests()) PauseLocked(request.agent, request.text);
   to_hold.swap(custody_due_);
+  auto heard_again = control_.TakeHeardAgain();
+  for (std::uint32_t agent : std::exchange(heard_again_, {})) heard_again.push_back({agent, 0, "the source"});
+  for (const auto& heard : heard_again) {
+    const auto pause = paused_.find(heard.agent);
+    if (pause == paused_.end()) continue;
+    control_.SendResume(heard.agent, pause->second.number, control_.InstanceOf(heard.agent));
+    std::cout << "source: agent " << heard.agent << " was heard again by " << heard.text
+              << ": it was not lost; the run goes on" << std::endl;
+    paused_.erase(pause);
+    last_progress_ = now;
+    std::fill(last_heard_.begin(), last_heard_.end(), now);
+  }
   for (const auto& r : control_.TakeReplacements()) {
     const auto pause = paused_.find(r.agent);
     if (pause == paused_.end()) continue;
@@ -205,6 +218,8 @@ void SourceNode::OnPinnedState(int topic_agent, const dsr_msgs::AgentState& s) {
     if (pinned_[i] == static_cast<int>(s.agent())) {
       pinned_progress_[i] = std::max(pinned_progress_[i], s.step());
       if (!last_heard_.empty()) last_heard_[i] = node::Clock::now();  // set up at GO
+      if (!paused_.empty() && paused_.count(static_cast<std::uint32_t>(pinned_[i])))  // not lost after all
+        heard_again_.push_back(static_cast<std::uint32_t>(pinned_[i]));
       if (!custody_.empty() && std::isfinite(s.z()) && std::isfinite(s.z_prev()) && std::isfinite(s.v_prev()))
         custody_[i].Hold(s.step(), s.z(), s.z_prev(), s.v_prev());
     }

@@ -80,6 +80,7 @@ class SourceNode {
   std::map<std::uint32_t, Paused> paused_;    // lost agents the run waits for
   std::uint32_t pauses_ = 0;                  // pauses so far
   std::vector<std::uint32_t> custody_due_;    // paused pinned agents whose custody to publish
+  std::vector<std::uint32_t> heard_again_;    // paused pinned agents the source heard again
   bool agent_replaced_ = false;  // the lost process's control reader may linger, never acknowledging
 };
 

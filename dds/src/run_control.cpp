@@ -108,8 +108,23 @@ void RunControl::SendResume(std::uint32_t agent, std::uint32_t pause, std::uint6
   Fill(c, dsr_msgs::RESUME, 0, "", 0);
   c.subject(agent);
   c.pause(pause);
-  c.instances().push_back(instance);
+  if (instance != 0) c.instances().push_back(instance);
+  if (coordinator_) {  // the pause is over: nobody may take the agent's place any more
+    std::lock_guard<std::mutex> lock(mutex_);
+    replaceable_.erase(PeerName(Role::kAgent, agent));
+  }
   writer_->Write(c);
+}
+
+std::vector<RunControl::Pause> RunControl::TakeHeardAgain() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return std::exchange(heard_again_, {});
+}
+
+std::uint64_t RunControl::InstanceOf(std::uint32_t agent) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto peer = peers_.find(PeerName(Role::kAgent, agent));
+  return peer == peers_.end() ? 0 : peer->second.instance;
 }
 
 std::vector<RunControl::Pause> RunControl::pauses() const {
@@ -271,6 +286,10 @@ void RunControl::Handle(const std::string& sender, const dsr_msgs::Control& c,
         pauses_[c.subject()] = Pause{c.subject(), c.pause(), c.text().to_string()};
       break;
     case dsr_msgs::RESUME: {
+      if (coordinator_) {
+        heard_again_.push_back(Pause{c.subject(), c.pause(), sender});
+        break;
+      }
       const auto paused = pauses_.find(c.subject());
       if (paused != pauses_.end() && paused->second.number <= c.pause()) pauses_.erase(paused);
       if (resuming_.load() && role_ == Role::kAgent && c.subject() == id_ && mine()) resumed_.store(true);

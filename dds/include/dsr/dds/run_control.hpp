@@ -41,6 +41,7 @@ class RunControl {
   /// pause number `pause` waits for agent `agent`; from now on a new process may take its place.
   void SendPause(std::uint32_t agent, std::uint32_t pause, const std::string& text);
   /// Down (coordinator): agent `agent` is back as process `instance`; the run goes on.
+  /// Up (anyone): agent `agent`, reported lost, was heard again: it was not lost after all.
   void SendResume(std::uint32_t agent, std::uint32_t pause, std::uint64_t instance);
   /// Waits until what was sent is acknowledged, so it survives this process ending.
   bool Flush(std::chrono::milliseconds timeout) { return writer_->WaitForAcknowledgments(timeout); }
@@ -76,6 +77,10 @@ class RunControl {
     std::uint32_t pid = 0;
   };
   std::vector<Replacement> TakeReplacements();
+  /// Coordinator: agents reported heard again (RESUME up) since the last call, with who said so.
+  std::vector<Pause> TakeHeardAgain();
+  /// Coordinator: the process accepted for `agent`, 0 if none.
+  std::uint64_t InstanceOf(std::uint32_t agent) const;
   /// A monitor joining a run under way (--join) observes it: the GO that started the run does not
   /// name it, and that does not make it a second monitor to refuse.
   void JoinAsObserver() { observer_.store(true); }
@@ -123,6 +128,7 @@ class RunControl {
   std::set<std::string> replaceable_;           // coordinator: lost agents a new process may replace
   std::set<std::string> replacing_;             // coordinator: replaced, not yet READY
   std::vector<Replacement> replacements_;       // coordinator: replaced and READY, not yet taken
+  std::vector<Pause> heard_again_;              // coordinator: RESUME up, not yet taken
   bool go_sent_ = false;  // coordinator: the accepted instances are final
   std::vector<std::uint64_t> refused_instances_;  // coordinator: each refused once
   std::uint64_t coordinator_instance_ = 0;        // others: the source they follow
