@@ -200,7 +200,53 @@ void AgentNode::LostLocked(const std::string& who, const std::string& how) {
 }
 
 void AgentNode::OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s) {
-  std::lock_guard<node::PiMutex> lock(mutex_);
+  {
+    std::lock_guard<std::mutex> lock(mail_mutex_);
+    mail_.push_back({topic_agent, s, {}});
+  }
+  DeliverMail();
+}
+
+void AgentNode::OnSource(const dsr_msgs::SourceValue& s) {
+  {
+    std::lock_guard<std::mutex> lock(mail_mutex_);
+    mail_.push_back({0, {}, s});
+  }
+  DeliverMail();
+}
+
+// A receive thread that finds the node lock taken by another receive thread leaves its sample
+// in the mail and returns: the holder delivers it after unlocking. Sleeping on the lock instead
+// cost a futex wait and a wake-up per sample (perf: 12% of an agent's samples in lock waits while
+// another thread wrote its state). Held by any other thread (supervision, start, the clock), the
+// lock is waited for as before, since those threads do not deliver.
+void AgentNode::DeliverMail() {
+  while (true) {
+    std::unique_lock<node::PiMutex> node(mutex_, std::try_to_lock);
+    if (!node.owns_lock()) {
+      if (delivering_.load()) return;  // the holder looks at the mail after unlocking
+      node.lock();
+    }
+    delivering_.store(true);
+    {
+      std::lock_guard<std::mutex> lock(mail_mutex_);
+      mail_taken_.swap(mail_);
+    }
+    for (const Mail& m : mail_taken_) {  // in arrival order: one topic's samples stay in order
+      if (m.from == 0)
+        SourceLocked(m.source);
+      else
+        NeighbourStateLocked(m.from, m.state);
+    }
+    mail_taken_.clear();
+    delivering_.store(false);
+    node.unlock();
+    std::lock_guard<std::mutex> lock(mail_mutex_);
+    if (mail_.empty()) return;
+  }
+}
+
+void AgentNode::NeighbourStateLocked(int topic_agent, const dsr_msgs::AgentState& s) {
   if (s.run_id() != participant_.run_hash()) {  // a run on the same domain, or garbage
     NoteDropLocked(kOtherRun, "state/" + std::to_string(topic_agent), s.step());
     return;
@@ -232,8 +278,7 @@ void AgentNode::OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s)
   AdvanceLocked();
 }
 
-void AgentNode::OnSource(const dsr_msgs::SourceValue& s) {
-  std::lock_guard<node::PiMutex> lock(mutex_);
+void AgentNode::SourceLocked(const dsr_msgs::SourceValue& s) {
   if (s.run_id() != participant_.run_hash()) return NoteDropLocked(kOtherRun, "source", s.step());
   if (s.step() == node::kLeavingStep) {
     LostLocked("the source", "left the run");

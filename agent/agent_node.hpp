@@ -2,6 +2,7 @@
 // One agent of the network as its own process: it publishes its state, listens to exactly its
 // in-neighbours (and the source when B_i != 0), and steps the core DSR law in lockstep.
 #include <array>
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -30,8 +31,12 @@ class AgentNode {
   int Barrier();                 // 0 once GO came, else the exit status
   int RunClock();                // real-time mode: one update every dt on this agent's clock
   int Supervise();               // until SHUTDOWN: finish, republish, detect stalls
+  // On the receive threads: hand the sample over, then deliver the mail if the node is free.
   void OnNeighbourState(int topic_agent, const dsr_msgs::AgentState& s);
   void OnSource(const dsr_msgs::SourceValue& s);
+  void DeliverMail();
+  void NeighbourStateLocked(int topic_agent, const dsr_msgs::AgentState& s);
+  void SourceLocked(const dsr_msgs::SourceValue& s);
   /// Counts what the inbox refused; true if the sample was good (stored, or a harmless repeat).
   /// Counts a refused offer from `sender_id` (0: the source); true if the sample was good.
   bool NoteOffer(StepInbox::Offer offer, int sender_id, std::int64_t step);
@@ -71,6 +76,16 @@ class AgentNode {
   std::unique_ptr<dds::Writer<dsr_msgs::AgentReportPubSubType>> report_writer_;
   std::unique_ptr<node::MonitorWatch> monitor_;  // none with --no-monitor
 
+  // Samples handed over by receive threads that found the node lock taken (see DeliverMail).
+  struct Mail {
+    int from;  // 0: the source
+    dsr_msgs::AgentState state;
+    dsr_msgs::SourceValue source;
+  };
+  std::mutex mail_mutex_;
+  std::vector<Mail> mail_;
+  std::atomic<bool> delivering_{false};  // a receive thread holds mutex_ and will read the mail
+
   node::PiMutex mutex_{options_.realtime};  // everything below: the receive threads step the law
   bool started_ = false;
   DsrAgentLaw law_;
@@ -84,6 +99,7 @@ class AgentNode {
   dsr_msgs::AgentReport report_;
   dsr_msgs::AgentState state_sample_;
   dsr_msgs::Record record_;
+  std::vector<Mail> mail_taken_;  // the mail being delivered
   std::string problem_;  // first bad-input report, kept for the log
   std::string fault_;    // first lost peer: the run stops with it
   std::array<long long, 6> dropped_{};  // by reason (see agent_node.cpp)
