@@ -38,7 +38,10 @@ bool Signal::WaitUntil(const std::function<bool()>& ready, std::chrono::millisec
     // notifies would otherwise deadlock (seen with 102 processes).
     if (ready()) return true;
     std::unique_lock<std::mutex> lock(mutex_);
-    if (!changed_.wait_until(lock, deadline, [&] { return generation_ != seen; })) return ready();
+    if (!changed_.wait_until(lock, deadline, [&] { return generation_ != seen; })) {
+      lock.unlock();  // the last look, unlocked too: evaluated under this lock, it deadlocked a
+      return ready();  // monitor whose record callback was notifying (seen once, hung 18 min)
+    }
   }
 }
 
