@@ -16,6 +16,17 @@ std::vector<int> NeighbourIds(const AgentRow& row) {
   return ids;
 }
 
+// Why a sample was dropped: the inbox's refusals, then what the agent checks before the inbox.
+enum Drop { kConflict, kTooFarAhead, kNotFinite, kUnknownSender, kOtherRun, kWrongTopic, kDropReasons };
+const char* const kDropWhat[kDropReasons] = {"a conflicting value", "a step too far ahead", "a non-finite value",
+                                             "an unexpected sender", "a sample of another run",
+                                             "a sample naming another agent"};
+const char* const kDropCounted[kDropReasons] = {"conflicting", "too far ahead", "not finite",
+                                                "unexpected sender", "of another run",
+                                                "naming another agent than its topic"};
+// Who sent a sample, for messages only: built on the rare paths that report, never per sample.
+std::string PeerLabel(int sender) { return sender == 0 ? "the source" : "agent " + std::to_string(sender); }
+
 constexpr size_t kRecordBatch = 64;  // values per Record sample (the IDL bound)
 constexpr auto kRepublishAfter = std::chrono::milliseconds(20);
 
@@ -33,6 +44,7 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
       listeners_(static_cast<int>(scenario.graph.Listeners(id).size()) + (pinned_ ? 1 : 0)),
       resuming_(resume),
       window_(LockstepWindow(scenario.graph, id)),
+      in_ids_(NeighbourIds(scenario.graph.row(id))),
       participant_(dds::WithParticipantId(options.dds, id), "dsr-agent-" + std::to_string(id)),
       control_(participant_, dds::Role::kAgent, static_cast<std::uint32_t>(id),
                node::RunFingerprint(scenario, options), false),
@@ -43,26 +55,20 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
       gathered_(scenario.graph.row(id).in.size(), 0.0),
       latest_step_(scenario.graph.row(id).in.size(), -1) {
   const AgentRow& row = law_.row();
-  state_writer_ = std::make_unique<dds::Writer<dsr_msgs::AgentStatePubSubType>>(
-      participant_, "state/" + std::to_string(id), dds::StreamWriterQos(options.stream));
+  std::vector<std::string> out_topics{"state/" + std::to_string(id)};
+  if (options.per_receiver) {
+    out_topics.clear();
+    for (int listener : scenario.graph.Listeners(id)) out_topics.push_back("inbox/" + std::to_string(listener));
+    if (pinned_) out_topics.push_back("inbox/source");
+  }
+  state_writer_ = std::make_unique<dds::FanOutWriter<dsr_msgs::AgentStatePubSubType>>(
+      participant_, out_topics, dds::StreamWriterQos(options.stream));
   if (options.expect_monitor) {
     record_writer_ = std::make_unique<dds::Writer<dsr_msgs::RecordPubSubType>>(
         participant_, "record", dds::RecordWriterQos());
     monitor_ = std::make_unique<node::MonitorWatch>(participant_, options.stream.liveliness_s);
   }
-  for (size_t m = 0; m < row.in.size(); ++m)
-    neighbour_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
-        participant_, "state/" + std::to_string(row.in[m].from), dds::StreamReaderQos(options.stream),
-        [this, from = row.in[m].from, m](const dsr_msgs::AgentState& s) { OnNeighbourState(from, m, s); },
-        [this, from = row.in[m].from](int remaining) {
-          // Another writer on its topic going (a refused duplicate, a probe) is no loss.
-          if (remaining > 0) return;
-          {
-            std::lock_guard<node::PiMutex> lock(mutex_);
-            LostAgentLocked(from, "left the run");
-          }
-          participant_.signal().Notify();
-        }));
+  CreateNeighbourReaders(row);
   if (options.wait_on_fault)
     custody_.assign(row.in.size(), StateCustody(id, 256));  // a record batch and more
   if (resume) {
@@ -90,6 +96,39 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
   record_.agent(static_cast<std::uint32_t>(id));
 }
 
+void AgentNode::CreateNeighbourReaders(const AgentRow& row) {
+  if (options_.per_receiver) {
+    // One reader for all in-neighbours: one receive thread takes a step's samples in a burst,
+    // where a reader per neighbour woke one thread per sample. A neighbour leaving is then not
+    // told apart by its writer going: its silence or its "leaving" sample names it.
+    if (!row.in.empty())
+      neighbour_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
+          participant_, "inbox/" + std::to_string(id_), dds::StreamReaderQos(options_.stream),
+          [this](const dsr_msgs::AgentState& s) { OnInbox(s); }));
+    return;
+  }
+  for (size_t m = 0; m < row.in.size(); ++m)
+    neighbour_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
+        participant_, "state/" + std::to_string(row.in[m].from), dds::StreamReaderQos(options_.stream),
+        [this, from = row.in[m].from, m](const dsr_msgs::AgentState& s) { OnNeighbourState(from, m, s); },
+        [this, from = row.in[m].from](int remaining) {
+          // Another writer on its topic going (a refused duplicate, a probe) is no loss.
+          if (remaining > 0) return;
+          {
+            std::lock_guard<node::PiMutex> lock(mutex_);
+            LostAgentLocked(from, "left the run");
+          }
+          participant_.signal().Notify();
+        }));
+}
+
+void AgentNode::OnInbox(const dsr_msgs::AgentState& s) {
+  for (size_t m = 0; m < in_ids_.size(); ++m)
+    if (in_ids_[m] == static_cast<int>(s.agent())) return OnNeighbourState(in_ids_[m], m, s);
+  std::lock_guard<node::PiMutex> lock(mutex_);
+  NoteDropLocked(kUnknownSender, PeerLabel(static_cast<int>(s.agent())) + " on inbox/" + std::to_string(id_), s.step());
+}
+
 AgentNode::~AgentNode() {
   // The readers' callbacks use the state below: stop them before it goes.
   neighbour_readers_.clear();
@@ -103,23 +142,13 @@ bool AgentNode::BarrierMatched() const {
   if (record_writer_ && record_writer_->matched() < 1) return false;
   if (monitor_ && !monitor_->Matched()) return false;
   if (report_writer_ && report_writer_->matched() < 1) return false;
+  // Per receiver, the one reader has a writer per in-neighbour.
+  const int writers_each = options_.per_receiver ? static_cast<int>(law_.row().in.size()) : 1;
   for (const auto& reader : neighbour_readers_)
-    if (reader->matched() < 1) return false;
+    if (reader->matched() < writers_each) return false;
   return !source_reader_ || source_reader_->matched() >= 1;
 }
 
-namespace {
-// Why a sample was dropped: the inbox's refusals, then what the agent checks before the inbox.
-enum Drop { kConflict, kTooFarAhead, kNotFinite, kUnknownSender, kOtherRun, kWrongTopic, kDropReasons };
-const char* const kDropWhat[kDropReasons] = {"a conflicting value", "a step too far ahead", "a non-finite value",
-                                             "an unexpected sender", "a sample of another run",
-                                             "a sample naming another agent"};
-const char* const kDropCounted[kDropReasons] = {"conflicting", "too far ahead", "not finite",
-                                                "unexpected sender", "of another run",
-                                                "naming another agent than its topic"};
-// Who sent a sample, for messages only: built on the rare paths that report, never per sample.
-std::string PeerLabel(int sender) { return sender == 0 ? "the source" : "agent " + std::to_string(sender); }
-}  // namespace
 
 bool AgentNode::NoteOffer(StepInbox::Offer offer, int sender_id, std::int64_t step) {
   using Offer = StepInbox::Offer;
@@ -389,8 +418,14 @@ int AgentNode::ReportBarrierMissed() {
   if (record_writer_ && record_writer_->matched() < 1) missing += " the monitor;";
   if (monitor_ && !monitor_->Matched()) missing += " the monitor's heartbeat;";
   if (!control_.Matched()) missing += " the source's control topics;";
-  for (size_t m = 0; m < neighbour_readers_.size(); ++m)
-    if (neighbour_readers_[m]->matched() < 1) missing += " agent " + std::to_string(law_.row().in[m].from) + ";";
+  if (options_.per_receiver) {
+    if (!neighbour_readers_.empty() && neighbour_readers_[0]->matched() < static_cast<int>(law_.row().in.size()))
+      missing += " " + std::to_string(law_.row().in.size() - static_cast<size_t>(neighbour_readers_[0]->matched())) +
+                 " in-neighbour(s) on inbox/" + std::to_string(id_) + ";";
+  } else {
+    for (size_t m = 0; m < neighbour_readers_.size(); ++m)
+      if (neighbour_readers_[m]->matched() < 1) missing += " agent " + std::to_string(law_.row().in[m].from) + ";";
+  }
   if (source_reader_ && source_reader_->matched() < 1) missing += " the source;";
   std::cerr << name_ << ": start barrier not reached: missing" << missing << " (knows "
             << participant_.participants_known() << " other participants)" << std::endl;
@@ -675,7 +710,7 @@ int AgentNode::Supervise() {
     // waits for DDS threads whose callbacks take this lock.
     std::string failure;
     int status = 3;
-    std::unique_ptr<dds::Writer<dsr_msgs::AgentStatePubSubType>> leaving_state;
+    std::unique_ptr<dds::FanOutWriter<dsr_msgs::AgentStatePubSubType>> leaving_state;
     std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> leaving_record;
     {
       std::lock_guard<node::PiMutex> lock(mutex_);

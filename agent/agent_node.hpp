@@ -54,6 +54,8 @@ class AgentNode {
   // On the receive threads: hand the sample over, then deliver the mail if the node is free.
   // `lane` is the sender's place in the row (what this agent holds of it, --on-fault wait).
   void OnNeighbourState(int topic_agent, size_t lane, const dsr_msgs::AgentState& s);
+  void OnInbox(const dsr_msgs::AgentState& s);  // per receiver: the sender is the sample's agent
+  void CreateNeighbourReaders(const AgentRow& row);
   void OnSource(const dsr_msgs::SourceValue& s);
   void DeliverMail();
   void NeighbourStateLocked(int topic_agent, size_t lane, const dsr_msgs::AgentState& s);
@@ -91,12 +93,14 @@ class AgentNode {
   const int listeners_;
   const bool resuming_;
   const std::int64_t window_;   // of the neighbour inbox
+  const std::vector<int> in_ids_;  // the in-neighbours, row order: read by receive threads unlocked
   std::vector<int> holders_;    // --resume: who holds this agent's state (0: the source)
 
   dds::Participant participant_;
   dds::RunControl control_;
-  std::unique_ptr<dds::Writer<dsr_msgs::AgentStatePubSubType>> state_writer_;
+  std::unique_ptr<dds::FanOutWriter<dsr_msgs::AgentStatePubSubType>> state_writer_;
   std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> record_writer_;
+  // Per sender: one reader per in-neighbour (row order); per receiver: one, on inbox/<id>.
   std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> neighbour_readers_;
   std::unique_ptr<dds::Reader<dsr_msgs::SourceValuePubSubType>> source_reader_;
   std::unique_ptr<dds::Writer<dsr_msgs::AgentReportPubSubType>> report_writer_;

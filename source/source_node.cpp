@@ -38,8 +38,12 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
         participant_, "record", dds::RecordWriterQos());
     monitor_ = std::make_unique<node::MonitorWatch>(participant_, options.stream.liveliness_s);
   }
-  for (int id : pinned_)
+  if (options.per_receiver && !pinned_.empty())  // one reader for all, as the agents (AgentNode)
     pinned_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
+        participant_, "inbox/source", dds::StreamReaderQos(options.stream),
+        [this](const dsr_msgs::AgentState& s) { OnPinnedState(static_cast<int>(s.agent()), s); }));
+  for (int id : pinned_)
+    if (!options.per_receiver) pinned_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
         participant_, "state/" + std::to_string(id), dds::StreamReaderQos(options.stream),
         [this, id](const dsr_msgs::AgentState& s) { OnPinnedState(id, s); },
         [this, id](int remaining) {
@@ -68,8 +72,9 @@ bool SourceNode::BarrierMatched() const {
   if (control_.ReadersMatched() < expected_peers_) return false;
   if (record_writer_ && record_writer_->matched() < 1) return false;
   if (monitor_ && !monitor_->Matched()) return false;
+  const int writers_each = options_.per_receiver ? static_cast<int>(pinned_.size()) : 1;
   for (const auto& reader : pinned_readers_)
-    if (reader->matched() < 1) return false;
+    if (reader->matched() < writers_each) return false;
   return true;
 }
 

@@ -45,6 +45,14 @@ void UseSecurity(const cli::CommandLine& cli, const std::string& identity, NodeO
                                   "use --discovery simple with --secure");
     o.dds.discovery = "simple";
   }
+  if (o.per_receiver) {
+    // Permissions name topics, not senders: on a shared inbox an agent allowed to write it could
+    // write a state under another in-neighbour's id. Its own topic per sender prevents that.
+    if (!cli.defaulted("topics"))
+      throw std::invalid_argument("--topics per-receiver: not with --secure (on a shared inbox DDS Security "
+                                  "cannot tell which in-neighbour wrote a state); use --topics per-sender");
+    o.per_receiver = false;
+  }
 }
 
 // --on-fault wait keeps the network alive beside a SIGKILLed process. A process killed inside
@@ -81,6 +89,10 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   if (delivery != "data-sharing" && delivery != "transport")
     throw std::invalid_argument("--delivery: expected data-sharing or transport, got '" + delivery + "'");
   o.stream.data_sharing = delivery == "data-sharing";
+  const std::string topics = cli.get<std::string>("topics");
+  if (topics != "per-receiver" && topics != "per-sender")
+    throw std::invalid_argument("--topics: expected per-receiver or per-sender, got '" + topics + "'");
+  o.per_receiver = topics == "per-receiver";
   const std::string on_fault = cli.get<std::string>("on-fault");
   if (on_fault != "stop" && on_fault != "wait")
     throw std::invalid_argument("--on-fault: expected stop or wait, got '" + on_fault + "'");
@@ -112,7 +124,7 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
 std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options) {
   // Mode and fault policy too: a process that would stop where the others wait breaks the run.
   return scenario.Fingerprint() ^ (options.realtime ? 0x9e3779b97f4a7c15ull : 0ull) ^
-         (options.wait_on_fault ? 0x5851f42d4c957f2dull : 0ull);
+         (options.wait_on_fault ? 0x5851f42d4c957f2dull : 0ull) ^ (options.per_receiver ? 0xd1b54a32d192ed03ull : 0ull);
 }
 
 dsr_msgs::Custody CustodySample(std::uint64_t run_hash, std::uint32_t pause, std::uint32_t agent,

@@ -9,6 +9,7 @@
 // and status 2.
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -70,6 +71,14 @@ std::uint32_t AgentOf(const std::string& suffix, const std::string& option = "--
   return static_cast<std::uint32_t>(std::stoul(suffix.substr(6)));
 }
 
+// Whose real states an --inject topic carries: agent J's on state/J, any in-neighbour's (0) on
+// the inbox inbox/J (--topics per-receiver).
+std::uint32_t FollowedOn(const std::string& suffix) {
+  if (suffix.rfind("inbox/", 0) == 0 && suffix.size() > 6 && std::isdigit(static_cast<unsigned char>(suffix[6])))
+    return 0;
+  return AgentOf(suffix, "--inject");
+}
+
 constexpr double kForged = 1.0e6;  // far from any agent's value: marks what the probe wrote
 
 // Follows agent J's real states on state/J and writes bad variants of the latest one.
@@ -77,7 +86,7 @@ class Injector {
  public:
   Injector(Participant& participant, const std::string& suffix, std::uint32_t claimed_sender,
            const dsr::dds::StreamQos& stream)
-      : agent_(AgentOf(suffix, "--inject")),
+      : agent_(FollowedOn(suffix)),
         claimed_sender_(claimed_sender),
         run_hash_(participant.run_hash()),
         writer_(participant, suffix, dsr::dds::StreamWriterQos(stream)),
@@ -129,7 +138,7 @@ class Injector {
         s.z(kForged);
         s.z_prev(kForged);
         break;
-      case 7:  // another agent's id on J's topic
+      case 7:  // another agent's id: on J's topic, or (inbox) an agent that is no in-neighbour
         s.agent(claimed_sender_);
         s.step(k + 1);
         s.z(kForged);
@@ -146,7 +155,7 @@ class Injector {
  private:
   void OnState(const dsr_msgs::AgentState& s) {
     // Our own writes come back through this participant: keep only J's real states.
-    if (s.run_id() != run_hash_ || s.agent() != agent_ || s.step() < 0 || !std::isfinite(s.z()) ||
+    if (s.run_id() != run_hash_ || (agent_ != 0 && s.agent() != agent_) || s.step() < 0 || !std::isfinite(s.z()) ||
         s.z() == kForged)
       return;
     std::lock_guard<std::mutex> lock(mutex_);
@@ -171,7 +180,7 @@ int Run(int argc, char** argv) {
     ("write", po::value<std::string>(), "state/J: write forged states of agent J on it")
     ("read", po::value<std::vector<std::string>>()->multitoken(), "topics to count samples on")
     ("inject", po::value<std::vector<std::string>>()->multitoken(),
-     "state/J...: write bad variants of agent J's real states on its topic")
+     "state/J or inbox/J...: write bad variants of the real states on the topic (agent J's, or any in-neighbour's on J's inbox)")
     ("claim", po::value<std::uint32_t>()->default_value(0),
      "the agent id the wrong-sender variant names (0: J + 1)");
   // clang-format on

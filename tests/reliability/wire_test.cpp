@@ -74,6 +74,10 @@ class Wire : public ::testing::Test {
     EXPECT_TRUE(csv == ReadFile(Path("reference.csv"))) << "the run differs from dsr-sim";
   }
 
+  void ExpectInjectionsDroppedAndCounted(const std::string& topics, const std::vector<std::string>& inject,
+                                         const std::string& claim, const std::vector<int>& listeners,
+                                         const std::string& sender_reason);
+
   fs::path dir_;
   std::vector<std::string> shm_before_, run_;
 };
@@ -144,14 +148,19 @@ TEST_F(Wire, AnAgentWithADifferentBetaStopsEveryoneNamedAndNothingIsWrittenAsCom
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1) << "only the header: " << csv;
 }
 
-// A probe follows agents 3 and 9 (9 is also read by the source) and writes bad variants of their
-// states on their own topics for the whole run, naming agent 5 (an in-neighbour of every
-// listener of 3 and 9) in the wrong-sender ones. Every listener drops and counts them by reason;
-// the run stays bit-identical to dsr-sim.
-TEST_F(Wire, BadSamplesOnStateTopicsAreDroppedCountedAndChangeNoBit) {
-  const std::vector<std::string> scenario{"--graph", "grid:3x3", "--steps", "3000"};
+// A probe writes bad variants of real states for the whole run on the topics `inject` (they reach
+// the agents `listeners`), claiming agent `claim` in the wrong-sender ones. Every listener drops and
+// counts them by reason (`sender_reason` for the wrong sender); the others see none; the run stays
+// bit-identical to dsr-sim.
+void Wire::ExpectInjectionsDroppedAndCounted(const std::string& topics, const std::vector<std::string>& inject,
+                                             const std::string& claim, const std::vector<int>& listeners,
+                                             const std::string& sender_reason) {
+  const std::vector<std::string> scenario{"--graph", "grid:3x3", "--steps", "3000", "--topics", topics};
+  std::vector<std::string> probe_args{DSR_PROBE, "--inject"};
+  probe_args.insert(probe_args.end(), inject.begin(), inject.end());
+  probe_args.insert(probe_args.end(), {"--claim", claim});
   ProcessGroup probe;
-  probe.Spawn("probe", With({DSR_PROBE, "--inject", "state/3", "state/9", "--claim", "5"}), Path("probe.log"));
+  probe.Spawn("probe", With(probe_args), Path("probe.log"));
   ASSERT_TRUE(WaitForText(Path("probe.log"), "probe: ready", seconds(30))) << ReadFile(Path("probe.log"));
   ProcessGroup network;
   for (int id = 1; id <= 9; ++id) SpawnAgent(network, id, scenario);
@@ -165,24 +174,38 @@ TEST_F(Wire, BadSamplesOnStateTopicsAreDroppedCountedAndChangeNoBit) {
   ASSERT_TRUE(std::regex_search(probe_log, injected, std::regex("injected ([0-9]+)"))) << probe_log;
   EXPECT_GE(std::stol(injected[1]), 80) << probe_log;
 
-  for (int id : {2, 6, 8}) {  // the listeners of agents 3 and 9
+  for (int id = 1; id <= 9; ++id) {
     const std::string log = ReadFile(Path("agent-" + std::to_string(id) + ".log"));
+    if (std::find(listeners.begin(), listeners.end(), id) == listeners.end()) {
+      EXPECT_EQ(log.find("dropped"), std::string::npos) << log;
+      continue;
+    }
     std::smatch m;
     ASSERT_TRUE(std::regex_search(log, m, std::regex("agent " + std::to_string(id) +
                                                      ": dropped ([0-9]+) bad sample\\(s\\) \\(([^;]*); also ignored "
                                                      "([0-9]+) repeated or past-step ones\\); the first: ")))
         << log;
     const std::string reasons = m[2];
-    for (const char* reason : {"not finite", "too far ahead", "of another run", "naming another agent than its topic"})
-      EXPECT_TRUE(std::regex_search(reasons, std::regex("[1-9][0-9]* " + std::string(reason))))
+    for (const std::string& reason : {std::string("not finite"), std::string("too far ahead"),
+                                      std::string("of another run"), sender_reason})
+      EXPECT_TRUE(std::regex_search(reasons, std::regex("[1-9][0-9]* " + reason)))
           << "agent " << id << " counted no sample " << reason << ": " << reasons;
     EXPECT_EQ(reasons.find("conflicting"), std::string::npos) << reasons;
     EXPECT_GT(std::stol(m[3]), 0);
   }
-  for (int id : {1, 4, 5, 7}) {  // listen to neither 3 nor 9
-    const std::string log = ReadFile(Path("agent-" + std::to_string(id) + ".log"));
-    EXPECT_EQ(log.find("dropped"), std::string::npos) << log;
-  }
+}
+
+// Per sender: agents 3 and 9 (9 is also read by the source) on their own topics, naming agent 5
+// (an in-neighbour of every listener of 3 and 9): the topic tells the lie.
+TEST_F(Wire, BadSamplesOnStateTopicsAreDroppedCountedAndChangeNoBit) {
+  ExpectInjectionsDroppedAndCounted("per-sender", {"state/3", "state/9"}, "5", {2, 6, 8},
+                                    "naming another agent than its topic");
+}
+
+// Per receiver (the default): on the inboxes of agents 2 and 8, naming agent 4, which is neither's
+// in-neighbour.
+TEST_F(Wire, BadSamplesOnInboxTopicsAreDroppedCountedAndChangeNoBit) {
+  ExpectInjectionsDroppedAndCounted("per-receiver", {"inbox/2", "inbox/8"}, "4", {2, 8}, "unexpected sender");
 }
 
 }  // namespace

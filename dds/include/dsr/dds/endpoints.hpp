@@ -112,4 +112,28 @@ class Reader : public fdds::DataReaderListener {
   std::atomic<int> matched_{0};
 };
 
+/// One sample to several topics, one writer each (topics named after their readers).
+template <typename PubSubType>
+class FanOutWriter {
+ public:
+  using Sample = typename PubSubType::type;
+  FanOutWriter(Participant& participant, const std::vector<std::string>& topics, const fdds::DataWriterQos& qos) {
+    for (const std::string& t : topics) writers_.push_back(std::make_unique<Writer<PubSubType>>(participant, t, qos));
+  }
+  bool Write(Sample& sample) {
+    bool ok = true;
+    for (auto& w : writers_) ok = w->Write(sample) && ok;
+    return ok;
+  }
+  /// Readers matched, over all the topics.
+  int matched() const {
+    int n = 0;
+    for (const auto& w : writers_) n += w->matched();
+    return n;
+  }
+
+ private:
+  std::vector<std::unique_ptr<Writer<PubSubType>>> writers_;
+};
+
 }  // namespace dsr::dds
