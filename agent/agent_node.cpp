@@ -45,6 +45,11 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
       resuming_(resume),
       window_(LockstepWindow(scenario.graph, id)),
       in_ids_(NeighbourIds(scenario.graph.row(id))),
+      // The first record batch is shorter by the agent's share of the batch, so the agents'
+      // record writes are spread over the steps instead of all falling on every 64th one. Real
+      // time, grid:5x5, dt = 0.75 ms: that step had 83 late updates, the others 20 on average.
+      record_batch_(kRecordBatch - static_cast<size_t>(id - 1) * kRecordBatch /
+                                       static_cast<size_t>(scenario.graph.size())),
       participant_(dds::WithParticipantId(options.dds, id), "dsr-agent-" + std::to_string(id)),
       control_(participant_, dds::Role::kAgent, static_cast<std::uint32_t>(id),
                node::RunFingerprint(scenario, options), false),
@@ -385,7 +390,10 @@ void AgentNode::RecordStateLocked() {
   if (!record_writer_) return;  // no monitor, or left the run
   if (record_.values().empty()) record_.first_step(st.k);
   record_.values().push_back(st.z);
-  if (record_.values().size() == kRecordBatch || st.k == steps_) FlushRecordLocked();
+  if (record_.values().size() == record_batch_ || st.k == steps_) {
+    FlushRecordLocked();
+    record_batch_ = kRecordBatch;
+  }
 }
 
 void AgentNode::FlushRecordLocked() {

@@ -94,6 +94,7 @@ class AgentNode {
   const bool resuming_;
   const std::int64_t window_;   // of the neighbour inbox
   const std::vector<int> in_ids_;  // the in-neighbours, row order: read by receive threads unlocked
+  size_t record_batch_;            // values in the record batch being filled (guarded by mutex_)
   std::vector<int> holders_;    // --resume: who holds this agent's state (0: the source)
 
   dds::Participant participant_;

@@ -64,6 +64,8 @@ double CpuSecondsOf(pid_t pid) {
   return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
+std::string Fixed(double v, int digits);  // below
+
 class Bench {
  public:
   explicit Bench(fs::path dir) : dir_(std::move(dir)) { fs::create_directories(dir_); }
@@ -153,6 +155,22 @@ class Bench {
     p99 = std::stod(m[2]);
     fs::remove_all(run);
     return true;
+  }
+
+  // The real-time floor: the percentage of late wake-ups of one clock thread alone at `dt`
+  // over `periods`, as "X% (worst Y us)", or "-" if it could not be measured.
+  std::string ClockFloor(const std::string& dt, const std::string& periods, const std::vector<std::string>& extra) {
+    const std::string log = (dir_ / "clock-floor.log").string();
+    std::vector<std::string> argv{DSR_CLOCK_FLOOR, "--dt", dt, "--periods", periods};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    ProcessGroup group;
+    group.Spawn("clock floor", argv, log);
+    group.WaitAll(std::chrono::seconds(120));
+    std::smatch m;
+    const std::string out = ReadFile(log);
+    if (!std::regex_search(out, m, std::regex("late \\(([0-9.e+-]+)%\\), worst ([0-9.e+-]+) us"))) return "-";
+    fs::remove(log);
+    return Fixed(std::stod(m[1]), 2) + "% (worst " + Fixed(std::stod(m[2]), 0) + " us)";
   }
 
  private:
@@ -259,8 +277,13 @@ int Run(int argc, char** argv) {
   std::cout << "|---|---|---|---|---|---|---|---|---|---|\n" << std::flush;
   int failures = 0;
   std::vector<Scenario> realtime;
+  std::vector<std::string> realtime_dts;
+  std::vector<std::string> rt_priority;  // the agents' clock priority, if --extra sets it
+  for (size_t i = 0; i + 1 < extra.size(); ++i)
+    if (extra[i] == "--rt-priority") rt_priority = {extra[i], extra[i + 1]};
   std::stringstream dts(cli.get<std::string>("realtime-dts"));
   for (std::string dt; std::getline(dts, dt, ',');) {
+    realtime_dts.push_back(dt);
     Scenario s{"grid:5x5 real time, dt = " + dt + " s", 25,
                {"--graph", "grid:5x5", "--steps", steps, "--mode", "realtime", "--dt", dt}, true};
     s.args.insert(s.args.end(), extra.begin(), extra.end());
@@ -280,18 +303,20 @@ int Run(int argc, char** argv) {
   }
   for (const std::string& note : notes) std::cout << "\n" << note << "\n";
   if (!realtime.empty()) {
-    std::cout << "\n| real-time run | late updates | input staleness mean / max [steps] | inputs as fresh as lockstep | T_s real time / lockstep [s] | Delta* real time / lockstep |\n"
-              << "|---|---|---|---|---|---|\n";
+    std::cout << "\n| real-time run | late updates | late wake-ups of one clock thread alone (the machine's floor) | input staleness mean / max [steps] | inputs as fresh as lockstep | T_s real time / lockstep [s] | Delta* real time / lockstep |\n"
+              << "|---|---|---|---|---|---|---|\n";
   }
   for (size_t i = 0; i < realtime.size(); ++i) {
     const Result r = bench.RunScenario(realtime[i], static_cast<int>(scenarios.size() + i));
     if (!r.ok) ++failures;
+    // Right after the network, on the same machine state: the floor for the same dt and length.
+    const std::string floor = bench.ClockFloor(realtime_dts[i], steps, rt_priority);
     auto num = [&](const std::string& key, int digits) {
       const double v = JsonNumber(r.json, key);
       return v < 0 ? std::string("-") : Fixed(v, digits);
     };
     std::cout << "| " << realtime[i].label << " | " << Fixed(100.0 * JsonNumber(r.json, "late_fraction"), 2)
-              << "% | " << num("staleness_mean_steps", 2) << " / " << num("staleness_max_steps", 0) << " | "
+              << "% | " << floor << " | " << num("staleness_mean_steps", 2) << " / " << num("staleness_max_steps", 0) << " | "
               << Fixed(100.0 * JsonNumber(r.json, "fresh_input_fraction"), 1) << "% | "
               << num("settling_time", 4) << " / " << num("lockstep_settling_time", 4) << " | "
               << num("delta_star", 3) << " / " << num("lockstep_delta_star", 3) << " |";
