@@ -257,6 +257,12 @@ int Run(int argc, char** argv) {
     if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     scenarios.push_back(s);
+    if (g == "5x5" && !Contains(extra, "--topics")) {  // the faster topic layout, measured beside
+      Scenario inbox = s;
+      inbox.label += ", --topics per-receiver";
+      inbox.args.insert(inbox.args.end(), {"--topics", "per-receiver"});
+      scenarios.push_back(inbox);
+    }
     if (secure_grids.find("," + g + ",") == std::string::npos) continue;
     const fs::path certificates = work / ("certificates-" + g);
     fs::create_directories(work);
@@ -287,6 +293,11 @@ int Run(int argc, char** argv) {
     Scenario s{"grid:5x5 real time, dt = " + dt + " s", 25,
                {"--graph", "grid:5x5", "--steps", steps, "--mode", "realtime", "--dt", dt}, true};
     s.args.insert(s.args.end(), extra.begin(), extra.end());
+    realtime.push_back(s);
+    if (Contains(extra, "--topics")) continue;
+    realtime_dts.push_back(dt);
+    s.label += ", --topics per-receiver";
+    s.args.insert(s.args.end(), {"--topics", "per-receiver"});
     realtime.push_back(s);
   }
   for (size_t i = 0; i < scenarios.size(); ++i) {

@@ -49,11 +49,11 @@ CommandLine::CommandLine(std::string program, std::string summary)
         "discovery grows with n) or simple (everyone announces to everyone over loopback unicast)")
     ("discovery-port", po::value<int>()->default_value(0),
         "UDP port of the discovery server on 127.0.0.1 (0: derived from domain and run id, 6800..7299)")
-    ("topics", po::value<std::string>()->default_value("per-receiver"),
-        "where agent states travel: per-receiver (agent I writes its state to inbox/J of each listener J "
-        "and reads only inbox/I: one receive thread per agent, measured 15-30% faster) or per-sender "
-        "(agent I writes state/I, read by its listeners: DDS Security can then tell who wrote a state; "
-        "implied by --secure)")
+    ("topics", po::value<std::string>()->default_value("per-sender"),
+        "where agent states travel: per-sender (agent I writes state/I, read by its listeners) or "
+        "per-receiver (agent I writes its state to inbox/J of each listener J and reads only inbox/I: "
+        "one receive thread per agent, measured 20-50% faster, but an agent SIGKILLed inside its "
+        "inbox's shared-memory lock can take its neighbours with it; not with --secure)")
     ("reliable", po::bool_switch(), "reliable agent-state and source topics (default best-effort, "
         "a lost sample is recovered from the next one or a republish)")
     ("timeout", po::value<double>()->default_value(5.0), "longest wait for any one sample [s]")

@@ -45,14 +45,11 @@ void UseSecurity(const cli::CommandLine& cli, const std::string& identity, NodeO
                                   "use --discovery simple with --secure");
     o.dds.discovery = "simple";
   }
-  if (o.per_receiver) {
-    // Permissions name topics, not senders: on a shared inbox an agent allowed to write it could
-    // write a state under another in-neighbour's id. Its own topic per sender prevents that.
-    if (!cli.defaulted("topics"))
-      throw std::invalid_argument("--topics per-receiver: not with --secure (on a shared inbox DDS Security "
-                                  "cannot tell which in-neighbour wrote a state); use --topics per-sender");
-    o.per_receiver = false;
-  }
+  // Permissions name topics, not senders: on a shared inbox an agent allowed to write it could
+  // write a state under another in-neighbour's id. Its own topic per sender prevents that.
+  if (o.per_receiver)
+    throw std::invalid_argument("--topics per-receiver: not with --secure (on a shared inbox DDS Security "
+                                "cannot tell which in-neighbour wrote a state); use --topics per-sender");
 }
 
 // --on-fault wait keeps the network alive beside a SIGKILLed process. A process killed inside

@@ -32,9 +32,9 @@ struct NodeOptions {
   /// --on-fault wait: a lost agent pauses the run until a new process resumes it (lockstep).
   bool wait_on_fault = false;
   std::chrono::milliseconds wait_timeout{120000};  ///< longest pause for a resume
-  /// --topics per-receiver (default): agent I writes its state on inbox/J of each listener J and
-  /// reads inbox/I only; per-sender: it writes state/I, read by its listeners.
-  bool per_receiver = true;
+  /// --topics per-receiver: agent I writes its state on inbox/J of each listener J and reads
+  /// inbox/I only; per-sender (default): it writes state/I, read by its listeners.
+  bool per_receiver = false;
   std::string cpu_affinity = "none";
   bool realtime = false;  ///< --mode realtime
   int rt_priority = 20;   ///< SCHED_FIFO priority of the clock thread in real-time mode
