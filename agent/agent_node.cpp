@@ -444,6 +444,7 @@ int AgentNode::Barrier() {
   std::cout << name_ << ": DDS entities created " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   auto& signal = participant_.signal();
+  node::KeepAlive(options_.ready_timeout + options_.timeout);
   if (!signal.WaitUntil([&] { return BarrierMatched() || control_.abort_reason() || node::StopRequested(); },
                         options_.ready_timeout))
     return ReportBarrierMissed();
@@ -455,6 +456,7 @@ int AgentNode::Barrier() {
   std::cout << name_ << ": endpoints matched " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   if (resuming_) return ResumeBarrier();
+  node::KeepAlive(options_.ready_timeout + options_.timeout);
   control_.Send(dsr_msgs::READY);
   if (!signal.WaitUntil(
           [&] { return control_.go() || control_.abort_reason() || control_.refused() || node::StopRequested(); },
@@ -502,6 +504,7 @@ int AgentNode::ResumeBarrier() {
   }
   // The run must be paused for this agent, and every listener must have said what it holds.
   std::optional<dds::RunControl::Pause> pause;
+  node::KeepAlive(2 * options_.ready_timeout + options_.timeout);  // this wait, then the RESUME
   signal.WaitUntil(  // what it found is judged below
       [&] {
         if (node::StopRequested() || control_.abort_reason()) return true;
@@ -665,6 +668,7 @@ int AgentNode::RunClock() {
     if (control_.abort_reason() || HasFault()) return 0;  // Supervise reports it
     const std::int64_t due = start + k * dt_ns;
     node::SleepUntilWallNs(due);
+    node::KeepAlive(2 * options_.timeout);
     dsr_msgs::AgentState sample;
     {
       std::lock_guard<node::PiMutex> lock(mutex_);
@@ -713,6 +717,7 @@ int AgentNode::Supervise() {
       return 3;
     }
     if (control_.shutdown()) break;
+    node::KeepAlive(2 * options_.timeout + std::chrono::seconds(5));  // one pass of this loop
     FollowPauses();
     // Decide under the lock, act after it: deleting an entity or waiting for acknowledgments
     // waits for DDS threads whose callbacks take this lock.

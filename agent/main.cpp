@@ -32,7 +32,10 @@ int main(int argc, char** argv) {
     const bool resume = cli.get<bool>("resume");
     if (resume && !options.wait_on_fault)
       throw std::invalid_argument("--resume: needs --on-fault wait, like every process of the run it rejoins");
+    dsr::node::StartWatchdog("agent " + std::to_string(id), options.ready_timeout + 2 * options.timeout);
     dsr::AgentNode agent(scenario, id, options, started, resume);
-    return agent.Run();
+    const int status = agent.Run();
+    dsr::node::KeepAlive(std::chrono::seconds(10));  // what is left: deleting the DDS entities
+    return status;
   });
 }

@@ -30,7 +30,10 @@ int main(int argc, char** argv) {
     dsr::node::InstallStopHandlers();
     const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "monitor");
     dsr::node::ApplyCpuAffinity(options.cpu_affinity, -1);  // "auto": free to run anywhere
+    dsr::node::StartWatchdog("monitor", 2 * options.ready_timeout + 2 * options.timeout);
     dsr::MonitorNode monitor(scenario, options, outputs);
-    return monitor.Run();
+    const int status = monitor.Run();
+    dsr::node::KeepAlive(std::chrono::seconds(10));  // what is left: deleting the DDS entities
+    return status;
   });
 }

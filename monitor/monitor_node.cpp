@@ -363,6 +363,7 @@ bool MonitorNode::HasProblem() {
 int MonitorNode::Run() {
   using namespace std::chrono;
   auto& signal = participant_.signal();
+  node::KeepAlive(2 * options_.ready_timeout + 2 * options_.timeout);  // the barrier's waits
   const int writers = scenario_.graph.size() + 1;
   const bool matched = signal.WaitUntil(
       [&] {
@@ -412,10 +413,12 @@ int MonitorNode::Run() {
       Beat(true);
       Readout(true);
       std::cerr << "monitor: run aborted: " << *reason << std::endl;
+      node::KeepAlive(std::chrono::minutes(30));  // writing the files of a long run
       std::lock_guard<std::mutex> lock(mutex_);
       WriteIncompleteLocked(*reason);
       return 3;
     }
+    node::KeepAlive(2 * options_.timeout + std::chrono::seconds(5));  // one pass of this loop
     Beat(false);
     const auto pauses = options_.wait_on_fault ? control_.pauses() : std::vector<dds::RunControl::Pause>{};
     bool complete;
@@ -441,6 +444,7 @@ int MonitorNode::Run() {
         failure = "monitor: the run ended before the record was complete (" + LaggardLocked() + ")";
       if (!failure.empty()) {
         std::cerr << "\n" << failure << std::endl;
+        node::KeepAlive(std::chrono::minutes(30));  // writing the files of a long run
         WriteIncompleteLocked(failure);
         // A monitor that joined mid-run was never part of the run: it goes alone, unless required.
         if (joining && !options_.require_monitor) {
@@ -463,6 +467,7 @@ int MonitorNode::Run() {
   // FINISHED before the files: writing a long run's CSV takes a while, and the source need not
   // wait for it (nor take the silent heartbeat meanwhile for a lost monitor).
   control_.Send(dsr_msgs::FINISHED, scenario_.steps);
+  node::KeepAlive(std::chrono::minutes(30));  // writing the files of a long run
   Readout(true);
   const int status = Finish(ready_s, run_s);
   control_.Flush(options_.timeout);

@@ -17,7 +17,10 @@ int main(int argc, char** argv) {
     const auto cpus = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
     dsr::node::ApplyCpuAffinity(options.cpu_affinity,
                                 dsr::PartitionAgents(scenario.graph, cpus)[static_cast<size_t>(pinned)]);
+    dsr::node::StartWatchdog("source", 2 * options.ready_timeout + 2 * options.timeout);
     dsr::SourceNode source(scenario, options);
-    return source.Run();
+    const int status = source.Run();
+    dsr::node::KeepAlive(std::chrono::seconds(10));  // what is left: deleting the DDS entities
+    return status;
   });
 }

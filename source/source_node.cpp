@@ -279,6 +279,7 @@ std::string Join(const std::vector<std::string>& names) {
 int SourceNode::Run() {
   using namespace std::chrono;
   auto& signal = participant_.signal();
+  node::KeepAlive(2 * options_.ready_timeout + 2 * options_.timeout);  // the barrier's waits
   // Everyone READY (each has matched all its endpoints) and our own endpoints matched.
   signal.WaitUntil([&] { return node::StopRequested() || BarrierMatched(); }, options_.ready_timeout);
   std::cout << "source: own endpoints matched, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
@@ -326,6 +327,7 @@ int SourceNode::Run() {
     const auto dt_ns = static_cast<std::int64_t>(scenario_.dt * 1e9);
     for (std::int64_t k = 0; k < scenario_.steps && !node::StopRequested() && !control_.abort_reason(); ++k) {
       node::SleepUntilWallNs(start_ns + k * dt_ns);
+      node::KeepAlive(2 * options_.timeout);
       std::lock_guard<node::PiMutex> lock(mutex_);
       PublishRecordedLocked(k + 1);
       last_progress_ = node::Clock::now();
@@ -335,6 +337,7 @@ int SourceNode::Run() {
   while (true) {
     if (node::StopRequested()) return 128 + node::StopSignal();
     if (const auto reason = control_.abort_reason()) return Abort(*reason);
+    node::KeepAlive(2 * options_.timeout + std::chrono::seconds(5));  // one pass of this loop
     const auto unfinished = PeersWithout(&dds::RunControl::PeerStatus::finished);
     if (unfinished.empty()) break;
     {
@@ -398,6 +401,7 @@ int SourceNode::Run() {
                      milliseconds(10));
   }
   control_.Send(dsr_msgs::SHUTDOWN);
+  node::KeepAlive(options_.timeout + std::chrono::seconds(5));
   bool monitor_lost;
   {
     std::lock_guard<node::PiMutex> lock(mutex_);

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <thread>
 
 namespace dsr::node {
 
@@ -122,6 +123,33 @@ std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& option
   // Mode and fault policy too: a process that would stop where the others wait breaks the run.
   return scenario.Fingerprint() ^ (options.realtime ? 0x9e3779b97f4a7c15ull : 0ull) ^
          (options.wait_on_fault ? 0x5851f42d4c957f2dull : 0ull) ^ (options.per_receiver ? 0xd1b54a32d192ed03ull : 0ull);
+}
+
+namespace {
+std::atomic<std::int64_t> watchdog_deadline_ns{0};  // steady clock; 0: no watchdog
+std::int64_t SteadyNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+void KeepAlive(std::chrono::milliseconds limit) {
+  watchdog_deadline_ns.store(SteadyNs() + std::chrono::duration_cast<std::chrono::nanoseconds>(limit).count());
+}
+
+void StartWatchdog(const std::string& program, std::chrono::milliseconds first_limit) {
+  KeepAlive(first_limit);
+  std::thread([program] {
+    while (true) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));  // a bound, not a sync
+      const std::int64_t late_ns = SteadyNs() - watchdog_deadline_ns.load();
+      if (late_ns <= 0) continue;
+      const std::string line = program + ": the main thread has been stuck past its limit (inside DDS: a "
+                               "peer killed while holding a shared-memory lock?); ending the process\n";
+      const ssize_t written = write(2, line.data(), line.size());
+      (void)written;
+      std::_Exit(5);
+    }
+  }).detach();
 }
 
 dsr_msgs::Custody CustodySample(std::uint64_t run_hash, std::uint32_t pause, std::uint32_t agent,

@@ -83,6 +83,14 @@ void ApplyCpuAffinity(const std::string& spec, int auto_cpu);
 /// `identity` names this process's files under --secure DIR: agent-<I>, source or monitor.
 NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity = "");
 
+/// The last guard against a hang: a thread that ends the process (status 5, one line naming
+/// `program`) once the main thread has not called KeepAlive for as long as it last asked. Every
+/// wait of ours is bounded; this bounds the ones inside Fast DDS, e.g. a write blocked on a
+/// shared-memory lock that a SIGKILLed peer held (Fast DDS 2.9 never gives that lock back).
+void StartWatchdog(const std::string& program, std::chrono::milliseconds first_limit);
+/// The main thread is alive and will call again (or end) within `limit`.
+void KeepAlive(std::chrono::milliseconds limit);
+
 /// SIGINT and SIGTERM only set a flag; the main loop notices and ends cleanly.
 void InstallStopHandlers();
 bool StopRequested();
