@@ -1,0 +1,36 @@
+// The last guard against a hang: a process whose main thread is stuck past its limit is ended by
+// its watchdog, with status 5 and one line, not left hanging.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+
+#include "dsr/support/processes.hpp"
+
+namespace dsr::test {
+namespace {
+
+using namespace dsr::support;
+namespace fs = std::filesystem;
+
+TEST(Watchdog, EndsAProcessWhoseMainThreadIsStuckWithStatusFiveAndOneLine) {
+  const std::string log = (fs::temp_directory_path() / ("dsr-watchdog-" + std::to_string(getpid()) + ".log")).string();
+  ProcessGroup group;
+  const auto started = std::chrono::steady_clock::now();
+  group.Spawn("probe", {DSR_WATCHDOG_PROBE, "1000"}, log);
+  ASSERT_TRUE(group.WaitAll(std::chrono::seconds(30))) << "the watchdog did not end the stuck process";
+  const double after_s = std::chrono::duration<double>(group.at("probe").ended_at - started).count();
+  const std::string out = ReadFile(log);
+  EXPECT_EQ(group.at("probe").status, 5) << out;
+  EXPECT_NE(out.find("probe: stuck"), std::string::npos) << out;  // it was alive, then stuck
+  EXPECT_NE(out.find("watchdog probe: the main thread has been stuck past its limit"), std::string::npos) << out;
+  // Alive for 1 s, then a limit of 0.3 s and a check every 0.2 s; generous for a busy machine.
+  EXPECT_GT(after_s, 1.0);
+  EXPECT_LT(after_s, 10.0);
+  fs::remove(log);
+}
+
+}  // namespace
+}  // namespace dsr::test
