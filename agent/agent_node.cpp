@@ -75,7 +75,7 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
   }
   CreateNeighbourReaders(row);
   if (options.wait_on_fault)
-    custody_.assign(row.in.size(), StateCustody(id, 256));  // a record batch and more
+    custody_.assign(row.in.size(), StateCustody(id));
   if (resume) {
     for (int listener : scenario.graph.Listeners(id)) holders_.push_back(listener);
     if (pinned_) holders_.push_back(0);
@@ -336,7 +336,7 @@ void AgentNode::NeighbourStateLocked(int topic_agent, size_t lane, const dsr_msg
   }
   if (NoteOffer(neighbours_.Put(topic_agent, s.step(), s.z(), s.z_prev()), topic_agent, s.step())) {
     NoteHeardLocked(topic_agent);  // a bad sample is no sign of life
-    if (!custody_.empty() && std::isfinite(s.v_prev())) custody_[lane].Hold(s.step(), s.z(), s.z_prev(), s.v_prev());
+    if (!custody_.empty()) custody_[lane].Hold(s.step(), s.z(), s.z_prev(), s.v_prev());
   }
   AdvanceLocked();
 }
@@ -456,12 +456,24 @@ int AgentNode::Barrier() {
   std::cout << name_ << ": endpoints matched " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
   if (resuming_) return ResumeBarrier();
+  if (const int status = ReadyAndAwait([&] { return control_.go(); }, "no GO from the source after the start barrier"))
+    return status;
+  std::cout << name_ << ": GO " << FormatShort(node::SecondsSince(created_))
+            << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
+  std::lock_guard<node::PiMutex> lock(mutex_);
+  StartSteppingLocked();
+  PublishStateLocked();  // Z[0]
+  AdvanceLocked();
+  return 0;
+}
+
+int AgentNode::ReadyAndAwait(const std::function<bool()>& started, const std::string& not_started) {
   node::KeepAlive(options_.ready_timeout + options_.timeout);
   control_.Send(dsr_msgs::READY);
-  if (!signal.WaitUntil(
-          [&] { return control_.go() || control_.abort_reason() || control_.refused() || node::StopRequested(); },
+  if (!participant_.signal().WaitUntil(
+          [&] { return started() || control_.abort_reason() || control_.refused() || node::StopRequested(); },
           options_.ready_timeout)) {
-    std::cerr << name_ << ": no GO from the source after the start barrier" << std::endl;
+    std::cerr << name_ << ": " << not_started << std::endl;
     return 3;
   }
   if (node::StopRequested()) return 128 + node::StopSignal();
@@ -474,16 +486,14 @@ int AgentNode::Barrier() {
     std::cerr << name_ << ": run aborted: " << *reason << std::endl;
     return 3;
   }
-  std::cout << name_ << ": GO " << FormatShort(node::SecondsSince(created_))
-            << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
+  return 0;
+}
+
+void AgentNode::StartSteppingLocked() {
   if (monitor_) monitor_->Start();
-  std::lock_guard<node::PiMutex> lock(mutex_);
   started_ = true;
   last_progress_ = node::Clock::now();
   last_heard_.assign(law_.row().in.size() + (pinned_ ? 1 : 0), last_progress_);
-  PublishStateLocked();  // Z[0]
-  AdvanceLocked();
-  return 0;
 }
 
 namespace {
@@ -541,29 +551,13 @@ int AgentNode::ResumeBarrier() {
       return 3;
     }
   }
-  control_.Send(dsr_msgs::READY);
-  if (!signal.WaitUntil(
-          [&] { return control_.resumed() || control_.abort_reason() || control_.refused() || node::StopRequested(); },
-          options_.ready_timeout)) {
-    std::cerr << name_ << ": no RESUME from the source after " << waited << std::endl;
-    return 3;
-  }
-  if (node::StopRequested()) return 128 + node::StopSignal();
-  if (const auto refused = control_.refused()) {
-    std::cerr << name_ << ": refusing to run: " << *refused << std::endl;
-    return 2;
-  }
-  if (const auto reason = control_.abort_reason()) {
-    std::cerr << name_ << ": run aborted: " << *reason << std::endl;
-    return 3;
-  }
-  if (monitor_) monitor_->Start();
+  if (const int status =
+          ReadyAndAwait([&] { return control_.resumed(); }, "no RESUME from the source after " + waited))
+    return status;
   std::lock_guard<node::PiMutex> lock(mutex_);
   std::cout << name_ << ": resumed at step " << law_.state().k << " (pause " << pause->number << "), "
             << FormatShort(node::SecondsSince(created_)) << " s after start" << std::endl;
-  started_ = true;
-  last_progress_ = node::Clock::now();
-  last_heard_.assign(law_.row().in.size() + (pinned_ ? 1 : 0), last_progress_);
+  StartSteppingLocked();
   PublishResumedLocked();
   AdvanceLocked();
   return 0;
@@ -744,12 +738,12 @@ int AgentNode::Supervise() {
         leaving_record = std::move(record_writer_);
         failure = fault_;
         status = 4;
-      } else if (!paused_.empty() && now - paused_since_ > options_.wait_timeout + 2 * options_.timeout) {
-        failure = name_ + ": paused for " + FormatShort(duration<double>(now - paused_since_).count()) +
+      } else if (pauses_.PausedFor(now) > options_.wait_timeout + 2 * options_.timeout) {
+        failure = name_ + ": paused for " + FormatShort(duration<double>(pauses_.PausedFor(now)).count()) +
                   " s with neither RESUME nor ABORT from the source";
-      } else if (paused_.empty() && !done && now - last_progress_ > options_.timeout) {
+      } else if (!pauses_.paused() && !done && now - last_progress_ > options_.timeout) {
         failure = StallMessageLocked();
-      } else if (paused_.empty() && done && now - last_progress_ > options_.timeout + options_.timeout) {
+      } else if (!pauses_.paused() && done && now - last_progress_ > options_.timeout + options_.timeout) {
         failure = name_ + ": finished step " + std::to_string(steps_) + " but no SHUTDOWN from the source";
       } else {
         if (done && !finished_sent) {
@@ -810,59 +804,39 @@ void AgentNode::FollowPauses() {
     std::cout << name_ << ": agent " << agent << " heard again: it was not lost" << std::endl;
     control_.SendResume(static_cast<std::uint32_t>(agent), 0, 0);
   }
-  const auto pauses = control_.pauses();
-  std::vector<dds::RunControl::Pause> to_hold;
+  const auto announced = control_.pauses();
+  node::PauseFollower::Changes changes;
   {
     std::lock_guard<node::PiMutex> lock(mutex_);
     const auto now = node::Clock::now();
     const std::int64_t k = law_.state().k;
-    bool resumed = false;
-    for (auto followed = paused_.begin(); followed != paused_.end();) {
-      const bool still = std::any_of(pauses.begin(), pauses.end(),
-                                     [&](const auto& p) { return p.agent == followed->first; });
-      if (still) {
-        ++followed;
-        continue;
-      }
-      std::cout << name_ << ": agent " << followed->first << " resumed; going on from step " << k << std::endl;
-      lost_agents_.erase(static_cast<int>(followed->first));
-      followed = paused_.erase(followed);
-      resumed = true;
+    changes = pauses_.Follow(announced, now);
+    for (const auto& pause : changes.ended) {
+      std::cout << name_ << ": agent " << pause.agent << " resumed; going on from step " << k << std::endl;
+      lost_agents_.erase(static_cast<int>(pause.agent));
     }
-    if (resumed) {  // every wait starts afresh
+    if (!changes.ended.empty()) {  // every wait starts afresh
       last_progress_ = now;
       std::fill(last_heard_.begin(), last_heard_.end(), now);
     }
-    for (const auto& pause : pauses) {
-      auto followed = paused_.find(pause.agent);
-      if (followed != paused_.end() && followed->second.number == pause.number) continue;
-      if (paused_.empty()) paused_since_ = now;
-      paused_[pause.agent] = pause;
+    for (const auto& pause : changes.begun)
       std::cout << name_ << ": paused at step " << k << ": " << pause.text << "; waiting up to "
                 << FormatShort(std::chrono::duration<double>(options_.wait_timeout).count())
                 << " s for `dsr-agent --id " << pause.agent << " --resume`" << std::endl;
-      to_hold.push_back(pause);
-    }
   }
-  for (const auto& pause : to_hold) PublishCustody(pause);
+  for (const auto& pause : changes.begun) PublishCustody(pause);
 }
 
 void AgentNode::PublishCustody(const dds::RunControl::Pause& pause) {
   const auto& in = law_.row().in;
   const auto lane = std::find_if(in.begin(), in.end(), [&](const InLink& l) { return l.from == static_cast<int>(pause.agent); });
   if (lane == in.end() || custody_.empty()) return;  // not a listener of the lost agent
-  dsr_msgs::Custody c;
+  HeldState held;
   {
     std::lock_guard<node::PiMutex> lock(mutex_);
-    const HeldState held = custody_[static_cast<size_t>(lane - in.begin())].Held();
-    c = node::CustodySample(participant_.run_hash(), pause.number, pause.agent, held);
+    held = custody_[static_cast<size_t>(lane - in.begin())].Held();
   }
-  // Created at the first pause, outside the lock (creating an entity waits for DDS threads):
-  // a run without faults never pays for it. Transient-local: the resumed agent comes later.
-  if (!custody_writer_)
-    custody_writer_ = std::make_unique<dds::Writer<dsr_msgs::CustodyPubSubType>>(participant_, "custody",
-                                                                                  dds::ControlWriterQos());
-  custody_writer_->Write(c);
+  custody_out_.Publish(pause.number, pause.agent, held);  // outside the lock: see CustodyPublisher
 }
 
 bool AgentNode::HasFault() {

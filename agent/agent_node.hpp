@@ -2,6 +2,7 @@
 // One agent of the network as its own process: it publishes its state, listens to exactly its
 // in-neighbours (and the source when B_i != 0), and steps the core DSR law in lockstep.
 #include <array>
+#include <functional>
 #include <atomic>
 #include <map>
 #include <memory>
@@ -36,6 +37,10 @@ class AgentNode {
  private:
   int Barrier();                 // 0 once GO came, else the exit status
   int ReportBarrierMissed();
+  /// READY, then waits for `started` (GO, or RESUME for --resume), a refusal, an abort or a stop
+  /// signal; 0 once started, else the exit status (`not_started`: the line when none came).
+  int ReadyAndAwait(const std::function<bool()>& started, const std::string& not_started);
+  void StartSteppingLocked();  // from now on the receive threads step the law
   /// dsr-agent --resume, after the endpoints matched: the state the listeners hold, READY, and
   /// the RESUME that names this process. 0, or the exit status.
   int ResumeBarrier();
@@ -106,7 +111,7 @@ class AgentNode {
   std::unique_ptr<dds::Reader<dsr_msgs::SourceValuePubSubType>> source_reader_;
   std::unique_ptr<dds::Writer<dsr_msgs::AgentReportPubSubType>> report_writer_;
   std::unique_ptr<node::MonitorWatch> monitor_;  // none with --no-monitor
-  std::unique_ptr<dds::Writer<dsr_msgs::CustodyPubSubType>> custody_writer_;  // from the first pause
+  node::CustodyPublisher custody_out_{participant_};
   std::unique_ptr<dds::Reader<dsr_msgs::CustodyPubSubType>> custody_reader_;  // --resume
 
   // Samples handed over by receive threads that found the node lock taken (see DeliverMail).
@@ -145,8 +150,7 @@ class AgentNode {
   std::set<int> lost_agents_;            // in-neighbours lost, waited for
   std::set<int> heard_again_;            // lost ones heard again: to report, once per loss
   std::vector<std::pair<int, std::string>> pause_requests_;  // to send to the source
-  std::map<std::uint32_t, dds::RunControl::Pause> paused_;   // the pauses followed, by agent
-  node::Clock::time_point paused_since_;
+  node::PauseFollower pauses_;
   std::map<int, dsr_msgs::Custody> custody_received_;  // --resume: by holder, the latest pause's
   std::optional<ResumePoint> resume_point_;
 };

@@ -174,22 +174,14 @@ void MonitorNode::OnRecord(const dsr_msgs::Record& r) {
 
 void MonitorNode::FollowPausesLocked(const std::vector<dds::RunControl::Pause>& pauses) {
   const auto now = node::Clock::now();
-  for (auto followed = paused_.begin(); followed != paused_.end();) {
-    if (std::any_of(pauses.begin(), pauses.end(), [&](const auto& p) { return p.agent == followed->first; })) {
-      ++followed;
-      continue;
-    }
-    Say() << (outputs_.quiet || outputs_.json ? "" : "\n") << "monitor: agent " << followed->first
-          << " resumed after " << FormatShort(std::chrono::duration<double>(now - paused_since_).count())
+  const auto changes = pauses_.Follow(pauses, now);
+  for (const auto& pause : changes.ended) {
+    Say() << (outputs_.quiet || outputs_.json ? "" : "\n") << "monitor: agent " << pause.agent
+          << " resumed after " << FormatShort(std::chrono::duration<double>(now - changes.since).count())
           << " s; recording on" << std::endl;
-    followed = paused_.erase(followed);
     last_record_ = now;  // the wait for records starts afresh
   }
-  for (const auto& pause : pauses) {
-    const auto followed = paused_.find(pause.agent);
-    if (followed != paused_.end() && followed->second == pause.number) continue;
-    if (paused_.empty()) paused_since_ = now;
-    paused_[pause.agent] = pause.number;
+  for (const auto& pause : changes.begun) {
     Say() << (outputs_.quiet || outputs_.json ? "" : "\n") << "monitor: run paused at step "
           << CompleteThroughLocked() << " (record complete through it): " << pause.text << std::endl;
   }
@@ -435,9 +427,9 @@ int MonitorNode::Run() {
                  std::all_of(reports_.begin(), reports_.end(), [](const auto& r) { return r.has_value(); });
       if (!problem_.empty())
         failure = problem_;
-      else if (!paused_.empty() && node::Clock::now() - paused_since_ > options_.wait_timeout + 2 * options_.timeout)
+      else if (pauses_.PausedFor(node::Clock::now()) > options_.wait_timeout + 2 * options_.timeout)
         failure = "monitor: paused with neither RESUME nor ABORT from the source";
-      else if (!complete && paused_.empty() && node::Clock::now() - last_record_ > options_.timeout)
+      else if (!complete && !pauses_.paused() && node::Clock::now() - last_record_ > options_.timeout)
         failure = "monitor: no record from " + LaggardLocked() + " for " +
                   std::to_string(duration_cast<seconds>(options_.timeout).count()) + " s";
       else if (!complete && control_.shutdown())

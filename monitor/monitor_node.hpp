@@ -78,8 +78,7 @@ class MonitorNode {
   node::Clock::time_point go_time_, last_record_;
   std::int64_t last_readout_step_ = 0;
   double readout_rate_ = 0.0;
-  std::map<std::uint32_t, std::uint32_t> paused_;  // lost agents the run waits for: pause number
-  node::Clock::time_point paused_since_;
+  node::PauseFollower pauses_;  // --on-fault wait: the pauses the source announced
   node::Clock::time_point last_readout_time_;
 };
 

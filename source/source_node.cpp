@@ -1,7 +1,6 @@
 #include "source_node.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <iostream>
 #include <utility>
 
@@ -38,23 +37,26 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
         participant_, "record", dds::RecordWriterQos());
     monitor_ = std::make_unique<node::MonitorWatch>(participant_, options.stream.liveliness_s);
   }
-  if (options.per_receiver && !pinned_.empty())  // one reader for all, as the agents (AgentNode)
-    pinned_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
-        participant_, "inbox/source", dds::StreamReaderQos(options.stream),
-        [this](const dsr_msgs::AgentState& s) { OnPinnedState(static_cast<int>(s.agent()), s); }));
-  for (int id : pinned_)
-    if (!options.per_receiver) pinned_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
-        participant_, "state/" + std::to_string(id), dds::StreamReaderQos(options.stream),
-        [this, id](const dsr_msgs::AgentState& s) { OnPinnedState(id, s); },
-        [this, id](int remaining) {
-          if (remaining > 0) return;  // another writer on its topic (a refused duplicate) went
-          {
-            std::lock_guard<node::PiMutex> lock(mutex_);
-            PinnedLostLocked(id, "left the run");
-          }
-          participant_.signal().Notify();
-        }));
-  if (options.wait_on_fault) custody_.assign(pinned_.size(), StateCustody(0, 256));
+  if (options.per_receiver) {  // one reader for all, as the agents (AgentNode)
+    if (!pinned_.empty())
+      pinned_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
+          participant_, "inbox/source", dds::StreamReaderQos(options.stream),
+          [this](const dsr_msgs::AgentState& s) { OnPinnedState(static_cast<int>(s.agent()), s); }));
+  } else {
+    for (int id : pinned_)
+      pinned_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentStatePubSubType>>(
+          participant_, "state/" + std::to_string(id), dds::StreamReaderQos(options.stream),
+          [this, id](const dsr_msgs::AgentState& s) { OnPinnedState(id, s); },
+          [this, id](int remaining) {
+            if (remaining > 0) return;  // another writer on its topic (a refused duplicate) went
+            {
+              std::lock_guard<node::PiMutex> lock(mutex_);
+              PinnedLostLocked(id, "left the run");
+            }
+            participant_.signal().Notify();
+          }));
+  }
+  if (options.wait_on_fault) custody_.assign(pinned_.size(), StateCustody(0));
   sample_.run_id(participant_.run_hash());
   record_.run_id(participant_.run_hash());
   record_.agent(0);
@@ -122,24 +124,18 @@ std::vector<std::uint32_t> SourceNode::FollowFaultsLocked(node::Clock::time_poin
   for (const auto& heard : heard_again) {
     const auto pause = paused_.find(heard.agent);
     if (pause == paused_.end()) continue;
-    control_.SendResume(heard.agent, pause->second.number, control_.InstanceOf(heard.agent));
     std::cout << "source: agent " << heard.agent << " was heard again by " << heard.text
               << ": it was not lost; the run goes on" << std::endl;
-    paused_.erase(pause);
-    last_progress_ = now;
-    std::fill(last_heard_.begin(), last_heard_.end(), now);
+    EndPauseLocked(pause, control_.InstanceOf(heard.agent), now);
   }
   for (const auto& r : control_.TakeReplacements()) {
     const auto pause = paused_.find(r.agent);
     if (pause == paused_.end()) continue;
-    control_.SendResume(r.agent, pause->second.number, r.instance);
     std::cout << "source: agent " << r.agent << " resumed as process " << r.pid << " after "
               << FormatShort(std::chrono::duration<double>(now - pause->second.since).count())
               << " s; the run goes on" << std::endl;
-    paused_.erase(pause);
     agent_replaced_ = true;
-    last_progress_ = now;  // every wait starts afresh
-    std::fill(last_heard_.begin(), last_heard_.end(), now);
+    EndPauseLocked(pause, r.instance, now);
   }
   for (const auto& [agent, pause] : paused_)
     if (now - pause.since > options_.wait_timeout && fault_.empty())
@@ -148,21 +144,26 @@ std::vector<std::uint32_t> SourceNode::FollowFaultsLocked(node::Clock::time_poin
   return to_hold;
 }
 
+void SourceNode::EndPauseLocked(std::map<std::uint32_t, Paused>::iterator pause, std::uint64_t instance,
+                                node::Clock::time_point now) {
+  control_.SendResume(pause->first, pause->second.number, instance);
+  paused_.erase(pause);
+  last_progress_ = now;  // every wait starts afresh
+  std::fill(last_heard_.begin(), last_heard_.end(), now);
+}
+
 void SourceNode::PublishCustody(std::uint32_t agent) {
-  dsr_msgs::Custody c;
+  std::uint32_t number;
+  HeldState held;
   {
     std::lock_guard<node::PiMutex> lock(mutex_);
     const auto pinned = std::find(pinned_.begin(), pinned_.end(), static_cast<int>(agent));
     const auto pause = paused_.find(agent);
     if (pinned == pinned_.end() || pause == paused_.end()) return;  // not ours to hold, or resumed
-    c = node::CustodySample(participant_.run_hash(), pause->second.number, agent,
-                            custody_[static_cast<size_t>(pinned - pinned_.begin())].Held());
+    number = pause->second.number;
+    held = custody_[static_cast<size_t>(pinned - pinned_.begin())].Held();
   }
-  // Created at the first pause, outside the lock; transient-local: the resumed agent comes later.
-  if (!custody_writer_)
-    custody_writer_ = std::make_unique<dds::Writer<dsr_msgs::CustodyPubSubType>>(participant_, "custody",
-                                                                                  dds::ControlWriterQos());
-  custody_writer_->Write(c);
+  custody_out_.Publish(number, agent, held);  // outside the lock: see CustodyPublisher
 }
 
 void SourceNode::WatchMonitorLocked() {
@@ -225,8 +226,7 @@ void SourceNode::OnPinnedState(int topic_agent, const dsr_msgs::AgentState& s) {
       if (!last_heard_.empty()) last_heard_[i] = node::Clock::now();  // set up at GO
       if (!paused_.empty() && paused_.count(static_cast<std::uint32_t>(pinned_[i])))  // not lost after all
         heard_again_.push_back(static_cast<std::uint32_t>(pinned_[i]));
-      if (!custody_.empty() && std::isfinite(s.z()) && std::isfinite(s.z_prev()) && std::isfinite(s.v_prev()))
-        custody_[i].Hold(s.step(), s.z(), s.z_prev(), s.v_prev());
+      if (!custody_.empty()) custody_[i].Hold(s.step(), s.z(), s.z_prev(), s.v_prev());
     }
   PublishAheadLocked();
 }

@@ -40,6 +40,14 @@ class SourceNode {
   /// agents whose custody to publish.
   std::vector<std::uint32_t> FollowFaultsLocked(node::Clock::time_point now);
   void PublishCustody(std::uint32_t agent);
+  struct Paused {
+    std::uint32_t number = 0;
+    node::Clock::time_point since;
+    std::string text;
+  };
+  /// RESUME for a pause, agent `instance` the one to go on with; every wait starts afresh.
+  void EndPauseLocked(std::map<std::uint32_t, Paused>::iterator pause, std::uint64_t instance,
+                      node::Clock::time_point now);
   void WatchMonitorLocked();  // says when the monitor goes or comes; a fault if required
   /// Only the monitor has not FINISHED: whether to end without it (gone, or late unless required).
   bool EndWithoutMonitorLocked(node::Clock::time_point now);
@@ -56,7 +64,7 @@ class SourceNode {
   std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> record_writer_;
   std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> pinned_readers_;
   std::unique_ptr<node::MonitorWatch> monitor_;  // none with --no-monitor
-  std::unique_ptr<dds::Writer<dsr_msgs::CustodyPubSubType>> custody_writer_;  // from the first pause
+  node::CustodyPublisher custody_out_{participant_};
 
   node::PiMutex mutex_{options_.realtime};  // shared with the real-time clock thread
   bool started_ = false;
@@ -71,11 +79,6 @@ class SourceNode {
   bool monitor_lost_ = false;    // a monitor went: its control reader may linger, never acknowledging
   std::optional<node::Clock::time_point> only_monitor_since_;  // every agent FINISHED, not the monitor
   // --on-fault wait.
-  struct Paused {
-    std::uint32_t number = 0;
-    node::Clock::time_point since;
-    std::string text;
-  };
   std::vector<StateCustody> custody_;         // what the source holds of each pinned agent
   std::map<std::uint32_t, Paused> paused_;    // lost agents the run waits for
   std::uint32_t pauses_ = 0;                  // pauses so far

@@ -1,6 +1,7 @@
 #include "dsr/core/custody.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -30,7 +31,7 @@ StateCustody::StateCustody(int holder, size_t capacity) : holder_(holder), capac
 }
 
 void StateCustody::Hold(std::int64_t step, double z, double z_prev, double v_prev) {
-  if (step < 0) return;
+  if (step < 0 || !std::isfinite(z) || !std::isfinite(z_prev) || !std::isfinite(v_prev)) return;
   auto put = [&](std::int64_t m, double value) { ring_[static_cast<size_t>(m) % capacity_] = value; };
   if (any_ && step <= newest_.k) return;  // a repeat, or older than what is held
   // Z[step - 1] comes with the sample: one lost sample leaves no hole. A longer gap starts

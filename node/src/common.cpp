@@ -5,6 +5,7 @@
 
 #include <pthread.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <unistd.h>
@@ -152,10 +153,33 @@ void StartWatchdog(const std::string& program, std::chrono::milliseconds first_l
   }).detach();
 }
 
-dsr_msgs::Custody CustodySample(std::uint64_t run_hash, std::uint32_t pause, std::uint32_t agent,
-                                const HeldState& held) {
+PauseFollower::Changes PauseFollower::Follow(const std::vector<dds::RunControl::Pause>& announced,
+                                             Clock::time_point now) {
+  Changes changes;
+  changes.since = since_;
+  for (auto followed = followed_.begin(); followed != followed_.end();) {
+    const bool still = std::any_of(announced.begin(), announced.end(),
+                                   [&](const dds::RunControl::Pause& p) { return p.agent == followed->first; });
+    if (still) {
+      ++followed;
+      continue;
+    }
+    changes.ended.push_back(followed->second);
+    followed = followed_.erase(followed);
+  }
+  for (const auto& pause : announced) {
+    const auto followed = followed_.find(pause.agent);
+    if (followed != followed_.end() && followed->second.number == pause.number) continue;
+    if (followed_.empty()) since_ = now;
+    followed_[pause.agent] = pause;
+    changes.begun.push_back(pause);
+  }
+  return changes;
+}
+
+void CustodyPublisher::Publish(std::uint32_t pause, std::uint32_t agent, const HeldState& held) {
   dsr_msgs::Custody c;
-  c.run_id(run_hash);
+  c.run_id(participant_.run_hash());
   c.pause(pause);
   c.agent(agent);
   c.holder(static_cast<std::uint32_t>(held.holder));
@@ -166,7 +190,9 @@ dsr_msgs::Custody CustodySample(std::uint64_t run_hash, std::uint32_t pause, std
   c.v_prev(held.state.v_prev);
   c.first(held.first);
   c.values().assign(held.values.begin(), held.values.end());
-  return c;
+  if (!writer_)
+    writer_ = std::make_unique<dds::Writer<dsr_msgs::CustodyPubSubType>>(participant_, "custody", dds::ControlWriterQos());
+  writer_->Write(c);
 }
 
 PiMutex::PiMutex(bool inherit) {

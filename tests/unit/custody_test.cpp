@@ -1,6 +1,7 @@
 // What listeners hold of an agent, and the state a resumed agent continues from.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -22,6 +23,7 @@ TEST(StateCustody, KeepsTheNewestStateAndTheLastValuesContiguous) {
   custody.Hold(3, 4.0, 3.0, 0.7);  // step 2 lost: its value comes with step 3
   custody.Hold(2, 3.0, 2.0, 0.6);  // late: older than what is held
   custody.Hold(3, 4.0, 3.0, 0.7);  // a repeat
+  custody.Hold(4, 5.0, 4.0, std::nan(""));  // not finite: not held
   const HeldState held = custody.Held();
   EXPECT_TRUE(held.any);
   EXPECT_EQ(held.holder, 4);

@@ -27,7 +27,8 @@ struct HeldState {
 class StateCustody {
  public:
   explicit StateCustody(int holder, size_t capacity = 256);
-  /// A sample Z[step] (with Z[step-1] = z_prev and v[step-1] = v_prev).
+  /// A sample Z[step] (with Z[step-1] = z_prev and v[step-1] = v_prev). One with a negative step
+  /// or a value that is not finite is not held: nobody could resume from it.
   void Hold(std::int64_t step, double z, double z_prev, double v_prev);
   /// The state and the values held, oldest first.
   HeldState Held() const;

@@ -4,13 +4,18 @@
 
 #include <atomic>
 #include <chrono>
+#include <map>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "dsr/cli/options.hpp"
 #include "dsr/core/custody.hpp"
 #include "dsr/core/scenario.hpp"
+#include "dsr/dds/endpoints.hpp"
 #include "dsr/dds/participant.hpp"
 #include "dsr/dds/qos.hpp"
+#include "dsr/dds/run_control.hpp"
 #include "dsr_messagesPubSubTypes.h"
 
 namespace dsr::node {
@@ -19,6 +24,8 @@ namespace dsr::node {
 /// streams (state, source value, record) before it goes, because the discovery server that
 /// would announce its deleted writers may be the process that died.
 constexpr std::int64_t kLeavingStep = -1;
+
+using Clock = std::chrono::steady_clock;
 
 /// Options of a distributed run, beyond the scenario.
 struct NodeOptions {
@@ -66,9 +73,20 @@ std::string RaiseClockThreadPriority(int priority);
 /// The fingerprint every process of a run must share: the scenario and the mode.
 std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options);
 
-/// What a listener publishes of lost agent `agent` in pause `pause` (--on-fault wait).
-dsr_msgs::Custody CustodySample(std::uint64_t run_hash, std::uint32_t pause, std::uint32_t agent,
-                                const HeldState& held);
+/// What a listener publishes of a lost agent (--on-fault wait), on topic `custody`. The writer
+/// is created at the first Publish: a run without faults never pays for it. Creating an entity
+/// waits for DDS threads, so never call Publish under a lock that their callbacks take.
+/// Transient-local: the resumed agent comes later.
+class CustodyPublisher {
+ public:
+  explicit CustodyPublisher(dds::Participant& participant) : participant_(participant) {}
+  /// What this process holds of agent `agent`, for pause number `pause`.
+  void Publish(std::uint32_t pause, std::uint32_t agent, const HeldState& held);
+
+ private:
+  dds::Participant& participant_;
+  std::unique_ptr<dds::Writer<dsr_msgs::CustodyPubSubType>> writer_;
+};
 
 /// Sleeps until `ns` nanoseconds since the epoch (CLOCK_REALTIME, shared by the processes of
 /// a host). Returns at once if that time has passed.
@@ -83,6 +101,27 @@ void ApplyCpuAffinity(const std::string& spec, int auto_cpu);
 /// `identity` names this process's files under --secure DIR: agent-<I>, source or monitor.
 NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity = "");
 
+/// --on-fault wait: the pauses a process follows, from those the source announces
+/// (RunControl::pauses()). A pause that comes again with another number is a new one.
+class PauseFollower {
+ public:
+  struct Changes {
+    std::vector<dds::RunControl::Pause> begun, ended;
+    Clock::time_point since;  // when the run paused, for the ended ones
+  };
+  /// Takes `announced` as the pauses now in force; returns what began and ended since last time.
+  Changes Follow(const std::vector<dds::RunControl::Pause>& announced, Clock::time_point now);
+  bool paused() const { return !followed_.empty(); }
+  /// How long the run has been paused (0 if it is not).
+  Clock::duration PausedFor(Clock::time_point now) const {
+    return paused() ? now - since_ : Clock::duration::zero();
+  }
+
+ private:
+  std::map<std::uint32_t, dds::RunControl::Pause> followed_;  // by agent
+  Clock::time_point since_;
+};
+
 /// The last guard against a hang: a thread that ends the process (status 5, one line naming
 /// `program`) once the main thread has not called KeepAlive for as long as it last asked. Every
 /// wait of ours is bounded; this bounds the ones inside Fast DDS, e.g. a write blocked on a
@@ -96,7 +135,6 @@ void InstallStopHandlers();
 bool StopRequested();
 int StopSignal();
 
-using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point start);
 /// Seconds since the Unix epoch (wall clock), for times shared between processes.
 double WallSeconds();
