@@ -1,7 +1,6 @@
 // Faults: a process killed with SIGKILL mid-run is named by its neighbours, everyone stops with a
 // non-zero status, and the monitor keeps every complete step, marked incomplete.
 #include <gtest/gtest.h>
-#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,52 +11,21 @@
 #include <vector>
 
 #include "dsr/support/processes.hpp"
+#include "killed_network.hpp"
 
 namespace dsr::test {
 namespace {
 
 using namespace dsr::support;
-namespace fs = std::filesystem;
-using std::chrono::milliseconds;
 using std::chrono::seconds;
 
-class Fault : public ::testing::Test {
+class Fault : public KilledNetwork {
  protected:
+  Fault() : KilledNetwork("fault", "1000000") {}
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("dsr-fault-" + std::to_string(getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-    shm_before_ = SharedMemoryEntries();
-    common_ = {"--graph", "grid:3x3", "--steps", "1000000", "--domain", std::to_string(1 + getpid() % 200),
-               "--run-id", "fault-" + std::to_string(getpid())};
-    SpawnNetwork(group_, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, 9, common_, dir_.string(), true);
+    KilledNetwork::SetUp();
+    Start();
   }
-  void TearDown() override {
-    group_.WaitAll(seconds(10));
-    // A SIGKILLed process cannot remove its shared memory: remove what this run left, never a
-    // segment that a live process (of a run beside this test) still maps or holds open.
-    for (const std::string& entry : SharedMemoryLeftBehind(shm_before_)) fs::remove(fs::path("/dev/shm") / entry);
-    EXPECT_EQ(SharedMemoryLeftBehind(shm_before_), std::vector<std::string>{});
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  std::string Path(const std::string& f) const { return (dir_ / f).string(); }
-  Child& ChildNamed(const std::string& name) {
-    for (Child& c : group_.children())
-      if (c.name == name) return c;
-    throw std::out_of_range(name);
-  }
-  // Kills `victim` once the run is under way; returns when it was killed.
-  std::chrono::steady_clock::time_point KillMidRun(const std::string& victim) {
-    EXPECT_TRUE(WaitForText(Path("agent-1.log"), ": GO ", seconds(60))) << ReadFile(Path("agent-1.log"));
-    // The monitor's readout says so once the network is in the band: records are flowing.
-    EXPECT_TRUE(WaitForText(Path("monitor.log"), "within 2%", seconds(30))) << ReadFile(Path("monitor.log"));
-    kill(ChildNamed(victim).pid, SIGKILL);
-    return std::chrono::steady_clock::now();
-  }
-
-  fs::path dir_;
-  std::vector<std::string> shm_before_, common_;
-  ProcessGroup group_;
 };
 
 TEST_F(Fault, AKilledAgentIsNamedAndEveryProcessStopsSoonWithTheCompleteStepsKept) {

@@ -2,7 +2,6 @@
 // again takes its place from the state its listeners hold, and the run ends bit-identical to
 // dsr-sim. Without a resume the pause ends after --wait-timeout, like --on-fault stop.
 #include <gtest/gtest.h>
-#include <signal.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -12,49 +11,23 @@
 #include <vector>
 
 #include "dsr/support/processes.hpp"
+#include "killed_network.hpp"
 
 namespace dsr::test {
 namespace {
 
 using namespace dsr::support;
 namespace fs = std::filesystem;
-using std::chrono::milliseconds;
 using std::chrono::seconds;
 
 constexpr const char* kSteps = "30000";  // long enough to be killed mid-run on a fast machine
 
-class FaultWait : public ::testing::Test {
+class FaultWait : public KilledNetwork {
  protected:
+  FaultWait() : KilledNetwork("wait", kSteps) {}
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("dsr-wait-" + std::to_string(getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-    shm_before_ = SharedMemoryEntries();
-    common_ = {"--graph", "grid:3x3", "--steps", kSteps, "--domain", std::to_string(1 + getpid() % 200),
-               "--run-id", "wait-" + std::to_string(getpid()), "--on-fault", "wait"};
-  }
-  void TearDown() override {
-    group_.WaitAll(seconds(10));
-    for (const std::string& entry : SharedMemoryLeftBehind(shm_before_)) fs::remove(fs::path("/dev/shm") / entry);
-    EXPECT_EQ(SharedMemoryLeftBehind(shm_before_), std::vector<std::string>{});
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  void Start(const std::vector<std::string>& extra = {}) {
-    common_.insert(common_.end(), extra.begin(), extra.end());
-    SpawnNetwork(group_, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, 9, common_, dir_.string(), true);
-  }
-  std::string Path(const std::string& f) const { return (dir_ / f).string(); }
-  Child& ChildNamed(const std::string& name) {
-    for (Child& c : group_.children())
-      if (c.name == name) return c;
-    throw std::out_of_range(name);
-  }
-  // Kills `victim` once records are flowing; returns when.
-  std::chrono::steady_clock::time_point KillMidRun(const std::string& victim) {
-    EXPECT_TRUE(WaitForText(Path("agent-1.log"), ": GO ", seconds(60))) << ReadFile(Path("agent-1.log"));
-    EXPECT_TRUE(WaitForText(Path("monitor.log"), "within 2%", seconds(30))) << ReadFile(Path("monitor.log"));
-    kill(ChildNamed(victim).pid, SIGKILL);
-    return std::chrono::steady_clock::now();
+    KilledNetwork::SetUp();
+    common_.insert(common_.end(), {"--on-fault", "wait"});
   }
   Child& Resume(int id, const std::string& log, const std::vector<std::string>& extra = {}) {
     std::vector<std::string> argv{DSR_AGENT, "--id", std::to_string(id), "--resume"};
@@ -62,10 +35,6 @@ class FaultWait : public ::testing::Test {
     argv.insert(argv.end(), extra.begin(), extra.end());
     return group_.Spawn("resumed agent " + std::to_string(id), argv, Path(log));
   }
-
-  fs::path dir_;
-  std::vector<std::string> shm_before_, common_;
-  ProcessGroup group_;
 };
 
 double SecondsBetween(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
