@@ -731,6 +731,7 @@ int AgentNode::Supervise() {
           LostLocked("the source", how);
       }
       WatchMonitorLocked();
+      NoteDdsFailureLocked();
       if (!fault_.empty()) {
         // Leave at once: our listeners see this writer go and stop too, in milliseconds
         // instead of a liveliness lease per hop.
@@ -841,7 +842,13 @@ void AgentNode::PublishCustody(const dds::RunControl::Pause& pause) {
 
 bool AgentNode::HasFault() {
   std::lock_guard<node::PiMutex> lock(mutex_);
+  NoteDdsFailureLocked();
   return !fault_.empty();
+}
+
+void AgentNode::NoteDdsFailureLocked() {
+  if (!fault_.empty()) return;
+  if (const auto failure = participant_.failure()) fault_ = name_ + ": " + *failure;
 }
 
 }  // namespace dsr

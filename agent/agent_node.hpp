@@ -82,6 +82,9 @@ class AgentNode {
   /// Records the first lost peer (not after this agent finished): the run stops with it.
   void LostLocked(const std::string& who, const std::string& how);
   bool HasFault();
+  /// A DDS write or callback that threw (dds::Participant::failure) is this node's fault: it
+  /// can no longer reach some peer, and the run cannot go on with it.
+  void NoteDdsFailureLocked();
   void NoteHeardLocked(int sender);  // 0: the source
   /// The first in-neighbour (row order; in.size() is the source) silent too long and not already
   /// lost in a pause, if any.

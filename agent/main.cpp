@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
     dsr::node::InstallStopHandlers();
     const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(id));
     const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+    dsr::node::ApplyScheduling(options.batch_scheduling);
     dsr::node::ApplyCpuAffinity(options.cpu_affinity,
         dsr::PartitionAgents(scenario.graph, static_cast<int>(cpus))[static_cast<size_t>(id - 1)]);
     const bool resume = cli.get<bool>("resume");

@@ -25,6 +25,7 @@ int Run(int argc, char** argv) {
       "count", po::value<int>()->default_value(5000), "round trips");
   if (!cli.Parse(argc, argv)) return 0;
   const auto options = dsr::node::NodeOptionsFrom(cli, 2);
+  dsr::node::ApplyScheduling(options.batch_scheduling);  // as the processes it is the floor of
   const bool ping = cli.get<std::string>("role") == "ping";
   const int count = cli.get<int>("count");
   dsr::node::InstallStopHandlers();

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
     outputs.join = cli.get<bool>("join");
     dsr::node::InstallStopHandlers();
     const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "monitor");
+    dsr::node::ApplyScheduling(options.batch_scheduling);
     dsr::node::ApplyCpuAffinity(options.cpu_affinity, -1);  // "auto": free to run anywhere
     dsr::node::StartWatchdog("monitor", 2 * options.ready_timeout + 2 * options.timeout);
     dsr::MonitorNode monitor(scenario, options, outputs);

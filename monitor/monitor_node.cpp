@@ -427,6 +427,8 @@ int MonitorNode::Run() {
                  std::all_of(reports_.begin(), reports_.end(), [](const auto& r) { return r.has_value(); });
       if (!problem_.empty())
         failure = problem_;
+      else if (const auto dds_failure = participant_.failure())
+        failure = "monitor: " + *dds_failure;
       else if (pauses_.PausedFor(node::Clock::now()) > options_.wait_timeout + 2 * options_.timeout)
         failure = "monitor: paused with neither RESUME nor ABORT from the source";
       else if (!complete && !pauses_.paused() && node::Clock::now() - last_record_ > options_.timeout)

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     int pinned = 0;
     while (scenario.graph.rows()[static_cast<size_t>(pinned)].source_weight == 0.0) ++pinned;
     const auto cpus = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
+    dsr::node::ApplyScheduling(options.batch_scheduling);
     dsr::node::ApplyCpuAffinity(options.cpu_affinity,
                                 dsr::PartitionAgents(scenario.graph, cpus)[static_cast<size_t>(pinned)]);
     dsr::node::StartWatchdog("source", 2 * options.ready_timeout + 2 * options.timeout);

@@ -348,6 +348,7 @@ int SourceNode::Run() {
         for (std::uint32_t agent : to_hold) PublishCustody(agent);
         lock.lock();
       }
+      if (const auto failure = participant_.failure(); failure && fault_.empty()) fault_ = *failure;
       if (!fault_.empty()) {
         const std::string fault = fault_;
         // Leave at once, so the pinned agents see it and stop too; delete after unlocking:

@@ -1,6 +1,9 @@
 #include "dsr/cli/options.hpp"
 
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -84,6 +87,10 @@ CommandLine::CommandLine(std::string program, std::string summary)
         "of its CA join, data and discovery are encrypted, each process may use only its own topics. "
         "Implies --delivery transport (Fast DDS refuses data sharing on protected topics) and "
         "--discovery simple (Fast DDS 2.9 has no secure discovery server)")
+    ("scheduling", po::value<std::string>()->default_value("batch"),
+        "batch (every thread of the process SCHED_BATCH: a receive thread woken by a sample does not "
+        "preempt the thread that wrote it, so a writer finishes its step's writes and a reader takes "
+        "several samples per wake-up) or normal; the real-time clock thread is SCHED_FIFO either way")
     ("cpu-affinity", po::value<std::string>()->default_value("none"),
         "none, auto (agents on the cores of a breadth-first split of the graph, the source "
         "with its pinned agent) or a CPU list like 0,1");
@@ -244,7 +251,32 @@ ScenarioOptions CommandLine::scenario() const {
   return o;
 }
 
+namespace {
+const char* terminating_program = "dsr";
+
+// An exception escaping a thread this program does not own ends the process through
+// std::terminate. Fast DDS 2.9 throws from its threads when a shared-memory lock stays held by a
+// SIGKILLed peer ("Interprocess mutex timeout"): say so in one line, status 6, no core dump.
+[[noreturn]] void OnTerminate() {
+  std::string what = "no exception";
+  if (const std::exception_ptr current = std::current_exception()) {
+    try {
+      std::rethrow_exception(current);
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+      what = "an exception of unknown type";
+    }
+  }
+  std::fprintf(stderr, "%s: fatal: an exception escaped one of its threads: %s\n", terminating_program, what.c_str());
+  std::_Exit(6);
+}
+}  // namespace
+
 int RunMain(const std::string& program, const std::function<int()>& body) {
+  static const std::string name = program;  // OnTerminate may run after `program` is gone
+  terminating_program = name.c_str();
+  std::set_terminate(OnTerminate);
   try {
     return body();
   } catch (const std::exception& e) {

@@ -253,6 +253,20 @@ Participant::~Participant() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
+void Participant::ReportFailure(const std::string& what) {
+  {
+    std::lock_guard<std::mutex> lock(failure_mutex_);
+    if (failure_) return;
+    failure_ = what;
+  }
+  signal_.Notify();
+}
+
+std::optional<std::string> Participant::failure() const {
+  std::lock_guard<std::mutex> lock(failure_mutex_);
+  return failure_;
+}
+
 fdds::Topic* Participant::TopicFor(const std::string& suffix, fdds::TypeSupport type) {
   const std::string name = "dsr/" + run_id_ + "/" + suffix;
   auto found = topics_.find(name);

@@ -107,6 +107,10 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   if (o.require_monitor && !o.expect_monitor)
     throw std::invalid_argument("--require-monitor: not possible with --no-monitor");
   o.cpu_affinity = cli.get<std::string>("cpu-affinity");
+  const std::string scheduling = cli.get<std::string>("scheduling");
+  if (scheduling != "batch" && scheduling != "normal")
+    throw std::invalid_argument("--scheduling: expected batch or normal, got '" + scheduling + "'");
+  o.batch_scheduling = scheduling == "batch";
   const std::string mode = cli.get<std::string>("mode");
   if (mode != "lockstep" && mode != "realtime")
     throw std::invalid_argument("--mode: expected lockstep or realtime, got '" + mode + "'");
@@ -263,6 +267,18 @@ void ApplyCpuAffinity(const std::string& spec, int auto_cpu) {
   }
   if (sched_setaffinity(0, sizeof set, &set) != 0)
     throw std::runtime_error("--cpu-affinity " + spec + ": sched_setaffinity failed");
+}
+
+// 25 processes on 2 cores: a sample's write wakes its reader's thread, and under SCHED_OTHER the
+// woken thread preempts the writer, which then resumes only to wake the next reader. Under
+// SCHED_BATCH wake-ups do not preempt: the writer finishes the step's writes, and a reader woken
+// once finds several samples. Measured on grid:5x5, four alternating pairs: 1240-1525 against
+// 963-1383 lockstep steps/s (per receiver 1370-1960 against 1301-1733).
+void ApplyScheduling(bool batch) {
+  if (!batch) return;
+  sched_param param{};
+  if (sched_setscheduler(0, SCHED_BATCH, &param) != 0)
+    throw std::runtime_error(std::string("--scheduling batch: sched_setscheduler failed (") + std::strerror(errno) + ")");
 }
 
 namespace {

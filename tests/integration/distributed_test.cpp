@@ -236,6 +236,17 @@ TEST_F(DistributedRun, AMissingXmlProfileIsOneClearError) {
       << ReadFile(Path("agent.log"));
 }
 
+TEST_F(DistributedRun, BadPlacementOptionsAreOneClearError) {
+  ProcessGroup group;
+  group.Spawn("scheduling", {DSR_SOURCE, "--scheduling", "fifo"}, Path("scheduling.log"));
+  group.Spawn("topics", {DSR_AGENT, "--id", "1", "--topics", "shared"}, Path("topics.log"));
+  ASSERT_TRUE(group.WaitAll(std::chrono::seconds(30)));
+  EXPECT_EQ(group.at("scheduling").status, 2);
+  EXPECT_EQ(ReadFile(Path("scheduling.log")), "dsr-source: --scheduling: expected batch or normal, got 'fifo'\n");
+  EXPECT_EQ(group.at("topics").status, 2);
+  EXPECT_EQ(ReadFile(Path("topics.log")), "dsr-agent: --topics: expected per-receiver or per-sender, got 'shared'\n");
+}
+
 // Run by ctest inside a fresh network namespace where only `lo` exists (see CMakeLists.txt).
 TEST_F(DistributedRun, RunsInANetworkNamespaceWithOnlyLoopback) {
   if (!std::getenv("DSR_IN_NETNS")) GTEST_SKIP() << "run by ctest under unshare --net";

@@ -64,9 +64,10 @@ add_dependencies(dsr_fault_wait_tests dsr-agent dsr-source dsr-monitor dsr-sim)
 gtest_discover_tests(dsr_fault_wait_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS reliability TIMEOUT 300 RESOURCE_LOCK dsr_processes)
 
-# The watchdog: a process with a stuck main thread is ended, status 5.
+# The watchdog: a process with a stuck main thread is ended, status 5; an exception escaping
+# a thread, status 6.
 add_executable(dsr-watchdog-probe watchdog_probe.cpp)
-target_link_libraries(dsr-watchdog-probe PRIVATE dsr::node dsr_warnings)
+target_link_libraries(dsr-watchdog-probe PRIVATE dsr::node dsr::cli dsr_warnings)
 add_executable(dsr_watchdog_tests watchdog_test.cpp)
 target_link_libraries(dsr_watchdog_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
 target_compile_definitions(dsr_watchdog_tests PRIVATE DSR_WATCHDOG_PROBE="$<TARGET_FILE:dsr-watchdog-probe>")

@@ -1,5 +1,6 @@
-// The last guard against a hang: a process whose main thread is stuck past its limit is ended by
-// its watchdog, with status 5 and one line, not left hanging.
+// The last guards against a hang or a crash: a process whose main thread is stuck past its limit
+// is ended by its watchdog, with status 5 and one line, not left hanging; one where an exception
+// escapes a thread, with status 6 and one line, not a core dump.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -29,6 +30,18 @@ TEST(Watchdog, EndsAProcessWhoseMainThreadIsStuckWithStatusFiveAndOneLine) {
   // Alive for 1 s, then a limit of 0.3 s and a check every 0.2 s; generous for a busy machine.
   EXPECT_GT(after_s, 1.0);
   EXPECT_LT(after_s, 10.0);
+  fs::remove(log);
+}
+
+TEST(Watchdog, AnExceptionEscapingAThreadEndsTheProcessWithStatusSixAndOneLine) {
+  const std::string log = (fs::temp_directory_path() / ("dsr-terminate-" + std::to_string(getpid()) + ".log")).string();
+  ProcessGroup group;
+  group.Spawn("probe", {DSR_WATCHDOG_PROBE, "--throw"}, log);
+  ASSERT_TRUE(group.WaitAll(std::chrono::seconds(30)));
+  const std::string out = ReadFile(log);
+  EXPECT_EQ(group.at("probe").status, 6) << out;
+  EXPECT_EQ(out, "dsr-watchdog-probe: fatal: an exception escaped one of its threads: "
+                 "Interprocess mutex timeout when locking (probe)\n");
   fs::remove(log);
 }
 

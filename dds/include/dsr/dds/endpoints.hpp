@@ -24,7 +24,7 @@ class Writer : public fdds::DataWriterListener {
   using Sample = typename PubSubType::type;
 
   Writer(Participant& participant, const std::string& topic, const fdds::DataWriterQos& qos)
-      : participant_(participant) {
+      : participant_(participant), topic_(topic) {
     fdds::Topic* t = participant.TopicFor(topic, fdds::TypeSupport(new PubSubType()));
     writer_ = participant.publisher()->create_datawriter(t, qos, this,
                                                          fdds::StatusMask::publication_matched());
@@ -38,7 +38,19 @@ class Writer : public fdds::DataWriterListener {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
-  bool Write(Sample& sample) { return writer_->write(&sample); }
+  /// False if the sample was not written. A write that throws (a shared-memory lock held by a
+  /// dead process: Fast DDS waits 1 s for it, then throws) is reported to the participant, and
+  /// this writer writes nothing more: each further try would cost another second.
+  bool Write(Sample& sample) {
+    if (broken_.load()) return false;
+    try {
+      return writer_->write(&sample);
+    } catch (const std::exception& e) {
+      broken_.store(true);
+      participant_.ReportFailure("writing " + topic_ + " failed: " + e.what());
+      return false;
+    }
+  }
   /// Waits until every matched reliable reader has acknowledged what was written.
   bool WaitForAcknowledgments(std::chrono::milliseconds timeout) {
     const auto ms = timeout.count();
@@ -57,8 +69,10 @@ class Writer : public fdds::DataWriterListener {
 
  private:
   Participant& participant_;
+  std::string topic_;
   fdds::DataWriter* writer_ = nullptr;
   std::atomic<int> matched_{0};
+  std::atomic<bool> broken_{false};
 };
 
 /// Calls `on_sample` on the DDS receive thread for every valid sample, in arrival order.
@@ -73,6 +87,7 @@ class Reader : public fdds::DataReaderListener {
   Reader(Participant& participant, const std::string& topic, const fdds::DataReaderQos& qos,
          Callback on_sample, LeftCallback on_writer_left = {})
       : participant_(participant),
+        topic_(topic),
         on_sample_(std::move(on_sample)),
         on_writer_left_(std::move(on_writer_left)) {
     fdds::Topic* t = participant.TopicFor(topic, fdds::TypeSupport(new PubSubType()));
@@ -94,8 +109,12 @@ class Reader : public fdds::DataReaderListener {
 
   void on_data_available(fdds::DataReader* reader) override {
     fdds::SampleInfo info;
-    while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK)
-      if (info.valid_data) on_sample_(sample_);
+    try {  // an exception escaping into the DDS receive thread would abort the process
+      while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK)
+        if (info.valid_data) on_sample_(sample_);
+    } catch (const std::exception& e) {
+      participant_.ReportFailure("taking a sample of " + topic_ + " failed: " + e.what());
+    }
   }
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& status) override {
@@ -105,6 +124,7 @@ class Reader : public fdds::DataReaderListener {
   }
  private:
   Participant& participant_;
+  std::string topic_;
   Callback on_sample_;
   LeftCallback on_writer_left_;
   Sample sample_;

@@ -15,6 +15,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 
 namespace dsr::dds {
@@ -102,6 +103,11 @@ class Participant {
   int participants_known() const { return known_.load(); }
   /// Why creating an endpoint may have failed, beyond a bad QoS: "" without security.
   const std::string& refusal_hint() const { return refusal_hint_; }
+  /// A write or a sample callback threw (Fast DDS 2.9 throws "Interprocess mutex timeout" from a
+  /// shared-memory lock that a SIGKILLed process held): the first such failure, kept for the
+  /// node to stop on, instead of an exception escaping into a DDS thread and aborting.
+  void ReportFailure(const std::string& what);
+  std::optional<std::string> failure() const;
 
  private:
   // Counts remote participants; only the participant-level callback, nothing else.
@@ -124,6 +130,8 @@ class Participant {
   std::map<std::string, fdds::Topic*> topics_;
   Signal signal_;
   std::string refusal_hint_;
+  mutable std::mutex failure_mutex_;
+  std::optional<std::string> failure_;
 };
 
 }  // namespace dsr::dds

@@ -43,6 +43,7 @@ struct NodeOptions {
   /// inbox/I only; per-sender (default): it writes state/I, read by its listeners.
   bool per_receiver = false;
   std::string cpu_affinity = "none";
+  bool batch_scheduling = true;  ///< --scheduling batch
   bool realtime = false;  ///< --mode realtime
   int rt_priority = 20;   ///< SCHED_FIFO priority of the clock thread in real-time mode
 };
@@ -96,6 +97,10 @@ std::int64_t WallNs();
 /// Applies --cpu-affinity before any thread starts (DDS threads inherit it). `auto_cpu` is the
 /// core "auto" means for this process, or -1 to leave it unpinned. Throws on a bad list.
 void ApplyCpuAffinity(const std::string& spec, int auto_cpu);
+
+/// Applies --scheduling before any thread starts (DDS threads inherit it): SCHED_BATCH when
+/// `batch`, else the process keeps normal scheduling. Throws if the kernel refuses.
+void ApplyScheduling(bool batch);
 
 /// From the distributed-run options every CommandLine has (--domain, --run-id, ...).
 /// `identity` names this process's files under --secure DIR: agent-<I>, source or monitor.
