@@ -218,6 +218,21 @@ std::string Fixed(double v, int digits) {
   return buffer;
 }
 
+// The default's two levers, each turned alone in a row beside it, so their effect is measured in
+// the same run: the topic layout (`other_topics`: the layout the default does not use for this
+// mode) and the scheduling policy. A lever the caller set is left alone.
+void AddLeverRows(const Scenario& s, const std::string& other_topics, const std::vector<std::string>& extra,
+                  std::vector<Scenario>& rows) {
+  for (const auto& [option, value] : {std::pair<std::string, std::string>{"--topics", other_topics},
+                                      std::pair<std::string, std::string>{"--scheduling", "normal"}}) {
+    if (Contains(extra, option)) continue;
+    Scenario lever = s;
+    lever.label += ", " + option + " " + value;
+    lever.args.insert(lever.args.end(), {option, value});
+    rows.push_back(lever);
+  }
+}
+
 int Run(int argc, char** argv) {
   namespace po = dsr::cli::po;
   dsr::cli::CommandLine cli("dsr-bench", "benchmark of the distributed DSR network");
@@ -257,12 +272,7 @@ int Run(int argc, char** argv) {
     if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     scenarios.push_back(s);
-    if (g == "5x5" && !Contains(extra, "--topics")) {  // the faster topic layout, measured beside
-      Scenario inbox = s;
-      inbox.label += ", --topics per-receiver";
-      inbox.args.insert(inbox.args.end(), {"--topics", "per-receiver"});
-      scenarios.push_back(inbox);
-    }
+    if (g == "5x5") AddLeverRows(s, "per-sender", extra, scenarios);
     if (secure_grids.find("," + g + ",") == std::string::npos) continue;
     const fs::path certificates = work / ("certificates-" + g);
     fs::create_directories(work);
@@ -289,16 +299,12 @@ int Run(int argc, char** argv) {
     if (extra[i] == "--rt-priority") rt_priority = {extra[i], extra[i + 1]};
   std::stringstream dts(cli.get<std::string>("realtime-dts"));
   for (std::string dt; std::getline(dts, dt, ',');) {
-    realtime_dts.push_back(dt);
     Scenario s{"grid:5x5 real time, dt = " + dt + " s", 25,
                {"--graph", "grid:5x5", "--steps", steps, "--mode", "realtime", "--dt", dt}, true};
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     realtime.push_back(s);
-    if (Contains(extra, "--topics")) continue;
-    realtime_dts.push_back(dt);
-    s.label += ", --topics per-receiver";
-    s.args.insert(s.args.end(), {"--topics", "per-receiver"});
-    realtime.push_back(s);
+    AddLeverRows(s, "per-receiver", extra, realtime);
+    realtime_dts.resize(realtime.size(), dt);
   }
   for (size_t i = 0; i < scenarios.size(); ++i) {
     const Scenario& s = scenarios[i];

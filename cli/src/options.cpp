@@ -52,11 +52,11 @@ CommandLine::CommandLine(std::string program, std::string summary)
         "discovery grows with n) or simple (everyone announces to everyone over loopback unicast)")
     ("discovery-port", po::value<int>()->default_value(0),
         "UDP port of the discovery server on 127.0.0.1 (0: derived from domain and run id, 6800..7299)")
-    ("topics", po::value<std::string>()->default_value("per-sender"),
-        "where agent states travel: per-sender (agent I writes state/I, read by its listeners) or "
-        "per-receiver (agent I writes its state to inbox/J of each listener J and reads only inbox/I: "
-        "one receive thread per agent, measured 20-50% faster, but an agent SIGKILLed inside its "
-        "inbox's shared-memory lock can take its neighbours with it; not with --secure)")
+    ("topics", po::value<std::string>()->default_value("auto"),
+        "where agent states travel: per-receiver (agent I writes its state to inbox/J of each "
+        "listener J and reads only inbox/I: one receive thread per agent, 20-50% faster; not with "
+        "--secure), per-sender (agent I writes state/I, read by its listeners) or auto "
+        "(per-receiver, but per-sender with --secure, --on-fault wait or --mode realtime)")
     ("reliable", po::bool_switch(), "reliable agent-state and source topics (default best-effort, "
         "a lost sample is recovered from the next one or a republish)")
     ("timeout", po::value<double>()->default_value(5.0), "longest wait for any one sample [s]")

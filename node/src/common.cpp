@@ -88,16 +88,26 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   if (delivery != "data-sharing" && delivery != "transport")
     throw std::invalid_argument("--delivery: expected data-sharing or transport, got '" + delivery + "'");
   o.stream.data_sharing = delivery == "data-sharing";
-  const std::string topics = cli.get<std::string>("topics");
-  if (topics != "per-receiver" && topics != "per-sender")
-    throw std::invalid_argument("--topics: expected per-receiver or per-sender, got '" + topics + "'");
-  o.per_receiver = topics == "per-receiver";
   const std::string on_fault = cli.get<std::string>("on-fault");
   if (on_fault != "stop" && on_fault != "wait")
     throw std::invalid_argument("--on-fault: expected stop or wait, got '" + on_fault + "'");
   o.wait_on_fault = on_fault == "wait";
   if (o.wait_on_fault) WaitOverUdp(cli, o);
   o.dds.secure_dir = cli.get<std::string>("secure");
+  const std::string mode = cli.get<std::string>("mode");
+  if (mode != "lockstep" && mode != "realtime")
+    throw std::invalid_argument("--mode: expected lockstep or realtime, got '" + mode + "'");
+  o.realtime = mode == "realtime";
+  const std::string topics = cli.get<std::string>("topics");
+  if (topics != "auto" && topics != "per-receiver" && topics != "per-sender")
+    throw std::invalid_argument("--topics: expected auto, per-receiver or per-sender, got '" + topics + "'");
+  // auto: one inbox per agent, the faster lockstep, where it fits. DDS Security cannot tell the
+  // writers of a shared inbox apart; the paused run of --on-fault wait is measured per sender,
+  // which also ran faster over the UDP wait mode needs (1222 against 893 steps/s); in real time
+  // the clock thread's one write per sender was late less often than its writes to every inbox
+  // (six pairs side by side: 0.93-3.45% against 2.62-6.22% of the updates at dt = 0.75 ms).
+  o.per_receiver = topics == "per-receiver" ||
+                   (topics == "auto" && o.dds.secure_dir.empty() && !o.wait_on_fault && !o.realtime);
   if (!o.dds.secure_dir.empty()) UseSecurity(cli, identity, o);
   o.timeout = Seconds(cli, "timeout");
   o.stream.liveliness_s = std::chrono::duration<double>(Seconds(cli, "liveliness")).count();
@@ -111,10 +121,6 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   if (scheduling != "batch" && scheduling != "normal")
     throw std::invalid_argument("--scheduling: expected batch or normal, got '" + scheduling + "'");
   o.batch_scheduling = scheduling == "batch";
-  const std::string mode = cli.get<std::string>("mode");
-  if (mode != "lockstep" && mode != "realtime")
-    throw std::invalid_argument("--mode: expected lockstep or realtime, got '" + mode + "'");
-  o.realtime = mode == "realtime";
   if (o.wait_on_fault && o.realtime)
     throw std::invalid_argument("--on-fault wait: lockstep only (a real-time network does not stop its clocks)");
   o.wait_timeout = Seconds(cli, "wait-timeout");

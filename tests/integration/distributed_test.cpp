@@ -132,6 +132,13 @@ TEST_F(DistributedRun, ReliableStreamsGiveTheSameBits) {
   ExpectCleanRun(r);
 }
 
+// The default layout is an inbox per receiving agent; a topic per sending agent must give the
+// same bits, and so must normal scheduling instead of SCHED_BATCH.
+TEST_F(DistributedRun, PerSenderTopicsAndNormalSchedulingGiveTheSameBits) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--topics", "per-sender", "--scheduling", "normal"});
+  ExpectCleanRun(r);
+}
+
 // The default discovery makes the source the run's discovery server; simple discovery (every
 // participant announcing itself to every other on loopback) must work as well.
 TEST_F(DistributedRun, SimpleDiscoveryGivesTheSameBits) {
@@ -244,7 +251,7 @@ TEST_F(DistributedRun, BadPlacementOptionsAreOneClearError) {
   EXPECT_EQ(group.at("scheduling").status, 2);
   EXPECT_EQ(ReadFile(Path("scheduling.log")), "dsr-source: --scheduling: expected batch or normal, got 'fifo'\n");
   EXPECT_EQ(group.at("topics").status, 2);
-  EXPECT_EQ(ReadFile(Path("topics.log")), "dsr-agent: --topics: expected per-receiver or per-sender, got 'shared'\n");
+  EXPECT_EQ(ReadFile(Path("topics.log")), "dsr-agent: --topics: expected auto, per-receiver or per-sender, got 'shared'\n");
 }
 
 // Run by ctest inside a fresh network namespace where only `lo` exists (see CMakeLists.txt).

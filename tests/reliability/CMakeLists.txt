@@ -73,3 +73,8 @@ target_link_libraries(dsr_watchdog_tests PRIVATE dsr::support GTest::gtest_main 
 target_compile_definitions(dsr_watchdog_tests PRIVATE DSR_WATCHDOG_PROBE="$<TARGET_FILE:dsr-watchdog-probe>")
 add_dependencies(dsr_watchdog_tests dsr-watchdog-probe)
 gtest_discover_tests(dsr_watchdog_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS reliability TIMEOUT 60)
+
+# The DDS layer's guard: an exception in a sample callback becomes the participant's failure.
+add_executable(dsr_dds_failure_tests dds_failure_test.cpp)
+target_link_libraries(dsr_dds_failure_tests PRIVATE dsr::dds GTest::gtest_main dsr_warnings)
+gtest_discover_tests(dsr_dds_failure_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS reliability TIMEOUT 60)

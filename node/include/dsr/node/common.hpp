@@ -39,8 +39,8 @@ struct NodeOptions {
   /// --on-fault wait: a lost agent pauses the run until a new process resumes it (lockstep).
   bool wait_on_fault = false;
   std::chrono::milliseconds wait_timeout{120000};  ///< longest pause for a resume
-  /// --topics per-receiver: agent I writes its state on inbox/J of each listener J and reads
-  /// inbox/I only; per-sender (default): it writes state/I, read by its listeners.
+  /// --topics: agent I writes its state on inbox/J of each listener J and reads inbox/I only
+  /// (per receiver, the default in lockstep), or it writes state/I, read by its listeners.
   bool per_receiver = false;
   std::string cpu_affinity = "none";
   bool batch_scheduling = true;  ///< --scheduling batch

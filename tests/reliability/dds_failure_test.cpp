@@ -1,0 +1,50 @@
+// A sample callback that throws must not end the process from inside a DDS receive thread (as
+// a Fast DDS shared-memory lock held by a SIGKILLed peer throws): the participant keeps the
+// first failure, names the topic, and wakes its waiters so the node stops on it.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+#include "dsr/dds/endpoints.hpp"
+#include "dsr/dds/participant.hpp"
+#include "dsr/dds/qos.hpp"
+#include "dsr_messages.h"
+#include "dsr_messagesPubSubTypes.h"
+
+namespace dsr::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(DdsFailure, AThrowingSampleCallbackIsReportedOnceNamingItsTopic) {
+  dds::DdsOptions options;
+  options.domain = 1 + getpid() % 200;  // this test's own domain and run id
+  options.run_id = "dds-failure-" + std::to_string(getpid());
+  options.transport = "shm";
+  options.discovery = "simple";
+  options.participants = 1;
+  dds::Participant participant(options, "dds-failure-test");
+  int calls = 0;
+  dds::Reader<dsr_msgs::AgentStatePubSubType> reader(
+      participant, "inbox/1", dds::StreamReaderQos({}), [&](const dsr_msgs::AgentState& s) {
+        ++calls;
+        throw std::runtime_error("refused step " + std::to_string(s.step()));
+      });
+  dds::Writer<dsr_msgs::AgentStatePubSubType> writer(participant, "inbox/1", dds::StreamWriterQos({}));
+  ASSERT_TRUE(participant.signal().WaitUntil([&] { return writer.matched() == 1 && reader.matched() == 1; }, 10s));
+  EXPECT_FALSE(participant.failure().has_value());
+
+  dsr_msgs::AgentState sample;
+  for (long long k : {7, 8}) {
+    sample.step(k);
+    ASSERT_TRUE(writer.Write(sample));
+    ASSERT_TRUE(participant.signal().WaitUntil([&] { return participant.failure().has_value(); }, 10s));
+  }
+  EXPECT_EQ(*participant.failure(), "taking a sample of inbox/1 failed: refused step 7");  // the first kept
+}
+
+}  // namespace
+}  // namespace dsr::test
