@@ -278,8 +278,8 @@ void ApplyCpuAffinity(const std::string& spec, int auto_cpu) {
 // 25 processes on 2 cores: a sample's write wakes its reader's thread, and under SCHED_OTHER the
 // woken thread preempts the writer, which then resumes only to wake the next reader. Under
 // SCHED_BATCH wake-ups do not preempt: the writer finishes the step's writes, and a reader woken
-// once finds several samples. Measured on grid:5x5, four alternating pairs: 1240-1525 against
-// 963-1383 lockstep steps/s (per receiver 1370-1960 against 1301-1733).
+// once finds several samples. Measured on grid:5x5 lockstep, per receiver: 1736-1853 against
+// 1546-1638 steps/s over six alternating runs; per sender 1240-1525 against 963-1383 (four).
 void ApplyScheduling(bool batch) {
   if (!batch) return;
   sched_param param{};
