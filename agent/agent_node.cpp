@@ -1,10 +1,12 @@
 #include "agent_node.hpp"
 
 #include "dsr/core/number_format.hpp"
+#include "dsr/node/newest_value_writer.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <optional>
 
 namespace dsr {
 
@@ -651,6 +653,14 @@ void AgentNode::CountStalenessLocked(std::int64_t k) {
 }
 
 int AgentNode::RunClock() {
+  // --rt-write thread: 25 clocks tick together on 2 cores, and a clock that also wrote its state
+  // (a write wakes every listener) made the last clocks of a tick late. The clock hands its
+  // state to this writer, of normal scheduling, instead. Made before the clock's priority is
+  // raised, so that its thread keeps normal scheduling. Only Supervise, which runs on this
+  // thread after the clock loop, ever replaces state_writer_.
+  std::optional<node::NewestValueWriter<dsr_msgs::AgentState>> state_out;
+  if (options_.rt_write_thread)
+    state_out.emplace([this](dsr_msgs::AgentState& sample) { state_writer_->Write(sample); });
   const std::string warning = node::RaiseClockThreadPriority(options_.rt_priority);
   if (!warning.empty()) std::cerr << name_ << ": " << warning << std::endl;
   const auto dt_ns = static_cast<std::int64_t>(dt_ * 1e9);
@@ -675,10 +685,13 @@ int AgentNode::RunClock() {
       last_progress_ = node::Clock::now();
     }
     // Written outside the node lock: a write wakes every listener, and the receive threads
-    // storing neighbour states must not wait for that. Safe: only Supervise, which runs on this
-    // thread after the clock loop, ever replaces state_writer_.
-    state_writer_->Write(sample);
+    // storing neighbour states must not wait for that.
+    if (state_out)
+      state_out->Post(sample);
+    else
+      state_writer_->Write(sample);
   }
+  state_out.reset();  // the last state written before the report
   if (report_writer_) report_writer_->Write(report_);
   const double late_percent = 100.0 * static_cast<double>(report_.late()) / static_cast<double>(steps_);
   std::cout << name_ << ": real time: " << report_.late() << " of " << steps_ << " updates late ("

@@ -218,13 +218,13 @@ std::string Fixed(double v, int digits) {
   return buffer;
 }
 
-// The default's two levers, each turned alone in a row beside it, so their effect is measured in
-// the same run: the topic layout (`other_topics`: the layout the default does not use for this
-// mode) and the scheduling policy. A lever the caller set is left alone.
-void AddLeverRows(const Scenario& s, const std::string& other_topics, const std::vector<std::string>& extra,
-                  std::vector<Scenario>& rows) {
-  for (const auto& [option, value] : {std::pair<std::string, std::string>{"--topics", other_topics},
-                                      std::pair<std::string, std::string>{"--scheduling", "normal"}}) {
+// The default's levers, each turned alone in a row beside it, so their effect is measured in the
+// same run: the topic layout, the scheduling policy and, in real time, who writes the clock's
+// state. A lever the caller set is left alone.
+void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std::vector<Scenario>& rows) {
+  std::vector<std::pair<std::string, std::string>> levers{{"--topics", "per-sender"}, {"--scheduling", "normal"}};
+  if (s.realtime) levers.emplace_back("--rt-write", "clock");
+  for (const auto& [option, value] : levers) {
     if (Contains(extra, option)) continue;
     Scenario lever = s;
     lever.label += ", " + option + " " + value;
@@ -272,7 +272,7 @@ int Run(int argc, char** argv) {
     if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     scenarios.push_back(s);
-    if (g == "5x5") AddLeverRows(s, "per-sender", extra, scenarios);
+    if (g == "5x5") AddLeverRows(s, extra, scenarios);
     if (secure_grids.find("," + g + ",") == std::string::npos) continue;
     const fs::path certificates = work / ("certificates-" + g);
     fs::create_directories(work);
@@ -303,7 +303,7 @@ int Run(int argc, char** argv) {
                {"--graph", "grid:5x5", "--steps", steps, "--mode", "realtime", "--dt", dt}, true};
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     realtime.push_back(s);
-    AddLeverRows(s, "per-receiver", extra, realtime);
+    AddLeverRows(s, extra, realtime);
     realtime_dts.resize(realtime.size(), dt);
   }
   for (size_t i = 0; i < scenarios.size(); ++i) {

@@ -56,7 +56,7 @@ CommandLine::CommandLine(std::string program, std::string summary)
         "where agent states travel: per-receiver (agent I writes its state to inbox/J of each "
         "listener J and reads only inbox/I: one receive thread per agent, 20-50% faster; not with "
         "--secure), per-sender (agent I writes state/I, read by its listeners) or auto "
-        "(per-receiver, but per-sender with --secure, --on-fault wait or --mode realtime)")
+        "(per-receiver, but per-sender with --secure or --on-fault wait)")
     ("reliable", po::bool_switch(), "reliable agent-state and source topics (default best-effort, "
         "a lost sample is recovered from the next one or a republish)")
     ("timeout", po::value<double>()->default_value(5.0), "longest wait for any one sample [s]")
@@ -82,6 +82,10 @@ CommandLine::CommandLine(std::string program, std::string summary)
     ("rt-priority", po::value<int>()->default_value(20),
         "real-time mode: SCHED_FIFO priority of the clock thread (1..99, 0 = normal scheduling; "
         "without the privilege it warns and runs normally)")
+    ("rt-write", po::value<std::string>()->default_value("thread"),
+        "real-time mode: who writes an agent's new state: thread (a writer thread of normal "
+        "scheduling, so the clocks of a tick are not held up by each other's writes) or clock "
+        "(the clock thread itself)")
     ("secure", po::value<std::string>()->default_value(""),
         "DDS Security from DIR, made by security/make-security.sh: only processes with a certificate "
         "of its CA join, data and discovery are encrypted, each process may use only its own topics. "

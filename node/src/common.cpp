@@ -101,13 +101,10 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   const std::string topics = cli.get<std::string>("topics");
   if (topics != "auto" && topics != "per-receiver" && topics != "per-sender")
     throw std::invalid_argument("--topics: expected auto, per-receiver or per-sender, got '" + topics + "'");
-  // auto: one inbox per agent, the faster lockstep, where it fits. DDS Security cannot tell the
+  // auto: one inbox per agent, the faster layout, where it fits. DDS Security cannot tell the
   // writers of a shared inbox apart; the paused run of --on-fault wait is measured per sender,
-  // which also ran faster over the UDP wait mode needs (1222 against 893 steps/s); in real time
-  // the clock thread's one write per sender was late less often than its writes to every inbox
-  // (six pairs side by side: 0.93-3.45% against 2.62-6.22% of the updates at dt = 0.75 ms).
-  o.per_receiver = topics == "per-receiver" ||
-                   (topics == "auto" && o.dds.secure_dir.empty() && !o.wait_on_fault && !o.realtime);
+  // which also ran faster over the UDP wait mode needs (1222 against 893 steps/s).
+  o.per_receiver = topics == "per-receiver" || (topics == "auto" && o.dds.secure_dir.empty() && !o.wait_on_fault);
   if (!o.dds.secure_dir.empty()) UseSecurity(cli, identity, o);
   o.timeout = Seconds(cli, "timeout");
   o.stream.liveliness_s = std::chrono::duration<double>(Seconds(cli, "liveliness")).count();
@@ -124,6 +121,10 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   if (o.wait_on_fault && o.realtime)
     throw std::invalid_argument("--on-fault wait: lockstep only (a real-time network does not stop its clocks)");
   o.wait_timeout = Seconds(cli, "wait-timeout");
+  const std::string rt_write = cli.get<std::string>("rt-write");
+  if (rt_write != "thread" && rt_write != "clock")
+    throw std::invalid_argument("--rt-write: expected thread or clock, got '" + rt_write + "'");
+  o.rt_write_thread = rt_write == "thread";
   o.rt_priority = cli.get<int>("rt-priority");
   if (o.rt_priority < 0 || o.rt_priority > 99)
     throw std::invalid_argument("--rt-priority: expected 0..99, got " + std::to_string(o.rt_priority));

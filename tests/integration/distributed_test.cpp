@@ -205,6 +205,15 @@ TEST_F(DistributedRun, RealTimeModeRecordsEveryStepAndReportsLateness) {
     EXPECT_NE(r.metrics_json.find(key), std::string::npos) << key << " in\n" << r.metrics_json;
 }
 
+// The clock writing its own state, per sender: the other real-time paths, every step recorded.
+TEST_F(DistributedRun, RealTimeModeWithTheClockWritingPerSenderRecordsEveryStep) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "400", "--dt", "0.003", "--mode", "realtime",
+                              "--rt-write", "clock", "--topics", "per-sender"});
+  ExpectCleanRun(r, false);
+  EXPECT_EQ(DataRows(r.csv), 401u);
+  EXPECT_NE(r.metrics_json.find("\"updates\": 3600"), std::string::npos) << r.metrics_json;
+}
+
 // No socket of any process is bound to, or connected to, anything but loopback, and no
 // process joins a multicast group.
 TEST_F(DistributedRun, EverySocketStaysOnLoopback) {
@@ -247,11 +256,14 @@ TEST_F(DistributedRun, BadPlacementOptionsAreOneClearError) {
   ProcessGroup group;
   group.Spawn("scheduling", {DSR_SOURCE, "--scheduling", "fifo"}, Path("scheduling.log"));
   group.Spawn("topics", {DSR_AGENT, "--id", "1", "--topics", "shared"}, Path("topics.log"));
+  group.Spawn("rt-write", {DSR_MONITOR, "--rt-write", "later"}, Path("rt-write.log"));
   ASSERT_TRUE(group.WaitAll(std::chrono::seconds(30)));
   EXPECT_EQ(group.at("scheduling").status, 2);
   EXPECT_EQ(ReadFile(Path("scheduling.log")), "dsr-source: --scheduling: expected batch or normal, got 'fifo'\n");
   EXPECT_EQ(group.at("topics").status, 2);
   EXPECT_EQ(ReadFile(Path("topics.log")), "dsr-agent: --topics: expected auto, per-receiver or per-sender, got 'shared'\n");
+  EXPECT_EQ(group.at("rt-write").status, 2);
+  EXPECT_EQ(ReadFile(Path("rt-write.log")), "dsr-monitor: --rt-write: expected thread or clock, got 'later'\n");
 }
 
 // Run by ctest inside a fresh network namespace where only `lo` exists (see CMakeLists.txt).

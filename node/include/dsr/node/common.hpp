@@ -40,12 +40,13 @@ struct NodeOptions {
   bool wait_on_fault = false;
   std::chrono::milliseconds wait_timeout{120000};  ///< longest pause for a resume
   /// --topics: agent I writes its state on inbox/J of each listener J and reads inbox/I only
-  /// (per receiver, the default in lockstep), or it writes state/I, read by its listeners.
+  /// (per receiver, the default), or it writes state/I, read by its listeners.
   bool per_receiver = false;
   std::string cpu_affinity = "none";
   bool batch_scheduling = true;  ///< --scheduling batch
   bool realtime = false;  ///< --mode realtime
   int rt_priority = 20;   ///< SCHED_FIFO priority of the clock thread in real-time mode
+  bool rt_write_thread = true;  ///< --rt-write thread: the clock hands its state to a writer thread
 };
 
 /// A mutex with priority inheritance. The real-time clock thread (SCHED_FIFO) shares its node's
