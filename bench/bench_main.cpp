@@ -27,7 +27,7 @@ struct Scenario {
   std::string label;
   int agents;
   std::vector<std::string> args;  // scenario options
-  bool realtime = false;
+  std::string dt;                 // real time: the clock period [s]; lockstep: empty
 };
 
 struct Result {
@@ -118,7 +118,7 @@ class Bench {
     }
     r.json = json;
     r.ok = r.failure.empty();
-    if (s.realtime) {  // real time is not meant to equal the lockstep bits
+    if (!s.dt.empty()) {  // real time is not meant to equal the lockstep bits
       if (r.ok) fs::remove_all(run);
       return r;
     }
@@ -223,7 +223,7 @@ std::string Fixed(double v, int digits) {
 // state. A lever the caller set is left alone.
 void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std::vector<Scenario>& rows) {
   std::vector<std::pair<std::string, std::string>> levers{{"--topics", "per-sender"}, {"--scheduling", "normal"}};
-  if (s.realtime) levers.emplace_back("--rt-write", "clock");
+  if (!s.dt.empty()) levers.emplace_back("--rt-write", "clock");
   for (const auto& [option, value] : levers) {
     if (Contains(extra, option)) continue;
     Scenario lever = s;
@@ -267,7 +267,7 @@ int Run(int argc, char** argv) {
     const size_t x = g.find('x');
     if (x == std::string::npos) throw std::invalid_argument("--grids: expected RxC items, got '" + g + "'");
     const int agents = std::stoi(g.substr(0, x)) * std::stoi(g.substr(x + 1));
-    Scenario s{"grid:" + g + " lockstep", agents, {"--graph", "grid:" + g, "--steps", steps}};
+    Scenario s{"grid:" + g + " lockstep", agents, {"--graph", "grid:" + g, "--steps", steps}, ""};
     // Past 50 processes on 2 cores, discovery alone can take longer than the default barrier wait.
     if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
     s.args.insert(s.args.end(), extra.begin(), extra.end());
@@ -293,18 +293,16 @@ int Run(int argc, char** argv) {
   std::cout << "|---|---|---|---|---|---|---|---|---|---|\n" << std::flush;
   int failures = 0;
   std::vector<Scenario> realtime;
-  std::vector<std::string> realtime_dts;
   std::vector<std::string> rt_priority;  // the agents' clock priority, if --extra sets it
   for (size_t i = 0; i + 1 < extra.size(); ++i)
     if (extra[i] == "--rt-priority") rt_priority = {extra[i], extra[i + 1]};
   std::stringstream dts(cli.get<std::string>("realtime-dts"));
   for (std::string dt; std::getline(dts, dt, ',');) {
     Scenario s{"grid:5x5 real time, dt = " + dt + " s", 25,
-               {"--graph", "grid:5x5", "--steps", steps, "--mode", "realtime", "--dt", dt}, true};
+               {"--graph", "grid:5x5", "--steps", steps, "--mode", "realtime", "--dt", dt}, dt};
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     realtime.push_back(s);
     AddLeverRows(s, extra, realtime);
-    realtime_dts.resize(realtime.size(), dt);
   }
   for (size_t i = 0; i < scenarios.size(); ++i) {
     const Scenario& s = scenarios[i];
@@ -327,7 +325,7 @@ int Run(int argc, char** argv) {
     const Result r = bench.RunScenario(realtime[i], static_cast<int>(scenarios.size() + i));
     if (!r.ok) ++failures;
     // Right after the network, on the same machine state: the floor for the same dt and length.
-    const std::string floor = bench.ClockFloor(realtime_dts[i], steps, rt_priority);
+    const std::string floor = bench.ClockFloor(realtime[i].dt, steps, rt_priority);
     auto num = [&](const std::string& key, int digits) {
       const double v = JsonNumber(r.json, key);
       return v < 0 ? std::string("-") : Fixed(v, digits);

@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <system_error>
 #include <thread>
+#include <vector>
 
 namespace dsr::node {
 
@@ -25,6 +26,16 @@ std::chrono::milliseconds Seconds(const cli::CommandLine& cli, const std::string
   if (!(s > 0.0) || s > 86400.0)
     throw std::invalid_argument("--" + name + ": must be in (0, 86400] seconds");
   return std::chrono::milliseconds(static_cast<long long>(s * 1000.0));
+}
+
+// The value of option `name`, one of `allowed`; else "--name: expected a, b or c, got 'x'".
+std::string OneOf(const cli::CommandLine& cli, const std::string& name, const std::vector<std::string>& allowed) {
+  const std::string value = cli.get<std::string>(name);
+  if (std::find(allowed.begin(), allowed.end(), value) != allowed.end()) return value;
+  std::string expected;
+  for (size_t i = 0; i < allowed.size(); ++i)
+    expected += (i == 0 ? "" : i + 1 == allowed.size() ? " or " : ", ") + allowed[i];
+  throw std::invalid_argument("--" + name + ": expected " + expected + ", got '" + value + "'");
 }
 
 // What --secure changes besides the participant's properties: two defaults that Fast DDS 2.9
@@ -84,23 +95,11 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   if (o.dds.discovery_port < 0 || o.dds.discovery_port > 65535)
     throw std::invalid_argument("--discovery-port: expected 0..65535");
   o.stream.reliable = cli.get<bool>("reliable");
-  const std::string delivery = cli.get<std::string>("delivery");
-  if (delivery != "data-sharing" && delivery != "transport")
-    throw std::invalid_argument("--delivery: expected data-sharing or transport, got '" + delivery + "'");
-  o.stream.data_sharing = delivery == "data-sharing";
-  const std::string on_fault = cli.get<std::string>("on-fault");
-  if (on_fault != "stop" && on_fault != "wait")
-    throw std::invalid_argument("--on-fault: expected stop or wait, got '" + on_fault + "'");
-  o.wait_on_fault = on_fault == "wait";
+  o.stream.data_sharing = OneOf(cli, "delivery", {"data-sharing", "transport"}) == "data-sharing";
+  o.wait_on_fault = OneOf(cli, "on-fault", {"stop", "wait"}) == "wait";
   if (o.wait_on_fault) WaitOverUdp(cli, o);
   o.dds.secure_dir = cli.get<std::string>("secure");
-  const std::string mode = cli.get<std::string>("mode");
-  if (mode != "lockstep" && mode != "realtime")
-    throw std::invalid_argument("--mode: expected lockstep or realtime, got '" + mode + "'");
-  o.realtime = mode == "realtime";
-  const std::string topics = cli.get<std::string>("topics");
-  if (topics != "auto" && topics != "per-receiver" && topics != "per-sender")
-    throw std::invalid_argument("--topics: expected auto, per-receiver or per-sender, got '" + topics + "'");
+  const std::string topics = OneOf(cli, "topics", {"auto", "per-receiver", "per-sender"});
   // auto: one inbox per agent, the faster layout, where it fits. DDS Security cannot tell the
   // writers of a shared inbox apart; the paused run of --on-fault wait is measured per sender,
   // which also ran faster over the UDP wait mode needs (1222 against 893 steps/s).
@@ -114,17 +113,12 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   if (o.require_monitor && !o.expect_monitor)
     throw std::invalid_argument("--require-monitor: not possible with --no-monitor");
   o.cpu_affinity = cli.get<std::string>("cpu-affinity");
-  const std::string scheduling = cli.get<std::string>("scheduling");
-  if (scheduling != "batch" && scheduling != "normal")
-    throw std::invalid_argument("--scheduling: expected batch or normal, got '" + scheduling + "'");
-  o.batch_scheduling = scheduling == "batch";
+  o.batch_scheduling = OneOf(cli, "scheduling", {"batch", "normal"}) == "batch";
+  o.realtime = OneOf(cli, "mode", {"lockstep", "realtime"}) == "realtime";
   if (o.wait_on_fault && o.realtime)
     throw std::invalid_argument("--on-fault wait: lockstep only (a real-time network does not stop its clocks)");
   o.wait_timeout = Seconds(cli, "wait-timeout");
-  const std::string rt_write = cli.get<std::string>("rt-write");
-  if (rt_write != "thread" && rt_write != "clock")
-    throw std::invalid_argument("--rt-write: expected thread or clock, got '" + rt_write + "'");
-  o.rt_write_thread = rt_write == "thread";
+  o.rt_write_thread = OneOf(cli, "rt-write", {"thread", "clock"}) == "thread";
   o.rt_priority = cli.get<int>("rt-priority");
   if (o.rt_priority < 0 || o.rt_priority > 99)
     throw std::invalid_argument("--rt-priority: expected 0..99, got " + std::to_string(o.rt_priority));
