@@ -181,7 +181,11 @@ fi
 
 if [ "$reference" = 1 ]; then
   "$sim" "${pass[@]}" --csv "$dir/reference.csv" --metrics-json "$dir/reference.json" >"$dir/reference.log"
-  if cmp -s "$dir/trajectory.csv" "$dir/reference.csv"; then
+  if grep -q '"mode": "realtime"' "$dir/metrics.json"; then
+    # Each agent used the newest inputs it had: not meant to equal the lockstep bits. The
+    # monitor's summary puts its settling time and Delta* beside the lockstep ones.
+    echo "run.sh: real time, so not compared bit for bit; the lockstep reference is $dir/reference.csv"
+  elif cmp -s "$dir/trajectory.csv" "$dir/reference.csv"; then
     echo "run.sh: the distributed trajectory is bit-identical to dsr-sim ($dir/reference.csv)"
   else
     echo "run.sh: the distributed trajectory DIFFERS from dsr-sim: $(cmp "$dir/trajectory.csv" "$dir/reference.csv" | head -1)" >&2

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # launch/run.sh end to end on a small graph: exit 0, bit-identical to dsr-sim, every output and
-# figure written, no process left behind, /dev/shm as before.
+# figure written, no process left behind, /dev/shm as before; then real time and --compare.
 set -euo pipefail
 build="$1"
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -20,6 +20,15 @@ if command -v gnuplot >/dev/null; then
   for f in states.png formation.png; do
     [ -s "$work/$name/$f" ] || { echo "launch_test: $f missing" >&2; exit 1; }
   done
+fi
+# Real time: a trajectory of its own, not compared bit for bit, and still exit 0 with the figures.
+"$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-rt" --mode realtime \
+  --graph grid:3x3 --steps 300 --dt 0.003 --domain $((1 + $$ % 200)) > "$work/rt.log" 2>&1 || {
+  cat "$work/rt.log"; echo "launch_test: run.sh --mode realtime failed" >&2; exit 1; }
+grep -q "real time, so not compared bit for bit" "$work/rt.log" || { cat "$work/rt.log"; exit 1; }
+grep -q "^monitor: lockstep " "$work/rt.log" || { cat "$work/rt.log"; echo "launch_test: no lockstep row" >&2; exit 1; }
+if command -v gnuplot >/dev/null; then
+  [ -s "$work/$name-rt/states.png" ] || { echo "launch_test: real-time states.png missing" >&2; exit 1; }
 fi
 # --compare: three runs (standard, DSR, tuned beta), one table, the plots side by side.
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-cmp" --compare \
