@@ -1,5 +1,6 @@
 // dsr-bench: the distributed network's speed, start-up time and memory on this machine, with the
-// one-hop DDS latency measured in the same run, as one Markdown table. Lockstep results are
+// one-hop DDS latency measured in the same run, as one Markdown table: every row run --repeat times,
+// the rows taking turns, the median shown beside each run. Lockstep results are
 // checked bit for bit against dsr-sim.
 #include <unistd.h>
 
@@ -28,6 +29,11 @@ struct Scenario {
   int agents;
   std::vector<std::string> args;  // scenario options
   std::string dt;                 // real time: the clock period [s]; lockstep: empty
+};
+
+struct ClockFloorResult {
+  bool ok = false;
+  double late_percent = 0, worst_us = 0;
 };
 
 struct Result {
@@ -68,14 +74,18 @@ std::string Fixed(double v, int digits);  // below
 
 class Bench {
  public:
-  explicit Bench(fs::path dir) : dir_(std::move(dir)) { fs::create_directories(dir_); }
+  // The ping-pong runs in DDS domain `first_domain`, scenario i in first_domain + 1 + i.
+  Bench(fs::path dir, int first_domain) : dir_(std::move(dir)), first_domain_(first_domain) {
+    fs::create_directories(dir_);
+  }
 
-  Result RunScenario(const Scenario& s, int index) {
-    const fs::path run = dir_ / ("s" + std::to_string(index));
+  // Scenario `index` (its DDS domain), repetition `round` (its directory, kept if it fails).
+  Result RunScenario(const Scenario& s, int index, int round) {
+    const fs::path run = dir_ / ("s" + std::to_string(index) + "-" + std::to_string(round));
     fs::create_directories(run);
     auto path = [&](const std::string& f) { return (run / f).string(); };
     std::vector<std::string> common = s.args;
-    common.insert(common.end(), {"--domain", std::to_string(100 + index), "--run-id",
+    common.insert(common.end(), {"--domain", std::to_string(first_domain_ + 1 + index), "--run-id",
                                  "bench-" + std::to_string(getpid()) + "-" + std::to_string(index)});
     ProcessGroup group;
     dsr::support::SpawnNetwork(group, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, s.agents, common, run.string());
@@ -138,7 +148,7 @@ class Bench {
   bool PingPong(const std::vector<std::string>& qos, double& p50, double& p99) {
     const fs::path run = dir_ / "pingpong";
     fs::create_directories(run);
-    std::vector<std::string> common{"--domain", "99", "--run-id", "pingpong-" + std::to_string(getpid())};
+    std::vector<std::string> common{"--domain", std::to_string(first_domain_), "--run-id", "pingpong-" + std::to_string(getpid())};
     common.insert(common.end(), qos.begin(), qos.end());
     common.insert(common.end(), {"--discovery", "simple"});  // no source: no discovery server
     ProcessGroup group;
@@ -157,9 +167,8 @@ class Bench {
     return true;
   }
 
-  // The real-time floor: the percentage of late wake-ups of one clock thread alone at `dt`
-  // over `periods`, as "X% (worst Y us)", or "-" if it could not be measured.
-  std::string ClockFloor(const std::string& dt, const std::string& periods, const std::vector<std::string>& extra) {
+  // The real-time floor: the late wake-ups of one clock thread alone at `dt` over `periods`.
+  ClockFloorResult ClockFloor(const std::string& dt, const std::string& periods, const std::vector<std::string>& extra) {
     const std::string log = (dir_ / "clock-floor.log").string();
     std::vector<std::string> argv{DSR_CLOCK_FLOOR, "--dt", dt, "--periods", periods};
     argv.insert(argv.end(), extra.begin(), extra.end());
@@ -168,13 +177,14 @@ class Bench {
     group.WaitAll(std::chrono::seconds(120));
     std::smatch m;
     const std::string out = ReadFile(log);
-    if (!std::regex_search(out, m, std::regex("late \\(([0-9.e+-]+)%\\), worst ([0-9.e+-]+) us"))) return "-";
+    if (!std::regex_search(out, m, std::regex("late \\(([0-9.e+-]+)%\\), worst ([0-9.e+-]+) us"))) return {};
     fs::remove(log);
-    return Fixed(std::stod(m[1]), 2) + "% (worst " + Fixed(std::stod(m[2]), 0) + " us)";
+    return {true, std::stod(m[1]), std::stod(m[2])};
   }
 
  private:
   fs::path dir_;
+  int first_domain_;
 };
 
 // The DDS Security files of grid:`g` in `dir`, made by security/make-security.sh. Returns "" on
@@ -190,6 +200,21 @@ std::string MakeCertificates(const std::string& g, const fs::path& dir) {
   while (!text.empty() && text.back() == '\n') text.pop_back();
   return text.substr(text.rfind('\n') + 1);
 }
+
+// The certificate directories made for the secure rows, removed with their logs when it goes.
+struct CertificateDirs {
+  std::vector<fs::path> dirs;
+  CertificateDirs() = default;
+  CertificateDirs(const CertificateDirs&) = delete;
+  CertificateDirs& operator=(const CertificateDirs&) = delete;
+  ~CertificateDirs() {
+    std::error_code ignored;
+    for (const fs::path& dir : dirs) {
+      fs::remove_all(dir, ignored);
+      fs::remove(dir.string() + ".log", ignored);
+    }
+  }
+};
 
 bool Contains(const std::vector<std::string>& args, const std::string& option) {
   return std::find(args.begin(), args.end(), option) != args.end();
@@ -218,6 +243,36 @@ std::string Fixed(double v, int digits) {
   return buffer;
 }
 
+// The median of `field` over the runs that succeeded (the lower middle one of an even count),
+// 0 if none did.
+double MedianOfGood(const std::vector<Result>& runs, double Result::*field) {
+  std::vector<double> values;
+  for (const Result& r : runs)
+    if (r.ok) values.push_back(r.*field);
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  return values[(values.size() - 1) / 2];
+}
+
+// The index of the run whose `key` is the median (the lower middle one of an even count).
+template <typename Key>
+size_t MedianIndex(const std::vector<Result>& runs, Key key) {
+  std::vector<size_t> order(runs.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key(runs[a]) < key(runs[b]); });
+  return order[(order.size() - 1) / 2];
+}
+
+std::string LatePercent(const Result& r) {
+  const double late = JsonNumber(r.json, "late_fraction");
+  return r.ok && late >= 0 ? Fixed(100.0 * late, 2) + "%" : std::string("failed");
+}
+
+std::string FloorText(const ClockFloorResult& f, bool with_worst) {
+  if (!f.ok) return "-";
+  return Fixed(f.late_percent, 2) + "%" + (with_worst ? " (worst " + Fixed(f.worst_us, 0) + " us)" : "");
+}
+
 // The default's levers, each turned alone in a row beside it, so their effect is measured in the
 // same run: the topic layout, the scheduling policy and, in real time, who writes the clock's
 // state. A lever the caller set is left alone.
@@ -240,6 +295,8 @@ int Run(int argc, char** argv) {
   cli.own().add_options()
     ("grids", po::value<std::string>()->default_value("3x3,5x5,7x7,10x10"), "square grids to run")
     ("bench-steps", po::value<long long>()->default_value(5000), "lockstep steps per scenario")
+    ("first-domain", po::value<int>()->default_value(99), "DDS domain of the ping-pong; the rows take the next ones")
+    ("repeat", po::value<int>()->default_value(3), "runs of every row, taking turns; the table shows the median and each run")
     ("work-dir", po::value<std::string>()->default_value("/tmp/dsr-bench"), "logs of failed runs")
     ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"")
     ("realtime-dts", po::value<std::string>()->default_value("0.00075131,0.0015"),
@@ -248,6 +305,8 @@ int Run(int argc, char** argv) {
         "grids also run with DDS Security (--secure), beside their plain row (empty: none)");
   // clang-format on
   if (!cli.Parse(argc, argv)) return 0;
+  const int repeat = cli.get<int>("repeat");
+  if (repeat < 1) throw std::invalid_argument("--repeat: must be at least 1, got " + std::to_string(repeat));
   const std::string steps = std::to_string(cli.get<long long>("bench-steps"));
   // The distributed-run options given to dsr-bench itself go to every process it starts.
   std::vector<std::string> extra{"--cpu-affinity", cli.get<std::string>("cpu-affinity"),
@@ -261,7 +320,7 @@ int Run(int argc, char** argv) {
   const fs::path work = cli.get<std::string>("work-dir") + "/" + std::to_string(getpid());
   const std::string secure_grids = "," + cli.get<std::string>("secure-grids") + ",";
   std::vector<std::string> notes;
-  std::vector<fs::path> certificate_dirs;  // removed at the end: they hold a CA's private key
+  CertificateDirs certificate_dirs;  // removed at the end, also on an error: they hold a CA's private key
   std::stringstream grids(cli.get<std::string>("grids"));
   for (std::string g; std::getline(grids, g, ',');) {
     const size_t x = g.find('x');
@@ -280,22 +339,9 @@ int Run(int argc, char** argv) {
       notes.push_back("grid:" + g + " --secure left out: " + why);
     else
       AddSecureRows(s, certificates.string(), scenarios);
-    certificate_dirs.push_back(certificates);
+    certificate_dirs.dirs.push_back(certificates);
   }
-  Bench bench(work);
-  double p50 = 0, p99 = 0;
-  const bool have_floor = bench.PingPong(extra, p50, p99);
-  const double hop_ms = p50 / 2000.0;
-  std::cout << "one DDS hop (2-process ping-pong, same transport and QoS): round trip p50 "
-            << Fixed(p50, 1) << " us, p99 " << Fixed(p99, 1) << " us; one hop = " << Fixed(hop_ms * 1000, 1)
-            << " us\n\n";
-  std::cout << "| scenario | processes | steps/s | ms/step | steps per hop-time (ms/step / hop) | ready s | PSS/agent MB | RSS/agent MB | CPU ms/step (all processes) | bit-identical to dsr-sim |\n";
-  std::cout << "|---|---|---|---|---|---|---|---|---|---|\n" << std::flush;
-  int failures = 0;
   std::vector<Scenario> realtime;
-  std::vector<std::string> rt_priority;  // the agents' clock priority, if --extra sets it
-  for (size_t i = 0; i + 1 < extra.size(); ++i)
-    if (extra[i] == "--rt-priority") rt_priority = {extra[i], extra[i + 1]};
   std::stringstream dts(cli.get<std::string>("realtime-dts"));
   for (std::string dt; std::getline(dts, dt, ',');) {
     Scenario s{"grid:5x5 real time, dt = " + dt + " s", 25,
@@ -304,43 +350,91 @@ int Run(int argc, char** argv) {
     realtime.push_back(s);
     AddLeverRows(s, extra, realtime);
   }
+  const int first_domain = cli.get<int>("first-domain");
+  const size_t rows = scenarios.size() + realtime.size();
+  if (first_domain < 0 || first_domain + rows > 232)
+    throw std::invalid_argument("--first-domain: " + std::to_string(first_domain) + " leaves no room for " +
+                                std::to_string(rows) + " rows in DDS domains 0..232");
+  Bench bench(work, first_domain);
+  double p50 = 0, p99 = 0;
+  const bool have_floor = bench.PingPong(extra, p50, p99);
+  const double hop_ms = p50 / 2000.0;
+  std::vector<std::string> rt_priority;  // the agents' clock priority, if --extra sets it
+  for (size_t i = 0; i + 1 < extra.size(); ++i)
+    if (extra[i] == "--rt-priority") rt_priority = {extra[i], extra[i + 1]};
+  // Every row once per round, rounds one after another: a slow phase of the machine then falls
+  // on every row alike, and the rows stay comparable side by side.
+  std::vector<std::vector<Result>> lockstep_runs(scenarios.size()), realtime_runs(realtime.size());
+  std::vector<std::vector<ClockFloorResult>> floors(realtime.size());
+  for (int round = 0; round < repeat; ++round) {
+    for (size_t i = 0; i < scenarios.size(); ++i) {
+      lockstep_runs[i].push_back(bench.RunScenario(scenarios[i], static_cast<int>(i), round));
+      std::cerr << "dsr-bench: round " << round + 1 << " of " << repeat << ": " << scenarios[i].label << ": "
+                << Fixed(lockstep_runs[i].back().steps_per_s, 0) << " steps/s" << std::endl;
+    }
+    for (size_t i = 0; i < realtime.size(); ++i) {
+      realtime_runs[i].push_back(bench.RunScenario(realtime[i], static_cast<int>(scenarios.size() + i), round));
+      // Right after the network, on the same machine state: the floor for the same dt and length.
+      floors[i].push_back(bench.ClockFloor(realtime[i].dt, steps, rt_priority));
+      std::cerr << "dsr-bench: round " << round + 1 << " of " << repeat << ": " << realtime[i].label << ": "
+                << LatePercent(realtime_runs[i].back()) << " late" << std::endl;
+    }
+  }
+  std::cout << "one DDS hop (2-process ping-pong, same transport and QoS): round trip p50 "
+            << Fixed(p50, 1) << " us, p99 " << Fixed(p99, 1) << " us; one hop = " << Fixed(hop_ms * 1000, 1)
+            << " us\n";
+  std::cout << "each row: the median of " << repeat << (repeat == 1 ? " run" : " runs, the rows taking turns")
+            << "\n\n";
+  std::cout << "| scenario | processes | steps/s | each run's steps/s | ms/step | steps per hop-time (ms/step / hop) | ready s | PSS/agent MB | RSS/agent MB | CPU ms/step (all processes) | bit-identical to dsr-sim |\n";
+  std::cout << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  int failures = 0;
   for (size_t i = 0; i < scenarios.size(); ++i) {
-    const Scenario& s = scenarios[i];
-    const Result r = bench.RunScenario(s, static_cast<int>(i));
-    if (!r.ok || !r.identical) ++failures;
-    const double ms_per_step = r.steps_per_s > 0 ? 1000.0 / r.steps_per_s : 0.0;
-    std::cout << "| " << s.label << " | " << s.agents + 2 << " | " << Fixed(r.steps_per_s, 0) << " | "
-              << Fixed(ms_per_step, 3) << " | " << (have_floor ? Fixed(ms_per_step / hop_ms, 1) : "-") << " | "
-              << Fixed(r.ready_s, 2) << " | " << Fixed(r.pss_mb, 2) << " | " << Fixed(r.rss_mb, 1) << " | "
-              << Fixed(r.cpu_ms_per_step, 3) << " | " << (r.identical ? "yes" : "NO") << " |";
-    if (!r.ok) std::cout << " " << r.failure;
-    std::cout << "\n" << std::flush;
+    const std::vector<Result>& runs = lockstep_runs[i];
+    auto median = [&](double Result::*field) { return MedianOfGood(runs, field); };
+    const double steps_per_s = median(&Result::steps_per_s);
+    const double ms_per_step = steps_per_s > 0 ? 1000.0 / steps_per_s : 0.0;
+    std::string each, failure;
+    int identical = 0;
+    for (const Result& r : runs) {
+      each += (each.empty() ? "" : " / ") + (r.ok ? Fixed(r.steps_per_s, 0) : std::string("failed"));
+      identical += r.ok && r.identical;
+      if (!r.ok && failure.empty()) failure = " " + r.failure;
+    }
+    failures += static_cast<int>(runs.size()) - identical;
+    std::cout << "| " << scenarios[i].label << " | " << scenarios[i].agents + 2 << " | " << Fixed(steps_per_s, 0)
+              << " | " << each << " | " << Fixed(ms_per_step, 3) << " | "
+              << (have_floor ? Fixed(ms_per_step / hop_ms, 1) : "-") << " | " << Fixed(median(&Result::ready_s), 2)
+              << " | " << Fixed(median(&Result::pss_mb), 2) << " | " << Fixed(median(&Result::rss_mb), 1) << " | "
+              << Fixed(median(&Result::cpu_ms_per_step), 3) << " | "
+              << (identical == static_cast<int>(runs.size()) ? std::string("yes")
+                                                             : "NO (" + std::to_string(identical) + " of " +
+                                                                   std::to_string(runs.size()) + ")")
+              << " |" << failure << "\n";
   }
   for (const std::string& note : notes) std::cout << "\n" << note << "\n";
   if (!realtime.empty()) {
-    std::cout << "\n| real-time run | late updates | late wake-ups of one clock thread alone (the machine's floor) | input staleness mean / max [steps] | inputs as fresh as lockstep | T_s real time / lockstep [s] | Delta* real time / lockstep |\n"
-              << "|---|---|---|---|---|---|---|\n";
+    std::cout << "\n| real-time run | late updates | each run's late updates (late wake-ups of one clock thread alone right after it: the machine's floor) | floor beside the median run | input staleness mean / max [steps] | inputs as fresh as lockstep | T_s real time / lockstep [s] | Delta* real time / lockstep |\n"
+              << "|---|---|---|---|---|---|---|---|\n";
   }
   for (size_t i = 0; i < realtime.size(); ++i) {
-    const Result r = bench.RunScenario(realtime[i], static_cast<int>(scenarios.size() + i));
-    if (!r.ok) ++failures;
-    // Right after the network, on the same machine state: the floor for the same dt and length.
-    const std::string floor = bench.ClockFloor(realtime[i].dt, steps, rt_priority);
+    const std::vector<Result>& runs = realtime_runs[i];
+    std::string each, failure;
+    for (size_t k = 0; k < runs.size(); ++k) {
+      failures += !runs[k].ok;
+      if (!runs[k].ok && failure.empty()) failure = " " + runs[k].failure;
+      each += (each.empty() ? "" : " / ") + LatePercent(runs[k]) + " (" + FloorText(floors[i][k], false) + ")";
+    }
+    const size_t m = MedianIndex(runs, [](const Result& r) { return JsonNumber(r.json, "late_fraction"); });
+    const Result& r = runs[m];
     auto num = [&](const std::string& key, int digits) {
       const double v = JsonNumber(r.json, key);
       return v < 0 ? std::string("-") : Fixed(v, digits);
     };
-    std::cout << "| " << realtime[i].label << " | " << Fixed(100.0 * JsonNumber(r.json, "late_fraction"), 2)
-              << "% | " << floor << " | " << num("staleness_mean_steps", 2) << " / " << num("staleness_max_steps", 0) << " | "
-              << Fixed(100.0 * JsonNumber(r.json, "fresh_input_fraction"), 1) << "% | "
-              << num("settling_time", 4) << " / " << num("lockstep_settling_time", 4) << " | "
-              << num("delta_star", 3) << " / " << num("lockstep_delta_star", 3) << " |";
-    if (!r.ok) std::cout << " " << r.failure;
-    std::cout << "\n" << std::flush;
-  }
-  for (const fs::path& dir : certificate_dirs) {
-    fs::remove_all(dir);
-    fs::remove(dir.string() + ".log");
+    std::cout << "| " << realtime[i].label << " | " << LatePercent(r) << " | " << each << " | "
+              << FloorText(floors[i][m], true) << " | " << num("staleness_mean_steps", 2) << " / "
+              << num("staleness_max_steps", 0) << " | " << Fixed(100.0 * JsonNumber(r.json, "fresh_input_fraction"), 1)
+              << "% | " << num("settling_time", 4) << " / " << num("lockstep_settling_time", 4) << " | "
+              << num("delta_star", 3) << " / " << num("lockstep_delta_star", 3) << " |" << failure << "\n";
   }
   return failures == 0 ? 0 : 1;
 }

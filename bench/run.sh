@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The benchmark: builds in Release, runs the distributed scenarios and the one-hop ping-pong,
 # and prints one Markdown table. Extra arguments go to dsr-bench, e.g.
-#   bench/run.sh --grids 5x5 --bench-steps 10000
+#   bench/run.sh --grids 5x5 --bench-steps 10000 --repeat 5
 #   bench/run.sh --extra "--reliable"
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)

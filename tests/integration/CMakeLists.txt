@@ -31,3 +31,9 @@ add_test(NAME integration.multihost_namespaces
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration.multihost_namespaces PROPERTIES
   LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes SKIP_RETURN_CODE 77)
+
+# The benchmark end to end, small and twice (its figures are printed, never asserted).
+add_test(NAME integration.bench_smoke
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke_test.sh $<TARGET_FILE:dsr-bench>)
+set_tests_properties(integration.bench_smoke PROPERTIES
+  LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes)
