@@ -1,7 +1,6 @@
 #include "agent_node.hpp"
 
 #include "dsr/core/number_format.hpp"
-#include "dsr/node/newest_value_writer.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -224,6 +223,18 @@ std::optional<size_t> AgentNode::SilentPeerLocked(node::Clock::time_point now) c
   return std::nullopt;
 }
 
+void AgentNode::WatchPeersLocked(node::Clock::time_point now) {
+  if (const auto silent = SilentPeerLocked(now)) {
+    const std::string how = "lost (silent for " + FormatShort(options_.stream.liveliness_s) + " s)";
+    if (*silent < law_.row().in.size())
+      LostAgentLocked(law_.row().in[*silent].from, how);
+    else
+      LostLocked("the source", how);
+  }
+  WatchMonitorLocked();
+  NoteDdsFailureLocked();
+}
+
 void AgentNode::WatchMonitorLocked() {
   if (!monitor_) return;
   std::string how;
@@ -400,7 +411,10 @@ void AgentNode::RecordStateLocked() {
 
 void AgentNode::FlushRecordLocked() {
   if (record_.values().empty()) return;
-  record_writer_->Write(record_);
+  if (record_out_)
+    record_out_->Post(record_);
+  else
+    record_writer_->Write(record_);
   record_.values().clear();
 }
 
@@ -657,16 +671,39 @@ int AgentNode::RunClock() {
   // (a write wakes every listener) made the last clocks of a tick late. The clock hands its
   // state to this writer, of normal scheduling, instead. Made before the clock's priority is
   // raised, so that its thread keeps normal scheduling. Only Supervise, which runs on this
-  // thread after the clock loop, ever replaces state_writer_.
-  std::optional<node::NewestValueWriter<dsr_msgs::AgentState>> state_out;
+  // thread after the clock loop, ever replaces state_writer_ and record_writer_.
+  std::optional<node::WriterThread<dsr_msgs::AgentState>> state_out;
   if (options_.rt_write_thread)
-    state_out.emplace([this](dsr_msgs::AgentState& sample) { state_writer_->Write(sample); });
+    state_out.emplace(node::Backlog::kNewestOnly, [this](dsr_msgs::AgentState& s) { state_writer_->Write(s); });
+  // Record batches always go through a thread: the record is reliable, and its write blocked the
+  // clock for 0.3-26 ms about ten times a run (measured), each time making it late for as many
+  // periods.
+  std::optional<node::WriterThread<dsr_msgs::Record>> record_out;
+  if (record_writer_) {
+    record_out.emplace(node::Backlog::kEvery, [this](dsr_msgs::Record& r) { record_writer_->Write(r); });
+    std::lock_guard<node::PiMutex> lock(mutex_);
+    record_out_ = &*record_out;
+  }
+  // However the loop ends: from here on, FlushRecordLocked writes itself again. Declared after
+  // record_out, so it runs first, and record_out then writes every batch still pending.
+  struct RecordHandBack {
+    AgentNode& node;
+    ~RecordHandBack() {
+      std::lock_guard<node::PiMutex> lock(node.mutex_);
+      node.record_out_ = nullptr;
+    }
+  } hand_back{*this};
   const std::string warning = node::RaiseClockThreadPriority(options_.rt_priority);
   if (!warning.empty()) std::cerr << name_ << ": " << warning << std::endl;
   const auto dt_ns = static_cast<std::int64_t>(dt_ * 1e9);
   // All clocks tick together. Spreading the agents' phases over the period was measured worse
   // here (17% late against 2% at dt = 0.75 ms): the receive threads then never get a quiet gap.
   const std::int64_t start = control_.start_ns();
+  // Supervise, which watches the peers in lockstep, runs only after the clock loop: the clock
+  // watches them too, or a SIGKILLed agent went unnoticed until the monitor's 10 s record
+  // timeout and the run ended 20 s after the kill (measured). Every 10 ms is plenty against the
+  // 0.8 s silence limit.
+  const std::int64_t watch_every = std::max<std::int64_t>(1, 10'000'000 / dt_ns);
   for (std::int64_t k = 0; k < steps_; ++k) {
     if (node::StopRequested()) return 128 + node::StopSignal();
     if (control_.abort_reason() || HasFault()) return 0;  // Supervise reports it
@@ -683,6 +720,7 @@ int AgentNode::RunClock() {
       RecordStateLocked();
       sample = state_sample_;
       last_progress_ = node::Clock::now();
+      if (k % watch_every == 0) WatchPeersLocked(last_progress_);
     }
     // Written outside the node lock: a write wakes every listener, and the receive threads
     // storing neighbour states must not wait for that.
@@ -736,15 +774,7 @@ int AgentNode::Supervise() {
       std::lock_guard<node::PiMutex> lock(mutex_);
       const auto now = node::Clock::now();
       const bool done = law_.state().k >= steps_;
-      if (const auto silent = SilentPeerLocked(now)) {
-        const std::string how = "lost (silent for " + FormatShort(options_.stream.liveliness_s) + " s)";
-        if (*silent < law_.row().in.size())
-          LostAgentLocked(law_.row().in[*silent].from, how);
-        else
-          LostLocked("the source", how);
-      }
-      WatchMonitorLocked();
-      NoteDdsFailureLocked();
+      WatchPeersLocked(now);
       if (!fault_.empty()) {
         // Leave at once: our listeners see this writer go and stop too, in milliseconds
         // instead of a liveliness lease per hop.

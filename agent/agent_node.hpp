@@ -20,6 +20,7 @@
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/common.hpp"
 #include "dsr/node/monitor_watch.hpp"
+#include "dsr/node/writer_thread.hpp"
 
 namespace dsr {
 
@@ -89,6 +90,8 @@ class AgentNode {
   /// The first in-neighbour (row order; in.size() is the source) silent too long and not already
   /// lost in a pause, if any.
   std::optional<size_t> SilentPeerLocked(node::Clock::time_point now) const;
+  // A silent peer, the monitor gone, a DDS failure: each becomes fault_ (or a pause request).
+  void WatchPeersLocked(node::Clock::time_point now);
   void WatchMonitorLocked();  // says when the monitor goes or comes; a fault if required
 
   const std::string name_;
@@ -141,6 +144,8 @@ class AgentNode {
   dsr_msgs::AgentReport report_;
   dsr_msgs::AgentState state_sample_;
   dsr_msgs::Record record_;
+  // Real-time mode: the clock hands full record batches to this thread (see RunClock).
+  node::WriterThread<dsr_msgs::Record>* record_out_ = nullptr;
   std::vector<Mail> mail_taken_;  // the mail being delivered
   std::string problem_;  // first bad-input report, kept for the log
   std::string fault_;    // first lost peer: the run stops with it

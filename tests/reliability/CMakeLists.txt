@@ -78,3 +78,8 @@ gtest_discover_tests(dsr_watchdog_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABEL
 add_executable(dsr_dds_failure_tests dds_failure_test.cpp)
 target_link_libraries(dsr_dds_failure_tests PRIVATE dsr::dds GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_dds_failure_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS reliability TIMEOUT 60)
+
+# The real-time clock's writer threads (node/include/dsr/node/writer_thread.hpp): no DDS, no processes.
+add_executable(dsr_writer_thread_tests writer_thread_test.cpp)
+target_link_libraries(dsr_writer_thread_tests PRIVATE dsr::node GTest::gtest_main dsr_warnings)
+gtest_discover_tests(dsr_writer_thread_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS reliability TIMEOUT 60)

@@ -70,5 +70,34 @@ TEST_F(Fault, AKilledSourceIsNamedByItsPinnedAgentAndEveryProcessStopsSoon) {
   EXPECT_NE(ReadFile(Path("run.json")).find("\"complete\": false"), std::string::npos);
 }
 
+// Real time: nobody waits for a neighbour, so nobody stalls on a dead one; the clock itself
+// watches for silent peers (before, the run ended only at the monitor's 10 s record timeout,
+// 20 s after the kill).
+class RealTimeFault : public KilledNetwork {
+ protected:
+  RealTimeFault() : KilledNetwork("rtfault", "1000000") {}
+  void SetUp() override {
+    KilledNetwork::SetUp();
+    Start({"--mode", "realtime", "--dt", "0.001"});
+  }
+};
+
+TEST_F(RealTimeFault, AKilledAgentIsNamedByItsNeighboursAndEveryProcessStopsSoon) {
+  const auto killed_at = KillMidRun("agent 5");
+  ASSERT_TRUE(group_.WaitAll(seconds(30))) << "some process had to be killed";
+  double last_exit_s = 0;
+  for (const Child& c : group_.children()) {
+    if (c.name == "agent 5") continue;
+    EXPECT_NE(c.status, 0) << c.name << " exited 0 after a fault";
+    last_exit_s = std::max(last_exit_s, std::chrono::duration<double>(c.ended_at - killed_at).count());
+  }
+  std::cout << "measured: every process ended " << last_exit_s << " s after agent 5 was killed (real time)\n";
+  EXPECT_LT(last_exit_s, 6.0) << "the network took too long to stop";
+  for (const char* neighbour : {"agent-2.log", "agent-4.log", "agent-6.log", "agent-8.log"})
+    EXPECT_NE(ReadFile(Path(neighbour)).find("agent 5 lost (silent"), std::string::npos)
+        << neighbour << ": " << ReadFile(Path(neighbour));
+  EXPECT_NE(ReadFile(Path("run.json")).find("\"complete\": false"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace dsr::test
