@@ -687,10 +687,10 @@ int AgentNode::RunClock() {
   // However the loop ends: from here on, FlushRecordLocked writes itself again. Declared after
   // record_out, so it runs first, and record_out then writes every batch still pending.
   struct RecordHandBack {
-    AgentNode& node;
+    AgentNode& agent;
     ~RecordHandBack() {
-      std::lock_guard<node::PiMutex> lock(node.mutex_);
-      node.record_out_ = nullptr;
+      std::lock_guard<node::PiMutex> lock(agent.mutex_);
+      agent.record_out_ = nullptr;
     }
   } hand_back{*this};
   const std::string warning = node::RaiseClockThreadPriority(options_.rt_priority);
