@@ -31,18 +31,11 @@ class Fault : public KilledNetwork {
 TEST_F(Fault, AKilledAgentIsNamedAndEveryProcessStopsSoonWithTheCompleteStepsKept) {
   const auto killed_at = KillMidRun("agent 5");
   ASSERT_TRUE(group_.WaitAll(seconds(30))) << "some process had to be killed";
-  std::string messages;
-  double last_exit_s = 0;
-  for (const Child& c : group_.children()) {
-    if (c.name == "agent 5") continue;
-    EXPECT_NE(c.status, 0) << c.name << " exited 0 after a fault";
-    last_exit_s = std::max(last_exit_s, std::chrono::duration<double>(c.ended_at - killed_at).count());
-    messages += ReadFile(c.log);
-  }
+  const Survivors others = ExpectTheOthersStopped("agent 5", killed_at);
   // The real figure goes to the README (printed here); the bar is generous for a busy CI.
-  std::cout << "measured: every process ended " << last_exit_s << " s after agent 5 was killed\n";
-  EXPECT_LT(last_exit_s, 6.0) << "the network took too long to stop";
-  EXPECT_NE(messages.find("agent 5 lost"), std::string::npos) << messages;
+  std::cout << "measured: every process ended " << others.last_exit_s << " s after agent 5 was killed\n";
+  EXPECT_LT(others.last_exit_s, 6.0) << "the network took too long to stop";
+  EXPECT_NE(others.logs.find("agent 5 lost"), std::string::npos) << others.logs;
   const std::string json = ReadFile(Path("run.json"));
   EXPECT_NE(json.find("\"complete\": false"), std::string::npos) << json;
   std::smatch m;
@@ -58,15 +51,10 @@ TEST_F(Fault, AKilledSourceIsNamedByItsPinnedAgentAndEveryProcessStopsSoon) {
   ASSERT_TRUE(group_.WaitAll(seconds(30)));
   EXPECT_NE(ReadFile(Path("agent-9.log")).find("the source lost"), std::string::npos)
       << ReadFile(Path("agent-9.log"));
-  double last_exit_s = 0;
-  for (const Child& c : group_.children()) {
-    if (c.name == "source") continue;
-    EXPECT_NE(c.status, 0) << c.name;
-    last_exit_s = std::max(last_exit_s, std::chrono::duration<double>(c.ended_at - killed_at).count());
-  }
+  const Survivors others = ExpectTheOthersStopped("source", killed_at);
   // Without the source (also the discovery server) the stop travels by "leaving" samples.
-  std::cout << "measured: every process ended " << last_exit_s << " s after the source was killed\n";
-  EXPECT_LT(last_exit_s, 6.0);
+  std::cout << "measured: every process ended " << others.last_exit_s << " s after the source was killed\n";
+  EXPECT_LT(others.last_exit_s, 6.0);
   EXPECT_NE(ReadFile(Path("run.json")).find("\"complete\": false"), std::string::npos);
 }
 
@@ -85,18 +73,11 @@ class RealTimeFault : public KilledNetwork {
 TEST_F(RealTimeFault, AKilledAgentIsNamedAndEveryProcessStopsSoon) {
   const auto killed_at = KillMidRun("agent 5");
   ASSERT_TRUE(group_.WaitAll(seconds(30))) << "some process had to be killed";
-  std::string messages;
-  double last_exit_s = 0;
-  for (const Child& c : group_.children()) {
-    if (c.name == "agent 5") continue;
-    EXPECT_NE(c.status, 0) << c.name << " exited 0 after a fault";
-    last_exit_s = std::max(last_exit_s, std::chrono::duration<double>(c.ended_at - killed_at).count());
-    messages += ReadFile(c.log);
-  }
-  std::cout << "measured: every process ended " << last_exit_s << " s after agent 5 was killed (real time)\n";
-  EXPECT_LT(last_exit_s, 6.0) << "the network took too long to stop";
+  const Survivors others = ExpectTheOthersStopped("agent 5", killed_at);
+  std::cout << "measured: every process ended " << others.last_exit_s << " s after agent 5 was killed (real time)\n";
+  EXPECT_LT(others.last_exit_s, 6.0) << "the network took too long to stop";
   // By a neighbour that heard it go silent (the others may hear that neighbour leave first).
-  EXPECT_NE(messages.find("agent 5 lost (silent"), std::string::npos) << messages;
+  EXPECT_NE(others.logs.find("agent 5 lost (silent"), std::string::npos) << others.logs;
   EXPECT_NE(ReadFile(Path("run.json")).find("\"complete\": false"), std::string::npos);
 }
 

@@ -87,14 +87,10 @@ TEST_F(FaultWait, WithoutAResumeThePauseEndsAfterTheWaitTimeoutWithTheStepsKept)
   Start({"--wait-timeout", "2"});
   const auto killed_at = KillMidRun("agent 5");
   ASSERT_TRUE(group_.WaitAll(seconds(60))) << "some process had to be killed";
-  double last_exit_s = 0;
-  for (const Child& c : group_.children()) {
-    if (c.name == "agent 5") continue;
-    EXPECT_NE(c.status, 0) << c.name << " exited 0 after a fault";
-    last_exit_s = std::max(last_exit_s, SecondsBetween(killed_at, c.ended_at));
-  }
-  std::cout << "measured: every process ended " << last_exit_s << " s after agent 5 was killed (--wait-timeout 2)\n";
-  EXPECT_LT(last_exit_s, 12.0);
+  const Survivors others = ExpectTheOthersStopped("agent 5", killed_at);
+  std::cout << "measured: every process ended " << others.last_exit_s
+            << " s after agent 5 was killed (--wait-timeout 2)\n";
+  EXPECT_LT(others.last_exit_s, 12.0);
   const std::string source = ReadFile(Path("source.log"));
   EXPECT_NE(source.find("it did not resume within 2 s (--wait-timeout)"), std::string::npos) << source;
   const std::string json = ReadFile(Path("run.json"));
@@ -111,14 +107,9 @@ TEST_F(FaultWait, AKilledSourceStillStopsTheRun) {
   Start();
   const auto killed_at = KillMidRun("source");
   ASSERT_TRUE(group_.WaitAll(seconds(60)));
-  double last_exit_s = 0;
-  for (const Child& c : group_.children()) {
-    if (c.name == "source") continue;
-    EXPECT_NE(c.status, 0) << c.name;
-    last_exit_s = std::max(last_exit_s, SecondsBetween(killed_at, c.ended_at));
-  }
-  std::cout << "measured: every process ended " << last_exit_s << " s after the source was killed\n";
-  EXPECT_LT(last_exit_s, 6.0);
+  const Survivors others = ExpectTheOthersStopped("source", killed_at);
+  std::cout << "measured: every process ended " << others.last_exit_s << " s after the source was killed\n";
+  EXPECT_LT(others.last_exit_s, 6.0);
   EXPECT_NE(ReadFile(Path("agent-9.log")).find("the source lost"), std::string::npos) << ReadFile(Path("agent-9.log"));
   EXPECT_NE(ReadFile(Path("run.json")).find("\"complete\": false"), std::string::npos);
 }

@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <stdexcept>
@@ -57,6 +58,24 @@ class KilledNetwork : public ::testing::Test {
         << support::ReadFile(Path("monitor.log"));
     kill(ChildNamed(victim).pid, SIGKILL);
     return std::chrono::steady_clock::now();
+  }
+
+  /// What the processes other than `victim` left: each must have ended non-zero (a fault stops
+  /// the run); `last_exit_s` is when the last of them ended, after `killed_at`.
+  struct Survivors {
+    double last_exit_s = 0;
+    std::string logs;
+  };
+  Survivors ExpectTheOthersStopped(const std::string& victim, std::chrono::steady_clock::time_point killed_at) {
+    Survivors survivors;
+    for (const support::Child& c : group_.children()) {
+      if (c.name == victim) continue;
+      EXPECT_NE(c.status, 0) << c.name << " exited 0 after a fault";
+      survivors.last_exit_s =
+          std::max(survivors.last_exit_s, std::chrono::duration<double>(c.ended_at - killed_at).count());
+      survivors.logs += support::ReadFile(c.log);
+    }
+    return survivors;
   }
 
   const std::string tag_, steps_;
