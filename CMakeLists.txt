@@ -33,6 +33,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 
 add_subdirectory(core)
+add_subdirectory(protocol)
 add_subdirectory(cli)
 add_subdirectory(sim)
 

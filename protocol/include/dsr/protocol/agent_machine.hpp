@@ -1,0 +1,213 @@
+#pragma once
+// One agent's side of the run protocol, free of DDS, threads and clocks: the start barrier, GO,
+// lockstep stepping (or the real-time clock's updates), silence and "leaving" detection, the
+// monitor's presence, pauses and custody (--on-fault wait), the resume handshake
+// (dsr-agent --resume) and the end. The adapter (agent/agent_node) feeds it events with the
+// time, and applies what it leaves in its outbox.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "dsr/core/custody.hpp"
+#include "dsr/core/dsr_law.hpp"
+#include "dsr/core/inbox.hpp"
+#include "dsr/core/scenario.hpp"
+#include "dsr/protocol/control.hpp"
+#include "dsr/protocol/drop_ledger.hpp"
+#include "dsr/protocol/effects.hpp"
+#include "dsr/protocol/messages.hpp"
+#include "dsr/protocol/record_batcher.hpp"
+#include "dsr/protocol/timing.hpp"
+#include "dsr/protocol/watches.hpp"
+
+namespace dsr::protocol {
+
+/// What an agent knows of its run before it starts.
+struct AgentConfig {
+  int id = 0;
+  int agents = 0;  ///< n
+  std::int64_t steps = 0;
+  AgentRow row;
+  DsrGains gains;
+  double z0 = 0.0;
+  std::vector<int> listeners;  ///< the agents that listen to this one
+  std::int64_t window = 0;     ///< of the neighbour inbox (LockstepWindow)
+  std::uint64_t run = 0;       ///< the run's hash, carried by every sample
+  std::string run_id;          ///< the run's name, for messages
+  Timing timing;
+  bool realtime = false;
+  bool wait_on_fault = false;
+  bool expect_monitor = true;
+  bool require_monitor = false;
+  bool per_receiver = false;
+  bool resume = false;  ///< take the place of this agent, lost in a paused run
+
+  /// The graph's part: id, row, listeners, window, steps, gains and Z[0]; the rest as default.
+  static AgentConfig For(const Scenario& scenario, int id);
+  bool pinned() const { return row.source_weight != 0.0; }
+};
+
+/// How far the agent's endpoints have matched (the start barrier). -1: no such endpoint.
+struct AgentMatches {
+  bool control = false;
+  int state_readers = 0;  ///< readers our state writer(s) matched, over all topics
+  int record_readers = -1;
+  int beat_writers = -1;
+  int report_readers = -1;
+  /// Writers matched by each neighbour reader: per sender one reader per in-neighbour (row
+  /// order), per receiver one (the inbox).
+  std::vector<int> neighbour_writers;
+  int source_writers = -1;
+  int participants_known = 0;
+};
+
+/// What else a tick of the main thread brings.
+struct Health {
+  int monitor_writers = 0;  ///< heartbeat writers matched now
+  std::optional<std::string> dds_failure;  ///< a DDS write or callback that threw
+};
+
+struct AgentTick {
+  int stop_signal = 0;  ///< SIGINT or SIGTERM received (0: none)
+  double wall_s = 0.0;  ///< the wall clock, for the log lines other hosts compare
+  ControlView control;
+  AgentMatches matches;  ///< read only before GO
+  Health health;
+};
+
+struct AgentOutbox : CommonOutbox {
+  std::vector<StateMsg> states;    ///< to publish, in order
+  std::vector<RecordMsg> records;  ///< to the monitor, in order
+  std::vector<CustodyMsg> custody;
+  std::optional<ReportMsg> report;  ///< real time: the clock's account, after the last state
+  StateMsg farewell_state;          ///< with stop->leave: the leaving samples to send first
+  RecordMsg farewell_record;
+  bool wake = false;  ///< the main thread should look now (a fault or a pause request came)
+
+  void Clear() { *this = AgentOutbox{}; }
+};
+
+class AgentMachine {
+ public:
+  enum class Phase {
+    kMatching,         ///< waiting for every endpoint to match
+    kAwaitingGo,       ///< READY sent
+    kAwaitingCustody,  ///< --resume: waiting for the pause and every listener's custody
+    kAwaitingResume,   ///< --resume: READY sent, waiting for the RESUME naming this process
+    kStepping,
+    kFinished,  ///< FINISHED sent, waiting for SHUTDOWN
+    kStopped,
+  };
+
+  /// `created`: when the process started, for the start-up timings in its log.
+  AgentMachine(AgentConfig config, Time created);
+
+  // Samples (receive threads). `lane` is the sender's place in the row.
+  void OnState(Time now, int topic_agent, size_t lane, const StateMsg& s);
+  void OnInbox(Time now, const StateMsg& s);  ///< per receiver: the sender is the sample's agent
+  void OnSource(Time now, const SourceMsg& s);
+  void OnNeighbourWritersGone(int agent);  ///< per sender: no writer left on state/<agent>
+  void OnSourceWritersGone();
+  void OnCustody(const CustodyMsg& c);
+  void OnMonitorBeat(Time now, bool leaving) { presence_.OnBeat(now, leaving); }
+  void OnMonitorWritersGone() { presence_.OnWritersGone(); }
+
+  /// The main thread, every few milliseconds and whenever woken.
+  void OnTick(Time now, const AgentTick& tick);
+
+  // Real time: the clock thread's update of step k -> k+1 with the newest inputs held.
+  void OnClockTick(Time now, bool late);
+  /// The clock watches its peers (silence, monitor, DDS failures) when this says so.
+  bool WatchDue(Time now) const { return now - last_watch_ >= kClockWatchEvery; }
+  void OnWatch(Time now, const Health& health);
+  /// After the last update: the clock's account (for the monitor and the log).
+  void OnClockDone();
+
+  Phase phase() const { return phase_; }
+  const AgentOutbox& outbox() const { return out_; }
+  AgentOutbox& outbox() { return out_; }
+  const DsrState& state() const { return law_.state(); }
+  const std::string& name() const { return name_; }
+  const AgentConfig& config() const { return config_; }
+  /// The process should stop its clock or loop: a stop is due, or a fault is pending.
+  bool Stopping() const { return out_.stop.has_value() || !fault_.empty(); }
+
+ private:
+  // Start (agent_machine.cpp).
+  void Match(Time now, const AgentTick& tick);
+  void AwaitGo(Time now, const AgentTick& tick);
+  void AwaitCustody(Time now, const AgentTick& tick);
+  void AwaitResume(Time now, const AgentTick& tick);
+  /// A stop signal, an ABORT or a refusal while waiting to start; true if the machine stopped.
+  bool StartInterrupted(const AgentTick& tick, bool refusable);
+  bool BarrierMatched(const AgentMatches& m) const;
+  std::string BarrierMissing(const AgentMatches& m) const;
+  void EnterReady(Time now, Phase next);
+  void StartStepping(Time now);
+  std::string AdoptCustody(std::uint32_t pause);
+  void PublishResumed();
+  // Supervision (agent_supervision.cpp).
+  void Supervise(Time now, const AgentTick& tick);
+  void FollowPauses(Time now, const ControlView& control);
+  void PublishCustody(const Pause& pause);
+  void WatchPeers(Time now, const Health& health);
+  void WatchMonitor(Time now, int writers);
+  std::optional<std::string> Overdue(Time now) const;
+  void FinishOrRepublish(Time now);
+  void Leave(const std::string& fault);
+  void End(Stop stop);
+  std::string StallMessage() const;
+  // Samples and stepping (agent_stepping.cpp).
+  void StoreRealTime(size_t lane, const StateMsg& s);
+  void Advance(Time now);
+  void PublishState();
+  void RecordState();
+  void CountStaleness(std::int64_t k);
+  void Lost(const std::string& who, const std::string& how);
+  void LostAgent(int agent, const std::string& how);
+  void Heard(int sender, size_t lane, Time now);
+
+  const AgentConfig config_;
+  const std::string name_;
+  const Time created_;
+  const std::vector<int> in_ids_;  // the in-neighbours, row order
+  Phase phase_ = Phase::kMatching;
+  Time phase_since_;
+  bool first_tick_ = true;
+  AgentOutbox out_;
+
+  DsrAgentLaw law_;
+  StepInbox neighbours_;
+  StepInbox source_;
+  std::vector<double> gathered_;
+  RecordBatcher record_;
+  StateMsg state_sample_;
+  DropLedger drops_;
+  SilenceWatch silence_;  // in-neighbours (row order), then the source
+  MonitorPresence presence_;
+  std::string fault_;  // the first lost peer: the run stops with it
+  Time last_progress_;
+  Time last_republish_;
+  Time last_watch_;
+  // Real time: the newest input from each in-neighbour (row order) and from the source.
+  std::vector<std::int64_t> latest_step_;
+  double latest_zs_ = 0.0;
+  std::int64_t latest_zs_step_ = -1;
+  ReportMsg report_;
+  // --on-fault wait.
+  std::vector<StateCustody> custody_;  // what this agent holds of each in-neighbour
+  std::set<int> lost_agents_;          // in-neighbours lost, waited for
+  std::set<int> heard_again_;          // lost ones heard again: to report, once per loss
+  std::vector<std::pair<int, std::string>> pause_requests_;
+  PauseFollower pauses_;
+  // --resume.
+  std::vector<int> holders_;  // who holds this agent's state (0: the source)
+  std::map<int, CustodyMsg> custody_received_;  // by holder, the latest pause's
+  std::optional<Pause> resume_pause_;
+  std::optional<ResumePoint> resume_point_;
+};
+
+}  // namespace dsr::protocol

@@ -1,0 +1,62 @@
+#pragma once
+// Every deadline of the run protocol, by name. The machines are handed the time with each event
+// and compare it with these; they never read a clock.
+#include <chrono>
+
+namespace dsr::protocol {
+
+using Clock = std::chrono::steady_clock;
+using Time = Clock::time_point;
+using Duration = Clock::duration;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+/// A peer that may have lost our newest sample, or still needs it, hears it again this often
+/// while we make no progress; it also judges us alive by that stream.
+constexpr Duration kRepublishAfter = milliseconds(20);
+/// How long an ABORT is given to reach the others: a dead peer never acknowledges.
+constexpr Duration kAbortFlush = milliseconds(300);
+/// The real-time clock watches its peers this often: plenty against the 0.8 s silence limit.
+constexpr Duration kClockWatchEvery = milliseconds(10);
+/// Real time: step 0 starts this long after GO, so every process has heard GO by then.
+constexpr Duration kRealTimeStartDelay = milliseconds(300);
+/// A stopped process's last records: deleting its DDS entities and writing a long run's files.
+constexpr Duration kTeardownLimit = seconds(10);
+constexpr Duration kWriteFilesLimit = std::chrono::minutes(30);
+
+/// The run's waits, from the command line (--timeout, --ready-timeout, --liveliness,
+/// --wait-timeout), and the deadlines derived from them.
+struct Timing {
+  Duration timeout = seconds(5);         ///< longest wait for any one thing
+  Duration ready_timeout = seconds(30);  ///< the start barrier
+  Duration liveliness = milliseconds(800);  ///< a peer silent this long is lost
+  Duration wait_timeout = seconds(120);  ///< --on-fault wait: the longest pause
+
+  /// A lockstep agent waits this long for one input before it calls the run stalled.
+  Duration StallLimit() const { return timeout; }
+  /// An agent that finished waits this long for SHUTDOWN.
+  Duration ShutdownLimit() const { return 2 * timeout; }
+  /// A process following a pause gives the source its --wait-timeout and then the ABORT's way.
+  Duration FollowedPauseLimit() const { return wait_timeout + 2 * timeout; }
+  /// The source: no progress of the pinned agents this long is a stalled run.
+  Duration SourceProgressLimit() const { return 2 * timeout; }
+  /// The source: every Zs is out, and some process has not finished after this long.
+  Duration SourceFinishLimit() const { return 4 * timeout; }
+  /// The source: every agent finished, the monitor not; it is waited for this long.
+  Duration MonitorFinishLimit() const { return timeout; }
+  /// The monitor: no record at all for this long, the run not complete.
+  Duration RecordSilenceLimit() const { return timeout; }
+
+  // The watchdog (node::KeepAlive): how long each stretch of the main thread may take at most.
+  Duration BarrierWatch() const { return ready_timeout + timeout; }
+  Duration CoordinatorBarrierWatch() const { return 2 * ready_timeout + 2 * timeout; }
+  Duration ResumeWatch() const { return 2 * ready_timeout + timeout; }
+  Duration FirstWatch() const { return ready_timeout + 2 * timeout; }
+  Duration LoopWatch() const { return 2 * timeout + seconds(5); }
+  Duration ClockWatch() const { return 2 * timeout; }
+};
+
+/// Seconds, for messages.
+inline double SecondsOf(Duration d) { return std::chrono::duration<double>(d).count(); }
+
+}  // namespace dsr::protocol
