@@ -6,6 +6,7 @@
 #include "dsr/core/partition.hpp"
 
 #include "agent_node.hpp"
+#include "dsr/node/convert.hpp"
 
 int main(int argc, char** argv) {
   const auto started = dsr::node::Clock::now();
@@ -33,10 +34,12 @@ int main(int argc, char** argv) {
     const bool resume = cli.get<bool>("resume");
     if (resume && !options.wait_on_fault)
       throw std::invalid_argument("--resume: needs --on-fault wait, like every process of the run it rejoins");
-    dsr::node::StartWatchdog("agent " + std::to_string(id), options.ready_timeout + 2 * options.timeout);
+    dsr::node::StartWatchdog("agent " + std::to_string(id),
+                             dsr::node::Millis(dsr::node::TimingOf(options).FirstWatch()));
     dsr::AgentNode agent(scenario, id, options, started, resume);
     const int status = agent.Run();
-    dsr::node::KeepAlive(std::chrono::seconds(10));  // what is left: deleting the DDS entities
+    // What is left: deleting the DDS entities.
+    dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit));
     return status;
   });
 }

@@ -1,6 +1,10 @@
 # The run protocol as pure machines, one per role (agent, source, monitor): events in, effects
 # out, time passed in. No DDS, no threads, no clock: the node/ adapters drive them.
 add_library(dsr_protocol STATIC
+  src/agent_machine.cpp
+  src/agent_stepping.cpp
+  src/agent_supervision.cpp
+  src/drop_ledger.cpp
   src/control.cpp
   src/messages.cpp
   src/record_batcher.cpp

@@ -26,6 +26,16 @@ void Signal::Notify() {
   changed_.notify_all();
 }
 
+std::uint64_t Signal::generation() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return generation_;
+}
+
+void Signal::WaitPast(std::uint64_t seen, std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait_for(lock, timeout, [&] { return generation_ != seen; });
+}
+
 bool Signal::WaitUntil(const std::function<bool()>& ready, std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (true) {

@@ -76,6 +76,11 @@ class Signal {
   void Notify();
   /// Waits until `ready()` holds or `timeout` passes; returns ready().
   bool WaitUntil(const std::function<bool()>& ready, std::chrono::milliseconds timeout);
+  /// How many notifications so far: a loop reads it before it looks at its state, then waits
+  /// past it (WaitPast), so no notification between the look and the wait is missed.
+  std::uint64_t generation();
+  /// Waits for a notification after `seen`, or `timeout`.
+  void WaitPast(std::uint64_t seen, std::chrono::milliseconds timeout);
 
  private:
   std::mutex mutex_;

@@ -30,6 +30,7 @@ struct AgentConfig {
   int id = 0;
   int agents = 0;  ///< n
   std::int64_t steps = 0;
+  double dt = 0.0;  ///< the real-time clock's period [s]
   AgentRow row;
   DsrGains gains;
   double z0 = 0.0;
@@ -87,7 +88,8 @@ struct AgentOutbox : CommonOutbox {
   RecordMsg farewell_record;
   bool wake = false;  ///< the main thread should look now (a fault or a pause request came)
 
-  void Clear() { *this = AgentOutbox{}; }
+  /// Empties it, keeping the vectors' capacity: the hot path allocates nothing.
+  void Clear();
 };
 
 class AgentMachine {
@@ -131,6 +133,7 @@ class AgentMachine {
   AgentOutbox& outbox() { return out_; }
   const DsrState& state() const { return law_.state(); }
   const std::string& name() const { return name_; }
+  Time created() const { return created_; }
   const AgentConfig& config() const { return config_; }
   /// The process should stop its clock or loop: a stop is due, or a fault is pending.
   bool Stopping() const { return out_.stop.has_value() || !fault_.empty(); }
@@ -147,7 +150,7 @@ class AgentMachine {
   std::string BarrierMissing(const AgentMatches& m) const;
   void EnterReady(Time now, Phase next);
   void StartStepping(Time now);
-  std::string AdoptCustody(std::uint32_t pause);
+  std::string AdoptCustody(Time now, std::uint32_t pause);
   void PublishResumed();
   // Supervision (agent_supervision.cpp).
   void Supervise(Time now, const AgentTick& tick);

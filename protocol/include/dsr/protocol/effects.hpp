@@ -32,15 +32,46 @@ struct ControlOut {
 /// The process ends. `line` (if any) goes to stderr first; with `leave`, the process first sends
 /// its farewell samples and deletes its stream writers, so its listeners stop in milliseconds;
 /// with `abort`, `line` goes to everyone as ABORT and is flushed for `flush_ms` before exiting.
-struct Stop {
+class Stop {
+ public:
   ExitStatus status = ExitStatus::kSuccess;
   int signal = 0;  ///< with status kSignal: the signal
   std::string line;
   bool leave = false;
   bool abort = false;
   int flush_ms = 300;  ///< a dead peer never acknowledges: bounded
+  std::string epilogue;  ///< to stderr after everything else (a summary), if any
+  /// The ways to end, by name.
+  static Stop Success() { return With(ExitStatus::kSuccess, ""); }
+  static Stop Signal(int signal) {
+    Stop s = With(ExitStatus::kSignal, "");
+    s.signal = signal;
+    return s;
+  }
+  /// Ends with `line` on stderr, telling no one (before the run started, or told by an ABORT).
+  static Stop Quietly(ExitStatus status, std::string line) { return With(status, std::move(line)); }
+  /// Ends the run for everyone: `line` goes out as ABORT.
+  static Stop Aborting(ExitStatus status, std::string line) {
+    Stop s = With(status, std::move(line));
+    s.abort = true;
+    return s;
+  }
+  /// A peer was lost: the farewell samples, the writers deleted, then ABORT.
+  static Stop Leaving(std::string line) {
+    Stop s = Aborting(ExitStatus::kLeftAfterFault, std::move(line));
+    s.leave = true;
+    return s;
+  }
   /// The exit code: the status, or 128 + signal.
   int code() const { return status == ExitStatus::kSignal ? 128 + signal : static_cast<int>(status); }
+
+ private:
+  static Stop With(ExitStatus status, std::string line) {
+    Stop s;
+    s.status = status;
+    s.line = std::move(line);
+    return s;
+  }
 };
 
 /// Effects shared by the three roles. The adapter drains them after every event.
@@ -52,6 +83,12 @@ struct CommonOutbox {
   void Say(std::string text) { log.push_back({LogLine::Stream::kOut, std::move(text)}); }
   void Warn(std::string text) { log.push_back({LogLine::Stream::kErr, std::move(text)}); }
   void Send(ControlOut c) { controls.push_back(std::move(c)); }
+  /// Empties the common part, keeping the vectors' capacity.
+  void ClearCommon() {
+    log.clear();
+    controls.clear();
+    stop.reset();
+  }
   /// The first stop wins: later ones are consequences of it.
   void End(Stop s) {
     if (!stop) stop = std::move(s);

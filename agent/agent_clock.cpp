@@ -1,0 +1,70 @@
+// Real-time mode: the agent updates on its own clock every dt with the newest inputs it holds.
+#include <iostream>
+
+#include "agent_node.hpp"
+#include "dsr/node/convert.hpp"
+
+namespace dsr {
+
+void AgentNode::RunClock() {
+  // --rt-write thread: 25 clocks tick together on 2 cores, and a clock that also wrote its state
+  // (a write wakes every listener) made the last clocks of a tick late. The clock hands its
+  // state to this writer, of normal scheduling, instead. Made before the clock's priority is
+  // raised, so that its thread keeps normal scheduling.
+  std::optional<node::WriterThread<dsr_msgs::AgentState>> state_out;
+  if (options_.rt_write_thread)
+    state_out.emplace(node::Backlog::kNewestOnly, [this](dsr_msgs::AgentState& s) { state_writer_->Write(s); });
+  // Record batches always go through a thread: the record is reliable, and its write blocked the
+  // clock for 0.3-26 ms about ten times a run, each time making it late for as many periods.
+  std::optional<node::WriterThread<dsr_msgs::Record>> record_out;
+  if (record_writer_) {
+    record_out.emplace(node::Backlog::kEvery, [this](dsr_msgs::Record& r) { record_writer_->Write(r); });
+    std::lock_guard<node::PiMutex> lock(mutex_);
+    record_thread_ = &*record_out;
+  }
+  // However the loop ends: from here on, Apply writes the records itself again. Declared after
+  // record_out, so it runs first, and record_out then writes every batch still pending.
+  struct RecordHandBack {
+    AgentNode& agent;
+    ~RecordHandBack() {
+      std::lock_guard<node::PiMutex> lock(agent.mutex_);
+      agent.record_thread_ = nullptr;
+    }
+  } hand_back{*this};
+  const std::string warning = node::RaiseClockThreadPriority(options_.rt_priority);
+  if (!warning.empty()) std::cerr << machine_.name() << ": " << warning << std::endl;
+  const std::int64_t steps = machine_.config().steps;
+  const auto dt_ns = static_cast<std::int64_t>(machine_.config().dt * 1e9);
+  // All clocks tick together. Spreading the agents' phases over the period was measured worse
+  // here (17% late against 2% at dt = 0.75 ms): the receive threads then never get a quiet gap.
+  const std::int64_t start = control_.start_ns();
+  const auto keep_alive = node::Millis(machine_.config().timing.ClockWatch());
+  dsr_msgs::AgentState sample;
+  for (std::int64_t k = 0; k < steps; ++k) {
+    if (node::StopRequested() || control_.abort_reason()) return;  // the next tick says so
+    const std::int64_t due = start + k * dt_ns;
+    node::SleepUntilWallNs(due);
+    node::KeepAlive(keep_alive);
+    {
+      std::lock_guard<node::PiMutex> lock(mutex_);
+      if (machine_.Stopping()) return;  // a fault: the next tick leaves the run
+      const auto now = node::Clock::now();
+      machine_.OnClockTick(now, node::WallNs() - due > dt_ns);
+      if (machine_.WatchDue(now)) machine_.OnWatch(now, ReadHealth());
+      protocol::AgentOutbox& out = machine_.outbox();
+      node::ToDds(out.states.back(), sample);
+      out.states.clear();  // written below, outside the lock
+      Apply(out);
+    }
+    // Outside the node lock: a write wakes every listener, and the receive threads storing
+    // neighbour states must not wait for that.
+    if (state_out)
+      state_out->Post(sample);
+    else
+      state_writer_->Write(sample);
+  }
+  state_out.reset();  // the last state written before the report
+  Locked([](protocol::AgentMachine& m) { m.OnClockDone(); });
+}
+
+}  // namespace dsr

@@ -1,0 +1,123 @@
+#include "dsr/node/convert.hpp"
+
+namespace dsr::node {
+
+protocol::StateMsg FromDds(const dsr_msgs::AgentState& s) {
+  return {s.run_id(), s.agent(), s.step(), s.z(), s.z_prev(), s.v_prev()};
+}
+
+protocol::SourceMsg FromDds(const dsr_msgs::SourceValue& s) { return {s.run_id(), s.step(), s.zs()}; }
+
+protocol::RecordMsg FromDds(const dsr_msgs::Record& r) {
+  return {r.run_id(), r.agent(), r.first_step(), std::vector<double>(r.values().begin(), r.values().end())};
+}
+
+protocol::CustodyMsg FromDds(const dsr_msgs::Custody& c) {
+  protocol::CustodyMsg m;
+  m.run = c.run_id();
+  m.pause = c.pause();
+  m.agent = c.agent();
+  m.held.holder = static_cast<int>(c.holder());
+  m.held.any = c.held();
+  m.held.state = DsrState{c.step(), c.z(), c.z_prev(), c.v_prev()};
+  m.held.first = c.first();
+  m.held.values.assign(c.values().begin(), c.values().end());
+  return m;
+}
+
+protocol::ReportMsg FromDds(const dsr_msgs::AgentReport& r) {
+  return {r.run_id(),    r.agent(),      r.updates(),      r.late(),
+          r.stale_sum(), r.stale_max(),  r.stale_inputs(), r.fresh_inputs()};
+}
+
+void ToDds(const protocol::StateMsg& s, dsr_msgs::AgentState& out) {
+  out.run_id(s.run);
+  out.agent(s.agent);
+  out.step(s.step);
+  out.z(s.z);
+  out.z_prev(s.z_prev);
+  out.v_prev(s.v_prev);
+}
+
+void ToDds(const protocol::SourceMsg& s, dsr_msgs::SourceValue& out) {
+  out.run_id(s.run);
+  out.step(s.step);
+  out.zs(s.zs);
+}
+
+void ToDds(const protocol::RecordMsg& r, dsr_msgs::Record& out) {
+  out.run_id(r.run);
+  out.agent(r.agent);
+  out.first_step(r.first_step);
+  out.values().assign(r.values.begin(), r.values.end());
+}
+
+void ToDds(const protocol::CustodyMsg& c, dsr_msgs::Custody& out) {
+  out.run_id(c.run);
+  out.pause(c.pause);
+  out.agent(c.agent);
+  out.holder(static_cast<std::uint32_t>(c.held.holder));
+  out.held(c.held.any);
+  out.step(c.held.state.k);
+  out.z(c.held.state.z);
+  out.z_prev(c.held.state.z_prev);
+  out.v_prev(c.held.state.v_prev);
+  out.first(c.held.first);
+  out.values().assign(c.held.values.begin(), c.held.values.end());
+}
+
+void ToDds(const protocol::ReportMsg& r, dsr_msgs::AgentReport& out) {
+  out.run_id(r.run);
+  out.agent(r.agent);
+  out.updates(r.updates);
+  out.late(r.late);
+  out.stale_sum(r.stale_sum);
+  out.stale_max(r.stale_max);
+  out.stale_inputs(r.stale_inputs);
+  out.fresh_inputs(r.fresh_inputs);
+}
+
+protocol::Timing TimingOf(const NodeOptions& options) {
+  protocol::Timing t;
+  t.timeout = options.timeout;
+  t.ready_timeout = options.ready_timeout;
+  t.liveliness = std::chrono::round<protocol::Duration>(std::chrono::duration<double>(options.stream.liveliness_s));
+  t.wait_timeout = options.wait_timeout;
+  return t;
+}
+
+protocol::ControlView ViewOf(const dds::RunControl& control, bool with_pauses) {
+  protocol::ControlView v;
+  v.matched = control.Matched();
+  v.go = control.go();
+  v.start_ns = control.start_ns();
+  v.shutdown = control.shutdown();
+  v.abort = control.abort_reason();
+  v.refused = control.refused();
+  if (with_pauses)
+    for (const auto& p : control.pauses()) v.pauses.push_back({p.agent, p.number, p.text});
+  v.resumed = control.resumed();
+  return v;
+}
+
+void SendControl(dds::RunControl& control, const protocol::ControlOut& c) {
+  using Kind = protocol::ControlOut::Kind;
+  switch (c.kind) {
+    case Kind::kReady:
+      return control.Send(dsr_msgs::READY);
+    case Kind::kGo:
+      return control.Send(dsr_msgs::GO, 0, "", c.time_ns);
+    case Kind::kFinished:
+      return control.Send(dsr_msgs::FINISHED, c.step);
+    case Kind::kShutdown:
+      return control.Send(dsr_msgs::SHUTDOWN);
+    case Kind::kAbort:
+      return control.Send(dsr_msgs::ABORT, c.step, c.text);
+    case Kind::kPause:
+      return control.SendPause(c.agent, c.pause, c.text);
+    case Kind::kResume:
+      return control.SendResume(c.agent, c.pause, c.instance);
+  }
+}
+
+}  // namespace dsr::node

@@ -1,0 +1,133 @@
+// The agent machine's hot path: a neighbour's or the source's sample checked, stored, and the law
+// stepped as soon as a step's inputs are complete (lockstep), or kept as the newest input for the
+// clock (real time).
+#include <algorithm>
+#include <cmath>
+
+#include "dsr/core/number_format.hpp"
+#include "dsr/protocol/agent_machine.hpp"
+
+namespace dsr::protocol {
+
+void AgentMachine::OnInbox(Time now, const StateMsg& s) {
+  for (size_t lane = 0; lane < in_ids_.size(); ++lane)
+    if (in_ids_[lane] == static_cast<int>(s.agent)) return OnState(now, in_ids_[lane], lane, s);
+  drops_.Drop(DropLedger::kUnknownSender,
+              PeerLabel(static_cast<int>(s.agent)) + " on inbox/" + std::to_string(config_.id), s.step, out_);
+}
+
+void AgentMachine::OnState(Time now, int topic_agent, size_t lane, const StateMsg& s) {
+  if (s.run != config_.run)  // a run on the same domain, or garbage
+    return drops_.Drop(DropLedger::kOtherRun, "state/" + std::to_string(topic_agent), s.step, out_);
+  if (static_cast<int>(s.agent) != topic_agent)  // only agent J writes state/J
+    return drops_.Drop(DropLedger::kWrongTopic,
+                       "agent " + std::to_string(s.agent) + " on state/" + std::to_string(topic_agent), s.step, out_);
+  if (s.step == kLeavingStep)  // a neighbour stopping after a fault says so before it goes
+    return Lost("agent " + std::to_string(s.agent), "left the run");
+  if (config_.resume && !resume_point_) return;  // the step to start from is not known yet
+  if (config_.realtime) {
+    if (!std::isfinite(s.z)) return drops_.Drop(DropLedger::kNotFinite, PeerLabel(topic_agent), s.step, out_);
+    if (s.step > config_.steps)
+      return drops_.Drop(DropLedger::kTooFarAhead, PeerLabel(topic_agent), s.step, out_);
+    Heard(topic_agent, lane, now);
+    return StoreRealTime(lane, s);
+  }
+  if (drops_.Offer(neighbours_.Put(topic_agent, s.step, s.z, s.z_prev), topic_agent, s.step, out_)) {
+    Heard(topic_agent, lane, now);  // a bad sample is no sign of life
+    if (!custody_.empty()) custody_[lane].Hold(s.step, s.z, s.z_prev, s.v_prev);
+  }
+  Advance(now);
+}
+
+void AgentMachine::StoreRealTime(size_t lane, const StateMsg& s) {
+  if (s.step <= latest_step_[lane]) return;  // keep the newest state of each neighbour
+  latest_step_[lane] = s.step;
+  gathered_[lane] = s.z;
+}
+
+void AgentMachine::OnSource(Time now, const SourceMsg& s) {
+  if (s.run != config_.run) return drops_.Drop(DropLedger::kOtherRun, "source", s.step, out_);
+  if (s.step == kLeavingStep) return Lost("the source", "left the run");
+  if (config_.realtime) {
+    if (!std::isfinite(s.zs)) return drops_.Drop(DropLedger::kNotFinite, "the source", s.step, out_);
+    if (s.step > config_.steps) return drops_.Drop(DropLedger::kTooFarAhead, "the source", s.step, out_);
+    Heard(0, in_ids_.size(), now);
+    if (s.step > latest_zs_step_) {
+      latest_zs_step_ = s.step;
+      latest_zs_ = s.zs;
+    }
+    return;
+  }
+  if (config_.resume && !resume_point_) return;  // the step to start from is not known yet
+  if (drops_.Offer(source_.Put(0, s.step, s.zs), 0, s.step, out_)) Heard(0, in_ids_.size(), now);
+  Advance(now);
+}
+
+void AgentMachine::OnNeighbourWritersGone(int agent) { LostAgent(agent, "left the run"); }
+
+void AgentMachine::OnSourceWritersGone() { Lost("the source", "left the run"); }
+
+void AgentMachine::Heard(int sender, size_t lane, Time now) {
+  // Reported lost, yet here it is (a stall of the whole machine looks like a loss): say so, and
+  // the source ends the pause.
+  if (!lost_agents_.empty() && lost_agents_.count(sender)) heard_again_.insert(sender);
+  silence_.Heard(lane, now);
+}
+
+void AgentMachine::Advance(Time now) {
+  if (phase_ != Phase::kStepping || config_.realtime) return;
+  const bool pinned = config_.pinned();
+  while (law_.state().k < config_.steps && neighbours_.Complete() && (!pinned || source_.Complete())) {
+    neighbours_.Take(gathered_.data());
+    double zs = 0.0;
+    if (pinned) source_.Take(&zs);
+    law_.Step(gathered_.data(), zs);
+    PublishState();
+    last_progress_ = now;
+  }
+}
+
+void AgentMachine::PublishState() {
+  RecordState();
+  out_.states.push_back(state_sample_);
+}
+
+void AgentMachine::RecordState() {
+  const DsrState& st = law_.state();
+  state_sample_.step = st.k;
+  state_sample_.z = st.z;
+  state_sample_.z_prev = st.z_prev;
+  state_sample_.v_prev = st.v_prev;
+  if (config_.expect_monitor && record_.Add(st.k, st.z)) out_.records.push_back(record_.Take());
+}
+
+void AgentMachine::OnClockTick(Time now, bool late) {
+  if (late) ++report_.late;
+  CountStaleness(law_.state().k);
+  law_.Step(gathered_.data(), latest_zs_);
+  ++report_.updates;
+  PublishState();
+  last_progress_ = now;
+}
+
+void AgentMachine::CountStaleness(std::int64_t k) {
+  for (std::int64_t step : latest_step_) {
+    const std::int64_t stale = step < 0 ? k + 1 : k - step;  // nothing yet: older than Z[0]
+    report_.stale_sum += stale;
+    report_.stale_max = std::max(report_.stale_max, stale);
+    ++report_.stale_inputs;
+    if (stale == 0) ++report_.fresh_inputs;
+  }
+}
+
+void AgentMachine::OnClockDone() {
+  if (config_.expect_monitor) out_.report = report_;
+  const double late_percent = 100.0 * static_cast<double>(report_.late) / static_cast<double>(config_.steps);
+  const double mean = static_cast<double>(report_.stale_sum) /
+                      static_cast<double>(std::max<std::int64_t>(report_.stale_inputs, 1));
+  out_.Say(name_ + ": real time: " + std::to_string(report_.late) + " of " + std::to_string(config_.steps) +
+           " updates late (" + FormatShort(late_percent) + "%), mean input staleness " + FormatShort(mean) +
+           " steps, max " + std::to_string(report_.stale_max));
+}
+
+}  // namespace dsr::protocol

@@ -1,0 +1,638 @@
+// The agent's protocol machine with a fake clock: no DDS, no threads, milliseconds a test.
+#include "dsr/protocol/agent_machine.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+
+namespace dsr::protocol {
+namespace {
+
+using namespace std::chrono_literals;
+using Phase = AgentMachine::Phase;
+
+constexpr std::uint64_t kRun = 0x5eed;
+
+Scenario Grid3x3(long long steps = 20) {
+  ScenarioOptions o;
+  o.graph = "grid:3x3";
+  o.steps = steps;
+  return Scenario::Build(o);
+}
+
+AgentConfig ConfigOf(const Scenario& s, int id) {
+  AgentConfig c = AgentConfig::For(s, id);
+  c.run = kRun;
+  c.run_id = "test";
+  return c;
+}
+
+// Every endpoint of `c` matched, per sender.
+AgentMatches AllMatched(const AgentConfig& c) {
+  AgentMatches m;
+  m.control = true;
+  m.state_readers = static_cast<int>(c.listeners.size()) + (c.pinned() ? 1 : 0);
+  m.record_readers = c.expect_monitor ? 1 : -1;
+  m.beat_writers = c.expect_monitor ? 1 : -1;
+  m.neighbour_writers.assign(c.row.in.size(), 1);
+  m.source_writers = c.pinned() ? 1 : -1;
+  m.participants_known = 10;
+  return m;
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+bool Said(const AgentOutbox& out, const std::string& text) {
+  for (const LogLine& line : out.log)
+    if (line.text.find(text) != std::string::npos) return true;
+  return false;
+}
+
+// One agent machine, its fake clock and what it was told.
+struct Agent {
+  explicit Agent(const AgentConfig& c) : config(c), m(c, now) {}
+
+  AgentTick Tick() const {
+    AgentTick t;
+    t.control = control;
+    t.matches = matches;
+    t.health.monitor_writers = 1;
+    return t;
+  }
+  void Step(Duration d = 1ms) {
+    now += d;
+    m.OnTick(now, Tick());
+  }
+  // Matched, READY, GO: stepping, what it said so far cleared.
+  void Start() {
+    matches = AllMatched(config);
+    Step();
+    control.go = true;
+    Step();
+    ASSERT_EQ(m.phase(), Phase::kStepping);
+    m.outbox().Clear();
+  }
+  StateMsg StateOf(int agent, std::int64_t step, double z, double z_prev = 0.0) const {
+    return {kRun, static_cast<std::uint32_t>(agent), step, z, z_prev, 0.0};
+  }
+  // Every in-neighbour's Z[k] and the source's Zs[k] (if pinned).
+  void Feed(std::int64_t k, double z) {
+    for (size_t lane = 0; lane < config.row.in.size(); ++lane)
+      m.OnState(now, config.row.in[lane].from, lane, StateOf(config.row.in[lane].from, k, z, z));
+    if (config.pinned()) m.OnSource(now, {kRun, k, 1.0});
+  }
+
+  AgentConfig config;
+  Time now{};
+  ControlView control;
+  AgentMatches matches;
+  AgentMachine m;
+};
+
+TEST(AgentBarrier, SendsReadyOnceEveryEndpointHasMatched) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.matches = AllMatched(a.config);
+  a.matches.neighbour_writers[2] = 0;
+  a.Step();
+  EXPECT_EQ(a.m.phase(), Phase::kMatching);
+  EXPECT_TRUE(a.m.outbox().controls.empty());
+  a.matches.neighbour_writers[2] = 1;
+  a.Step();
+  EXPECT_EQ(a.m.phase(), Phase::kAwaitingGo);
+  ASSERT_EQ(a.m.outbox().controls.size(), 1u);
+  EXPECT_EQ(a.m.outbox().controls[0].kind, ControlOut::Kind::kReady);
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: endpoints matched"));
+}
+
+TEST(AgentBarrier, MissedAfterTheReadyTimeoutNamesWhatIsMissing) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.matches = AllMatched(a.config);
+  a.matches.state_readers = 3;
+  a.matches.neighbour_writers[1] = 0;  // agent 4
+  a.matches.beat_writers = 0;
+  a.matches.participants_known = 3;
+  a.Step();  // the wait counts from the first look
+  a.Step(29s);
+  EXPECT_FALSE(a.m.outbox().stop);
+  a.Step(2s);
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->code(), 3);
+  EXPECT_EQ(a.m.outbox().stop->line,
+            "agent 5: start barrier not reached: missing 1 state reader(s); the monitor's heartbeat; agent 4; "
+            "(knows 3 other participants)");
+  EXPECT_FALSE(a.m.outbox().stop->abort);
+  EXPECT_EQ(a.m.phase(), Phase::kStopped);
+}
+
+TEST(AgentBarrier, PerReceiverCountsTheInboxWriters) {
+  AgentConfig c = ConfigOf(Grid3x3(), 5);
+  c.per_receiver = true;
+  Agent a(c);
+  a.matches = AllMatched(c);
+  a.matches.neighbour_writers = {3};  // one inbox, four in-neighbours
+  a.Step();
+  a.Step(31s);
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_NE(a.m.outbox().stop->line.find("1 in-neighbour(s) on inbox/5;"), std::string::npos);
+}
+
+TEST(AgentBarrier, ARefusalBeforeGoIsBadInputAndAnAbortAFailure) {
+  Agent refused(ConfigOf(Grid3x3(), 5));
+  refused.matches = AllMatched(refused.config);
+  refused.Step();
+  refused.control.refused = "agent 5 is already process 77";
+  refused.Step();
+  ASSERT_TRUE(refused.m.outbox().stop);
+  EXPECT_EQ(refused.m.outbox().stop->code(), 2);
+  EXPECT_EQ(refused.m.outbox().stop->line, "agent 5: refusing to run: agent 5 is already process 77");
+
+  Agent aborted(ConfigOf(Grid3x3(), 5));
+  aborted.matches = AllMatched(aborted.config);
+  aborted.control.abort = "monitor runs a different scenario";
+  aborted.Step();
+  ASSERT_TRUE(aborted.m.outbox().stop);
+  EXPECT_EQ(aborted.m.outbox().stop->code(), 3);
+  EXPECT_EQ(aborted.m.outbox().stop->line, "agent 5: run aborted: monitor runs a different scenario");
+}
+
+TEST(AgentBarrier, NoGoWithinTheReadyTimeoutFails) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.matches = AllMatched(a.config);
+  a.Step();
+  a.Step(30s);
+  EXPECT_FALSE(a.m.outbox().stop);
+  a.Step(1s);
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->line, "agent 5: no GO from the source after the start barrier");
+}
+
+TEST(AgentBarrier, AStopSignalEndsWith128PlusTheSignal) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.m.OnTick(a.now, [&] {
+    AgentTick t = a.Tick();
+    t.stop_signal = 15;
+    return t;
+  }());
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->code(), 143);
+}
+
+TEST(AgentStepping, GoPublishesZ0AndItsRecord) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.matches = AllMatched(a.config);
+  a.Step();
+  a.control.go = true;
+  a.Step();
+  ASSERT_EQ(a.m.outbox().states.size(), 1u);
+  EXPECT_EQ(a.m.outbox().states[0].step, 0);
+  EXPECT_TRUE(SameBits(a.m.outbox().states[0].z, Grid3x3().graph.initial()[4]));
+  EXPECT_TRUE(a.m.outbox().records.empty());  // batched
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: GO "));
+}
+
+TEST(AgentStepping, StepsOnceEveryInputOfTheStepIsIn) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.Start();
+  const auto& in = a.config.row.in;
+  for (size_t lane = 0; lane + 1 < in.size(); ++lane)
+    a.m.OnState(a.now, in[lane].from, lane, a.StateOf(in[lane].from, 0, 1.0));
+  EXPECT_TRUE(a.m.outbox().states.empty());
+  a.m.OnState(a.now, in.back().from, in.size() - 1, a.StateOf(in.back().from, 0, 1.0));
+  ASSERT_EQ(a.m.outbox().states.size(), 1u);
+  EXPECT_EQ(a.m.outbox().states[0].step, 1);
+  EXPECT_EQ(a.m.state().k, 1);
+}
+
+TEST(AgentStepping, ALostSampleIsRecoveredFromTheNextOne) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.Start();
+  const auto& in = a.config.row.in;
+  for (size_t lane = 0; lane < in.size(); ++lane) {
+    if (lane != 0) a.m.OnState(a.now, in[lane].from, lane, a.StateOf(in[lane].from, 0, 1.0));
+    a.m.OnState(a.now, in[lane].from, lane, a.StateOf(in[lane].from, 1, 1.0, 1.0));  // carries step 0
+  }
+  EXPECT_EQ(a.m.state().k, 2);
+}
+
+TEST(AgentStepping, ASampleTooFarAheadIsDroppedReportedOnceAndSummarised) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.Start();
+  const int from = a.config.row.in[0].from;
+  a.m.OnState(a.now, from, 0, a.StateOf(from, 10, 1.0));
+  a.m.OnState(a.now, from, 0, a.StateOf(from, 11, 1.0));
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: dropped a step too far ahead from agent 2 for step 10"));
+  EXPECT_EQ(a.m.outbox().log.size(), 1u);
+  a.control.shutdown = true;
+  a.Step();
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->code(), 0);
+  EXPECT_NE(a.m.outbox().stop->epilogue.find("dropped 2 bad sample(s) (2 too far ahead"), std::string::npos);
+}
+
+TEST(AgentStepping, SamplesOfAnotherRunOrTopicAreDropped) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.Start();
+  StateMsg other = a.StateOf(2, 0, 1.0);
+  other.run = kRun + 1;
+  a.m.OnState(a.now, 2, 0, other);
+  a.m.OnState(a.now, 4, 1, a.StateOf(2, 0, 1.0));  // agent 2's state on state/4
+  a.m.OnInbox(a.now, a.StateOf(7, 0, 1.0));        // agent 7 is no in-neighbour of 5
+  EXPECT_TRUE(Said(a.m.outbox(), "dropped a sample of another run from state/2"));
+  a.control.shutdown = true;
+  a.Step();
+  const std::string& summary = a.m.outbox().stop->epilogue;
+  EXPECT_NE(summary.find("1 unexpected sender, 1 of another run, 1 naming another agent than its topic"),
+            std::string::npos)
+      << summary;
+  EXPECT_EQ(a.m.state().k, 0);
+}
+
+TEST(AgentStepping, RepublishesItsStateWhenNoProgressForAWhile) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.Start();
+  a.Step(10ms);
+  EXPECT_TRUE(a.m.outbox().states.empty());
+  a.Step(15ms);
+  ASSERT_EQ(a.m.outbox().states.size(), 1u);
+  EXPECT_EQ(a.m.outbox().states[0].step, 0);
+}
+
+// A whole grid:3x3 network of machines, their samples handed from writer to readers in order,
+// equals the reference simulator bit for bit.
+TEST(AgentStepping, ANetworkOfMachinesEqualsTheSimulatorBitForBit) {
+  const Scenario scenario = Grid3x3(60);
+  const Trajectory reference = Simulate(scenario);
+  std::vector<std::unique_ptr<Agent>> agents;
+  for (int id = 1; id <= 9; ++id) agents.push_back(std::make_unique<Agent>(ConfigOf(scenario, id)));
+  std::map<int, std::vector<double>> recorded;
+  std::vector<StateMsg> wire;
+  auto drain = [&](Agent& a) {
+    for (const StateMsg& s : a.m.outbox().states) wire.push_back(s);
+    for (const RecordMsg& r : a.m.outbox().records)
+      recorded[static_cast<int>(r.agent)].insert(recorded[static_cast<int>(r.agent)].end(), r.values.begin(),
+                                                 r.values.end());
+    a.m.outbox().Clear();
+  };
+  for (auto& a : agents) {
+    a->matches = AllMatched(a->config);
+    a->Step();
+    a->control.go = true;
+    a->Step();
+    drain(*a);
+  }
+  for (std::int64_t k = 0; k <= scenario.steps; ++k)
+    agents[8]->m.OnSource(agents[8]->now, {kRun, k, scenario.profile.At(k, scenario.dt)});
+  drain(*agents[8]);
+  while (!wire.empty()) {
+    const StateMsg s = wire.front();
+    wire.erase(wire.begin());
+    for (auto& a : agents)
+      for (size_t lane = 0; lane < a->config.row.in.size(); ++lane)
+        if (a->config.row.in[lane].from == static_cast<int>(s.agent)) {
+          a->m.OnState(a->now, static_cast<int>(s.agent), lane, s);
+          drain(*a);
+        }
+  }
+  for (int id = 1; id <= 9; ++id) {
+    ASSERT_EQ(recorded[id].size(), static_cast<size_t>(scenario.steps + 1)) << "agent " << id;
+    for (std::int64_t k = 0; k <= scenario.steps; ++k)
+      ASSERT_TRUE(SameBits(recorded[id][static_cast<size_t>(k)],
+                           reference.z[static_cast<size_t>(k)][static_cast<size_t>(id - 1)]))
+          << "agent " << id << " step " << k;
+  }
+}
+
+TEST(AgentStepping, TheFirstRecordBatchIsStaggeredByTheAgentsShare) {
+  const Scenario scenario = Grid3x3(200);
+  Agent a(ConfigOf(scenario, 5));
+  a.Start();
+  a.m.outbox().Clear();
+  std::vector<size_t> batches;
+  for (std::int64_t k = 0; k < 200; ++k) {
+    a.Feed(k, 0.5);
+    for (const RecordMsg& r : a.m.outbox().records) batches.push_back(r.values.size());
+    a.m.outbox().Clear();
+  }
+  ASSERT_GE(batches.size(), 3u);
+  EXPECT_EQ(batches[0], StaggeredFirstBatch(5, 9));  // Z[0] to Z[35]
+  EXPECT_LT(batches[0], kRecordBatch);
+  EXPECT_EQ(batches[1], kRecordBatch);
+}
+
+TEST(AgentSupervision, ASilentNeighbourIsAFaultTheAgentLeavesWith) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.Start();
+  for (int i = 0; i < 4; ++i) {  // agent 2 keeps quiet, the others send their republished Z[0]
+    a.now += 200ms;
+    for (size_t lane = 1; lane < a.config.row.in.size(); ++lane)
+      a.m.OnState(a.now, a.config.row.in[lane].from, lane, a.StateOf(a.config.row.in[lane].from, 0, 1.0));
+    a.Step(0ms);
+  }
+  EXPECT_FALSE(a.m.outbox().stop);
+  a.Step(10ms);
+  ASSERT_TRUE(a.m.outbox().stop);
+  const Stop& stop = *a.m.outbox().stop;
+  EXPECT_EQ(stop.code(), 4);
+  EXPECT_TRUE(stop.leave);
+  EXPECT_TRUE(stop.abort);
+  EXPECT_EQ(stop.line, "agent 5: agent 2 lost (silent for 0.8 s) at step 0");
+  EXPECT_EQ(a.m.outbox().farewell_state.step, kLeavingStep);
+  EXPECT_EQ(a.m.outbox().farewell_record.first_step, kLeavingStep);
+}
+
+TEST(AgentSupervision, ALeavingNeighbourOrSourceStopsTheAgentAtOnce) {
+  Agent a(ConfigOf(Grid3x3(), 9));  // pinned
+  a.Start();
+  a.m.OnSource(a.now, {kRun, kLeavingStep, 0.0});
+  EXPECT_TRUE(a.m.outbox().wake);
+  a.Step();
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->line, "agent 9: the source left the run at step 0");
+
+  Agent b(ConfigOf(Grid3x3(), 5));
+  b.Start();
+  b.m.OnNeighbourWritersGone(6);
+  b.Step();
+  ASSERT_TRUE(b.m.outbox().stop);
+  EXPECT_EQ(b.m.outbox().stop->line, "agent 5: agent 6 left the run at step 0");
+}
+
+TEST(AgentSupervision, NoInputForTheTimeoutIsAStallEveryoneIsToldOf) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.Start();
+  a.Feed(0, 1.0);
+  ASSERT_EQ(a.m.state().k, 1);
+  for (int i = 0; i < 13 && !a.m.outbox().stop; ++i) {  // everyone alive; agent 8's Z[1] never comes
+    a.now += 400ms;
+    for (size_t lane = 0; lane < a.config.row.in.size(); ++lane) {
+      const int from = a.config.row.in[lane].from;
+      a.m.OnState(a.now, from, lane, a.StateOf(from, from == 8 ? 0 : 1, 1.0, 1.0));  // 8 repeats Z[0]
+    }
+    a.Step(0ms);
+  }
+  ASSERT_TRUE(a.m.outbox().stop);
+  const Stop& stop = *a.m.outbox().stop;
+  EXPECT_EQ(stop.code(), 3);
+  EXPECT_TRUE(stop.abort);
+  EXPECT_FALSE(stop.leave);
+  EXPECT_EQ(stop.line, "agent 5: no state from agent 8 for step 1 after 5 s");
+}
+
+TEST(AgentSupervision, FinishedSaysSoOnceAndShutdownEndsTheProcessWell) {
+  Agent a(ConfigOf(Grid3x3(3), 5));
+  a.Start();
+  for (std::int64_t k = 0; k < 3; ++k) a.Feed(k, 1.0);
+  ASSERT_EQ(a.m.state().k, 3);
+  a.Step();
+  EXPECT_EQ(a.m.phase(), Phase::kFinished);
+  ASSERT_EQ(a.m.outbox().controls.size(), 1u);
+  EXPECT_EQ(a.m.outbox().controls[0].kind, ControlOut::Kind::kFinished);
+  EXPECT_EQ(a.m.outbox().controls[0].step, 3);
+  a.m.outbox().Clear();
+  a.Step();
+  EXPECT_TRUE(a.m.outbox().controls.empty());
+  a.control.shutdown = true;
+  a.Step();
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->code(), 0);
+  EXPECT_TRUE(a.m.outbox().stop->line.empty());
+}
+
+TEST(AgentSupervision, FinishedWithoutShutdownFailsAfterItsLimit) {
+  Agent a(ConfigOf(Grid3x3(1), 5));
+  a.Start();
+  a.Feed(0, 1.0);
+  for (int i = 0; i < 11 && !a.m.outbox().stop; ++i) {
+    a.Step(1s);
+    a.m.OnMonitorBeat(a.now, false);
+  }
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->line, "agent 5: finished step 1 but no SHUTDOWN from the source");
+  EXPECT_EQ(a.m.outbox().stop->code(), 3);
+}
+
+TEST(AgentSupervision, TheMonitorGoneIsToldAndTheRunGoesOnUnlessRequired) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.Start();
+  a.m.OnMonitorWritersGone();
+  a.m.OnTick(a.now, [&] {
+    AgentTick t = a.Tick();
+    t.health.monitor_writers = 0;
+    return t;
+  }());
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: the monitor left the run at step 0; the run goes on without it"));
+  EXPECT_FALSE(a.m.outbox().stop);
+  a.m.outbox().Clear();
+  a.m.OnMonitorBeat(a.now, false);  // another monitor joins
+  a.Step();
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: a monitor joined at step 0"));
+
+  AgentConfig required = ConfigOf(Grid3x3(), 5);
+  required.require_monitor = true;
+  Agent b(required);
+  b.Start();
+  b.m.OnMonitorBeat(b.now, true);
+  b.Step();
+  ASSERT_TRUE(b.m.outbox().stop);
+  EXPECT_EQ(b.m.outbox().stop->line, "agent 5: the monitor left the run at step 0");
+  EXPECT_EQ(b.m.outbox().stop->code(), 4);
+}
+
+TEST(AgentSupervision, ADdsFailureIsAFault) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.Start();
+  a.m.OnTick(a.now, [&] {
+    AgentTick t = a.Tick();
+    t.health.dds_failure = "writing inbox/2 failed: Interprocess mutex timeout";
+    return t;
+  }());
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->line, "agent 5: writing inbox/2 failed: Interprocess mutex timeout");
+  EXPECT_EQ(a.m.outbox().stop->code(), 4);
+}
+
+AgentConfig Waiting(int id) {
+  AgentConfig c = ConfigOf(Grid3x3(), id);
+  c.wait_on_fault = true;
+  return c;
+}
+
+TEST(AgentPause, ALostNeighbourIsAPauseRequestNotAFault) {
+  Agent a(Waiting(5));
+  a.Start();
+  a.m.OnNeighbourWritersGone(6);
+  EXPECT_TRUE(a.m.outbox().wake);
+  a.Step();
+  EXPECT_FALSE(a.m.outbox().stop);
+  ASSERT_EQ(a.m.outbox().controls.size(), 1u);
+  const ControlOut& pause = a.m.outbox().controls[0];
+  EXPECT_EQ(pause.kind, ControlOut::Kind::kPause);
+  EXPECT_EQ(pause.agent, 6u);
+  EXPECT_EQ(pause.text, "agent 5: agent 6 left the run at step 0");
+  a.m.outbox().Clear();
+  a.m.OnNeighbourWritersGone(6);  // once per loss
+  a.Step();
+  EXPECT_TRUE(a.m.outbox().controls.empty());
+}
+
+TEST(AgentPause, APauseAnnouncedPublishesWhatTheAgentHoldsAndHoldsItsTimeouts) {
+  Agent a(Waiting(5));
+  a.Start();
+  a.m.OnState(a.now, 6, 2, a.StateOf(6, 0, 0.25));
+  a.control.pauses = {{6, 1, "agent 5: agent 6 left the run at step 0"}};
+  a.Step();
+  ASSERT_EQ(a.m.outbox().custody.size(), 1u);
+  const CustodyMsg& c = a.m.outbox().custody[0];
+  EXPECT_EQ(c.pause, 1u);
+  EXPECT_EQ(c.agent, 6u);
+  EXPECT_EQ(c.held.holder, 5);
+  EXPECT_TRUE(c.held.any);
+  EXPECT_TRUE(SameBits(c.held.state.z, 0.25));
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: paused at step 0: agent 5: agent 6 left the run at step 0; waiting up to "
+                                 "120 s for `dsr-agent --id 6 --resume`"));
+  a.Step(100s);  // no stall while paused
+  EXPECT_FALSE(a.m.outbox().stop);
+  a.control.pauses.clear();
+  a.Step();
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: agent 6 resumed; going on from step 0"));
+  EXPECT_FALSE(a.m.outbox().stop);
+}
+
+TEST(AgentPause, APauseWithNeitherResumeNorAbortEnds) {
+  Agent a(Waiting(5));
+  a.Start();
+  a.control.pauses = {{6, 1, "lost"}};
+  a.Step();
+  a.Step(129s);
+  EXPECT_FALSE(a.m.outbox().stop);
+  a.Step(2s);
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->line, "agent 5: paused for 131 s with neither RESUME nor ABORT from the source");
+  EXPECT_TRUE(a.m.outbox().stop->abort);
+}
+
+TEST(AgentPause, ALostNeighbourHeardAgainIsReportedOnce) {
+  Agent a(Waiting(5));
+  a.Start();
+  a.m.OnNeighbourWritersGone(2);
+  a.Step();
+  a.m.outbox().Clear();
+  a.m.OnState(a.now, 2, 0, a.StateOf(2, 0, 1.0));
+  a.Step();
+  ASSERT_EQ(a.m.outbox().controls.size(), 1u);
+  EXPECT_EQ(a.m.outbox().controls[0].kind, ControlOut::Kind::kResume);
+  EXPECT_EQ(a.m.outbox().controls[0].agent, 2u);
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: agent 2 heard again: it was not lost"));
+}
+
+AgentConfig Resuming(int id) {
+  AgentConfig c = Waiting(id);
+  c.resume = true;
+  return c;
+}
+
+CustodyMsg HeldBy(int holder, int agent, std::uint32_t pause, std::int64_t k) {
+  CustodyMsg c;
+  c.run = kRun;
+  c.pause = pause;
+  c.agent = static_cast<std::uint32_t>(agent);
+  c.held.holder = holder;
+  c.held.any = true;
+  c.held.state = DsrState{k, 0.5, 0.25, 0.125};
+  c.held.first = 0;
+  for (std::int64_t m = 0; m <= k; ++m) c.held.values.push_back(m == k ? 0.5 : m == k - 1 ? 0.25 : 0.1 * static_cast<double>(m));
+  return c;
+}
+
+TEST(AgentResume, TakesTheStateItsListenersAgreeOnAndResendsTheRecord) {
+  Agent a(Resuming(5));  // listeners of 5: agents 2, 4, 6, 8
+  a.matches = AllMatched(a.config);
+  a.Step();
+  EXPECT_EQ(a.m.phase(), Phase::kAwaitingCustody);
+  a.control.pauses = {{5, 2, "lost"}};
+  for (int holder : {2, 4, 6}) a.m.OnCustody(HeldBy(holder, 5, 2, 7));
+  a.Step();
+  EXPECT_EQ(a.m.phase(), Phase::kAwaitingCustody);
+  a.m.OnCustody(HeldBy(8, 5, 2, 7));
+  a.Step();
+  EXPECT_EQ(a.m.phase(), Phase::kAwaitingResume);
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: resuming from step 7 as agent 2 holds it (Z[0..7] for the record)"));
+  a.m.outbox().Clear();
+  a.control.resumed = true;
+  a.Step();
+  EXPECT_EQ(a.m.phase(), Phase::kStepping);
+  ASSERT_EQ(a.m.outbox().states.size(), 1u);
+  EXPECT_EQ(a.m.outbox().states[0].step, 7);
+  ASSERT_EQ(a.m.outbox().records.size(), 1u);
+  EXPECT_EQ(a.m.outbox().records[0].first_step, 0);
+  EXPECT_EQ(a.m.outbox().records[0].values.size(), 8u);
+}
+
+TEST(AgentResume, RefusedWhenTheRunIsNotPausedForIt) {
+  Agent a(Resuming(5));
+  a.matches = AllMatched(a.config);
+  a.Step();
+  a.Step(31s);
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->code(), 2);
+  EXPECT_EQ(a.m.outbox().stop->line,
+            "agent 5: cannot resume: run test is not paused for agent 5 after 30 s (its processes need "
+            "--on-fault wait, and the loss must be detected first)");
+}
+
+TEST(AgentResume, ListenersThatDisagreeStopIt) {
+  Agent a(Resuming(5));
+  a.matches = AllMatched(a.config);
+  a.Step();
+  a.control.pauses = {{5, 1, "lost"}};
+  for (int holder : {2, 4, 6}) a.m.OnCustody(HeldBy(holder, 5, 1, 7));
+  CustodyMsg other = HeldBy(8, 5, 1, 7);
+  other.held.values[3] = 9.0;
+  a.m.OnCustody(other);
+  a.Step();
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->code(), 3);
+  EXPECT_NE(a.m.outbox().stop->line.find("agent 5: cannot resume: the listeners of agent 5 disagree"),
+            std::string::npos);
+}
+
+TEST(AgentRealTime, TheClockStepsWithTheNewestInputsAndCountsTheirAge) {
+  AgentConfig c = ConfigOf(Grid3x3(4), 5);
+  c.realtime = true;
+  Agent a(c);
+  a.Start();
+  a.m.OnState(a.now, 2, 0, a.StateOf(2, 0, 1.0));
+  a.m.OnState(a.now, 2, 0, a.StateOf(2, 2, 2.0));
+  a.m.OnState(a.now, 2, 0, a.StateOf(2, 1, 3.0));  // older than what is held: ignored
+  EXPECT_TRUE(a.m.outbox().states.empty());  // no stepping on samples in real time
+  a.m.OnClockTick(a.now, false);
+  a.m.OnClockTick(a.now, true);
+  ASSERT_EQ(a.m.outbox().states.size(), 2u);
+  EXPECT_EQ(a.m.outbox().states[1].step, 2);
+  a.m.OnClockDone();
+  ASSERT_TRUE(a.m.outbox().report);
+  const ReportMsg& r = *a.m.outbox().report;
+  EXPECT_EQ(r.updates, 2);
+  EXPECT_EQ(r.late, 1);
+  EXPECT_EQ(r.stale_inputs, 8);
+  // Agent 2 held step 2 at k = 0 and 1 (stale -2, -1); agents 4, 6, 8 nothing: k + 1 each.
+  EXPECT_EQ(r.stale_sum, -2 - 1 + 3 * (1 + 2));
+  EXPECT_EQ(r.fresh_inputs, 0);
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: real time: 1 of 4 updates late (25%)"));
+}
+
+TEST(AgentRealTime, TheClockWatchesItsPeersEveryTenMilliseconds) {
+  AgentConfig c = ConfigOf(Grid3x3(4), 5);
+  c.realtime = true;
+  Agent a(c);
+  a.Start();
+  EXPECT_FALSE(a.m.WatchDue(a.now + 9ms));
+  EXPECT_TRUE(a.m.WatchDue(a.now + 10ms));
+  a.m.OnWatch(a.now + 900ms, {});
+  EXPECT_TRUE(a.m.Stopping());  // every neighbour silent past 0.8 s
+}
+
+}  // namespace
+}  // namespace dsr::protocol
