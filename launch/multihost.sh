@@ -4,8 +4,8 @@
 # Discovery goes through Fast DDS's Discovery Server (`fast-discovery-server`, Debian's
 # fastdds-tools) on host 1, which also runs the source and the monitor; the agents are split
 # across the hosts in blocks. Each process gets the same XML profile a real machine would use
-# (written to runs/<name>/host-H/profile.xml; see the README), and the trajectory is checked bit
-# for bit against dsr-sim. Needs root (network namespaces).
+# (written to runs/<name>/host-H/profile.xml; see docs/multihost.md), and the trajectory is
+# checked bit for bit against dsr-sim. Needs root (network namespaces).
 #   launch/multihost.sh                       # the paper's 5x5 grid on 3 hosts
 #   launch/multihost.sh --hosts 2 --graph grid:3x3 --steps 500
 # Own options: --hosts N (2..9, default 3), --port P (discovery server, default 11811),
