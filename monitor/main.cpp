@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
     dsr::node::StartWatchdog("monitor", 2 * options.ready_timeout + 2 * options.timeout);
     dsr::MonitorNode monitor(scenario, options, outputs);
     const int status = monitor.Run();
-    dsr::node::KeepAlive(std::chrono::seconds(10));  // what is left: deleting the DDS entities
+    // What is left: deleting the DDS entities.
+    dsr::node::KeepAlive(std::chrono::duration_cast<std::chrono::milliseconds>(dsr::protocol::kTeardownLimit));
     return status;
   });
 }

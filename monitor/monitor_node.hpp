@@ -1,17 +1,17 @@
 #pragma once
-// The monitor process: records every step of every agent and the source, shows a live readout,
-// and writes the same CSV and JSON metrics as dsr-sim.
-#include <map>
+// The monitor process: the DDS shell of protocol::MonitorMachine. It owns the endpoints, turns
+// their callbacks into the machine's events under one lock, ticks the machine from its main
+// loop, and applies what the machine leaves in its outbox (heartbeats, readout, lines, control
+// messages, the files) with that lock released.
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
-#include <vector>
 
-#include "dsr/core/metrics.hpp"
 #include "dsr/core/scenario.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/common.hpp"
+#include "dsr/protocol/monitor_machine.hpp"
 
 namespace dsr {
 
@@ -34,27 +34,21 @@ class MonitorNode {
   int Run();
 
  private:
+  // Receive threads: each takes the lock and hands the machine one event.
   void OnRecord(const dsr_msgs::Record& r);
   void OnReport(const dsr_msgs::AgentReport& r);
-  std::vector<JsonExtra> RealtimeSummary(const TransitionMetrics& realtime);
-  std::int64_t CompleteThroughLocked() const;  // every column recorded for k <= this
-  /// --on-fault wait: says when the run pauses and resumes; a pause holds the record timeout.
-  void FollowPausesLocked(const std::vector<dds::RunControl::Pause>& pauses);
-  /// The first step recorded for every column (0 unless joined mid-run); -1 until each has one.
-  std::int64_t CompleteFromLocked() const;
-  void Beat(bool leaving);  // the heartbeat agents and the source watch
-  void Beat(bool leaving, std::int64_t complete_through);
-  /// The record of steps from..through (every column recorded) as CSV rows.
-  void WriteRowsLocked(std::int64_t from, std::int64_t through) const;
-  std::string LaggardLocked() const;
-  void Readout(bool final_line);
-  int Finish(double ready_s, double run_s);
-  void WriteIncompleteLocked(const std::string& fault);
-  bool HasProblem();
-  std::ostream& Say() const;  // where the human-readable lines go
-  void EmitJson(const std::string& json) const;
+  void OnRecordWritersGone(int remaining);
+  /// Wakes the main loop if the machine asked for it. Called with the lock held.
+  void WakeIfAskedLocked();
 
-  const Scenario& scenario_;
+  // The main thread.
+  protocol::MonitorTick Look() const;
+  /// The machine's effects, applied without the lock; the exit status once it stopped.
+  std::optional<int> Apply(const protocol::MonitorOutbox& out);
+  void Send(const protocol::ControlOut& c);
+  void Beat(const protocol::BeatOut& beat);
+  void WriteFiles(const protocol::MonitorFiles& files);
+
   const node::NodeOptions options_;
   const MonitorOutputs outputs_;
   const double start_wall_;
@@ -66,20 +60,9 @@ class MonitorNode {
   std::unique_ptr<dds::Writer<dsr_msgs::MonitorBeatPubSubType>> beat_writer_;
   dsr_msgs::MonitorBeat beat_;
 
-  mutable std::mutex mutex_;
-  Trajectory trajectory_;
-  std::vector<std::int64_t> next_step_;  // per column (0 = source, i = agent i): next expected k
-  std::vector<std::int64_t> first_step_; // per column: first k received, -1 before any
-  std::string problem_;                  // first gap or bad record: the run fails with it
-  long long duplicates_ = 0;
-  bool go_seen_ = false;
-  bool said_from_ = false;  // "record complete from step K" printed
-  std::vector<std::optional<dsr_msgs::AgentReport>> reports_;  // real-time mode, by agent
-  node::Clock::time_point go_time_, last_record_;
-  std::int64_t last_readout_step_ = 0;
-  double readout_rate_ = 0.0;
-  node::PauseFollower pauses_;  // --on-fault wait: the pauses the source announced
-  node::Clock::time_point last_readout_time_;
+  std::mutex mutex_;
+  protocol::MonitorMachine machine_;  // guarded by mutex_ (its config is constant: read freely)
+  protocol::RecordMsg record_;        // guarded by mutex_: OnRecord's buffer
 };
 
 }  // namespace dsr

@@ -3,6 +3,9 @@
 add_library(dsr_protocol STATIC
   src/control.cpp
   src/messages.cpp
+  src/monitor_machine.cpp
+  src/monitor_record.cpp
+  src/monitor_summary.cpp
   src/record_batcher.cpp
   src/watches.cpp)
 add_library(dsr::protocol ALIAS dsr_protocol)

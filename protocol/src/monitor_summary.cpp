@@ -1,0 +1,190 @@
+// The monitor's readout line and its files' account: metrics JSON and summary lines.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+
+#include "dsr/core/metrics.hpp"
+#include "dsr/core/number_format.hpp"
+#include "dsr/protocol/monitor_machine.hpp"
+
+namespace dsr::protocol {
+
+void MonitorMachine::Readout(Time now, bool final_line) {
+  if (config_.quiet || config_.json) return;
+  const std::int64_t k = std::max<std::int64_t>(book_.CompleteThrough(), 0);
+  const std::vector<double>& z = book_.Z(k);
+  const double window = SecondsOf(now - last_readout_time_);
+  if (now - last_readout_time_ >= kReadoutRateWindow || final_line) {
+    readout_rate_ = window > 0 ? static_cast<double>(k - last_readout_step_) / window : 0.0;
+    last_readout_step_ = k;
+    last_readout_time_ = now;
+  }
+  double mean = 0.0, lo = z.front(), hi = z.front();
+  for (double zi : z) {
+    mean += zi;
+    lo = std::min(lo, zi);
+    hi = std::max(hi, zi);
+  }
+  mean /= static_cast<double>(z.size());
+  const double zd = config_.scenario.zd();
+  const std::int64_t steps = book_.steps();
+  const bool inside = std::abs(lo - zd) <= 0.02 * std::abs(zd) && std::abs(hi - zd) <= 0.02 * std::abs(zd);
+  const int width = 30;
+  const int filled = static_cast<int>(width * static_cast<double>(k) / static_cast<double>(steps));
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "\r[%-*s] step %lld of %lld  %7.0f steps/s  mean Z %.5g  spread %.3g  |mean-Zd| %.3g  %s", width,
+                std::string(static_cast<size_t>(filled), '#').c_str(), static_cast<long long>(k),
+                static_cast<long long>(steps), readout_rate_, mean, hi - lo, std::abs(mean - zd),
+                inside ? "within 2%   " : "outside 2%  ");
+  out_.readout = ReadoutOut{std::string(line) + (final_line ? "\n" : ""), final_line};
+}
+
+namespace {
+
+std::string Metrics(const MonitorConfig& c, const TransitionMetrics& m, const std::vector<JsonExtra>& extra) {
+  const Scenario& s = c.scenario;
+  return MetricsJson(s.graph.size(), s.gamma_bar, s.gains.gamma, s.gains.beta, m, extra);
+}
+
+/// A human line (stdout, or stderr under --json).
+LogLine Said(const MonitorConfig& c, std::string text) {
+  return {c.json ? LogLine::Stream::kErr : LogLine::Stream::kOut, std::move(text)};
+}
+
+std::string SettlingTime(const TransitionMetrics& m) {
+  return m.settled ? FormatShort(m.settling_time) + " s" : "not settled";
+}
+
+/// The real-time clocks' account against what the same scenario reaches in lockstep.
+std::vector<JsonExtra> RealtimeSummary(const MonitorConfig& c, const std::vector<ReportMsg>& reports,
+                                       const TransitionMetrics& realtime, std::vector<LogLine>& lines) {
+  long long updates = 0, late = 0, stale_sum = 0, stale_max = 0, inputs = 0, fresh = 0;
+  for (const auto& r : reports) {
+    updates += r.updates;
+    late += r.late;
+    stale_sum += r.stale_sum;
+    stale_max = std::max<long long>(stale_max, r.stale_max);
+    inputs += r.stale_inputs;
+    fresh += r.fresh_inputs;
+  }
+  const TransitionMetrics lockstep = ComputeMetrics(Simulate(c.scenario), c.scenario.zd());
+  const double late_fraction = updates ? static_cast<double>(late) / static_cast<double>(updates) : 0.0;
+  const double mean_stale = inputs ? static_cast<double>(stale_sum) / static_cast<double>(inputs) : 0.0;
+  const double fresh_fraction = inputs ? static_cast<double>(fresh) / static_cast<double>(inputs) : 0.0;
+  auto settled = [](const TransitionMetrics& m, double v) { return m.settled ? JsonNumber(v) : "null"; };
+  lines.push_back(Said(c, "monitor: real time: " + std::to_string(late) + " of " + std::to_string(updates) +
+                              " updates late (" + FormatShort(100.0 * late_fraction) + "%), input staleness mean " +
+                              FormatShort(mean_stale) + " max " + std::to_string(stale_max) + " steps (" +
+                              FormatShort(100.0 * fresh_fraction) + "% as fresh as lockstep)"));
+  lines.push_back(Said(c, "monitor:            settling time   Delta*"));
+  lines.push_back(Said(c, "monitor: real time  " + SettlingTime(realtime) + "      " + FormatShort(realtime.delta_star)));
+  lines.push_back(Said(c, "monitor: lockstep   " + SettlingTime(lockstep) + "      " + FormatShort(lockstep.delta_star)));
+  return {{"mode", "\"realtime\""},
+          {"updates", std::to_string(updates)},
+          {"late_updates", std::to_string(late)},
+          {"late_fraction", JsonNumber(late_fraction)},
+          {"staleness_mean_steps", JsonNumber(mean_stale)},
+          {"staleness_max_steps", std::to_string(stale_max)},
+          {"fresh_input_fraction", JsonNumber(fresh_fraction)},
+          {"lockstep_settling_time", settled(lockstep, lockstep.settling_time)},
+          {"lockstep_delta_star", settled(lockstep, lockstep.delta_star)},
+          {"lockstep_delta", JsonNumber(lockstep.delta)}};
+}
+
+MonitorSummary Complete(const MonitorConfig& c, const MonitorFiles& f) {
+  MonitorSummary s;
+  const auto steps = static_cast<long long>(c.scenario.steps);
+  const TransitionMetrics m = ComputeMetrics(f.rows, c.scenario.zd());
+  const double steps_per_s = f.run_s > 0 ? static_cast<double>(steps) / f.run_s : 0.0;
+  std::vector<JsonExtra> extra{{"steps", std::to_string(steps)},
+                               {"steps_per_s", FormatExact(steps_per_s)},
+                               {"ready_s", FormatExact(f.ready_s)},
+                               {"run_s", FormatExact(f.run_s)},
+                               {"complete", "true"},
+                               {"duplicate_records", std::to_string(f.duplicates)}};
+  if (c.realtime) {
+    const auto summary = RealtimeSummary(c, f.reports, m, s.before);
+    extra.insert(extra.end(), summary.begin(), summary.end());
+  } else {
+    extra.push_back({"mode", "\"lockstep\""});
+  }
+  s.json = Metrics(c, m, extra);
+  s.after.push_back(Said(c, "monitor: " + std::to_string(c.agents()) + " agents, " + std::to_string(steps) +
+                                " steps recorded in full; ready " + FormatShort(f.ready_s) + " s after launch, " +
+                                FormatShort(steps_per_s) + " steps/s"));
+  if (m.settled)
+    s.after.push_back(Said(c, "monitor: settled at k = " + std::to_string(m.settling_steps) +
+                                  " (T_s = " + FormatShort(m.settling_time) + " s), Delta = " + FormatShort(m.delta) +
+                                  " (Zd Delta = " + FormatShort(m.delta_zd) + "), Delta* = " +
+                                  FormatShort(m.delta_star)));
+  else
+    s.after.push_back(Said(c, "monitor: not settled within " + std::to_string(steps) + " steps"));
+  return s;
+}
+
+MonitorSummary Joined(const MonitorConfig& c, const MonitorFiles& f) {
+  MonitorSummary s;
+  const std::string steps = std::to_string(c.scenario.steps);
+  const std::vector<JsonExtra> extra{{"steps", steps},
+                                     {"complete", "false"},
+                                     {"complete_from", std::to_string(f.from)},
+                                     {"complete_through", std::to_string(f.through)},
+                                     {"duplicate_records", std::to_string(f.duplicates)}};
+  s.json = Metrics(c, TransitionMetrics{}, extra);
+  s.after.push_back(Said(c, "monitor: " + std::to_string(c.agents()) + " agents, steps " + std::to_string(f.from) +
+                                ".." + steps + " recorded (joined mid-run: steps 0.." + std::to_string(f.from - 1) +
+                                " missing, marked incomplete; no metrics)"));
+  return s;
+}
+
+std::string Quoted(const std::string& text) {
+  std::string quoted = "\"";
+  for (char ch : text) quoted += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+  return quoted + "\"";
+}
+
+MonitorSummary Incomplete(const MonitorConfig& c, const MonitorFiles& f) {
+  MonitorSummary s;
+  const TransitionMetrics m =
+      f.through >= 1 && f.from == 0 ? ComputeMetrics(f.rows, c.scenario.zd()) : TransitionMetrics{};
+  std::vector<JsonExtra> extra{{"steps", std::to_string(c.scenario.steps)}, {"complete", "false"}};
+  if (f.from > 0) extra.push_back({"complete_from", std::to_string(f.from)});
+  extra.push_back({"complete_through", std::to_string(f.through)});
+  extra.push_back({"fault", Quoted(f.fault)});
+  s.json = Metrics(c, m, extra);
+  if (f.through < f.from)
+    s.after.push_back({LogLine::Stream::kErr,
+                       "monitor: run incomplete before any complete step; only the CSV header written, marked "
+                       "incomplete"});
+  else
+    s.after.push_back({LogLine::Stream::kErr, "monitor: run incomplete; steps " + std::to_string(f.from) + ".." +
+                                                  std::to_string(f.through) +
+                                                  " of every agent written, marked incomplete"});
+  return s;
+}
+
+}  // namespace
+
+MonitorSummary Summarize(const MonitorConfig& config, const MonitorFiles& files) {
+  switch (files.kind) {
+    case MonitorFiles::Kind::kComplete:
+      return Complete(config, files);
+    case MonitorFiles::Kind::kJoined:
+      return Joined(config, files);
+    case MonitorFiles::Kind::kIncomplete:
+      break;
+  }
+  return Incomplete(config, files);
+}
+
+void WriteRows(const MonitorFiles& files, std::ostream& out) {
+  const int n = files.agents;
+  out << CsvHeader(n) << '\n';
+  for (size_t m = 0; m < files.rows.zs.size(); ++m)
+    out << CsvRow(files.from + static_cast<long long>(m), files.rows.dt, files.rows.zs[m], files.rows.z[m].data(), n)
+        << '\n';
+}
+
+}  // namespace dsr::protocol
