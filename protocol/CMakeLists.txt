@@ -4,9 +4,12 @@ add_library(dsr_protocol STATIC
   src/agent_machine.cpp
   src/agent_stepping.cpp
   src/agent_supervision.cpp
-  src/drop_ledger.cpp
   src/control.cpp
+  src/drop_ledger.cpp
   src/messages.cpp
+  src/monitor_machine.cpp
+  src/monitor_record.cpp
+  src/monitor_summary.cpp
   src/record_batcher.cpp
   src/watches.cpp)
 add_library(dsr::protocol ALIAS dsr_protocol)
