@@ -168,8 +168,7 @@ void AgentNode::DeliverMail() {
 }
 
 void AgentNode::Apply(protocol::AgentOutbox& out) {
-  for (const protocol::LogLine& line : out.log)
-    (line.stream == protocol::LogLine::Stream::kOut ? std::cout : std::cerr) << line.text << std::endl;
+  for (const protocol::LogLine& line : out.log) node::Print(line);
   for (const protocol::StateMsg& s : out.states) {
     if (!state_writer_) break;  // left the run
     node::ToDds(s, state_out_);

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "dsr/core/trajectory.hpp"
+#include "dsr/node/convert.hpp"
 
 namespace dsr {
 
@@ -15,16 +16,12 @@ using std::chrono::milliseconds;
 /// The main loop looks this often, and at once when woken: also the heartbeat's period.
 constexpr milliseconds kTick{20};
 
-milliseconds Ms(protocol::Duration d) { return duration_cast<milliseconds>(d); }
-
 protocol::MonitorConfig ConfigFor(const Scenario& scenario, const node::NodeOptions& options,
                                   const MonitorOutputs& outputs, std::uint64_t run, double start_wall) {
   protocol::MonitorConfig c;
   c.scenario = scenario;
   c.run = run;
-  c.timing.timeout = options.timeout;
-  c.timing.ready_timeout = options.ready_timeout;
-  c.timing.wait_timeout = options.wait_timeout;
+  c.timing = node::TimingOf(options);
   c.realtime = options.realtime;
   c.wait_on_fault = options.wait_on_fault;
   c.require_monitor = options.require_monitor;
@@ -33,22 +30,6 @@ protocol::MonitorConfig ConfigFor(const Scenario& scenario, const node::NodeOpti
   c.json = outputs.json;
   c.launch_wall_s = outputs.launch_time.value_or(start_wall);
   return c;
-}
-
-protocol::ControlView ViewOf(const dds::RunControl& control) {
-  protocol::ControlView v;
-  v.matched = control.Matched();
-  v.go = control.go();
-  v.start_ns = control.start_ns();
-  v.shutdown = control.shutdown();
-  v.abort = control.abort_reason();
-  v.refused = control.refused();
-  for (const auto& p : control.pauses()) v.pauses.push_back({p.agent, p.number, p.text});
-  return v;
-}
-
-void Print(const protocol::LogLine& line) {
-  (line.stream == protocol::LogLine::Stream::kOut ? std::cout : std::cerr) << line.text << std::endl;
 }
 
 }  // namespace
@@ -93,15 +74,7 @@ void MonitorNode::OnRecord(const dsr_msgs::Record& r) {
 }
 
 void MonitorNode::OnReport(const dsr_msgs::AgentReport& r) {
-  protocol::ReportMsg m;
-  m.run = r.run_id();
-  m.agent = r.agent();
-  m.updates = r.updates();
-  m.late = r.late();
-  m.stale_sum = r.stale_sum();
-  m.stale_max = r.stale_max();
-  m.stale_inputs = r.stale_inputs();
-  m.fresh_inputs = r.fresh_inputs();
+  const protocol::ReportMsg m = node::FromDds(r);
   std::lock_guard<std::mutex> lock(mutex_);
   machine_.OnReport(node::Clock::now(), m);
   WakeIfAskedLocked();
@@ -125,7 +98,7 @@ protocol::MonitorTick MonitorNode::Look() const {
   protocol::MonitorTick tick;
   tick.stop_signal = node::StopRequested() ? node::StopSignal() : 0;
   tick.dds_failure = participant_.failure();
-  tick.control = ViewOf(control_);
+  tick.control = node::ViewOf(control_, true);
   tick.matches.control = tick.control.matched;
   tick.matches.record_writers = reader_->matched();
   tick.matches.beat_readers = beat_writer_->matched();
@@ -137,7 +110,9 @@ protocol::MonitorTick MonitorNode::Look() const {
 int MonitorNode::Run() {
   using Phase = protocol::MonitorMachine::Phase;
   const protocol::Timing& timing = machine_.config().timing;
+  auto& signal = participant_.signal();
   while (true) {
+    const std::uint64_t seen = signal.generation();
     const protocol::MonitorTick tick = Look();  // without our lock: RunControl takes its own
     protocol::MonitorOutbox out;
     Phase phase;
@@ -150,17 +125,16 @@ int MonitorNode::Run() {
     }
     if (const auto status = Apply(out)) return *status;
     // The start has two waits (the barrier, then GO), each up to --ready-timeout.
-    node::KeepAlive(Ms(phase == Phase::kRecording ? timing.LoopWatch() : timing.CoordinatorBarrierWatch()));
-    bool looked = false;  // the first look waits; any notification (a match, control, a problem) ends the wait
-    participant_.signal().WaitUntil([&] { return std::exchange(looked, true); }, kTick);
+    node::KeepAlive(node::Millis(phase == Phase::kRecording ? timing.LoopWatch() : timing.CoordinatorBarrierWatch()));
+    signal.WaitPast(seen, kTick);  // any notification (a match, control, a problem) ends the wait
   }
 }
 
 std::optional<int> MonitorNode::Apply(const protocol::MonitorOutbox& out) {
   for (const auto& beat : out.beats) Beat(beat);
   if (out.readout && out.readout->final_line) std::cout << out.readout->text << std::flush;
-  for (const auto& line : out.log) Print(line);
-  for (const auto& c : out.controls) Send(c);
+  for (const auto& line : out.log) node::Print(line);
+  for (const auto& c : out.controls) node::SendControl(control_, c);
   if (out.readout && !out.readout->final_line) std::cout << out.readout->text << std::flush;
   if (!out.stop) return std::nullopt;
   const protocol::Stop& stop = *out.stop;
@@ -172,12 +146,6 @@ std::optional<int> MonitorNode::Apply(const protocol::MonitorOutbox& out) {
   return stop.code();
 }
 
-void MonitorNode::Send(const protocol::ControlOut& c) {
-  using Kind = protocol::ControlOut::Kind;
-  if (c.kind == Kind::kReady) control_.Send(dsr_msgs::READY);
-  if (c.kind == Kind::kFinished) control_.Send(dsr_msgs::FINISHED, c.step);
-}
-
 void MonitorNode::Beat(const protocol::BeatOut& beat) {
   beat_.complete_through(beat.complete_through);
   beat_.leaving(beat.leaving);
@@ -185,15 +153,15 @@ void MonitorNode::Beat(const protocol::BeatOut& beat) {
 }
 
 void MonitorNode::WriteFiles(const protocol::MonitorFiles& files) {
-  node::KeepAlive(Ms(protocol::kWriteFilesLimit));  // writing the files of a long run
+  node::KeepAlive(node::Millis(protocol::kWriteFilesLimit));  // writing the files of a long run
   const protocol::MonitorSummary summary = protocol::Summarize(machine_.config(), files);
-  for (const auto& line : summary.before) Print(line);
+  for (const auto& line : summary.before) node::Print(line);
   if (!outputs_.csv.empty())
     WriteFileAtomically(outputs_.csv, [&](std::ostream& o) { protocol::WriteRows(files, o); });
   if (!outputs_.metrics_json.empty())
     WriteFileAtomically(outputs_.metrics_json, [&](std::ostream& o) { o << summary.json; });
   if (outputs_.json) std::cout << summary.json << std::flush;
-  for (const auto& line : summary.after) Print(line);
+  for (const auto& line : summary.after) node::Print(line);
 }
 
 }  // namespace dsr

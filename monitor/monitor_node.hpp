@@ -45,7 +45,6 @@ class MonitorNode {
   protocol::MonitorTick Look() const;
   /// The machine's effects, applied without the lock; the exit status once it stopped.
   std::optional<int> Apply(const protocol::MonitorOutbox& out);
-  void Send(const protocol::ControlOut& c);
   void Beat(const protocol::BeatOut& beat);
   void WriteFiles(const protocol::MonitorFiles& files);
 

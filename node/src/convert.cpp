@@ -1,5 +1,7 @@
 #include "dsr/node/convert.hpp"
 
+#include <iostream>
+
 namespace dsr::node {
 
 protocol::StateMsg FromDds(const dsr_msgs::AgentState& s) {
@@ -98,6 +100,10 @@ protocol::ControlView ViewOf(const dds::RunControl& control, bool with_pauses) {
     for (const auto& p : control.pauses()) v.pauses.push_back({p.agent, p.number, p.text});
   v.resumed = control.resumed();
   return v;
+}
+
+void Print(const protocol::LogLine& line) {
+  (line.stream == protocol::LogLine::Stream::kOut ? std::cout : std::cerr) << line.text << std::endl;
 }
 
 void SendControl(dds::RunControl& control, const protocol::ControlOut& c) {

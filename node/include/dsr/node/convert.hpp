@@ -36,6 +36,8 @@ inline std::chrono::milliseconds Millis(protocol::Duration d) {
 
 /// What came down the control topics, as of now; the pauses only `with_pauses` (--on-fault wait).
 protocol::ControlView ViewOf(const dds::RunControl& control, bool with_pauses);
+/// A machine's log line, on stdout or stderr.
+void Print(const protocol::LogLine& line);
 /// Sends `c` on the control topics.
 void SendControl(dds::RunControl& control, const protocol::ControlOut& c);
 
