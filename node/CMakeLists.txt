@@ -1,5 +1,5 @@
-# Shared plumbing of the three DDS programs: options, stop signals, timing.
-add_library(dsr_node STATIC src/common.cpp src/monitor_watch.cpp)
+# Shared plumbing of the three DDS programs: their typed options, stop signals, timing.
+add_library(dsr_node STATIC src/common.cpp src/monitor_watch.cpp src/node_options.cpp)
 add_library(dsr::node ALIAS dsr_node)
 target_include_directories(dsr_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dsr_node PUBLIC dsr::cli dsr::dds PRIVATE dsr_warnings)

@@ -10,7 +10,7 @@ namespace dsr {
 
 namespace {
 dds::DdsOptions AsDiscoveryServer(dds::DdsOptions options) {
-  options.discovery_server = options.discovery == "server";
+  options.discovery_server = options.discovery == dds::Discovery::kServer;
   return dds::WithParticipantId(options, 0);
 }
 

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "dsr/cli/run_options.hpp"
 #include "dsr/core/number_format.hpp"
 
 namespace dsr::cli {
@@ -38,70 +39,11 @@ CommandLine::CommandLine(std::string program, std::string summary)
     ("dt", po::value<double>()->default_value(d.dt, "7.5131e-4"), "time step dt [s]")
     ("steps", po::value<long long>()->default_value(d.steps), "number of steps N (rows k = 0..N)")
     ("allow-unstable", po::bool_switch(), "accept gamma >= gamma_bar");
-  distributed_.add_options()
-    ("domain", po::value<int>()->default_value(0), "DDS domain id (0..232)")
-    ("run-id", po::value<std::string>()->default_value("dsr"),
-        "run name: part of every topic name and sample, so concurrent runs never mix")
-    ("dds-profile", po::value<std::string>(),
-        "Fast DDS XML file; its participant profile 'dsr_participant' (or default profile) "
-        "replaces the loopback-only default")
-    ("transport", po::value<std::string>()->default_value("shm+udp"),
-        "default transports: shm+udp (shared memory + UDPv4 on 127.0.0.1), shm, or udp")
-    ("discovery", po::value<std::string>()->default_value("server"),
-        "server (the source is the run's discovery server on 127.0.0.1, the others its clients: "
-        "discovery grows with n) or simple (everyone announces to everyone over loopback unicast)")
-    ("discovery-port", po::value<int>()->default_value(0),
-        "UDP port of the discovery server on 127.0.0.1 (0: derived from domain and run id, 6800..7299)")
-    ("topics", po::value<std::string>()->default_value("auto"),
-        "where agent states travel: per-receiver (agent I writes its state to inbox/J of each "
-        "listener J and reads only inbox/I: one receive thread per agent, 20-50% faster; not with "
-        "--secure), per-sender (agent I writes state/I, read by its listeners) or auto "
-        "(per-receiver, but per-sender with --secure or --on-fault wait)")
-    ("reliable", po::bool_switch(), "reliable agent-state and source topics (default best-effort, "
-        "a lost sample is recovered from the next one or a republish)")
-    ("timeout", po::value<double>()->default_value(5.0), "longest wait for any one sample [s]")
-    ("liveliness", po::value<double>()->default_value(0.8),
-        "a process whose streams are silent this long is reported lost [s]")
-    ("on-fault", po::value<std::string>()->default_value("stop"),
-        "an agent lost mid-run: stop (every process ends, non-zero, the record kept up to the fault) "
-        "or wait (lockstep only: the run pauses until `dsr-agent --id I --resume` takes its place, "
-        "then finishes as if nothing happened; a lost source still stops the run)")
-    ("wait-timeout", po::value<double>()->default_value(120.0),
-        "--on-fault wait: longest pause for a lost agent to resume before the run stops [s]")
-    ("ready-timeout", po::value<double>()->default_value(30.0),
-        "longest wait for the start barrier [s]")
-    ("no-monitor", po::bool_switch(), "run without a monitor process")
-    ("require-monitor", po::bool_switch(), "the monitor lost (killed, or silent for --liveliness) is a "
-        "fault that stops the run, like a lost agent; by default the run goes on without it")
-    ("delivery", po::value<std::string>()->default_value("data-sharing"),
-        "how agent states travel on one host: data-sharing (Fast DDS zero-copy pools) or "
-        "transport (shared-memory/UDP messages)")
-    ("mode", po::value<std::string>()->default_value("lockstep"),
-        "lockstep (step k+1 once every input of step k is in: bit-identical to dsr-sim) or "
-        "realtime (every agent updates on its own clock every dt with the latest inputs it has)")
-    ("rt-priority", po::value<int>()->default_value(20),
-        "real-time mode: SCHED_FIFO priority of the clock thread (1..99, 0 = normal scheduling; "
-        "without the privilege it warns and runs normally)")
-    ("rt-write", po::value<std::string>()->default_value("thread"),
-        "real-time mode: who writes an agent's new state: thread (a writer thread of normal "
-        "scheduling, so the clocks of a tick are not held up by each other's writes) or clock "
-        "(the clock thread itself)")
-    ("secure", po::value<std::string>()->default_value(""),
-        "DDS Security from DIR, made by security/make-security.sh: only processes with a certificate "
-        "of its CA join, data and discovery are encrypted, each process may use only its own topics. "
-        "Implies --delivery transport (Fast DDS refuses data sharing on protected topics) and "
-        "--discovery simple (Fast DDS 2.9 has no secure discovery server)")
-    ("scheduling", po::value<std::string>()->default_value("batch"),
-        "batch (every thread of the process SCHED_BATCH: a receive thread woken by a sample does not "
-        "preempt the thread that wrote it, so a writer finishes its step's writes and a reader takes "
-        "several samples per wake-up) or normal; the real-time clock thread is SCHED_FIFO either way")
-    ("cpu-affinity", po::value<std::string>()->default_value("none"),
-        "none, auto (agents on the cores of a breadth-first split of the graph, the source "
-        "with its pinned agent) or a CPU list like 0,1");
   general_.add_options()
     ("config", po::value<std::string>(), "INI file with any of these options (key = value)")
     ("help,h", "print this help");
   // clang-format on
+  RunOptions().Declare(distributed_);
 }
 
 namespace {

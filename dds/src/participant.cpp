@@ -123,11 +123,8 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
   qos.name(name);
   auto& transport = qos.transport();
   transport.use_builtin_transports = false;
-  const bool shm = options.transport == "shm+udp" || options.transport == "shm";
-  const bool udp = options.transport == "shm+udp" || options.transport == "udp";
-  if (!shm && !udp)
-    throw std::invalid_argument("--transport: expected shm+udp, shm or udp, got '" +
-                                options.transport + "'");
+  const bool shm = options.transport != Transport::kUdp;
+  const bool udp = options.transport != Transport::kShm;
   if (shm) {
     auto descriptor = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
     descriptor->segment_size(256 * 1024);  // our samples are tens of bytes; 512 KB is the default
@@ -159,13 +156,11 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
     builtin.initialPeersList.push_back(Loopback());
     builtin.avoid_builtin_multicast = true;
   }
-  if (options.discovery == "server") {
+  if (options.discovery == Discovery::kServer) {
     if (!udp)
       throw std::invalid_argument("--discovery server runs over UDPv4: use --transport shm+udp or udp, "
                                   "or --discovery simple");
     UseDiscoveryServer(options, qos);
-  } else if (options.discovery != "simple") {
-    throw std::invalid_argument("--discovery: expected server or simple, got '" + options.discovery + "'");
   }
   return qos;
 }

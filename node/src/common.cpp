@@ -11,119 +11,12 @@
 #include <unistd.h>
 
 #include <csignal>
-#include <sstream>
 #include <stdexcept>
 #include <system_error>
 #include <thread>
 #include <vector>
 
 namespace dsr::node {
-
-namespace {
-
-std::chrono::milliseconds Seconds(const cli::CommandLine& cli, const std::string& name) {
-  const double s = cli.get<double>(name);
-  if (!(s > 0.0) || s > 86400.0)
-    throw std::invalid_argument("--" + name + ": must be in (0, 86400] seconds");
-  return std::chrono::milliseconds(static_cast<long long>(s * 1000.0));
-}
-
-// The value of option `name`, one of `allowed`; else "--name: expected a, b or c, got 'x'".
-std::string OneOf(const cli::CommandLine& cli, const std::string& name, const std::vector<std::string>& allowed) {
-  const std::string value = cli.get<std::string>(name);
-  if (std::find(allowed.begin(), allowed.end(), value) != allowed.end()) return value;
-  std::string expected;
-  for (size_t i = 0; i < allowed.size(); ++i)
-    expected += (i == 0 ? "" : i + 1 == allowed.size() ? " or " : ", ") + allowed[i];
-  throw std::invalid_argument("--" + name + ": expected " + expected + ", got '" + value + "'");
-}
-
-// What --secure changes besides the participant's properties: two defaults that Fast DDS 2.9
-// cannot combine with DDS Security. Given explicitly, they are an error rather than ignored.
-void UseSecurity(const cli::CommandLine& cli, const std::string& identity, NodeOptions& o) {
-  o.dds.identity = identity;
-  dds::SecurityFilesOf(o.dds);  // a missing file is named now, before any DDS work
-  if (o.stream.data_sharing) {
-    // Fast DDS refuses data sharing on a protected topic: it would bypass the encryption.
-    if (!cli.defaulted("delivery"))
-      throw std::invalid_argument("--delivery data-sharing: not possible with --secure (data sharing "
-                                  "bypasses DDS Security); use --delivery transport");
-    o.stream.data_sharing = false;
-  }
-  if (o.dds.discovery == "server") {
-    // Measured: with security on, the clients of a 2.9 discovery server never match an endpoint
-    // (a secure discovery server came with Fast DDS 2.10).
-    if (!cli.defaulted("discovery"))
-      throw std::invalid_argument("--discovery server: Fast DDS 2.9 has no secure discovery server; "
-                                  "use --discovery simple with --secure");
-    o.dds.discovery = "simple";
-  }
-  // Permissions name topics, not senders: on a shared inbox an agent allowed to write it could
-  // write a state under another in-neighbour's id. Its own topic per sender prevents that.
-  if (o.per_receiver)
-    throw std::invalid_argument("--topics per-receiver: not with --secure (on a shared inbox DDS Security "
-                                "cannot tell which in-neighbour wrote a state); use --topics per-sender");
-}
-
-// --on-fault wait keeps the network alive beside a SIGKILLed process. A process killed inside
-// one of Fast DDS's shared-memory locks (a data-sharing reader's notification, a shared-memory
-// port) leaves it locked, and Fast DDS 2.9 throws "Interprocess mutex timeout" in the next
-// process that takes it, a second or two later: measured, 2 of 6 resumed runs lost a second
-// agent that way with data sharing, none of many over UDP. UDP on loopback has no such lock.
-void WaitOverUdp(const cli::CommandLine& cli, NodeOptions& o) {
-  if (!cli.defaulted("delivery") && o.stream.data_sharing)
-    throw std::invalid_argument("--delivery data-sharing: not with --on-fault wait (a killed process can leave "
-                                "its shared-memory locks held); use --delivery transport");
-  if (!cli.defaulted("transport") && o.dds.transport != "udp")
-    throw std::invalid_argument("--transport " + o.dds.transport + ": not with --on-fault wait (a killed process "
-                                "can leave its shared-memory locks held); use --transport udp");
-  o.stream.data_sharing = false;
-  o.dds.transport = "udp";
-}
-
-}  // namespace
-
-NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity) {
-  NodeOptions o;
-  o.dds.domain = cli.get<int>("domain");
-  o.dds.run_id = cli.get<std::string>("run-id");
-  if (cli.has("dds-profile")) o.dds.profile_file = cli.get<std::string>("dds-profile");
-  o.dds.transport = cli.get<std::string>("transport");
-  o.dds.participants = processes + 8;
-  o.dds.discovery = cli.get<std::string>("discovery");
-  o.dds.discovery_port = cli.get<int>("discovery-port");
-  if (o.dds.discovery_port < 0 || o.dds.discovery_port > 65535)
-    throw std::invalid_argument("--discovery-port: expected 0..65535");
-  o.stream.reliable = cli.get<bool>("reliable");
-  o.stream.data_sharing = OneOf(cli, "delivery", {"data-sharing", "transport"}) == "data-sharing";
-  o.wait_on_fault = OneOf(cli, "on-fault", {"stop", "wait"}) == "wait";
-  if (o.wait_on_fault) WaitOverUdp(cli, o);
-  o.dds.secure_dir = cli.get<std::string>("secure");
-  const std::string topics = OneOf(cli, "topics", {"auto", "per-receiver", "per-sender"});
-  // auto: one inbox per agent, the faster layout, where it fits. DDS Security cannot tell the
-  // writers of a shared inbox apart; the paused run of --on-fault wait is measured per sender,
-  // which also ran faster over the UDP wait mode needs (1222 against 893 steps/s).
-  o.per_receiver = topics == "per-receiver" || (topics == "auto" && o.dds.secure_dir.empty() && !o.wait_on_fault);
-  if (!o.dds.secure_dir.empty()) UseSecurity(cli, identity, o);
-  o.timeout = Seconds(cli, "timeout");
-  o.stream.liveliness_s = std::chrono::duration<double>(Seconds(cli, "liveliness")).count();
-  o.ready_timeout = Seconds(cli, "ready-timeout");
-  o.expect_monitor = !cli.get<bool>("no-monitor");
-  o.require_monitor = cli.get<bool>("require-monitor");
-  if (o.require_monitor && !o.expect_monitor)
-    throw std::invalid_argument("--require-monitor: not possible with --no-monitor");
-  o.cpu_affinity = cli.get<std::string>("cpu-affinity");
-  o.batch_scheduling = OneOf(cli, "scheduling", {"batch", "normal"}) == "batch";
-  o.realtime = OneOf(cli, "mode", {"lockstep", "realtime"}) == "realtime";
-  if (o.wait_on_fault && o.realtime)
-    throw std::invalid_argument("--on-fault wait: lockstep only (a real-time network does not stop its clocks)");
-  o.wait_timeout = Seconds(cli, "wait-timeout");
-  o.rt_write_thread = OneOf(cli, "rt-write", {"thread", "clock"}) == "thread";
-  o.rt_priority = cli.get<int>("rt-priority");
-  if (o.rt_priority < 0 || o.rt_priority > 99)
-    throw std::invalid_argument("--rt-priority: expected 0..99, got " + std::to_string(o.rt_priority));
-  return o;
-}
 
 std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options) {
   // Mode and fault policy too: a process that would stop where the others wait breaks the run.
@@ -243,31 +136,18 @@ std::int64_t WallNs() {
   return static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
 }
 
-void ApplyCpuAffinity(const std::string& spec, int auto_cpu) {
-  if (spec == "none" || (spec == "auto" && auto_cpu < 0)) return;
+void ApplyCpuAffinity(const CpuAffinity& affinity, int auto_cpu) {
+  using Kind = CpuAffinity::Kind;
+  if (affinity.kind == Kind::kNone || (affinity.kind == Kind::kAuto && auto_cpu < 0)) return;
   cpu_set_t set;
   CPU_ZERO(&set);
-  const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
-  if (spec == "auto") {
-    CPU_SET(static_cast<size_t>(auto_cpu % cpus), &set);
+  if (affinity.kind == Kind::kAuto) {
+    CPU_SET(static_cast<size_t>(auto_cpu % sysconf(_SC_NPROCESSORS_ONLN)), &set);
   } else {
-    std::stringstream list(spec);
-    for (std::string item; std::getline(list, item, ',');) {
-      size_t used = 0;
-      int cpu = -1;
-      try {
-        cpu = std::stoi(item, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != item.size() || cpu < 0 || cpu >= cpus)
-        throw std::invalid_argument("--cpu-affinity: expected none, auto or CPUs in 0.." +
-                                    std::to_string(cpus - 1) + ", got '" + spec + "'");
-      CPU_SET(static_cast<size_t>(cpu), &set);
-    }
+    for (const int cpu : affinity.cpus) CPU_SET(static_cast<size_t>(cpu), &set);
   }
   if (sched_setaffinity(0, sizeof set, &set) != 0)
-    throw std::runtime_error("--cpu-affinity " + spec + ": sched_setaffinity failed");
+    throw std::runtime_error("--cpu-affinity " + affinity.text + ": sched_setaffinity failed");
 }
 
 // 25 processes on 2 cores: a sample's write wakes its reader's thread, and under SCHED_OTHER the

@@ -23,8 +23,8 @@ TEST(DdsFailure, AThrowingSampleCallbackIsReportedOnceNamingItsTopic) {
   dds::DdsOptions options;
   options.domain = 1 + getpid() % 200;  // this test's own domain and run id
   options.run_id = "dds-failure-" + std::to_string(getpid());
-  options.transport = "shm";
-  options.discovery = "simple";
+  options.transport = dds::Transport::kShm;
+  options.discovery = dds::Discovery::kSimple;
   options.participants = 1;
   dds::Participant participant(options, "dds-failure-test");
   int calls = 0;

@@ -1,5 +1,6 @@
-# Unit tests: the core library (dsr_unit_tests) and dsr-sim's command line (dsr_cli_tests).
-# Both are fast and deterministic, link no DDS, and carry the ctest label `unit`.
+# Unit tests: the core library (dsr_unit_tests), the distributed-run option table
+# (dsr_option_tests) and dsr-sim's command line (dsr_cli_tests). All are fast and deterministic,
+# link no DDS, and carry the ctest label `unit`.
 
 add_executable(dsr_unit_tests
   bad_graphs.cpp
@@ -17,6 +18,11 @@ add_executable(dsr_unit_tests
   tuning_test.cpp)
 target_link_libraries(dsr_unit_tests PRIVATE dsr::core GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_unit_tests DISCOVERY_MODE PRE_TEST
+                     PROPERTIES LABELS unit TIMEOUT 120)
+
+add_executable(dsr_option_tests run_options_test.cpp)
+target_link_libraries(dsr_option_tests PRIVATE dsr::cli GTest::gtest_main dsr_warnings)
+gtest_discover_tests(dsr_option_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 120)
 
 # Runs the dsr-sim binary as a child process and checks its exit status, stderr and outputs.

@@ -18,39 +18,11 @@
 #include <optional>
 #include <string>
 
+#include "dsr/dds/dds_options.hpp"
+
 namespace dsr::dds {
 
 namespace fdds = eprosima::fastdds::dds;
-
-/// How a process joins the DDS network.
-struct DdsOptions {
-  int domain = 0;
-  std::string run_id = "dsr";
-  /// Optional Fast DDS XML file. Its participant profile "dsr_participant" (or its default
-  /// profile) replaces the safe default below.
-  std::string profile_file;
-  /// Transports of the safe default: "shm+udp" (shared memory plus UDPv4 on 127.0.0.1),
-  /// "shm" or "udp" (UDPv4 on 127.0.0.1 only).
-  std::string transport = "shm+udp";
-  /// Participants expected on this host: sizes unicast discovery (maxInitialPeersRange).
-  int participants = 32;
-  /// "simple": every participant announces itself to every other over loopback unicast.
-  /// "server": the source process is the run's discovery server and the others its clients,
-  /// so discovery traffic grows with n instead of n^2.
-  std::string discovery = "server";
-  /// UDP port of the discovery server on 127.0.0.1; 0 derives one from the domain and run id.
-  int discovery_port = 0;
-  /// This participant is the discovery server (the source, with discovery = "server").
-  bool discovery_server = false;
-  /// The RTPS participant id, which fixes its well-known ports: the source 0, agent I is I, the
-  /// monitor n + 1. -1 lets Fast DDS probe for a free one, which gives up after 100 tries and
-  /// leaves the 101st participant on a host deaf, with no receive port at all (seen at 102).
-  int participant_id = -1;
-  /// DDS Security: a directory made by security/make-security.sh, or "" for none.
-  std::string secure_dir;
-  /// Whose certificate and permissions under secure_dir: agent-<I>, source or monitor.
-  std::string identity;
-};
 
 /// `options` for the participant with this id (see DdsOptions::participant_id).
 DdsOptions WithParticipantId(DdsOptions options, int participant_id);

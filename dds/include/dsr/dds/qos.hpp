@@ -3,21 +3,11 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include "dsr/dds/dds_options.hpp"
+
 namespace dsr::dds {
 
-/// Agent states and source values: the lockstep's hot path.
-struct StreamQos {
-  bool reliable = false;  ///< best-effort recovers a lost sample from the next one (z_prev)
-  int depth = 32;
-  /// Fast DDS data sharing (zero-copy pools, a listener thread per reader) rather than the
-  /// transport (one receive thread per participant).
-  bool data_sharing = true;
-  /// A live process sends on its stream at least every 20 ms (its state, or a republish while it
-  /// waits); one silent this long is reported lost. Checked by the application: MANUAL_BY_TOPIC
-  /// liveliness (AUTOMATIC never reports a SIGKILLed writer in 2.9.1) cost 40% of the lockstep
-  /// rate here, since every sample restarts a timer.
-  double liveliness_s = 0.8;
-};
+/// The QoS of agent states and source values (StreamQos, in dds_options.hpp).
 eprosima::fastdds::dds::DataWriterQos StreamWriterQos(const StreamQos& q);
 eprosima::fastdds::dds::DataReaderQos StreamReaderQos(const StreamQos& q);
 

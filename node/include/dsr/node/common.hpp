@@ -1,5 +1,6 @@
 #pragma once
-// What the agent, source and monitor programs share: DDS options, stop signals, timing.
+// What the agent, source and monitor programs share: their options (node_options.hpp), stop
+// signals, timing.
 #include <pthread.h>
 
 #include <atomic>
@@ -16,6 +17,7 @@
 #include "dsr/dds/participant.hpp"
 #include "dsr/dds/qos.hpp"
 #include "dsr/dds/run_control.hpp"
+#include "dsr/node/node_options.hpp"
 #include "dsr_messagesPubSubTypes.h"
 
 namespace dsr::node {
@@ -26,28 +28,6 @@ namespace dsr::node {
 constexpr std::int64_t kLeavingStep = -1;
 
 using Clock = std::chrono::steady_clock;
-
-/// Options of a distributed run, beyond the scenario.
-struct NodeOptions {
-  dds::DdsOptions dds;
-  dds::StreamQos stream;
-  std::chrono::milliseconds timeout{5000};  ///< longest wait for any one thing
-  std::chrono::milliseconds ready_timeout{30000};  ///< start barrier
-  bool expect_monitor = true;
-  /// --require-monitor: the monitor lost stops the run; by default the run goes on without it.
-  bool require_monitor = false;
-  /// --on-fault wait: a lost agent pauses the run until a new process resumes it (lockstep).
-  bool wait_on_fault = false;
-  std::chrono::milliseconds wait_timeout{120000};  ///< longest pause for a resume
-  /// --topics: agent I writes its state on inbox/J of each listener J and reads inbox/I only
-  /// (per receiver, the default), or it writes state/I, read by its listeners.
-  bool per_receiver = false;
-  std::string cpu_affinity = "none";
-  bool batch_scheduling = true;  ///< --scheduling batch
-  bool realtime = false;  ///< --mode realtime
-  int rt_priority = 20;   ///< SCHED_FIFO priority of the clock thread in real-time mode
-  bool rt_write_thread = true;  ///< --rt-write thread: the clock hands its state to a writer thread
-};
 
 /// A mutex with priority inheritance. The real-time clock thread (SCHED_FIFO) shares its node's
 /// state with DDS receive threads of normal priority: a receive thread holding the lock and
@@ -96,16 +76,12 @@ void SleepUntilWallNs(std::int64_t ns);
 std::int64_t WallNs();
 
 /// Applies --cpu-affinity before any thread starts (DDS threads inherit it). `auto_cpu` is the
-/// core "auto" means for this process, or -1 to leave it unpinned. Throws on a bad list.
-void ApplyCpuAffinity(const std::string& spec, int auto_cpu);
+/// core "auto" means for this process, or -1 to leave it unpinned. Throws if the kernel refuses.
+void ApplyCpuAffinity(const CpuAffinity& affinity, int auto_cpu);
 
 /// Applies --scheduling before any thread starts (DDS threads inherit it): SCHED_BATCH when
 /// `batch`, else the process keeps normal scheduling. Throws if the kernel refuses.
 void ApplyScheduling(bool batch);
-
-/// From the distributed-run options every CommandLine has (--domain, --run-id, ...).
-/// `identity` names this process's files under --secure DIR: agent-<I>, source or monitor.
-NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity = "");
 
 /// --on-fault wait: the pauses a process follows, from those the source announces
 /// (RunControl::pauses()). A pause that comes again with another number is a new one.

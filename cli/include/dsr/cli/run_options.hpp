@@ -1,0 +1,61 @@
+#pragma once
+// The options of a distributed run, as one table. CommandLine declares them for every program
+// (dsr-sim accepts and ignores them, so one INI file serves every program); node::NodeOptionsFrom
+// reads them back through the same rows, typed and checked.
+#include <string>
+
+#include "dsr/cli/option_table.hpp"
+#include "dsr/dds/dds_options.hpp"
+#include "dsr/node/node_options.hpp"
+
+namespace dsr::cli {
+
+/// --cpu-affinity: none, auto or a list of CPUs.
+struct CpuList {
+  const char* name;
+  const char* fallback;
+  const char* help;
+
+  void Declare(po::options_description& into) const;
+  /// `text` with `cpus` CPUs online; else "--cpu-affinity: expected none, auto or CPUs in 0..N-1,
+  /// got 'text'".
+  node::CpuAffinity Parse(const std::string& text, long cpus) const;
+  node::CpuAffinity From(const CommandLine& cli, long cpus) const {
+    return Parse(cli.get<std::string>(name), cpus);
+  }
+};
+
+/// Every distributed-run option, in the order of --help.
+struct RunOptionTable {
+  Number<int> domain;
+  Text run_id;
+  Text dds_profile;
+  Choice<dds::Transport> transport;
+  Choice<dds::Discovery> discovery;
+  Number<int> discovery_port;
+  Choice<node::Topics> topics;
+  Flag reliable;
+  Seconds timeout;
+  Seconds liveliness;
+  Choice<node::OnFault> on_fault;
+  Seconds wait_timeout;
+  Seconds ready_timeout;
+  Flag no_monitor;
+  Flag require_monitor;
+  Choice<node::Delivery> delivery;
+  Choice<node::Mode> mode;
+  Number<int> rt_priority;
+  Choice<node::RtWrite> rt_write;
+  Text secure;
+  Choice<node::Scheduling> scheduling;
+  CpuList cpu_affinity;
+
+  /// Declares every row, in the order above.
+  void Declare(po::options_description& into) const;
+};
+
+/// The table. The defaults of settings that belong to the DDS layer (domain, run id, transport,
+/// discovery, stream QoS) are those of dds::DdsOptions and dds::StreamQos; the table owns the rest.
+const RunOptionTable& RunOptions();
+
+}  // namespace dsr::cli

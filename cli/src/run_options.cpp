@@ -1,0 +1,146 @@
+#include "dsr/cli/run_options.hpp"
+
+#include <sstream>
+
+namespace dsr::cli {
+
+void CpuList::Declare(po::options_description& into) const {
+  into.add_options()(name, po::value<std::string>()->default_value(fallback), help);
+}
+
+node::CpuAffinity CpuList::Parse(const std::string& text, long cpus) const {
+  using Kind = node::CpuAffinity::Kind;
+  node::CpuAffinity affinity{Kind::kNone, {}, text};
+  if (text == "none") return affinity;
+  affinity.kind = text == "auto" ? Kind::kAuto : Kind::kList;
+  if (affinity.kind == Kind::kAuto) return affinity;
+  std::stringstream list(text);
+  for (std::string item; std::getline(list, item, ',');) {
+    size_t used = 0;
+    int cpu = -1;
+    try {
+      cpu = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || cpu < 0 || cpu >= cpus)
+      throw std::invalid_argument("--" + std::string(name) + ": expected none, auto or CPUs in 0.." +
+                                  std::to_string(cpus - 1) + ", got '" + text + "'");
+    affinity.cpus.push_back(cpu);
+  }
+  return affinity;
+}
+
+namespace {
+
+RunOptionTable MakeTable() {
+  using dds::Discovery;
+  using dds::Transport;
+  using node::Delivery;
+  using node::Mode;
+  using node::OnFault;
+  using node::RtWrite;
+  using node::Scheduling;
+  using node::Topics;
+  const dds::DdsOptions d;
+  const dds::StreamQos s;
+  // clang-format off
+  return {
+    {"domain", d.domain, "DDS domain id (0..232)", {}},  // checked by dds::Participant
+    {"run-id", d.run_id, "run name: part of every topic name and sample, so concurrent runs never mix"},
+    {"dds-profile", std::nullopt,
+        "Fast DDS XML file; its participant profile 'dsr_participant' (or default profile) "
+        "replaces the loopback-only default"},
+    {"transport", d.transport,
+        {{"shm+udp", Transport::kShmUdp}, {"shm", Transport::kShm}, {"udp", Transport::kUdp}},
+        "default transports: shm+udp (shared memory + UDPv4 on 127.0.0.1), shm, or udp"},
+    {"discovery", d.discovery, {{"server", Discovery::kServer}, {"simple", Discovery::kSimple}},
+        "server (the source is the run's discovery server on 127.0.0.1, the others its clients: "
+        "discovery grows with n) or simple (everyone announces to everyone over loopback unicast)"},
+    {"discovery-port", d.discovery_port,
+        "UDP port of the discovery server on 127.0.0.1 (0: derived from domain and run id, 6800..7299)",
+        InRange(0, 65535, false)},
+    {"topics", Topics::kAuto,
+        {{"auto", Topics::kAuto}, {"per-receiver", Topics::kPerReceiver}, {"per-sender", Topics::kPerSender}},
+        "where agent states travel: per-receiver (agent I writes its state to inbox/J of each "
+        "listener J and reads only inbox/I: one receive thread per agent, 20-50% faster; not with "
+        "--secure), per-sender (agent I writes state/I, read by its listeners) or auto "
+        "(per-receiver, but per-sender with --secure or --on-fault wait)"},
+    {"reliable", "reliable agent-state and source topics (default best-effort, "
+        "a lost sample is recovered from the next one or a republish)"},
+    {"timeout", 5.0, "longest wait for any one sample [s]"},
+    {"liveliness", s.liveliness_s, "a process whose streams are silent this long is reported lost [s]"},
+    {"on-fault", OnFault::kStop, {{"stop", OnFault::kStop}, {"wait", OnFault::kWait}},
+        "an agent lost mid-run: stop (every process ends, non-zero, the record kept up to the fault) "
+        "or wait (lockstep only: the run pauses until `dsr-agent --id I --resume` takes its place, "
+        "then finishes as if nothing happened; a lost source still stops the run)"},
+    {"wait-timeout", 120.0,
+        "--on-fault wait: longest pause for a lost agent to resume before the run stops [s]"},
+    {"ready-timeout", 30.0, "longest wait for the start barrier [s]"},
+    {"no-monitor", "run without a monitor process"},
+    {"require-monitor", "the monitor lost (killed, or silent for --liveliness) is a "
+        "fault that stops the run, like a lost agent; by default the run goes on without it"},
+    {"delivery", s.data_sharing ? Delivery::kDataSharing : Delivery::kTransport,
+        {{"data-sharing", Delivery::kDataSharing}, {"transport", Delivery::kTransport}},
+        "how agent states travel on one host: data-sharing (Fast DDS zero-copy pools) or "
+        "transport (shared-memory/UDP messages)"},
+    {"mode", Mode::kLockstep, {{"lockstep", Mode::kLockstep}, {"realtime", Mode::kRealtime}},
+        "lockstep (step k+1 once every input of step k is in: bit-identical to dsr-sim) or "
+        "realtime (every agent updates on its own clock every dt with the latest inputs it has)"},
+    {"rt-priority", 20,
+        "real-time mode: SCHED_FIFO priority of the clock thread (1..99, 0 = normal scheduling; "
+        "without the privilege it warns and runs normally)",
+        InRange(0, 99)},
+    {"rt-write", RtWrite::kThread, {{"thread", RtWrite::kThread}, {"clock", RtWrite::kClock}},
+        "real-time mode: who writes an agent's new state: thread (a writer thread of normal "
+        "scheduling, so the clocks of a tick are not held up by each other's writes) or clock "
+        "(the clock thread itself)"},
+    {"secure", d.secure_dir,
+        "DDS Security from DIR, made by security/make-security.sh: only processes with a certificate "
+        "of its CA join, data and discovery are encrypted, each process may use only its own topics. "
+        "Implies --delivery transport (Fast DDS refuses data sharing on protected topics) and "
+        "--discovery simple (Fast DDS 2.9 has no secure discovery server)"},
+    {"scheduling", Scheduling::kBatch, {{"batch", Scheduling::kBatch}, {"normal", Scheduling::kNormal}},
+        "batch (every thread of the process SCHED_BATCH: a receive thread woken by a sample does not "
+        "preempt the thread that wrote it, so a writer finishes its step's writes and a reader takes "
+        "several samples per wake-up) or normal; the real-time clock thread is SCHED_FIFO either way"},
+    {"cpu-affinity", "none",
+        "none, auto (agents on the cores of a breadth-first split of the graph, the source "
+        "with its pinned agent) or a CPU list like 0,1"},
+  };
+  // clang-format on
+}
+
+}  // namespace
+
+void RunOptionTable::Declare(po::options_description& into) const {
+  domain.Declare(into);
+  run_id.Declare(into);
+  dds_profile.Declare(into);
+  transport.Declare(into);
+  discovery.Declare(into);
+  discovery_port.Declare(into);
+  topics.Declare(into);
+  reliable.Declare(into);
+  timeout.Declare(into);
+  liveliness.Declare(into);
+  on_fault.Declare(into);
+  wait_timeout.Declare(into);
+  ready_timeout.Declare(into);
+  no_monitor.Declare(into);
+  require_monitor.Declare(into);
+  delivery.Declare(into);
+  mode.Declare(into);
+  rt_priority.Declare(into);
+  rt_write.Declare(into);
+  secure.Declare(into);
+  scheduling.Declare(into);
+  cpu_affinity.Declare(into);
+}
+
+const RunOptionTable& RunOptions() {
+  static const RunOptionTable table = MakeTable();
+  return table;
+}
+
+}  // namespace dsr::cli

@@ -1,0 +1,63 @@
+#pragma once
+// How a process joins the DDS network and sends its streams: plain settings, no Fast DDS header,
+// so the command-line table (dsr/cli/run_options.hpp) can name them without linking DDS.
+#include <string>
+
+namespace dsr::dds {
+
+/// Transports of the safe default participant.
+enum class Transport {
+  kShmUdp,  ///< shared memory plus UDPv4 on 127.0.0.1
+  kShm,     ///< shared memory only
+  kUdp,     ///< UDPv4 on 127.0.0.1 only
+};
+
+/// How participants find each other.
+enum class Discovery {
+  /// The source process is the run's discovery server and the others its clients, so discovery
+  /// traffic grows with n instead of n^2.
+  kServer,
+  /// Every participant announces itself to every other over loopback unicast.
+  kSimple,
+};
+
+/// How a process joins the DDS network. The defaults here are the command line's defaults.
+struct DdsOptions {
+  int domain = 0;
+  std::string run_id = "dsr";
+  /// Optional Fast DDS XML file. Its participant profile "dsr_participant" (or its default
+  /// profile) replaces the safe default below.
+  std::string profile_file;
+  Transport transport = Transport::kShmUdp;  ///< of the safe default
+  /// Participants expected on this host: sizes unicast discovery (maxInitialPeersRange).
+  int participants = 32;
+  Discovery discovery = Discovery::kServer;
+  /// UDP port of the discovery server on 127.0.0.1; 0 derives one from the domain and run id.
+  int discovery_port = 0;
+  /// This participant is the discovery server (the source, with discovery kServer).
+  bool discovery_server = false;
+  /// The RTPS participant id, which fixes its well-known ports: the source 0, agent I is I, the
+  /// monitor n + 1. -1 lets Fast DDS probe for a free one, which gives up after 100 tries and
+  /// leaves the 101st participant on a host deaf, with no receive port at all (seen at 102).
+  int participant_id = -1;
+  /// DDS Security: a directory made by security/make-security.sh, or "" for none.
+  std::string secure_dir;
+  /// Whose certificate and permissions under secure_dir: agent-<I>, source or monitor.
+  std::string identity;
+};
+
+/// Agent states and source values: the lockstep's hot path.
+struct StreamQos {
+  bool reliable = false;  ///< best-effort recovers a lost sample from the next one (z_prev)
+  int depth = 32;
+  /// Fast DDS data sharing (zero-copy pools, a listener thread per reader) rather than the
+  /// transport (one receive thread per participant).
+  bool data_sharing = true;
+  /// A live process sends on its stream at least every 20 ms (its state, or a republish while it
+  /// waits); one silent this long is reported lost. Checked by the application: MANUAL_BY_TOPIC
+  /// liveliness (AUTOMATIC never reports a SIGKILLed writer in 2.9.1) cost 40% of the lockstep
+  /// rate here, since every sample restarts a timer.
+  double liveliness_s = 0.8;
+};
+
+}  // namespace dsr::dds

@@ -1,0 +1,115 @@
+#include "dsr/node/node_options.hpp"
+
+#include <unistd.h>
+
+#include <stdexcept>
+
+#include "dsr/cli/run_options.hpp"
+#include "dsr/dds/participant.hpp"
+
+namespace dsr::node {
+
+namespace {
+
+// What --secure changes besides the participant's properties: two defaults that Fast DDS 2.9
+// cannot combine with DDS Security. Given explicitly, they are an error rather than ignored.
+void UseSecurity(const cli::CommandLine& cli, const std::string& identity, NodeOptions& o) {
+  const cli::RunOptionTable& table = cli::RunOptions();
+  o.dds.identity = identity;
+  dds::SecurityFilesOf(o.dds);  // a missing file is named now, before any DDS work
+  if (o.stream.data_sharing) {
+    // Fast DDS refuses data sharing on a protected topic: it would bypass the encryption.
+    if (!cli.defaulted(table.delivery.name))
+      throw std::invalid_argument(
+          "--delivery data-sharing: not possible with --secure (data sharing "
+          "bypasses DDS Security); use --delivery transport");
+    o.stream.data_sharing = false;
+  }
+  if (o.dds.discovery == dds::Discovery::kServer) {
+    // Measured: with security on, the clients of a 2.9 discovery server never match an endpoint
+    // (a secure discovery server came with Fast DDS 2.10).
+    if (!cli.defaulted(table.discovery.name))
+      throw std::invalid_argument(
+          "--discovery server: Fast DDS 2.9 has no secure discovery server; "
+          "use --discovery simple with --secure");
+    o.dds.discovery = dds::Discovery::kSimple;
+  }
+  // Permissions name topics, not senders: on a shared inbox an agent allowed to write it could
+  // write a state under another in-neighbour's id. Its own topic per sender prevents that.
+  if (o.per_receiver)
+    throw std::invalid_argument(
+        "--topics per-receiver: not with --secure (on a shared inbox DDS Security "
+        "cannot tell which in-neighbour wrote a state); use --topics per-sender");
+}
+
+// --on-fault wait keeps the network alive beside a SIGKILLed process. A process killed inside
+// one of Fast DDS's shared-memory locks (a data-sharing reader's notification, a shared-memory
+// port) leaves it locked, and Fast DDS 2.9 throws "Interprocess mutex timeout" in the next
+// process that takes it, a second or two later: measured, 2 of 6 resumed runs lost a second
+// agent that way with data sharing, none of many over UDP. UDP on loopback has no such lock.
+void WaitOverUdp(const cli::CommandLine& cli, NodeOptions& o) {
+  const cli::RunOptionTable& table = cli::RunOptions();
+  if (!cli.defaulted(table.delivery.name) && o.stream.data_sharing)
+    throw std::invalid_argument(
+        "--delivery data-sharing: not with --on-fault wait (a killed process can leave "
+        "its shared-memory locks held); use --delivery transport");
+  if (!cli.defaulted(table.transport.name) && o.dds.transport != dds::Transport::kUdp)
+    throw std::invalid_argument("--transport " + table.transport.WordOf(o.dds.transport) +
+                                ": not with --on-fault wait (a killed process can leave its shared-memory "
+                                "locks held); use --transport udp");
+  o.stream.data_sharing = false;
+  o.dds.transport = dds::Transport::kUdp;
+}
+
+// Every option of the DDS layer, each checked by its row.
+dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
+  const cli::RunOptionTable& table = cli::RunOptions();
+  dds::DdsOptions o;
+  o.domain = table.domain.From(cli);
+  o.run_id = table.run_id.From(cli);
+  o.profile_file = table.dds_profile.From(cli);
+  o.transport = table.transport.From(cli);
+  o.participants = processes + 8;
+  o.discovery = table.discovery.From(cli);
+  o.discovery_port = table.discovery_port.From(cli);
+  o.secure_dir = table.secure.From(cli);
+  return o;
+}
+
+}  // namespace
+
+NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity) {
+  const cli::RunOptionTable& table = cli::RunOptions();
+  NodeOptions o;
+  o.dds = DdsOptionsFrom(cli, processes);
+  o.stream.reliable = table.reliable.From(cli);
+  o.stream.data_sharing = table.delivery.From(cli) == Delivery::kDataSharing;
+  o.wait_on_fault = table.on_fault.From(cli) == OnFault::kWait;
+  if (o.wait_on_fault) WaitOverUdp(cli, o);
+  const Topics topics = table.topics.From(cli);
+  // auto: one inbox per agent, the faster layout, where it fits. DDS Security cannot tell the
+  // writers of a shared inbox apart; the paused run of --on-fault wait is measured per sender,
+  // which also ran faster over the UDP wait mode needs (1222 against 893 steps/s).
+  o.per_receiver = topics == Topics::kPerReceiver ||
+                   (topics == Topics::kAuto && o.dds.secure_dir.empty() && !o.wait_on_fault);
+  if (!o.dds.secure_dir.empty()) UseSecurity(cli, identity, o);
+  o.timeout = table.timeout.From(cli);
+  o.stream.liveliness_s = std::chrono::duration<double>(table.liveliness.From(cli)).count();
+  o.ready_timeout = table.ready_timeout.From(cli);
+  o.expect_monitor = !table.no_monitor.From(cli);
+  o.require_monitor = table.require_monitor.From(cli);
+  if (o.require_monitor && !o.expect_monitor)
+    throw std::invalid_argument("--require-monitor: not possible with --no-monitor");
+  o.cpu_affinity = table.cpu_affinity.From(cli, sysconf(_SC_NPROCESSORS_ONLN));
+  o.batch_scheduling = table.scheduling.From(cli) == Scheduling::kBatch;
+  o.realtime = table.mode.From(cli) == Mode::kRealtime;
+  if (o.wait_on_fault && o.realtime)
+    throw std::invalid_argument(
+        "--on-fault wait: lockstep only (a real-time network does not stop its clocks)");
+  o.wait_timeout = table.wait_timeout.From(cli);
+  o.rt_write_thread = table.rt_write.From(cli) == RtWrite::kThread;
+  o.rt_priority = table.rt_priority.From(cli);
+  return o;
+}
+
+}  // namespace dsr::node
