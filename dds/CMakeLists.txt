@@ -3,4 +3,4 @@
 add_library(dsr_dds STATIC src/participant.cpp src/qos.cpp src/run_control.cpp)
 add_library(dsr::dds ALIAS dsr_dds)
 target_include_directories(dsr_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dsr_dds PUBLIC dsr::idl fastrtps PRIVATE dsr_warnings)
+target_link_libraries(dsr_dds PUBLIC dsr::idl dsr::protocol fastrtps PRIVATE dsr_warnings)

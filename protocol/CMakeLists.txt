@@ -8,3 +8,8 @@ add_library(dsr_protocol STATIC
 add_library(dsr::protocol ALIAS dsr_protocol)
 target_include_directories(dsr_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dsr_protocol PUBLIC dsr::core PRIVATE dsr_warnings)
+# The source's machine, and the control topics' bookkeeping (dds::RunControl is its shell).
+target_sources(dsr_protocol PRIVATE
+  src/control_book.cpp
+  src/source_machine.cpp
+  src/source_supervision.cpp)

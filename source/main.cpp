@@ -18,10 +18,14 @@ int main(int argc, char** argv) {
     dsr::node::ApplyScheduling(options.batch_scheduling);
     dsr::node::ApplyCpuAffinity(options.cpu_affinity,
                                 dsr::PartitionAgents(scenario.graph, cpus)[static_cast<size_t>(pinned)]);
-    dsr::node::StartWatchdog("source", 2 * options.ready_timeout + 2 * options.timeout);
+    using std::chrono::duration_cast;
+    using std::chrono::milliseconds;
+    dsr::node::StartWatchdog(
+        "source", duration_cast<milliseconds>(dsr::SourceNode::TimingOf(options).CoordinatorBarrierWatch()));
     dsr::SourceNode source(scenario, options);
     const int status = source.Run();
-    dsr::node::KeepAlive(std::chrono::seconds(10));  // what is left: deleting the DDS entities
+    // What is left: deleting the DDS entities.
+    dsr::node::KeepAlive(duration_cast<milliseconds>(dsr::protocol::kTeardownLimit));
     return status;
   });
 }

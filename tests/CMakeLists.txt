@@ -1,6 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 add_subdirectory(unit)
+add_subdirectory(protocol)
 if(DSR_WITH_DDS)
   add_subdirectory(integration)
   add_subdirectory(reliability)

@@ -5,28 +5,31 @@
 // Every message names its sender's process instance (a random token drawn at start): the
 // coordinator keeps one instance per identity and sends REFUSE to any other, and GO lists the
 // accepted instances, so a second process started with the same identity never starts.
-#include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
 #include "dsr/dds/endpoints.hpp"
+#include "dsr/protocol/control_book.hpp"
+#include "dsr/protocol/effects.hpp"
 #include "dsr_messagesPubSubTypes.h"
 
 namespace dsr::dds {
 
-enum class Role : std::uint32_t { kAgent = 0, kSource = 1, kMonitor = 2 };
+using Role = protocol::Role;
+using protocol::PeerName;
 
-/// "agent 7", "source", "monitor".
-std::string PeerName(Role role, std::uint32_t id);
-
+/// The shell of protocol::ControlBook: the control topics' endpoints, the lock, the conversions.
 class RunControl {
  public:
+  using Pause = protocol::Pause;
+  using PeerStatus = protocol::PeerStatus;
+  using Replacement = protocol::Replacement;
+
   /// A coordinator reads the up topic and writes the down topic; everyone else the reverse.
   RunControl(Participant& participant, Role role, std::uint32_t id, std::uint64_t fingerprint,
              bool coordinator);
@@ -37,6 +40,8 @@ class RunControl {
   int ReadersMatched() const;
   void Send(dsr_msgs::ControlKind kind, std::int64_t step = 0, const std::string& text = "",
             std::int64_t time_ns = 0);
+  /// A protocol machine's message: READY, GO, FINISHED, SHUTDOWN, ABORT, PAUSE or RESUME.
+  void Send(const protocol::ControlOut& c);
   /// --on-fault wait. Up (anyone): agent `agent` is lost, `text` says how. Down (coordinator):
   /// pause number `pause` waits for agent `agent`; from now on a new process may take its place.
   void SendPause(std::uint32_t agent, std::uint32_t pause, const std::string& text);
@@ -47,35 +52,25 @@ class RunControl {
   bool Flush(std::chrono::milliseconds timeout) { return writer_->WaitForAcknowledgments(timeout); }
 
   // What came down (non-coordinators).
-  bool go() const { return go_.load(); }
+  bool go() const;
   /// The GO's start time (real-time mode), nanoseconds since the epoch.
-  std::int64_t start_ns() const { return start_ns_.load(); }
-  bool shutdown() const { return shutdown_.load(); }
+  std::int64_t start_ns() const;
+  bool shutdown() const;
   std::optional<std::string> abort_reason() const;
   /// Set when the coordinator refused this process: another process holds its identity.
   std::optional<std::string> refused() const;
   std::uint64_t instance() const { return instance_; }
   /// A paused run: what came down and has not been resumed yet (non-coordinators), or what came
   /// up since the last call (coordinator: TakePauseRequests).
-  struct Pause {
-    std::uint32_t agent = 0;
-    std::uint32_t number = 0;
-    std::string text;
-  };
   std::vector<Pause> pauses() const;
   /// dsr-agent --resume: this process takes the place of a lost agent. The GO that started the
   /// run does not name it: it waits for the RESUME that does.
-  void ResumeAs() { resuming_.store(true); }
-  bool resumed() const { return resumed_.load(); }
+  void ResumeAs();
+  bool resumed() const;
   /// Coordinator: the PAUSE requests that came up since the last call.
   std::vector<Pause> TakePauseRequests();
   /// Coordinator: agents whose new process (dsr-agent --resume) has taken the lost one's place
   /// and is READY, since the last call: (agent id, its instance, its pid).
-  struct Replacement {
-    std::uint32_t agent = 0;
-    std::uint64_t instance = 0;
-    std::uint32_t pid = 0;
-  };
   std::vector<Replacement> TakeReplacements();
   /// Coordinator: agents reported heard again (RESUME up) since the last call, with who said so.
   std::vector<Pause> TakeHeardAgain();
@@ -83,27 +78,13 @@ class RunControl {
   std::uint64_t InstanceOf(std::uint32_t agent) const;
   /// A monitor joining a run under way (--join) observes it: the GO that started the run does not
   /// name it, and that does not make it a second monitor to refuse.
-  void JoinAsObserver() { observer_.store(true); }
+  void JoinAsObserver();
 
-  // What came up (coordinator). Keys are PeerName()s.
-  struct PeerStatus {
-    bool ready = false;
-    bool finished = false;
-    std::int64_t finished_step = 0;
-    std::uint64_t instance = 0;  // the process accepted for this identity
-    std::int64_t started_ns = 0;
-    std::uint32_t pid = 0;
-  };
+  /// What came up (coordinator). Keys are PeerName()s.
   std::map<std::string, PeerStatus> peers() const;
 
  private:
   void OnControl(const dsr_msgs::Control& c);
-  void Handle(const std::string& sender, const dsr_msgs::Control& c,
-                    std::optional<dsr_msgs::Control>& refuse);
-  /// Coordinator: whether `c` comes from the instance accepted for `sender`; fills `refuse`
-  /// with an instance to refuse (the newcomer, or before GO the later-started of the two).
-  bool AcceptInstanceLocked(const std::string& sender, const dsr_msgs::Control& c,
-                            std::optional<dsr_msgs::Control>& refuse);
   void Fill(dsr_msgs::Control& c, dsr_msgs::ControlKind kind, std::int64_t step, const std::string& text,
             std::int64_t time_ns) const;
 
@@ -116,24 +97,8 @@ class RunControl {
   const std::int64_t started_ns_;
   std::unique_ptr<Writer<dsr_msgs::ControlPubSubType>> writer_;
   std::unique_ptr<Reader<dsr_msgs::ControlPubSubType>> reader_;
-  std::atomic<bool> go_{false}, shutdown_{false};
-  std::atomic<std::int64_t> start_ns_{0};
   mutable std::mutex mutex_;
-  std::optional<std::string> abort_reason_;
-  std::optional<std::string> refused_;
-  std::atomic<bool> observer_{false};
-  std::atomic<bool> resuming_{false}, resumed_{false};
-  std::map<std::uint32_t, Pause> pauses_;       // others: paused for these agents
-  std::vector<Pause> pause_requests_;           // coordinator: came up, not yet taken
-  std::set<std::string> replaceable_;           // coordinator: lost agents a new process may replace
-  std::set<std::string> replacing_;             // coordinator: replaced, not yet READY
-  std::vector<Replacement> replacements_;       // coordinator: replaced and READY, not yet taken
-  std::vector<Pause> heard_again_;              // coordinator: RESUME up, not yet taken
-  bool go_sent_ = false;  // coordinator: the accepted instances are final
-  std::vector<std::uint64_t> refused_instances_;  // coordinator: each refused once
-  std::uint64_t coordinator_instance_ = 0;        // others: the source they follow
-  std::uint32_t coordinator_pid_ = 0;
-  std::map<std::string, PeerStatus> peers_;
+  protocol::ControlBook book_;  // guarded by mutex_
 };
 
 }  // namespace dsr::dds

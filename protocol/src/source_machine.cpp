@@ -1,0 +1,241 @@
+// The source machine: its start (the barrier, GO) and Zs, published ahead of the pinned agents
+// or on the real-time clock. Supervision and pauses: source_supervision.cpp.
+#include <algorithm>
+#include <chrono>
+
+#include "dsr/core/number_format.hpp"
+#include "dsr/protocol/source_machine.hpp"
+#include "source_detail.hpp"
+
+namespace dsr::protocol {
+
+SourceConfig SourceConfig::For(const Scenario& scenario) {
+  SourceConfig config;
+  for (const AgentRow& r : scenario.graph.rows()) {
+    config.agents.push_back(r.id);
+    if (r.source_weight != 0.0) config.pinned.push_back(r.id);
+  }
+  config.steps = scenario.steps;
+  config.dt = scenario.dt;
+  config.profile = scenario.profile;
+  return config;
+}
+
+SourceMachine::SourceMachine(SourceConfig config, Time created)
+    : config_(std::move(config)),
+      created_(created),
+      dt_ns_(static_cast<std::int64_t>(config_.dt * 1e9)),
+      record_(config_.run, 0, config_.steps),
+      progress_(config_.pinned.size(), -1),
+      last_heard_(config_.pinned.size()),
+      presence_(config_.timing.liveliness) {
+  for (int id : config_.agents) peer_names_.push_back(PeerLabel(id));
+  if (config_.expect_monitor) peer_names_.push_back("monitor");
+  for (size_t i = 0; i < config_.pinned.size(); ++i) {
+    const auto id = static_cast<size_t>(config_.pinned[i]);
+    if (pinned_index_.size() <= id) pinned_index_.resize(id + 1, -1);
+    pinned_index_[id] = static_cast<int>(i);
+  }
+  if (config_.wait_on_fault) custody_.assign(config_.pinned.size(), StateCustody(0));
+  sample_.run = config_.run;
+  out_.sources.reserve(static_cast<size_t>(kLookahead) + 1);  // a republish: the window
+  out_.records.reserve(2);
+}
+
+int SourceMachine::PinnedIndex(std::int64_t agent) const {
+  if (agent < 0 || static_cast<size_t>(agent) >= pinned_index_.size()) return -1;
+  return pinned_index_[static_cast<size_t>(agent)];
+}
+
+bool SourceMachine::Pending() const {
+  return (Started() && !fault_.empty()) || !out_.log.empty() || !out_.controls.empty() || out_.stop.has_value();
+}
+
+std::vector<std::string> SourceMachine::PeersWithout(const std::map<std::string, PeerStatus>& peers,
+                                                     bool PeerStatus::*flag) const {
+  std::vector<std::string> missing;
+  for (const std::string& name : peer_names_) {
+    const auto found = peers.find(name);
+    if (found == peers.end() || !(found->second.*flag)) missing.push_back(name);
+  }
+  return missing;
+}
+
+void SourceMachine::OnPinnedState(Time now, int topic_agent, const StateMsg& s) {
+  // Only this run's samples of the topic's own agent, for a step of the run, move the source.
+  if (phase_ == Phase::kStopped || s.run != config_.run || static_cast<int>(s.agent) != topic_agent) return;
+  if (s.step != kLeavingStep && (s.step < 0 || s.step > config_.steps)) return;
+  if (s.step == kLeavingStep) {  // a pinned agent leaving after a fault
+    PinnedLost(now, static_cast<int>(s.agent), "left the run");
+    out_.wake = true;
+    return;
+  }
+  // In lockstep a pinned agent's Z[k] needs Zs[k-1]: a later step is no pinned agent's.
+  if (!config_.realtime && s.step > published_ + 1) return;
+  const int i = PinnedIndex(s.agent);
+  if (i < 0) return;
+  const auto index = static_cast<size_t>(i);
+  progress_[index] = std::max(progress_[index], s.step);
+  if (Started()) last_heard_[index] = now;
+  if (IsPaused(static_cast<int>(s.agent)) &&  // not lost after all
+      std::find(heard_again_.begin(), heard_again_.end(), s.agent) == heard_again_.end())
+    heard_again_.push_back(s.agent);
+  if (!custody_.empty()) custody_[index].Hold(s.step, s.z, s.z_prev, s.v_prev);
+  PublishAhead(now);
+}
+
+void SourceMachine::OnPinnedWritersGone(Time now, int agent) {
+  if (phase_ == Phase::kStopped) return;
+  PinnedLost(now, agent, "left the run");
+  out_.wake = true;
+}
+
+void SourceMachine::OnMonitorBeat(Time now, std::uint64_t run, bool leaving) {
+  if (phase_ == Phase::kStopped || run != config_.run) return;
+  presence_.OnBeat(now, leaving);
+  if (leaving) out_.wake = true;  // the supervising loop polls every 10 ms: no wake-up per beat
+}
+
+void SourceMachine::OnTick(Time now, const SourceTick& tick) {
+  if (first_tick_) {
+    first_tick_ = false;
+    phase_since_ = now;
+  }
+  switch (phase_) {
+    case Phase::kMatching:
+      return Match(now, tick);
+    case Phase::kAwaitingReady:
+      return AwaitReady(now, tick);
+    case Phase::kAbortingStart:
+      return AbortStart(now, tick);
+    case Phase::kStepping:
+    case Phase::kFinishing:
+      return Supervise(now, tick);
+    case Phase::kStopped:
+      return;
+  }
+}
+
+void SourceMachine::Enter(Phase phase, Time now) {
+  phase_ = phase;
+  phase_since_ = now;
+}
+
+void SourceMachine::End(Stop stop) {
+  out_.End(std::move(stop));
+  phase_ = Phase::kStopped;
+}
+
+bool SourceMachine::BarrierMatched(const SourceMatches& m) const {
+  const int pinned = static_cast<int>(config_.pinned.size());
+  if (m.zs_readers < pinned) return false;
+  // A peer can be READY (its reader matched our writer) before our writer has matched its
+  // reader: GO sent then would not reach it.
+  if (m.control_readers < config_.Peers()) return false;
+  if (config_.expect_monitor && (m.record_readers < 1 || m.beat_writers < 1)) return false;
+  const int writers_each = config_.per_receiver ? pinned : 1;
+  return std::all_of(m.pinned_writers.begin(), m.pinned_writers.end(),
+                     [&](int writers) { return writers >= writers_each; });
+}
+
+void SourceMachine::Match(Time now, const SourceTick& tick) {
+  if (!tick.stop_signal && !BarrierMatched(tick.matches) && now - phase_since_ < config_.timing.ready_timeout)
+    return;
+  out_.Say("source: own endpoints matched, wall clock " + FormatExact(tick.wall_s));
+  Enter(Phase::kAwaitingReady, now);
+  AwaitReady(now, tick);
+}
+
+void SourceMachine::AwaitReady(Time now, const SourceTick& tick) {
+  if (tick.stop_signal) return End(detail::SignalStop(tick.stop_signal));
+  if (tick.abort) {
+    start_abort_ = *tick.abort;
+    Enter(Phase::kAbortingStart, now);
+    return AbortStart(now, tick);
+  }
+  // Everyone READY (each has matched all its endpoints) and our own endpoints matched.
+  if (BarrierMatched(tick.matches) && PeersWithout(tick.peers, &PeerStatus::ready).empty()) return Go(now, tick);
+  if (now - phase_since_ < config_.timing.ready_timeout) return;
+  const auto missing = PeersWithout(tick.peers, &PeerStatus::ready);
+  Abort("start barrier not reached after " + std::to_string(detail::WholeSeconds(config_.timing.ready_timeout)) +
+            " s: not ready: " +
+            (missing.empty() ? "the source's own endpoints (its control writer matched " +
+                                   std::to_string(tick.matches.control_readers) + " readers)"
+                             : detail::Join(missing)),
+        ExitStatus::kFailed);
+}
+
+void SourceMachine::AbortStart(Time now, const SourceTick& tick) {
+  // Before the start, some peers may not have matched our control writer yet: give them a
+  // moment, so the ABORT reaches them instead of leaving them to their barrier's timeout.
+  if (!tick.stop_signal && tick.matches.control_readers < config_.Peers() &&
+      now - phase_since_ < config_.timing.timeout)
+    return;
+  Abort(start_abort_, ExitStatus::kFailed);
+}
+
+void SourceMachine::Go(Time now, const SourceTick& tick) {
+  // Real time: step 0 starts a moment after GO, so every process has heard it by then.
+  slot_ns_ = tick.wall_ns + std::chrono::duration_cast<std::chrono::nanoseconds>(kRealTimeStartDelay).count();
+  ControlOut go;
+  go.kind = ControlOut::Kind::kGo;
+  go.time_ns = slot_ns_;
+  out_.Send(go);
+  out_.Say("source: everyone ready, GO " + FormatShort(SecondsOf(now - created_)) + " s after start, wall clock " +
+           FormatExact(tick.wall_s));
+  Enter(Phase::kStepping, now);
+  last_progress_ = now;
+  last_republish_ = now;
+  std::fill(last_heard_.begin(), last_heard_.end(), now);
+  if (config_.expect_monitor) presence_.Start(now);
+  if (config_.realtime)
+    PublishRecorded(0);  // Zs[0]; then Zs[k+1] at slot k, as the agents publish Z[k+1]
+  else
+    PublishAhead(now);
+}
+
+std::optional<std::int64_t> SourceMachine::NextSlotNs() const {
+  if (!ClockDue()) return std::nullopt;
+  return slot_ns_ + published_ * dt_ns_;
+}
+
+void SourceMachine::OnClockTick(Time now) {
+  if (!ClockDue()) return;
+  PublishRecorded(published_ + 1);
+  last_progress_ = now;
+  if (phase_ == Phase::kFinishing) last_republish_ = now;  // the supervision starts now
+}
+
+void SourceMachine::PublishAhead(Time now) {
+  if (!Started() || config_.realtime) return;
+  const std::int64_t slowest = *std::min_element(progress_.begin(), progress_.end());
+  const std::int64_t target = std::min(config_.steps, std::max<std::int64_t>(slowest, 0) + kLookahead);
+  while (published_ < target) {
+    PublishRecorded(published_ + 1);
+    last_progress_ = now;
+  }
+}
+
+void SourceMachine::Publish(std::int64_t k) {
+  sample_.step = k;
+  sample_.zs = config_.profile.At(k, config_.dt);
+  out_.sources.push_back(sample_);
+}
+
+void SourceMachine::PublishRecorded(std::int64_t k) {
+  Publish(k);
+  published_ = k;
+  if (k >= config_.steps && phase_ == Phase::kStepping) phase_ = Phase::kFinishing;
+  if (config_.expect_monitor && record_.Add(k, sample_.zs)) out_.records.push_back(record_.Take());
+}
+
+void SourceMachine::Republish(Time now) {
+  // A pinned agent may have lost a value: send the window again.
+  if (config_.realtime && phase_ != Phase::kFinishing) return;
+  if (now - last_progress_ <= kRepublishAfter || now - last_republish_ <= kRepublishAfter) return;
+  const std::int64_t slowest = *std::min_element(progress_.begin(), progress_.end());
+  for (std::int64_t k = std::max<std::int64_t>(slowest, 0); k <= published_; ++k) Publish(k);
+  last_republish_ = now;
+}
+
+}  // namespace dsr::protocol

@@ -1,0 +1,354 @@
+// The source machine, event by event, on a fake clock: the start barrier, Zs ahead of the pinned
+// agents, republishing, faults, --on-fault wait, the monitor and the end of the run.
+#include "source_fixture.hpp"
+
+namespace dsr::protocol::test {
+namespace {
+
+using Phase = SourceMachine::Phase;
+
+TEST_F(SourceTest, EveryoneReadyGoesWithTheStartTimeAndPublishesTheLookahead) {
+  Make(SmallRun());
+  Tick(Everyone());
+  EXPECT_EQ(machine().phase(), Phase::kStepping);
+  ASSERT_EQ(out().controls.size(), 1u);
+  EXPECT_EQ(out().controls[0].kind, ControlOut::Kind::kGo);
+  EXPECT_EQ(out().controls[0].time_ns, kWallNs + 300'000'000);  // kRealTimeStartDelay after now
+  EXPECT_EQ(Log(),
+            "source: own endpoints matched, wall clock 1800000000\n"
+            "source: everyone ready, GO 0.5 s after start, wall clock 1800000000\n");
+  EXPECT_EQ(Steps(), (std::vector<std::int64_t>{0, 1, 2, 3, 4, 5, 6, 7, 8}));
+  EXPECT_DOUBLE_EQ(out().sources[0].zs, 0.0);
+  EXPECT_DOUBLE_EQ(out().sources[1].zs, 0.02);
+  EXPECT_EQ(out().sources[1].run, 42u);
+  EXPECT_TRUE(out().records.empty());  // a batch is 64 values
+}
+
+TEST_F(SourceTest, NoGoUntilTheOwnEndpointsHaveMatched) {
+  Make(SmallRun());
+  SourceTick tick = Everyone();
+  tick.matches.control_readers = 3;  // the monitor's control reader not yet
+  Tick(tick);
+  EXPECT_EQ(machine().phase(), Phase::kMatching);
+  EXPECT_TRUE(out().log.empty());
+  Advance(milliseconds(10));
+  Tick(Everyone());
+  EXPECT_EQ(machine().phase(), Phase::kStepping);
+}
+
+TEST_F(SourceTest, APeerMissingAtTheBarrierIsNamedAndTheRunFails) {
+  Make(SmallRun());
+  SourceTick tick = Everyone();
+  tick.peers.erase("agent 3");
+  Tick(tick);
+  EXPECT_EQ(machine().phase(), Phase::kAwaitingReady);
+  Advance(milliseconds(1999));
+  Tick(tick);
+  EXPECT_FALSE(out().stop);
+  Advance(milliseconds(1));
+  Tick(tick);
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line, "start barrier not reached after 2 s: not ready: agent 3");
+  EXPECT_EQ(out().stop->status, ExitStatus::kFailed);
+  EXPECT_EQ(out().stop->code(), 3);
+  EXPECT_TRUE(out().stop->abort);
+  EXPECT_FALSE(out().stop->leave);
+  EXPECT_EQ(machine().phase(), Phase::kStopped);
+  EXPECT_EQ(machine().published(), -1);
+}
+
+TEST_F(SourceTest, OwnEndpointsUnmatchedAtTheBarrierAreSaidSo) {
+  Make(SmallRun());
+  SourceTick tick = Everyone();
+  tick.matches.control_readers = 2;
+  Tick(tick);
+  Advance(seconds(2));
+  Tick(tick);  // the first wait is over: "matched" or not, the second one starts
+  EXPECT_EQ(machine().phase(), Phase::kAwaitingReady);
+  Advance(seconds(2));
+  Tick(tick);
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line,
+            "start barrier not reached after 2 s: not ready: the source's own endpoints (its control "
+            "writer matched 2 readers)");
+}
+
+TEST_F(SourceTest, AnAbortBeforeGoWaitsForThePeersToMatchTheControlWriter) {
+  Make(SmallRun());
+  SourceTick tick = Everyone();
+  tick.matches.control_readers = 2;
+  tick.abort = "agent 2 runs a different scenario";
+  Tick(tick);  // the first wait is for the source's own endpoints only
+  EXPECT_EQ(machine().phase(), Phase::kMatching);
+  Advance(seconds(2));
+  Tick(tick);
+  EXPECT_EQ(machine().phase(), Phase::kAbortingStart);  // the ABORT should reach everyone
+  EXPECT_FALSE(out().stop);
+  Advance(seconds(1));
+  Tick(tick);
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line, "agent 2 runs a different scenario");
+  EXPECT_EQ(out().stop->code(), 3);
+}
+
+TEST_F(SourceTest, AStopSignalBeforeGoEndsWithoutAnAbort) {
+  Make(SmallRun());
+  SourceTick tick = Everyone();
+  tick.peers.clear();
+  tick.stop_signal = 15;
+  Tick(tick);
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->code(), 128 + 15);
+  EXPECT_FALSE(out().stop->abort);
+  EXPECT_EQ(out().stop->flush_ms, 0);
+  EXPECT_NE(Log().find("source: own endpoints matched"), std::string::npos);
+}
+
+TEST_F(SourceTest, ZsRunsALookaheadOfEightStepsAheadOfTheSlowestPinnedAgent) {
+  SourceConfig config = SmallRun();
+  config.agents = {1, 2, 3};
+  config.pinned = {1, 3};
+  Make(config);
+  Start();
+  State(1, 5);
+  EXPECT_TRUE(out().sources.empty());  // agent 3 is at step -1 (nothing yet): Zs[0..8] is out
+  State(3, 1);
+  EXPECT_EQ(Steps(), (std::vector<std::int64_t>{9}));
+  out().ClearSamples();
+  State(3, 11);  // too far ahead for lockstep: Z[11] needs Zs[10], not out yet
+  EXPECT_TRUE(out().sources.empty());
+  State(3, 10);
+  EXPECT_EQ(Steps(), (std::vector<std::int64_t>{10, 11, 12, 13}));  // agent 1 (step 5) is the slowest
+  EXPECT_EQ(machine().published(), 13);
+}
+
+TEST_F(SourceTest, TheRecordGoesToTheMonitorInBatchesOf64AndTheLastStepClosesOne) {
+  Make(SmallRun());
+  Start();
+  for (std::int64_t k = 1; k <= 57; ++k) State(1, k);  // Zs up to 65
+  ASSERT_EQ(out().records.size(), 1u);
+  EXPECT_EQ(out().records[0].agent, 0u);
+  EXPECT_EQ(out().records[0].first_step, 0);
+  EXPECT_EQ(out().records[0].values.size(), 64u);
+  out().ClearSamples();
+  for (std::int64_t k = 58; k <= 92; ++k) State(1, k);  // Zs up to 100, the last step
+  ASSERT_EQ(out().records.size(), 1u);
+  EXPECT_EQ(out().records[0].first_step, 64);
+  EXPECT_EQ(out().records[0].values.size(), 37u);
+  EXPECT_EQ(machine().phase(), Phase::kFinishing);
+}
+
+TEST_F(SourceTest, TheWindowIsPublishedAgainAfterTwentyMillisecondsWithoutProgress) {
+  Make(SmallRun());
+  Start();
+  State(1, 2);
+  out().ClearSamples();  // Zs[0..10] out, agent 1 at step 2
+  Advance(kRepublishAfter);
+  Tick(Everyone());
+  EXPECT_TRUE(out().sources.empty()) << "not after exactly 20 ms";
+  Advance(milliseconds(1));
+  Tick(Everyone());
+  EXPECT_EQ(Steps(), (std::vector<std::int64_t>{2, 3, 4, 5, 6, 7, 8, 9, 10}));
+  out().ClearSamples();
+  Advance(milliseconds(15));
+  Tick(Everyone());
+  EXPECT_TRUE(out().sources.empty()) << "the last republish was 15 ms ago";
+  Advance(milliseconds(6));
+  Tick(Everyone());
+  EXPECT_EQ(Steps().size(), 9u);
+  EXPECT_TRUE(out().records.empty()) << "a republish is not recorded twice";
+}
+
+TEST_F(SourceTest, APinnedAgentSilentIsAFaultTheSourceLeavesTheRunWith) {
+  Make(SmallRun());
+  Start();
+  Advance(milliseconds(801));
+  Tick(Everyone());
+  EXPECT_FALSE(out().stop);
+  EXPECT_TRUE(machine().Pending()) << "the main thread acts on the fault at once";
+  Tick(Everyone());
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line, "agent 1 lost (silent for 0.8 s) after Zs[8]");
+  EXPECT_EQ(out().stop->code(), 4);
+  EXPECT_TRUE(out().stop->leave);
+  EXPECT_TRUE(out().stop->abort);
+  EXPECT_EQ(out().stop->flush_ms, 300);
+  EXPECT_EQ(out().farewell.step, kLeavingStep);
+  EXPECT_EQ(out().farewell.run, 42u);
+  out().ClearSamples();
+  State(1, 1);  // stopped: nothing moves any more
+  EXPECT_TRUE(out().sources.empty());
+}
+
+TEST_F(SourceTest, APinnedAgentsLeavingSampleOrItsWritersGoneStopTheRun) {
+  Make(SmallRun());
+  Start();
+  State(1, kLeavingStep);
+  EXPECT_TRUE(out().wake);
+  Tick(Everyone());
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line, "agent 1 left the run after Zs[8]");
+  EXPECT_EQ(out().stop->code(), 4);
+
+  Make(SmallRun());
+  Start();
+  machine().OnPinnedWritersGone(now_, 1);
+  Tick(Everyone());
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line, "agent 1 left the run after Zs[8]");
+}
+
+TEST_F(SourceTest, LeavingOnceTheLastZsIsOutIsTheRunEnding) {
+  SourceConfig config = SmallRun();
+  config.steps = 5;
+  Make(config);
+  Start();  // Zs[0..5]: all of them
+  State(1, kLeavingStep);
+  Advance(seconds(1));
+  Tick(Everyone());
+  EXPECT_FALSE(out().stop);
+}
+
+TEST_F(SourceTest, NoProgressOfThePinnedAgentsFailsTheRun) {
+  Make(SmallRun());
+  Start();
+  State(1, 0);
+  KeepHearing(1, 0, milliseconds(1900));
+  EXPECT_FALSE(out().stop);
+  KeepHearing(1, 0, milliseconds(200));
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line, "no progress of the pinned agents past step 0 for 2 s");
+  EXPECT_EQ(out().stop->code(), 3);
+}
+
+TEST_F(SourceTest, EveryoneFinishedIsShutdown) {
+  SourceConfig config = SmallRun();
+  config.timing.timeout = seconds(4);
+  Make(config);
+  Start();
+  SourceTick tick = Everyone();
+  for (const auto& name : {"agent 1", "agent 2", "agent 3"}) Finish(tick, name);
+  Tick(tick);
+  EXPECT_FALSE(out().stop) << "the monitor has not finished";
+  Finish(tick, "monitor");
+  Tick(tick);
+  EXPECT_TRUE(Sent(ControlOut::Kind::kShutdown));
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->code(), 0);
+  EXPECT_FALSE(out().stop->abort);
+  EXPECT_EQ(out().stop->flush_ms, 4000);  // --timeout: every reader acknowledges
+}
+
+TEST_F(SourceTest, AProcessNotFinishedLongAfterTheLastStepFailsTheRun) {
+  SourceConfig config = SmallRun();
+  config.steps = 5;
+  Make(config);
+  Start();
+  SourceTick tick = Everyone();
+  Finish(tick, "agent 1");
+  Finish(tick, "monitor");
+  for (int i = 0; i < 41; ++i) {
+    Advance(milliseconds(100));
+    machine().OnMonitorBeat(now_, 42, false);
+    State(1, 5);
+    Tick(tick);
+  }
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line, "not finished after the last step: agent 2, agent 3");
+  EXPECT_EQ(out().stop->code(), 3);
+}
+
+TEST_F(SourceTest, TheMonitorLostTheRunGoesOnWithoutIt) {
+  Make(SmallRun());
+  Start();
+  for (int i = 0; i < 9; ++i) {
+    Advance(milliseconds(100));
+    State(1, 0);
+    Tick(Everyone());
+  }
+  EXPECT_EQ(Log(), "source: the monitor lost (silent for 0.8 s) after Zs[8]; the run goes on without it\n");
+  EXPECT_FALSE(out().stop);
+  Drain();
+  machine().OnMonitorBeat(now_, 42, false);
+  Tick(Everyone());
+  EXPECT_EQ(Log(), "source: a monitor joined after Zs[8]\n");
+}
+
+TEST_F(SourceTest, TheRequiredMonitorLeavingIsAFault) {
+  SourceConfig config = SmallRun();
+  config.require_monitor = true;
+  Make(config);
+  Start();
+  machine().OnMonitorBeat(now_, 7, true);  // another run's monitor
+  Tick(Everyone());
+  EXPECT_FALSE(machine().Pending());
+  machine().OnMonitorBeat(now_, 42, true);
+  EXPECT_TRUE(out().wake);
+  Tick(Everyone());
+  Tick(Everyone());
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line, "the monitor left the run after Zs[8]");
+  EXPECT_EQ(out().stop->code(), 4);
+}
+
+TEST_F(SourceTest, AMonitorLateAtTheEndIsWaitedForAsLongAsTheTimeout) {
+  SourceConfig config = SmallRun();
+  config.steps = 5;  // every Zs is out
+  Make(config);
+  Start();
+  SourceTick tick = Everyone();
+  for (const auto& name : {"agent 1", "agent 2", "agent 3"}) Finish(tick, name);
+  Tick(tick);
+  for (int i = 0; i < 10; ++i) {
+    Advance(milliseconds(100));
+    machine().OnMonitorBeat(now_, 42, false);
+    Tick(tick);
+  }
+  EXPECT_FALSE(out().stop) << "exactly --timeout";
+  Advance(milliseconds(1));
+  Tick(tick);
+  EXPECT_EQ(Log(), "source: every agent finished; no FINISHED from the monitor after 1 s: ending without it\n");
+  EXPECT_TRUE(Sent(ControlOut::Kind::kShutdown));
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->code(), 0);
+}
+
+TEST_F(SourceTest, AMonitorGoneAtTheEndIsNotWaitedFor) {
+  SourceConfig config = SmallRun();
+  config.steps = 5;
+  config.timing.timeout = seconds(4);
+  Make(config);
+  Start();
+  machine().OnMonitorWritersGone();
+  SourceTick tick = Everyone();
+  tick.matches.beat_writers = 0;
+  Tick(tick);
+  for (const auto& name : {"agent 1", "agent 2", "agent 3"}) Finish(tick, name);
+  Drain();
+  Tick(tick);
+  EXPECT_EQ(Log(), "source: every agent finished; the monitor is gone: ending without it\n");
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->flush_ms, 1000);  // its control reader may linger, never acknowledging
+}
+
+TEST_F(SourceTest, RealTimePublishesZsOnTheClockFromTheStartTime) {
+  SourceConfig config = SmallRun();
+  config.realtime = true;
+  config.steps = 3;
+  Make(config);
+  Start();
+  EXPECT_TRUE(machine().ClockDue());
+  EXPECT_EQ(machine().NextSlotNs(), kWallNs + 300'000'000);
+  machine().OnClockTick(now_);
+  EXPECT_EQ(machine().NextSlotNs(), kWallNs + 301'000'000);  // dt = 1 ms
+  machine().OnClockTick(now_);
+  machine().OnClockTick(now_);
+  EXPECT_FALSE(machine().NextSlotNs());
+  EXPECT_EQ(machine().phase(), Phase::kFinishing);
+  EXPECT_EQ(Steps(), (std::vector<std::int64_t>{1, 2, 3}));
+  State(1, 3);  // a pinned agent ahead of Zs moves nothing in real time
+  EXPECT_EQ(Steps().size(), 3u);
+}
+
+}  // namespace
+}  // namespace dsr::protocol::test
