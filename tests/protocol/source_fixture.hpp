@@ -4,7 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <set>
+#include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
