@@ -1,16 +1,20 @@
-# The run protocol as pure machines, one per role (agent, source, monitor): events in, effects
-# out, time passed in. No DDS, no threads, no clock: the node/ adapters drive them.
+# The run protocol as pure machines, one per role (agent, source, monitor), and the control
+# topics' bookkeeping (dds::RunControl is its shell): events in, effects out, time passed in.
+# No DDS, no threads, no clock: the DDS programs drive them.
 add_library(dsr_protocol STATIC
   src/agent_machine.cpp
   src/agent_stepping.cpp
   src/agent_supervision.cpp
   src/control.cpp
+  src/control_book.cpp
   src/drop_ledger.cpp
   src/messages.cpp
   src/monitor_machine.cpp
   src/monitor_record.cpp
   src/monitor_summary.cpp
   src/record_batcher.cpp
+  src/source_machine.cpp
+  src/source_supervision.cpp
   src/watches.cpp)
 add_library(dsr::protocol ALIAS dsr_protocol)
 target_include_directories(dsr_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
