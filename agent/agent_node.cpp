@@ -258,7 +258,7 @@ protocol::AgentMachine::Phase AgentNode::Tick(protocol::AgentOutbox& aside) {
 // The main thread, without the node lock: these writes may wait for DDS threads whose callbacks
 // take it.
 void AgentNode::SendAside(const protocol::AgentOutbox& aside) {
-  for (const protocol::ControlOut& c : aside.controls) node::SendControl(control_, c);
+  for (const protocol::ControlOut& c : aside.controls) control_.Send(c);
   for (const protocol::CustodyMsg& c : aside.custody) custody_out_.Publish(c.pause, c.agent, c.held);
   if (aside.report && report_writer_) {
     dsr_msgs::AgentReport report;

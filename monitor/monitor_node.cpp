@@ -134,7 +134,7 @@ std::optional<int> MonitorNode::Apply(const protocol::MonitorOutbox& out) {
   for (const auto& beat : out.beats) Beat(beat);
   if (out.readout && out.readout->final_line) std::cout << out.readout->text << std::flush;
   for (const auto& line : out.log) node::Print(line);
-  for (const auto& c : out.controls) node::SendControl(control_, c);
+  for (const auto& c : out.controls) control_.Send(c);
   if (out.readout && !out.readout->final_line) std::cout << out.readout->text << std::flush;
   if (!out.stop) return std::nullopt;
   const protocol::Stop& stop = *out.stop;

@@ -97,33 +97,13 @@ protocol::ControlView ViewOf(const dds::RunControl& control, bool with_pauses) {
   v.abort = control.abort_reason();
   v.refused = control.refused();
   if (with_pauses)
-    for (const auto& p : control.pauses()) v.pauses.push_back({p.agent, p.number, p.text});
+    v.pauses = control.pauses();
   v.resumed = control.resumed();
   return v;
 }
 
 void Print(const protocol::LogLine& line) {
   (line.stream == protocol::LogLine::Stream::kOut ? std::cout : std::cerr) << line.text << std::endl;
-}
-
-void SendControl(dds::RunControl& control, const protocol::ControlOut& c) {
-  using Kind = protocol::ControlOut::Kind;
-  switch (c.kind) {
-    case Kind::kReady:
-      return control.Send(dsr_msgs::READY);
-    case Kind::kGo:
-      return control.Send(dsr_msgs::GO, 0, "", c.time_ns);
-    case Kind::kFinished:
-      return control.Send(dsr_msgs::FINISHED, c.step);
-    case Kind::kShutdown:
-      return control.Send(dsr_msgs::SHUTDOWN);
-    case Kind::kAbort:
-      return control.Send(dsr_msgs::ABORT, c.step, c.text);
-    case Kind::kPause:
-      return control.SendPause(c.agent, c.pause, c.text);
-    case Kind::kResume:
-      return control.SendResume(c.agent, c.pause, c.instance);
-  }
 }
 
 }  // namespace dsr::node

@@ -1,7 +1,7 @@
 #pragma once
 // The edge between the DDS programs and the protocol machines: the machines' plain messages to
 // and from the IDL types, field by field; their timing from the options; their view of the
-// run-control topics, and their control messages onto them.
+// run-control topics.
 #include <chrono>
 
 #include "dsr/dds/run_control.hpp"
@@ -38,7 +38,5 @@ inline std::chrono::milliseconds Millis(protocol::Duration d) {
 protocol::ControlView ViewOf(const dds::RunControl& control, bool with_pauses);
 /// A machine's log line, on stdout or stderr.
 void Print(const protocol::LogLine& line);
-/// Sends `c` on the control topics.
-void SendControl(dds::RunControl& control, const protocol::ControlOut& c);
 
 }  // namespace dsr::node
