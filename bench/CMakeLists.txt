@@ -7,7 +7,7 @@ target_link_libraries(dsr-pingpong PRIVATE dsr::node dsr_warnings)
 add_executable(dsr-clock-floor clock_floor.cpp)
 target_link_libraries(dsr-clock-floor PRIVATE dsr::node dsr_warnings)
 
-add_executable(dsr-bench bench_main.cpp)
+add_executable(dsr-bench bench_main.cpp bench.cpp table.cpp)
 target_link_libraries(dsr-bench PRIVATE dsr::support dsr::cli dsr_warnings)
 target_compile_definitions(dsr-bench PRIVATE
   DSR_AGENT="$<TARGET_FILE:dsr-agent>"

@@ -1,191 +1,33 @@
 // dsr-bench: the distributed network's speed, start-up time and memory on this machine, with the
 // one-hop DDS latency measured in the same run, as one Markdown table: every row run --repeat times,
-// the rows taking turns, the median shown beside each run. Lockstep results are
-// checked bit for bit against dsr-sim.
+// the rows taking turns, the median shown beside each run. Lockstep results are checked bit for
+// bit against dsr-sim. With --baseline-bin, every row is also run by another commit's programs,
+// the two taking turns within each round, and the table shows both with the ratio between them.
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "bench.hpp"
 #include "dsr/cli/options.hpp"
 #include "dsr/support/processes.hpp"
+#include "table.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using dsr::support::Child;
+using dsr::bench::Bench;
+using dsr::bench::Fixed;
+using dsr::bench::ProgramSet;
+using dsr::bench::Result;
+using dsr::bench::Row;
+using dsr::bench::Scenario;
 using dsr::support::ProcessGroup;
 using dsr::support::ReadFile;
-
-struct Scenario {
-  std::string label;
-  int agents;
-  std::vector<std::string> args;  // scenario options
-  std::string dt;                 // real time: the clock period [s]; lockstep: empty
-};
-
-struct ClockFloorResult {
-  bool ok = false;
-  double late_percent = 0, worst_us = 0;
-};
-
-struct Result {
-  bool ok = false;
-  std::string failure;
-  double steps_per_s = 0, ready_s = 0, cpu_ms_per_step = 0;
-  double pss_mb = 0, rss_mb = 0;
-  bool identical = false;
-  std::string json;  // the monitor's metrics
-};
-
-double JsonNumber(const std::string& json, const std::string& key) {
-  const std::regex pattern("\"" + key + "\": ([-0-9.eE+]+)");
-  std::smatch m;
-  return std::regex_search(json, m, pattern) ? std::stod(m[1]) : -1.0;
-}
-
-// utime + stime of a live process, in seconds.
-double CpuSecondsOf(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const size_t close = text.rfind(')');
-  if (close == std::string::npos) return 0.0;
-  std::istringstream fields(text.substr(close + 2));
-  std::string field;
-  double utime = 0, stime = 0;
-  for (int i = 3; fields >> field; ++i) {
-    if (i == 14) utime = std::stod(field);
-    if (i == 15) {
-      stime = std::stod(field);
-      break;
-    }
-  }
-  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
-}
-
-std::string Fixed(double v, int digits);  // below
-
-class Bench {
- public:
-  // The ping-pong runs in DDS domain `first_domain`, scenario i in first_domain + 1 + i.
-  Bench(fs::path dir, int first_domain) : dir_(std::move(dir)), first_domain_(first_domain) {
-    fs::create_directories(dir_);
-  }
-
-  // Scenario `index` (its DDS domain), repetition `round` (its directory, kept if it fails).
-  Result RunScenario(const Scenario& s, int index, int round) {
-    const fs::path run = dir_ / ("s" + std::to_string(index) + "-" + std::to_string(round));
-    fs::create_directories(run);
-    auto path = [&](const std::string& f) { return (run / f).string(); };
-    std::vector<std::string> common = s.args;
-    common.insert(common.end(), {"--domain", std::to_string(first_domain_ + 1 + index), "--run-id",
-                                 "bench-" + std::to_string(getpid()) + "-" + std::to_string(index)});
-    ProcessGroup group;
-    dsr::support::SpawnNetwork(group, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, s.agents, common, run.string());
-
-    Result r;
-    double cpu_at_go = -1;
-    long pss_sum = 0, rss_sum = 0, samples = 0;
-    auto last_sample = std::chrono::steady_clock::now();
-    const bool in_time = group.WaitAll(std::chrono::seconds(600), [&] {
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_sample < std::chrono::milliseconds(250)) return;
-      last_sample = now;
-      if (cpu_at_go < 0 && ReadFile(path("source.log")).find(" GO ") != std::string::npos) {
-        cpu_at_go = 0;  // CPU spent before the first step (discovery) is not a step's cost
-        for (const Child& c : group.children()) cpu_at_go += CpuSecondsOf(c.pid);
-      }
-      if (cpu_at_go < 0) return;
-      for (int i = 0; i < s.agents; ++i) {
-        const auto m = dsr::support::ReadMemory(group.children()[static_cast<size_t>(i)].pid);
-        pss_sum += m.pss_kib;
-        rss_sum += m.rss_kib;
-        ++samples;
-      }
-    });
-    double cpu_total = 0;
-    for (const Child& c : group.children()) {
-      cpu_total += c.cpu_seconds;
-      if (c.status != 0 && r.failure.empty())
-        r.failure = c.name + " exited with " + std::to_string(c.status) + ", logs in " + run.string();
-    }
-    if (!in_time && r.failure.empty()) r.failure = "timed out, logs in " + run.string();
-    const std::string json = ReadFile(path("run.json"));
-    const double steps = JsonNumber(json, "steps");
-    r.steps_per_s = JsonNumber(json, "steps_per_s");
-    r.ready_s = JsonNumber(json, "ready_s");
-    if (cpu_at_go >= 0 && steps > 0) r.cpu_ms_per_step = 1000.0 * (cpu_total - cpu_at_go) / steps;
-    if (samples > 0) {
-      r.pss_mb = static_cast<double>(pss_sum) / static_cast<double>(samples) / 1024.0;
-      r.rss_mb = static_cast<double>(rss_sum) / static_cast<double>(samples) / 1024.0;
-    }
-    r.json = json;
-    r.ok = r.failure.empty();
-    if (!s.dt.empty()) {  // real time is not meant to equal the lockstep bits
-      if (r.ok) fs::remove_all(run);
-      return r;
-    }
-    // The same scenario through the reference simulator: the bits must agree.
-    std::vector<std::string> sim{DSR_SIM, "--csv", path("reference.csv")};
-    sim.insert(sim.end(), s.args.begin(), s.args.end());
-    ProcessGroup reference;
-    reference.Spawn("dsr-sim", sim, path("sim.log"));
-    reference.WaitAll(std::chrono::seconds(120));
-    const std::string csv = ReadFile(path("run.csv"));
-    r.identical = !csv.empty() && csv == ReadFile(path("reference.csv"));
-    if (r.ok) fs::remove_all(run);
-    return r;
-  }
-
-  // One-hop latency floor: p50 and p99 round trip between two processes, in microseconds.
-  bool PingPong(const std::vector<std::string>& qos, double& p50, double& p99) {
-    const fs::path run = dir_ / "pingpong";
-    fs::create_directories(run);
-    std::vector<std::string> common{"--domain", std::to_string(first_domain_), "--run-id", "pingpong-" + std::to_string(getpid())};
-    common.insert(common.end(), qos.begin(), qos.end());
-    common.insert(common.end(), {"--discovery", "simple"});  // no source: no discovery server
-    ProcessGroup group;
-    std::vector<std::string> pong{DSR_PINGPONG, "--role", "pong"}, ping{DSR_PINGPONG, "--role", "ping"};
-    pong.insert(pong.end(), common.begin(), common.end());
-    ping.insert(ping.end(), common.begin(), common.end());
-    group.Spawn("pong", pong, (run / "pong.log").string());
-    group.Spawn("ping", ping, (run / "ping.log").string());
-    group.WaitAll(std::chrono::seconds(120));
-    const std::string out = ReadFile((run / "ping.log").string());
-    std::smatch m;
-    if (!std::regex_search(out, m, std::regex("p50 ([0-9.]+) p90 [0-9.]+ p99 ([0-9.]+)"))) return false;
-    p50 = std::stod(m[1]);
-    p99 = std::stod(m[2]);
-    fs::remove_all(run);
-    return true;
-  }
-
-  // The real-time floor: the late wake-ups of one clock thread alone at `dt` over `periods`.
-  ClockFloorResult ClockFloor(const std::string& dt, const std::string& periods, const std::vector<std::string>& extra) {
-    const std::string log = (dir_ / "clock-floor.log").string();
-    std::vector<std::string> argv{DSR_CLOCK_FLOOR, "--dt", dt, "--periods", periods};
-    argv.insert(argv.end(), extra.begin(), extra.end());
-    ProcessGroup group;
-    group.Spawn("clock floor", argv, log);
-    group.WaitAll(std::chrono::seconds(120));
-    std::smatch m;
-    const std::string out = ReadFile(log);
-    if (!std::regex_search(out, m, std::regex("late \\(([0-9.e+-]+)%\\), worst ([0-9.e+-]+) us"))) return {};
-    fs::remove(log);
-    return {true, std::stod(m[1]), std::stod(m[2])};
-  }
-
- private:
-  fs::path dir_;
-  int first_domain_;
-};
 
 // The DDS Security files of grid:`g` in `dir`, made by security/make-security.sh. Returns "" on
 // success, else why not: the secure rows are then left out, the rest of the table is not.
@@ -237,48 +79,12 @@ void AddSecureRows(const Scenario& plain, const std::string& certificates, std::
   scenarios.push_back(secure);
 }
 
-std::string Fixed(double v, int digits) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
-  return buffer;
-}
-
-// The median of `field` over the runs that succeeded (the lower middle one of an even count),
-// 0 if none did.
-double MedianOfGood(const std::vector<Result>& runs, double Result::*field) {
-  std::vector<double> values;
-  for (const Result& r : runs)
-    if (r.ok) values.push_back(r.*field);
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  return values[(values.size() - 1) / 2];
-}
-
-// The index of the run whose `key` is the median (the lower middle one of an even count).
-template <typename Key>
-size_t MedianIndex(const std::vector<Result>& runs, Key key) {
-  std::vector<size_t> order(runs.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key(runs[a]) < key(runs[b]); });
-  return order[(order.size() - 1) / 2];
-}
-
-std::string LatePercent(const Result& r) {
-  const double late = JsonNumber(r.json, "late_fraction");
-  return r.ok && late >= 0 ? Fixed(100.0 * late, 2) + "%" : std::string("failed");
-}
-
-std::string FloorText(const ClockFloorResult& f, bool with_worst) {
-  if (!f.ok) return "-";
-  return Fixed(f.late_percent, 2) + "%" + (with_worst ? " (worst " + Fixed(f.worst_us, 0) + " us)" : "");
-}
-
 // The default's levers, each turned alone in a row beside it, so their effect is measured in the
 // same run: the topic layout, the scheduling policy and, in real time, who writes the clock's
 // state. A lever the caller set is left alone.
 void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std::vector<Scenario>& rows) {
   std::vector<std::pair<std::string, std::string>> levers{{"--topics", "per-sender"}, {"--scheduling", "normal"}};
-  if (!s.dt.empty()) levers.emplace_back("--rt-write", "clock");
+  if (s.realtime()) levers.emplace_back("--rt-write", "clock");
   for (const auto& [option, value] : levers) {
     if (Contains(extra, option)) continue;
     Scenario lever = s;
@@ -288,39 +94,24 @@ void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std:
   }
 }
 
-int Run(int argc, char** argv) {
-  namespace po = dsr::cli::po;
-  dsr::cli::CommandLine cli("dsr-bench", "benchmark of the distributed DSR network");
-  // clang-format off
-  cli.own().add_options()
-    ("grids", po::value<std::string>()->default_value("3x3,5x5,7x7,10x10"), "square grids to run")
-    ("bench-steps", po::value<long long>()->default_value(5000), "lockstep steps per scenario")
-    ("first-domain", po::value<int>()->default_value(99), "DDS domain of the ping-pong; the rows take the next ones")
-    ("repeat", po::value<int>()->default_value(3), "runs of every row, taking turns; the table shows the median and each run")
-    ("work-dir", po::value<std::string>()->default_value("/tmp/dsr-bench"), "logs of failed runs")
-    ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"")
-    ("realtime-dts", po::value<std::string>()->default_value("0.00075131,0.0015"),
-        "dt values [s] of the real-time runs on grid:5x5 (empty: none)")
-    ("secure-grids", po::value<std::string>()->default_value("3x3"),
-        "grids also run with DDS Security (--secure), beside their plain row (empty: none)");
-  // clang-format on
-  if (!cli.Parse(argc, argv)) return 0;
-  const int repeat = cli.get<int>("repeat");
-  if (repeat < 1) throw std::invalid_argument("--repeat: must be at least 1, got " + std::to_string(repeat));
-  const std::string steps = std::to_string(cli.get<long long>("bench-steps"));
-  // The distributed-run options given to dsr-bench itself go to every process it starts.
-  std::vector<std::string> extra{"--cpu-affinity", cli.get<std::string>("cpu-affinity"),
-                                 "--transport", cli.get<std::string>("transport")};
+// The options dsr-bench gives every process it starts: the distributed-run options given to
+// dsr-bench itself, then the words of --extra.
+std::vector<std::string> ExtraOptions(const dsr::cli::CommandLine& cli) {
+  std::vector<std::string> extra{"--cpu-affinity", cli.get<std::string>("cpu-affinity"), "--transport",
+                                 cli.get<std::string>("transport")};
   if (cli.get<bool>("reliable")) extra.push_back("--reliable");
-  {
-    std::istringstream words(cli.get<std::string>("extra"));
-    for (std::string w; words >> w;) extra.push_back(w);
-  }
+  std::istringstream words(cli.get<std::string>("extra"));
+  for (std::string w; words >> w;) extra.push_back(w);
+  return extra;
+}
+
+// The rows of --grids: each grid in lockstep, grid:5x5 with its levers beside it, each grid of
+// --secure-grids with its secure rows (or a note why not), their certificates in `certificates`.
+std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const std::string& steps,
+                                        const std::vector<std::string>& extra, const fs::path& work,
+                                        std::vector<std::string>& notes, CertificateDirs& certificates) {
   std::vector<Scenario> scenarios;
-  const fs::path work = cli.get<std::string>("work-dir") + "/" + std::to_string(getpid());
   const std::string secure_grids = "," + cli.get<std::string>("secure-grids") + ",";
-  std::vector<std::string> notes;
-  CertificateDirs certificate_dirs;  // removed at the end, also on an error: they hold a CA's private key
   std::stringstream grids(cli.get<std::string>("grids"));
   for (std::string g; std::getline(grids, g, ',');) {
     const size_t x = g.find('x');
@@ -333,16 +124,22 @@ int Run(int argc, char** argv) {
     scenarios.push_back(s);
     if (g == "5x5") AddLeverRows(s, extra, scenarios);
     if (secure_grids.find("," + g + ",") == std::string::npos) continue;
-    const fs::path certificates = work / ("certificates-" + g);
+    const fs::path dir = work / ("certificates-" + g);
     fs::create_directories(work);
-    if (const std::string why = MakeCertificates(g, certificates); !why.empty())
+    if (const std::string why = MakeCertificates(g, dir); !why.empty())
       notes.push_back("grid:" + g + " --secure left out: " + why);
     else
-      AddSecureRows(s, certificates.string(), scenarios);
-    certificate_dirs.dirs.push_back(certificates);
+      AddSecureRows(s, dir.string(), scenarios);
+    certificates.dirs.push_back(dir);
   }
+  return scenarios;
+}
+
+// The rows of --realtime-dts: grid:5x5 in real time at each dt, with its levers beside it.
+std::vector<Scenario> RealtimeScenarios(const std::string& dts_text, const std::string& steps,
+                                        const std::vector<std::string>& extra) {
   std::vector<Scenario> realtime;
-  std::stringstream dts(cli.get<std::string>("realtime-dts"));
+  std::stringstream dts(dts_text);
   for (std::string dt; std::getline(dts, dt, ',');) {
     Scenario s{"grid:5x5 real time, dt = " + dt + " s", 25,
                {"--graph", "grid:5x5", "--steps", steps, "--mode", "realtime", "--dt", dt}, dt};
@@ -350,92 +147,146 @@ int Run(int argc, char** argv) {
     realtime.push_back(s);
     AddLeverRows(s, extra, realtime);
   }
+  return realtime;
+}
+
+// This build's programs and, before them with --baseline-bin, the baseline's.
+std::vector<ProgramSet> ProgramSets(const dsr::cli::CommandLine& cli, std::vector<std::string>& notes) {
+  const std::string label = cli.get<std::string>("label"), baseline = cli.get<std::string>("baseline-label");
+  for (const auto& [option, text] : {std::pair{"--label", label}, std::pair{"--baseline-label", baseline}})
+    if (text.empty() || text.find('|') != std::string::npos)
+      throw std::invalid_argument(std::string(option) + ": must be a non-empty text without '|', got '" + text + "'");
+  const std::string dir = cli.get<std::string>("baseline-bin");
+  if (dir.empty()) return {dsr::bench::ThisBuild(label)};
+  if (label == baseline) throw std::invalid_argument("--label and --baseline-label: both are '" + label + "'");
+  std::string note;
+  std::vector<ProgramSet> sets{dsr::bench::FromDirectory(dir, baseline, note), dsr::bench::ThisBuild(label)};
+  if (!note.empty()) notes.push_back(note);
+  return sets;
+}
+
+// The rows of `scenarios`, their DDS domains from `first_index` on, and whether the baseline's
+// programs accept each row's options (this build's are the ones the options are written for):
+// a refusal is one line here and in the table, and the row is left to this build alone.
+std::vector<Row> MakeRows(Bench& bench, const std::vector<Scenario>& scenarios, size_t first_index,
+                          const std::vector<ProgramSet>& sets) {
+  std::vector<Row> rows;
+  for (size_t i = 0; i < scenarios.size(); ++i) {
+    Row row{scenarios[i], std::vector<std::vector<Result>>(sets.size()), std::vector<std::string>(sets.size())};
+    for (size_t k = 0; k + 1 < sets.size(); ++k) {
+      row.refusals[k] = bench.Refusal(scenarios[i], sets[k], static_cast<int>(first_index + i));
+      if (!row.refusals[k].empty())
+        std::cerr << "dsr-bench: " << sets[k].label << " cannot run \"" << scenarios[i].label
+                  << "\": " << row.refusals[k] << std::endl;
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+struct Rounds {
+  int repeat;
+  std::string steps;                     // a real-time run's periods, for its clock floor
+  std::vector<std::string> rt_priority;  // the agents' clock priority, if --extra sets it
+};
+
+// One round of `row` (DDS domain `index`) by every set that can run it; which set goes first
+// alternates from row to row and round to round, so that neither always follows the other.
+void RunRow(Bench& bench, Row& row, int index, int round, const std::vector<ProgramSet>& sets, const Rounds& rounds) {
+  const size_t n = sets.size();
+  for (size_t turn = 0; turn < n; ++turn) {
+    const size_t k = (turn + static_cast<size_t>(round + index)) % n;
+    if (!row.refusals[k].empty()) continue;
+    Result r = bench.RunScenario(row.scenario, sets[k], index, round);
+    // Right after the network, on the same machine state: the floor for the same dt and length.
+    if (row.scenario.realtime()) r.floor = bench.ClockFloor(row.scenario.dt, rounds.steps, rounds.rt_priority);
+    std::cerr << "dsr-bench: round " << round + 1 << " of " << rounds.repeat << ": " << row.scenario.label
+              << (n > 1 ? " (" + sets[k].label + ")" : "") << ": "
+              << (row.scenario.realtime() ? dsr::bench::LatePercent(r) + " late" : Fixed(r.steps_per_s, 0) + " steps/s")
+              << std::endl;
+    row.runs[k].push_back(std::move(r));
+  }
+}
+
+void PrintPreamble(double p50, double p99, double hop_ms, int repeat, const std::vector<ProgramSet>& sets) {
+  std::cout << "one DDS hop (2-process ping-pong, same transport and QoS): round trip p50 " << Fixed(p50, 1)
+            << " us, p99 " << Fixed(p99, 1) << " us; one hop = " << Fixed(hop_ms * 1000, 1) << " us\n";
+  std::cout << "each row: the median of " << repeat << (repeat == 1 ? " run" : " runs, the rows taking turns") << "\n";
+  if (sets.size() > 1) {
+    const std::string& before = sets.front().label;
+    const std::string& now = sets.back().label;
+    std::cout << before << " and " << now << ": every row run by both in every round, one right after the other "
+              << "(which goes first alternates); steps/s as the ratio " << now << " / " << before << " of the medians"
+              << (repeat > 1 ? ", each round's pair in brackets" : "")
+              << ", real time as the late updates' difference and the mean input staleness' ratio"
+              << "; each lockstep run checked bit for bit against its own build's dsr-sim\n";
+  }
+  std::cout << "\n";
+}
+
+void AddOptions(dsr::cli::CommandLine& cli) {
+  namespace po = dsr::cli::po;
+  // clang-format off
+  cli.own().add_options()
+    ("grids", po::value<std::string>()->default_value("3x3,5x5,7x7,10x10"), "square grids to run")
+    ("bench-steps", po::value<long long>()->default_value(5000), "lockstep steps per scenario")
+    ("first-domain", po::value<int>()->default_value(99), "DDS domain of the ping-pong; the rows take the next ones")
+    ("repeat", po::value<int>()->default_value(3), "runs of every row, taking turns; the table shows the median and each run")
+    ("work-dir", po::value<std::string>()->default_value("/tmp/dsr-bench"), "logs of failed runs")
+    ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"")
+    ("realtime-dts", po::value<std::string>()->default_value("0.00075131,0.0015"),
+        "dt values [s] of the real-time runs on grid:5x5 (empty: none)")
+    ("secure-grids", po::value<std::string>()->default_value("3x3"),
+        "grids also run with DDS Security (--secure), beside their plain row (empty: none)")
+    ("baseline-bin", po::value<std::string>()->default_value(""),
+        "a directory with dsr-agent, dsr-source, dsr-monitor (and dsr-sim) built from another commit: every "
+        "row is run by those too, the two taking turns in every round, shown side by side with the ratio "
+        "(bench/run.sh --baseline REV builds one)")
+    ("baseline-label", po::value<std::string>()->default_value("baseline"), "the name of --baseline-bin's rows")
+    ("label", po::value<std::string>()->default_value("this build"), "the name of this build's rows beside a baseline");
+  // clang-format on
+}
+
+int Run(int argc, char** argv) {
+  dsr::cli::CommandLine cli("dsr-bench", "benchmark of the distributed DSR network");
+  AddOptions(cli);
+  if (!cli.Parse(argc, argv)) return 0;
+  const int repeat = cli.get<int>("repeat");
+  if (repeat < 1) throw std::invalid_argument("--repeat: must be at least 1, got " + std::to_string(repeat));
+  const std::string steps = std::to_string(cli.get<long long>("bench-steps"));
+  const std::vector<std::string> extra = ExtraOptions(cli);
+  std::vector<std::string> notes;
+  const std::vector<ProgramSet> sets = ProgramSets(cli, notes);
+  const fs::path work = cli.get<std::string>("work-dir") + "/" + std::to_string(getpid());
+  CertificateDirs certificate_dirs;  // removed at the end, also on an error: they hold a CA's private key
+  const std::vector<Scenario> lockstep = LockstepScenarios(cli, steps, extra, work, notes, certificate_dirs);
+  const std::vector<Scenario> realtime = RealtimeScenarios(cli.get<std::string>("realtime-dts"), steps, extra);
   const int first_domain = cli.get<int>("first-domain");
-  const size_t rows = scenarios.size() + realtime.size();
-  if (first_domain < 0 || first_domain + rows > 232)
+  const size_t row_count = lockstep.size() + realtime.size();
+  if (first_domain < 0 || first_domain + row_count > 232)
     throw std::invalid_argument("--first-domain: " + std::to_string(first_domain) + " leaves no room for " +
-                                std::to_string(rows) + " rows in DDS domains 0..232");
+                                std::to_string(row_count) + " rows in DDS domains 0..232");
   Bench bench(work, first_domain);
+  std::vector<Row> lockstep_rows = MakeRows(bench, lockstep, 0, sets);
+  std::vector<Row> realtime_rows = MakeRows(bench, realtime, lockstep.size(), sets);
   double p50 = 0, p99 = 0;
   const bool have_floor = bench.PingPong(extra, p50, p99);
   const double hop_ms = p50 / 2000.0;
-  std::vector<std::string> rt_priority;  // the agents' clock priority, if --extra sets it
+  Rounds rounds{repeat, steps, {}};
   for (size_t i = 0; i + 1 < extra.size(); ++i)
-    if (extra[i] == "--rt-priority") rt_priority = {extra[i], extra[i + 1]};
+    if (extra[i] == "--rt-priority") rounds.rt_priority = {extra[i], extra[i + 1]};
   // Every row once per round, rounds one after another: a slow phase of the machine then falls
   // on every row alike, and the rows stay comparable side by side.
-  std::vector<std::vector<Result>> lockstep_runs(scenarios.size()), realtime_runs(realtime.size());
-  std::vector<std::vector<ClockFloorResult>> floors(realtime.size());
   for (int round = 0; round < repeat; ++round) {
-    for (size_t i = 0; i < scenarios.size(); ++i) {
-      lockstep_runs[i].push_back(bench.RunScenario(scenarios[i], static_cast<int>(i), round));
-      std::cerr << "dsr-bench: round " << round + 1 << " of " << repeat << ": " << scenarios[i].label << ": "
-                << Fixed(lockstep_runs[i].back().steps_per_s, 0) << " steps/s" << std::endl;
-    }
-    for (size_t i = 0; i < realtime.size(); ++i) {
-      realtime_runs[i].push_back(bench.RunScenario(realtime[i], static_cast<int>(scenarios.size() + i), round));
-      // Right after the network, on the same machine state: the floor for the same dt and length.
-      floors[i].push_back(bench.ClockFloor(realtime[i].dt, steps, rt_priority));
-      std::cerr << "dsr-bench: round " << round + 1 << " of " << repeat << ": " << realtime[i].label << ": "
-                << LatePercent(realtime_runs[i].back()) << " late" << std::endl;
-    }
+    for (size_t i = 0; i < lockstep_rows.size(); ++i)
+      RunRow(bench, lockstep_rows[i], static_cast<int>(i), round, sets, rounds);
+    for (size_t i = 0; i < realtime_rows.size(); ++i)
+      RunRow(bench, realtime_rows[i], static_cast<int>(lockstep_rows.size() + i), round, sets, rounds);
   }
-  std::cout << "one DDS hop (2-process ping-pong, same transport and QoS): round trip p50 "
-            << Fixed(p50, 1) << " us, p99 " << Fixed(p99, 1) << " us; one hop = " << Fixed(hop_ms * 1000, 1)
-            << " us\n";
-  std::cout << "each row: the median of " << repeat << (repeat == 1 ? " run" : " runs, the rows taking turns")
-            << "\n\n";
-  std::cout << "| scenario | processes | steps/s | each run's steps/s | ms/step | steps per hop-time (ms/step / hop) | ready s | PSS/agent MB | RSS/agent MB | CPU ms/step (all processes) | bit-identical to dsr-sim |\n";
-  std::cout << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  int failures = 0;
-  for (size_t i = 0; i < scenarios.size(); ++i) {
-    const std::vector<Result>& runs = lockstep_runs[i];
-    auto median = [&](double Result::*field) { return MedianOfGood(runs, field); };
-    const double steps_per_s = median(&Result::steps_per_s);
-    const double ms_per_step = steps_per_s > 0 ? 1000.0 / steps_per_s : 0.0;
-    std::string each, failure;
-    int identical = 0;
-    for (const Result& r : runs) {
-      each += (each.empty() ? "" : " / ") + (r.ok ? Fixed(r.steps_per_s, 0) : std::string("failed"));
-      identical += r.ok && r.identical;
-      if (!r.ok && failure.empty()) failure = " " + r.failure;
-    }
-    failures += static_cast<int>(runs.size()) - identical;
-    std::cout << "| " << scenarios[i].label << " | " << scenarios[i].agents + 2 << " | " << Fixed(steps_per_s, 0)
-              << " | " << each << " | " << Fixed(ms_per_step, 3) << " | "
-              << (have_floor ? Fixed(ms_per_step / hop_ms, 1) : "-") << " | " << Fixed(median(&Result::ready_s), 2)
-              << " | " << Fixed(median(&Result::pss_mb), 2) << " | " << Fixed(median(&Result::rss_mb), 1) << " | "
-              << Fixed(median(&Result::cpu_ms_per_step), 3) << " | "
-              << (identical == static_cast<int>(runs.size()) ? std::string("yes")
-                                                             : "NO (" + std::to_string(identical) + " of " +
-                                                                   std::to_string(runs.size()) + ")")
-              << " |" << failure << "\n";
-  }
+  PrintPreamble(p50, p99, hop_ms, repeat, sets);
+  int failures = dsr::bench::PrintLockstepTable(lockstep_rows, sets, {have_floor, hop_ms});
   for (const std::string& note : notes) std::cout << "\n" << note << "\n";
-  if (!realtime.empty()) {
-    std::cout << "\n| real-time run | late updates | each run's late updates (late wake-ups of one clock thread alone right after it: the machine's floor) | floor beside the median run | input staleness mean / max [steps] | inputs as fresh as lockstep | T_s real time / lockstep [s] | Delta* real time / lockstep |\n"
-              << "|---|---|---|---|---|---|---|---|\n";
-  }
-  for (size_t i = 0; i < realtime.size(); ++i) {
-    const std::vector<Result>& runs = realtime_runs[i];
-    std::string each, failure;
-    for (size_t k = 0; k < runs.size(); ++k) {
-      failures += !runs[k].ok;
-      if (!runs[k].ok && failure.empty()) failure = " " + runs[k].failure;
-      each += (each.empty() ? "" : " / ") + LatePercent(runs[k]) + " (" + FloorText(floors[i][k], false) + ")";
-    }
-    const size_t m = MedianIndex(runs, [](const Result& r) { return JsonNumber(r.json, "late_fraction"); });
-    const Result& r = runs[m];
-    auto num = [&](const std::string& key, int digits) {
-      const double v = JsonNumber(r.json, key);
-      return v < 0 ? std::string("-") : Fixed(v, digits);
-    };
-    std::cout << "| " << realtime[i].label << " | " << LatePercent(r) << " | " << each << " | "
-              << FloorText(floors[i][m], true) << " | " << num("staleness_mean_steps", 2) << " / "
-              << num("staleness_max_steps", 0) << " | " << Fixed(100.0 * JsonNumber(r.json, "fresh_input_fraction"), 1)
-              << "% | " << num("settling_time", 4) << " / " << num("lockstep_settling_time", 4) << " | "
-              << num("delta_star", 3) << " / " << num("lockstep_delta_star", 3) << " |" << failure << "\n";
-  }
+  failures += dsr::bench::PrintRealtimeTable(realtime_rows, sets);
   return failures == 0 ? 0 : 1;
 }
 

@@ -32,8 +32,10 @@ add_test(NAME integration.multihost_namespaces
 set_tests_properties(integration.multihost_namespaces PROPERTIES
   LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes SKIP_RETURN_CODE 77)
 
-# The benchmark end to end, small and twice (its figures are printed, never asserted).
+# The benchmark end to end, small and twice, then beside a baseline of this build's own programs
+# (its figures are printed, never asserted).
 add_test(NAME integration.bench_smoke
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke_test.sh $<TARGET_FILE:dsr-bench>)
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke_test.sh $<TARGET_FILE:dsr-bench> $<TARGET_FILE:dsr-agent>
+          $<TARGET_FILE:dsr-source> $<TARGET_FILE:dsr-monitor> $<TARGET_FILE:dsr-sim>)
 set_tests_properties(integration.bench_smoke PROPERTIES
-  LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes)
+  LABELS integration TIMEOUT 420 RESOURCE_LOCK dsr_processes)

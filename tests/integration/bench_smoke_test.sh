@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # dsr-bench end to end, small: every row run twice, taking turns; the lockstep row bit-identical,
-# each run's figure printed beside the median, the real-time rows with their clock floor. Speed is
-# printed, never asserted here.
+# each run's figure printed beside the median, the real-time rows with their clock floor. Then
+# beside a baseline (this build's own programs, $2..$5: dsr-agent, dsr-source, dsr-monitor,
+# dsr-sim): both rows and the ratio column; a baseline whose dsr-agent lacks an option; a
+# --baseline-bin without programs. Speed is printed, never asserted here.
 set -euo pipefail
 bench="$1"
+programs=("$2" "$3" "$4" "$5")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 shm_before=$(ls /dev/shm | sort)
@@ -19,6 +22,56 @@ rt_rows=$(grep -Ec '^\| grid:5x5 real time, dt = 0.003 s[^|]* \| [0-9.]+% \| [0-
 [ "$rt_rows" = 4 ] || fail "expected 4 real-time rows (the default and 3 levers), got $rt_rows"
 [ "$(grep -c "^dsr-bench: round 2 of 2: " "$work/err.txt")" = 5 ] || fail "expected 5 rows in round 2"
 ! grep -q "failed" "$work/out.txt" || fail "a run failed"
+
+# Beside a baseline. The defaults given explicitly leave the lever rows out: one lockstep row and
+# one real-time row, each run by both.
+mkdir "$work/baseline-bin" "$work/old-bin" "$work/empty"
+ln -s "${programs[@]}" "$work/baseline-bin/"
+"$bench" --grids 3x3 --bench-steps 300 --realtime-dts 0.003 --secure-grids "" --repeat 2 \
+  --extra "--topics auto --scheduling batch --rt-write thread" --baseline-bin "$work/baseline-bin" \
+  --first-domain $((1 + $$ % 200)) --work-dir "$work/bench" > "$work/out.txt" 2> "$work/err.txt" ||
+  fail "dsr-bench --baseline-bin exited with $?"
+grep -qF '| scenario | build | processes | steps/s | steps/s this build / baseline (each round) | each run' \
+  "$work/out.txt" || fail "no build and ratio columns in the lockstep table"
+grep -Eq '^\| grid:3x3 lockstep \| baseline \| 11 \| [0-9]+ \| - \| [0-9]+ / [0-9]+ \|.*\| yes \|$' "$work/out.txt" ||
+  fail "no bit-identical baseline row"
+grep -Eq '^\| grid:3x3 lockstep \| this build \| 11 \| [0-9]+ \| [0-9.]+ \([0-9.]+ / [0-9.]+\) \| [0-9]+ / [0-9]+ \|.*\| yes \|$' \
+  "$work/out.txt" || fail "no bit-identical row of this build with its ratio"
+grep -Eq '^\| grid:5x5 real time, dt = 0.003 s \| baseline \| [0-9.]+% \| - \| [0-9.]+% \(' "$work/out.txt" ||
+  fail "no real-time baseline row"
+grep -Eq '^\| grid:5x5 real time, dt = 0.003 s \| this build \| [0-9.]+% \| late [-+][0-9.]+ points, staleness [0-9.]+ \| [0-9.]+% \(' \
+  "$work/out.txt" || fail "no real-time row of this build with its comparison"
+[ "$(grep -c "^dsr-bench: round 2 of 2: .* (baseline): " "$work/err.txt")" = 2 ] || fail "expected 2 baseline runs in round 2"
+[ "$(grep -c "^dsr-bench: round 2 of 2: .* (this build): " "$work/err.txt")" = 2 ] ||
+  fail "expected 2 runs of this build in round 2"
+! grep -q "failed" "$work/out.txt" || fail "a run failed"
+
+# A baseline whose dsr-agent predates an option given: its row is left to this build, one line
+# says why, and the exit status that a row is missing.
+ln -s "${programs[@]:1}" "$work/old-bin/"
+{
+  echo '#!/bin/sh'
+  echo 'for a in "$@"; do [ "$a" != --scheduling ] || { echo "dsr-agent: unrecognised option '"'--scheduling'"'" >&2; exit 2; }; done'
+  echo "exec \"${programs[0]}\" \"\$@\""
+} > "$work/old-bin/dsr-agent"
+chmod +x "$work/old-bin/dsr-agent"
+status=0
+"$bench" --grids 3x3 --bench-steps 300 --realtime-dts "" --secure-grids "" --repeat 1 --extra "--scheduling batch" \
+  --baseline-bin "$work/old-bin" --first-domain $((1 + $$ % 200)) --work-dir "$work/bench" \
+  > "$work/out.txt" 2> "$work/err.txt" || status=$?
+[ "$status" = 1 ] || fail "expected exit status 1 with the baseline's row refused, got $status"
+refusal="dsr-agent: unrecognised option '--scheduling'"
+[ "$(grep -v "^dsr-bench: round " "$work/err.txt")" = "dsr-bench: baseline cannot run \"grid:3x3 lockstep\": $refusal" ] ||
+  fail "expected one line naming the refused option"
+grep -qxF "| grid:3x3 lockstep | baseline | 11 | - | - | - | - | - | - | - | - | - | - | not run: $refusal" \
+  "$work/out.txt" || fail "no baseline row saying why it was not run"
+grep -Eq '^\| grid:3x3 lockstep \| this build \| 11 \| [0-9]+ \| - \| [0-9]+ \|.*\| yes \|$' "$work/out.txt" ||
+  fail "no bit-identical row of this build beside the refused one"
+
+if "$bench" --baseline-bin "$work/empty" > "$work/out.txt" 2> "$work/err.txt"; then fail "accepted an empty --baseline-bin"; fi
+[ "$(cat "$work/err.txt")" = "dsr-bench: --baseline-bin: no executable dsr-agent in $work/empty" ] ||
+  fail "expected one line naming the missing program"
+
 left=$("$root/launch/shm-left-behind.sh" <<<"$shm_before")
 [ -z "$left" ] || { echo "bench_smoke_test: /dev/shm entries left: $left" >&2; exit 1; }
 echo "bench_smoke_test: ok"

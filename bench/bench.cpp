@@ -1,0 +1,253 @@
+#include "bench.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+#include "dsr/support/processes.hpp"
+
+namespace dsr::bench {
+
+namespace fs = std::filesystem;
+using dsr::support::Child;
+using dsr::support::ProcessGroup;
+using dsr::support::ReadFile;
+
+namespace {
+
+// utime + stime of a live process, in seconds.
+double CpuSecondsOf(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t close = text.rfind(')');
+  if (close == std::string::npos) return 0.0;
+  std::istringstream fields(text.substr(close + 2));
+  std::string field;
+  double utime = 0, stime = 0;
+  for (int i = 3; fields >> field; ++i) {
+    if (i == 14) utime = std::stod(field);
+    if (i == 15) {
+      stime = std::stod(field);
+      break;
+    }
+  }
+  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+// The last non-empty line of a log, cut to a readable length: what a program that stopped at
+// once said about why.
+std::string LastLine(const std::string& path) {
+  std::string text = ReadFile(path);
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  const std::string line = text.substr(text.rfind('\n') + 1);
+  return line.size() > 200 ? line.substr(0, 200) + "..." : line;
+}
+
+// Every 250 ms of a run: the CPU spent before the first step (discovery, not a step's cost) and,
+// from then on, the agents' memory.
+class RunSampler {
+ public:
+  RunSampler(ProcessGroup& group, std::string source_log, int agents)
+      : group_(group), source_log_(std::move(source_log)), agents_(agents) {}
+
+  void operator()() {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_sample_ < std::chrono::milliseconds(250)) return;
+    last_sample_ = now;
+    if (cpu_at_go < 0 && ReadFile(source_log_).find(" GO ") != std::string::npos) {
+      cpu_at_go = 0;
+      for (const Child& c : group_.children()) cpu_at_go += CpuSecondsOf(c.pid);
+    }
+    if (cpu_at_go < 0) return;
+    for (int i = 0; i < agents_; ++i) {
+      const auto m = dsr::support::ReadMemory(group_.children()[static_cast<size_t>(i)].pid);
+      pss_sum += m.pss_kib;
+      rss_sum += m.rss_kib;
+      ++samples;
+    }
+  }
+
+  double cpu_at_go = -1;
+  long pss_sum = 0, rss_sum = 0, samples = 0;
+
+ private:
+  ProcessGroup& group_;
+  std::string source_log_;
+  int agents_;
+  std::chrono::steady_clock::time_point last_sample_ = std::chrono::steady_clock::now();
+};
+
+std::string Executable(const fs::path& path) {
+  return access(path.c_str(), X_OK) == 0 && fs::is_regular_file(path) ? path.string() : std::string();
+}
+
+}  // namespace
+
+double JsonNumber(const std::string& json, const std::string& key) {
+  const std::regex pattern("\"" + key + "\": ([-0-9.eE+]+)");
+  std::smatch m;
+  return std::regex_search(json, m, pattern) ? std::stod(m[1]) : -1.0;
+}
+
+std::string Fixed(double v, int digits) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
+  return buffer;
+}
+
+std::string LatePercent(const Result& r) {
+  const double late = JsonNumber(r.json, "late_fraction");
+  return r.ok && late >= 0 ? Fixed(100.0 * late, 2) + "%" : std::string("failed");
+}
+
+ProgramSet ThisBuild(const std::string& label) {
+  return {label, DSR_AGENT, DSR_SOURCE, DSR_MONITOR, DSR_SIM, ""};
+}
+
+ProgramSet FromDirectory(const std::string& dir, const std::string& label, std::string& note) {
+  if (!fs::is_directory(dir)) throw std::invalid_argument("--baseline-bin: " + dir + " is not a directory");
+  ProgramSet set{label, "", "", "", "", "-baseline"};
+  const std::pair<std::string*, std::string> programs[] = {
+      {&set.agent, "dsr-agent"}, {&set.source, "dsr-source"}, {&set.monitor, "dsr-monitor"}, {&set.sim, "dsr-sim"}};
+  for (const auto& [program, name] : programs) {
+    *program = Executable(fs::path(dir) / name);
+    if (!program->empty() || name == "dsr-sim") continue;
+    throw std::invalid_argument("--baseline-bin: no executable " + name + " in " + dir);
+  }
+  if (set.sim.empty()) {
+    set.sim = DSR_SIM;
+    note = label + ": no dsr-sim in " + dir + ", its lockstep runs are checked against this build's";
+  }
+  return set;
+}
+
+Bench::Bench(fs::path dir, int first_domain) : dir_(std::move(dir)), first_domain_(first_domain) {
+  fs::create_directories(dir_);
+}
+
+std::vector<std::string> Bench::CommonOptions(const Scenario& s, const ProgramSet& programs, int index) const {
+  std::vector<std::string> common = s.args;
+  common.insert(common.end(), {"--domain", std::to_string(first_domain_ + 1 + index), "--run-id",
+                               "bench-" + std::to_string(getpid()) + "-" + std::to_string(index) +
+                                   programs.run_suffix});
+  return common;
+}
+
+Result Bench::RunScenario(const Scenario& s, const ProgramSet& programs, int index, int round) {
+  const fs::path run =
+      dir_ / ("s" + std::to_string(index) + "-" + std::to_string(round) + programs.run_suffix);
+  fs::create_directories(run);
+  Result r = RunNetwork(s, programs, index, run);
+  // Real time is not meant to equal the lockstep bits.
+  if (!s.realtime()) r.identical = MatchesSim(s, programs, run);
+  if (r.ok) fs::remove_all(run);
+  return r;
+}
+
+Result Bench::RunNetwork(const Scenario& s, const ProgramSet& programs, int index, const fs::path& run) {
+  ProcessGroup group;
+  dsr::support::SpawnNetwork(group, {programs.agent, programs.source, programs.monitor}, s.agents,
+                             CommonOptions(s, programs, index), run.string());
+  RunSampler sampler(group, (run / "source.log").string(), s.agents);
+  const bool in_time = group.WaitAll(std::chrono::seconds(600), std::ref(sampler));
+  Result r;
+  double cpu_total = 0;
+  for (const Child& c : group.children()) {
+    cpu_total += c.cpu_seconds;
+    if (c.status != 0 && r.failure.empty())
+      r.failure = c.name + " exited with " + std::to_string(c.status) + " (" + LastLine(c.log) +
+                  "), logs in " + run.string();
+  }
+  if (!in_time && r.failure.empty()) r.failure = "timed out, logs in " + run.string();
+  r.json = ReadFile((run / "run.json").string());
+  const double steps = JsonNumber(r.json, "steps");
+  r.steps_per_s = JsonNumber(r.json, "steps_per_s");
+  r.ready_s = JsonNumber(r.json, "ready_s");
+  if (sampler.cpu_at_go >= 0 && steps > 0) r.cpu_ms_per_step = 1000.0 * (cpu_total - sampler.cpu_at_go) / steps;
+  if (sampler.samples > 0) {
+    const auto samples = static_cast<double>(sampler.samples);
+    r.pss_mb = static_cast<double>(sampler.pss_sum) / samples / 1024.0;
+    r.rss_mb = static_cast<double>(sampler.rss_sum) / samples / 1024.0;
+  }
+  r.ok = r.failure.empty();
+  return r;
+}
+
+// The same scenario through the reference simulator: the bits must agree.
+bool Bench::MatchesSim(const Scenario& s, const ProgramSet& programs, const fs::path& run) {
+  const std::string reference = (run / "reference.csv").string();
+  std::vector<std::string> sim{programs.sim, "--csv", reference};
+  sim.insert(sim.end(), s.args.begin(), s.args.end());
+  ProcessGroup group;
+  group.Spawn("dsr-sim", sim, (run / "sim.log").string());
+  group.WaitAll(std::chrono::seconds(120));
+  const std::string csv = ReadFile((run / "run.csv").string());
+  return !csv.empty() && csv == ReadFile(reference);
+}
+
+std::string Bench::Refusal(const Scenario& s, const ProgramSet& programs, int index) {
+  const fs::path dir = dir_ / ("options" + programs.run_suffix);
+  fs::create_directories(dir);
+  std::vector<std::string> common = CommonOptions(s, programs, index);
+  common.push_back("--help");
+  ProcessGroup group;
+  // One agent, the source and the monitor with the very options a run gives them, and the sim.
+  dsr::support::SpawnNetwork(group, {programs.agent, programs.source, programs.monitor}, 1, common, dir.string());
+  std::vector<std::string> sim{programs.sim, "--csv", (dir / "reference.csv").string()};
+  sim.insert(sim.end(), s.args.begin(), s.args.end());
+  sim.push_back("--help");
+  group.Spawn("dsr-sim", sim, (dir / "sim.log").string());
+  const bool in_time = group.WaitAll(std::chrono::seconds(60));
+  std::string refusal;
+  for (const Child& c : group.children()) {
+    if (c.status == 0 || !refusal.empty()) continue;
+    refusal = in_time ? LastLine(c.log) : c.name + " did not answer --help within 60 s";
+  }
+  fs::remove_all(dir);
+  return refusal;
+}
+
+bool Bench::PingPong(const std::vector<std::string>& qos, double& p50, double& p99) {
+  const fs::path run = dir_ / "pingpong";
+  fs::create_directories(run);
+  std::vector<std::string> common{"--domain", std::to_string(first_domain_), "--run-id", "pingpong-" + std::to_string(getpid())};
+  common.insert(common.end(), qos.begin(), qos.end());
+  common.insert(common.end(), {"--discovery", "simple"});  // no source: no discovery server
+  ProcessGroup group;
+  std::vector<std::string> pong{DSR_PINGPONG, "--role", "pong"}, ping{DSR_PINGPONG, "--role", "ping"};
+  pong.insert(pong.end(), common.begin(), common.end());
+  ping.insert(ping.end(), common.begin(), common.end());
+  group.Spawn("pong", pong, (run / "pong.log").string());
+  group.Spawn("ping", ping, (run / "ping.log").string());
+  group.WaitAll(std::chrono::seconds(120));
+  const std::string out = ReadFile((run / "ping.log").string());
+  std::smatch m;
+  if (!std::regex_search(out, m, std::regex("p50 ([0-9.]+) p90 [0-9.]+ p99 ([0-9.]+)"))) return false;
+  p50 = std::stod(m[1]);
+  p99 = std::stod(m[2]);
+  fs::remove_all(run);
+  return true;
+}
+
+ClockFloorResult Bench::ClockFloor(const std::string& dt, const std::string& periods,
+                                   const std::vector<std::string>& extra) {
+  const std::string log = (dir_ / "clock-floor.log").string();
+  std::vector<std::string> argv{DSR_CLOCK_FLOOR, "--dt", dt, "--periods", periods};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  ProcessGroup group;
+  group.Spawn("clock floor", argv, log);
+  group.WaitAll(std::chrono::seconds(120));
+  std::smatch m;
+  const std::string out = ReadFile(log);
+  if (!std::regex_search(out, m, std::regex("late \\(([0-9.e+-]+)%\\), worst ([0-9.e+-]+) us"))) return {};
+  fs::remove(log);
+  return {true, std::stod(m[1]), std::stod(m[2])};
+}
+
+}  // namespace dsr::bench

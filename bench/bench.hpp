@@ -1,0 +1,80 @@
+#pragma once
+// The benchmark's runs: one scenario through one set of programs (this build's, or another
+// commit's), the one-hop DDS floor and the real-time clock floor. dsr-bench (bench_main.cpp)
+// takes turns over them; table.cpp prints what they measured.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace dsr::bench {
+
+struct Scenario {
+  std::string label;
+  int agents;
+  std::vector<std::string> args;  // scenario options
+  std::string dt;                 // real time: the clock period [s]; lockstep: empty
+  bool realtime() const { return !dt.empty(); }
+};
+
+struct ClockFloorResult {
+  bool ok = false;
+  double late_percent = 0, worst_us = 0;
+};
+
+struct Result {
+  bool ok = false;
+  std::string failure;
+  double steps_per_s = 0, ready_s = 0, cpu_ms_per_step = 0;
+  double pss_mb = 0, rss_mb = 0;
+  bool identical = false;
+  std::string json;        // the monitor's metrics
+  ClockFloorResult floor;  // real time: one clock thread alone right after the run
+};
+
+/// The programs one side of a comparison runs, and its name in the table.
+struct ProgramSet {
+  std::string label;
+  std::string agent, source, monitor, sim;
+  std::string run_suffix;  // of its runs' directories and run ids: "" for this build
+};
+
+/// This build's programs.
+ProgramSet ThisBuild(const std::string& label);
+/// dsr-agent, dsr-source, dsr-monitor and dsr-sim in `dir`, built from another commit; without a
+/// dsr-sim there, this build's, and `note` says so. Throws std::invalid_argument naming
+/// --baseline-bin and the program missing.
+ProgramSet FromDirectory(const std::string& dir, const std::string& label, std::string& note);
+
+/// The number after "key": in the monitor's JSON, -1 if absent.
+double JsonNumber(const std::string& json, const std::string& key);
+std::string Fixed(double v, int digits);
+/// A real-time run's late updates, "12.34%", or "failed".
+std::string LatePercent(const Result& r);
+
+class Bench {
+ public:
+  /// The ping-pong runs in DDS domain `first_domain`, scenario i in first_domain + 1 + i; runs
+  /// write their logs under `dir`, removed when they succeed.
+  Bench(std::filesystem::path dir, int first_domain);
+
+  /// Scenario `index` (its DDS domain) with `programs`, repetition `round` (its directory, kept
+  /// if it fails). A lockstep run is checked bit for bit against `programs.sim`.
+  Result RunScenario(const Scenario& s, const ProgramSet& programs, int index, int round);
+  /// "" if every program of `programs` accepts the options scenario `index` gives it (asked with
+  /// --help, which parses them first), else the first refusal as the program printed it.
+  std::string Refusal(const Scenario& s, const ProgramSet& programs, int index);
+  /// One-hop latency floor: p50 and p99 round trip between two processes, in microseconds.
+  bool PingPong(const std::vector<std::string>& qos, double& p50, double& p99);
+  /// The real-time floor: the late wake-ups of one clock thread alone at `dt` over `periods`.
+  ClockFloorResult ClockFloor(const std::string& dt, const std::string& periods,
+                              const std::vector<std::string>& extra);
+
+ private:
+  std::vector<std::string> CommonOptions(const Scenario& s, const ProgramSet& programs, int index) const;
+  Result RunNetwork(const Scenario& s, const ProgramSet& programs, int index, const std::filesystem::path& run);
+  bool MatchesSim(const Scenario& s, const ProgramSet& programs, const std::filesystem::path& run);
+  std::filesystem::path dir_;
+  int first_domain_;
+};
+
+}  // namespace dsr::bench
