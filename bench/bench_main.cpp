@@ -202,7 +202,9 @@ void RunRow(Bench& bench, Row& row, int index, int round, const std::vector<Prog
     if (row.scenario.realtime()) r.floor = bench.ClockFloor(row.scenario.dt, rounds.steps, rounds.rt_priority);
     std::cerr << "dsr-bench: round " << round + 1 << " of " << rounds.repeat << ": " << row.scenario.label
               << (n > 1 ? " (" + sets[k].label + ")" : "") << ": "
-              << (row.scenario.realtime() ? dsr::bench::LatePercent(r) + " late" : Fixed(r.steps_per_s, 0) + " steps/s")
+              << (!r.ok                     ? std::string("failed")
+                  : row.scenario.realtime() ? dsr::bench::LatePercent(r) + " late"
+                                            : Fixed(r.steps_per_s, 0) + " steps/s")
               << std::endl;
     row.runs[k].push_back(std::move(r));
   }

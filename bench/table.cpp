@@ -40,6 +40,9 @@ std::string FloorText(const ClockFloorResult& f, bool with_worst) {
   return Fixed(f.late_percent, 2) + "%" + (with_worst ? " (worst " + Fixed(f.worst_us, 0) + " us)" : "");
 }
 
+// A fraction as "12.3%", "-" where unknown (negative).
+std::string Percent(double fraction) { return fraction < 0 ? "-" : Fixed(100.0 * fraction, 1) + "%"; }
+
 // now / before, "-" where either is unknown (negative) or `before` is 0.
 std::string Ratio(double now, double before) {
   return now >= 0 && before > 0 ? Fixed(now / before, 2) : std::string("-");
@@ -111,7 +114,7 @@ Cells RealtimeCells(const std::vector<Result>& runs) {
              each,
              FloorText(r.floor, true),
              num("staleness_mean_steps", 2) + " / " + num("staleness_max_steps", 0),
-             Fixed(100.0 * JsonNumber(r.json, "fresh_input_fraction"), 1) + "%",
+             Percent(JsonNumber(r.json, "fresh_input_fraction")),
              num("settling_time", 4) + " / " + num("lockstep_settling_time", 4),
              num("delta_star", 3) + " / " + num("lockstep_delta_star", 3)};
   return c;
