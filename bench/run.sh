@@ -44,14 +44,14 @@ if [ -n "$baseline" ]; then
   tree="$build/baseline-$short"
   log="$build/baseline-$short.log"
   remove_tree() {
-    git -C "$root" worktree remove --force "$tree" 2>/dev/null || rm -rf "$tree"
-    git -C "$root" worktree prune
+    git -C "$root" worktree remove --force "$tree" 2>/dev/null || { rm -rf "$tree"; git -C "$root" worktree prune; }
   }
   [ ! -e "$tree" ] || remove_tree  # left by a run that was killed
   trap remove_tree EXIT
   trap 'exit 130' INT
   trap 'exit 143' TERM
-  git -C "$root" worktree add --detach --quiet "$tree" "$baseline_commit"
+  # --force: also where a killed run's worktree is gone but still registered
+  git -C "$root" worktree add --force --detach --quiet "$tree" "$baseline_commit"
   launcher=()
   if command -v ccache >/dev/null; then
     launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
