@@ -45,17 +45,7 @@ void AgentNode::RunClock() {
     const std::int64_t due = start + k * dt_ns;
     node::SleepUntilWallNs(due);
     node::KeepAlive(keep_alive);
-    {
-      std::lock_guard<node::PiMutex> lock(mutex_);
-      if (machine_.Stopping()) return;  // a fault: the next tick leaves the run
-      const auto now = node::Clock::now();
-      machine_.OnClockTick(now, node::WallNs() - due > dt_ns);
-      if (machine_.WatchDue(now)) machine_.OnWatch(now, ReadHealth());
-      protocol::AgentOutbox& out = machine_.outbox();
-      node::ToDds(out.states.back(), sample);
-      out.states.clear();  // written below, outside the lock
-      Apply(out);
-    }
+    if (!ClockStep(due, dt_ns, sample)) return;  // a fault: the next tick leaves the run
     // Outside the node lock: a write wakes every listener, and the receive threads storing
     // neighbour states must not wait for that.
     if (state_out)
@@ -65,6 +55,19 @@ void AgentNode::RunClock() {
   }
   state_out.reset();  // the last state written before the report
   Locked([](protocol::AgentMachine& m) { m.OnClockDone(); });
+}
+
+bool AgentNode::ClockStep(std::int64_t due_ns, std::int64_t dt_ns, dsr_msgs::AgentState& sample) {
+  std::lock_guard<node::PiMutex> lock(mutex_);
+  if (machine_.Stopping()) return false;
+  const auto now = node::Clock::now();
+  machine_.OnClockTick(now, node::WallNs() - due_ns > dt_ns);  // late: more than a period after its time
+  if (machine_.WatchDue(now)) machine_.OnWatch(now, ReadHealth());
+  protocol::AgentOutbox& out = machine_.outbox();
+  node::ToDds(out.states.back(), sample);
+  out.states.clear();  // written by the caller, outside the lock
+  Apply(out);
+  return true;
 }
 
 }  // namespace dsr

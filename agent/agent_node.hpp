@@ -53,6 +53,9 @@ class AgentNode {
   /// `aside` with it (its stop, if any).
   protocol::AgentMachine::Phase Tick(protocol::AgentOutbox& aside);
   void RunClock();  // real-time mode: one update every dt on this agent's clock
+  /// The update due at `due_ns` (wall clock), under the node lock; the new state into `sample`.
+  /// False if the machine is stopping.
+  bool ClockStep(std::int64_t due_ns, std::int64_t dt_ns, dsr_msgs::AgentState& sample);
   // Effects. Apply: under the lock, what must keep its order with the stepping (states, records)
   // and the log; what may wait (control messages, custody, the stop) is set aside for the main
   // thread, which sends it with the lock released (those writes wait for DDS threads).

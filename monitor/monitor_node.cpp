@@ -96,7 +96,7 @@ void MonitorNode::WakeIfAskedLocked() {
 
 protocol::MonitorTick MonitorNode::Look() const {
   protocol::MonitorTick tick;
-  tick.stop_signal = node::StopRequested() ? node::StopSignal() : 0;
+  tick.stop_signal = node::StopSignal();
   tick.dds_failure = participant_.failure();
   tick.control = node::ViewOf(control_, true);
   tick.matches.control = tick.control.matched;

@@ -51,30 +51,6 @@ void StartWatchdog(const std::string& program, std::chrono::milliseconds first_l
   }).detach();
 }
 
-PauseFollower::Changes PauseFollower::Follow(const std::vector<dds::RunControl::Pause>& announced,
-                                             Clock::time_point now) {
-  Changes changes;
-  changes.since = since_;
-  for (auto followed = followed_.begin(); followed != followed_.end();) {
-    const bool still = std::any_of(announced.begin(), announced.end(),
-                                   [&](const dds::RunControl::Pause& p) { return p.agent == followed->first; });
-    if (still) {
-      ++followed;
-      continue;
-    }
-    changes.ended.push_back(followed->second);
-    followed = followed_.erase(followed);
-  }
-  for (const auto& pause : announced) {
-    const auto followed = followed_.find(pause.agent);
-    if (followed != followed_.end() && followed->second.number == pause.number) continue;
-    if (followed_.empty()) since_ = now;
-    followed_[pause.agent] = pause;
-    changes.begun.push_back(pause);
-  }
-  return changes;
-}
-
 void CustodyPublisher::Publish(std::uint32_t pause, std::uint32_t agent, const HeldState& held) {
   dsr_msgs::Custody c;
   c.run_id(participant_.run_hash());

@@ -5,7 +5,6 @@
 
 #include <atomic>
 #include <chrono>
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -21,11 +20,6 @@
 #include "dsr_messagesPubSubTypes.h"
 
 namespace dsr::node {
-
-/// The step of a "leaving" sample: a process stopping after a fault sends one on each of its
-/// streams (state, source value, record) before it goes, because the discovery server that
-/// would announce its deleted writers may be the process that died.
-constexpr std::int64_t kLeavingStep = -1;
 
 using Clock = std::chrono::steady_clock;
 
@@ -82,27 +76,6 @@ void ApplyCpuAffinity(const CpuAffinity& affinity, int auto_cpu);
 /// Applies --scheduling before any thread starts (DDS threads inherit it): SCHED_BATCH when
 /// `batch`, else the process keeps normal scheduling. Throws if the kernel refuses.
 void ApplyScheduling(bool batch);
-
-/// --on-fault wait: the pauses a process follows, from those the source announces
-/// (RunControl::pauses()). A pause that comes again with another number is a new one.
-class PauseFollower {
- public:
-  struct Changes {
-    std::vector<dds::RunControl::Pause> begun, ended;
-    Clock::time_point since;  // when the run paused, for the ended ones
-  };
-  /// Takes `announced` as the pauses now in force; returns what began and ended since last time.
-  Changes Follow(const std::vector<dds::RunControl::Pause>& announced, Clock::time_point now);
-  bool paused() const { return !followed_.empty(); }
-  /// How long the run has been paused (0 if it is not).
-  Clock::duration PausedFor(Clock::time_point now) const {
-    return paused() ? now - since_ : Clock::duration::zero();
-  }
-
- private:
-  std::map<std::uint32_t, dds::RunControl::Pause> followed_;  // by agent
-  Clock::time_point since_;
-};
 
 /// The last guard against a hang: a thread that ends the process (status 5, one line naming
 /// `program`) once the main thread has not called KeepAlive for as long as it last asked. Every
