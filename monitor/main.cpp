@@ -1,4 +1,5 @@
 // dsr-monitor: records a distributed run and shows it live.
+#include "dsr/node/convert.hpp"
 #include "monitor_node.hpp"
 
 int main(int argc, char** argv) {
@@ -31,11 +32,11 @@ int main(int argc, char** argv) {
     const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "monitor");
     dsr::node::ApplyScheduling(options.batch_scheduling);
     dsr::node::ApplyCpuAffinity(options.cpu_affinity, -1);  // "auto": free to run anywhere
-    dsr::node::StartWatchdog("monitor", 2 * options.ready_timeout + 2 * options.timeout);
+    dsr::node::StartWatchdog("monitor", dsr::node::Millis(dsr::node::TimingOf(options).CoordinatorBarrierWatch()));
     dsr::MonitorNode monitor(scenario, options, outputs);
     const int status = monitor.Run();
     // What is left: deleting the DDS entities.
-    dsr::node::KeepAlive(std::chrono::duration_cast<std::chrono::milliseconds>(dsr::protocol::kTeardownLimit));
+    dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit));
     return status;
   });
 }

@@ -10,7 +10,6 @@ namespace dsr {
 
 namespace {
 
-using std::chrono::duration_cast;
 using std::chrono::milliseconds;
 
 /// The main loop looks this often, and at once when woken: also the heartbeat's period.

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include "dsr/core/partition.hpp"
+#include "dsr/node/convert.hpp"
 #include "source_node.hpp"
 
 int main(int argc, char** argv) {
@@ -18,14 +19,12 @@ int main(int argc, char** argv) {
     dsr::node::ApplyScheduling(options.batch_scheduling);
     dsr::node::ApplyCpuAffinity(options.cpu_affinity,
                                 dsr::PartitionAgents(scenario.graph, cpus)[static_cast<size_t>(pinned)]);
-    using std::chrono::duration_cast;
-    using std::chrono::milliseconds;
-    dsr::node::StartWatchdog(
-        "source", duration_cast<milliseconds>(dsr::SourceNode::TimingOf(options).CoordinatorBarrierWatch()));
+    dsr::node::StartWatchdog("source",
+                             dsr::node::Millis(dsr::node::TimingOf(options).CoordinatorBarrierWatch()));
     dsr::SourceNode source(scenario, options);
     const int status = source.Run();
     // What is left: deleting the DDS entities.
-    dsr::node::KeepAlive(duration_cast<milliseconds>(dsr::protocol::kTeardownLimit));
+    dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit));
     return status;
   });
 }

@@ -1,5 +1,7 @@
 #include "source_node.hpp"
 
+#include "dsr/node/convert.hpp"
+
 #include <iostream>
 #include <utility>
 
@@ -19,14 +21,10 @@ constexpr auto kTickEvery = std::chrono::milliseconds(10);
 // The watchdog's margin over a final flush of the control topic.
 constexpr auto kFlushWatchMargin = std::chrono::seconds(5);
 
-std::chrono::milliseconds Ms(protocol::Duration d) {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(d);
-}
-
 protocol::SourceConfig ConfigFor(const Scenario& scenario, const node::NodeOptions& options, std::uint64_t run) {
   auto config = protocol::SourceConfig::For(scenario);
   config.run = run;
-  config.timing = SourceNode::TimingOf(options);
+  config.timing = node::TimingOf(options);
   config.realtime = options.realtime;
   config.wait_on_fault = options.wait_on_fault;
   config.expect_monitor = options.expect_monitor;
@@ -35,32 +33,7 @@ protocol::SourceConfig ConfigFor(const Scenario& scenario, const node::NodeOptio
   return config;
 }
 
-protocol::StateMsg ToMsg(const dsr_msgs::AgentState& s) {
-  protocol::StateMsg m;
-  m.run = s.run_id();
-  m.agent = s.agent();
-  m.step = s.step();
-  m.z = s.z();
-  m.z_prev = s.z_prev();
-  m.v_prev = s.v_prev();
-  return m;
-}
-
-void Print(const std::vector<protocol::LogLine>& log) {
-  for (const auto& line : log)
-    (line.stream == protocol::LogLine::Stream::kErr ? std::cerr : std::cout) << line.text << std::endl;
-}
-
 }  // namespace
-
-protocol::Timing SourceNode::TimingOf(const node::NodeOptions& options) {
-  protocol::Timing timing;
-  timing.timeout = options.timeout;
-  timing.ready_timeout = options.ready_timeout;
-  timing.liveliness = std::chrono::round<protocol::Duration>(std::chrono::duration<double>(options.stream.liveliness_s));
-  timing.wait_timeout = options.wait_timeout;
-  return timing;
-}
 
 SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& options)
     : options_(options),
@@ -106,7 +79,7 @@ void SourceNode::CreateReaders() {
 }
 
 void SourceNode::OnPinnedState(int topic_agent, const dsr_msgs::AgentState& s) {
-  const protocol::StateMsg msg = ToMsg(s);
+  const protocol::StateMsg msg = node::FromDds(s);
   std::lock_guard<node::PiMutex> lock(mutex_);
   machine_.OnPinnedState(node::Clock::now(), topic_agent, msg);
   WriteSamplesLocked();  // the hot path: Zs out at once, from this thread
@@ -185,7 +158,7 @@ std::optional<Stop> SourceNode::Tick() {
     custody.swap(out.custody);
     stop = std::exchange(out.stop, std::nullopt);
   }
-  Print(log);
+  for (const auto& line : log) node::Print(line);
   // Outside the lock: creating the custody writer waits for DDS threads (CustodyPublisher).
   for (const auto& c : custody) custody_out_.Publish(c.pause, c.agent, c.held);
   return stop;
@@ -211,7 +184,7 @@ void SourceNode::WaitForNews() {
 void SourceNode::RunClock() {
   const std::string warning = node::RaiseClockThreadPriority(options_.rt_priority);
   if (!warning.empty()) std::cerr << "source: " << warning << std::endl;
-  const auto watch = Ms(machine_.config().timing.ClockWatch());
+  const auto watch = node::Millis(machine_.config().timing.ClockWatch());
   // A stop or an ABORT ends the clock; the next tick reports it.
   while (!node::StopRequested() && !control_.abort_reason()) {
     std::optional<std::int64_t> due;
@@ -237,7 +210,7 @@ int SourceNode::Run() {
       std::lock_guard<node::PiMutex> lock(mutex_);
       started = machine_.phase() >= Machine::Phase::kStepping;
     }
-    node::KeepAlive(Ms(started ? timing.LoopWatch() : timing.CoordinatorBarrierWatch()));
+    node::KeepAlive(node::Millis(started ? timing.LoopWatch() : timing.CoordinatorBarrierWatch()));
     if (const auto stop = Tick()) return Finish(*stop);
     {
       std::lock_guard<node::PiMutex> lock(mutex_);

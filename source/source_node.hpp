@@ -20,8 +20,6 @@ class SourceNode {
   ~SourceNode();
   /// The whole run; returns the exit code.
   int Run();
-  /// The run's waits, from the command line.
-  static protocol::Timing TimingOf(const node::NodeOptions& options);
 
  private:
   using Machine = protocol::SourceMachine;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dsr/cli/run_options.hpp"
+#include "dsr/core/exit_status.hpp"
 #include "dsr/core/number_format.hpp"
 
 namespace dsr::cli {
@@ -215,7 +216,7 @@ const char* terminating_program = "dsr";
     }
   }
   std::fprintf(stderr, "%s: fatal: an exception escaped one of its threads: %s\n", terminating_program, what.c_str());
-  std::_Exit(6);
+  std::_Exit(ExitCode(ExitStatus::kFatal));
 }
 }  // namespace
 
@@ -227,7 +228,7 @@ int RunMain(const std::string& program, const std::function<int()>& body) {
     return body();
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << std::endl;
-    return 2;
+    return ExitCode(ExitStatus::kBadInput);
   }
 }
 

@@ -1,5 +1,7 @@
 #include "dsr/node/common.hpp"
 
+#include "dsr/core/exit_status.hpp"
+
 #include <sched.h>
 #include <time.h>
 
@@ -46,7 +48,7 @@ void StartWatchdog(const std::string& program, std::chrono::milliseconds first_l
                                "peer killed while holding a shared-memory lock?); ending the process\n";
       const ssize_t written = write(2, line.data(), line.size());
       (void)written;
-      std::_Exit(5);
+      std::_Exit(ExitCode(ExitStatus::kStuck));
     }
   }).detach();
 }
