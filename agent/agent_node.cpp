@@ -18,14 +18,8 @@ std::vector<int> NeighbourIds(const AgentRow& row) {
 protocol::AgentConfig ConfigOf(const Scenario& scenario, int id, const node::NodeOptions& options,
                                const dds::Participant& participant, bool resume) {
   protocol::AgentConfig c = protocol::AgentConfig::For(scenario, id);
-  c.run = participant.run_hash();
+  static_cast<protocol::RunMode&>(c) = node::RunModeOf(options, participant.run_hash());
   c.run_id = participant.run_id();
-  c.timing = node::TimingOf(options);
-  c.realtime = options.realtime;
-  c.wait_on_fault = options.wait_on_fault;
-  c.expect_monitor = options.expect_monitor;
-  c.require_monitor = options.require_monitor;
-  c.per_receiver = options.per_receiver;
   c.resume = resume;
   return c;
 }

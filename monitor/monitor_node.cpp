@@ -18,12 +18,8 @@ constexpr milliseconds kTick{20};
 protocol::MonitorConfig ConfigFor(const Scenario& scenario, const node::NodeOptions& options,
                                   const MonitorOutputs& outputs, std::uint64_t run, double start_wall) {
   protocol::MonitorConfig c;
+  static_cast<protocol::RunMode&>(c) = node::RunModeOf(options, run);
   c.scenario = scenario;
-  c.run = run;
-  c.timing = node::TimingOf(options);
-  c.realtime = options.realtime;
-  c.wait_on_fault = options.wait_on_fault;
-  c.require_monitor = options.require_monitor;
   c.join = outputs.join;
   c.quiet = outputs.quiet;
   c.json = outputs.json;

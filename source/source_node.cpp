@@ -23,13 +23,7 @@ constexpr auto kFlushWatchMargin = std::chrono::seconds(5);
 
 protocol::SourceConfig ConfigFor(const Scenario& scenario, const node::NodeOptions& options, std::uint64_t run) {
   auto config = protocol::SourceConfig::For(scenario);
-  config.run = run;
-  config.timing = node::TimingOf(options);
-  config.realtime = options.realtime;
-  config.wait_on_fault = options.wait_on_fault;
-  config.expect_monitor = options.expect_monitor;
-  config.require_monitor = options.require_monitor;
-  config.per_receiver = options.per_receiver;
+  static_cast<protocol::RunMode&>(config) = node::RunModeOf(options, run);
   return config;
 }
 

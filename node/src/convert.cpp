@@ -88,6 +88,18 @@ protocol::Timing TimingOf(const NodeOptions& options) {
   return t;
 }
 
+protocol::RunMode RunModeOf(const NodeOptions& options, std::uint64_t run) {
+  protocol::RunMode m;
+  m.run = run;
+  m.timing = TimingOf(options);
+  m.realtime = options.realtime;
+  m.wait_on_fault = options.wait_on_fault;
+  m.expect_monitor = options.expect_monitor;
+  m.require_monitor = options.require_monitor;
+  m.per_receiver = options.per_receiver;
+  return m;
+}
+
 protocol::ControlView ViewOf(const dds::RunControl& control, bool with_pauses) {
   protocol::ControlView v;
   v.matched = control.Matched();

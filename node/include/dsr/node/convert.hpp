@@ -29,6 +29,8 @@ void ToDds(const protocol::ReportMsg& r, dsr_msgs::AgentReport& out);
 
 /// --timeout, --ready-timeout, --liveliness and --wait-timeout as the machines take them.
 protocol::Timing TimingOf(const NodeOptions& options);
+/// What every role's machine takes from the options, for the run of hash `run`.
+protocol::RunMode RunModeOf(const NodeOptions& options, std::uint64_t run);
 /// For node::KeepAlive and the DDS waits, which take milliseconds.
 inline std::chrono::milliseconds Millis(protocol::Duration d) {
   return std::chrono::duration_cast<std::chrono::milliseconds>(d);

@@ -26,7 +26,7 @@
 namespace dsr::protocol {
 
 /// What an agent knows of its run before it starts.
-struct AgentConfig {
+struct AgentConfig : RunMode {
   int id = 0;
   int agents = 0;  ///< n
   std::int64_t steps = 0;
@@ -36,14 +36,7 @@ struct AgentConfig {
   double z0 = 0.0;
   std::vector<int> listeners;  ///< the agents that listen to this one
   std::int64_t window = 0;     ///< of the neighbour inbox (LockstepWindow)
-  std::uint64_t run = 0;       ///< the run's hash, carried by every sample
   std::string run_id;          ///< the run's name, for messages
-  Timing timing;
-  bool realtime = false;
-  bool wait_on_fault = false;
-  bool expect_monitor = true;
-  bool require_monitor = false;
-  bool per_receiver = false;
   bool resume = false;  ///< take the place of this agent, lost in a paused run
 
   /// The graph's part: id, row, listeners, window, steps, gains and Z[0]; the rest as default.

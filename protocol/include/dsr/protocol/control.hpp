@@ -10,6 +10,18 @@
 
 namespace dsr::protocol {
 
+/// What every process of a run must agree on besides the scenario: the run, its waits and its
+/// modes (the fingerprint covers the modes). Each role's config starts from it.
+struct RunMode {
+  std::uint64_t run = 0;  ///< the run's hash, carried by every sample
+  Timing timing;
+  bool realtime = false;         ///< --mode realtime
+  bool wait_on_fault = false;    ///< --on-fault wait
+  bool expect_monitor = true;    ///< not --no-monitor
+  bool require_monitor = false;  ///< --require-monitor
+  bool per_receiver = false;     ///< --topics: one inbox per reader
+};
+
 /// A paused run (--on-fault wait): pause number `number` waits for agent `agent`; `text` says
 /// how it was lost (up: a request, without a number; down: the source's announcement).
 struct Pause {

@@ -27,13 +27,8 @@ constexpr Duration kReadoutEvery = milliseconds(250);
 constexpr Duration kReadoutRateWindow = milliseconds(100);
 
 /// What the monitor knows of its run before it starts.
-struct MonitorConfig {
+struct MonitorConfig : RunMode {
   Scenario scenario;
-  std::uint64_t run = 0;  ///< the run's hash: samples of other runs are ignored
-  Timing timing;
-  bool realtime = false;         ///< --mode realtime: every agent's report completes the record
-  bool wait_on_fault = false;    ///< --on-fault wait: follow the source's pauses
-  bool require_monitor = false;  ///< a joined monitor's failure stops the run too
   bool join = false;             ///< --join: a run under way, no READY
   bool quiet = false;            ///< no live readout
   bool json = false;             ///< --json: stdout is the JSON's, the human lines go to stderr

@@ -27,19 +27,12 @@ namespace dsr::protocol {
 constexpr std::int64_t kLookahead = 8;
 
 /// What the source knows of its run before it starts.
-struct SourceConfig {
+struct SourceConfig : RunMode {
   std::vector<int> agents;  ///< every agent's id, ascending: the peers of the start barrier
   std::vector<int> pinned;  ///< the agents with B_i != 0, ascending
   std::int64_t steps = 0;
   double dt = 0.0;
   SourceProfile profile;
-  std::uint64_t run = 0;  ///< the run's hash, carried by every sample
-  Timing timing;
-  bool realtime = false;
-  bool wait_on_fault = false;
-  bool expect_monitor = true;
-  bool require_monitor = false;
-  bool per_receiver = false;  ///< one reader (inbox/source) for every pinned agent
 
   /// The graph's part: agents, pinned agents, steps, dt and the profile; the rest as default.
   static SourceConfig For(const Scenario& scenario);
