@@ -1,5 +1,6 @@
-# Child processes and /proc inspection, shared by the integration tests and the benchmark.
-add_library(dsr_support STATIC src/processes.cpp)
+# Child processes, /proc inspection and DDS domain leases, shared by the multi-process tests and the
+# benchmark. No DDS: the unit tests of the domain lease link it too.
+add_library(dsr_support STATIC src/domain_lease.cpp src/processes.cpp)
 add_library(dsr::support ALIAS dsr_support)
 target_include_directories(dsr_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dsr_support PRIVATE dsr_warnings)

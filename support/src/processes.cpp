@@ -9,7 +9,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -18,6 +23,18 @@
 extern char** environ;
 
 namespace dsr::support {
+
+namespace {
+
+std::mutex spawned_mutex;
+std::vector<pid_t> spawned;  // guarded by spawned_mutex
+
+}  // namespace
+
+std::vector<pid_t> ProcessGroup::SpawnedPids() {
+  std::lock_guard<std::mutex> lock(spawned_mutex);
+  return spawned;
+}
 
 ProcessGroup::~ProcessGroup() {
   for (Child& c : children_)
@@ -39,6 +56,10 @@ Child& ProcessGroup::Spawn(const std::string& name, const std::vector<std::strin
   const int error = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (error != 0) throw std::runtime_error("cannot spawn " + argv[0]);
+  {
+    std::lock_guard<std::mutex> lock(spawned_mutex);
+    spawned.push_back(pid);
+  }
   Child child;
   child.name = name;
   child.pid = pid;
@@ -184,20 +205,97 @@ std::vector<std::string> SharedMemoryHeldBy(pid_t pid) {
   return {used.begin(), used.end()};
 }
 
+bool SharedMemoryHeld(const std::string& entry, const std::vector<std::string>& held) {
+  auto in = [&](const std::string& e) { return std::binary_search(held.begin(), held.end(), e); };
+  const std::string sem = "sem.", mutex = "_mutex";
+  if (entry.rfind(sem, 0) == 0 && entry.size() > sem.size() + mutex.size() &&
+      entry.compare(entry.size() - mutex.size(), mutex.size(), mutex) == 0)
+    return in(entry) || in(entry.substr(sem.size(), entry.size() - sem.size() - mutex.size()));
+  return in(entry);
+}
+
+namespace {
+
+// glibc's sem_open makes a "sem.XXXXXX" (6 random letters and digits), links it to its real name
+// and removes it at once: seen in passing beside a run, never left.
+bool SemaphoreInTheMaking(const std::string& entry) {
+  return entry.size() == 10 && entry.rfind("sem.", 0) == 0 &&
+         std::all_of(entry.begin() + 4, entry.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)); });
+}
+
+}  // namespace
+
 std::vector<std::string> SharedMemoryLeftBehind(const std::vector<std::string>& before) {
-  const std::set<std::string> in_use = SharedMemoryInUse();
-  // Fast DDS opens a port's named semaphore "sem.<port>_mutex" only while it uses it: it is in
-  // use as long as its port segment is.
-  auto used = [&](const std::string& entry) {
-    const std::string sem = "sem.", mutex = "_mutex";
-    if (entry.rfind(sem, 0) == 0 && entry.size() > sem.size() + mutex.size() &&
-        entry.compare(entry.size() - mutex.size(), mutex.size(), mutex) == 0)
-      return in_use.count(entry.substr(sem.size(), entry.size() - sem.size() - mutex.size())) > 0;
-    return in_use.count(entry) > 0;
-  };
+  const std::set<std::string> in_use_set = SharedMemoryInUse();
+  const std::vector<std::string> in_use(in_use_set.begin(), in_use_set.end());
   std::vector<std::string> left;
   for (const std::string& entry : SharedMemoryEntries())
-    if (!std::binary_search(before.begin(), before.end(), entry) && !used(entry)) left.push_back(entry);
+    if (!std::binary_search(before.begin(), before.end(), entry) && !SharedMemoryHeld(entry, in_use) &&
+        !SemaphoreInTheMaking(entry))
+      left.push_back(entry);
+  return left;
+}
+
+namespace {
+
+// The number after `prefix` at the start of `text` (digits only), or -1.
+long NumberAfter(const std::string& text, const std::string& prefix) {
+  if (text.rfind(prefix, 0) != 0) return -1;
+  const size_t end = text.find_first_not_of("0123456789", prefix.size());
+  const std::string digits = text.substr(prefix.size(), end == std::string::npos ? std::string::npos : end - prefix.size());
+  return digits.empty() || digits.size() > 6 ? -1 : std::stol(digits);
+}
+
+// The low 16 bits of the creator's pid in a data-sharing pool's name: Fast DDS 2.9's GUID prefix
+// is vendor 01.0f, host id (2 bytes), pid (2 bytes, little endian), then random and participant.
+long PoolPid(const std::string& entry) {
+  const std::string prefix = "fast_datasharing_01.0f.";
+  if (entry.rfind(prefix, 0) != 0 || entry.size() < prefix.size() + 12) return -1;
+  const std::string bytes = entry.substr(prefix.size() + 6, 5);  // after "hh.hh.": "lo.hi"
+  if (bytes[2] != '.') return -1;
+  char* end = nullptr;
+  const std::string hex = bytes.substr(3, 2) + bytes.substr(0, 2);
+  const long pid = std::strtol(hex.c_str(), &end, 16);
+  return end == hex.c_str() + 4 ? pid : -1;
+}
+
+// The data-sharing pools of a run's source, its discovery server, are named by its fixed GUID
+// prefix: "DSRs" then the FNV-1a hash of "<run id>/discovery", little endian (ServerPrefix in
+// dds/src/participant.cpp).
+std::string ServerPoolPrefix(const std::string& run_id) {
+  std::uint64_t hash = 14695981039346656037ull;
+  for (unsigned char c : run_id + "/discovery") hash = (hash ^ c) * 1099511628211ull;
+  std::string prefix = "fast_datasharing_44.53.52.73";
+  char byte[4];
+  for (int i = 0; i < 8; ++i) {
+    std::snprintf(byte, sizeof byte, ".%02x", static_cast<unsigned>((hash >> (8 * i)) & 0xff));
+    prefix += byte;
+  }
+  return prefix + "_";
+}
+
+}  // namespace
+
+bool ForeignSharedMemory(const std::string& entry, const SharedMemoryOwners& owners) {
+  const std::string name = entry.rfind("sem.", 0) == 0 ? entry.substr(4) : entry;
+  // RTPS ports are 7400 + 250 * domain + an offset below 250 (participant ids up to 119).
+  if (const long port = NumberAfter(name, "fastrtps_port"); port >= 7400) {
+    const int domain = static_cast<int>((port - 7400) / 250);
+    return std::find(owners.domains.begin(), owners.domains.end(), domain) == owners.domains.end();
+  }
+  if (const long pid = PoolPid(entry); pid >= 0)
+    return std::none_of(owners.pids.begin(), owners.pids.end(), [&](pid_t p) { return (p & 0xffff) == pid; });
+  if (entry.rfind("fast_datasharing_44.53.52.73.", 0) == 0)
+    return std::none_of(owners.run_ids.begin(), owners.run_ids.end(),
+                        [&](const std::string& id) { return entry.rfind(ServerPoolPrefix(id), 0) == 0; });
+  return false;
+}
+
+std::vector<std::string> SharedMemoryLeftBy(const SharedMemoryOwners& owners, const std::vector<std::string>& before) {
+  std::vector<std::string> left = SharedMemoryLeftBehind(before);
+  left.erase(std::remove_if(left.begin(), left.end(),
+                            [&](const std::string& entry) { return ForeignSharedMemory(entry, owners); }),
+             left.end());
   return left;
 }
 

@@ -29,7 +29,11 @@ class ProcessGroup {
   /// Returns true if every child ended by itself in time.
   bool WaitAll(std::chrono::milliseconds timeout, const std::function<void()>& while_running = {});
   std::vector<Child>& children() { return children_; }
+  const std::vector<Child>& children() const { return children_; }
   const Child& at(const std::string& name) const;
+  /// Every child any ProcessGroup of this process has spawned, oldest first: the processes of a
+  /// test are those spawned since it began.
+  static std::vector<pid_t> SpawnedPids();
 
  private:
   bool Reap(bool block);
@@ -53,10 +57,31 @@ bool WaitForText(const std::string& path, const std::string& text, std::chrono::
 /// Entries of /dev/shm.
 std::vector<std::string> SharedMemoryEntries();
 /// Entries of /dev/shm that are not in `before` (sorted) and that no process maps or holds open:
-/// what dead processes left. Segments of runs going on beside a test are not counted.
+/// what dead processes left. Segments of runs going on beside a test are not counted, nor the
+/// temporary sem.XXXXXX that glibc's sem_open makes and removes in passing.
 std::vector<std::string> SharedMemoryLeftBehind(const std::vector<std::string>& before);
 /// The /dev/shm entries a live process maps or holds open (sorted): what it leaves if SIGKILLed.
 std::vector<std::string> SharedMemoryHeldBy(pid_t pid);
+/// Whether `entry` is in `held` (sorted), a port's semaphore "sem.<port>_mutex" counting as held
+/// with its port (Fast DDS opens it only while it uses the port).
+bool SharedMemoryHeld(const std::string& entry, const std::vector<std::string>& held);
+
+/// The runs a test owns: its DDS domains, its run ids and the processes it started.
+struct SharedMemoryOwners {
+  std::vector<int> domains;
+  std::vector<std::string> run_ids;
+  std::vector<pid_t> pids;
+};
+/// Whether the name of a Fast DDS /dev/shm entry proves it is none of `owners`': a port's files
+/// (fastrtps_port<P>..., sem.fastrtps_port<P>_mutex) of another domain than theirs; a data-sharing
+/// pool (fast_datasharing_<writer's GUID prefix>_...) of another process (prefix 01.0f.<host>.<pid,
+/// low 16 bits>...) or of another run's source (prefix "DSRs" and the run id's hash, as
+/// dds/src/participant.cpp makes the discovery server's). A participant's segment
+/// (fastrtps_<random>) tells nobody: it is never foreign.
+bool ForeignSharedMemory(const std::string& entry, const SharedMemoryOwners& owners);
+/// SharedMemoryLeftBehind(before) without what is foreign to `owners`: what the test's own
+/// processes left, not what a run beside it (in another domain) left meanwhile.
+std::vector<std::string> SharedMemoryLeftBy(const SharedMemoryOwners& owners, const std::vector<std::string>& before);
 
 /// Local and remote IPv4 addresses ("a.b.c.d") of every inet socket the process holds,
 /// and the multicast groups joined in its network namespace.
