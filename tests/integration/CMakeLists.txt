@@ -1,14 +1,9 @@
 # Multi-process tests over loopback: the real programs, compared with dsr-sim.
 add_executable(dsr_integration_tests distributed_test.cpp)
-target_link_libraries(dsr_integration_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
+target_link_libraries(dsr_integration_tests PRIVATE dsr_process_test GTest::gtest_main dsr_warnings)
 target_compile_definitions(dsr_integration_tests PRIVATE
-  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
-  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
-  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
-  DSR_SIM="$<TARGET_FILE:dsr-sim>"
   DSR_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
   DSR_PROFILES="${PROJECT_SOURCE_DIR}/launch/profiles")
-add_dependencies(dsr_integration_tests dsr-agent dsr-source dsr-monitor dsr-sim)
 # Serial: each test runs up to 27 processes on this 2-core machine, and checks /dev/shm.
 gtest_discover_tests(dsr_integration_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes)

@@ -1,23 +1,19 @@
 // The distributed run against the reference: real processes over loopback, each test with its
 // own DDS domain and run id. The monitor's CSV must equal dsr-sim's byte for byte.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <algorithm>
+#include <cstdlib>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "dsr/support/processes.hpp"
+#include "process_test.hpp"
 
 namespace dsr::test {
 using namespace dsr::support;
 namespace {
-
-namespace fs = std::filesystem;
 
 struct RunResult {
   std::string csv, reference_csv, metrics_json;
@@ -27,59 +23,39 @@ struct RunResult {
   int scans = 0;
 };
 
-class DistributedRun : public ::testing::Test {
- protected:
-  void SetUp() override {
-    static int counter = 0;
-    ++counter;
-    dir_ = fs::temp_directory_path() / ("dsr-it-" + std::to_string(getpid()) + "-" + std::to_string(counter));
-    fs::create_directories(dir_);
-    // A domain and run id of this test alone: concurrent runs never see each other.
-    domain_ = 1 + static_cast<int>((static_cast<unsigned>(getpid()) * 7u + static_cast<unsigned>(counter)) % 200u);
-    run_id_ = "it-" + std::to_string(getpid()) + "-" + std::to_string(counter);
-    shm_before_ = SharedMemoryEntries();
+// Every address seen over the run, accumulated: processes open sockets at different times.
+void ScanSockets(const ProcessGroup& group, RunResult& result) {
+  result.sockets.resize(group.children().size());
+  for (size_t i = 0; i < group.children().size(); ++i) {
+    const SocketReport now = InspectSockets(group.children()[i].pid);
+    SocketReport& all = result.sockets[i];
+    all.sockets = std::max(all.sockets, now.sockets);
+    using List = std::vector<std::string> SocketReport::*;
+    for (List list : {&SocketReport::local_addresses, &SocketReport::remote_addresses,
+                      &SocketReport::multicast_groups})
+      (all.*list).insert((all.*list).end(), (now.*list).begin(), (now.*list).end());
   }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-    else std::cerr << "logs kept in " << dir_ << "\n";
-  }
+  ++result.scans;
+}
 
-  std::string Path(const std::string& file) const { return (dir_ / file).string(); }
+class DistributedRun : public ProcessTest {
+ protected:
+  DistributedRun() : ProcessTest("it") {}
 
   // Runs n agents, the source and the monitor with `scenario` options, and dsr-sim alongside.
   RunResult Run(int agents, const std::vector<std::string>& scenario, bool inspect_sockets = false,
                 const std::vector<std::string>& monitor_options = {}) {
-    std::vector<std::string> common = scenario;
-    common.insert(common.end(), {"--domain", std::to_string(domain_), "--run-id", run_id_});
     ProcessGroup group;
-    SpawnNetwork(group, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, agents, common, dir_.string(), false,
-                 monitor_options);
-    std::vector<std::string> sim{DSR_SIM, "--csv", Path("reference.csv")};
-    sim.insert(sim.end(), scenario.begin(), scenario.end());
-
+    NetworkStart start;
+    start.monitor_options = monitor_options;
+    StartNetwork(group, agents, scenario, start);
     RunResult result;
     result.ended_in_time = group.WaitAll(std::chrono::seconds(120), [&] {
-      if (!inspect_sockets) return;
-      // Accumulate every address seen over the run: processes open sockets at different times.
-      result.sockets.resize(group.children().size());
-      for (size_t i = 0; i < group.children().size(); ++i) {
-        const SocketReport now = InspectSockets(group.children()[i].pid);
-        SocketReport& all = result.sockets[i];
-        all.sockets = std::max(all.sockets, now.sockets);
-        using List = std::vector<std::string> SocketReport::*;
-        for (List list : {&SocketReport::local_addresses, &SocketReport::remote_addresses,
-                          &SocketReport::multicast_groups})
-          (all.*list).insert((all.*list).end(), (now.*list).begin(), (now.*list).end());
-      }
-      ++result.scans;
+      if (inspect_sockets) ScanSockets(group, result);
     });
     result.children = group.children();
-    ProcessGroup reference;
-    reference.Spawn("dsr-sim", sim, Path("sim.log"));
-    EXPECT_TRUE(reference.WaitAll(std::chrono::seconds(60)));
-    EXPECT_EQ(reference.at("dsr-sim").status, 0) << ReadFile(Path("sim.log"));
+    result.reference_csv = ReferenceCsv(scenario);
     result.csv = ReadFile(Path("run.csv"));
-    result.reference_csv = ReadFile(Path("reference.csv"));
     result.metrics_json = ReadFile(Path("run.json"));
     return result;
   }
@@ -90,15 +66,10 @@ class DistributedRun : public ::testing::Test {
       EXPECT_EQ(c.status, 0) << c.name << " exited with " << c.status << ":\n" << ReadFile(c.log);
     ASSERT_FALSE(r.csv.empty()) << "the monitor wrote no CSV";
     if (bit_identical) {
-      EXPECT_TRUE(r.csv == r.reference_csv) << "the distributed CSV differs from dsr-sim's";
+      EXPECT_TRUE(SameBytes(r.csv, r.reference_csv)) << "the distributed CSV differs from dsr-sim's";
     }
-    EXPECT_EQ(SharedMemoryLeftBehind(shm_before_), std::vector<std::string>{}) << "/dev/shm entries left behind";
+    EXPECT_EQ(SharedMemoryLeft(), std::vector<std::string>{}) << "/dev/shm entries left behind";
   }
-
-  fs::path dir_;
-  int domain_ = 0;
-  std::string run_id_;
-  std::vector<std::string> shm_before_;
 };
 
 size_t DataRows(const std::string& csv) {
@@ -155,32 +126,27 @@ TEST_F(DistributedRun, SimpleDiscoveryGivesTheSameBits) {
 TEST_F(DistributedRun, TwoRunsSideBySideAreBothBitIdentical) {
   const std::vector<std::string> scenario{"--graph", "grid:3x3", "--steps", "2000"};
   struct Side {
-    std::string name, domain;
+    std::string name;
+    int domain;
     ProcessGroup group;
   };
-  Side sides[3] = {{"a", std::to_string(domain_), {}},
-                   {"b", std::to_string(domain_), {}},
-                   {"c", std::to_string(domain_ % 200 + 1), {}}};
+  Side sides[3] = {{"a", domain(), {}}, {"b", domain(), {}}, {"c", LeaseAnotherDomain().domain(), {}}};
   for (Side& side : sides) {
-    std::vector<std::string> common = scenario;
-    common.insert(common.end(), {"--domain", side.domain, "--run-id", run_id_ + "-" + side.name});
-    fs::create_directories(dir_ / side.name);
-    SpawnNetwork(side.group, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, 9, common, (dir_ / side.name).string());
+    NetworkStart start;
+    start.dir = Path(side.name);
+    start.run_options = {"--domain", std::to_string(side.domain), "--run-id", run_id() + "-" + side.name};
+    std::filesystem::create_directories(start.dir);
+    StartNetwork(side.group, 9, scenario, start);
   }
-  ProcessGroup reference;
-  std::vector<std::string> sim{DSR_SIM, "--csv", Path("reference.csv")};
-  sim.insert(sim.end(), scenario.begin(), scenario.end());
-  reference.Spawn("dsr-sim", sim, Path("sim.log"));
-  ASSERT_TRUE(reference.WaitAll(std::chrono::seconds(60)));
-  const std::string expected = ReadFile(Path("reference.csv"));
+  const std::string expected = ReferenceCsv(scenario);
   ASSERT_FALSE(expected.empty());
   for (Side& side : sides) {
     EXPECT_TRUE(side.group.WaitAll(std::chrono::seconds(120))) << "run " << side.name;
     for (const Child& c : side.group.children())
       EXPECT_EQ(c.status, 0) << "run " << side.name << ": " << c.name << ":\n" << ReadFile(c.log);
-    EXPECT_TRUE(ReadFile((dir_ / side.name / "run.csv").string()) == expected) << "run " << side.name << " differs";
+    EXPECT_TRUE(SameBytes(ReadFile(Path(side.name + "/run.csv")), expected)) << "run " << side.name << " differs";
   }
-  EXPECT_EQ(SharedMemoryLeftBehind(shm_before_), std::vector<std::string>{});
+  EXPECT_EQ(SharedMemoryLeft(), std::vector<std::string>{});
 }
 
 // For scripts: the monitor prints the metrics JSON on stdout (the same as its file) and no readout.

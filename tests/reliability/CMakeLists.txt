@@ -1,23 +1,14 @@
-# Faults over loopback (processes killed mid-run) and DDS Security. Label `reliability`.
+# Faults over loopback (processes killed mid-run) and DDS Security. Label `reliability`. The
+# multi-process tests derive from tests/support/process_test.hpp (dsr_process_test): every test a
+# DDS domain of its own, leased (support/domain_lease.hpp), whatever else runs on the machine.
 add_executable(dsr_reliability_tests fault_test.cpp)
-target_link_libraries(dsr_reliability_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
-target_compile_definitions(dsr_reliability_tests PRIVATE
-  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
-  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
-  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>")
-add_dependencies(dsr_reliability_tests dsr-agent dsr-source dsr-monitor)
+target_link_libraries(dsr_reliability_tests PRIVATE dsr_process_test GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_reliability_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS reliability TIMEOUT 300 RESOURCE_LOCK dsr_processes)
 
 # The monitor killed, required, restarted and doubled: monitor_fault_test.cpp.
 add_executable(dsr_monitor_fault_tests monitor_fault_test.cpp)
-target_link_libraries(dsr_monitor_fault_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
-target_compile_definitions(dsr_monitor_fault_tests PRIVATE
-  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
-  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
-  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
-  DSR_SIM="$<TARGET_FILE:dsr-sim>")
-add_dependencies(dsr_monitor_fault_tests dsr-agent dsr-source dsr-monitor dsr-sim)
+target_link_libraries(dsr_monitor_fault_tests PRIVATE dsr_process_test GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_monitor_fault_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS reliability TIMEOUT 300 RESOURCE_LOCK dsr_processes)
 
@@ -26,41 +17,26 @@ gtest_discover_tests(dsr_monitor_fault_tests DISCOVERY_MODE PRE_TEST
 add_executable(dsr-security-probe security_probe.cpp)
 target_link_libraries(dsr-security-probe PRIVATE dsr::node dsr_warnings)
 add_executable(dsr_security_tests security_test.cpp)
-target_link_libraries(dsr_security_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
+target_link_libraries(dsr_security_tests PRIVATE dsr_process_test GTest::gtest_main dsr_warnings)
 target_compile_definitions(dsr_security_tests PRIVATE
-  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
-  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
-  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
-  DSR_SIM="$<TARGET_FILE:dsr-sim>"
   DSR_PROBE="$<TARGET_FILE:dsr-security-probe>"
   DSR_MAKE_SECURITY="${PROJECT_SOURCE_DIR}/security/make-security.sh")
-add_dependencies(dsr_security_tests dsr-agent dsr-source dsr-monitor dsr-sim dsr-security-probe)
+add_dependencies(dsr_security_tests dsr-security-probe)
 gtest_discover_tests(dsr_security_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS reliability TIMEOUT 300 RESOURCE_LOCK dsr_processes)
 
 # Bad input at start and on the wire: a duplicate agent id, a different scenario, forged samples
 # (written by dsr-security-probe --inject).
 add_executable(dsr_wire_tests wire_test.cpp)
-target_link_libraries(dsr_wire_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
-target_compile_definitions(dsr_wire_tests PRIVATE
-  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
-  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
-  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
-  DSR_SIM="$<TARGET_FILE:dsr-sim>"
-  DSR_PROBE="$<TARGET_FILE:dsr-security-probe>")
-add_dependencies(dsr_wire_tests dsr-agent dsr-source dsr-monitor dsr-sim dsr-security-probe)
+target_link_libraries(dsr_wire_tests PRIVATE dsr_process_test GTest::gtest_main dsr_warnings)
+target_compile_definitions(dsr_wire_tests PRIVATE DSR_PROBE="$<TARGET_FILE:dsr-security-probe>")
+add_dependencies(dsr_wire_tests dsr-security-probe)
 gtest_discover_tests(dsr_wire_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS reliability TIMEOUT 120 RESOURCE_LOCK dsr_processes)
 
 # --on-fault wait and dsr-agent --resume: a killed agent resumed, the run bit-identical.
 add_executable(dsr_fault_wait_tests fault_wait_test.cpp)
-target_link_libraries(dsr_fault_wait_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
-target_compile_definitions(dsr_fault_wait_tests PRIVATE
-  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
-  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
-  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
-  DSR_SIM="$<TARGET_FILE:dsr-sim>")
-add_dependencies(dsr_fault_wait_tests dsr-agent dsr-source dsr-monitor dsr-sim)
+target_link_libraries(dsr_fault_wait_tests PRIVATE dsr_process_test GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_fault_wait_tests DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS reliability TIMEOUT 300 RESOURCE_LOCK dsr_processes)
 
@@ -76,7 +52,7 @@ gtest_discover_tests(dsr_watchdog_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABEL
 
 # The DDS layer's guard: an exception in a sample callback becomes the participant's failure.
 add_executable(dsr_dds_failure_tests dds_failure_test.cpp)
-target_link_libraries(dsr_dds_failure_tests PRIVATE dsr::dds GTest::gtest_main dsr_warnings)
+target_link_libraries(dsr_dds_failure_tests PRIVATE dsr::dds dsr::support GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_dds_failure_tests DISCOVERY_MODE PRE_TEST PROPERTIES LABELS reliability TIMEOUT 60)
 
 # The real-time clock's writer threads (node/include/dsr/node/writer_thread.hpp): no DDS, no processes.

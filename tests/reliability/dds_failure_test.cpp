@@ -2,7 +2,6 @@
 // a Fast DDS shared-memory lock held by a SIGKILLed peer throws): the participant keeps the
 // first failure, names the topic, and wakes its waiters so the node stops on it.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <stdexcept>
@@ -11,6 +10,7 @@
 #include "dsr/dds/endpoints.hpp"
 #include "dsr/dds/participant.hpp"
 #include "dsr/dds/qos.hpp"
+#include "dsr/support/domain_lease.hpp"
 #include "dsr_messages.h"
 #include "dsr_messagesPubSubTypes.h"
 
@@ -20,9 +20,10 @@ namespace {
 using namespace std::chrono_literals;
 
 TEST(DdsFailure, AThrowingSampleCallbackIsReportedOnceNamingItsTopic) {
+  const support::DomainLease lease;  // this test's own domain and run id
   dds::DdsOptions options;
-  options.domain = 1 + getpid() % 200;  // this test's own domain and run id
-  options.run_id = "dds-failure-" + std::to_string(getpid());
+  options.domain = lease.domain();
+  options.run_id = lease.RunId("dds-failure");
   options.transport = "shm";
   options.discovery = "simple";
   options.participants = 1;

@@ -1,10 +1,8 @@
 // Faults: a process killed with SIGKILL mid-run is named by its neighbours, everyone stops with a
 // non-zero status, and the monitor keeps every complete step, marked incomplete.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <filesystem>
 #include <iostream>
 #include <regex>
 #include <string>

@@ -2,9 +2,7 @@
 // again takes its place from the state its listeners hold, and the run ends bit-identical to
 // dsr-sim. Without a resume the pause ends after --wait-timeout, like --on-fault stop.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <filesystem>
 #include <iostream>
 #include <regex>
 #include <string>
@@ -17,7 +15,6 @@ namespace dsr::test {
 namespace {
 
 using namespace dsr::support;
-namespace fs = std::filesystem;
 using std::chrono::seconds;
 
 constexpr const char* kSteps = "30000";  // long enough to be killed mid-run on a fast machine
@@ -31,7 +28,8 @@ class FaultWait : public KilledNetwork {
   }
   Child& Resume(int id, const std::string& log, const std::vector<std::string>& extra = {}) {
     std::vector<std::string> argv{DSR_AGENT, "--id", std::to_string(id), "--resume"};
-    argv.insert(argv.end(), common_.begin(), common_.end());
+    const std::vector<std::string> common = WithRun(common_);
+    argv.insert(argv.end(), common.begin(), common.end());
     argv.insert(argv.end(), extra.begin(), extra.end());
     return group_.Spawn("resumed agent " + std::to_string(id), argv, Path(log));
   }
@@ -74,10 +72,9 @@ TEST_F(FaultWait, AKilledAgentResumedFromWhatItsListenersHoldFinishesBitIdentica
 
   // The whole trajectory, the steps before the fault, those that died with agent 5's unsent
   // record batch and those after, bit for bit.
-  ProcessGroup sim;
-  sim.Spawn("dsr-sim", {DSR_SIM, "--graph", "grid:3x3", "--steps", kSteps, "--csv", Path("sim.csv")}, Path("sim.log"));
-  ASSERT_TRUE(sim.WaitAll(seconds(60)));
-  EXPECT_TRUE(ReadFile(Path("run.csv")) == ReadFile(Path("sim.csv"))) << "the resumed run differs from dsr-sim";
+  const std::string reference = ReferenceCsv({"--graph", "grid:3x3", "--steps", kSteps}, "sim.csv");
+  ASSERT_FALSE(reference.empty());
+  EXPECT_TRUE(SameBytes(ReadFile(Path("run.csv")), reference)) << "the resumed run differs from dsr-sim";
   std::cout << "measured: paused " << SecondsBetween(killed_at, paused_at) << " s after agent 5 was killed; the "
             << "resumed agent ran again " << resumed_after << " s after its start; the run ended "
             << SecondsBetween(paused_at, ended_at) << " s after that start\n";
@@ -114,11 +111,15 @@ TEST_F(FaultWait, AKilledSourceStillStopsTheRun) {
   EXPECT_NE(ReadFile(Path("run.json")).find("\"complete\": false"), std::string::npos);
 }
 
-TEST(FaultWaitOptions, ResumeNeedsWaitAndWaitNeedsLockstep) {
+// No network: each program refuses its options before any DDS work.
+class FaultWaitOptions : public ProcessTest {
+ protected:
+  FaultWaitOptions() : ProcessTest("wait-options") {}
+};
+
+TEST_F(FaultWaitOptions, ResumeNeedsWaitAndWaitNeedsLockstep) {
   ProcessGroup group;
-  const std::string dir = fs::temp_directory_path().string();
-  const std::string log1 = dir + "/dsr-wait-opt1-" + std::to_string(getpid()) + ".log";
-  const std::string log2 = dir + "/dsr-wait-opt2-" + std::to_string(getpid()) + ".log";
+  const std::string log1 = Path("resume-alone.log"), log2 = Path("realtime-wait.log");
   group.Spawn("resume alone", {DSR_AGENT, "--id", "1", "--resume"}, log1);
   group.Spawn("realtime wait", {DSR_AGENT, "--id", "1", "--on-fault", "wait", "--mode", "realtime"}, log2);
   ASSERT_TRUE(group.WaitAll(seconds(30)));
@@ -126,8 +127,6 @@ TEST(FaultWaitOptions, ResumeNeedsWaitAndWaitNeedsLockstep) {
   EXPECT_NE(ReadFile(log1).find("--resume: needs --on-fault wait"), std::string::npos) << ReadFile(log1);
   EXPECT_EQ(group.at("realtime wait").status, 2);
   EXPECT_NE(ReadFile(log2).find("--on-fault wait: lockstep only"), std::string::npos) << ReadFile(log2);
-  fs::remove(log1);
-  fs::remove(log2);
 }
 
 }  // namespace

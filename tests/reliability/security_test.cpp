@@ -5,12 +5,12 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "dsr/support/processes.hpp"
+#include "process_test.hpp"
 
 namespace dsr::test {
 namespace {
@@ -21,8 +21,9 @@ using std::chrono::seconds;
 
 // The certificates of a 3x3 grid, made once by the script the README documents: one set of the
 // run's CA and one of a foreign CA, for an intruder whose certificate is valid but not ours.
-class Security : public ::testing::Test {
+class Security : public ProcessTest {
  protected:
+  Security() : ProcessTest("sec") {}
   static void SetUpTestSuite() {
     certificates_ = fs::temp_directory_path() / ("dsr-security-" + std::to_string(getpid()));
     fs::create_directories(certificates_);
@@ -41,27 +42,12 @@ class Security : public ::testing::Test {
   static std::string Certificates(const std::string& name) { return (certificates_ / name).string(); }
 
   void SetUp() override {
-    static int counter = 0;
-    ++counter;
-    const std::string tag = std::to_string(getpid()) + "-" + std::to_string(counter);
-    dir_ = fs::temp_directory_path() / ("dsr-sec-" + tag);
-    fs::create_directories(dir_);
-    shm_before_ = SharedMemoryEntries();
+    ProcessTest::SetUp();
     // Simple discovery given explicitly: the unsecured intruders must look where the run is.
-    domain_ = std::to_string(1 + (getpid() * 11 + counter) % 200);
-    run_id_ = "sec-" + tag;
     // A handshake retried on a loaded machine can hold the start barrier well past the default.
-    run_ = {"--domain", domain_, "--run-id", run_id_, "--discovery", "simple", "--ready-timeout", "90"};
-  }
-  void TearDown() override {
-    // Only a process that had to be SIGKILLed leaves segments: remove those, and only those (other
-    // runs may be using /dev/shm beside this test).
-    for (const std::string& entry : SharedMemoryLeftBehind(shm_before_)) fs::remove(fs::path("/dev/shm") / entry);
-    if (!HasFailure()) fs::remove_all(dir_);
-    else std::cerr << "logs kept in " << dir_ << "\n";
+    run_ = WithRun({"--discovery", "simple", "--ready-timeout", "90"});
   }
 
-  std::string Path(const std::string& file) const { return (dir_ / file).string(); }
   std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) const {
     args.insert(args.end(), more.begin(), more.end());
     args.insert(args.end(), run_.begin(), run_.end());
@@ -74,34 +60,32 @@ class Security : public ::testing::Test {
   // Runs the secure 3x3 network to the end and checks it against dsr-sim.
   void ExpectSecureRunIsBitIdentical(const std::vector<std::string>& scenario) {
     ProcessGroup network;
-    SpawnNetwork(network, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, 9,
-                 With(scenario, {"--secure", Certificates("run")}), dir_.string());
+    std::vector<std::string> options = scenario;
+    options.insert(options.end(), {"--secure", Certificates("run")});
+    NetworkStart start;
+    start.run_options = run_;
+    StartNetwork(network, 9, options, start);
     EXPECT_TRUE(network.WaitAll(seconds(150))) << "some process had to be killed";
     for (const Child& c : network.children())
       EXPECT_EQ(c.status, 0) << c.name << " exited with " << c.status << ":\n" << ReadFile(c.log);
-    ProcessGroup reference;
-    std::vector<std::string> sim{DSR_SIM, "--csv", Path("reference.csv")};
-    sim.insert(sim.end(), scenario.begin(), scenario.end());
-    reference.Spawn("dsr-sim", sim, Path("sim.log"));
-    ASSERT_TRUE(reference.WaitAll(seconds(60)));
+    const std::string reference = ReferenceCsv(scenario);
+    ASSERT_FALSE(reference.empty());
     const std::string csv = ReadFile(Path("run.csv"));
     ASSERT_FALSE(csv.empty()) << "the monitor wrote no CSV";
-    EXPECT_TRUE(csv == ReadFile(Path("reference.csv"))) << "the secure run differs from dsr-sim";
+    EXPECT_TRUE(SameBytes(csv, reference)) << "the secure run differs from dsr-sim";
     for (const Child& c : network.children())
       EXPECT_EQ(ReadFile(c.log).find("dropped"), std::string::npos) << c.name << ":\n" << ReadFile(c.log);
   }
 
   static fs::path certificates_;
-  fs::path dir_;
-  std::string domain_, run_id_;
-  std::vector<std::string> shm_before_, run_;
+  std::vector<std::string> run_;  // the run options, with simple discovery and a longer barrier wait
 };
 
 fs::path Security::certificates_;
 
 TEST_F(Security, ASecureRunIsBitIdenticalToTheReference) {
   ExpectSecureRunIsBitIdentical({"--graph", "grid:3x3", "--steps", "400"});
-  EXPECT_TRUE(SharedMemoryLeftBehind(shm_before_).empty()) << "/dev/shm entries left behind";
+  EXPECT_TRUE(SharedMemoryLeft().empty()) << "/dev/shm entries left behind";
 }
 
 // Intruders join first and stay for the whole run: one with no certificate at all, one with a
@@ -126,7 +110,7 @@ TEST_F(Security, ParticipantsWithoutACertificateOfTheRunsCaNeitherReadNorInject)
     EXPECT_NE(ReadFile(c.log).find("probe: matched 0, samples 0"), std::string::npos)
         << c.name << ":\n" << ReadFile(c.log);
   }
-  EXPECT_TRUE(SharedMemoryLeftBehind(shm_before_).empty()) << "/dev/shm entries left behind";
+  EXPECT_TRUE(SharedMemoryLeft().empty()) << "/dev/shm entries left behind";
 }
 
 // Agent 1's certificate and permissions are valid, but they grant only agent 1's own topics:
@@ -155,20 +139,20 @@ TEST_F(Security, AnAgentMayNeitherPublishAnotherAgentsStateNorReadANonNeighbour)
   EXPECT_EQ(probes.at("eavesdropper").status, 2) << eavesdropper;
   EXPECT_NE(eavesdropper.find("dsr-security-probe: cannot create a reader on state/9"), std::string::npos)
       << eavesdropper;
-  EXPECT_TRUE(SharedMemoryLeftBehind(shm_before_).empty()) << "/dev/shm entries left behind";
+  EXPECT_TRUE(SharedMemoryLeft().empty()) << "/dev/shm entries left behind";
 }
 
 // Every program checks the files of its own identity before it creates a participant, and
 // refuses an option Fast DDS 2.9 cannot combine with security rather than ignoring it.
 TEST_F(Security, AMissingFileOrAnIncompatibleOptionIsNamedInOneLineBeforeAnyDdsWork) {
-  const fs::path partial = dir_ / "partial";
+  const fs::path partial = dir() / "partial";
   fs::copy(Certificates("run"), partial, fs::copy_options::recursive);
   fs::remove(partial / "agent-3" / "key.pem");
   ProcessGroup group;
   group.Spawn("agent 3", With({DSR_AGENT, "--id", "3", "--graph", "grid:3x3", "--secure", partial.string()}, {}),
               Path("agent-3.log"));
   group.Spawn("agent 4", {DSR_AGENT, "--id", "4", "--graph", "grid:3x3", "--secure", Certificates("run"),
-                          "--discovery", "server", "--run-id", run_id_, "--domain", domain_},
+                          "--discovery", "server", "--run-id", run_id(), "--domain", std::to_string(domain())},
               Path("agent-4.log"));
   ASSERT_TRUE(group.WaitAll(seconds(60)));
   EXPECT_EQ(group.at("agent 3").status, 2);

@@ -3,48 +3,29 @@
 // on an agent's state topic are dropped and counted and change no bit of the trajectory.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <unistd.h>
 
-#include <filesystem>
+#include <algorithm>
 #include <regex>
 #include <string>
 #include <vector>
 
 #include "dsr/support/processes.hpp"
+#include "process_test.hpp"
 
 namespace dsr::test {
 namespace {
 
 using namespace dsr::support;
-namespace fs = std::filesystem;
 using std::chrono::seconds;
 
-class Wire : public ::testing::Test {
+// Only a process that had to be SIGKILLed leaves segments: anything left is a failure.
+class Wire : public ProcessTest {
  protected:
-  void SetUp() override {
-    static int counter = 0;
-    ++counter;
-    const std::string tag = std::to_string(getpid()) + "-" + std::to_string(counter);
-    dir_ = fs::temp_directory_path() / ("dsr-wire-" + tag);
-    fs::create_directories(dir_);
-    shm_before_ = SharedMemoryEntries();
-    // A domain and run id of this test alone.
-    run_ = {"--domain", std::to_string(1 + (getpid() * 13 + counter) % 200), "--run-id", "wire-" + tag};
-  }
-  void TearDown() override {
-    // Only a process that had to be SIGKILLed leaves segments: remove those, and only those.
-    const auto left = SharedMemoryLeftBehind(shm_before_);
-    for (const std::string& entry : left) fs::remove(fs::path("/dev/shm") / entry);
-    EXPECT_TRUE(left.empty()) << left.size() << " /dev/shm entries left behind";
-    if (!HasFailure()) fs::remove_all(dir_);
-    else std::cerr << "logs kept in " << dir_ << "\n";
-  }
+  Wire() : ProcessTest("wire", SharedMemoryCheck::kNothingLeft) {}
 
-  std::string Path(const std::string& file) const { return (dir_ / file).string(); }
   std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more = {}) const {
     args.insert(args.end(), more.begin(), more.end());
-    args.insert(args.end(), run_.begin(), run_.end());
-    return args;
+    return WithRun(std::move(args));
   }
   // Agent `id` of `scenario` in `group`, named "agent I" (log agent-I.log) unless told otherwise.
   void SpawnAgent(ProcessGroup& group, int id, const std::vector<std::string>& scenario,
@@ -64,22 +45,16 @@ class Wire : public ::testing::Test {
     EXPECT_TRUE(network.WaitAll(seconds(60))) << "some process had to be killed";
     for (const Child& c : network.children())
       EXPECT_EQ(c.status, 0) << c.name << " exited with " << c.status << ":\n" << ReadFile(c.log);
-    ProcessGroup reference;
-    std::vector<std::string> sim{DSR_SIM, "--csv", Path("reference.csv")};
-    sim.insert(sim.end(), scenario.begin(), scenario.end());
-    reference.Spawn("dsr-sim", sim, Path("sim.log"));
-    ASSERT_TRUE(reference.WaitAll(seconds(60)));
+    const std::string reference = ReferenceCsv(scenario);
+    ASSERT_FALSE(reference.empty());
     const std::string csv = ReadFile(Path("run.csv"));
     ASSERT_FALSE(csv.empty()) << "the monitor wrote no CSV";
-    EXPECT_TRUE(csv == ReadFile(Path("reference.csv"))) << "the run differs from dsr-sim";
+    EXPECT_TRUE(SameBytes(csv, reference)) << "the run differs from dsr-sim";
   }
 
   void ExpectInjectionsDroppedAndCounted(const std::string& topics, const std::vector<std::string>& inject,
                                          const std::string& claim, const std::vector<int>& listeners,
                                          const std::string& sender_reason);
-
-  fs::path dir_;
-  std::vector<std::string> shm_before_, run_;
 };
 
 const std::vector<std::string> kGrid{"--graph", "grid:3x3", "--steps", "1500"};
