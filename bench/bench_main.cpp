@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "dsr/cli/options.hpp"
+#include "dsr/support/domain_lease.hpp"
 #include "dsr/support/processes.hpp"
 
 namespace {
@@ -74,8 +75,8 @@ std::string Fixed(double v, int digits);  // below
 
 class Bench {
  public:
-  // The ping-pong runs in DDS domain `first_domain`, scenario i in first_domain + 1 + i.
-  Bench(fs::path dir, int first_domain) : dir_(std::move(dir)), first_domain_(first_domain) {
+  // The ping-pong runs in DDS domain domains[0], scenario i in domains[1 + i].
+  Bench(fs::path dir, std::vector<int> domains) : dir_(std::move(dir)), domains_(std::move(domains)) {
     fs::create_directories(dir_);
   }
 
@@ -85,7 +86,7 @@ class Bench {
     fs::create_directories(run);
     auto path = [&](const std::string& f) { return (run / f).string(); };
     std::vector<std::string> common = s.args;
-    common.insert(common.end(), {"--domain", std::to_string(first_domain_ + 1 + index), "--run-id",
+    common.insert(common.end(), {"--domain", std::to_string(domains_.at(static_cast<size_t>(1 + index))), "--run-id",
                                  "bench-" + std::to_string(getpid()) + "-" + std::to_string(index)});
     ProcessGroup group;
     dsr::support::SpawnNetwork(group, {DSR_AGENT, DSR_SOURCE, DSR_MONITOR}, s.agents, common, run.string());
@@ -148,7 +149,7 @@ class Bench {
   bool PingPong(const std::vector<std::string>& qos, double& p50, double& p99) {
     const fs::path run = dir_ / "pingpong";
     fs::create_directories(run);
-    std::vector<std::string> common{"--domain", std::to_string(first_domain_), "--run-id", "pingpong-" + std::to_string(getpid())};
+    std::vector<std::string> common{"--domain", std::to_string(domains_.at(0)), "--run-id", "pingpong-" + std::to_string(getpid())};
     common.insert(common.end(), qos.begin(), qos.end());
     common.insert(common.end(), {"--discovery", "simple"});  // no source: no discovery server
     ProcessGroup group;
@@ -184,8 +185,29 @@ class Bench {
 
  private:
   fs::path dir_;
-  int first_domain_;
+  std::vector<int> domains_;
 };
+
+// The DDS domains of the ping-pong and of each of `rows` rows: first..first + rows with
+// --first-domain, else leased like every test's (support/domain_lease.hpp, held in `leases` for
+// the whole benchmark), so a benchmark never shares a domain with a test or another benchmark.
+std::vector<int> BenchDomains(const dsr::cli::CommandLine& cli, size_t rows,
+                              std::vector<dsr::support::DomainLease>& leases) {
+  std::vector<int> domains;
+  if (cli.has("first-domain")) {
+    const int first_domain = cli.get<int>("first-domain");
+    if (first_domain < 0 || first_domain + rows > 232)
+      throw std::invalid_argument("--first-domain: " + std::to_string(first_domain) + " leaves no room for " +
+                                  std::to_string(rows) + " rows in DDS domains 0..232");
+    for (size_t i = 0; i <= rows; ++i) domains.push_back(first_domain + static_cast<int>(i));
+    return domains;
+  }
+  for (size_t i = 0; i <= rows; ++i) {
+    leases.emplace_back();
+    domains.push_back(leases.back().domain());
+  }
+  return domains;
+}
 
 // The DDS Security files of grid:`g` in `dir`, made by security/make-security.sh. Returns "" on
 // success, else why not: the secure rows are then left out, the rest of the table is not.
@@ -295,7 +317,8 @@ int Run(int argc, char** argv) {
   cli.own().add_options()
     ("grids", po::value<std::string>()->default_value("3x3,5x5,7x7,10x10"), "square grids to run")
     ("bench-steps", po::value<long long>()->default_value(5000), "lockstep steps per scenario")
-    ("first-domain", po::value<int>()->default_value(99), "DDS domain of the ping-pong; the rows take the next ones")
+    ("first-domain", po::value<int>(),
+        "DDS domain of the ping-pong, the rows taking the next ones (default: free domains, leased in /tmp/dsr-domains)")
     ("repeat", po::value<int>()->default_value(3), "runs of every row, taking turns; the table shows the median and each run")
     ("work-dir", po::value<std::string>()->default_value("/tmp/dsr-bench"), "logs of failed runs")
     ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"")
@@ -350,12 +373,8 @@ int Run(int argc, char** argv) {
     realtime.push_back(s);
     AddLeverRows(s, extra, realtime);
   }
-  const int first_domain = cli.get<int>("first-domain");
-  const size_t rows = scenarios.size() + realtime.size();
-  if (first_domain < 0 || first_domain + rows > 232)
-    throw std::invalid_argument("--first-domain: " + std::to_string(first_domain) + " leaves no room for " +
-                                std::to_string(rows) + " rows in DDS domains 0..232");
-  Bench bench(work, first_domain);
+  std::vector<dsr::support::DomainLease> leases;  // held until the benchmark ends
+  Bench bench(work, BenchDomains(cli, scenarios.size() + realtime.size(), leases));
   double p50 = 0, p99 = 0;
   const bool have_floor = bench.PingPong(extra, p50, p99);
   const double hop_ms = p50 / 2000.0;

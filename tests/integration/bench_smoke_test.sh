@@ -9,8 +9,9 @@ trap 'rm -rf "$work"' EXIT
 shm_before=$(ls /dev/shm | sort)
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 fail() { cat "$work/out.txt" "$work/err.txt"; echo "bench_smoke_test: $1" >&2; exit 1; }
+# Its domains leased by dsr-bench itself, as every test's are (support/domain_lease.hpp).
 "$bench" --grids 3x3 --bench-steps 300 --realtime-dts 0.003 --secure-grids "" --repeat 2 \
-  --first-domain $((1 + $$ % 200)) --work-dir "$work/bench" > "$work/out.txt" 2> "$work/err.txt" ||
+  --work-dir "$work/bench" > "$work/out.txt" 2> "$work/err.txt" ||
   fail "dsr-bench exited with $?"
 grep -q "^each row: the median of 2 runs" "$work/out.txt" || fail "no repetition line"
 grep -Eq '^\| grid:3x3 lockstep \| 11 \| [0-9]+ \| [0-9]+ / [0-9]+ \|.*\| yes \|$' "$work/out.txt" ||

@@ -4,12 +4,14 @@
 set -euo pipefail
 build="$1"
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$root/tests/support/domain_lease.sh"
+dsr_lease_domain
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 shm_before=$(ls /dev/shm | sort)
 name="launch-test-$$"
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name" \
-  --graph grid:3x3 --steps 300 --domain $((1 + $$ % 200)) > "$work/out.log" 2>&1 || {
+  --graph grid:3x3 --steps 300 --domain "$DSR_DOMAIN" > "$work/out.log" 2>&1 || {
   cat "$work/out.log"; echo "launch_test: run.sh failed" >&2; exit 1; }
 grep -q "bit-identical to dsr-sim" "$work/out.log" || { cat "$work/out.log"; exit 1; }
 for f in trajectory.csv metrics.json reference.csv network.dot agent-9.log source.log monitor.log \
@@ -23,7 +25,7 @@ if command -v gnuplot >/dev/null; then
 fi
 # Real time: a trajectory of its own, not compared bit for bit, and still exit 0 with the figures.
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-rt" --mode realtime \
-  --graph grid:3x3 --steps 300 --dt 0.003 --domain $((1 + $$ % 200)) > "$work/rt.log" 2>&1 || {
+  --graph grid:3x3 --steps 300 --dt 0.003 --domain "$DSR_DOMAIN" > "$work/rt.log" 2>&1 || {
   cat "$work/rt.log"; echo "launch_test: run.sh --mode realtime failed" >&2; exit 1; }
 grep -q "real time, so not compared bit for bit" "$work/rt.log" || { cat "$work/rt.log"; exit 1; }
 grep -q "^monitor: lockstep " "$work/rt.log" || { cat "$work/rt.log"; echo "launch_test: no lockstep row" >&2; exit 1; }
@@ -32,7 +34,7 @@ if command -v gnuplot >/dev/null; then
 fi
 # --compare: three runs (standard, DSR, tuned beta), one table, the plots side by side.
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-cmp" --compare \
-  --graph grid:3x3 --steps 300 --domain $((1 + $$ % 200)) > "$work/compare.log" 2>&1 || {
+  --graph grid:3x3 --steps 300 --domain "$DSR_DOMAIN" > "$work/compare.log" 2>&1 || {
   cat "$work/compare.log"; echo "launch_test: run.sh --compare failed" >&2; exit 1; }
 for law in standard dsr tuned; do
   grep -q "^| $law | " "$work/compare.log" || { cat "$work/compare.log"; echo "launch_test: no $law row" >&2; exit 1; }
@@ -40,6 +42,6 @@ done
 if command -v gnuplot >/dev/null; then
   [ -s "$work/$name-cmp-compare.png" ] || { echo "launch_test: compare.png missing" >&2; exit 1; }
 fi
-left=$("$root/launch/shm-left-behind.sh" <<<"$shm_before")
+left=$("$root/launch/shm-left-behind.sh" "$DSR_DOMAIN" <<<"$shm_before")
 [ -z "$left" ] || { echo "$(basename "$0"): /dev/shm entries left: $left" >&2; exit 1; }
 echo "launch_test: ok"

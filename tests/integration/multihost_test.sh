@@ -4,6 +4,8 @@
 set -euo pipefail
 build="$1"
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+source "$root/tests/support/domain_lease.sh"
+dsr_lease_domain
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail() { echo "multihost_test: $*" >&2; exit 1; }
@@ -11,7 +13,7 @@ shm_before=$(ls /dev/shm | sort)
 name="multihost-test-$$"
 set +e
 "$root/launch/multihost.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name" --quiet \
-  --graph grid:5x5 --steps 600 --domain $((1 + $$ % 200)) > "$work/out.log" 2>&1
+  --graph grid:5x5 --steps 600 --domain "$DSR_DOMAIN" > "$work/out.log" 2>&1
 status=$?
 set -e
 [ "$status" = 77 ] && { cat "$work/out.log"; exit 77; }
@@ -30,6 +32,6 @@ done
 [ "$agents" = 25 ] || fail "$agents agent logs, expected 25"
 grep -q "Server Addresses:   UDPv4:\[10.77.0.1\]" "$work/$name/host-1/discovery-server.log" ||
   fail "the discovery server did not run on host 1"
-left=$("$root/launch/shm-left-behind.sh" <<<"$shm_before")
+left=$("$root/launch/shm-left-behind.sh" "$DSR_DOMAIN" <<<"$shm_before")
 [ -z "$left" ] || { echo "$(basename "$0"): /dev/shm entries left: $left" >&2; exit 1; }
 echo "multihost_test: ok"
