@@ -374,7 +374,11 @@ int Run(int argc, char** argv) {
     AddLeverRows(s, extra, realtime);
   }
   std::vector<dsr::support::DomainLease> leases;  // held until the benchmark ends
-  Bench bench(work, BenchDomains(cli, scenarios.size() + realtime.size(), leases));
+  const std::vector<int> domains = BenchDomains(cli, scenarios.size() + realtime.size(), leases);
+  std::cerr << "dsr-bench: DDS domains";  // for a caller's /dev/shm check (bench_smoke_test.sh)
+  for (int d : domains) std::cerr << ' ' << d;
+  std::cerr << std::endl;
+  Bench bench(work, domains);
   double p50 = 0, p99 = 0;
   const bool have_floor = bench.PingPong(extra, p50, p99);
   const double hop_ms = p50 / 2000.0;

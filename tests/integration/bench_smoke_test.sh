@@ -20,6 +20,9 @@ rt_rows=$(grep -Ec '^\| grid:5x5 real time, dt = 0.003 s[^|]* \| [0-9.]+% \| [0-
 [ "$rt_rows" = 4 ] || fail "expected 4 real-time rows (the default and 3 levers), got $rt_rows"
 [ "$(grep -c "^dsr-bench: round 2 of 2: " "$work/err.txt")" = 5 ] || fail "expected 5 rows in round 2"
 ! grep -q "failed" "$work/out.txt" || fail "a run failed"
-left=$("$root/launch/shm-left-behind.sh" <<<"$shm_before")
+domains=$(sed -n 's/^dsr-bench: DDS domains //p' "$work/err.txt")
+[ -n "$domains" ] || fail "dsr-bench did not say its DDS domains"
+# shellcheck disable=SC2086  # one argument per domain
+left=$("$root/launch/shm-left-behind.sh" $domains <<<"$shm_before")
 [ -z "$left" ] || { echo "bench_smoke_test: /dev/shm entries left: $left" >&2; exit 1; }
 echo "bench_smoke_test: ok"
