@@ -127,13 +127,13 @@ ProgramSet FromDirectory(const std::string& dir, const std::string& label, std::
   return set;
 }
 
-Bench::Bench(fs::path dir, int first_domain) : dir_(std::move(dir)), first_domain_(first_domain) {
+Bench::Bench(fs::path dir, std::vector<int> domains) : dir_(std::move(dir)), domains_(std::move(domains)) {
   fs::create_directories(dir_);
 }
 
 std::vector<std::string> Bench::CommonOptions(const Scenario& s, const ProgramSet& programs, int index) const {
   std::vector<std::string> common = s.args;
-  common.insert(common.end(), {"--domain", std::to_string(first_domain_ + 1 + index), "--run-id",
+  common.insert(common.end(), {"--domain", std::to_string(domains_.at(static_cast<size_t>(1 + index))), "--run-id",
                                "bench-" + std::to_string(getpid()) + "-" + std::to_string(index) +
                                    programs.run_suffix});
   return common;
@@ -216,7 +216,7 @@ std::string Bench::Refusal(const Scenario& s, const ProgramSet& programs, int in
 bool Bench::PingPong(const std::vector<std::string>& qos, double& p50, double& p99) {
   const fs::path run = dir_ / "pingpong";
   fs::create_directories(run);
-  std::vector<std::string> common{"--domain", std::to_string(first_domain_), "--run-id", "pingpong-" + std::to_string(getpid())};
+  std::vector<std::string> common{"--domain", std::to_string(domains_.at(0)), "--run-id", "pingpong-" + std::to_string(getpid())};
   common.insert(common.end(), qos.begin(), qos.end());
   common.insert(common.end(), {"--discovery", "simple"});  // no source: no discovery server
   ProcessGroup group;

@@ -53,9 +53,9 @@ std::string LatePercent(const Result& r);
 
 class Bench {
  public:
-  /// The ping-pong runs in DDS domain `first_domain`, scenario i in first_domain + 1 + i; runs
+  /// The ping-pong runs in DDS domain domains[0], scenario i in domains[1 + i]; runs
   /// write their logs under `dir`, removed when they succeed.
-  Bench(std::filesystem::path dir, int first_domain);
+  Bench(std::filesystem::path dir, std::vector<int> domains);
 
   /// Scenario `index` (its DDS domain) with `programs`, repetition `round` (its directory, kept
   /// if it fails). A lockstep run is checked bit for bit against `programs.sim`.
@@ -74,7 +74,7 @@ class Bench {
   Result RunNetwork(const Scenario& s, const ProgramSet& programs, int index, const std::filesystem::path& run);
   bool MatchesSim(const Scenario& s, const ProgramSet& programs, const std::filesystem::path& run);
   std::filesystem::path dir_;
-  int first_domain_;
+  std::vector<int> domains_;
 };
 
 }  // namespace dsr::bench

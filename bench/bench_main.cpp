@@ -14,6 +14,7 @@
 
 #include "bench.hpp"
 #include "dsr/cli/options.hpp"
+#include "dsr/support/domain_lease.hpp"
 #include "dsr/support/processes.hpp"
 #include "table.hpp"
 
@@ -232,7 +233,8 @@ void AddOptions(dsr::cli::CommandLine& cli) {
   cli.own().add_options()
     ("grids", po::value<std::string>()->default_value("3x3,5x5,7x7,10x10"), "square grids to run")
     ("bench-steps", po::value<long long>()->default_value(5000), "lockstep steps per scenario")
-    ("first-domain", po::value<int>()->default_value(99), "DDS domain of the ping-pong; the rows take the next ones")
+    ("first-domain", po::value<int>(),
+        "DDS domain of the ping-pong, the rows taking the next ones (default: free domains, leased in /tmp/dsr-domains)")
     ("repeat", po::value<int>()->default_value(3), "runs of every row, taking turns; the table shows the median and each run")
     ("work-dir", po::value<std::string>()->default_value("/tmp/dsr-bench"), "logs of failed runs")
     ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"")
@@ -249,6 +251,27 @@ void AddOptions(dsr::cli::CommandLine& cli) {
   // clang-format on
 }
 
+// The DDS domains of the ping-pong and of each of `rows` rows: first..first + rows with
+// --first-domain, else leased like every test's (support/domain_lease.hpp, held in `leases` for
+// the whole benchmark), so a benchmark never shares a domain with a test or another benchmark.
+std::vector<int> BenchDomains(const dsr::cli::CommandLine& cli, size_t rows,
+                              std::vector<dsr::support::DomainLease>& leases) {
+  std::vector<int> domains;
+  if (cli.has("first-domain")) {
+    const int first_domain = cli.get<int>("first-domain");
+    if (first_domain < 0 || first_domain + rows > 232)
+      throw std::invalid_argument("--first-domain: " + std::to_string(first_domain) + " leaves no room for " +
+                                  std::to_string(rows) + " rows in DDS domains 0..232");
+    for (size_t i = 0; i <= rows; ++i) domains.push_back(first_domain + static_cast<int>(i));
+    return domains;
+  }
+  for (size_t i = 0; i <= rows; ++i) {
+    leases.emplace_back();
+    domains.push_back(leases.back().domain());
+  }
+  return domains;
+}
+
 int Run(int argc, char** argv) {
   dsr::cli::CommandLine cli("dsr-bench", "benchmark of the distributed DSR network");
   AddOptions(cli);
@@ -263,12 +286,12 @@ int Run(int argc, char** argv) {
   CertificateDirs certificate_dirs;  // removed at the end, also on an error: they hold a CA's private key
   const std::vector<Scenario> lockstep = LockstepScenarios(cli, steps, extra, work, notes, certificate_dirs);
   const std::vector<Scenario> realtime = RealtimeScenarios(cli.get<std::string>("realtime-dts"), steps, extra);
-  const int first_domain = cli.get<int>("first-domain");
-  const size_t row_count = lockstep.size() + realtime.size();
-  if (first_domain < 0 || first_domain + row_count > 232)
-    throw std::invalid_argument("--first-domain: " + std::to_string(first_domain) + " leaves no room for " +
-                                std::to_string(row_count) + " rows in DDS domains 0..232");
-  Bench bench(work, first_domain);
+  std::vector<dsr::support::DomainLease> leases;  // held until the benchmark ends
+  const std::vector<int> domains = BenchDomains(cli, lockstep.size() + realtime.size(), leases);
+  std::cerr << "dsr-bench: DDS domains";  // for a caller's /dev/shm check (bench_smoke_test.sh)
+  for (int d : domains) std::cerr << ' ' << d;
+  std::cerr << std::endl;
+  Bench bench(work, domains);
   std::vector<Row> lockstep_rows = MakeRows(bench, lockstep, 0, sets);
   std::vector<Row> realtime_rows = MakeRows(bench, realtime, lockstep.size(), sets);
   double p50 = 0, p99 = 0;

@@ -13,8 +13,10 @@ shm_before=$(ls /dev/shm | sort)
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 fail() { cat "$work/out.txt" "$work/err.txt"; echo "bench_smoke_test: $1" >&2; exit 1; }
 "$bench" --grids 3x3 --bench-steps 300 --realtime-dts 0.003 --secure-grids "" --repeat 2 \
-  --first-domain $((1 + $$ % 200)) --work-dir "$work/bench" > "$work/out.txt" 2> "$work/err.txt" ||
+  --work-dir "$work/bench" > "$work/out.txt" 2> "$work/err.txt" ||
   fail "dsr-bench exited with $?"
+domains_used() { sed -n 's/^dsr-bench: DDS domains //p' "$work/err.txt"; }  # leased by dsr-bench itself
+domains=$(domains_used)
 grep -q "^each row: the median of 2 runs" "$work/out.txt" || fail "no repetition line"
 grep -Eq '^\| grid:3x3 lockstep \| 11 \| [0-9]+ \| [0-9]+ / [0-9]+ \|.*\| yes \|$' "$work/out.txt" ||
   fail "no bit-identical grid:3x3 row with two runs"
@@ -29,8 +31,9 @@ mkdir "$work/baseline-bin" "$work/old-bin" "$work/empty"
 ln -s "${programs[@]}" "$work/baseline-bin/"
 "$bench" --grids 3x3 --bench-steps 300 --realtime-dts 0.003 --secure-grids "" --repeat 2 \
   --extra "--topics auto --scheduling batch --rt-write thread" --baseline-bin "$work/baseline-bin" \
-  --first-domain $((1 + $$ % 200)) --work-dir "$work/bench" > "$work/out.txt" 2> "$work/err.txt" ||
+  --work-dir "$work/bench" > "$work/out.txt" 2> "$work/err.txt" ||
   fail "dsr-bench --baseline-bin exited with $?"
+domains="$domains $(domains_used)"
 grep -qF '| scenario | build | processes | steps/s | steps/s this build / baseline (each round) | each run' \
   "$work/out.txt" || fail "no build and ratio columns in the lockstep table"
 grep -Eq '^\| grid:3x3 lockstep \| baseline \| 11 \| [0-9]+ \| - \| [0-9]+ / [0-9]+ \|.*\| yes \|$' "$work/out.txt" ||
@@ -57,11 +60,12 @@ ln -s "${programs[@]:1}" "$work/old-bin/"
 chmod +x "$work/old-bin/dsr-agent"
 status=0
 "$bench" --grids 3x3 --bench-steps 300 --realtime-dts "" --secure-grids "" --repeat 1 --extra "--scheduling batch" \
-  --baseline-bin "$work/old-bin" --first-domain $((1 + $$ % 200)) --work-dir "$work/bench" \
+  --baseline-bin "$work/old-bin" --work-dir "$work/bench" \
   > "$work/out.txt" 2> "$work/err.txt" || status=$?
 [ "$status" = 1 ] || fail "expected exit status 1 with the baseline's row refused, got $status"
+domains="$domains $(domains_used)"
 refusal="dsr-agent: unrecognised option '--scheduling'"
-[ "$(grep -v "^dsr-bench: round " "$work/err.txt")" = "dsr-bench: baseline cannot run \"grid:3x3 lockstep\": $refusal" ] ||
+[ "$(grep -v -e "^dsr-bench: round " -e "^dsr-bench: DDS domains " "$work/err.txt")" = "dsr-bench: baseline cannot run \"grid:3x3 lockstep\": $refusal" ] ||
   fail "expected one line naming the refused option"
 grep -qxF "| grid:3x3 lockstep | baseline | 11 | - | - | - | - | - | - | - | - | - | - | not run: $refusal" \
   "$work/out.txt" || fail "no baseline row saying why it was not run"
@@ -72,6 +76,8 @@ if "$bench" --baseline-bin "$work/empty" > "$work/out.txt" 2> "$work/err.txt"; t
 [ "$(cat "$work/err.txt")" = "dsr-bench: --baseline-bin: no executable dsr-agent in $work/empty" ] ||
   fail "expected one line naming the missing program"
 
-left=$("$root/launch/shm-left-behind.sh" <<<"$shm_before")
+[ -n "${domains// /}" ] || fail "dsr-bench did not say its DDS domains"
+# shellcheck disable=SC2086  # one argument per domain
+left=$("$root/launch/shm-left-behind.sh" $domains <<<"$shm_before")
 [ -z "$left" ] || { echo "bench_smoke_test: /dev/shm entries left: $left" >&2; exit 1; }
 echo "bench_smoke_test: ok"
