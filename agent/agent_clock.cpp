@@ -62,7 +62,10 @@ bool AgentNode::ClockStep(std::int64_t due_ns, std::int64_t dt_ns, dsr_msgs::Age
   if (machine_.Stopping()) return false;
   const auto now = node::Clock::now();
   machine_.OnClockTick(now, node::WallNs() - due_ns > dt_ns);  // late: more than a period after its time
-  if (machine_.WatchDue(now)) machine_.OnWatch(now, ReadHealth());
+  if (machine_.WatchDue(now)) {
+    FeedBeats(now);
+    machine_.OnWatch(now, ReadHealth());
+  }
   protocol::AgentOutbox& out = machine_.outbox();
   node::ToDds(out.states.back(), sample);
   out.states.clear();  // written by the caller, outside the lock

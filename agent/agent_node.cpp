@@ -85,9 +85,11 @@ void AgentNode::CreateWatchReaders() {
       participant_, "monitor", dds::BeatReaderQos(),
       [this, run](const dsr_msgs::MonitorBeat& beat) {
         if (beat.run_id() != run) return;
-        // The main loop looks every 20 ms: no wake-up per beat, only for one that says goodbye.
-        Locked([&](protocol::AgentMachine& m) { m.OnMonitorBeat(node::Clock::now(), beat.leaving()); });
-        if (beat.leaving()) participant_.signal().Notify();
+        // Noted without the node lock, which the stepping threads hold: the machine hears of it at
+        // its next look (every 20 ms; the clock's every 10 ms), woken only by a goodbye.
+        if (!beat.leaving()) return last_beat_ns_.store(node::Clock::now().time_since_epoch().count());
+        beat_leaving_.store(true);
+        participant_.signal().Notify();
       },
       [this](int writers_left) {
         if (writers_left > 0) return;  // another monitor still beats
@@ -188,6 +190,12 @@ void AgentNode::Apply(protocol::AgentOutbox& out) {
   if (wake) participant_.signal().Notify();
 }
 
+void AgentNode::FeedBeats(node::Clock::time_point now) {
+  if (const auto ns = last_beat_ns_.exchange(0))
+    machine_.OnMonitorBeat(node::Clock::time_point(node::Clock::duration(ns)), false);
+  if (beat_leaving_.exchange(false)) machine_.OnMonitorBeat(now, true);
+}
+
 protocol::AgentMatches AgentNode::ReadMatches() const {
   protocol::AgentMatches m;
   m.control = control_.Matched();
@@ -240,7 +248,9 @@ protocol::AgentMachine::Phase AgentNode::Tick(protocol::AgentOutbox& aside) {
   protocol::AgentMachine::Phase phase;
   {
     std::lock_guard<node::PiMutex> lock(mutex_);
-    machine_.OnTick(node::Clock::now(), tick);
+    const auto now = node::Clock::now();
+    FeedBeats(now);
+    machine_.OnTick(now, tick);
     Apply(machine_.outbox());
     phase = machine_.phase();
     std::swap(aside, set_aside_);

@@ -48,6 +48,7 @@ class AgentNode {
   // The main thread.
   protocol::AgentTick ReadTick();
   protocol::AgentMatches ReadMatches() const;
+  void FeedBeats(node::Clock::time_point now);  // the monitor's beats since the last look, to the machine
   protocol::Health ReadHealth() const;
   /// One look of the main thread: the machine's tick, then what it set aside, sent. Fills
   /// `aside` with it (its stop, if any).
@@ -89,6 +90,9 @@ class AgentNode {
   std::mutex mail_mutex_;
   std::vector<Mail> mail_;
   std::atomic<bool> delivering_{false};  // a receive thread holds mutex_ and will read the mail
+  // The monitor's heartbeat, noted by its reader without the node lock (see FeedBeats).
+  std::atomic<node::Clock::rep> last_beat_ns_{0};  // steady clock; 0: no beat since the last look
+  std::atomic<bool> beat_leaving_{false};
 
   node::PiMutex mutex_{options_.realtime};  // the machine and everything below
   protocol::AgentMachine machine_;
