@@ -39,9 +39,6 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
   if (options.expect_monitor)
     record_writer_ =
         std::make_unique<dds::Writer<dsr_msgs::RecordPubSubType>>(participant_, "record", dds::RecordWriterQos());
-  sample_.run_id(participant_.run_hash());
-  record_.run_id(participant_.run_hash());
-  record_.agent(0);
   record_.values().reserve(protocol::kRecordBatch);
   CreateReaders();
 }
@@ -103,14 +100,12 @@ void SourceNode::WriteSamplesLocked() {
   auto& out = machine_.outbox();
   for (const protocol::SourceMsg& s : out.sources) {
     if (!writer_) break;  // left the run after a fault
-    sample_.step(s.step);
-    sample_.zs(s.zs);
+    node::ToDds(s, sample_);
     writer_->Write(sample_);
   }
   for (const protocol::RecordMsg& r : out.records) {
     if (!record_writer_) break;  // no monitor, or left the run
-    record_.first_step(r.first_step);
-    record_.values().assign(r.values.begin(), r.values.end());
+    node::ToDds(r, record_);
     record_writer_->Write(record_);
   }
   out.ClearSamples();
@@ -225,9 +220,7 @@ void SourceNode::Leave() {
     std::lock_guard<node::PiMutex> lock(mutex_);
     leaving = std::move(writer_);
     leaving_record = std::move(record_writer_);
-    last = sample_;
-    last.step(machine_.outbox().farewell.step);
-    last.zs(machine_.outbox().farewell.zs);
+    node::ToDds(machine_.outbox().farewell, last);
   }
   // Deleted after unlocking: deletion waits for DDS threads whose callbacks take the lock.
   if (leaving) leaving->Write(last);  // tell the pinned agents before going
