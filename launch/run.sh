@@ -125,6 +125,16 @@ cleanup() {
   if [ -n "${shm_before+x}" ] && [ "$status" != 0 ]; then
     "$root/launch/shm-left-behind.sh" <<<"$shm_before" | while read -r entry; do rm -f "/dev/shm/$entry"; done
   fi
+  # A stopped or failed run keeps what the monitor recorded (its steps 0..K, marked incomplete in
+  # metrics.json): draw the figures of what there is.
+  if [ "$status" != 0 ] && [ -n "${dir:-}" ] && [ -f "$dir/trajectory.csv" ] &&
+     [ "$(wc -l <"$dir/trajectory.csv")" -gt 2 ]; then
+    echo "run.sh: kept the $(($(wc -l <"$dir/trajectory.csv") - 1)) steps recorded in $dir" >&2
+    if [ "$plots" = 1 ] && command -v gnuplot >/dev/null; then
+      "$sim" "${pass[@]}" --dot "$dir/network.dot" --print-agents >/dev/null 2>&1 || true
+      "$root/launch/plot.sh" "$dir" "$name (stopped)" >/dev/null 2>&1 || true
+    fi
+  fi
   exit "$status"
 }
 trap cleanup EXIT
@@ -149,9 +159,11 @@ if [ "$waiting" = 1 ]; then
   echo "  $(printf '%q ' "$agent" --id I --resume "${common[@]}")"
 fi
 set +e
-# In the background and waited for, so a signal to this script runs the cleanup at once.
+# In the background and waited for, so a signal to this script runs the cleanup at once. The tees
+# ignore Ctrl-C: they must outlive the monitor, which writes what it recorded when it stops.
 "$monitor" "${common[@]}" --launch-time "$launch_time" --csv "$dir/trajectory.csv" \
-  --metrics-json "$dir/metrics.json" > >(tee "$dir/monitor.log") 2> >(tee "$dir/monitor.err" >&2) &
+  --metrics-json "$dir/metrics.json" > >(trap '' INT; exec tee "$dir/monitor.log") \
+  2> >(trap '' INT; exec tee "$dir/monitor.err" >&2) &
 monitor_pid=$!
 pids+=("$monitor_pid")
 wait "$monitor_pid"

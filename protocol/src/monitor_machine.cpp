@@ -144,7 +144,10 @@ void MonitorMachine::Record(Time now, const MonitorTick& tick) {
   if (tick.stop_signal != 0) {
     Beat(true);
     Readout(now, true);
-    End(Quit(ExitStatus::kSignal, "monitor: stopped by signal; nothing written", tick.stop_signal));
+    // A stopped run keeps what it recorded, as a fault does: every step all agents completed.
+    const std::string why = "stopped by signal " + std::to_string(tick.stop_signal);
+    End(Quit(ExitStatus::kSignal, "monitor: " + why, tick.stop_signal));
+    WriteIncomplete(why);
     return;
   }
   if (tick.control.abort) {

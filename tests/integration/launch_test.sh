@@ -23,6 +23,27 @@ if command -v gnuplot >/dev/null; then
     [ -s "$work/$name/$f" ] || { echo "launch_test: $f missing" >&2; exit 1; }
   done
 fi
+# Ctrl-C (SIGINT to run.sh's process group, as a terminal sends it) in the middle of a long run:
+# every process ends and the rows every agent completed are kept, bit-identical to dsr-sim's.
+# A background job of a script starts with SIGINT ignored; a terminal's foreground job does not.
+setsid env --default-signal=INT "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-int" \
+  --graph grid:3x3 --steps 2000000 --domain "$DSR_DOMAIN" > "$work/int.log" 2>&1 &
+int_pid=$!
+for _ in $(seq 300); do  # up to 30 s for the readout to pass step 1000
+  grep -qE "step [0-9]{4,} of 2000000" "$work/int.log" 2>/dev/null && break
+  sleep 0.1
+done
+kill -INT -- "-$int_pid"
+set +e; wait "$int_pid"; int_status=$?; set -e
+[ "$int_status" = 130 ] || { cat "$work/int.log"; echo "launch_test: Ctrl-C gave status $int_status" >&2; exit 1; }
+json="$work/$name-int/metrics.json"
+grep -q '"complete": false' "$json" && grep -q '"fault": "stopped by signal' "$json" || {
+  cat "$work/int.log" "$json"; echo "launch_test: Ctrl-C: no incomplete metrics" >&2; exit 1; }
+kept=$(($(wc -l <"$work/$name-int/trajectory.csv") - 2))
+[ "$kept" -ge 1000 ] || { cat "$work/int.log"; echo "launch_test: Ctrl-C kept only $kept steps" >&2; exit 1; }
+"$build/sim/dsr-sim" --graph grid:3x3 --steps "$kept" --csv "$work/int-reference.csv" >/dev/null
+cmp -s "$work/$name-int/trajectory.csv" "$work/int-reference.csv" || {
+  echo "launch_test: Ctrl-C: the kept steps 0..$kept differ from dsr-sim" >&2; exit 1; }
 # Real time: a trajectory of its own, not compared bit for bit, and still exit 0 with the figures.
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-rt" --mode realtime \
   --graph grid:3x3 --steps 300 --dt 0.003 --domain "$DSR_DOMAIN" > "$work/rt.log" 2>&1 || {

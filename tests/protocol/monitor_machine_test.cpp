@@ -397,18 +397,38 @@ TEST_F(MonitorMachineTest, RealTimeSummaryOnceEveryReportCame) {
   EXPECT_TRUE(Has(s.json, "\"mode\": \"realtime\",\n  \"updates\": 800,\n  \"late_updates\": 2,")) << s.json;
 }
 
-TEST_F(MonitorMachineTest, StopSignalEndsWithNothingWritten) {
+TEST_F(MonitorMachineTest, StopSignalKeepsEveryCompleteStep) {
   MonitorMachine m(Config());
   StartRecording(m);
+  Feed(m, 0, 63);
+  Feed(m, 64, 127, 2);  // the source and agent 1 are ahead
   MonitorTick stop = Go();
+  stop.stop_signal = 2;
+  Tick(m, stop);
+  const MonitorOutbox& out = m.outbox();
+  ASSERT_TRUE(out.stop);
+  EXPECT_EQ(out.stop->code(), 128 + 2);
+  EXPECT_EQ(out.stop->line, "monitor: stopped by signal 2");
+  EXPECT_FALSE(out.stop->abort) << "a signal stops this process; the others have their own";
+  ASSERT_EQ(out.beats.size(), 1u);
+  EXPECT_TRUE(out.beats[0].leaving);
+  ASSERT_TRUE(out.files);
+  EXPECT_EQ(out.files->through, 63);
+  const std::string csv = Csv(*out.files);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 65) << "header plus rows 0..63";
+  const MonitorSummary s = Summarize(m.config(), *out.files);
+  EXPECT_TRUE(Has(s.json, "\"complete\": false,\n  \"complete_through\": 63,\n  \"fault\": \"stopped by signal 2\""))
+      << s.json;
+}
+
+TEST_F(MonitorMachineTest, StopSignalBeforeTheBarrierWritesNothing) {
+  MonitorMachine m(Config());
+  MonitorTick stop;  // still discovering
   stop.stop_signal = 15;
   Tick(m, stop);
   ASSERT_TRUE(m.outbox().stop);
   EXPECT_EQ(m.outbox().stop->code(), 128 + 15);
-  EXPECT_EQ(m.outbox().stop->line, "monitor: stopped by signal; nothing written");
-  EXPECT_FALSE(m.outbox().files);
-  ASSERT_EQ(m.outbox().beats.size(), 1u);
-  EXPECT_TRUE(m.outbox().beats[0].leaving);
+  EXPECT_FALSE(m.outbox().files) << "nothing recorded, nothing written";
 }
 
 TEST_F(MonitorMachineTest, RefusedIdentityIsBadInput) {
