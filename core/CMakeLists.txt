@@ -3,7 +3,9 @@
 add_library(dsr_core STATIC
   src/custody.cpp
   src/dsr_law.cpp
+  src/fit.cpp
   src/graph.cpp
+  src/graph_generators.cpp
   src/inbox.cpp
   src/laplacian.cpp
   src/metrics.cpp

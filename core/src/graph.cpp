@@ -5,7 +5,6 @@
 #include <fstream>
 #include <limits>
 #include <queue>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -28,8 +27,14 @@ std::vector<int> Graph::Listeners(int id) const {
   return out;
 }
 
-double Graph::PositionX(int id) const { return static_cast<double>((id - 1) % layout_cols_); }
-double Graph::PositionY(int id) const { return static_cast<double>((id - 1) / layout_cols_); }
+double Graph::PositionX(int id) const {
+  if (!x_.empty()) return x_.at(static_cast<size_t>(id - 1));
+  return static_cast<double>((id - 1) % layout_cols_);
+}
+double Graph::PositionY(int id) const {
+  if (!y_.empty()) return y_.at(static_cast<size_t>(id - 1));
+  return static_cast<double>((id - 1) / layout_cols_);
+}
 
 std::string Graph::ToDot() const {
   std::ostringstream dot;
@@ -57,6 +62,41 @@ std::string Graph::ToDot() const {
   }
   dot << "}\n";
   return dot.str();
+}
+
+std::string Graph::ToText() const {
+  std::ostringstream text;
+  text << "# " << Printable(name_) << ": agent I listens to agent J with weight W on 'edge I J W'\n";
+  text << "agents " << size() << "\n";
+  for (const AgentRow& r : rows_) {
+    for (const InLink& link : r.in)
+      text << "edge " << r.id << " " << link.from << " " << FormatExact(link.weight) << "\n";
+    if (r.source_weight != 0.0) text << "source " << r.id << " " << FormatExact(r.source_weight) << "\n";
+  }
+  // A zero needs no line, unless it is -0.0, whose bits differ.
+  for (size_t i = 0; i < initial_.size(); ++i)
+    if (initial_[i] != 0.0 || std::signbit(initial_[i]))
+      text << "initial " << i + 1 << " " << FormatExact(initial_[i]) << "\n";
+  return text.str();
+}
+
+Graph Graph::FromNeighbours(std::string name, const std::vector<std::vector<int>>& in_neighbours) {
+  Graph g;
+  g.name_ = std::move(name);
+  const size_t n = in_neighbours.size();
+  g.rows_.resize(n);
+  g.initial_.assign(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    AgentRow& r = g.rows_[i];
+    r.id = static_cast<int>(i + 1);
+    std::vector<int> from = in_neighbours[i];
+    std::sort(from.begin(), from.end());
+    for (int j : from) r.in.push_back({j, 1.0});
+  }
+  g.rows_.back().source_weight = 1.0;
+  g.layout_cols_ = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+  g.Validate();
+  return g;
 }
 
 Graph Graph::Grid(int rows, int cols) {
@@ -253,15 +293,6 @@ Graph Graph::LoadFile(const std::string& path) {
   std::ostringstream text;
   text << file.rdbuf();
   return Parse(text.str(), path);
-}
-
-Graph Graph::Load(const std::string& spec) {
-  static const std::regex grid(R"(grid:(\d{1,6})x(\d{1,6}))");
-  std::smatch m;
-  if (std::regex_match(spec, m, grid)) return Grid(std::stoi(m[1]), std::stoi(m[2]));
-  if (spec.rfind("grid:", 0) == 0)
-    throw std::invalid_argument("--graph " + Printable(spec) + ": expected grid:RxC, e.g. grid:5x5");
-  return LoadFile(spec);
 }
 
 }  // namespace dsr

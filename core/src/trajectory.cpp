@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <unistd.h>
+
 #include "dsr/core/number_format.hpp"
 
 namespace dsr {
@@ -72,7 +74,8 @@ Trajectory ReadCsv(std::istream& file, const std::string& path) {
 
 void WriteFileAtomically(const std::string& path,
                          const std::function<void(std::ostream&)>& write) {
-  const std::string temporary = path + ".partial";
+  // Of this process alone: programs of one run given the same output (--write-graph) write at once.
+  const std::string temporary = path + ".partial-" + std::to_string(getpid());
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     write(out);

@@ -6,6 +6,8 @@ add_executable(dsr_unit_tests
   bad_graphs.cpp
   custody_test.cpp
   dsr_law_test.cpp
+  fit_test.cpp
+  graph_generators_test.cpp
   graph_test.cpp
   inbox_test.cpp
   laplacian_test.cpp

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -108,7 +109,10 @@ TEST(WriteFileAtomically, WritesAndLeavesNoPartialFile) {
   const std::string path = dir.File("out.txt");
   WriteFileAtomically(path, [](std::ostream& out) { out << "hello\n"; });
   EXPECT_EQ(ReadFile(path), "hello\n");
-  EXPECT_THROW(ReadFile(path + ".partial"), std::runtime_error);
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path()))
+    files.push_back(entry.path().filename().string());
+  EXPECT_EQ(files, std::vector<std::string>{"out.txt"}) << "the temporary is left behind";
   EXPECT_THROW(WriteFileAtomically(dir.File("no/such/dir.txt"), [](std::ostream&) {}),
                std::runtime_error);
 }

@@ -26,7 +26,8 @@ Trajectory ReadCsv(const std::string& path);
 Trajectory ReadCsv(std::istream& in, const std::string& file_name);
 
 /// Writes what `write` prints to `path` through a temporary file and a rename, so a failed run
-/// never leaves a half-written output. Throws naming the path.
+/// never leaves a half-written output (the temporary, PATH.partial-PID, is the process's own, so
+/// processes writing the same file at once each rename a whole copy). Throws naming the path.
 void WriteFileAtomically(const std::string& path,
                          const std::function<void(std::ostream&)>& write);
 
