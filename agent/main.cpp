@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
           "the state its listeners hold");
     if (!cli.Parse(argc, argv)) return 0;
     if (!cli.has("id")) throw std::invalid_argument("--id is required (1..n)");
-    const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
+    const dsr::Scenario scenario = cli.BuildScenario();
     const int id = cli.get<int>("id");
     if (id < 1 || id > scenario.graph.size())
       throw std::invalid_argument("--id " + std::to_string(id) + ": not an agent of " +

@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
                                   "sent joins by itself, but only --join takes a participant id of its own)");
     // clang-format on
     if (!cli.Parse(argc, argv)) return 0;
-    const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
+    const dsr::Scenario scenario = cli.BuildScenario();
     dsr::MonitorOutputs outputs;
     if (cli.has("csv")) outputs.csv = cli.get<std::string>("csv");
     if (cli.has("metrics-json")) outputs.metrics_json = cli.get<std::string>("metrics-json");

@@ -77,7 +77,7 @@ int Run(int argc, char** argv) {
     std::cout << dsr::PaperTable();
     return 0;
   }
-  const dsr::Scenario s = dsr::Scenario::Build(cli.scenario());
+  const dsr::Scenario s = cli.BuildScenario();
   if (cli.has("dot")) {
     const std::string dot = s.graph.ToDot();
     dsr::WriteFileAtomically(cli.get<std::string>("dot"), [&](std::ostream& o) { o << dot; });

@@ -11,11 +11,11 @@ namespace dsr {
 
 namespace {
 
-TransitionMetrics Measure(const std::string& profile, double beta) {
+TransitionMetrics Measure(const std::string& profile, double beta, double ramp_time) {
   ScenarioOptions o;  // grid:5x5, gamma = gamma_bar / 2, Zd = 0.02, dt = 7.5131e-4
   o.profile = profile;
   o.beta = beta;
-  o.ramp_time = kPaperTableRampTime;
+  o.ramp_time = ramp_time;
   o.steps = 4000;
   const Scenario s = Scenario::Build(o);
   return ComputeMetrics(Simulate(s), s.zd());
@@ -38,17 +38,43 @@ std::string Compare(double paper, double ours, int digits) {
 
 }  // namespace
 
+PaperRampFit FitPaperRampTime() {
+  PaperRampFit fit;
+  fit.target_steps = std::llround(kPaperDsrSettlingTime / kPaperDt);
+  // Not settled within the horizon counts as later than any step.
+  const auto settling_steps = [](double ramp_time) {
+    const TransitionMetrics m = Measure("ramp", kPaperBeta, ramp_time);
+    return m.settled ? static_cast<double>(m.settling_steps) : 1e300;
+  };
+  fit.level = FindLevel(settling_steps, static_cast<double>(fit.target_steps), PaperRampFit::kLow,
+                        PaperRampFit::kHigh, PaperRampFit::kTolerance);
+  return fit;
+}
+
 std::string PaperTable() {
   ScenarioOptions base;
   const Scenario s = Scenario::Build(base);
-  const TransitionMetrics step0 = Measure("step", 0.0), step1 = Measure("step", kPaperBeta);
-  const TransitionMetrics ramp0 = Measure("ramp", 0.0), ramp1 = Measure("ramp", kPaperBeta);
+  const PaperRampFit fit = FitPaperRampTime();
+  const double tr = fit.ramp_time();
+  const TransitionMetrics step0 = Measure("step", 0.0, tr), step1 = Measure("step", kPaperBeta, tr);
+  const TransitionMetrics ramp0 = Measure("ramp", 0.0, tr), ramp1 = Measure("ramp", kPaperBeta, tr);
   const double zd = kPaperZd;
 
   std::ostringstream t;
+  t << "Tr = " << Fixed(tr, 6) << " s\n\n";
+  t << "The paper does not state the ramp time Tr of its sinusoidal-acceleration profile. Fitted: "
+       "with DSR (beta = 0.95) the ramp response settles at the paper's k_Ts = "
+    << fit.target_steps << " (T_s = " << FormatShort(kPaperDsrSettlingTime) << " s) for Tr in ["
+    << Fixed(fit.level.first, 6) << ", " << Fixed(fit.level.last, 6)
+    << "] s (bisection to " << FormatShort(PaperRampFit::kTolerance)
+    << " s); the table uses its midpoint.";
+  if (!fit.level.reached)
+    t << " No Tr settles at exactly that step: the settling step jumps past it at Tr = "
+      << Fixed(fit.level.first, 6) << " s.";
+  t << "\n\n";
   t << "grid:5x5, gamma = gamma_bar/2 = " << Fixed(s.gains.gamma, 6) << ", beta = 0.95, Zd = 0.02, "
-    << "dt = 7.5131e-4 s. Ramp: sinusoidal acceleration over Tr = " << FormatShort(kPaperTableRampTime)
-    << " s (the paper does not state Tr). Delta values are printed as Zd * Delta, the form the "
+    << "dt = 7.5131e-4 s. Ramp: sinusoidal acceleration over Tr = " << Fixed(tr, 6)
+    << " s. Delta values are printed as Zd * Delta, the form the "
        "paper's numbers match (the formula itself is Delta / Zd larger). The last column is "
        "(ours - paper) / paper for each of our profiles.\n\n";
   t << "| quantity | paper | ours, step | ours, ramp | ours vs paper |\n";

@@ -9,7 +9,7 @@ int main(int argc, char** argv) {
   return dsr::cli::RunMain("dsr-source", [&] {
     dsr::cli::CommandLine cli("dsr-source", "the source of a distributed DSR consensus network");
     if (!cli.Parse(argc, argv)) return 0;
-    const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
+    const dsr::Scenario scenario = cli.BuildScenario();
     dsr::node::InstallStopHandlers();
     const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "source");
     // "auto": the core of the first agent the source feeds, which it talks to every step.

@@ -13,6 +13,7 @@
 #include "dsr/cli/run_options.hpp"
 #include "dsr/core/exit_status.hpp"
 #include "dsr/core/number_format.hpp"
+#include "dsr/core/trajectory.hpp"
 
 namespace dsr::cli {
 
@@ -28,7 +29,11 @@ CommandLine::CommandLine(std::string program, std::string summary)
   // clang-format off
   scenario_.add_options()
     ("graph", po::value<std::string>()->default_value(d.graph),
-        "network: a graph file or grid:RxC (row-major ids, source on the last agent)")
+        "network: a graph file or a generator: grid:RxC (row-major ids), torus:RxC, ring:N, line:N, "
+        "complete:N, star:N, geometric:N:R:SEED, digraph:N:P:SEED (source on the last agent; "
+        "docs/graphs.md)")
+    ("write-graph", po::value<std::string>(),
+        "write the network of --graph as a graph file, which --graph FILE reads back bit for bit")
     ("gamma", po::value<double>(), "update gain gamma (default gamma_bar / 2, Lemma 1)")
     ("beta", po::value<double>()->default_value(d.beta, "0.95"),
         "DSR gain beta (0 = standard consensus)")
@@ -196,6 +201,15 @@ ScenarioOptions CommandLine::scenario() const {
   o.steps = get<long long>("steps");
   o.allow_unstable = get<bool>("allow-unstable");
   return o;
+}
+
+Scenario CommandLine::BuildScenario() const {
+  Scenario s = Scenario::Build(scenario());
+  if (has("write-graph")) {
+    const std::string text = s.graph.ToText();
+    WriteFileAtomically(get<std::string>("write-graph"), [&](std::ostream& o) { o << text; });
+  }
+  return s;
 }
 
 namespace {

@@ -23,6 +23,9 @@ class CommandLine {
   void ParseConfig(const std::string& text, const std::string& file_name);
 
   ScenarioOptions scenario() const;
+  /// Scenario::Build(scenario()), then, with --write-graph FILE, its graph written to FILE
+  /// (atomically: all or nothing), after the whole scenario is valid.
+  Scenario BuildScenario() const;
   bool has(const std::string& name) const { return values_.count(name) > 0; }
   /// True when `name` has its default value: given neither on the command line nor in --config.
   bool defaulted(const std::string& name) const { return !has(name) || values_[name].defaulted(); }
