@@ -1,5 +1,7 @@
 // libFuzzer target: Graph::Load on --graph specs. "grid:RxC" builds a grid or is rejected in one
-// line naming the spec; anything else is a path, made harmless by a directory that does not exist.
+// line naming the spec; the other generators (docs/graphs.md) build a network of weight-1 links
+// pinned on its last agent or are rejected in one "--graph SPEC: ..." line; anything else is a
+// path, made harmless by a directory that does not exist.
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -25,6 +27,21 @@ void RequireGrid(const dsr::Graph& g) {
   }
 }
 
+// A generator's network: named by its kind, weight-1 links, the source on the last agent alone.
+void RequireGenerated(const dsr::Graph& g, const std::string& kind) {
+  Require(g.name().rfind(kind, 0) == 0, "a generated graph is named by its spec", g.name());
+  for (const dsr::AgentRow& r : g.rows()) {
+    for (const dsr::InLink& link : r.in) Require(link.weight == 1.0, "generated weights are 1", g.name());
+    Require(r.source_weight == (r.id == g.size() ? 1.0 : 0.0), "the last agent is the leader", g.name());
+  }
+}
+
+const char* GeneratorOf(const std::string& spec) {
+  for (const char* kind : {"torus:", "ring:", "line:", "complete:", "star:", "geometric:", "digraph:"})
+    if (spec.rfind(kind, 0) == 0) return kind;
+  return nullptr;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -38,6 +55,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       Require(message.find('\n') == std::string::npos, "message spans lines", message);
       Require(message.rfind("grid:", 0) == 0 || message.rfind("--graph grid:", 0) == 0,
               "message does not name the spec", message);
+    }
+  } else if (const char* kind = GeneratorOf(spec)) {
+    try {
+      RequireGenerated(dsr::Graph::Load(spec), kind);
+    } catch (const std::invalid_argument& e) {
+      const std::string message = e.what();
+      Require(message.find('\n') == std::string::npos, "message spans lines", message);
+      Require(message.rfind("--graph " + std::string(kind), 0) == 0, "message does not name the spec",
+              message);
     }
   } else {
     // Path resolution stops at the missing directory, whatever the spec adds ("..", NUL, ...).
