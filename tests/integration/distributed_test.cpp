@@ -98,6 +98,26 @@ TEST_F(DistributedRun, DirectedWeightedGraphWithComplexEigenvaluesIsBitIdentical
   EXPECT_EQ(DataRows(r.csv), 501u);
 }
 
+// The generators of --graph (docs/graphs.md): other degrees, a cycle and random links.
+TEST_F(DistributedRun, RingGraphIsBitIdentical) {
+  const RunResult r = Run(8, {"--graph", "ring:8", "--steps", "400"});
+  ExpectCleanRun(r);
+  EXPECT_EQ(DataRows(r.csv), 401u);
+}
+
+TEST_F(DistributedRun, TorusGraphIsBitIdentical) {
+  const RunResult r = Run(9, {"--graph", "torus:3x3", "--steps", "400", "--profile", "ramp",
+                              "--ramp-time", "0.1"});
+  ExpectCleanRun(r);
+  EXPECT_EQ(DataRows(r.csv), 401u);
+}
+
+TEST_F(DistributedRun, SeededGeometricGraphIsBitIdentical) {
+  const RunResult r = Run(12, {"--graph", "geometric:12:0.5:3", "--steps", "400"});
+  ExpectCleanRun(r);
+  EXPECT_EQ(DataRows(r.csv), 401u);
+}
+
 TEST_F(DistributedRun, ReliableStreamsGiveTheSameBits) {
   const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--reliable"});
   ExpectCleanRun(r);

@@ -131,5 +131,32 @@ TEST_F(DsrSim, ConfigFileEqualsTheCommandLine) {
   EXPECT_EQ(ReadFile(from_file), expected);
 }
 
+TEST_F(DsrSim, WrittenGraphRepeatsTheRunBitForBit) {
+  for (const std::string spec : {"ring:7", "torus:3x4", "geometric:30:0.35:1", "digraph:10:0.2:1"}) {
+    const std::string graph = dir_.File("network.graph");
+    const std::string from_spec = dir_.File("spec.csv"), from_file = dir_.File("file.csv");
+    const ChildResult r = Run({"--graph", spec, "--steps", "60", "--write-graph", graph, "--csv", from_spec});
+    ASSERT_EQ(r.exit_status, 0) << r.err;
+    ASSERT_EQ(Run({"--graph", graph, "--steps", "60", "--csv", from_file}).exit_status, 0) << spec;
+    const std::string expected = ReadFile(from_spec);
+    EXPECT_EQ(LineCount(expected), 61u + 1u);
+    EXPECT_EQ(ReadFile(from_file), expected) << spec;
+  }
+}
+
+TEST_F(DsrSim, WriteGraphWritesNothingForABadScenarioAndNamesAnUnwritablePath) {
+  const std::string graph = dir_.File("network.graph");
+  ExpectUsageError({"--graph", "ring:5", "--gamma", "5", "--write-graph", graph}, "--gamma 5");
+  EXPECT_THROW(ReadFile(graph), std::runtime_error);
+  const std::string unwritable = dir_.File("no/such/dir.graph");
+  ExpectUsageError({"--graph", "ring:5", "--write-graph", unwritable}, unwritable + ": cannot write");
+}
+
+TEST_F(DsrSim, MalformedGeneratorSpec) {
+  ExpectUsageError({"--graph", "ring:2"},
+                   "dsr-sim: --graph ring:2: expected ring:N with N in 3..100000, e.g. ring:8");
+  ExpectUsageError({"--graph", "geometric:20:0.05:1"}, "--graph geometric:20:0.05:1: not connected");
+}
+
 }  // namespace
 }  // namespace dsr::test
