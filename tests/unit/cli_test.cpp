@@ -131,6 +131,19 @@ TEST_F(DsrSim, ConfigFileEqualsTheCommandLine) {
   EXPECT_EQ(ReadFile(from_file), expected);
 }
 
+TEST_F(DsrSim, PaperTableIsAtAFittedRampTimeThatSettlesAtThePapersStep) {
+  const ChildResult paper = Run({"--paper"});
+  ASSERT_EQ(paper.exit_status, 0) << paper.err;
+  ASSERT_EQ(paper.out.rfind("Tr = ", 0), 0u) << paper.out;
+  const std::string tr = paper.out.substr(5, paper.out.find(" s\n") - 5);
+  EXPECT_TRUE(Contains(paper.out, "over Tr = " + tr + " s."));
+  EXPECT_TRUE(Contains(paper.out, "| T_s with DSR [s] | 0.4756 | "));
+  // The paper's T_s = 0.4756 s is k = 633 steps of dt; the printed Tr must give it.
+  const ChildResult ramp = Run({"--profile", "ramp", "--ramp-time", tr, "--steps", "4000"});
+  ASSERT_EQ(ramp.exit_status, 0) << ramp.err;
+  EXPECT_TRUE(Contains(ramp.out, "settled at k = 633 ")) << "Tr = " << tr;
+}
+
 TEST_F(DsrSim, WrittenGraphRepeatsTheRunBitForBit) {
   for (const std::string spec : {"ring:7", "torus:3x4", "geometric:30:0.35:1", "digraph:10:0.2:1"}) {
     const std::string graph = dir_.File("network.graph");
