@@ -67,7 +67,8 @@ int Run(int argc, char** argv) {
     ("metrics-json", dsr::cli::po::value<std::string>(), "write the metrics as JSON")
     ("dot", dsr::cli::po::value<std::string>(), "write the network as Graphviz DOT")
     ("tune", dsr::cli::po::bool_switch(), "print the best beta (and heavy-ball gains) for this graph")
-    ("paper", dsr::cli::po::bool_switch(), "print the paper's values beside ours (Markdown)")
+    ("paper", dsr::cli::po::bool_switch(),
+        "fit the ramp time Tr the paper does not state, then print the paper's values beside ours (Markdown)")
     ("print-agents", dsr::cli::po::bool_switch(), "print the number of agents of --graph and exit")
     ("print-neighbours", dsr::cli::po::bool_switch(),
         "print one line per agent, \"I: j k ...\", its in-neighbours (\"source\" when pinned), and exit");
