@@ -35,6 +35,7 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 add_subdirectory(core)
 add_subdirectory(protocol)
 add_subdirectory(cli)
+add_subdirectory(sweep)
 add_subdirectory(sim)
 add_subdirectory(support)
 

@@ -5,8 +5,9 @@
 #   launch/run.sh --beta 0 --steps 2000
 #   launch/run.sh --graph my-network.txt --profile ramp --name my-run
 #   launch/run.sh --compare          # the same network without DSR, with DSR, with the tuned beta
+#   launch/run.sh --sweep beta=0,0.5,0.95   # a distributed run per point (launch/sweep.sh)
 # Own options: --name NAME, --runs-dir DIR, --build-dir DIR, --no-build, --no-reference,
-# --compare, --no-plots.
+# --compare, --no-plots, --no-sweep (ignore a sweep of --config: one point of launch/sweep.sh).
 set -euo pipefail
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -17,6 +18,7 @@ do_build=1
 reference=1
 compare=0
 plots=1
+sweep=1
 pass=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -27,7 +29,8 @@ while [ $# -gt 0 ]; do
     --no-reference) reference=0; shift ;;
     --compare) compare=1; shift ;;
     --no-plots) plots=0; shift ;;
-    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --no-sweep) sweep=0; shift ;;
+    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) pass+=("$1"); shift ;;
   esac
 done
@@ -46,6 +49,20 @@ sim="$build/sim/dsr-sim"
 agent="$build/agent/dsr-agent"
 source_bin="$build/source/dsr-source"
 monitor="$build/monitor/dsr-monitor"
+# dsr-sim's options: the programs', and, for one point of a sweep, no sweep from --config.
+sim_args=("${pass[@]}")
+[ "$sweep" = 0 ] && sim_args+=(--sweep none)
+
+if [ "$sweep" = 1 ] && [ "$compare" = 0 ]; then
+  # --sweep (or a sweep in --config): a run per point, each checked as a single run is.
+  points=$("$sim" "${pass[@]}" --sweep-points) || exit 2
+  if [ -n "$points" ]; then
+    own=(--build-dir "$build" --runs-dir "$runs" --name "$name")
+    [ "$reference" = 0 ] && own+=(--no-reference)
+    [ "$plots" = 0 ] && own+=(--no-plots)
+    exec "$root/launch/sweep.sh" "${own[@]}" -- "${pass[@]}"
+  fi
+fi
 
 if [ "$compare" = 1 ]; then
   # Three runs of the same network: the standard law, DSR with the chosen beta (default 0.95),
@@ -99,7 +116,7 @@ GP
 fi
 
 # The scenario is validated once here, with one clear line, before any process starts.
-n=$("$sim" "${pass[@]}" --print-agents) || exit 2
+n=$("$sim" "${sim_args[@]}" --print-agents) || exit 2
 dir="$runs/$name"
 mkdir -p "$dir"
 common=(--run-id "$name" "${pass[@]}")
@@ -180,7 +197,7 @@ if [ "$monitor_status" != 0 ] || [ "$failed" != 0 ]; then
 fi
 
 if [ "$reference" = 1 ]; then
-  "$sim" "${pass[@]}" --csv "$dir/reference.csv" --metrics-json "$dir/reference.json" >"$dir/reference.log"
+  "$sim" "${sim_args[@]}" --csv "$dir/reference.csv" --metrics-json "$dir/reference.json" >"$dir/reference.log"
   if grep -q '"mode": "realtime"' "$dir/metrics.json"; then
     # Each agent used the newest inputs it had: not meant to equal the lockstep bits. The
     # monitor's summary puts its settling time and Delta* beside the lockstep ones.
@@ -192,7 +209,7 @@ if [ "$reference" = 1 ]; then
     exit 1
   fi
 fi
-"$sim" "${pass[@]}" --dot "$dir/network.dot" --print-agents >/dev/null
+"$sim" "${sim_args[@]}" --dot "$dir/network.dot" --print-agents >/dev/null
 if [ "$plots" = 1 ] && command -v gnuplot >/dev/null; then
   beta=$(awk '$1 == "\"beta\":" { v = $2; sub(/,$/, "", v); print v + 0 }' "$dir/metrics.json")
   "$root/launch/plot.sh" "$dir" "$name ($n agents, beta = $beta)" >/dev/null || echo "run.sh: plotting failed" >&2

@@ -9,6 +9,7 @@
 #include "dsr/core/scenario.hpp"
 #include "dsr/core/tuning.hpp"
 #include "paper.hpp"
+#include "sweep_command.hpp"
 
 namespace {
 
@@ -72,7 +73,10 @@ int Run(int argc, char** argv) {
     ("print-neighbours", dsr::cli::po::bool_switch(),
         "print one line per agent, \"I: j k ...\", its in-neighbours (\"source\" when pinned), and exit");
   // clang-format on
+  dsr::DeclareSweepOptions(cli);
   if (!cli.Parse(argc, argv)) return 0;
+  if (dsr::WantsSweep(cli)) return dsr::RunSweep(cli);
+  if (cli.get<bool>("sweep-points")) return 0;  // no sweep: no points
   if (cli.get<bool>("paper")) {
     std::cout << dsr::PaperTable();
     return 0;

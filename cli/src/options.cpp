@@ -98,6 +98,10 @@ std::string Describe(const po::error& e, bool input_has_percent) {
   return "invalid use of option '" + Printable(named->get_option_name()) + "'";
 }
 
+// Keys of one program that the others accept and ignore in a --config file, since launch/run.sh
+// hands one file to every program: dsr-sim's sweep (run.sh runs each point).
+bool KeyOfAnotherProgram(const std::string& key) { return key == "sweep"; }
+
 }  // namespace
 
 void CommandLine::CheckConfigKey(const std::string& key, const std::string& where) const {
@@ -159,6 +163,7 @@ void CommandLine::StoreConfig(const std::string& text, const std::string& path) 
   std::map<std::string, const ConfigEntry*> entry_of;
   for (const ConfigEntry& entry : entries) {
     const std::string where = path + ":" + std::to_string(entry.line);
+    if (KeyOfAnotherProgram(entry.key) && !own_.find_nothrow(entry.key, false)) continue;
     CheckConfigKey(entry.key, where);
     const auto [first, inserted] = entry_of.emplace(entry.key, &entry);
     if (!inserted)

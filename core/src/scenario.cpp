@@ -72,33 +72,48 @@ std::uint64_t Scenario::Fingerprint() const {
   return h.value();
 }
 
-Trajectory Simulate(const Scenario& s) {
+void Simulate(const Scenario& s,
+              const std::function<void(long long k, double zs, const std::vector<double>& z)>& each_step) {
   const int n = s.graph.size();
   std::vector<DsrAgentLaw> agents;
   agents.reserve(static_cast<size_t>(n));
   for (const AgentRow& r : s.graph.rows())
     agents.emplace_back(r, s.gains, s.graph.initial()[static_cast<size_t>(r.id - 1)]);
 
-  Trajectory t;
-  t.dt = s.dt;
-  t.zs.reserve(static_cast<size_t>(s.steps + 1));
-  t.z.reserve(static_cast<size_t>(s.steps + 1));
-  t.z.push_back(s.graph.initial());
-  t.zs.push_back(s.profile.At(0, s.dt));
+  std::vector<double> current = s.graph.initial();
+  std::vector<double> next(static_cast<size_t>(n));
+  double zs = s.profile.At(0, s.dt);
+  each_step(0, zs, current);
   std::vector<double> neighbour_z;
   for (long long k = 0; k < s.steps; ++k) {
-    const std::vector<double>& current = t.z.back();
-    std::vector<double> next(static_cast<size_t>(n));
     for (DsrAgentLaw& agent : agents) {
       neighbour_z.clear();
       for (const InLink& link : agent.row().in)
         neighbour_z.push_back(current[static_cast<size_t>(link.from - 1)]);
-      next[static_cast<size_t>(agent.row().id - 1)] = agent.Step(neighbour_z, t.zs.back());
+      next[static_cast<size_t>(agent.row().id - 1)] = agent.Step(neighbour_z, zs);
     }
-    t.z.push_back(std::move(next));
-    t.zs.push_back(s.profile.At(k + 1, s.dt));
+    current.swap(next);
+    zs = s.profile.At(k + 1, s.dt);
+    each_step(k + 1, zs, current);
   }
+}
+
+Trajectory Simulate(const Scenario& s) {
+  Trajectory t;
+  t.dt = s.dt;
+  t.zs.reserve(static_cast<size_t>(s.steps + 1));
+  t.z.reserve(static_cast<size_t>(s.steps + 1));
+  Simulate(s, [&](long long, double zs, const std::vector<double>& z) {
+    t.zs.push_back(zs);
+    t.z.push_back(z);
+  });
   return t;
+}
+
+TransitionMetrics SimulateMetrics(const Scenario& s) {
+  MetricsAccumulator metrics(s.dt, s.zd());
+  Simulate(s, [&](long long, double, const std::vector<double>& z) { metrics.Add(z); });
+  return metrics.Result();
 }
 
 }  // namespace dsr

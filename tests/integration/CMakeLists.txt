@@ -34,3 +34,9 @@ add_test(NAME integration.bench_smoke
           $<TARGET_FILE:dsr-source> $<TARGET_FILE:dsr-monitor> $<TARGET_FILE:dsr-sim>)
 set_tests_properties(integration.bench_smoke PROPERTIES
   LABELS integration TIMEOUT 420 RESOURCE_LOCK dsr_processes)
+
+# launch/run.sh --sweep: a small beta sweep, every point a distributed run, bit-identical.
+add_test(NAME integration.sweep_script
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(integration.sweep_script PROPERTIES
+  LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes)

@@ -43,3 +43,9 @@ add_executable(dsr_support_tests domain_lease_test.cpp shared_memory_test.cpp te
 target_link_libraries(dsr_support_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_support_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 60)
+
+# The sweep library (dsr::sweep): lists, points, rows, the CSV, the fits and the figure's text.
+add_executable(dsr_sweep_tests sweep_test.cpp)
+target_link_libraries(dsr_sweep_tests PRIVATE dsr::sweep GTest::gtest_main dsr_warnings)
+gtest_discover_tests(dsr_sweep_tests DISCOVERY_MODE PRE_TEST
+                     PROPERTIES LABELS unit TIMEOUT 120)

@@ -1,11 +1,14 @@
 #pragma once
 // One run's parameters, shared by dsr-sim and every process of a distributed run.
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "dsr/core/dsr_law.hpp"
 #include "dsr/core/graph.hpp"
+#include "dsr/core/metrics.hpp"
 #include "dsr/core/profile.hpp"
 #include "dsr/core/trajectory.hpp"
 
@@ -47,5 +50,10 @@ struct Scenario {
 
 /// The reference simulator: every agent steps through DsrAgentLaw from the same Z[k].
 Trajectory Simulate(const Scenario& scenario);
+/// The same run handing each step to `each_step` (k, Zs[k], Z[k]) instead of keeping it.
+void Simulate(const Scenario& scenario,
+              const std::function<void(long long k, double zs, const std::vector<double>& z)>& each_step);
+/// The metrics of the simulated run, Simulate and ComputeMetrics without keeping the trajectory.
+TransitionMetrics SimulateMetrics(const Scenario& scenario);
 
 }  // namespace dsr

@@ -1,0 +1,178 @@
+#include "sweep_command.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "dsr/core/number_format.hpp"
+#include "dsr/core/trajectory.hpp"
+#include "dsr/support/processes.hpp"
+#include "dsr/sweep/plot.hpp"
+#include "dsr/sweep/sweep.hpp"
+
+namespace dsr {
+
+namespace po = cli::po;
+
+void DeclareSweepOptions(cli::CommandLine& cli) {
+  // clang-format off
+  cli.own().add_options()
+    ("sweep", po::value<std::vector<std::string>>(),
+        "sweep a parameter: NAME=from:to:step or NAME=v1,v2,... (NAME: beta (also beta=tuned), "
+        "gamma, graph, zd, ramp-time, steps, profile); twice for a grid, the first outer; "
+        "none: no sweep, whatever --config says")
+    ("sweep-csv", po::value<std::string>(), "write the sweep's table as CSV, one row per point")
+    ("sweep-plot", po::value<std::string>(),
+        "draw settling steps and Delta* against the first swept parameter (PNG, gnuplot; "
+        "FILE.dat and FILE.gp beside it)")
+    ("sweep-column", po::value<std::string>(),
+        "NAME=FILE: a column of your own after status, one line of FILE per point (launch/run.sh)")
+    ("sweep-points", po::bool_switch(),
+        "print each point, tab-separated: its number, its status and the options of its run; then exit");
+  // clang-format on
+}
+
+bool WantsSweep(const cli::CommandLine& cli) {
+  // `--sweep none` on the command line turns off a sweep of --config: launch/run.sh's points.
+  return cli.has("sweep") && cli.get<std::vector<std::string>>("sweep") != std::vector<std::string>{"none"};
+}
+
+namespace {
+
+sweep::Column ReadColumn(const std::string& spec, size_t rows) {
+  const size_t eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw std::invalid_argument("--sweep-column " + Printable(spec) + ": expected NAME=FILE");
+  sweep::Column column{spec.substr(0, eq), {}};
+  const std::string path = spec.substr(eq + 1);
+  std::ifstream file(path);
+  if (!file) throw std::invalid_argument(path + ": cannot open --sweep-column file");
+  for (std::string line; std::getline(file, line);) column.values.push_back(line);
+  if (column.values.size() != rows)
+    throw std::invalid_argument(path + ": " + std::to_string(column.values.size()) +
+                                " lines for " + std::to_string(rows) + " sweep points");
+  return column;
+}
+
+void PrintPoints(const ScenarioOptions& base, const std::vector<sweep::Axis>& axes) {
+  const std::vector<sweep::Point> points = sweep::Points(axes);
+  for (size_t i = 0; i < points.size(); ++i) {
+    std::string status = "ok";
+    std::optional<Scenario> scenario;
+    try {
+      scenario = sweep::BuildPoint(base, axes, points[i]);
+    } catch (const std::invalid_argument& e) {
+      status = Printable(e.what());
+    }
+    std::cout << i + 1 << "\t" << status;
+    for (const std::string& a : sweep::PointArguments(axes, points[i], scenario ? &*scenario : nullptr))
+      std::cout << "\t" << a;
+    std::cout << "\n";
+  }
+}
+
+// gnuplot as the shell finds it: the first executable on PATH.
+std::string GnuplotPath() {
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path != nullptr ? path : "/usr/bin:/bin");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const std::string candidate = (dir.empty() ? "." : dir) + "/gnuplot";
+    if (access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  throw std::invalid_argument("--sweep-plot: gnuplot is not installed (scripts/install-deps.sh)");
+}
+
+std::string WithoutExtension(const std::string& path) {
+  const size_t slash = path.rfind('/');
+  const size_t dot = path.rfind('.');
+  return dot != std::string::npos && (slash == std::string::npos || dot > slash) ? path.substr(0, dot) : path;
+}
+
+// The tuned beta of a beta sweep, per value of the second sweep: printed and marked.
+void PrintTuned(const std::vector<sweep::Axis>& axes, const std::vector<sweep::Row>& tuned) {
+  for (const sweep::Row& row : tuned) {
+    std::cout << "tuned beta (dsr::BestBeta, as --tune)";
+    if (axes.size() > 1) std::cout << " at " << axes[1].name() << "=" << axes[1].values.at(row.point.at(1)).text;
+    if (!row.ok()) {
+      std::cout << ": " << row.status << "\n";
+      continue;
+    }
+    std::cout << ": beta = " << sweep::FormatRoundTrip(row.beta) << ", "
+              << (row.metrics.settled ? "settles at k = " + std::to_string(row.metrics.settling_steps)
+                                      : std::string("not settled"))
+              << "\n";
+  }
+}
+
+void Plot(const ScenarioOptions& base, const std::vector<sweep::Axis>& axes,
+          const std::vector<sweep::Row>& rows, const std::vector<sweep::Curve>& curves,
+          const std::vector<std::optional<sweep::PowerLawFit>>& fits,
+          const std::vector<sweep::Row>& tuned, const std::string& png) {
+  const std::string stem = WithoutExtension(png);
+  bool graph_swept = false, profile_swept = false;
+  for (const sweep::Axis& axis : axes) {
+    graph_swept = graph_swept || axis.name() == "graph";
+    profile_swept = profile_swept || axis.name() == "profile";
+  }
+  std::string scenario = graph_swept ? "" : base.graph;
+  if (!profile_swept) scenario += (scenario.empty() ? "" : ", ") + base.profile;
+  const std::string title = (scenario.empty() ? "" : scenario + ": ") +
+                            "settling steps and Delta* against " + sweep::XLabel(axes) + " (" +
+                            std::to_string(rows.size()) + " points)";
+  const sweep::PlotFiles files =
+      sweep::MakePlot(axes, curves, fits, tuned, title, stem + ".dat", png);
+  WriteFileAtomically(stem + ".dat", [&](std::ostream& o) { o << files.data; });
+  WriteFileAtomically(stem + ".gp", [&](std::ostream& o) { o << files.script; });
+  support::ProcessGroup gnuplot;
+  const support::Child& child = gnuplot.Spawn("gnuplot", {GnuplotPath(), stem + ".gp"}, stem + ".gnuplot.log");
+  if (!gnuplot.WaitAll(std::chrono::seconds(60)) || child.status != 0)
+    throw std::runtime_error("--sweep-plot: gnuplot failed (status " + std::to_string(child.status) +
+                             "), see " + stem + ".gnuplot.log");
+}
+
+}  // namespace
+
+int RunSweep(const cli::CommandLine& cli) {
+  const std::vector<sweep::Axis> axes = sweep::ParseAxes(cli.get<std::vector<std::string>>("sweep"));
+  const ScenarioOptions base = cli.scenario();
+  if (cli.get<bool>("sweep-points")) {
+    PrintPoints(base, axes);
+    return 0;
+  }
+  if (cli.has("sweep-plot")) GnuplotPath();  // before the sweep, not after it
+  const size_t count = sweep::Points(axes).size();
+  std::vector<sweep::Column> extra;
+  if (cli.has("sweep-column")) extra.push_back(ReadColumn(cli.get<std::string>("sweep-column"), count));
+
+  const std::vector<sweep::Row> rows =
+      sweep::RunPoints(base, axes, [&](size_t i, size_t n, const sweep::Point& point) {
+        std::cerr << "\rdsr-sim: sweep point " << i << " of " << n << ": "
+                  << sweep::PointLabel(axes, point) << "\033[K" << std::flush;
+      });
+  std::cerr << "\rdsr-sim: sweep of " << count << " points done\033[K\n";
+  std::cout << sweep::Table(axes, rows, extra);
+
+  const std::vector<sweep::Curve> curves = sweep::Curves(axes, rows);
+  const auto fits = sweep::GrowthFits(axes, curves);
+  for (size_t i = 0; i < fits.size(); ++i)
+    if (fits[i])
+      std::cout << "growth: " << (curves[i].label.empty() ? "settling steps" : curves[i].label)
+                << ": settling steps ~ " << FormatShort(fits[i]->prefactor) << " n^"
+                << FormatShort(fits[i]->exponent) << " (least squares of log steps on log n, "
+                << fits[i]->points << " points, R^2 " << FormatShort(fits[i]->r_squared) << ")\n";
+  if (cli.has("sweep-csv")) {
+    const std::string csv = sweep::Csv(axes, rows, extra);
+    WriteFileAtomically(cli.get<std::string>("sweep-csv"), [&](std::ostream& o) { o << csv; });
+  }
+  const std::vector<sweep::Row> tuned = sweep::TunedBetaRows(base, axes);
+  PrintTuned(axes, tuned);
+  if (cli.has("sweep-plot"))
+    Plot(base, axes, rows, curves, fits, tuned, cli.get<std::string>("sweep-plot"));
+  return 0;
+}
+
+}  // namespace dsr
