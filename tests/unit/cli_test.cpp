@@ -1,6 +1,8 @@
 // dsr-sim as a user runs it: exit status, one-line errors on stderr, and its output files.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -129,6 +131,66 @@ TEST_F(DsrSim, ConfigFileEqualsTheCommandLine) {
   const std::string expected = ReadFile(from_args);
   EXPECT_EQ(LineCount(expected), 31u + 1u);
   EXPECT_EQ(ReadFile(from_file), expected);
+}
+
+// --sweep: one line naming --sweep and the expected form, status 2, nothing written.
+TEST_F(DsrSim, MalformedSweeps) {
+  const std::string csv = dir_.File("sweep.csv");
+  ExpectUsageError({"--sweep", "beta=0:1:0", "--sweep-csv", csv}, "--sweep beta=0:1:0: the step is 0 (expected --sweep NAME=");
+  ExpectUsageError({"--sweep", "colour=1,2"}, "unknown parameter 'colour'");
+  ExpectUsageError({"--sweep", "beta=1:0:0.1"}, "the step goes away from 'to'");
+  ExpectUsageError({"--sweep", "beta=0,1", "--sweep", "zd=1,2", "--sweep", "gamma=0.1"}, "too many sweeps");
+  ExpectUsageError({"--sweep", "graph"}, "no '='");
+  EXPECT_NE(access(csv.c_str(), F_OK), 0) << "a malformed sweep wrote " << csv;
+}
+
+// A CSV row per point, the first sweep outer; the metrics those of the single run of the point,
+// in MetricsJson's formatting; a point that cannot run is a row with its reason.
+TEST_F(DsrSim, SweepCsvRowsAreTheSingleRuns) {
+  const std::string csv = dir_.File("sweep.csv");
+  const ChildResult r = Run({"--graph", "grid:3x3", "--steps", "300", "--sweep", "gamma=0.1,0.9",
+                             "--sweep", "beta=0,0.5", "--sweep-csv", csv});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_TRUE(Contains(r.err, "\rdsr-sim: sweep point 4 of 4: gamma=0.9 beta=0.5"));
+  const std::string table = ReadFile(csv);
+  ASSERT_EQ(LineCount(table), 5u) << table;
+  EXPECT_EQ(table.substr(0, table.find('\n')).substr(0, 33), "gamma,beta,status,n,gamma_bar,gam");
+  const std::string json = dir_.File("single.json");
+  ASSERT_EQ(Run({"--graph", "grid:3x3", "--steps", "300", "--gamma", "0.1", "--beta", "0.5",
+                 "--metrics-json", json}).exit_status, 0);
+  const std::string metrics = ReadFile(json);
+  std::string row = table.substr(table.find("\n0.1,0.5,ok,") + 1);
+  row = row.substr(0, row.find('\n'));
+  std::string expected = "0.1,0.5,ok";
+  for (size_t at = metrics.find("\": "); at != std::string::npos; at = metrics.find("\": ", at + 1)) {
+    const size_t end = metrics.find_first_of(",\n", at + 3);
+    expected += "," + metrics.substr(at + 3, end - at - 3);
+  }
+  EXPECT_EQ(row, expected);
+  EXPECT_TRUE(Contains(table, "\n0.9,0,\"--gamma 0.9 is not below the stability bound gamma_bar") ||
+              Contains(table, "\n0.9,0,--gamma 0.9 is not below the stability bound gamma_bar"))
+      << table;
+}
+
+// One `sweep` key of an INI file holds two sweeps; `--sweep none` turns it off; the other
+// programs accept the key and ignore it (launch/run.sh hands them the same file).
+TEST_F(DsrSim, SweepInAConfigFile) {
+  const std::string config = dir_.Write("sweep.ini", "graph = grid:3x3\nsteps = 100\n"
+                                                     "sweep = zd=1,2 beta=0,tuned\n");
+  const std::string csv = dir_.File("sweep.csv");
+  ChildResult r = Run({"--config", config, "--sweep-csv", csv});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(LineCount(ReadFile(csv)), 5u);
+  EXPECT_TRUE(Contains(r.out, "\n2   tuned  ok      9  0.804805  53")) << r.out;
+  r = Run({"--config", config, "--sweep-points"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_TRUE(Contains(r.out, "4\tok\t--zd\t2\t--beta\t0.8")) << r.out;
+  r = Run({"--config", config, "--sweep", "none"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_TRUE(Contains(r.out, "grid:3x3: n = 9")) << r.out;
+  r = Run({"--config", config, "--sweep", "none", "--sweep-points"});
+  EXPECT_EQ(r.exit_status, 0);
+  EXPECT_EQ(r.out, "");
 }
 
 }  // namespace
