@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -132,6 +133,7 @@ void Plot(const ScenarioOptions& base, const std::vector<sweep::Axis>& axes,
   if (!gnuplot.WaitAll(std::chrono::seconds(60)) || child.status != 0)
     throw std::runtime_error("--sweep-plot: gnuplot failed (status " + std::to_string(child.status) +
                              "), see " + stem + ".gnuplot.log");
+  if (support::ReadFile(child.log).empty()) std::remove(child.log.c_str());
 }
 
 }  // namespace

@@ -128,8 +128,11 @@ PlotFiles MakePlot(const std::vector<Axis>& axes, const std::vector<Curve>& curv
     add(delta_plot, source + " using 1:3" + style + " title " + Quoted(label));
     ++block;
   }
+  std::ostringstream arrows;  // a dotted vertical line at each tuned beta, through both panels
   for (const Row& row : tuned) {
     if (!row.ok() || !row.metrics.settled) continue;
+    arrows << "set arrow from " << FormatExact(row.beta) << ", graph 0 to " << FormatExact(row.beta)
+           << ", graph 1 nohead dt 3 lc rgb \"black\"\n";
     const std::string label = "tuned beta " + FormatShort(row.beta) + ": " +
                               std::to_string(row.metrics.settling_steps) + " steps" +
                               (axes.size() > 1 ? " (" + axes[1].name() + " " +
@@ -146,7 +149,7 @@ PlotFiles MakePlot(const std::vector<Axis>& axes, const std::vector<Curve>& curv
   files.data = data.str();
 
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 900,800 font \"sans,10\" noenhanced\n"
+  gp << "set terminal pngcairo size 900,700 font \"sans,10\" noenhanced\n"
      << "set output " << Quoted(png_path) << "\n"
      << "set multiplot layout 2,1 title " << Quoted(title) << "\n"
      << "set grid\n"
@@ -163,7 +166,7 @@ PlotFiles MakePlot(const std::vector<Axis>& axes, const std::vector<Curve>& curv
     gp << "set label 1 \"no point settled\" at graph 0.5, 0.5 center\n"
        << "plot [0:1] [0:1] NaN notitle\nplot [0:1] [0:1] NaN notitle\n";
   } else {
-    gp << "set ylabel \"settling steps k_Ts\"\n" << steps_plot.str() << "\n"
+    gp << arrows.str() << "set ylabel \"settling steps k_Ts\"\n" << steps_plot.str() << "\n"
        << "set ylabel \"Delta* [1/s]\"\n" << delta_plot.str() << "\n";
   }
   gp << "unset multiplot\n";
