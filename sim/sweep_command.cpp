@@ -30,6 +30,9 @@ void DeclareSweepOptions(cli::CommandLine& cli) {
     ("sweep-plot", po::value<std::string>(),
         "draw settling steps and Delta* against the first swept parameter (PNG, gnuplot; "
         "FILE.dat and FILE.gp beside it)")
+    ("sweep-steps", po::value<std::string>()->default_value("fixed"),
+        "fixed: every point runs --steps; auto: each point's horizon from its spectral radius "
+        "(1.5 x the asymptotic 2% steps + 1000, at least --steps), a steps column after status")
     ("sweep-column", po::value<std::string>(),
         "NAME=FILE: a column of your own after status, one line of FILE per point (launch/run.sh)")
     ("sweep-points", po::bool_switch(),
@@ -59,18 +62,19 @@ sweep::Column ReadColumn(const std::string& spec, size_t rows) {
   return column;
 }
 
-void PrintPoints(const ScenarioOptions& base, const std::vector<sweep::Axis>& axes) {
+void PrintPoints(const ScenarioOptions& base, const std::vector<sweep::Axis>& axes, bool auto_steps) {
   const std::vector<sweep::Point> points = sweep::Points(axes);
   for (size_t i = 0; i < points.size(); ++i) {
     std::string status = "ok";
     std::optional<Scenario> scenario;
     try {
-      scenario = sweep::BuildPoint(base, axes, points[i]);
+      scenario = sweep::BuildPoint(base, axes, points[i], auto_steps);
     } catch (const std::invalid_argument& e) {
       status = Printable(e.what());
     }
     std::cout << i + 1 << "\t" << status;
-    for (const std::string& a : sweep::PointArguments(axes, points[i], scenario ? &*scenario : nullptr))
+    for (const std::string& a :
+         sweep::PointArguments(axes, points[i], scenario ? &*scenario : nullptr, auto_steps))
       std::cout << "\t" << a;
     std::cout << "\n";
   }
@@ -85,6 +89,16 @@ std::string GnuplotPath() {
     if (access(candidate.c_str(), X_OK) == 0) return candidate;
   }
   throw std::invalid_argument("--sweep-plot: gnuplot is not installed (scripts/install-deps.sh)");
+}
+
+bool AutoSteps(const cli::CommandLine& cli, const std::vector<sweep::Axis>& axes) {
+  const std::string mode = cli.get<std::string>("sweep-steps");
+  if (mode != "fixed" && mode != "auto")
+    throw std::invalid_argument("--sweep-steps " + Printable(mode) + ": expected fixed or auto");
+  for (const sweep::Axis& axis : axes)
+    if (mode == "auto" && axis.name() == "steps")
+      throw std::invalid_argument("--sweep-steps auto: steps is swept (--sweep steps=...)");
+  return mode == "auto";
 }
 
 std::string WithoutExtension(const std::string& path) {
@@ -141,8 +155,9 @@ void Plot(const ScenarioOptions& base, const std::vector<sweep::Axis>& axes,
 int RunSweep(const cli::CommandLine& cli) {
   const std::vector<sweep::Axis> axes = sweep::ParseAxes(cli.get<std::vector<std::string>>("sweep"));
   const ScenarioOptions base = cli.scenario();
+  const bool auto_steps = AutoSteps(cli, axes);
   if (cli.get<bool>("sweep-points")) {
-    PrintPoints(base, axes);
+    PrintPoints(base, axes, auto_steps);
     return 0;
   }
   if (cli.has("sweep-plot")) GnuplotPath();  // before the sweep, not after it
@@ -154,7 +169,12 @@ int RunSweep(const cli::CommandLine& cli) {
       sweep::RunPoints(base, axes, [&](size_t i, size_t n, const sweep::Point& point) {
         std::cerr << "\rdsr-sim: sweep point " << i << " of " << n << ": "
                   << sweep::PointLabel(axes, point) << "\033[K" << std::flush;
-      });
+      }, auto_steps);
+  if (auto_steps) {  // each point's horizon, first of the extra columns
+    sweep::Column horizon{"steps", {}};
+    for (const sweep::Row& row : rows) horizon.values.push_back(row.ok() ? std::to_string(row.steps) : "");
+    extra.insert(extra.begin(), horizon);
+  }
   std::cerr << "\rdsr-sim: sweep of " << count << " points done\033[K\n";
   std::cout << sweep::Table(axes, rows, extra);
 
@@ -170,7 +190,7 @@ int RunSweep(const cli::CommandLine& cli) {
     const std::string csv = sweep::Csv(axes, rows, extra);
     WriteFileAtomically(cli.get<std::string>("sweep-csv"), [&](std::ostream& o) { o << csv; });
   }
-  const std::vector<sweep::Row> tuned = sweep::TunedBetaRows(base, axes);
+  const std::vector<sweep::Row> tuned = sweep::TunedBetaRows(base, axes, auto_steps);
   PrintTuned(axes, tuned);
   if (cli.has("sweep-plot"))
     Plot(base, axes, rows, curves, fits, tuned, cli.get<std::string>("sweep-plot"));

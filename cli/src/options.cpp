@@ -105,7 +105,7 @@ std::string Describe(const po::error& e, bool input_has_percent) {
 
 // Keys of one program that the others accept and ignore in a --config file, since launch/run.sh
 // hands one file to every program: dsr-sim's sweep (run.sh runs each point).
-bool KeyOfAnotherProgram(const std::string& key) { return key == "sweep"; }
+bool KeyOfAnotherProgram(const std::string& key) { return key == "sweep" || key == "sweep-steps"; }
 
 }  // namespace
 

@@ -84,7 +84,8 @@ std::vector<std::optional<PowerLawFit>> GrowthFits(const std::vector<Axis>& axes
   return fits;
 }
 
-std::vector<Row> TunedBetaRows(const ScenarioOptions& base, const std::vector<Axis>& axes) {
+std::vector<Row> TunedBetaRows(const ScenarioOptions& base, const std::vector<Axis>& axes,
+                               bool auto_steps) {
   std::vector<Row> rows;
   if (axes.empty() || axes[0].name() != "beta") return rows;
   std::vector<Axis> tuned = axes;
@@ -93,7 +94,7 @@ std::vector<Row> TunedBetaRows(const ScenarioOptions& base, const std::vector<Ax
   for (size_t v = 0; v < variants; ++v) {
     Point point{0};
     if (axes.size() > 1) point.push_back(v);
-    rows.push_back(RunPoint(base, tuned, point));
+    rows.push_back(RunPoint(base, tuned, point, auto_steps));
     rows.back().point[0] = 0;
   }
   return rows;

@@ -199,7 +199,17 @@ std::vector<Point> Points(const std::vector<Axis>& axes) {
   return axes.empty() ? std::vector<Point>{} : points;
 }
 
-Scenario BuildPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point) {
+long long AutoHorizon(const Scenario& s, long long floor) {
+  const double radius =
+      DsrSpectralRadius(Eigenvalues(PinnedLaplacian(s.graph)), s.gains.gamma, s.gains.beta);
+  const std::optional<long long> asymptotic = PredictedSettlingSteps(radius);
+  if (!asymptotic) return floor;
+  const double horizon = std::ceil(1.5 * static_cast<double>(*asymptotic)) + 1000.0;
+  return std::max(floor, static_cast<long long>(std::min(horizon, 1e8)));
+}
+
+Scenario BuildPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point,
+                    bool auto_steps) {
   ScenarioOptions options = base;
   bool tuned = false;
   for (size_t a = 0; a < axes.size(); ++a) {
@@ -209,16 +219,21 @@ Scenario BuildPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, 
   }
   Scenario s = Scenario::Build(options);
   if (tuned) s.gains.beta = BestBeta(Eigenvalues(PinnedLaplacian(s.graph)), s.gains.gamma).beta;
+  if (auto_steps) s.steps = AutoHorizon(s, options.steps);
   return s;
 }
 
 std::vector<std::string> PointArguments(const std::vector<Axis>& axes, const Point& point,
-                                        const Scenario* scenario) {
+                                        const Scenario* scenario, bool auto_steps) {
   std::vector<std::string> arguments;
   for (size_t a = 0; a < axes.size(); ++a) {
     const Value& v = axes[a].values.at(point.at(a));
     arguments.push_back("--" + axes[a].name());
     arguments.push_back(v.tuned && scenario != nullptr ? FormatExact(scenario->gains.beta) : v.text);
+  }
+  if (auto_steps && scenario != nullptr) {
+    arguments.push_back("--steps");
+    arguments.push_back(std::to_string(scenario->steps));
   }
   return arguments;
 }
@@ -230,12 +245,14 @@ std::string PointLabel(const std::vector<Axis>& axes, const Point& point) {
   return label;
 }
 
-Row RunPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point) {
+Row RunPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point,
+             bool auto_steps) {
   Row row;
   row.point = point;
   try {
-    const Scenario s = BuildPoint(base, axes, point);
+    const Scenario s = BuildPoint(base, axes, point, auto_steps);
     row.n = s.graph.size();
+    row.steps = s.steps;
     row.gamma_bar = s.gamma_bar;
     row.gamma = s.gains.gamma;
     row.beta = s.gains.beta;
@@ -247,13 +264,14 @@ Row RunPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const P
 }
 
 std::vector<Row> RunPoints(const ScenarioOptions& base, const std::vector<Axis>& axes,
-                     const std::function<void(size_t, size_t, const Point&)>& progress) {
+                           const std::function<void(size_t, size_t, const Point&)>& progress,
+                           bool auto_steps) {
   const std::vector<Point> points = Points(axes);
   std::vector<Row> rows;
   rows.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     if (progress) progress(i + 1, points.size(), points[i]);
-    rows.push_back(RunPoint(base, axes, points[i]));
+    rows.push_back(RunPoint(base, axes, points[i], auto_steps));
   }
   return rows;
 }

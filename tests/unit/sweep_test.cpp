@@ -128,6 +128,29 @@ TEST(SweepRun, TunedBetaIsBestBetaOfThePoint) {
   EXPECT_EQ(RunPoint(base, axes, {0}).beta, best);
 }
 
+// --sweep-steps auto: a point's horizon from its spectral radius, at least the floor, and the
+// arguments of its single run carry it.
+TEST(SweepRun, AutoHorizonFromTheSpectralRadius) {
+  ScenarioOptions base;
+  base.beta = 0.0;
+  base.steps = 100;
+  const std::vector<Axis> axes = ParseAxes({"graph=grid:3x3,grid:6x6"});
+  for (const Point& point : Points(axes)) {
+    const Scenario fixed = BuildPoint(base, axes, point);
+    const double radius = DsrSpectralRadius(Eigenvalues(PinnedLaplacian(fixed.graph)), fixed.gains.gamma, 0.0);
+    const long long expected =
+        static_cast<long long>(std::ceil(1.5 * static_cast<double>(*PredictedSettlingSteps(radius)))) + 1000;
+    const Scenario automatic = BuildPoint(base, axes, point, true);
+    EXPECT_EQ(automatic.steps, expected);
+    EXPECT_EQ(AutoHorizon(fixed, expected + 5), expected + 5);  // never below the floor
+    EXPECT_EQ(PointArguments(axes, point, &automatic, true).back(), std::to_string(expected));
+    const Row row = RunPoint(base, axes, point, true);
+    EXPECT_EQ(row.steps, expected);
+    EXPECT_TRUE(row.metrics.settled);
+    EXPECT_FALSE(RunPoint(base, axes, point).metrics.settled);  // 100 steps are too few
+  }
+}
+
 // Each row's metrics as dsr-sim computes a single run: Simulate, ComputeMetrics, MetricsJson.
 TEST(SweepCsv, MetricsColumnsAreMetricsJsonOfTheSingleRun) {
   ScenarioOptions base;

@@ -34,7 +34,8 @@ std::vector<std::optional<PowerLawFit>> GrowthFits(const std::vector<Axis>& axes
 
 /// The tuned beta of a beta sweep, run for each value of the second sweep: the rows at
 /// beta = dsr::BestBeta, for the figure's marks. Empty unless the first sweep is beta.
-std::vector<Row> TunedBetaRows(const ScenarioOptions& base, const std::vector<Axis>& axes);
+std::vector<Row> TunedBetaRows(const ScenarioOptions& base, const std::vector<Axis>& axes,
+                               bool auto_steps = false);
 
 struct PlotFiles {
   std::string data;    ///< a gnuplot block per curve ("x steps delta_star"), then the marks

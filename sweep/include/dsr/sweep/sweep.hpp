@@ -53,14 +53,21 @@ using Point = std::vector<size_t>;
 /// Every point, the first axis outermost.
 std::vector<Point> Points(const std::vector<Axis>& axes);
 
-/// The scenario of a point: `base` with each axis' value, beta=tuned resolved. Throws
-/// std::invalid_argument naming the option when the point cannot run (an invalid graph, gamma
-/// above gamma_bar without --allow-unstable, ...).
-Scenario BuildPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point);
+/// --sweep-steps auto: the horizon of a point from its spectral radius rho, at least `floor`:
+/// 1.5 times the asymptotic 2% steps ceil(ln 0.02 / ln rho) plus 1000, so a size sweep need not
+/// run every point as long as its slowest needs (at most 10^8; `floor` if rho >= 1).
+long long AutoHorizon(const Scenario& scenario, long long floor);
+
+/// The scenario of a point: `base` with each axis' value, beta=tuned resolved, the horizon
+/// AutoHorizon's with `auto_steps`. Throws std::invalid_argument naming the option when the
+/// point cannot run (an invalid graph, gamma above gamma_bar without --allow-unstable, ...).
+Scenario BuildPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point,
+                    bool auto_steps = false);
 /// The command-line options that make a single run of the point: `--NAME VALUE` per axis, a tuned
-/// beta as the exact number of `scenario` (so the run is bit-identical).
+/// beta as the exact number of `scenario` (so the run is bit-identical), and `--steps N` of
+/// `scenario` with `auto_steps`.
 std::vector<std::string> PointArguments(const std::vector<Axis>& axes, const Point& point,
-                                        const Scenario* scenario);
+                                        const Scenario* scenario, bool auto_steps = false);
 /// `name=value` of each axis joined by blanks, for progress lines and labels.
 std::string PointLabel(const std::vector<Axis>& axes, const Point& point);
 
@@ -69,15 +76,18 @@ struct Row {
   Point point;
   std::string status = "ok";  ///< or why the point could not run
   int n = 0;
+  long long steps = 0;  ///< the horizon it ran
   double gamma_bar = 0.0, gamma = 0.0, beta = 0.0;
   TransitionMetrics metrics;
   bool ok() const { return status == "ok"; }
 };
 /// Builds, simulates and measures one point; a point that cannot run is a row with its reason.
-Row RunPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point);
+Row RunPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point,
+             bool auto_steps = false);
 /// Every point in order; `progress(i, count, point)` is called before point i (1-based).
 std::vector<Row> RunPoints(const ScenarioOptions& base, const std::vector<Axis>& axes,
-                     const std::function<void(size_t, size_t, const Point&)>& progress = {});
+                           const std::function<void(size_t, size_t, const Point&)>& progress = {},
+                           bool auto_steps = false);
 
 /// A column of the caller's after `status` (run.sh's bit_identical), one value per row.
 struct Column {
