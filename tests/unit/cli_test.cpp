@@ -141,6 +141,8 @@ TEST_F(DsrSim, MalformedSweeps) {
   ExpectUsageError({"--sweep", "beta=1:0:0.1"}, "the step goes away from 'to'");
   ExpectUsageError({"--sweep", "beta=0,1", "--sweep", "zd=1,2", "--sweep", "gamma=0.1"}, "too many sweeps");
   ExpectUsageError({"--sweep", "graph"}, "no '='");
+  ExpectUsageError({"--sweep", "beta=0,1", "--sweep-steps", "often"}, "--sweep-steps often: expected fixed or auto");
+  ExpectUsageError({"--sweep", "steps=10,20", "--sweep-steps", "auto"}, "--sweep-steps auto: steps is swept");
   EXPECT_NE(access(csv.c_str(), F_OK), 0) << "a malformed sweep wrote " << csv;
 }
 
