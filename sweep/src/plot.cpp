@@ -1,5 +1,6 @@
 #include "dsr/sweep/plot.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -122,11 +123,10 @@ PlotFiles MakePlot(const std::vector<Axis>& axes, const std::vector<Curve>& curv
     if (i < fits.size() && fits[i])
       label += " (fit: n^" + Fixed(fits[i]->exponent, 2) + ")";
     const std::string style = " with linespoints lc " + std::to_string(c.family + 1) + " dt " +
-                              std::to_string(c.variant + 1) + " pt " + std::to_string(c.variant + 4) +
-                              " lw 1.5";
+                              std::to_string(c.variant + 1) + " pt " + std::to_string(c.variant + 4);
     const std::string source = Quoted(data_path) + " index " + std::to_string(block);
     add(steps_plot, source + " using 1:2" + style + " title " + Quoted(label));
-    add(delta_plot, source + " using 1:3" + style + " title " + Quoted(label));
+    add(delta_plot, source + " using 1:3" + style + " notitle");  // the top panel's key serves both
     ++block;
   }
   std::ostringstream arrows;  // a dotted vertical line at each tuned beta, through both panels
@@ -144,19 +144,29 @@ PlotFiles MakePlot(const std::vector<Axis>& axes, const std::vector<Curve>& curv
          << FormatExact(row.metrics.delta_star) << "\n\n\n";
     const std::string source = Quoted(data_path) + " index " + std::to_string(block);
     add(steps_plot, source + " using 1:2 with points pt 7 ps 2 lc rgb \"black\" title " + Quoted(label));
-    add(delta_plot, source + " using 1:3 with points pt 7 ps 2 lc rgb \"black\" title " + Quoted(label));
+    add(delta_plot, source + " using 1:3 with points pt 7 ps 2 lc rgb \"black\" notitle");
     ++block;
   }
   files.data = data.str();
 
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 900,700 font \"sans,10\" noenhanced\n"
+  gp << "set terminal pngcairo size 860,660 font \"sans,9\" noenhanced\n"
      << "set output " << Quoted(png_path) << "\n"
      << "set multiplot layout 2,1 title " << Quoted(title) << "\n"
      << "set grid\n"
-     << (curves.size() > 1 ? "set key outside right top\n" : "set key inside top center\n")
+     << (curves.size() > 1 ? "set key outside right top\nset rmargin at screen 0.7\n"
+                           : "set key inside top center\n")
      << "set xlabel " << Quoted(XLabel(axes)) << "\n";
-  if (SweepsGraph(axes)) gp << "set logscale xy\n";
+  if (SweepsGraph(axes)) {
+    double low = 0.0, high = 0.0;
+    for (const Curve& c : curves)
+      for (double x : c.x) {
+        low = low == 0.0 ? x : std::min(low, x);
+        high = std::max(high, x);
+      }
+    gp << "set logscale xy\n";
+    if (low > 0.0) gp << "set xrange [" << FormatShort(low / 1.2) << ":" << FormatShort(high * 1.2) << "]\n";
+  }
   if (!SweepsGraph(axes) && axes[0].parameter->kind == Kind::kText) {
     gp << "set xtics (";
     for (size_t i = 0; i < axes[0].values.size(); ++i)
