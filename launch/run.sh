@@ -53,9 +53,12 @@ monitor="$build/monitor/dsr-monitor"
 sim_args=("${pass[@]}")
 [ "$sweep" = 0 ] && sim_args+=(--sweep none)
 
-if [ "$sweep" = 1 ] && [ "$compare" = 0 ]; then
+if [ "$sweep" = 1 ]; then
   # --sweep (or a sweep in --config): a run per point, each checked as a single run is.
   points=$("$sim" "${pass[@]}" --sweep-points) || exit 2
+  if [ -n "$points" ] && [ "$compare" = 1 ]; then
+    echo "run.sh: --compare runs three laws of one scenario; it does not take a sweep" >&2; exit 2
+  fi
   if [ -n "$points" ]; then
     own=(--build-dir "$build" --runs-dir "$runs" --name "$name")
     [ "$reference" = 0 ] && own+=(--no-reference)
