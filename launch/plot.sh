@@ -11,6 +11,9 @@ csv="$dir/trajectory.csv"
 [ -f "$csv" ] || { echo "plot.sh: $csv: no trajectory" >&2; exit 2; }
 command -v gnuplot >/dev/null || { echo "plot.sh: gnuplot is not installed (scripts/install-deps.sh)" >&2; exit 2; }
 n=$(head -1 "$csv" | awk -F, '{print NF - 3}')
+# A long run is drawn from every step-th row (about 5000 points a curve); the formation below
+# integrates every row.
+step=$(( $(wc -l <"$csv") / 5000 + 1 ))
 
 gnuplot <<GP
 set terminal pngcairo size 1000,600 font "sans,11"
@@ -21,8 +24,8 @@ set xlabel "time t [s]"
 set ylabel "Z (velocity) [m/s]"
 set key outside right top
 set grid
-plot for [i=4:$((n + 3))] "$csv" every ::1 using 2:i with lines lw 1 notitle, \
-     "$csv" every ::1 using 2:3 with lines lw 3 dt 2 lc rgb "black" title "Z_s (source)", \
+plot for [i=4:$((n + 3))] "$csv" every $step::1 using 2:i with lines lw 1 notitle, \
+     "$csv" every $step::1 using 2:3 with lines lw 3 dt 2 lc rgb "black" title "Z_s (source)", \
      NaN with lines lw 1 lc rgb "gray" title "Z_{1} ... Z_{$n} (agents)"
 GP
 

@@ -38,6 +38,7 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
                    "dsr-monitor"),
       control_(participant_, dds::Role::kMonitor, 0, node::RunFingerprint(scenario, options), false),
       machine_(ConfigFor(scenario, options, outputs_, participant_.run_hash(), start_wall_)) {
+  if (!outputs_.csv.empty()) csv_ = std::make_unique<CsvFile>(outputs_.csv, scenario.graph.size());
   if (outputs_.join) control_.JoinAsObserver();
   const int writers = machine_.config().writers();
   reader_ = std::make_unique<dds::Reader<dsr_msgs::RecordPubSubType>>(
@@ -127,6 +128,7 @@ int MonitorNode::Run() {
 
 std::optional<int> MonitorNode::Apply(const protocol::MonitorOutbox& out) {
   for (const auto& beat : out.beats) Beat(beat);
+  if (out.rows) AppendRows(*out.rows);
   if (out.readout && out.readout->final_line) std::cout << out.readout->text << std::flush;
   for (const auto& line : out.log) node::Print(line);
   for (const auto& c : out.controls) control_.Send(c);
@@ -147,12 +149,18 @@ void MonitorNode::Beat(const protocol::BeatOut& beat) {
   beat_writer_->Write(beat_);
 }
 
+void MonitorNode::AppendRows(const protocol::RecordRows& rows) {
+  if (!csv_) return;
+  const double dt = machine_.config().scenario.dt;
+  for (size_t m = 0; m < rows.zs.size(); ++m)
+    csv_->Append(rows.first + static_cast<std::int64_t>(m), dt, rows.zs[m], rows.z[m]);
+}
+
 void MonitorNode::WriteFiles(const protocol::MonitorFiles& files) {
-  node::KeepAlive(node::Millis(protocol::kWriteFilesLimit));  // writing the files of a long run
+  node::KeepAlive(node::Millis(protocol::kWriteFilesLimit));  // a real-time run's lockstep beside
   const protocol::MonitorSummary summary = protocol::Summarize(machine_.config(), files);
   for (const auto& line : summary.before) node::Print(line);
-  if (!outputs_.csv.empty())
-    WriteFileAtomically(outputs_.csv, [&](std::ostream& o) { protocol::WriteRows(files, o); });
+  if (csv_) csv_->Commit();
   if (!outputs_.metrics_json.empty())
     WriteFileAtomically(outputs_.metrics_json, [&](std::ostream& o) { o << summary.json; });
   if (outputs_.json) std::cout << summary.json << std::flush;

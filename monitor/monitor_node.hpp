@@ -9,6 +9,7 @@
 #include <string>
 
 #include "dsr/core/scenario.hpp"
+#include "dsr/core/trajectory.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/common.hpp"
 #include "dsr/protocol/monitor_machine.hpp"
@@ -46,6 +47,8 @@ class MonitorNode {
   /// The machine's effects, applied without the lock; the exit status once it stopped.
   std::optional<int> Apply(const protocol::MonitorOutbox& out);
   void Beat(const protocol::BeatOut& beat);
+  /// The CSV's next rows, written as the run goes (renamed into place with the files).
+  void AppendRows(const protocol::RecordRows& rows);
   void WriteFiles(const protocol::MonitorFiles& files);
 
   const node::NodeOptions options_;
@@ -58,6 +61,7 @@ class MonitorNode {
   std::unique_ptr<dds::Reader<dsr_msgs::AgentReportPubSubType>> report_reader_;
   std::unique_ptr<dds::Writer<dsr_msgs::MonitorBeatPubSubType>> beat_writer_;
   dsr_msgs::MonitorBeat beat_;
+  std::unique_ptr<CsvFile> csv_;  // main thread only
 
   std::mutex mutex_;
   protocol::MonitorMachine machine_;  // guarded by mutex_ (its config is constant: read freely)

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "dsr/core/number_format.hpp"
 
@@ -70,9 +71,13 @@ Trajectory ReadCsv(std::istream& file, const std::string& path) {
   return t;
 }
 
+namespace {
+std::string TemporaryOf(const std::string& path) { return path + ".partial"; }
+}  // namespace
+
 void WriteFileAtomically(const std::string& path,
                          const std::function<void(std::ostream&)>& write) {
-  const std::string temporary = path + ".partial";
+  const std::string temporary = TemporaryOf(path);
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     write(out);
@@ -86,6 +91,40 @@ void WriteFileAtomically(const std::string& path,
     std::remove(temporary.c_str());
     throw std::runtime_error(path + ": cannot write");
   }
+}
+
+CsvFile::CsvFile(std::string path, int agents)
+    : path_(std::move(path)), temporary_(TemporaryOf(path_)), agents_(agents) {}
+
+CsvFile::~CsvFile() {
+  if (out_ && !committed_) {
+    out_.reset();
+    std::remove(temporary_.c_str());
+  }
+}
+
+void CsvFile::Open() {
+  out_ = std::make_unique<std::ofstream>(temporary_, std::ios::binary | std::ios::trunc);
+  *out_ << CsvHeader(agents_) << '\n';
+  if (!*out_) throw std::runtime_error(path_ + ": cannot write");
+}
+
+void CsvFile::Append(long long k, double dt, double zs, const std::vector<double>& z) {
+  if (!out_) Open();
+  *out_ << CsvRow(k, dt, zs, z.data(), agents_) << '\n';
+  if (!*out_) throw std::runtime_error(path_ + ": cannot write");
+}
+
+void CsvFile::Commit() {
+  if (!out_) Open();
+  out_->flush();
+  const bool written = static_cast<bool>(*out_);
+  out_.reset();
+  if (!written || std::rename(temporary_.c_str(), path_.c_str()) != 0) {
+    std::remove(temporary_.c_str());
+    throw std::runtime_error(path_ + ": cannot write");
+  }
+  committed_ = true;
 }
 
 }  // namespace dsr

@@ -1,6 +1,7 @@
 #include "dsr/protocol/monitor_machine.hpp"
 
 #include <algorithm>
+#include <iterator>
 
 #include "dsr/core/number_format.hpp"
 
@@ -28,7 +29,9 @@ int Milliseconds(Duration d) { return static_cast<int>(std::chrono::duration_cas
 }  // namespace
 
 MonitorMachine::MonitorMachine(MonitorConfig config)
-    : config_(std::move(config)), book_(config_.agents(), config_.scenario.steps, config_.scenario.dt) {
+    : config_(std::move(config)),
+      book_(config_.agents(), config_.scenario.steps),
+      metrics_(config_.scenario.dt, config_.scenario.zd()) {
   if (config_.realtime) reports_.resize(static_cast<size_t>(config_.agents()));
 }
 
@@ -141,6 +144,7 @@ void MonitorMachine::StartRecording(Time now, const MonitorTick& tick) {
 // ---- Recording ----
 
 void MonitorMachine::Record(Time now, const MonitorTick& tick) {
+  DrainRows();
   if (tick.stop_signal != 0) {
     Beat(true);
     Readout(now, true);
@@ -232,10 +236,32 @@ void MonitorMachine::Fail(const std::string& failure) {
   End(std::move(stop));
 }
 
+void MonitorMachine::DrainRows() {
+  RecordRows rows = book_.Drain();
+  if (rows.empty()) return;
+  if (rows.first == 0 || metered_ > 0)  // a monitor that joined mid-run has no metrics
+    for (const std::vector<double>& z : rows.z) {
+      metrics_.Add(z);
+      ++metered_;
+    }
+  if (!out_.rows) {
+    out_.rows = std::move(rows);
+    return;
+  }
+  RecordRows& pending = *out_.rows;
+  pending.zs.insert(pending.zs.end(), rows.zs.begin(), rows.zs.end());
+  pending.z.insert(pending.z.end(), std::make_move_iterator(rows.z.begin()), std::make_move_iterator(rows.z.end()));
+}
+
+TransitionMetrics MonitorMachine::MetricsSoFar() const {
+  return metered_ > 0 ? metrics_.Result() : TransitionMetrics{};
+}
+
 void MonitorMachine::Finish(Time now) {
   // FINISHED before the files: writing a long run's CSV takes a while, and the source need not
   // wait for it (nor take the silent heartbeat meanwhile for a lost monitor).
   out_.Send(Control(ControlOut::Kind::kFinished, book_.steps()));
+  DrainRows();
   Readout(now, true);
   MonitorFiles files;
   files.agents = config_.agents();
@@ -246,10 +272,9 @@ void MonitorMachine::Finish(Time now) {
     // Joined mid-run: steps 0..from-1 are missing, so no metrics (they need the whole transition).
     files.kind = MonitorFiles::Kind::kJoined;
     files.from = from;
-    files.rows = book_.Rows(from, book_.steps());
   } else {
     files.kind = MonitorFiles::Kind::kComplete;
-    files.rows = book_.TakeAll();
+    files.metrics = MetricsSoFar();
     files.ready_s = ready_s_;
     files.run_s = SecondsOf(now - go_time_);
     for (const auto& r : reports_) files.reports.push_back(*r);
@@ -263,12 +288,13 @@ void MonitorMachine::Finish(Time now) {
 void MonitorMachine::WriteIncomplete(const std::string& fault) {
   // Every step that every agent and the source completed, marked incomplete: never a row with
   // a hole, never a silent truncation.
+  DrainRows();
   MonitorFiles files;
   files.kind = MonitorFiles::Kind::kIncomplete;
   files.agents = config_.agents();
   files.through = book_.CompleteThrough();
   files.from = std::max<std::int64_t>(book_.CompleteFrom(), 0);  // > 0: joined mid-run
-  files.rows = book_.Rows(files.from, files.through);
+  if (files.from == 0) files.metrics = MetricsSoFar();
   files.duplicates = book_.duplicates();
   files.fault = fault;
   out_.files = std::move(files);

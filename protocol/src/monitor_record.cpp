@@ -5,26 +5,35 @@
 
 namespace dsr::protocol {
 
-RecordBook::RecordBook(int agents, std::int64_t steps, double dt) : steps_(steps) {
-  const auto rows = static_cast<size_t>(steps + 1);
-  const auto n = static_cast<size_t>(agents);
-  trajectory_.dt = dt;
-  trajectory_.zs.assign(rows, 0.0);
-  trajectory_.z.assign(rows, std::vector<double>(n, 0.0));
-  next_step_.assign(n + 1, 0);
-  first_step_.assign(n + 1, -1);
+RecordBook::RecordBook(int agents, std::int64_t steps)
+    : steps_(steps), columns_(static_cast<size_t>(agents) + 1), latest_(static_cast<size_t>(agents), 0.0) {
+  next_step_.assign(columns_, 0);
+  first_step_.assign(columns_, -1);
 }
 
-double& RecordBook::Value(size_t column, std::int64_t k) {
-  return column == 0 ? trajectory_.zs[static_cast<size_t>(k)] : trajectory_.z[static_cast<size_t>(k)][column - 1];
+const std::vector<double>* RecordBook::Held(std::int64_t k) const {
+  if (k > drained_through_) {
+    if (k < pending_first_ || k >= pending_first_ + static_cast<std::int64_t>(pending_.size())) return nullptr;
+    return &pending_[static_cast<size_t>(k - pending_first_)];
+  }
+  const std::int64_t kept_first = drained_through_ - static_cast<std::int64_t>(kept_.size()) + 1;
+  if (k < kept_first) return nullptr;
+  return &kept_[static_cast<size_t>(k - kept_first)];
+}
+
+std::vector<double>& RecordBook::Pending(std::int64_t k) {
+  if (pending_.empty()) pending_first_ = k;
+  for (; k < pending_first_; --pending_first_) pending_.emplace_front(columns_, 0.0);
+  while (k >= pending_first_ + static_cast<std::int64_t>(pending_.size())) pending_.emplace_back(columns_, 0.0);
+  return pending_[static_cast<size_t>(k - pending_first_)];
 }
 
 std::int64_t RecordBook::FirstDifferent(size_t column, std::int64_t first, const std::vector<double>& values) const {
   for (std::int64_t k = first; k < next_step_[column]; ++k) {
+    const std::vector<double>* row = Held(k);
+    if (row == nullptr) continue;  // older than the book keeps: no listener re-sends it
     const double again = values[static_cast<size_t>(k - first)];
-    const double held =
-        column == 0 ? trajectory_.zs[static_cast<size_t>(k)] : trajectory_.z[static_cast<size_t>(k)][column - 1];
-    if (std::memcmp(&again, &held, sizeof again) != 0) return k;
+    if (std::memcmp(&again, &(*row)[column], sizeof again) != 0) return k;
   }
   return -1;
 }
@@ -32,7 +41,7 @@ std::int64_t RecordBook::FirstDifferent(size_t column, std::int64_t first, const
 RecordBook::Added RecordBook::Add(const RecordMsg& r) {
   using Kind = Added::Kind;
   const auto column = static_cast<size_t>(r.agent);
-  if (column >= next_step_.size()) return {Kind::kRefused, "monitor: record from unknown agent " + std::to_string(column)};
+  if (column >= columns_) return {Kind::kRefused, "monitor: record from unknown agent " + std::to_string(column)};
   const std::string who = PeerLabel(static_cast<int>(column));
   if (r.first_step < 0)  // a process leaving after a fault says so before it goes
     return {Kind::kLeaving,
@@ -58,7 +67,7 @@ RecordBook::Added RecordBook::Add(const RecordMsg& r) {
   if (different >= 0)
     return {Kind::kRefused,
             "monitor: " + who + " sent a different value for step " + std::to_string(different) + " than before"};
-  for (std::int64_t k = next; k <= last; ++k) Value(column, k) = r.values[static_cast<size_t>(k - r.first_step)];
+  for (std::int64_t k = next; k <= last; ++k) Pending(k)[column] = r.values[static_cast<size_t>(k - r.first_step)];
   next = last + 1;
   return {Kind::kStored, ""};
 }
@@ -77,14 +86,31 @@ std::string RecordBook::Laggard() const {
   return PeerLabel(static_cast<int>(slowest - next_step_.begin())) + " after step " + std::to_string(*slowest - 1);
 }
 
-Trajectory RecordBook::Rows(std::int64_t from, std::int64_t through) const {
-  Trajectory part;
-  part.dt = trajectory_.dt;
-  for (std::int64_t k = std::max<std::int64_t>(from, 0); k <= through; ++k) {
-    part.zs.push_back(trajectory_.zs[static_cast<size_t>(k)]);
-    part.z.push_back(trajectory_.z[static_cast<size_t>(k)]);
+RecordRows RecordBook::Drain() {
+  RecordRows rows;
+  const std::int64_t from = CompleteFrom();
+  if (from < 0) return rows;
+  const std::int64_t through = CompleteThrough();
+  // Steps before every column's first are never complete (a monitor that joined mid-run).
+  while (!pending_.empty() && pending_first_ < from) {
+    pending_.pop_front();
+    ++pending_first_;
   }
-  return part;
+  rows.first = std::max(drained_through_ + 1, from);
+  for (std::int64_t k = rows.first; k <= through; ++k) {
+    std::vector<double>& row = pending_.front();
+    rows.zs.push_back(row[0]);
+    rows.z.emplace_back(row.begin() + 1, row.end());
+    kept_.push_back(std::move(row));
+    if (static_cast<std::int64_t>(kept_.size()) > kKeptBehind) kept_.pop_front();
+    pending_.pop_front();
+    ++pending_first_;
+  }
+  if (!rows.empty()) {
+    drained_through_ = through;
+    latest_ = rows.z.back();
+  }
+  return rows;
 }
 
 }  // namespace dsr::protocol

@@ -13,7 +13,7 @@ namespace dsr::protocol {
 void MonitorMachine::Readout(Time now, bool final_line) {
   if (config_.quiet || config_.json) return;
   const std::int64_t k = std::max<std::int64_t>(book_.CompleteThrough(), 0);
-  const std::vector<double>& z = book_.Z(k);
+  const std::vector<double>& z = book_.Latest();  // drained through CompleteThrough() already
   const double window = SecondsOf(now - last_readout_time_);
   if (now - last_readout_time_ >= kReadoutRateWindow || final_line) {
     readout_rate_ = window > 0 ? static_cast<double>(k - last_readout_step_) / window : 0.0;
@@ -69,7 +69,7 @@ std::vector<JsonExtra> RealtimeSummary(const MonitorConfig& c, const std::vector
     inputs += r.stale_inputs;
     fresh += r.fresh_inputs;
   }
-  const TransitionMetrics lockstep = ComputeMetrics(Simulate(c.scenario), c.scenario.zd());
+  const TransitionMetrics lockstep = SimulateMetrics(c.scenario);
   const double late_fraction = updates ? static_cast<double>(late) / static_cast<double>(updates) : 0.0;
   const double mean_stale = inputs ? static_cast<double>(stale_sum) / static_cast<double>(inputs) : 0.0;
   const double fresh_fraction = inputs ? static_cast<double>(fresh) / static_cast<double>(inputs) : 0.0;
@@ -96,7 +96,7 @@ std::vector<JsonExtra> RealtimeSummary(const MonitorConfig& c, const std::vector
 MonitorSummary Complete(const MonitorConfig& c, const MonitorFiles& f) {
   MonitorSummary s;
   const auto steps = static_cast<long long>(c.scenario.steps);
-  const TransitionMetrics m = ComputeMetrics(f.rows, c.scenario.zd());
+  const TransitionMetrics& m = f.metrics;
   const double steps_per_s = f.run_s > 0 ? static_cast<double>(steps) / f.run_s : 0.0;
   std::vector<JsonExtra> extra{{"steps", std::to_string(steps)},
                                {"steps_per_s", FormatExact(steps_per_s)},
@@ -147,8 +147,7 @@ std::string Quoted(const std::string& text) {
 
 MonitorSummary Incomplete(const MonitorConfig& c, const MonitorFiles& f) {
   MonitorSummary s;
-  const TransitionMetrics m =
-      f.through >= 1 && f.from == 0 ? ComputeMetrics(f.rows, c.scenario.zd()) : TransitionMetrics{};
+  const TransitionMetrics m = f.through >= 1 && f.from == 0 ? f.metrics : TransitionMetrics{};
   std::vector<JsonExtra> extra{{"steps", std::to_string(c.scenario.steps)}, {"complete", "false"}};
   if (f.from > 0) extra.push_back({"complete_from", std::to_string(f.from)});
   extra.push_back({"complete_through", std::to_string(f.through)});
@@ -177,14 +176,6 @@ MonitorSummary Summarize(const MonitorConfig& config, const MonitorFiles& files)
       break;
   }
   return Incomplete(config, files);
-}
-
-void WriteRows(const MonitorFiles& files, std::ostream& out) {
-  const int n = files.agents;
-  out << CsvHeader(n) << '\n';
-  for (size_t m = 0; m < files.rows.zs.size(); ++m)
-    out << CsvRow(files.from + static_cast<long long>(m), files.rows.dt, files.rows.zs[m], files.rows.z[m].data(), n)
-        << '\n';
 }
 
 }  // namespace dsr::protocol

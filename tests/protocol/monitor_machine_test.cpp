@@ -52,7 +52,17 @@ class MonitorMachineTest : public ::testing::Test {
   }
 
   void Advance(Duration d) { now_ += d; }
-  void Tick(MonitorMachine& m, const MonitorTick& t) { m.OnTick(now_, t); }
+  /// A tick, and the rows it handed out appended to what the adapter would have written.
+  void Tick(MonitorMachine& m, const MonitorTick& t) {
+    m.OnTick(now_, t);
+    if (!m.outbox().rows) return;
+    const RecordRows& rows = *m.outbox().rows;
+    if (written_.empty()) written_.first = rows.first;
+    EXPECT_EQ(rows.first, written_.last() + 1) << "rows go out in order, each once";
+    written_.zs.insert(written_.zs.end(), rows.zs.begin(), rows.zs.end());
+    written_.z.insert(written_.z.end(), rows.z.begin(), rows.z.end());
+    m.outbox().rows.reset();
+  }
   /// Through the barrier and GO, the outbox emptied.
   void StartRecording(MonitorMachine& m) {
     Tick(m, Matched());
@@ -80,9 +90,18 @@ class MonitorMachineTest : public ::testing::Test {
         m.OnRecord(now_, Batch(column, k, std::min<std::int64_t>(kRecordBatch, through - k + 1)));
   }
 
-  static std::string Csv(const MonitorFiles& files) {
+  /// The CSV of the rows handed out so far, as the adapter writes it.
+  std::string Csv(const MonitorFiles& files) const {
     std::ostringstream out;
-    WriteRows(files, out);
+    out << CsvHeader(files.agents) << '\n';
+    if (!written_.empty()) {
+      EXPECT_EQ(written_.first, files.from);
+      EXPECT_EQ(written_.last(), files.through);
+    }
+    for (size_t m = 0; m < written_.zs.size(); ++m)
+      out << CsvRow(written_.first + static_cast<long long>(m), reference_.dt, written_.zs[m], written_.z[m].data(),
+                    files.agents)
+          << '\n';
     return out.str();
   }
   static bool Has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
@@ -92,6 +111,7 @@ class MonitorMachineTest : public ::testing::Test {
 
   const Trajectory reference_;
   Time now_ = Time{} + hours(1);
+  RecordRows written_;
 };
 
 TEST_F(MonitorMachineTest, SendsReadyOnceEveryEndpointMatched) {
@@ -491,6 +511,40 @@ TEST_F(MonitorMachineTest, JoinedMonitorFailsAloneWithALeavingBeat) {
   EXPECT_EQ(m.outbox().files->from, 64);
   EXPECT_EQ(m.outbox().files->through, 127);
   EXPECT_TRUE(Has(Summarize(m.config(), *m.outbox().files).json, "\"complete_from\": 64,"));
+}
+
+TEST(RecordBook, HoldsTheStepsInFlightAndTheKeptOnesWhateverTheHorizon) {
+  RecordBook book(2, 10'000'000);
+  RecordMsg r;
+  r.values.assign(kRecordBatch, 0.5);
+  std::int64_t drained = 0;
+  const auto batch = static_cast<std::int64_t>(kRecordBatch);
+  for (std::int64_t first = 0; first < 100 * batch; first += batch) {
+    r.first_step = first;
+    for (std::uint32_t column = 0; column <= 2; ++column) {
+      r.agent = column;
+      ASSERT_EQ(book.Add(r).kind, RecordBook::Added::Kind::kStored);
+    }
+    const RecordRows rows = book.Drain();
+    EXPECT_EQ(rows.first, drained);
+    drained += static_cast<std::int64_t>(rows.zs.size());
+    EXPECT_LE(book.HeldSteps(), static_cast<size_t>(RecordBook::kKeptBehind)) << "after step " << first;
+  }
+  EXPECT_EQ(drained, 100 * batch);
+  EXPECT_EQ(book.Latest(), std::vector<double>(2, 0.5));
+  // A resumed agent re-sends steps before its next: those the book still keeps are checked bit
+  // for bit, older ones it no longer holds are not.
+  auto resent = [&](std::uint32_t column, std::int64_t back, std::int64_t same_back, double old_value) {
+    RecordMsg again;
+    again.agent = column;
+    again.first_step = drained - back;
+    for (std::int64_t k = again.first_step; k < drained + 10; ++k)
+      again.values.push_back(k < drained - same_back ? old_value : 0.5);
+    return book.Add(again).kind;
+  };
+  EXPECT_EQ(resent(1, 10, 0, 0.25), RecordBook::Added::Kind::kRefused);
+  EXPECT_EQ(resent(1, 10, 10, 0.25), RecordBook::Added::Kind::kStored);
+  EXPECT_EQ(resent(2, 2000, RecordBook::kKeptBehind, 0.25), RecordBook::Added::Kind::kStored);
 }
 
 TEST_F(MonitorMachineTest, ReadoutShowsTheLastCompleteStep) {

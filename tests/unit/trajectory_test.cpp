@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -111,6 +112,49 @@ TEST(WriteFileAtomically, WritesAndLeavesNoPartialFile) {
   EXPECT_THROW(ReadFile(path + ".partial"), std::runtime_error);
   EXPECT_THROW(WriteFileAtomically(dir.File("no/such/dir.txt"), [](std::ostream&) {}),
                std::runtime_error);
+}
+
+// The names in `dir`, sorted.
+std::vector<std::string> Listing(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) names.push_back(entry.path().filename());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+TEST(CsvFile, RowByRowIsWriteCsvByteForByteOnceCommitted) {
+  const TempDir dir;
+  const Trajectory t = TrajectoryOf(7.5131e-4, {0.1, 1.0 / 3.0, -2.5e-300, 4.9e-324, 0.02, 1e300, -0.0, 0.75, 3.25});
+  const std::string path = dir.File("trajectory.csv");
+  {
+    CsvFile csv(path, t.agents());
+    for (long long k = 0; k <= t.steps(); ++k) {
+      csv.Append(k, t.dt, t.zs[static_cast<size_t>(k)], t.z[static_cast<size_t>(k)]);
+      EXPECT_THROW(ReadFile(path), std::runtime_error) << "nothing under the path before Commit";
+    }
+    csv.Commit();
+  }
+  std::ostringstream expected;
+  WriteCsv(t, expected);
+  EXPECT_EQ(ReadFile(path), expected.str());
+  EXPECT_EQ(Listing(dir.path()), std::vector<std::string>{"trajectory.csv"}) << "no temporary left";
+}
+
+TEST(CsvFile, NeverCommittedLeavesNothing) {
+  const TempDir dir;
+  {
+    CsvFile csv(dir.File("trajectory.csv"), 2);
+    csv.Append(0, 0.001, 0.0, {0.0, 0.0});
+  }
+  EXPECT_TRUE(Listing(dir.path()).empty());
+}
+
+TEST(CsvFile, CommittedWithoutRowsIsTheHeader) {
+  const TempDir dir;
+  CsvFile csv(dir.File("trajectory.csv"), 2);
+  csv.Commit();
+  EXPECT_EQ(ReadFile(dir.File("trajectory.csv")), CsvHeader(2) + "\n");
+  EXPECT_THROW(CsvFile(dir.File("no/such/dir.csv"), 2).Commit(), std::runtime_error);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // A run's record: Zs[k] and Z_i[k] for k = 0..steps, the CSV contract, and the JSON metrics.
 #include <functional>
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -29,5 +30,28 @@ Trajectory ReadCsv(std::istream& in, const std::string& file_name);
 /// never leaves a half-written output. Throws naming the path.
 void WriteFileAtomically(const std::string& path,
                          const std::function<void(std::ostream&)>& write);
+
+/// A trajectory CSV written row by row as a run goes, so a long run need not be kept whole:
+/// through the same temporary file as WriteFileAtomically, renamed into place by Commit. Until
+/// then `path` is untouched, and a file never committed is removed.
+class CsvFile {
+ public:
+  CsvFile(std::string path, int agents);
+  ~CsvFile();
+  CsvFile(const CsvFile&) = delete;
+  CsvFile& operator=(const CsvFile&) = delete;
+  /// Appends row `k` (the header goes first, on the first call or at Commit). Throws naming the path.
+  void Append(long long k, double dt, double zs, const std::vector<double>& z);
+  /// The header and every row appended, under `path`. Throws naming the path.
+  void Commit();
+
+ private:
+  void Open();
+  std::string path_;
+  std::string temporary_;
+  int agents_;
+  std::unique_ptr<std::ofstream> out_;
+  bool committed_ = false;
+};
 
 }  // namespace dsr

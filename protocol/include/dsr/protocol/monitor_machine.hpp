@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "dsr/core/metrics.hpp"
 #include "dsr/core/scenario.hpp"
 #include "dsr/core/trajectory.hpp"
 #include "dsr/protocol/control.hpp"
@@ -70,8 +71,9 @@ struct ReadoutOut {
   bool final_line = false;
 };
 
-/// What the monitor writes at its end: rows from..through of its record, and the facts its
-/// metrics JSON and summary lines are made of (Summarize). The adapter writes them outside its lock.
+/// What the monitor writes at its end, once every row from..through of its record has gone out
+/// through MonitorOutbox::rows: the facts its metrics JSON and summary lines are made of
+/// (Summarize). The adapter writes them outside its lock.
 struct MonitorFiles {
   enum class Kind {
     kComplete,    ///< every step of every column (and every real-time report)
@@ -82,7 +84,8 @@ struct MonitorFiles {
   int agents = 0;             ///< the CSV's columns z1..zn
   std::int64_t from = 0;      ///< the first row's step
   std::int64_t through = -1;  ///< the last row's step (< from: no row)
-  Trajectory rows;            ///< row m is step from + m
+  /// The rows' metrics, computed as they went out (from = 0 and a row at least: else empty).
+  TransitionMetrics metrics;
   long long duplicates = 0;
   double ready_s = 0.0;  ///< kComplete: GO, in seconds after the launch
   double run_s = 0.0;    ///< kComplete: GO to the last record
@@ -97,16 +100,17 @@ struct MonitorSummary {
   std::vector<LogLine> after;   ///< printed after
 };
 
-/// Computes the metrics and the summary lines: pure, but a long run's metrics take a while, so
-/// the adapter calls it outside its lock.
+/// The metrics JSON and the summary lines: pure, but in real time it simulates the lockstep run
+/// beside, which takes a while for a long one, so the adapter calls it outside its lock.
 MonitorSummary Summarize(const MonitorConfig& config, const MonitorFiles& files);
-/// The CSV (dsr-sim's contract): the header, then rows from..through.
-void WriteRows(const MonitorFiles& files, std::ostream& out);
 
 struct MonitorOutbox : CommonOutbox {
   std::vector<BeatOut> beats;         ///< to send, in order
   std::optional<ReadoutOut> readout;  ///< the newest readout line
-  std::optional<MonitorFiles> files;  ///< to write, after `log` and stop->line
+  /// Steps every column completed since the last tick, in order: the CSV's next rows (dsr-sim's
+  /// contract), appended by the adapter as the run goes.
+  std::optional<RecordRows> rows;
+  std::optional<MonitorFiles> files;  ///< to write, after `rows`, `log` and stop->line
   /// With stop->abort: the ABORT's step (the record is complete through it). The monitor sends
   /// ABORT after its files, and flushes its control writer for stop->flush_ms when it sent ABORT
   /// or (a successful stop) FINISHED.
@@ -163,6 +167,9 @@ class MonitorMachine {
   void Finish(Time now);
   void End(Stop stop);
   void WriteIncomplete(const std::string& fault);
+  /// Hands the steps completed since the last call to the outbox and the metrics.
+  void DrainRows();
+  TransitionMetrics MetricsSoFar() const;
   void Beat(bool leaving);
   void Readout(Time now, bool final_line);
   /// A human line: stdout, or stderr under --json.
@@ -178,6 +185,8 @@ class MonitorMachine {
   MonitorOutbox out_;
 
   RecordBook book_;
+  MetricsAccumulator metrics_;  // fed the drained rows, from step 0 (not when joined mid-run)
+  std::int64_t metered_ = 0;    // rows fed to metrics_
   std::string problem_;  // the first gap or bad record: the run fails with it
   std::vector<std::optional<ReportMsg>> reports_;  // real time, by agent
   PauseFollower pauses_;
