@@ -11,6 +11,7 @@ packages=(
   gnuplot-nox graphviz
   clang libclang-rt-14-dev
   openssl
+  cyclonedds-dev cyclonedds-tools  # tests only: another DDS reading an --interop run (tests/interop)
 )
 
 missing=()

@@ -107,6 +107,11 @@ RunOptionTable MakeTable() {
     {"cpu-affinity", "none",
         "none, auto (agents on the cores of a breadth-first split of the graph, the source "
         "with its pinned agent) or a CPU list like 0,1"},
+    {"interop", "let any RTPS implementation (Cyclone DDS, RTI, ROS 2 tools) discover and read the run: "
+        "--discovery simple, --topics per-sender, --delivery transport, UDP kept (see docs/interop.md; "
+        "every process of the run must say it)"},
+    {"ros2-names", "topics and types under ROS 2's names (rt/dsr/<run id, '-' and '.' as '_'>/state/agent_5, "
+        "dsr_msgs::msg::dds_::AgentState_), so ROS 2 tools can list and echo the run (with --interop)"},
   };
   // clang-format on
 }
@@ -136,6 +141,8 @@ void RunOptionTable::Declare(po::options_description& into) const {
   secure.Declare(into);
   scheduling.Declare(into);
   cpu_affinity.Declare(into);
+  interop.Declare(into);
+  ros2_names.Declare(into);
 }
 
 const RunOptionTable& RunOptions() {

@@ -10,6 +10,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "dsr/dds/names.hpp"
+
 namespace dsr::dds {
 
 std::uint64_t RunIdHash(const std::string& run_id) {
@@ -211,13 +213,14 @@ fdds::DomainParticipantQos ProfileQos(const DdsOptions& options, const std::stri
 }  // namespace
 
 Participant::Participant(const DdsOptions& options, const std::string& name)
-    : run_id_(options.run_id), run_hash_(RunIdHash(options.run_id)) {
+    : run_id_(options.run_id), run_hash_(RunIdHash(options.run_id)), naming_(NamingOf(options)) {
   if (options.domain < 0 || options.domain > 232)
     throw std::invalid_argument("--domain: must be in 0..232, got " + std::to_string(options.domain));
   if (run_id_.empty() || run_id_.size() > 64 ||
       run_id_.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
           std::string::npos)
     throw std::invalid_argument("--run-id: 1..64 characters of [A-Za-z0-9_.-], got '" + run_id_ + "'");
+  if (naming_ == Naming::kRos2) Ros2RunToken(run_id_);  // a run id ROS 2 cannot name is refused now
   fdds::DomainParticipantQos qos =
       options.profile_file.empty() ? SafeDefaultQos(options, name) : ProfileQos(options, name);
   if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.participant_id;
@@ -273,9 +276,11 @@ std::optional<std::string> Participant::failure() const {
 }
 
 fdds::Topic* Participant::TopicFor(const std::string& suffix, fdds::TypeSupport type) {
-  const std::string name = "dsr/" + run_id_ + "/" + suffix;
+  const std::string name = TopicName(run_id_, suffix, naming_);
   auto found = topics_.find(name);
   if (found != topics_.end()) return found->second;
+  // The same type, its CDR layout untouched, under the name ROS 2 gives it on DDS.
+  if (naming_ == Naming::kRos2) type->setName(Ros2TypeName(type.get_type_name()).c_str());
   if (!participant_->find_type(type.get_type_name()).get()) type.register_type(participant_);
   fdds::Topic* topic = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   if (!topic) throw std::runtime_error("cannot create topic " + name);

@@ -22,8 +22,11 @@ namespace dsr::node {
 
 std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options) {
   // Mode and fault policy too: a process that would stop where the others wait breaks the run.
+  // --interop too: a process started without it but with the same layout by explicit options
+  // is named at the start barrier instead of quietly making the run's promise to other DDS untrue.
   return scenario.Fingerprint() ^ (options.realtime ? 0x9e3779b97f4a7c15ull : 0ull) ^
-         (options.wait_on_fault ? 0x5851f42d4c957f2dull : 0ull) ^ (options.per_receiver ? 0xd1b54a32d192ed03ull : 0ull);
+         (options.wait_on_fault ? 0x5851f42d4c957f2dull : 0ull) ^ (options.per_receiver ? 0xd1b54a32d192ed03ull : 0ull) ^
+         (options.interop ? 0x2545f4914f6cdd1dull : 0ull);
 }
 
 namespace {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "dsr/cli/run_options.hpp"
+#include "dsr/dds/names.hpp"
 #include "dsr/dds/participant.hpp"
 
 namespace dsr::node {
@@ -61,6 +62,35 @@ void WaitOverUdp(const cli::CommandLine& cli, NodeOptions& o) {
   o.dds.transport = dds::Transport::kUdp;
 }
 
+// --interop: what lets another DDS implementation discover and read the run. The discovery
+// server is Fast DDS's own protocol, data sharing its own shared-memory pools, and an inbox mixes
+// the states of several agents on one topic; simple discovery, transport delivery and state/I per
+// agent are plain RTPS, and UDP is the transport every implementation has. Options that undo one
+// of these, given explicitly, are an error rather than ignored.
+void UseInterop(const cli::CommandLine& cli, Topics topics, NodeOptions& o) {
+  const cli::RunOptionTable& table = cli::RunOptions();
+  if (!cli.defaulted(table.discovery.name) && o.dds.discovery == dds::Discovery::kServer)
+    throw std::invalid_argument(
+        "--discovery server: not with --interop (the discovery server is Fast DDS's own protocol); "
+        "use --discovery simple");
+  if (topics == Topics::kPerReceiver)
+    throw std::invalid_argument(
+        "--topics per-receiver: not with --interop (an agent's state would travel in its listeners' "
+        "inboxes, not on a topic of its own); use --topics per-sender");
+  if (!cli.defaulted(table.delivery.name) && o.stream.data_sharing)
+    throw std::invalid_argument(
+        "--delivery data-sharing: not with --interop (Fast DDS's shared-memory pools, which no "
+        "other DDS reads); use --delivery transport");
+  if (o.dds.transport == dds::Transport::kShm)
+    throw std::invalid_argument(
+        "--transport shm: not with --interop (other DDS implementations need UDP); "
+        "use --transport shm+udp or udp");
+  o.interop = true;
+  o.dds.portable_names = true;
+  o.dds.discovery = dds::Discovery::kSimple;
+  o.stream.data_sharing = false;
+}
+
 // Every option of the DDS layer, each checked by its row.
 dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
   const cli::RunOptionTable& table = cli::RunOptions();
@@ -73,6 +103,11 @@ dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
   o.discovery = table.discovery.From(cli);
   o.discovery_port = table.discovery_port.From(cli);
   o.secure_dir = table.secure.From(cli);
+  o.ros2_names = table.ros2_names.From(cli);
+  // The permissions made by security/make-security.sh name the topics dsr/*/...
+  if (o.ros2_names && !o.secure_dir.empty())
+    throw std::invalid_argument("--ros2-names: not with --secure (its permissions name the topics dsr/*/...)");
+  if (o.ros2_names) dds::Ros2RunToken(o.run_id);  // a run id ROS 2 cannot name: refused now
   return o;
 }
 
@@ -87,11 +122,13 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   o.wait_on_fault = table.on_fault.From(cli) == OnFault::kWait;
   if (o.wait_on_fault) WaitOverUdp(cli, o);
   const Topics topics = table.topics.From(cli);
+  if (table.interop.From(cli)) UseInterop(cli, topics, o);
   // auto: one inbox per agent, the faster layout, where it fits. DDS Security cannot tell the
   // writers of a shared inbox apart; the paused run of --on-fault wait is measured per sender,
   // which also ran faster over the UDP wait mode needs (1222 against 893 steps/s).
+  // --interop: every agent's state on a topic of its own, which another DDS tool can read.
   o.per_receiver = topics == Topics::kPerReceiver ||
-                   (topics == Topics::kAuto && o.dds.secure_dir.empty() && !o.wait_on_fault);
+                   (topics == Topics::kAuto && o.dds.secure_dir.empty() && !o.wait_on_fault && !o.interop);
   if (!o.dds.secure_dir.empty()) UseSecurity(cli, identity, o);
   o.timeout = table.timeout.From(cli);
   o.stream.liveliness_s = std::chrono::duration<double>(table.liveliness.From(cli)).count();

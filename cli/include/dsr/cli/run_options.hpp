@@ -49,6 +49,8 @@ struct RunOptionTable {
   Text secure;
   Choice<node::Scheduling> scheduling;
   CpuList cpu_affinity;
+  Flag interop;
+  Flag ros2_names;
 
   /// Declares every row, in the order above.
   void Declare(po::options_description& into) const;

@@ -44,6 +44,11 @@ struct DdsOptions {
   std::string secure_dir;
   /// Whose certificate and permissions under secure_dir: agent-<I>, source or monitor.
   std::string identity;
+  /// --interop: topic names every DDS accepts (names.hpp: '-' and '.' of the run id as '_').
+  bool portable_names = false;
+  /// --ros2-names: ROS 2's names (names.hpp): topics `rt/dsr/<run>/...`, types
+  /// `dsr_msgs::msg::dds_::X_`.
+  bool ros2_names = false;
 };
 
 /// Agent states and source values: the lockstep's hot path.

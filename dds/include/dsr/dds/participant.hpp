@@ -19,6 +19,7 @@
 #include <string>
 
 #include "dsr/dds/dds_options.hpp"
+#include "dsr/dds/names.hpp"
 
 namespace dsr::dds {
 
@@ -68,7 +69,7 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  /// The topic `dsr/<run id>/<suffix>`, created once per name.
+  /// The topic `dsr/<run id>/<suffix>` (or its ROS 2 name, names.hpp), created once per name.
   fdds::Topic* TopicFor(const std::string& suffix, fdds::TypeSupport type);
   fdds::Publisher* publisher() { return publisher_; }
   fdds::Subscriber* subscriber() { return subscriber_; }
@@ -104,6 +105,7 @@ class Participant {
   fdds::Subscriber* subscriber_ = nullptr;
   std::string run_id_;
   std::uint64_t run_hash_;
+  Naming naming_;
   std::map<std::string, fdds::Topic*> topics_;
   Signal signal_;
   std::string refusal_hint_;

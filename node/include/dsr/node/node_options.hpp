@@ -76,6 +76,9 @@ struct NodeOptions {
   /// --on-fault wait: a lost agent pauses the run until a new process resumes it (lockstep).
   bool wait_on_fault{};
   std::chrono::milliseconds wait_timeout{};  ///< longest pause for a resume
+  /// --interop: simple discovery, per-sender topics, transport delivery, UDP, so that other DDS
+  /// implementations can discover and read the run. Part of the run's fingerprint.
+  bool interop{};
   /// --topics, resolved: agent I writes its state on inbox/J of each listener J and reads
   /// inbox/I only (per receiver), or it writes state/I, read by its listeners.
   bool per_receiver{};
