@@ -1,6 +1,7 @@
 // The distributed-run option table (cli::RunOptions()): each row declares its option, reads it
 // back typed, refuses a bad value with the message the programs print, and owns its default.
 #include "dsr/cli/run_options.hpp"
+#include "dsr/dds/names.hpp"
 
 #include <gtest/gtest.h>
 
@@ -213,6 +214,39 @@ TEST(RunOptions, TextAndFlags) {
   EXPECT_EQ(t.dds_profile.From(*given), "p.xml");
   EXPECT_TRUE(t.reliable.From(*given));
   EXPECT_TRUE(t.no_monitor.From(*given));
+  EXPECT_FALSE(t.interop.From(*defaults));
+  EXPECT_FALSE(t.ros2_names.From(*defaults));
+  const auto foreign = Parsed({"--interop", "--ros2-names"});
+  EXPECT_TRUE(t.interop.From(*foreign));
+  EXPECT_TRUE(t.ros2_names.From(*foreign));
+  EXPECT_TRUE(t.interop.From(*FromIni("interop = true\n")));
+}
+
+// The topic names of a run (dds/names.hpp): ours, what every DDS accepts, and ROS 2's.
+TEST(TopicNames, OursPortableAndRos2) {
+  using dds::Naming;
+  using dds::TopicName;
+  EXPECT_EQ(TopicName("run-1.a", "state/5", Naming::kFastDds), "dsr/run-1.a/state/5");
+  EXPECT_EQ(TopicName("run-1.a", "state/5", Naming::kPortable), "dsr/run_1_a/state/5");
+  EXPECT_EQ(TopicName("run-1.a", "state/5", Naming::kRos2), "rt/dsr/run_1_a/state/agent_5");
+  EXPECT_EQ(TopicName("dsr", "inbox/12", Naming::kRos2), "rt/dsr/dsr/inbox/agent_12");
+  EXPECT_EQ(TopicName("dsr", "inbox/source", Naming::kRos2), "rt/dsr/dsr/inbox/source");
+  EXPECT_EQ(TopicName("dsr", "control/up", Naming::kRos2), "rt/dsr/dsr/control/up");
+  EXPECT_EQ(TopicName("dsr", "source", Naming::kRos2), "rt/dsr/dsr/source");
+  EXPECT_EQ(dds::Ros2TypeName("dsr_msgs::AgentState"), "dsr_msgs::msg::dds_::AgentState_");
+  EXPECT_EQ(dds::Ros2RunToken("run_2026-12-17"), "run_2026_12_17");
+  EXPECT_EQ(InvalidArgumentMessage([] { dds::Ros2RunToken("2026-12-17"); }),
+            "--run-id 2026-12-17: with --ros2-names its ROS 2 name '2026_12_17' starts with a digit, which ROS 2 "
+            "names may not; start it with a letter and use single '-', '.' or '_'");
+  EXPECT_EQ(InvalidArgumentMessage([] { dds::Ros2RunToken("a-_b"); }),
+            "--run-id a-_b: with --ros2-names its ROS 2 name 'a__b' has two underscores in a row, which ROS 2 "
+            "names may not; start it with a letter and use single '-', '.' or '_'");
+  dds::DdsOptions options;
+  EXPECT_EQ(dds::NamingOf(options), Naming::kFastDds);
+  options.portable_names = true;
+  EXPECT_EQ(dds::NamingOf(options), Naming::kPortable);
+  options.ros2_names = true;
+  EXPECT_EQ(dds::NamingOf(options), Naming::kRos2);
 }
 
 // --help shows each choice's default as the table spells it.
