@@ -95,6 +95,16 @@ void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std:
   }
 }
 
+// What reading the run from another DDS costs: the same grid with --interop (simple discovery,
+// per-sender topics, transport delivery, docs/interop.md), unless the caller set it.
+void AddInteropRow(const Scenario& s, const std::vector<std::string>& extra, std::vector<Scenario>& rows) {
+  if (Contains(extra, "--interop")) return;
+  Scenario interop = s;
+  interop.label += ", --interop";
+  interop.args.push_back("--interop");
+  rows.push_back(interop);
+}
+
 // The options dsr-bench gives every process it starts: the distributed-run options given to
 // dsr-bench itself, then the words of --extra.
 std::vector<std::string> ExtraOptions(const dsr::cli::CommandLine& cli) {
@@ -106,8 +116,9 @@ std::vector<std::string> ExtraOptions(const dsr::cli::CommandLine& cli) {
   return extra;
 }
 
-// The rows of --grids: each grid in lockstep, grid:5x5 with its levers beside it, each grid of
-// --secure-grids with its secure rows (or a note why not), their certificates in `certificates`.
+// The rows of --grids: each grid in lockstep, grid:5x5 with its levers and --interop beside it,
+// each grid of --secure-grids with its secure rows (or a note why not), their certificates in
+// `certificates`.
 std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const std::string& steps,
                                         const std::vector<std::string>& extra, const fs::path& work,
                                         std::vector<std::string>& notes, CertificateDirs& certificates) {
@@ -123,7 +134,10 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const 
     if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     scenarios.push_back(s);
-    if (g == "5x5") AddLeverRows(s, extra, scenarios);
+    if (g == "5x5") {
+      AddLeverRows(s, extra, scenarios);
+      AddInteropRow(s, extra, scenarios);
+    }
     if (secure_grids.find("," + g + ",") == std::string::npos) continue;
     const fs::path dir = work / ("certificates-" + g);
     fs::create_directories(work);

@@ -43,3 +43,9 @@ add_executable(dsr_support_tests domain_lease_test.cpp shared_memory_test.cpp te
 target_link_libraries(dsr_support_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_support_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 60)
+
+# The ROS 2 messages shipped for --ros2-names (idl/ros2/dsr_msgs) declare the IDL's members.
+add_test(NAME unit.ros2_msgs_match_idl
+  COMMAND ${CMAKE_COMMAND} -DIDL=${PROJECT_SOURCE_DIR}/idl/dsr_messages.idl
+          -DMSG_DIR=${PROJECT_SOURCE_DIR}/idl/ros2/dsr_msgs/msg -P ${PROJECT_SOURCE_DIR}/idl/ros2/check_msgs.cmake)
+set_tests_properties(unit.ros2_msgs_match_idl PROPERTIES LABELS unit TIMEOUT 30)
