@@ -45,7 +45,8 @@ scenario=(--graph grid:3x3 --steps "$steps")
 # Cyclone: loopback only, no multicast, every Fast DDS participant reached by unicast on
 # 127.0.0.1. The run's participants hold RTPS ids 0..10 (source, agents 1..9, monitor) and send
 # their announcements to ids 0..18 (dds/src/participant.cpp: the run's processes + 8), so the
-# probes take fixed ids 12 and 13 inside that range, and announce to ids 0..20 themselves.
+# probes take fixed ids 12 and 13 inside that range, and announce themselves to ids 0..19
+# (Cyclone announces to a peer without a port at the indices below MaxAutoParticipantIndex).
 cyclone_config() {
   echo "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>\
 <AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>$1</ParticipantIndex>\
@@ -80,6 +81,8 @@ run_watched() {
   grep -q "^cyclone-probe: read [1-9][0-9]* states of agent 5 .* 0 differing from dsr-sim, 0 of another run$" \
     "$work/$name-reader.log" || { cat "$work/$name-reader.log" >&2; fail "$name: the reader's summary"; }
   grep "^cyclone-probe: \(topic\|read\|.* matched\)" "$work/$name-reader.log"
+  grep -m1 "^state agent" "$work/$name-reader.log"
+  grep -m1 "^source step" "$work/$name-reader.log"
   local pid_var="pid_${name//[-.]/_}_injector_log"
   kill -TERM "${!pid_var}"
   exit_status "$name-injector.log"
