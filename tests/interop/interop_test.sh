@@ -3,7 +3,8 @@
 # grid:3x3 --interop lockstep network, reads agent 5's states and the source's values and finds
 # them bit-identical to dsr-sim's; a second one writes forged samples on state/3, which agents 2
 # and 6 drop and count; the run's CSV equals dsr-sim's byte for byte and every process exits 0.
-# Then the same under --ros2-names, and the options that contradict --interop refused.
+# Then the same under --ros2-names; a process without --interop named by the fingerprint; the
+# options that contradict --interop refused.
 # Run by ctest inside tests/integration/in_netns.sh (a namespace with only `lo`).
 set -euo pipefail
 probe="$1" agent="$2" source_bin="$3" monitor="$4" sim="$5"
@@ -107,6 +108,23 @@ run_watched plain "$run" "dsr/interop_$$/state/" "dsr/interop_$$/source" --inter
 ros_run="interop-ros-$$"
 ros_token="interop_ros_$$"
 run_watched ros2 "$ros_run" "rt/dsr/$ros_token/state/agent_" "rt/dsr/$ros_token/source" --interop --ros2-names
+
+# --interop is part of the fingerprint: agent 5 with the same layout by explicit options but
+# without --interop (a run id without '-', so the topic names agree) is named by everyone, and
+# every process stops non-zero before any step.
+fp_run="interopfp$$"
+fp=("${scenario[@]}" --domain "$DSR_DOMAIN" --run-id "$fp_run" --no-monitor)
+spawn fp-source.log "$source_bin" "${fp[@]}" --interop
+for id in 1 2 3 4 6 7 8 9; do spawn "fp-agent-$id.log" "$agent" --id "$id" "${fp[@]}" --interop; done
+spawn fp-agent-5.log "$agent" --id 5 "${fp[@]}" --discovery simple --topics per-sender --delivery transport
+for log in source agent-{1..9}; do
+  exit_status "fp-$log.log"
+  [ "$status" != 0 ] || { cat "$work/fp-$log.log" >&2; fail "fingerprint: $log exited with 0"; }
+  grep -q "agent 5 runs a different scenario" "$work/fp-$log.log" ||
+    { cat "$work/fp-$log.log" >&2; fail "fingerprint: $log does not name agent 5"; }
+  ! grep -q ": GO " "$work/fp-$log.log" || fail "fingerprint: $log saw GO"
+done
+echo "interop_test: a process without --interop is named by the fingerprint"
 
 # Options that contradict --interop (or ROS 2's names), each refused in one line with status 2.
 refused() {  # expected line, then the options
