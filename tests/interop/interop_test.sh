@@ -19,7 +19,8 @@ cleanup() {
 }
 trap cleanup EXIT
 fail() { echo "interop_test: $*" >&2; exit 1; }
-# Starts "$@" in a process group of its own, output to log $1.
+# Starts "$@" in a process group of its own, output to log $1. The run's programs go through
+# `timeout` (the probes have --timeout): a hung process ends with 124 instead of outliving the test.
 spawn() {
   local log="$1"; shift
   setsid "$@" > "$work/$log" 2>&1 &
@@ -69,9 +70,9 @@ run_watched() {
     --state "${state_prefix}3" --agent 3 --claim 5 --timeout 120 "${ros2[@]}"
   wait_for_text "$name-reader.log" "cyclone-probe: ready" 30
   wait_for_text "$name-injector.log" "cyclone-probe: ready" 30
-  spawn "$name-source.log" "$source_bin" "${common[@]}"
-  for id in 1 2 3 4 5 6 7 8 9; do spawn "$name-agent-$id.log" "$agent" --id "$id" "${common[@]}"; done
-  spawn "$name-monitor.log" "$monitor" "${common[@]}" --quiet --csv "$work/$name.csv"
+  spawn "$name-source.log" timeout -k 5 120 "$source_bin" "${common[@]}"
+  for id in 1 2 3 4 5 6 7 8 9; do spawn "$name-agent-$id.log" timeout -k 5 120 "$agent" --id "$id" "${common[@]}"; done
+  spawn "$name-monitor.log" timeout -k 5 120 "$monitor" "${common[@]}" --quiet --csv "$work/$name.csv"
   for log in source agent-{1..9} monitor; do
     exit_status "$name-$log.log"
     [ "$status" = 0 ] || { cat "$work/$name-$log.log" >&2; fail "$name: $log exited with $status"; }
@@ -114,9 +115,10 @@ run_watched ros2 "$ros_run" "rt/dsr/$ros_token/state/agent_" "rt/dsr/$ros_token/
 # every process stops non-zero before any step.
 fp_run="interopfp$$"
 fp=("${scenario[@]}" --domain "$DSR_DOMAIN" --run-id "$fp_run" --no-monitor)
-spawn fp-source.log "$source_bin" "${fp[@]}" --interop
-for id in 1 2 3 4 6 7 8 9; do spawn "fp-agent-$id.log" "$agent" --id "$id" "${fp[@]}" --interop; done
-spawn fp-agent-5.log "$agent" --id 5 "${fp[@]}" --discovery simple --topics per-sender --delivery transport
+spawn fp-source.log timeout -k 5 120 "$source_bin" "${fp[@]}" --interop
+for id in 1 2 3 4 6 7 8 9; do spawn "fp-agent-$id.log" timeout -k 5 120 "$agent" --id "$id" "${fp[@]}" --interop; done
+spawn fp-agent-5.log timeout -k 5 120 "$agent" --id 5 "${fp[@]}" --discovery simple --topics per-sender \
+  --delivery transport
 for log in source agent-{1..9}; do
   exit_status "fp-$log.log"
   [ "$status" != 0 ] || { cat "$work/fp-$log.log" >&2; fail "fingerprint: $log exited with 0"; }
