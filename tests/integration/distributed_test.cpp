@@ -180,11 +180,9 @@ TEST_F(DistributedRun, RealTimeModeWithTheClockWritingPerSenderRecordsEveryStep)
   EXPECT_NE(r.metrics_json.find("\"updates\": 3600"), std::string::npos) << r.metrics_json;
 }
 
-// No socket of any process is bound to, or connected to, anything but loopback, and no
+// No socket of any process of `r` is bound to, or connected to, anything but loopback, and no
 // process joins a multicast group.
-TEST_F(DistributedRun, EverySocketStaysOnLoopback) {
-  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "3000"}, true);
-  ExpectCleanRun(r);
+void ExpectLoopbackOnly(const RunResult& r) {
   ASSERT_GT(r.scans, 0) << "the run ended before its sockets could be inspected";
   ASSERT_EQ(r.sockets.size(), r.children.size());
   for (size_t i = 0; i < r.sockets.size(); ++i) {
@@ -196,6 +194,20 @@ TEST_F(DistributedRun, EverySocketStaysOnLoopback) {
       EXPECT_TRUE(a == "0.0.0.0" || a == "127.0.0.1") << who << " talks to " << a;
     EXPECT_TRUE(s.multicast_groups.empty()) << who << " joined " << s.multicast_groups.front();
   }
+}
+
+TEST_F(DistributedRun, EverySocketStaysOnLoopback) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "3000"}, true);
+  ExpectCleanRun(r);
+  ExpectLoopbackOnly(r);
+}
+
+// --interop (simple discovery, per-sender topics, transport delivery: docs/interop.md) keeps the
+// bits, and its standard discovery still sends nothing beyond loopback, multicast included.
+TEST_F(DistributedRun, InteropGivesTheSameBitsAndStaysOnLoopback) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "3000", "--interop"}, true);
+  ExpectCleanRun(r);
+  ExpectLoopbackOnly(r);
 }
 
 // --dds-profile replaces the default participant: this profile is shared memory only, so no
