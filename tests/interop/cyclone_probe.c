@@ -13,6 +13,7 @@
  *     ahead, another run's id, naming agent J) until SIGTERM; prints how many it wrote.
  *
  * The network is configured by CYCLONEDDS_URI (loopback, no multicast, peers 127.0.0.1). */
+#define _POSIX_C_SOURCE 200809L /* getline */
 #include <dds/dds.h>
 
 #include <inttypes.h>
