@@ -13,12 +13,25 @@ source "$root/tests/support/domain_lease.sh"
 dsr_lease_domain
 work=$(mktemp -d)
 pids=()
-cleanup() {
-  for pid in "${pids[@]}"; do kill -KILL -- "-$pid" 2>/dev/null || true; done
+cleanup() {  # SIGTERM first: a process killed outright leaves its shared-memory ports behind
+  local pid deadline=$((SECONDS + 10))
+  for pid in "${pids[@]}"; do kill -TERM -- "-$pid" 2>/dev/null || true; done
+  for pid in "${pids[@]}"; do
+    while kill -0 -- "-$pid" 2>/dev/null && [ $SECONDS -lt "$deadline" ]; do sleep 0.1; done
+    kill -KILL -- "-$pid" 2>/dev/null || true
+  done
   rm -rf "$work"
 }
 trap cleanup EXIT
-fail() { echo "interop_test: $*" >&2; exit 1; }
+fail() {  # the end of every log, then the reason
+  local log
+  for log in "$work"/*.log; do
+    echo "--- ${log##*/}" >&2
+    grep -v "^\(state agent\|source step\|  dsr-sim\)" "$log" | tail -n 4 >&2
+  done
+  echo "interop_test: $*" >&2
+  exit 1
+}
 # Starts "$@" in a process group of its own, output to log $1. The run's programs go through
 # `timeout` (the probes have --timeout): a hung process ends with 124 instead of outliving the test.
 spawn() {
