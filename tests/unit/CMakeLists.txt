@@ -51,3 +51,9 @@ add_executable(dsr_sweep_tests sweep_test.cpp)
 target_link_libraries(dsr_sweep_tests PRIVATE dsr::sweep GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_sweep_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 120)
+
+# The ROS 2 messages shipped for --ros2-names (idl/ros2/dsr_msgs) declare the IDL's members.
+add_test(NAME unit.ros2_msgs_match_idl
+  COMMAND ${CMAKE_COMMAND} -DIDL=${PROJECT_SOURCE_DIR}/idl/dsr_messages.idl
+          -DMSG_DIR=${PROJECT_SOURCE_DIR}/idl/ros2/dsr_msgs/msg -P ${PROJECT_SOURCE_DIR}/idl/ros2/check_msgs.cmake)
+set_tests_properties(unit.ros2_msgs_match_idl PROPERTIES LABELS unit TIMEOUT 30)
