@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(dsr_consensus VERSION 0.1.0 LANGUAGES CXX
+project(dsr_consensus VERSION 1.0.0 LANGUAGES CXX
         DESCRIPTION "Accelerated consensus through delayed self reinforcement, over Fast DDS")
 
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_BINARY_DIR)
@@ -13,6 +13,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 
 add_library(dsr_warnings INTERFACE)
 target_compile_options(dsr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -54,6 +55,9 @@ endif()
 if(DSR_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# cmake --install, the exported CMake package DsrConsensus, man pages and cpack -G DEB.
+include(cmake/install.cmake)
 
 include(CTest)
 if(BUILD_TESTING)

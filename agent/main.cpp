@@ -6,12 +6,14 @@
 #include "dsr/core/partition.hpp"
 
 #include "agent_node.hpp"
+#include "dsr/dds/version.hpp"
 #include "dsr/node/convert.hpp"
 
 int main(int argc, char** argv) {
   const auto started = dsr::node::Clock::now();
   return dsr::cli::RunMain("dsr-agent", [&] {
     dsr::cli::CommandLine cli("dsr-agent", "one agent of a distributed DSR consensus network");
+    cli.set_version(dsr::dds::VersionWithFastDds());
     cli.own().add_options()
       ("id", dsr::cli::po::value<int>(), "this agent's id, 1-based as in the graph file")
       ("resume", dsr::cli::po::bool_switch(),

@@ -9,12 +9,19 @@ target_link_libraries(dsr-clock-floor PRIVATE dsr::node dsr_warnings)
 
 add_executable(dsr-bench bench_main.cpp bench.cpp table.cpp)
 target_link_libraries(dsr-bench PRIVATE dsr::support dsr::cli dsr_warnings)
-target_compile_definitions(dsr-bench PRIVATE
-  DSR_AGENT="$<TARGET_FILE:dsr-agent>"
-  DSR_SOURCE="$<TARGET_FILE:dsr-source>"
-  DSR_MONITOR="$<TARGET_FILE:dsr-monitor>"
-  DSR_SIM="$<TARGET_FILE:dsr-sim>"
-  DSR_PINGPONG="$<TARGET_FILE:dsr-pingpong>"
-  DSR_CLOCK_FLOOR="$<TARGET_FILE:dsr-clock-floor>"
-  DSR_MAKE_SECURITY="${PROJECT_SOURCE_DIR}/security/make-security.sh")
+# Fast DDS's headers only, for --version (dsr/dds/version.hpp): dsr-bench does not link it.
+target_include_directories(dsr-bench SYSTEM PRIVATE $<TARGET_PROPERTY:fastrtps,INTERFACE_INCLUDE_DIRECTORIES>)
 add_dependencies(dsr-bench dsr-agent dsr-source dsr-monitor dsr-sim dsr-pingpong dsr-clock-floor)
+# dsr-bench runs the programs beside it (bench.cpp, Beside): installed, all are in bin/; here they
+# are linked into bench/ after each build. With CMAKE_RUNTIME_OUTPUT_DIRECTORY they are there already.
+set(beside $<TARGET_FILE_DIR:dsr-bench>)
+add_custom_command(TARGET dsr-bench POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E create_symlink ${PROJECT_SOURCE_DIR}/security/make-security.sh ${beside}/dsr-make-security
+  VERBATIM)
+if(NOT CMAKE_RUNTIME_OUTPUT_DIRECTORY)
+  foreach(program dsr-agent dsr-source dsr-monitor dsr-sim)
+    add_custom_command(TARGET dsr-bench POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:${program}> ${beside}/${program}
+      VERBATIM)
+  endforeach()
+endif()

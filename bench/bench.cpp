@@ -106,8 +106,13 @@ std::string LatePercent(const Result& r) {
   return r.ok && late >= 0 ? Fixed(100.0 * late, 2) + "%" : std::string("failed");
 }
 
+std::string Beside(const std::string& name) {
+  static const fs::path dir = fs::read_symlink("/proc/self/exe").parent_path();
+  return (dir / name).string();
+}
+
 ProgramSet ThisBuild(const std::string& label) {
-  return {label, DSR_AGENT, DSR_SOURCE, DSR_MONITOR, DSR_SIM, ""};
+  return {label, Beside("dsr-agent"), Beside("dsr-source"), Beside("dsr-monitor"), Beside("dsr-sim"), ""};
 }
 
 ProgramSet FromDirectory(const std::string& dir, const std::string& label, std::string& note) {
@@ -121,7 +126,7 @@ ProgramSet FromDirectory(const std::string& dir, const std::string& label, std::
     throw std::invalid_argument("--baseline-bin: no executable " + name + " in " + dir);
   }
   if (set.sim.empty()) {
-    set.sim = DSR_SIM;
+    set.sim = Beside("dsr-sim");
     note = label + ": no dsr-sim in " + dir + ", its lockstep runs are checked against this build's";
   }
   return set;
@@ -220,7 +225,8 @@ bool Bench::PingPong(const std::vector<std::string>& qos, double& p50, double& p
   common.insert(common.end(), qos.begin(), qos.end());
   common.insert(common.end(), {"--discovery", "simple"});  // no source: no discovery server
   ProcessGroup group;
-  std::vector<std::string> pong{DSR_PINGPONG, "--role", "pong"}, ping{DSR_PINGPONG, "--role", "ping"};
+  std::vector<std::string> pong{Beside("dsr-pingpong"), "--role", "pong"},
+      ping{Beside("dsr-pingpong"), "--role", "ping"};
   pong.insert(pong.end(), common.begin(), common.end());
   ping.insert(ping.end(), common.begin(), common.end());
   group.Spawn("pong", pong, (run / "pong.log").string());
@@ -238,7 +244,7 @@ bool Bench::PingPong(const std::vector<std::string>& qos, double& p50, double& p
 ClockFloorResult Bench::ClockFloor(const std::string& dt, const std::string& periods,
                                    const std::vector<std::string>& extra) {
   const std::string log = (dir_ / "clock-floor.log").string();
-  std::vector<std::string> argv{DSR_CLOCK_FLOOR, "--dt", dt, "--periods", periods};
+  std::vector<std::string> argv{Beside("dsr-clock-floor"), "--dt", dt, "--periods", periods};
   argv.insert(argv.end(), extra.begin(), extra.end());
   ProcessGroup group;
   group.Spawn("clock floor", argv, log);

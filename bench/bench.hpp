@@ -38,6 +38,10 @@ struct ProgramSet {
   std::string run_suffix;  // of its runs' directories and run ids: "" for this build
 };
 
+/// The program `name` beside dsr-bench: in bin/ once installed; in the build tree bench/
+/// (bench/CMakeLists.txt links this build's programs there). No path is compiled in, so an
+/// installed dsr-bench never refers to the build tree.
+std::string Beside(const std::string& name);
 /// This build's programs.
 ProgramSet ThisBuild(const std::string& label);
 /// dsr-agent, dsr-source, dsr-monitor and dsr-sim in `dir`, built from another commit; without a

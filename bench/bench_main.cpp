@@ -14,6 +14,7 @@
 
 #include "bench.hpp"
 #include "dsr/cli/options.hpp"
+#include "dsr/dds/version.hpp"
 #include "dsr/support/domain_lease.hpp"
 #include "dsr/support/processes.hpp"
 #include "table.hpp"
@@ -35,8 +36,8 @@ using dsr::support::ReadFile;
 std::string MakeCertificates(const std::string& g, const fs::path& dir) {
   const std::string log = (dir.parent_path() / ("certificates-" + g + ".log")).string();
   ProcessGroup group;
-  group.Spawn("make-security.sh", {DSR_MAKE_SECURITY, "--graph", "grid:" + g, "--out", dir.string(),
-                                   "--dsr-sim", DSR_SIM, "--force"}, log);
+  group.Spawn("make-security.sh", {dsr::bench::Beside("dsr-make-security"), "--graph", "grid:" + g, "--out",
+                                   dir.string(), "--dsr-sim", dsr::bench::Beside("dsr-sim"), "--force"}, log);
   if (!group.WaitAll(std::chrono::seconds(300))) return "make-security.sh timed out";
   if (group.at("make-security.sh").status == 0) return "";
   std::string text = ReadFile(log);
@@ -274,6 +275,7 @@ std::vector<int> BenchDomains(const dsr::cli::CommandLine& cli, size_t rows,
 
 int Run(int argc, char** argv) {
   dsr::cli::CommandLine cli("dsr-bench", "benchmark of the distributed DSR network");
+  cli.set_version(dsr::dds::VersionWithFastDds());
   AddOptions(cli);
   if (!cli.Parse(argc, argv)) return 0;
   const int repeat = cli.get<int>("repeat");

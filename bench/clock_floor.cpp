@@ -7,12 +7,14 @@
 
 #include "dsr/cli/options.hpp"
 #include "dsr/core/number_format.hpp"
+#include "dsr/dds/version.hpp"
 #include "dsr/node/common.hpp"
 
 int main(int argc, char** argv) {
   return dsr::cli::RunMain("dsr-clock-floor", [&] {
     namespace po = dsr::cli::po;
     dsr::cli::CommandLine cli("dsr-clock-floor", "late wake-ups of one real-time clock thread alone");
+    cli.set_version(dsr::dds::VersionWithFastDds());
     cli.own().add_options()("periods", po::value<long long>()->default_value(5000), "periods to sleep through");
     if (!cli.Parse(argc, argv)) return 0;
     const double dt = cli.get<double>("dt");

@@ -10,6 +10,7 @@
 
 #include "dsr/cli/options.hpp"
 #include "dsr/dds/endpoints.hpp"
+#include "dsr/dds/version.hpp"
 #include "dsr/node/common.hpp"
 #include "dsr_messagesPubSubTypes.h"
 
@@ -21,6 +22,7 @@ using Clock = std::chrono::steady_clock;
 int Run(int argc, char** argv) {
   namespace po = dsr::cli::po;
   dsr::cli::CommandLine cli("dsr-pingpong", "round-trip latency of one DDS hop");
+  cli.set_version(dsr::dds::VersionWithFastDds());
   cli.own().add_options()("role", po::value<std::string>()->default_value("ping"), "ping or pong")(
       "count", po::value<int>()->default_value(5000), "round trips");
   if (!cli.Parse(argc, argv)) return 0;

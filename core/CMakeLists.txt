@@ -14,6 +14,12 @@ add_library(dsr_core STATIC
   src/trajectory.cpp
   src/tuning.cpp)
 add_library(dsr::core ALIAS dsr_core)
-target_include_directories(dsr_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dsr_core PUBLIC Eigen3::Eigen PRIVATE dsr_warnings)
-set_target_properties(dsr_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_library(DsrConsensus::core ALIAS dsr_core)  # the name find_package(DsrConsensus) gives
+# dsr/core/version.hpp: the project's version, for --version and for users of the package.
+configure_file(include/dsr/core/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/dsr/core/version.hpp @ONLY)
+target_include_directories(dsr_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(dsr_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:dsr_warnings>)
+set_target_properties(dsr_core PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME core)

@@ -2,5 +2,8 @@
 # run-control protocol (start barrier, end, abort). No mathematics.
 add_library(dsr_dds STATIC src/participant.cpp src/qos.cpp src/run_control.cpp)
 add_library(dsr::dds ALIAS dsr_dds)
-target_include_directories(dsr_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dsr_dds PUBLIC dsr::idl dsr::protocol fastrtps PRIVATE dsr_warnings)
+add_library(DsrConsensus::dds ALIAS dsr_dds)  # the name find_package(DsrConsensus COMPONENTS dds) gives
+target_include_directories(dsr_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(dsr_dds PUBLIC dsr::idl dsr::protocol fastrtps PRIVATE $<BUILD_INTERFACE:dsr_warnings>)
+set_target_properties(dsr_dds PROPERTIES EXPORT_NAME dds)

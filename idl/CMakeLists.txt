@@ -15,6 +15,8 @@ add_custom_command(
   VERBATIM)
 add_library(dsr_idl STATIC ${generated})
 add_library(dsr::idl ALIAS dsr_idl)
-target_include_directories(dsr_idl SYSTEM PUBLIC ${generated_dir})
+# Installed in include/dsr/idl (cmake/install.cmake).
+target_include_directories(dsr_idl SYSTEM PUBLIC $<BUILD_INTERFACE:${generated_dir}>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/dsr/idl>)
 target_link_libraries(dsr_idl PUBLIC fastrtps fastcdr)
-set_target_properties(dsr_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(dsr_idl PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME idl)

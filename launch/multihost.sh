@@ -13,12 +13,15 @@
 # every program.
 set -euo pipefail
 
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-self="$root/launch/multihost.sh"
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+self="$here/${BASH_SOURCE[0]##*/}"
+# In the source tree the programs are built in build/; the installed copy
+# (bin/dsr-multihost, written by cmake/install.cmake) says installed=1 and runs those beside it.
+installed=0  # rewritten by the install
 
 # --- Role 3: one host. Runs its share of the processes in the background, by PID. -------------
 if [ "${DSR_MULTIHOST_ROLE:-}" = host ]; then
-  : "${HOST:?}" "${DIR:?}" "${BUILD:?}"
+  : "${HOST:?}" "${DIR:?}" "${AGENT:?}" "${SOURCE:?}" "${MONITOR:?}"
   mount -t tmpfs -o size=64m dsr-shm /dev/shm  # this host's own shared memory
   read -r -a common < "$DIR/common.args"
   read -r -a ids < "$DIR/host-$HOST/agents"
@@ -33,15 +36,15 @@ if [ "${DSR_MULTIHOST_ROLE:-}" = host ]; then
     server=$!
   fi
   for i in "${ids[@]}"; do
-    "$BUILD/agent/dsr-agent" --id "$i" "${common[@]}" "${profile[@]}" > "$hostdir/agent-$i.log" 2>&1 &
+    "$AGENT" --id "$i" "${common[@]}" "${profile[@]}" > "$hostdir/agent-$i.log" 2>&1 &
     pids+=($!)
   done
   monitor_pid=""
   if [ "$HOST" = 1 ]; then
-    "$BUILD/source/dsr-source" "${common[@]}" "${profile[@]}" > "$hostdir/source.log" 2>&1 &
+    "$SOURCE" "${common[@]}" "${profile[@]}" > "$hostdir/source.log" 2>&1 &
     pids+=($!)
     quiet=(); [ "${QUIET:-0}" = 1 ] && quiet=(--quiet)
-    "$BUILD/monitor/dsr-monitor" "${common[@]}" "${profile[@]}" "${quiet[@]}" --csv "$DIR/trajectory.csv" \
+    "$MONITOR" "${common[@]}" "${profile[@]}" "${quiet[@]}" --csv "$DIR/trajectory.csv" \
       --metrics-json "$DIR/metrics.json" > >(tee "$hostdir/monitor.log") 2> "$hostdir/monitor.err" &
     monitor_pid=$!
     pids+=("$monitor_pid")
@@ -62,7 +65,7 @@ fi
 
 # --- Role 2: the switch. A private network and mount namespace holding the bridge. ----------
 if [ "${DSR_MULTIHOST_ROLE:-}" = switch ]; then
-  : "${HOSTS:?}" "${DIR:?}" "${BUILD:?}"
+  : "${HOSTS:?}" "${DIR:?}"
   mount --make-rprivate /
   mkdir -p /run/netns && mount -t tmpfs dsr-netns /run/netns  # these namespaces vanish with us
   ip link add br0 type bridge
@@ -90,8 +93,11 @@ if [ "${DSR_MULTIHOST_ROLE:-}" = switch ]; then
 fi
 
 # --- Role 1: the launcher, outside the namespaces. --------------------------------------------
-build="${DSR_BUILD_DIR:-$root/build}"
-runs="$root/runs"
+if [ "$installed" = 1 ]; then
+  root="" build="${DSR_BUILD_DIR:-}" runs="$PWD/runs"
+else
+  root=$(cd "$here/.." && pwd) build="${DSR_BUILD_DIR:-$root/build}" runs="$root/runs"
+fi
 name="multihost-$(date +%Y%m%d-%H%M%S)-$$"
 hosts=3 port=11811 do_build=1 quiet=0
 pass=()
@@ -104,7 +110,7 @@ while [ $# -gt 0 ]; do
     --build-dir) build="$2"; shift 2 ;;
     --no-build) do_build=0; shift ;;
     --quiet) quiet=1; shift ;;
-    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --dds-profile|--transport|--discovery|--discovery-port|--delivery)
       echo "multihost.sh: $1 is set per host by this script" >&2; exit 2 ;;
     *) pass+=("$1"); shift ;;
@@ -123,13 +129,18 @@ for arg in "${pass[@]}"; do
   case "$arg" in *[[:space:]]*) echo "multihost.sh: options with spaces are not supported: '$arg'" >&2; exit 2 ;; esac
 done
 
-if [ "$do_build" = 1 ]; then
+if [ "$do_build" = 1 ] && [ "$installed" = 0 ]; then
   "$root/scripts/install-deps.sh"
   [ -f "$build/CMakeCache.txt" ] ||
     cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF >/dev/null
   cmake --build "$build" -j "$(nproc)" --target dsr-agent dsr-source dsr-monitor dsr-sim >/dev/null
 fi
-sim="$build/sim/dsr-sim"
+if [ -n "$build" ]; then
+  sim="$build/sim/dsr-sim" agent="$build/agent/dsr-agent"
+  source_bin="$build/source/dsr-source" monitor="$build/monitor/dsr-monitor"
+else
+  sim="$here/dsr-sim" agent="$here/dsr-agent" source_bin="$here/dsr-source" monitor="$here/dsr-monitor"
+fi
 n=$("$sim" "${pass[@]}" --print-agents) || exit 2
 dir="$runs/$name"
 mkdir -p "$dir"
@@ -209,7 +220,7 @@ printf '%q ' "$0" "$@" > "$dir/command.txt"; echo >> "$dir/command.txt"
 echo "multihost.sh: $n agents on $hosts hosts (10.77.0.1..$hosts), discovery server 10.77.0.1:$port; output in $dir"
 for h in $(seq "$hosts"); do echo "multihost.sh:   host $h: agents $(cat "$dir/host-$h/agents")$([ "$h" = 1 ] && echo "+ source, monitor, discovery server")"; done
 set +e
-DSR_MULTIHOST_ROLE=switch HOSTS=$hosts DIR=$dir BUILD=$build QUIET=$quiet unshare --mount --net -- "$self" &
+DSR_MULTIHOST_ROLE=switch HOSTS=$hosts DIR=$dir AGENT=$agent SOURCE=$source_bin MONITOR=$monitor QUIET=$quiet unshare --mount --net -- "$self" &
 switch=$!
 trap 'kill -TERM "$switch" 2>/dev/null; wait "$switch"; exit 130' INT TERM
 wait "$switch"

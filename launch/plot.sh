@@ -5,11 +5,12 @@
 #   network.png    the network, the pinned (leader) agents in red (Fig. 2)
 # Usage: launch/plot.sh RUN_DIR [TITLE]
 set -euo pipefail
+case "${1:-}" in -h|--help) sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 dir="${1:?usage: plot.sh RUN_DIR [TITLE]}"
 title="${2:-$(basename "$dir")}"
 csv="$dir/trajectory.csv"
 [ -f "$csv" ] || { echo "plot.sh: $csv: no trajectory" >&2; exit 2; }
-command -v gnuplot >/dev/null || { echo "plot.sh: gnuplot is not installed (scripts/install-deps.sh)" >&2; exit 2; }
+command -v gnuplot >/dev/null || { echo "plot.sh: gnuplot is not installed (apt-get install gnuplot-nox)" >&2; exit 2; }
 n=$(head -1 "$csv" | awk -F, '{print NF - 3}')
 
 gnuplot <<GP

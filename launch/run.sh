@@ -6,12 +6,21 @@
 #   launch/run.sh --graph my-network.txt --profile ramp --name my-run
 #   launch/run.sh --compare          # the same network without DSR, with DSR, with the tuned beta
 # Own options: --name NAME, --runs-dir DIR, --build-dir DIR, --no-build, --no-reference,
-# --compare, --no-plots.
+# --compare, --no-plots. Installed (dsr-run), it runs the installed programs and builds nothing
+# (--build-dir DIR: that build tree's instead); runs/ is then made in the current directory.
 set -euo pipefail
 
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build="${DSR_BUILD_DIR:-$root/build}"
-runs="$root/runs"
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+# In the source tree the programs are built in build/; the installed copy
+# (bin/dsr-run, written by cmake/install.cmake) says installed=1 and runs the programs beside it.
+installed=0  # rewritten by the install
+if [ "$installed" = 1 ]; then
+  root="" build="${DSR_BUILD_DIR:-}" runs="$PWD/runs"
+  plot="$here/dsr-plot" shm_left_behind="$libexec/shm-left-behind.sh"
+else
+  root=$(cd "$here/.." && pwd) build="${DSR_BUILD_DIR:-$root/build}" runs="$root/runs"
+  plot="$root/launch/plot.sh" shm_left_behind="$root/launch/shm-left-behind.sh"
+fi
 name="run-$(date +%Y%m%d-%H%M%S)-$$"
 do_build=1
 reference=1
@@ -35,17 +44,19 @@ done
 case " ${pass[*]:-} " in *" --cpu-affinity"*) ;; *) pass+=(--cpu-affinity auto) ;; esac
 case "$name" in *[!A-Za-z0-9_.-]*|"") echo "run.sh: --name: use [A-Za-z0-9_.-]" >&2; exit 2 ;; esac
 
-if [ "$do_build" = 1 ]; then
+if [ "$do_build" = 1 ] && [ "$installed" = 0 ]; then
   "$root/scripts/install-deps.sh"
   if [ ! -f "$build/CMakeCache.txt" ]; then
     cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF >/dev/null
   fi
   cmake --build "$build" -j "$(nproc)" --target dsr-agent dsr-source dsr-monitor dsr-sim >/dev/null
 fi
-sim="$build/sim/dsr-sim"
-agent="$build/agent/dsr-agent"
-source_bin="$build/source/dsr-source"
-monitor="$build/monitor/dsr-monitor"
+if [ -n "$build" ]; then
+  sim="$build/sim/dsr-sim" agent="$build/agent/dsr-agent"
+  source_bin="$build/source/dsr-source" monitor="$build/monitor/dsr-monitor"
+else
+  sim="$here/dsr-sim" agent="$here/dsr-agent" source_bin="$here/dsr-source" monitor="$here/dsr-monitor"
+fi
 
 if [ "$compare" = 1 ]; then
   # Three runs of the same network: the standard law, DSR with the chosen beta (default 0.95),
@@ -55,7 +66,8 @@ if [ "$compare" = 1 ]; then
     if [ "${pass[$i]}" = --beta ]; then beta="${pass[$((i + 1))]}"; ((++i)); else others+=("${pass[$i]}"); fi
   done
   tuned=$("$sim" "${others[@]}" --tune | awk '/best beta/ { sub(/.*beta /, ""); sub(/:.*/, ""); print; exit }')
-  flags=(--no-build --build-dir "$build" --runs-dir "$runs")
+  flags=(--no-build --runs-dir "$runs")
+  [ -n "$build" ] && flags+=(--build-dir "$build")
   [ "$reference" = 0 ] && flags+=(--no-reference)
   [ "$plots" = 0 ] && flags+=(--no-plots)
   for variant in "standard 0" "dsr $beta" "tuned $tuned"; do
@@ -123,7 +135,7 @@ cleanup() {
   fi
   # What killed processes left in /dev/shm (a clean run leaves nothing; a run beside keeps its own).
   if [ -n "${shm_before+x}" ] && [ "$status" != 0 ]; then
-    "$root/launch/shm-left-behind.sh" <<<"$shm_before" | while read -r entry; do rm -f "/dev/shm/$entry"; done
+    "$shm_left_behind" <<<"$shm_before" | while read -r entry; do rm -f "/dev/shm/$entry"; done
   fi
   exit "$status"
 }
@@ -195,6 +207,6 @@ fi
 "$sim" "${pass[@]}" --dot "$dir/network.dot" --print-agents >/dev/null
 if [ "$plots" = 1 ] && command -v gnuplot >/dev/null; then
   beta=$(awk '$1 == "\"beta\":" { v = $2; sub(/,$/, "", v); print v + 0 }' "$dir/metrics.json")
-  "$root/launch/plot.sh" "$dir" "$name ($n agents, beta = $beta)" >/dev/null || echo "run.sh: plotting failed" >&2
+  "$plot" "$dir" "$name ($n agents, beta = $beta)" >/dev/null || echo "run.sh: plotting failed" >&2
 fi
 echo "run.sh: results in $dir (trajectory.csv, metrics.json, states.png, formation.png, network.png, logs)"

@@ -1,4 +1,5 @@
 // dsr-monitor: records a distributed run and shows it live.
+#include "dsr/dds/version.hpp"
 #include "dsr/node/convert.hpp"
 #include "monitor_node.hpp"
 
@@ -6,6 +7,7 @@ int main(int argc, char** argv) {
   return dsr::cli::RunMain("dsr-monitor", [&] {
     namespace po = dsr::cli::po;
     dsr::cli::CommandLine cli("dsr-monitor", "records and shows a distributed DSR consensus run");
+    cli.set_version(dsr::dds::VersionWithFastDds());
     // clang-format off
     cli.own().add_options()
       ("csv", po::value<std::string>(), "write the trajectory CSV (same contract as dsr-sim)")

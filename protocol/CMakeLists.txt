@@ -17,5 +17,7 @@ add_library(dsr_protocol STATIC
   src/source_supervision.cpp
   src/watches.cpp)
 add_library(dsr::protocol ALIAS dsr_protocol)
-target_include_directories(dsr_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dsr_protocol PUBLIC dsr::core PRIVATE dsr_warnings)
+target_include_directories(dsr_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(dsr_protocol PUBLIC dsr::core PRIVATE $<BUILD_INTERFACE:dsr_warnings>)
+set_target_properties(dsr_protocol PROPERTIES EXPORT_NAME protocol)

@@ -11,6 +11,7 @@ packages=(
   gnuplot-nox graphviz
   clang libclang-rt-14-dev
   openssl
+  help2man man-db dpkg-dev  # man pages from --help, man -l, dpkg-shlibdeps for cpack -G DEB
 )
 
 missing=()

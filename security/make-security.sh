@@ -13,10 +13,13 @@
 # so a failed run leaves no DIR behind.
 set -euo pipefail
 
-me=make-security.sh
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+me=${BASH_SOURCE[0]##*/}
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+# dsr-sim of the source tree's build/; the installed copy (bin/dsr-make-security, written by
+# cmake/install.cmake) says installed=1 and takes the dsr-sim beside it.
+installed=0  # rewritten by the install
 graph="" out="" force=0
-sim="${DSR_SIM:-$root/build/sim/dsr-sim}"
+if [ "$installed" = 1 ]; then sim="${DSR_SIM:-$here/dsr-sim}"; else sim="${DSR_SIM:-$here/../build/sim/dsr-sim}"; fi
 die() { echo "$me: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
@@ -25,7 +28,7 @@ while [ $# -gt 0 ]; do
     --out) [ $# -ge 2 ] || die "--out needs a directory"; out="$2"; shift 2 ;;
     --dsr-sim) [ $# -ge 2 ] || die "--dsr-sim needs a path"; sim="$2"; shift 2 ;;
     --force) force=1; shift ;;
-    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done

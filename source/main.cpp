@@ -2,12 +2,14 @@
 #include <unistd.h>
 
 #include "dsr/core/partition.hpp"
+#include "dsr/dds/version.hpp"
 #include "dsr/node/convert.hpp"
 #include "source_node.hpp"
 
 int main(int argc, char** argv) {
   return dsr::cli::RunMain("dsr-source", [&] {
     dsr::cli::CommandLine cli("dsr-source", "the source of a distributed DSR consensus network");
+    cli.set_version(dsr::dds::VersionWithFastDds());
     if (!cli.Parse(argc, argv)) return 0;
     const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
     dsr::node::InstallStopHandlers();

@@ -13,12 +13,14 @@
 #include "dsr/cli/run_options.hpp"
 #include "dsr/core/exit_status.hpp"
 #include "dsr/core/number_format.hpp"
+#include "dsr/core/version.hpp"
 
 namespace dsr::cli {
 
 CommandLine::CommandLine(std::string program, std::string summary)
     : program_(std::move(program)),
       summary_(std::move(summary)),
+      version_(kVersion),
       own_("Options of " + program_),
       scenario_("Scenario (shared by dsr-sim, dsr-agent, dsr-source and dsr-monitor)"),
       distributed_("Distributed run (dsr-agent, dsr-source, dsr-monitor; accepted and ignored by "
@@ -42,7 +44,8 @@ CommandLine::CommandLine(std::string program, std::string summary)
     ("allow-unstable", po::bool_switch(), "accept gamma >= gamma_bar");
   general_.add_options()
     ("config", po::value<std::string>(), "INI file with any of these options (key = value)")
-    ("help,h", "print this help");
+    ("help,h", "print this help")
+    ("version", "print the program's version (and the Fast DDS it runs on)");
   // clang-format on
   RunOptions().Declare(distributed_);
 }
@@ -107,7 +110,7 @@ void CommandLine::CheckConfigKey(const std::string& key, const std::string& wher
             distributed_.find_nothrow(key, false);
   } catch (const po::error&) {  // ambiguous_option: a key that matches several options
   }
-  if (!known || key == "config" || key == "help")
+  if (!known || key == "config" || key == "help" || key == "version")
     throw std::invalid_argument(where + ": unknown option '" + Printable(key) + "' for " + program_);
 }
 
@@ -123,6 +126,10 @@ bool CommandLine::Parse(int argc, char** argv) {
   }
   if (values_.count("help")) {
     std::cout << program_ << ": " << summary_ << "\n\n" << all << "\n";
+    return false;
+  }
+  if (values_.count("version")) {
+    std::cout << program_ << " " << version_ << "\n";
     return false;
   }
   if (values_.count("config")) {

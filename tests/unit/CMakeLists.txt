@@ -20,8 +20,9 @@ target_link_libraries(dsr_unit_tests PRIVATE dsr::core GTest::gtest_main dsr_war
 gtest_discover_tests(dsr_unit_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 120)
 
-add_executable(dsr_option_tests run_options_test.cpp)
+add_executable(dsr_option_tests run_options_test.cpp version_test.cpp)
 target_link_libraries(dsr_option_tests PRIVATE dsr::cli GTest::gtest_main dsr_warnings)
+target_compile_definitions(dsr_option_tests PRIVATE DSR_PROJECT_VERSION="${PROJECT_VERSION}")
 gtest_discover_tests(dsr_option_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 120)
 
@@ -43,3 +44,14 @@ add_executable(dsr_support_tests domain_lease_test.cpp shared_memory_test.cpp te
 target_link_libraries(dsr_support_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_support_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 60)
+
+# Every program's --version against the versions CMake found (the project() call, Fast DDS's).
+if(DSR_WITH_DDS)
+  set(programs)
+  foreach(program dsr-sim dsr-agent dsr-source dsr-monitor dsr-bench dsr-pingpong dsr-clock-floor)
+    list(APPEND programs ${program}=$<TARGET_FILE:${program}>)
+  endforeach()
+  add_test(NAME unit.program_versions
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_test.sh ${PROJECT_VERSION} ${fastrtps_VERSION} ${programs})
+  set_tests_properties(unit.program_versions PROPERTIES LABELS unit TIMEOUT 60)
+endif()

@@ -16,8 +16,11 @@ class CommandLine {
 
   /// The program's own options, added by its main before Parse.
   po::options_description& own() { return own_; }
+  /// What --version prints after the program's name: the project's version unless set (the DDS
+  /// programs add the Fast DDS they run on, dsr/dds/version.hpp).
+  void set_version(std::string version) { version_ = std::move(version); }
   /// Parses argv and, with --config FILE, an INI file (command line wins). Returns false when
-  /// --help was printed. Throws std::invalid_argument naming the option, file and line.
+  /// --help or --version was printed. Throws std::invalid_argument naming the option, file and line.
   bool Parse(int argc, char** argv);
   /// Parses INI text as --config FILE does, `file_name` naming it in errors (tests, fuzzing).
   void ParseConfig(const std::string& text, const std::string& file_name);
@@ -37,6 +40,7 @@ class CommandLine {
   void StoreConfig(const std::string& text, const std::string& path);
   std::string program_;
   std::string summary_;
+  std::string version_;
   po::options_description own_;
   po::options_description scenario_;
   po::options_description distributed_;
