@@ -146,6 +146,21 @@ if(DSR_WITH_DDS)
   install(EXPORT DsrConsensusDds NAMESPACE DsrConsensus:: FILE DsrConsensusDdsTargets.cmake
           DESTINATION ${DSR_CMAKEDIR} COMPONENT development)
 endif()
+# `cmake --install --strip` and cpack (CPACK_STRIP_FILES) strip the programs; the static libraries
+# lose their debug information then too (which names the sources), as Debian's -dev packages do.
+set(dsr_archives dsr_core)
+if(DSR_WITH_DDS)
+  list(APPEND dsr_archives dsr_dds dsr_protocol dsr_idl)
+endif()
+foreach(archive ${dsr_archives})
+  install(CODE "
+    if(CMAKE_INSTALL_DO_STRIP)
+      execute_process(COMMAND \"${CMAKE_STRIP}\" --strip-debug
+        \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/$<TARGET_FILE_NAME:${archive}>\"
+        COMMAND_ERROR_IS_FATAL ANY)
+    endif()
+  " COMPONENT development)
+endforeach()
 configure_package_config_file(cmake/DsrConsensusConfig.cmake.in
   ${PROJECT_BINARY_DIR}/DsrConsensusConfig.cmake INSTALL_DESTINATION ${DSR_CMAKEDIR})
 # A 1.x user takes any 1.y >= the version asked for; 2.0 would change the interface.

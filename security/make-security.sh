@@ -19,7 +19,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 # cmake/install.cmake) says installed=1 and takes the dsr-sim beside it.
 installed=0  # rewritten by the install
 graph="" out="" force=0
-if [ "$installed" = 1 ]; then sim="${DSR_SIM:-$here/dsr-sim}"; else sim="${DSR_SIM:-$here/../build/sim/dsr-sim}"; fi
+if [ "$installed" = 1 ]; then sim="${DSR_SIM:-$here/dsr-sim}"; else sim="${DSR_SIM:-$(dirname "$here")/build/sim/dsr-sim}"; fi
 die() { echo "$me: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do

@@ -78,7 +78,8 @@ for ask in "1.0 found" "$version found" "$((major + 1)).0 not" "$major.$((minor 
     > "$work/versions/CMakeLists.txt"
   rm -rf "$work/versions/build"
   got=not
-  cmake -S "$work/versions" -B "$work/versions/build" -DCMAKE_PREFIX_PATH="$prefix" | grep -q "^-- DsrConsensus found" && got=found
+  cmake -S "$work/versions" -B "$work/versions/build" -DCMAKE_PREFIX_PATH="$prefix" > "$work/versions.log"
+  grep -q "^-- DsrConsensus found" "$work/versions.log" && got=found
   [ "$got" = "$2" ] || fail "find_package(DsrConsensus $1) with $version installed: $got, expected $2"
 done
 
@@ -86,7 +87,7 @@ done
 logged dds-configure cmake -S "$root/tests/install/dds_component" -B "$work/dds" \
   -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_BUILD_TYPE=Release
 logged dds-build cmake --build "$work/dds"
-"$work/dds/uses-dds" | grep -q "^DsrConsensus::dds $version (Fast DDS [0-9.]*): .* state step 7$" || fail "uses-dds: $("$work/dds/uses-dds")"
+"$work/dds/uses-dds" | grep "^DsrConsensus::dds $version (Fast DDS [0-9.]*): .* state step 7$" > /dev/null || fail "uses-dds: $("$work/dds/uses-dds")"
 
 # The installed programs as a network, twice: started by hand, and by the installed dsr-run.
 shm_before=$(ls /dev/shm | sort)

@@ -2,8 +2,8 @@
 # cpack -G DEB from this build tree: dsr-consensus holds the programs, scripts and man pages and
 # depends on Fast DDS, Fast CDR, Boost.Program_options, gnuplot and Graphviz; dsr-consensus-dev
 # holds the headers, the library and the CMake package. Unpacked in a scratch root (dpkg-deb -x),
-# the programs run from there, every man page opens with man -l, and nothing names the build or
-# source tree (the package's files are stripped).
+# the programs run from there, every program has a man page that opens with man -l, and nothing
+# names the build or source tree (the package's files are stripped).
 #   package_test.sh BUILD_DIR PROJECT_VERSION
 set -euo pipefail
 build=$(cd "$1" && pwd) version="$2"
@@ -29,8 +29,8 @@ depends=$(dpkg-deb -f "$deb" Depends)
 for package in libfastrtps2.9 libfastcdr1 libboost-program-options1.74.0 gnuplot graphviz; do
   grep -q "\b$package\b" <<<"$depends" || fail "Depends has no $package: $depends"
 done
-dpkg-deb -c "$dev" | grep -q " \./usr/include/dsr/core/dsr_law.hpp\$" || fail "no dsr_law.hpp in $(basename "$dev")"
-dpkg-deb -c "$dev" | grep -q "/cmake/DsrConsensus/DsrConsensusConfig.cmake\$" || fail "no DsrConsensusConfig.cmake in $(basename "$dev")"
+grep -q " \./usr/include/dsr/core/dsr_law.hpp\$" <<<"$(dpkg-deb -c "$dev")" || fail "no dsr_law.hpp in $(basename "$dev")"
+grep -q "/cmake/DsrConsensus/DsrConsensusConfig.cmake\$" <<<"$(dpkg-deb -c "$dev")" || fail "no DsrConsensusConfig.cmake in $(basename "$dev")"
 grep -q "libeigen3-dev" <<<"$(dpkg-deb -f "$dev" Depends)" || fail "$(basename "$dev") does not depend on libeigen3-dev"
 
 scratch="$work/root"
@@ -45,15 +45,15 @@ for page in "$scratch"/usr/share/man/man1/*.1.gz; do
   name=$(basename "$page" .1.gz)
   [ -x "$scratch/usr/bin/$name" ] || fail "man page $name.1 of no program"
   text=$(MANWIDTH=100 man -l "$page" 2>"$work/man.err") || fail "man -l $name.1 failed: $(cat "$work/man.err")"
-  grep -q "^NAME" <<<"$text" && grep -q "^ *$name - " <<<"$text" && grep -q -- "--help" <<<"$text" ||
-    { echo "$text" | head -20; fail "man -l $name.1: no NAME, no '$name - ...', or no --help"; }
+  grep -q "^NAME" <<<"$text" && grep -q "^ *$name - " <<<"$text" && grep -q "^DESCRIPTION" <<<"$text" ||
+    { echo "$text" | head -20; fail "man -l $name.1: no NAME, no '$name - ...', or no DESCRIPTION"; }
   pages=$((pages + 1))
 done
 for program in "$scratch"/usr/bin/*; do
   [ -s "$scratch/usr/share/man/man1/$(basename "$program").1.gz" ] || fail "no man page for $(basename "$program")"
 done
 while IFS= read -r -d '' f; do
-  if case "$f" in *.gz) zcat "$f" ;; *) cat "$f" ;; esac | grep -qaF -e "$build" -e "$root"; then
+  if case "$f" in *.gz) zcat "$f" ;; *) cat "$f" ;; esac | grep -aF -e "$build" -e "$root" > /dev/null; then
     fail "${f#"$scratch"/} names the build or source tree"
   fi
 done < <(find "$scratch" -type f -print0)
