@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The paper's network as real processes: one dsr-agent per agent, dsr-source, dsr-monitor.
-# Builds if needed, shows the monitor's live readout, writes runs/<name>/ and checks the run
-# against the reference simulator. Every other option is passed to every program, e.g.
+# Builds if needed (in the source tree), shows the monitor's live readout, writes runs/<name>/
+# and checks the run against the reference simulator. Every other option goes to every program:
 #   launch/run.sh --beta 0 --steps 2000
 #   launch/run.sh --graph my-network.txt --profile ramp --name my-run
 #   launch/run.sh --compare          # the same network without DSR, with DSR, with the tuned beta
