@@ -13,8 +13,8 @@
 # every program.
 set -euo pipefail
 
-here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-self="$here/${BASH_SOURCE[0]##*/}"
+here=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")" && pwd)  # through links: where the script is
+self=$(readlink -f "${BASH_SOURCE[0]}")
 # In the source tree the programs are built in build/; the installed copy
 # (bin/dsr-multihost, written by cmake/install.cmake) says installed=1 and runs those beside it.
 installed=0  # rewritten by the install

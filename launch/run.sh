@@ -10,7 +10,7 @@
 # (--build-dir DIR: that build tree's instead); runs/ is then made in the current directory.
 set -euo pipefail
 
-here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+here=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")" && pwd)  # through links: where the script is
 # In the source tree the programs are built in build/; the installed copy
 # (bin/dsr-run, written by cmake/install.cmake) says installed=1 and runs the programs beside it.
 installed=0  # rewritten by the install

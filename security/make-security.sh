@@ -14,7 +14,7 @@
 set -euo pipefail
 
 me=${BASH_SOURCE[0]##*/}
-here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+here=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")" && pwd)  # through links: where the script is
 # dsr-sim of the source tree's build/; the installed copy (bin/dsr-make-security, written by
 # cmake/install.cmake) says installed=1 and takes the dsr-sim beside it.
 installed=0  # rewritten by the install
