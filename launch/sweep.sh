@@ -4,13 +4,15 @@
 # directory runs/<name>/ holds sweep.csv (dsr-sim's sweep table with a bit_identical column),
 # sweep.png (with sweep.dat and sweep.gp), points.tsv and points/<point>/ (each run's logs, CSV
 # and figures) with points/<point>.log (what run.sh printed). Called by launch/run.sh:
-#   launch/sweep.sh --build-dir DIR --runs-dir DIR --name NAME [--no-reference] [--no-plots] -- OPTIONS
+#   sweep.sh --run RUN_SH --sim DSR_SIM --runs-dir DIR --name NAME [--build-dir DIR] [--no-reference]
+#            [--no-plots] -- OPTIONS
 set -euo pipefail
 
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build="" runs="" name="" reference=1 plots=1
+run_sh="" sim="" build="" runs="" name="" reference=1 plots=1
 while [ $# -gt 0 ]; do
   case "$1" in
+    --run) run_sh="$2"; shift 2 ;;
+    --sim) sim="$2"; shift 2 ;;
     --build-dir) build="$2"; shift 2 ;;
     --runs-dir) runs="$2"; shift 2 ;;
     --name) name="$2"; shift 2 ;;
@@ -21,7 +23,6 @@ while [ $# -gt 0 ]; do
   esac
 done
 pass=("$@")
-sim="$build/sim/dsr-sim"
 dir="$runs/$name"
 
 # The options every point shares: the command line's without the sweep and without the swept
@@ -53,10 +54,11 @@ point_name() {
 # differ), failed (the run did not complete) or not compared (--no-reference).
 run_point() {
   local point="$1"; shift
-  local flags=(--no-sweep --no-build --build-dir "$build" --runs-dir "$dir/points" --name "$point")
+  local flags=(--no-sweep --no-build --runs-dir "$dir/points" --name "$point")
+  [ -n "$build" ] && flags+=(--build-dir "$build")
   [ "$reference" = 0 ] && flags+=(--no-reference)
   [ "$plots" = 0 ] && flags+=(--no-plots)
-  if "$root/launch/run.sh" "${flags[@]}" "${base[@]}" "$@" >"$dir/points/$point.log" 2>&1; then
+  if "$run_sh" "${flags[@]}" "${base[@]}" "$@" >"$dir/points/$point.log" 2>&1; then
     if [ "$reference" = 0 ]; then echo "not compared"
     elif grep -q "bit-identical to dsr-sim" "$dir/points/$point.log"; then echo yes
     else echo "not compared"; fi  # real time: not meant to equal the lockstep bits
@@ -65,7 +67,7 @@ run_point() {
 }
 
 mkdir -p "$dir/points"
-printf '%q ' "$root/launch/run.sh" "${pass[@]}" > "$dir/command.txt"; echo >> "$dir/command.txt"
+printf '%q ' "$run_sh" "${pass[@]}" > "$dir/command.txt"; echo >> "$dir/command.txt"
 "$sim" "${pass[@]}" --sweep-points > "$dir/points.tsv" || exit 2
 swept=$(awk -F'\t' 'NR == 1 { for (i = 3; i <= NF; i += 2) printf "%s ", $i }' "$dir/points.tsv")
 base=()
