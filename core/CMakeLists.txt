@@ -2,6 +2,7 @@
 # tuning and the reference simulator. Eigen only: no DDS, no I/O beyond files it is handed.
 add_library(dsr_core STATIC
   src/custody.cpp
+  src/delivery.cpp
   src/dsr_law.cpp
   src/graph.cpp
   src/inbox.cpp

@@ -1,6 +1,8 @@
 // dsr-sim: the centralized reference simulator of the paper's network.
+#include <cmath>
 #include <fstream>
 #include <iostream>
+#include <utility>
 
 #include "dsr/cli/options.hpp"
 #include "dsr/core/laplacian.hpp"
@@ -23,22 +25,71 @@ std::string SimulatedSteps(const dsr::Scenario& s, double gamma, double beta) {
   return m.settled ? std::to_string(m.settling_steps) : "not settled in " + std::to_string(s.steps);
 }
 
+// The radius of the recursion the scenario runs: D steps late, or for a distribution of delays
+// at its expected delay, rounded (the tuning's stand-in: docs/delay.md).
+int TuningDelay(const dsr::DeliveryModel& delivery) {
+  return static_cast<int>(std::lround(delivery.MeanDelay()));
+}
+
+std::string DeliveryLabel(const dsr::DeliveryModel& d) {
+  std::string label = d.delay_pmf.empty()
+                          ? "neighbours' states and Zs " + std::to_string(d.delay_steps) + " steps late"
+                          : "delays drawn from " + d.delay_source + " (mean " + FormatShort(d.MeanDelay()) +
+                                " steps; radii at " + std::to_string(TuningDelay(d)) + " steps)";
+  if (d.loss > 0.0) label += ", " + FormatShort(100.0 * d.loss) + "% of samples lost (simulated only)";
+  return label;
+}
+
+// The beta on a 0.01 grid whose step response, simulated under the scenario's deliveries,
+// settles first: the answer for random delays and losses, which no single radius describes.
+std::pair<double, std::string> BestSimulatedBeta(const dsr::Scenario& s) {
+  double best_beta = 0.0;
+  long long best = -1;
+  for (int i = 0; i < 100; ++i) {
+    dsr::Scenario trial = s;
+    trial.gains.beta = i / 100.0;
+    trial.profile = dsr::SourceProfile::Step(s.zd());
+    const dsr::TransitionMetrics m = dsr::ComputeMetrics(dsr::Simulate(trial), s.zd());
+    if (m.settled && (best < 0 || m.settling_steps < best)) best = m.settling_steps, best_beta = i / 100.0;
+  }
+  return {best_beta, best < 0 ? "none settles in " + std::to_string(s.steps) : std::to_string(best)};
+}
+
 void PrintTuning(const dsr::Scenario& s) {
-  const auto eigenvalues = dsr::Eigenvalues(dsr::PinnedLaplacian(s.graph));
+  const Eigen::MatrixXd k = dsr::PinnedLaplacian(s.graph);
+  const auto eigenvalues = dsr::Eigenvalues(k);
   const double gamma = s.gains.gamma;
+  const bool delayed = !s.delivery.Immediate();
+  const dsr::DelayedRecursion recursion(k, TuningDelay(s.delivery), eigenvalues);
+  const dsr::DelayedRecursion undelayed(k, 0, eigenvalues);
   auto line = [&](const std::string& label, double g, double beta) {
-    const double radius = dsr::DsrSpectralRadius(eigenvalues, g, beta);
+    const double radius = recursion.SpectralRadius(g, beta);
     const auto predicted = dsr::PredictedSettlingSteps(radius);
     std::cout << "  " << label << ": gamma " << FormatShort(g) << ", beta " << FormatShort(beta)
               << ": spectral radius " << FormatShort(radius) << ", asymptotic 2% steps "
               << (predicted ? std::to_string(*predicted) : std::string("never (unstable)"))
               << ", simulated step response settles at k = "
-              << (radius < 1.0 ? SimulatedSteps(s, g, beta) : std::string("-")) << "\n";
+              << (radius < 1.0 || !s.delivery.Fixed() ? SimulatedSteps(s, g, beta) : std::string("-")) << "\n";
   };
-  std::cout << "tuning (gamma_bar = " << FormatShort(s.gamma_bar) << "):\n";
+  std::cout << "tuning (gamma_bar = " << FormatShort(s.gamma_bar)
+            << (delayed ? "; " + DeliveryLabel(s.delivery) : std::string()) << "):\n";
   line("standard law", gamma, 0.0);
   line("chosen beta ", gamma, s.gains.beta);
-  line("best beta   ", gamma, dsr::BestBeta(eigenvalues, gamma).beta);
+  line("best beta   ", gamma, dsr::BestDelayedBeta(recursion, gamma).beta);
+  if (delayed) {
+    const dsr::GainTuning free = dsr::BestDelayedGains(recursion, s.gamma_bar);
+    line("best gains with the delay (gamma may change)", free.gamma, free.beta);
+    const double beta0 = dsr::BestBeta(eigenvalues, gamma).beta;
+    line("undelayed best beta (spectral radius " + FormatShort(undelayed.SpectralRadius(gamma, beta0)) +
+             " without delay)",
+         gamma, beta0);
+    if (!s.delivery.Fixed()) {
+      const auto [beta, steps] = BestSimulatedBeta(s);
+      std::cout << "  best simulated beta (0.01 grid, these deliveries, --seed " << s.delivery.seed << "): beta "
+                << FormatShort(beta) << " settles at k = " << steps << "\n";
+    }
+    return;
+  }
   const auto heavy_ball = dsr::HeavyBallGains(eigenvalues);
   const auto nesterov = dsr::NesterovGains(eigenvalues);
   if (heavy_ball && nesterov) {
@@ -66,7 +117,8 @@ int Run(int argc, char** argv) {
     ("csv", dsr::cli::po::value<std::string>(), "write the trajectory CSV (step,t,zs,z1..zn)")
     ("metrics-json", dsr::cli::po::value<std::string>(), "write the metrics as JSON")
     ("dot", dsr::cli::po::value<std::string>(), "write the network as Graphviz DOT")
-    ("tune", dsr::cli::po::bool_switch(), "print the best beta (and heavy-ball gains) for this graph")
+    ("tune", dsr::cli::po::bool_switch(),
+        "print the best beta (and heavy-ball gains) for this graph; with --delay-steps or --delay-dist, for the delayed recursion")
     ("paper", dsr::cli::po::bool_switch(), "print the paper's values beside ours (Markdown)")
     ("print-agents", dsr::cli::po::bool_switch(), "print the number of agents of --graph and exit")
     ("print-neighbours", dsr::cli::po::bool_switch(),

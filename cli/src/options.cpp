@@ -39,7 +39,15 @@ CommandLine::CommandLine(std::string program, std::string summary)
         "ramp duration Tr of the ramp profile [s]")
     ("dt", po::value<double>()->default_value(d.dt, "7.5131e-4"), "time step dt [s]")
     ("steps", po::value<long long>()->default_value(d.steps), "number of steps N (rows k = 0..N)")
-    ("allow-unstable", po::bool_switch(), "accept gamma >= gamma_bar");
+    ("delay-steps", po::value<int>()->default_value(d.delay_steps),
+        "neighbours' states and Zs arrive D steps late (docs/delay.md)")
+    ("delay-dist", po::value<std::string>(),
+        "a file of delay probabilities (lines p0, p1, ... or 'd p'): each delivery's delay drawn from it")
+    ("loss", po::value<double>()->default_value(d.loss, "0"),
+        "probability that one neighbour's (or the source's) sample is lost; the newest held is used")
+    ("seed", po::value<unsigned long long>()->default_value(d.seed), "seed of the --loss and --delay-dist draws")
+    ("allow-unstable", po::bool_switch(),
+        "accept gamma >= gamma_bar and gains whose (delayed) recursion has a spectral radius >= 1");
   general_.add_options()
     ("config", po::value<std::string>(), "INI file with any of these options (key = value)")
     ("help,h", "print this help");
@@ -194,6 +202,10 @@ ScenarioOptions CommandLine::scenario() const {
   o.ramp_time = get<double>("ramp-time");
   o.dt = get<double>("dt");
   o.steps = get<long long>("steps");
+  o.delay_steps = get<int>("delay-steps");
+  if (has("delay-dist")) o.delay_dist = get<std::string>("delay-dist");
+  o.loss = get<double>("loss");
+  o.seed = get<unsigned long long>("seed");
   o.allow_unstable = get<bool>("allow-unstable");
   return o;
 }

@@ -6,8 +6,73 @@
 
 #include "dsr/core/laplacian.hpp"
 #include "dsr/core/number_format.hpp"
+#include "dsr/core/tuning.hpp"
 
 namespace dsr {
+
+namespace {
+
+DeliveryModel DeliveryOf(const ScenarioOptions& o) {
+  if (o.delay_steps < 0 || o.delay_steps > DeliveryModel::kMaxDelay)
+    throw std::invalid_argument("--delay-steps: expected 0.." + std::to_string(DeliveryModel::kMaxDelay) +
+                                ", got " + std::to_string(o.delay_steps));
+  if (!(o.loss >= 0.0 && o.loss < 1.0))
+    throw std::invalid_argument("--loss: must be a probability in [0, 1), got " + FormatShort(o.loss));
+  DeliveryModel d;
+  d.delay_steps = o.delay_steps;
+  d.loss = o.loss;
+  d.seed = o.seed;
+  if (!o.delay_dist.empty()) {
+    if (o.delay_steps != 0)
+      throw std::invalid_argument("--delay-dist: a distribution of delays replaces --delay-steps " +
+                                  std::to_string(o.delay_steps) + ": give one of them");
+    d.delay_pmf = DeliveryModel::LoadDelayDistribution(o.delay_dist);
+    d.delay_source = o.delay_dist;
+  }
+  return d;
+}
+
+// "--beta 0.95 with --delay-steps 1", as the user wrote it.
+std::string GainsLabel(const ScenarioOptions& o, const Scenario& s) {
+  std::string label = "--beta " + FormatShort(s.gains.beta);
+  if (!o.gamma) label += " (gamma " + FormatShort(s.gains.gamma) + ")";
+  else label += " with --gamma " + FormatShort(s.gains.gamma);
+  if (!s.delivery.delay_pmf.empty()) return label + " with --delay-dist " + s.delivery.delay_source;
+  if (s.delivery.delay_steps != 0) label += " with --delay-steps " + std::to_string(s.delivery.delay_steps);
+  return label;
+}
+
+// Every delay the model may give must be stable on its own (necessary, not sufficient, for a
+// random delay; a loss is a longer delay and is not checked).
+void CheckStable(const ScenarioOptions& o, const Scenario& s, const Eigen::MatrixXd& k,
+                 const std::vector<std::complex<double>>& eigenvalues) {
+  std::optional<double> largest_stable;  // over the unstable delays
+  int worst_delay = -1;
+  double worst_radius = 0.0;
+  bool none_stable = false;
+  for (int delay : s.delivery.Support()) {
+    const DelayedRecursion recursion(k, delay, eigenvalues);
+    const double radius = recursion.SpectralRadius(s.gains.gamma, s.gains.beta);
+    if (radius < 1.0) continue;  // NaN radii fall through: refused
+    if (worst_delay < 0 || radius > worst_radius) worst_delay = delay, worst_radius = radius;
+    const auto stable = LargestStableBeta(recursion, s.gains.gamma, s.gains.beta);
+    if (!stable) none_stable = true;
+    else if (!largest_stable || *stable < *largest_stable) largest_stable = stable;
+  }
+  if (worst_delay < 0) return;
+  const std::string at = s.delivery.delay_pmf.empty() ? "" : " at a delay of " + std::to_string(worst_delay) + " steps";
+  const std::string of = "gamma " + FormatShort(s.gains.gamma) +
+                         (s.delivery.delay_pmf.empty() ? " and delay " + std::to_string(s.delivery.delay_steps)
+                                                       : " and every delay of " + s.delivery.delay_source);
+  const std::string advice =
+      none_stable ? "beta = 0 is unstable too for " + of + ": lower --gamma"
+                  : "the largest stable beta for " + of + " is " + FormatShort(*largest_stable);
+  throw std::invalid_argument(GainsLabel(o, s) + ": the recursion's spectral radius" + at + " is " +
+                              FormatShort(worst_radius) + " >= 1 (unstable); " + advice +
+                              " (use --allow-unstable to run anyway)");
+}
+
+}  // namespace
 
 Scenario Scenario::Build(const ScenarioOptions& o) {
   if (!(o.dt > 0.0) || !std::isfinite(o.dt))
@@ -18,8 +83,10 @@ Scenario Scenario::Build(const ScenarioOptions& o) {
   if (!std::isfinite(o.beta) || o.beta < 0.0)
     throw std::invalid_argument("--beta: must be a finite value >= 0, got " + FormatShort(o.beta));
   Scenario s{Graph::Load(o.graph), 0.0, {}, SourceProfile::FromSpec(o.profile, o.zd, o.ramp_time),
-             o.dt, o.steps};
-  s.gamma_bar = GammaBar(Eigenvalues(PinnedLaplacian(s.graph)));
+             o.dt, o.steps, DeliveryOf(o)};
+  const Eigen::MatrixXd k = PinnedLaplacian(s.graph);
+  const std::vector<std::complex<double>> eigenvalues = Eigenvalues(k);
+  s.gamma_bar = GammaBar(eigenvalues);
   const double gamma = o.gamma.value_or(s.gamma_bar / 2.0);
   if (!(gamma > 0.0) || !std::isfinite(gamma))
     throw std::invalid_argument("--gamma: must be positive, got " + FormatShort(gamma));
@@ -29,6 +96,7 @@ Scenario Scenario::Build(const ScenarioOptions& o) {
                                 FormatExact(s.gamma_bar) +
                                 " of Lemma 1 (use --allow-unstable to run anyway)");
   s.gains = DsrGains{gamma, o.beta};
+  if (!o.allow_unstable) CheckStable(o, s, k, eigenvalues);
   return s;
 }
 
@@ -69,10 +137,64 @@ std::uint64_t Scenario::Fingerprint() const {
   h.Add(dt);
   h.Add(steps);
   for (long long k = 0; k <= steps; ++k) h.Add(profile.At(k, dt));
+  // An immediate delivery adds nothing: the fingerprint of a run without delays is unchanged.
+  if (!delivery.Immediate()) {
+    h.Add(delivery.delay_steps);
+    h.Add(delivery.delay_pmf.size());
+    for (double p : delivery.delay_pmf) h.Add(p);
+    h.Add(delivery.loss);
+    h.Add(delivery.seed);
+  }
   return h.value();
 }
 
+namespace {
+
+// What every agent has received of its in-neighbours (row order) and of the source.
+Trajectory SimulateDelivered(const Scenario& s) {
+  const int n = s.graph.size();
+  std::vector<DsrAgentLaw> agents;
+  std::vector<std::vector<DelayLine>> lanes(static_cast<size_t>(n));
+  std::vector<DelayLine> source;
+  agents.reserve(static_cast<size_t>(n));
+  source.reserve(static_cast<size_t>(n));
+  for (const AgentRow& r : s.graph.rows()) {
+    agents.emplace_back(r, s.gains, s.graph.initial()[static_cast<size_t>(r.id - 1)]);
+    for (const InLink& link : r.in) lanes[static_cast<size_t>(r.id - 1)].emplace_back(s.delivery, r.id, link.from);
+    source.emplace_back(s.delivery, r.id, 0);
+  }
+  Trajectory t;
+  t.dt = s.dt;
+  t.zs.reserve(static_cast<size_t>(s.steps + 1));
+  t.z.reserve(static_cast<size_t>(s.steps + 1));
+  t.z.push_back(s.graph.initial());
+  t.zs.push_back(s.profile.At(0, s.dt));
+  std::vector<double> neighbour_z;
+  for (long long k = 0; k < s.steps; ++k) {
+    const std::vector<double>& current = t.z.back();
+    std::vector<double> next(static_cast<size_t>(n));
+    for (DsrAgentLaw& agent : agents) {
+      const auto i = static_cast<size_t>(agent.row().id - 1);
+      neighbour_z.clear();
+      for (size_t m = 0; m < agent.row().in.size(); ++m) {
+        DelayLine& lane = lanes[i][m];
+        lane.Push(k, current[static_cast<size_t>(agent.row().in[m].from - 1)]);
+        neighbour_z.push_back(lane.At(k));
+      }
+      source[i].Push(k, t.zs.back());
+      const double zs = source[i].At(k);
+      next[i] = agent.Step(neighbour_z, zs);
+    }
+    t.z.push_back(std::move(next));
+    t.zs.push_back(s.profile.At(k + 1, s.dt));
+  }
+  return t;
+}
+
+}  // namespace
+
 Trajectory Simulate(const Scenario& s) {
+  if (!s.delivery.Immediate()) return SimulateDelivered(s);
   const int n = s.graph.size();
   std::vector<DsrAgentLaw> agents;
   agents.reserve(static_cast<size_t>(n));

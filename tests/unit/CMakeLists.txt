@@ -5,6 +5,8 @@
 add_executable(dsr_unit_tests
   bad_graphs.cpp
   custody_test.cpp
+  delay_test.cpp
+  delay_stability_test.cpp
   dsr_law_test.cpp
   graph_test.cpp
   inbox_test.cpp
@@ -17,6 +19,7 @@ add_executable(dsr_unit_tests
   trajectory_test.cpp
   tuning_test.cpp)
 target_link_libraries(dsr_unit_tests PRIVATE dsr::core GTest::gtest_main dsr_warnings)
+target_compile_definitions(dsr_unit_tests PRIVATE DSR_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 gtest_discover_tests(dsr_unit_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 120)
 

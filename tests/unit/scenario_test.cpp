@@ -34,7 +34,11 @@ TEST(ScenarioBuild, RefusesGammaAtOrAboveTheBound) {
     EXPECT_TRUE(Contains(message, "gamma_bar = " + FormatExact(gamma_bar)));
     EXPECT_TRUE(Contains(message, "--allow-unstable"));
   }
-  EXPECT_EQ(Scenario::Build(WithGamma(0.999 * gamma_bar)).gains.gamma, 0.999 * gamma_bar);
+  // Lemma 1 is the bound of the standard law; at beta = 0.95 so large a gamma diverges (the
+  // stability check, delay_stability_test.cpp), so the standard law shows what the bound allows.
+  ScenarioOptions below = WithGamma(0.999 * gamma_bar);
+  below.beta = 0.0;
+  EXPECT_EQ(Scenario::Build(below).gains.gamma, 0.999 * gamma_bar);
 }
 
 TEST(ScenarioBuild, AllowUnstableAcceptsGammaAboveTheBound) {

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "dsr/core/delivery.hpp"
 #include "dsr/core/dsr_law.hpp"
 #include "dsr/core/graph.hpp"
 #include "dsr/core/profile.hpp"
@@ -26,7 +27,11 @@ struct ScenarioOptions {
   double ramp_time = 0.25;  ///< seconds
   double dt = kPaperDt;
   long long steps = 2000;
-  bool allow_unstable = false;
+  int delay_steps = 0;     ///< neighbours' states and Zs arrive this many steps late
+  std::string delay_dist;  ///< a file of delay probabilities instead (DeliveryModel)
+  double loss = 0.0;       ///< probability that a neighbour's (or the source's) sample is lost
+  unsigned long long seed = 1;  ///< of the loss and delay draws
+  bool allow_unstable = false;  ///< accept gamma >= gamma_bar and a spectral radius >= 1
 };
 
 /// A validated scenario: the graph, the gains, the source profile and the horizon.
@@ -37,15 +42,18 @@ struct Scenario {
   SourceProfile profile;
   double dt = 0.0;
   long long steps = 0;
+  DeliveryModel delivery;  ///< immediate unless --delay-steps, --delay-dist or --loss
 
-  /// Validates the options; throws std::invalid_argument naming the option or file.
+  /// Validates the options; throws std::invalid_argument naming the option or file. Refuses
+  /// gains whose (delayed) recursion has a spectral radius >= 1 unless allow_unstable.
   static Scenario Build(const ScenarioOptions& options);
   /// A hash of everything that decides the trajectory: processes of one run compare it.
   std::uint64_t Fingerprint() const;
   double zd() const { return profile.Final(); }
 };
 
-/// The reference simulator: every agent steps through DsrAgentLaw from the same Z[k].
+/// The reference simulator: every agent steps through DsrAgentLaw from the same Z[k], or under a
+/// delivery model from what each agent has received of its in-neighbours (DelayLine).
 Trajectory Simulate(const Scenario& scenario);
 
 }  // namespace dsr
