@@ -84,7 +84,7 @@ std::int64_t StepInbox::Latest(int sender) const {
   return lane ? lanes_[*lane].latest : next_step_ - 1;
 }
 
-std::int64_t LockstepWindow(const Graph& graph, int id) {
+std::int64_t LockstepWindow(const Graph& graph, int id, int min_delay) {
   // Breadth-first from `id` along "is listened to by" links (agent x -> every y with x in in(y)).
   const int n = graph.size();
   std::vector<std::vector<int>> listeners(static_cast<size_t>(n + 1));
@@ -108,7 +108,7 @@ std::int64_t LockstepWindow(const Graph& graph, int id) {
     if (d < 0) return StepInbox::kUnbounded;
     farthest = std::max(farthest, d);
   }
-  return farthest + 1;
+  return (farthest + 1) * (min_delay + 1);
 }
 
 }  // namespace dsr

@@ -76,6 +76,22 @@ dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
   return o;
 }
 
+// The delivery model (--delay-steps, --delay-dist, --loss) is the lockstep's: agents step on
+// the inputs the model says had arrived, from a history of their neighbours. A real-time clock
+// has delays of its own, and a resumed agent (--on-fault wait) would need those histories too.
+void CheckDelivery(const cli::CommandLine& cli, const NodeOptions& o) {
+  std::string given;
+  if (cli.get<int>("delay-steps") != 0) given = "--delay-steps";
+  else if (cli.has("delay-dist")) given = "--delay-dist";
+  else if (cli.get<double>("loss") != 0.0) given = "--loss";
+  if (given.empty()) return;
+  if (o.realtime)
+    throw std::invalid_argument(given + ": lockstep only (a real-time network has the delays of its clocks; docs/delay.md)");
+  if (o.wait_on_fault)
+    throw std::invalid_argument(given + ": not with --on-fault wait (a resumed agent would need its in-neighbours' "
+                                        "histories, which custody does not keep)");
+}
+
 }  // namespace
 
 NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity) {
@@ -109,6 +125,7 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   o.wait_timeout = table.wait_timeout.From(cli);
   o.rt_write_thread = table.rt_write.From(cli) == RtWrite::kThread;
   o.rt_priority = table.rt_priority.From(cli);
+  CheckDelivery(cli, o);
   return o;
 }
 

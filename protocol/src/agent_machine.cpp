@@ -58,7 +58,8 @@ AgentConfig AgentConfig::For(const Scenario& scenario, int id) {
   c.gains = scenario.gains;
   c.z0 = scenario.graph.initial()[static_cast<size_t>(id - 1)];
   c.listeners = scenario.graph.Listeners(id);
-  c.window = LockstepWindow(scenario.graph, id);
+  c.delivery = scenario.delivery;
+  c.window = LockstepWindow(scenario.graph, id, scenario.delivery.MinDelay());
   return c;
 }
 
@@ -83,6 +84,11 @@ AgentMachine::AgentMachine(AgentConfig config, Time created)
   report_.run = config_.run;
   report_.agent = static_cast<std::uint32_t>(config_.id);
   if (config_.wait_on_fault) custody_.assign(in_ids_.size(), StateCustody(config_.id));
+  if (!config_.delivery.Immediate()) {
+    for (int sender : in_ids_) delayed_.emplace_back(config_.delivery, config_.id, sender);
+    delayed_source_.emplace_back(config_.delivery, config_.id, 0);
+    taken_.assign(in_ids_.size(), 0.0);
+  }
   if (config_.resume) holders_ = HoldersOf(config_);
 }
 

@@ -76,12 +76,40 @@ void AgentMachine::Heard(int sender, size_t lane, Time now) {
 
 void AgentMachine::Advance(Time now) {
   if (phase_ != Phase::kStepping || config_.realtime) return;
+  if (!delayed_source_.empty()) return AdvanceDelayed(now);
   const bool pinned = config_.pinned();
   while (law_.state().k < config_.steps && neighbours_.Complete() && (!pinned || source_.Complete())) {
     neighbours_.Take(gathered_.data());
     double zs = 0.0;
     if (pinned) source_.Take(&zs);
     law_.Step(gathered_.data(), zs);
+    PublishState();
+    last_progress_ = now;
+  }
+}
+
+// Under a delivery model step k needs the inputs through k - MinDelay only: the inboxes are taken
+// that far, in step order, into the delay lines, which give what had arrived by step k.
+void AgentMachine::AdvanceDelayed(Time now) {
+  const bool pinned = config_.pinned();
+  DelayLine& source = delayed_source_.front();
+  while (law_.state().k < config_.steps) {
+    const std::int64_t k = law_.state().k;
+    const std::int64_t needed = source.NeededThrough(k);
+    while (neighbours_.next_step() <= needed && neighbours_.Complete()) {
+      const std::int64_t step = neighbours_.next_step();
+      neighbours_.Take(taken_.data());
+      for (size_t lane = 0; lane < delayed_.size(); ++lane) delayed_[lane].Push(step, taken_[lane]);
+    }
+    while (pinned && source_.next_step() <= needed && source_.Complete()) {
+      const std::int64_t step = source_.next_step();
+      double zs = 0.0;
+      source_.Take(&zs);
+      source.Push(step, zs);
+    }
+    if (neighbours_.next_step() <= needed || (pinned && source_.next_step() <= needed)) return;
+    for (size_t lane = 0; lane < delayed_.size(); ++lane) gathered_[lane] = delayed_[lane].At(k);
+    law_.Step(gathered_.data(), pinned ? source.At(k) : 0.0);
     PublishState();
     last_progress_ = now;
   }

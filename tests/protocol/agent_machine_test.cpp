@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <map>
+#include <random>
 
 namespace dsr::protocol {
 namespace {
@@ -632,6 +634,136 @@ TEST(AgentRealTime, TheClockWatchesItsPeersEveryTenMilliseconds) {
   EXPECT_TRUE(a.m.WatchDue(a.now + 10ms));
   a.m.OnWatch(a.now + 900ms, {});
   EXPECT_TRUE(a.m.Stopping());  // every neighbour silent past 0.8 s
+}
+
+// --- Delayed lockstep (--delay-steps, --delay-dist, --loss) ---
+
+Scenario Delayed(const std::string& graph, long long steps, void (*edit)(ScenarioOptions&)) {
+  ScenarioOptions o;
+  o.graph = graph;
+  o.steps = steps;
+  o.beta = 0.3;  // stable at every delay below
+  edit(o);
+  return Scenario::Build(o);
+}
+
+// Every agent of `scenario` as a machine; each state sample handed to its listeners in a seeded
+// random order (any order a network may deliver within the window), the source's Zs up front.
+// Returns the trajectory their record batches make.
+std::map<int, std::vector<double>> RunNetworkOfMachines(const Scenario& scenario, unsigned order_seed) {
+  const int n = scenario.graph.size();
+  std::vector<std::unique_ptr<Agent>> agents;
+  for (int id = 1; id <= n; ++id) agents.push_back(std::make_unique<Agent>(ConfigOf(scenario, id)));
+  std::map<int, std::vector<double>> recorded;
+  std::vector<StateMsg> wire;
+  auto drain = [&](Agent& a) {
+    for (const StateMsg& s : a.m.outbox().states) wire.push_back(s);
+    for (const RecordMsg& r : a.m.outbox().records)
+      recorded[static_cast<int>(r.agent)].insert(recorded[static_cast<int>(r.agent)].end(), r.values.begin(),
+                                                 r.values.end());
+    EXPECT_FALSE(Said(a.m.outbox(), "dropped"));  // the window holds every sample
+    a.m.outbox().Clear();
+  };
+  for (auto& a : agents) {
+    a->matches = AllMatched(a->config);
+    a->Step();
+    a->control.go = true;
+    a->Step();
+    drain(*a);
+  }
+  for (auto& a : agents)
+    if (a->config.pinned()) {
+      for (std::int64_t k = 0; k <= scenario.steps; ++k) a->m.OnSource(a->now, {kRun, k, scenario.profile.At(k, scenario.dt)});
+      drain(*a);
+    }
+  std::mt19937 order(order_seed);
+  while (!wire.empty()) {
+    const size_t pick = std::uniform_int_distribution<size_t>(0, wire.size() - 1)(order);
+    const StateMsg s = wire[pick];
+    wire.erase(wire.begin() + static_cast<std::ptrdiff_t>(pick));
+    for (auto& a : agents)
+      for (size_t lane = 0; lane < a->config.row.in.size(); ++lane)
+        if (a->config.row.in[lane].from == static_cast<int>(s.agent)) {
+          a->m.OnState(a->now, static_cast<int>(s.agent), lane, s);
+          drain(*a);
+        }
+  }
+  return recorded;
+}
+
+void ExpectSimulatorsBits(const Scenario& scenario, const std::map<int, std::vector<double>>& recorded) {
+  const Trajectory reference = Simulate(scenario);
+  for (int id = 1; id <= scenario.graph.size(); ++id) {
+    const auto found = recorded.find(id);
+    ASSERT_TRUE(found != recorded.end()) << "agent " << id << " recorded nothing";
+    ASSERT_EQ(found->second.size(), static_cast<size_t>(scenario.steps + 1)) << "agent " << id;
+    for (std::int64_t k = 0; k <= scenario.steps; ++k)
+      ASSERT_TRUE(SameBits(found->second[static_cast<size_t>(k)],
+                           reference.z[static_cast<size_t>(k)][static_cast<size_t>(id - 1)]))
+          << "agent " << id << " step " << k;
+  }
+}
+
+const std::string kDirected6 = DSR_TEST_DATA "/directed6.txt";
+
+TEST(AgentDelayedLockstep, ANetworkOfMachinesEqualsTheDelayedSimulatorBitForBit) {
+  const struct {
+    std::string graph;
+    void (*edit)(ScenarioOptions&);
+  } cases[] = {
+      {"grid:3x3", [](ScenarioOptions& o) { o.delay_steps = 2; }},
+      {kDirected6, [](ScenarioOptions& o) { o.delay_steps = 2; }},
+      {kDirected6, [](ScenarioOptions& o) { o.delay_steps = 4; }},
+      {"grid:3x3", [](ScenarioOptions& o) { o.delay_steps = 1, o.loss = 0.2, o.seed = 5; }},
+      {kDirected6, [](ScenarioOptions& o) { o.loss = 0.3; }},
+  };
+  for (const auto& c : cases) {
+    const Scenario scenario = Delayed(c.graph, 80, c.edit);
+    for (unsigned order : {1u, 2u}) {
+      SCOPED_TRACE(c.graph + ", delay " + std::to_string(scenario.delivery.delay_steps) + ", loss " +
+                   std::to_string(scenario.delivery.loss) + ", order " + std::to_string(order));
+      ExpectSimulatorsBits(scenario, RunNetworkOfMachines(scenario, order));
+    }
+    EXPECT_NE(Simulate(scenario).z.back(), Simulate(Delayed(c.graph, 80, [](ScenarioOptions&) {})).z.back());
+  }
+}
+
+TEST(AgentDelayedLockstep, ADelayDistributionToo) {
+  const std::string file = ::testing::TempDir() + "/agent_delay_dist.txt";
+  std::ofstream(file) << "0 0.3\n1 0.3\n3 0.4\n";
+  ScenarioOptions o;
+  o.graph = kDirected6;
+  o.steps = 80;
+  o.beta = 0.3;
+  o.delay_dist = file;
+  o.seed = 9;
+  const Scenario scenario = Scenario::Build(o);
+  ExpectSimulatorsBits(scenario, RunNetworkOfMachines(scenario, 3));
+}
+
+TEST(AgentDelayedLockstep, StepsKOnceItHoldsItsNeighboursStepKMinusD) {
+  Agent a(ConfigOf(Delayed("grid:3x3", 20, [](ScenarioOptions& o) { o.delay_steps = 2; }), 5));
+  a.Start();
+  a.Feed(0, 1.0);  // steps 0, 1 and 2 use the neighbours' Z[0]
+  EXPECT_EQ(a.m.state().k, 3);
+  EXPECT_EQ(a.m.outbox().states.size(), 3u);
+  a.Feed(1, 1.0);  // step 3
+  EXPECT_EQ(a.m.state().k, 4);
+  a.Feed(3, 1.0);  // Z[3] and, as its previous, Z[2]: steps 4 and 5
+  EXPECT_EQ(a.m.state().k, 6);
+}
+
+TEST(AgentDelayedLockstep, TheWindowGrowsWithTheDelay) {
+  // grid:3x3: every in-neighbour one link back, so (1 + 1) (D + 1) steps.
+  const AgentConfig c = ConfigOf(Delayed("grid:3x3", 40, [](ScenarioOptions& o) { o.delay_steps = 2; }), 5);
+  EXPECT_EQ(c.window, 6);
+  Agent a(c);
+  a.Start();
+  const int from = c.row.in[0].from;
+  a.m.OnState(a.now, from, 0, a.StateOf(from, 5, 1.0));
+  EXPECT_TRUE(a.m.outbox().log.empty());
+  a.m.OnState(a.now, from, 0, a.StateOf(from, 6, 1.0));
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: dropped a step too far ahead from agent " + std::to_string(from) + " for step 6"));
 }
 
 }  // namespace

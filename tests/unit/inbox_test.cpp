@@ -136,6 +136,14 @@ TEST(LockstepWindow, FollowsTheShortestReturnPathOnADirectedRing) {
   EXPECT_EQ(LockstepWindow(ring, 3), 4);
 }
 
+TEST(LockstepWindow, GrowsWithTheDelay) {
+  // D steps late, each link lets a neighbour run D + 1 steps ahead: (d + 1) (D + 1).
+  const Graph grid = Graph::Grid(3, 3);
+  EXPECT_EQ(LockstepWindow(grid, 5, 2), 6);
+  const Graph ring = Graph::Parse("agents 4\nsource 1\nedge 2 1\nedge 3 2\nedge 4 3\nedge 1 4\n", "ring");
+  EXPECT_EQ(LockstepWindow(ring, 1, 1), 8);
+}
+
 TEST(LockstepWindow, IsUnboundedForANeighbourThatDoesNotDependOnTheAgent) {
   const Graph chain = Graph::Parse("agents 2\nsource 1\nedge 2 1\n", "chain");
   EXPECT_EQ(LockstepWindow(chain, 2), StepInbox::kUnbounded);

@@ -68,6 +68,10 @@ class StepInbox {
 /// "is listened to by" links, so it is never more than d steps past the step agent i waits for.
 /// Returns max d + 1 over i's in-neighbours, or StepInbox::kUnbounded if one of them does not
 /// depend on i at all (a directed graph).
-std::int64_t LockstepWindow(const Graph& graph, int id);
+/// With the neighbours' states `min_delay` = D steps late (DeliveryModel::MinDelay), an agent
+/// computes Z[k+1] from its in-neighbours' Z[k-D]: each link lets a neighbour run D + 1 steps
+/// further ahead, and the agent itself publishes up to D steps past the step it waits for, so the
+/// window is (max d + 1) (D + 1).
+std::int64_t LockstepWindow(const Graph& graph, int id, int min_delay = 0);
 
 }  // namespace dsr

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "dsr/core/custody.hpp"
+#include "dsr/core/delivery.hpp"
 #include "dsr/core/dsr_law.hpp"
 #include "dsr/core/inbox.hpp"
 #include "dsr/core/scenario.hpp"
@@ -36,6 +37,7 @@ struct AgentConfig : RunMode {
   double z0 = 0.0;
   std::vector<int> listeners;  ///< the agents that listen to this one
   std::int64_t window = 0;     ///< of the neighbour inbox (LockstepWindow)
+  DeliveryModel delivery;      ///< how late the inputs are used (immediate: as they come)
   std::string run_id;          ///< the run's name, for messages
   bool resume = false;  ///< take the place of this agent, lost in a paused run
 
@@ -159,6 +161,7 @@ class AgentMachine {
   // Samples and stepping (agent_stepping.cpp).
   void StoreRealTime(size_t lane, const StateMsg& s);
   void Advance(Time now);
+  void AdvanceDelayed(Time now);
   void PublishState();
   void RecordState();
   void CountStaleness(std::int64_t k);
@@ -179,6 +182,11 @@ class AgentMachine {
   StepInbox neighbours_;
   StepInbox source_;
   std::vector<double> gathered_;
+  // A delivery model (--delay-steps, --delay-dist, --loss): what this agent has received of each
+  // in-neighbour (row order) and of the source, fed from the inboxes in step order.
+  std::vector<DelayLine> delayed_;
+  std::vector<DelayLine> delayed_source_;  // one, or none when the delivery is immediate
+  std::vector<double> taken_;
   RecordBatcher record_;
   StateMsg state_sample_;
   DropLedger drops_;
