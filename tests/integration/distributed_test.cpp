@@ -98,6 +98,24 @@ TEST_F(DistributedRun, DirectedWeightedGraphWithComplexEigenvaluesIsBitIdentical
   EXPECT_EQ(DataRows(r.csv), 501u);
 }
 
+// Neighbours' states and Zs two steps late (docs/delay.md): every agent keeps a short history of
+// its in-neighbours and steps on their Z[k-2]; a neighbour may run further ahead.
+TEST_F(DistributedRun, DelayedLockstepOnADirectedGraphIsBitIdentical) {
+  const RunResult r = Run(6, {"--graph", DSR_TEST_DATA "/directed6.txt", "--steps", "500", "--beta", "0.5",
+                              "--delay-steps", "2"});
+  ExpectCleanRun(r);
+  EXPECT_EQ(DataRows(r.csv), 501u);
+  EXPECT_NE(r.csv, ReferenceCsv({"--graph", DSR_TEST_DATA "/directed6.txt", "--steps", "500", "--beta", "0.5"},
+                                "undelayed.csv"));
+}
+
+// Seeded losses on top of a delay: the same draws in every agent as in dsr-sim.
+TEST_F(DistributedRun, DelayedLockstepWithLossesIsBitIdentical) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--beta", "0.3", "--delay-steps", "1",
+                              "--loss", "0.2", "--seed", "3"});
+  ExpectCleanRun(r);
+}
+
 TEST_F(DistributedRun, ReliableStreamsGiveTheSameBits) {
   const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--reliable"});
   ExpectCleanRun(r);
