@@ -54,7 +54,8 @@ if [ "$compare" = 1 ]; then
   for ((i = 0; i < ${#pass[@]}; ++i)); do
     if [ "${pass[$i]}" = --beta ]; then beta="${pass[$((i + 1))]}"; ((++i)); else others+=("${pass[$i]}"); fi
   done
-  tuned=$("$sim" "${others[@]}" --tune | awk '/best beta/ { sub(/.*beta /, ""); sub(/:.*/, ""); print; exit }')
+  # Tuned at beta 0, which every delay leaves stable: the best beta does not depend on the chosen one.
+  tuned=$("$sim" "${others[@]}" --beta 0 --tune | awk '/best beta/ { sub(/.*beta /, ""); sub(/:.*/, ""); print; exit }')
   flags=(--no-build --build-dir "$build" --runs-dir "$runs")
   [ "$reference" = 0 ] && flags+=(--no-reference)
   [ "$plots" = 0 ] && flags+=(--no-plots)

@@ -62,6 +62,17 @@ TEST_F(DsrSim, GammaAboveTheBound) {
   ExpectUsageError({"--gamma", "0.3"}, "--gamma 0.3 is not below the stability bound gamma_bar = ");
 }
 
+TEST_F(DsrSim, UnstableGainsAreRefusedInOneLine) {
+  ExpectUsageError({"--beta", "1.5"}, "--beta 1.5 (gamma 0.138161): the recursion's spectral radius is ");
+  ExpectUsageError({"--delay-steps", "1"}, "with --delay-steps 1: the recursion's spectral radius is 1.07007 >= 1 "
+                                           "(unstable); the largest stable beta for gamma 0.138161 and delay 1 is ");
+}
+
+TEST_F(DsrSim, BadDelayDistributionNamesFileAndLine) {
+  const std::string path = dir_.Write("delays.txt", "0.5\n0.25\n-0.25\n");
+  ExpectUsageError({"--delay-dist", path}, path + ":3: probability must be >= 0, got -0.25");
+}
+
 TEST_F(DsrSim, ConfigFileWithUnknownKey) {
   const std::string path = dir_.Write("run.ini", "# a run\nbeta = 0.5\n\ncolour = red\n");
   ExpectUsageError({"--config", path}, path + ":4: unknown option 'colour'");
