@@ -18,6 +18,7 @@ SourceConfig SourceConfig::For(const Scenario& scenario) {
   config.steps = scenario.steps;
   config.dt = scenario.dt;
   config.profile = scenario.profile;
+  config.input_delay = scenario.delivery.MinDelay();
   return config;
 }
 
@@ -70,8 +71,9 @@ void SourceMachine::OnPinnedState(Time now, int topic_agent, const StateMsg& s) 
     out_.wake = true;
     return;
   }
-  // In lockstep a pinned agent's Z[k] needs Zs[k-1]: a later step is no pinned agent's.
-  if (!config_.realtime && s.step > published_ + 1) return;
+  // In lockstep a pinned agent's Z[k] needs Zs[k-1] (Zs[k-1-D] D steps late): a later step is
+  // no pinned agent's.
+  if (!config_.realtime && s.step > published_ + 1 + config_.input_delay) return;
   const int i = PinnedIndex(s.agent);
   if (i < 0) return;
   const auto index = static_cast<size_t>(i);

@@ -122,6 +122,24 @@ TEST_F(SourceTest, ZsRunsALookaheadOfEightStepsAheadOfTheSlowestPinnedAgent) {
   EXPECT_EQ(machine().published(), 13);
 }
 
+TEST_F(SourceTest, PinnedAgentsUsingZsDStepsLateMayRunDStepsFurther) {
+  SourceConfig config = SmallRun();
+  config.input_delay = 2;  // --delay-steps 2: Z[k] needs Zs[k-3]
+  Make(config);
+  Start();  // Zs[0..8] out
+  State(1, 12);  // beyond 8 + 1 + 2
+  EXPECT_TRUE(out().sources.empty());
+  State(1, 11);
+  EXPECT_EQ(Steps(), (std::vector<std::int64_t>{9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19}));
+  EXPECT_EQ(SourceConfig::For([] {
+              ScenarioOptions o;
+              o.beta = 0.0;
+              o.delay_steps = 3;
+              return Scenario::Build(o);
+            }()).input_delay,
+            3);
+}
+
 TEST_F(SourceTest, TheRecordGoesToTheMonitorInBatchesOf64AndTheLastStepClosesOne) {
   Make(SmallRun());
   Start();

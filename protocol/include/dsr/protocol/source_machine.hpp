@@ -33,8 +33,11 @@ struct SourceConfig : RunMode {
   std::int64_t steps = 0;
   double dt = 0.0;
   SourceProfile profile;
+  /// In lockstep a pinned agent's Z[k] needs Zs[k-1-input_delay] (DeliveryModel::MinDelay).
+  std::int64_t input_delay = 0;
 
-  /// The graph's part: agents, pinned agents, steps, dt and the profile; the rest as default.
+  /// The graph's part: agents, pinned agents, steps, dt, the profile and the input delay; the
+  /// rest as default.
   static SourceConfig For(const Scenario& scenario);
   /// The agents and the monitor (if expected): the processes that send READY and FINISHED.
   int Peers() const { return static_cast<int>(agents.size()) + (expect_monitor ? 1 : 0); }
