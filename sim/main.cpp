@@ -119,7 +119,8 @@ int Run(int argc, char** argv) {
     ("dot", dsr::cli::po::value<std::string>(), "write the network as Graphviz DOT")
     ("tune", dsr::cli::po::bool_switch(),
         "print the best beta (and heavy-ball gains) for this graph; with --delay-steps or --delay-dist, for the delayed recursion")
-    ("paper", dsr::cli::po::bool_switch(), "print the paper's values beside ours (Markdown)")
+    ("paper", dsr::cli::po::bool_switch(),
+        "fit the ramp time Tr the paper does not state, then print the paper's values beside ours (Markdown)")
     ("print-agents", dsr::cli::po::bool_switch(), "print the number of agents of --graph and exit")
     ("print-neighbours", dsr::cli::po::bool_switch(),
         "print one line per agent, \"I: j k ...\", its in-neighbours (\"source\" when pinned), and exit");
@@ -129,7 +130,7 @@ int Run(int argc, char** argv) {
     std::cout << dsr::PaperTable();
     return 0;
   }
-  const dsr::Scenario s = dsr::Scenario::Build(cli.scenario());
+  const dsr::Scenario s = cli.BuildScenario();
   if (cli.has("dot")) {
     const std::string dot = s.graph.ToDot();
     dsr::WriteFileAtomically(cli.get<std::string>("dot"), [&](std::ostream& o) { o << dot; });
