@@ -75,7 +75,9 @@ void PrintTuning(const dsr::Scenario& s) {
             << (delayed ? "; " + DeliveryLabel(s.delivery) : std::string()) << "):\n";
   line("standard law", gamma, 0.0);
   line("chosen beta ", gamma, s.gains.beta);
-  line("best beta   ", gamma, dsr::BestDelayedBeta(recursion, gamma).beta);
+  // Without delay the finer per-mode search of before, so its answer is unchanged.
+  line("best beta   ", gamma,
+       recursion.delay() == 0 ? dsr::BestBeta(eigenvalues, gamma).beta : dsr::BestDelayedBeta(recursion, gamma).beta);
   if (delayed) {
     const dsr::GainTuning free = dsr::BestDelayedGains(recursion, s.gamma_bar);
     line("best gains with the delay (gamma may change)", free.gamma, free.beta);
