@@ -34,6 +34,11 @@ const std::vector<Parameter>& Parameters() {
       {"steps", Kind::kInteger, false,
        [](ScenarioOptions& o, const Value& v) { o.steps = AsInteger(v); }},
       {"profile", Kind::kText, false, [](ScenarioOptions& o, const Value& v) { o.profile = v.text; }},
+      {"delay-steps", Kind::kInteger, false,
+       [](ScenarioOptions& o, const Value& v) { o.delay_steps = static_cast<int>(AsInteger(v)); }},
+      {"loss", Kind::kNumber, false, [](ScenarioOptions& o, const Value& v) { o.loss = v.number; }},
+      {"seed", Kind::kInteger, false,
+       [](ScenarioOptions& o, const Value& v) { o.seed = static_cast<unsigned long long>(AsInteger(v)); }},
   };
   return parameters;
 }
@@ -199,9 +204,20 @@ std::vector<Point> Points(const std::vector<Axis>& axes) {
   return axes.empty() ? std::vector<Point>{} : points;
 }
 
+// The recursion of the point's fixed delay (D = 0: per mode of K, cheap).
+DelayedRecursion RecursionOf(const Scenario& s) {
+  const Eigen::MatrixXd k = PinnedLaplacian(s.graph);
+  return DelayedRecursion(k, s.delivery.delay_steps, Eigenvalues(k));
+}
+
+// What dsr-sim --tune prints as the best beta for the point's gamma (and fixed delay).
+double TunedBeta(const Scenario& s) {
+  if (s.delivery.delay_steps == 0) return BestBeta(Eigenvalues(PinnedLaplacian(s.graph)), s.gains.gamma).beta;
+  return BestDelayedBeta(RecursionOf(s), s.gains.gamma).beta;
+}
+
 long long AutoHorizon(const Scenario& s, long long floor) {
-  const double radius =
-      DsrSpectralRadius(Eigenvalues(PinnedLaplacian(s.graph)), s.gains.gamma, s.gains.beta);
+  const double radius = RecursionOf(s).SpectralRadius(s.gains.gamma, s.gains.beta);
   const std::optional<long long> asymptotic = PredictedSettlingSteps(radius);
   if (!asymptotic) return floor;
   const double horizon = std::ceil(1.5 * static_cast<double>(*asymptotic)) + 1000.0;
@@ -217,8 +233,11 @@ Scenario BuildPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, 
     axes[a].parameter->apply(options, v);
     tuned = tuned || v.tuned;
   }
+  // Built at beta 0, stable at every delay, when beta=tuned replaces it: the best beta of the
+  // point's recursion (its fixed delay's; losses and delay distributions are not modelled there).
+  if (tuned) options.beta = 0.0;
   Scenario s = Scenario::Build(options);
-  if (tuned) s.gains.beta = BestBeta(Eigenvalues(PinnedLaplacian(s.graph)), s.gains.gamma).beta;
+  if (tuned) s.gains.beta = TunedBeta(s);
   if (auto_steps) s.steps = AutoHorizon(s, options.steps);
   return s;
 }

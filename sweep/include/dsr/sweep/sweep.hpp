@@ -12,7 +12,8 @@
 namespace dsr::sweep {
 
 /// One value of a swept parameter: as written (the CSV column, the option's value) and as a
-/// number for numeric parameters. `tuned` is beta=tuned: dsr::BestBeta of the point's scenario.
+/// number for numeric parameters. `tuned` is beta=tuned: the best beta of the point's recursion,
+/// with its fixed delay (what dsr-sim --tune prints).
 struct Value {
   std::string text;
   double number = 0.0;
