@@ -12,6 +12,7 @@ add_library(dsr_core STATIC
   src/profile.cpp
   src/scenario.cpp
   src/trajectory.cpp
+  src/transport_impairment.cpp
   src/tuning.cpp)
 add_library(dsr::core ALIAS dsr_core)
 target_include_directories(dsr_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

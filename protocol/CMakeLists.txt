@@ -15,6 +15,7 @@ add_library(dsr_protocol STATIC
   src/record_batcher.cpp
   src/source_machine.cpp
   src/source_supervision.cpp
+  src/staleness.cpp
   src/watches.cpp)
 add_library(dsr::protocol ALIAS dsr_protocol)
 target_include_directories(dsr_protocol PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

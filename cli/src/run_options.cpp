@@ -31,6 +31,23 @@ node::CpuAffinity CpuList::Parse(const std::string& text, long cpus) const {
   return affinity;
 }
 
+void ImpairSpec::Declare(po::options_description& into) const {
+  into.add_options()(name, po::value<std::string>(), help);
+}
+
+std::optional<TransportImpairment> ImpairSpec::Parse(const std::string& text) const {
+  try {
+    return ParseImpairment(text);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("--" + std::string(name) + ": " + e.what());
+  }
+}
+
+std::optional<TransportImpairment> ImpairSpec::From(const CommandLine& cli) const {
+  if (!cli.has(name)) return std::nullopt;
+  return Parse(cli.get<std::string>(name));
+}
+
 namespace {
 
 RunOptionTable MakeTable() {
@@ -107,6 +124,11 @@ RunOptionTable MakeTable() {
     {"cpu-affinity", "none",
         "none, auto (agents on the cores of a breadth-first split of the graph, the source "
         "with its pinned agent) or a CPU list like 0,1"},
+    {"impair",
+        "loss=P,delay=MS,jitter=MS,seed=S (each key optional): drop each state or source datagram this "
+        "process sends with probability P, and send the others after a delay uniform in "
+        "[delay-jitter, delay+jitter] ms, seeded by S and the participant id; discovery, heartbeats and "
+        "ACKNACKs pass untouched. Runs over UDPv4 only with transport delivery (see docs/impairments.md)"},
   };
   // clang-format on
 }
@@ -136,6 +158,7 @@ void RunOptionTable::Declare(po::options_description& into) const {
   secure.Declare(into);
   scheduling.Declare(into);
   cpu_affinity.Declare(into);
+  impair.Declare(into);
 }
 
 const RunOptionTable& RunOptions() {

@@ -2,13 +2,18 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <stdexcept>
+
+#include "dsr/dds/impaired_transport.hpp"
 
 namespace dsr::dds {
 
@@ -208,10 +213,39 @@ fdds::DomainParticipantQos ProfileQos(const DdsOptions& options, const std::stri
   return qos;
 }
 
+// --impair: every transport of the participant must be UDPv4, each then wrapped in the impaired
+// transport. Shared memory (and Fast DDS's builtin transports, which include it) would carry the
+// states past it.
+void ImpairUdp(const DdsOptions& options, const std::shared_ptr<ImpairedTraffic>& traffic,
+               fdds::DomainParticipantQos& qos) {
+  auto& transport = qos.transport();
+  const std::string profile = options.profile_file.empty() ? "" : " with --dds-profile " + options.profile_file;
+  if (transport.use_builtin_transports)
+    throw std::invalid_argument("--impair: not" + profile +
+                                ": its participant uses Fast DDS's builtin transports (shared memory and UDP); "
+                                "give it UDPv4 transports only (useBuiltinTransports false)");
+  const auto participant_id = static_cast<std::uint64_t>(std::max(0, qos.wire_protocol().participant_id));
+  for (auto& descriptor : transport.user_transports) {
+    if (!std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(descriptor))
+      throw std::invalid_argument("--impair: not" + profile +
+                                  ": its participant has a transport other than UDPv4 (shared memory?), which "
+                                  "would bypass the impaired UDP path");
+    descriptor = ImpairedDescriptor(descriptor, *options.impairment, participant_id, traffic);
+  }
+  if (transport.user_transports.empty())
+    throw std::invalid_argument("--impair: not" + profile + ": its participant has no UDPv4 transport to impair");
+}
+
+// The DDS topics whose DATA --impair impairs: the agent states and the source values.
+bool IsStreamTopic(const std::string& suffix) {
+  auto starts = [&](const char* prefix) { return suffix.rfind(prefix, 0) == 0; };
+  return suffix == "source" || starts("state/") || starts("inbox/");
+}
+
 }  // namespace
 
 Participant::Participant(const DdsOptions& options, const std::string& name)
-    : run_id_(options.run_id), run_hash_(RunIdHash(options.run_id)) {
+    : run_id_(options.run_id), run_hash_(RunIdHash(options.run_id)), name_(name) {
   if (options.domain < 0 || options.domain > 232)
     throw std::invalid_argument("--domain: must be in 0..232, got " + std::to_string(options.domain));
   if (run_id_.empty() || run_id_.size() > 64 ||
@@ -221,6 +255,10 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
   fdds::DomainParticipantQos qos =
       options.profile_file.empty() ? SafeDefaultQos(options, name) : ProfileQos(options, name);
   if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.participant_id;
+  if (options.impairment) {
+    impaired_ = std::make_shared<ImpairedTraffic>();
+    ImpairUdp(options, impaired_, qos);
+  }
   const bool secure = !options.secure_dir.empty();
   if (secure) {
     const SecurityFiles files = SecurityFilesOf(options);
@@ -240,6 +278,11 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
              " on 127.0.0.1 taken (another run with the same domain and run id?); see --discovery-port";
     throw std::runtime_error(why);
   }
+  if (impaired_)
+    std::cerr << name_ << ": --impair " << SpecOf(*options.impairment)
+              << ": UDPv4 only and transport delivery (shared memory and data sharing would bypass it); "
+                 "impairs the DATA of its state and source writers"
+              << std::endl;
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create publisher/subscriber");
@@ -256,6 +299,15 @@ Participant::~Participant() {
   if (!participant_) return;
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  if (impaired_ && impaired_->Any()) std::cerr << name_ << ": --impair: " << impaired_->Account() << std::endl;
+}
+
+void Participant::NoteWriter(const std::string& suffix, const fdds::DataWriter& writer) {
+  if (!impaired_ || !IsStreamTopic(suffix)) return;
+  EntityId entity;
+  const auto& id = writer.guid().entityId.value;
+  std::copy(std::begin(id), std::end(id), entity.begin());
+  impaired_->Impair(entity);
 }
 
 void Participant::ReportFailure(const std::string& what) {

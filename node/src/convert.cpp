@@ -1,6 +1,9 @@
 #include "dsr/node/convert.hpp"
 
+#include <algorithm>
 #include <iostream>
+#include <tuple>
+#include <type_traits>
 
 namespace dsr::node {
 
@@ -27,9 +30,22 @@ protocol::CustodyMsg FromDds(const dsr_msgs::Custody& c) {
   return m;
 }
 
+static_assert(std::tuple_size_v<std::decay_t<decltype(dsr_msgs::AgentReport().stale_counts())>> ==
+                  protocol::StalenessHistogram::kBuckets,
+              "AgentReport.stale_counts in idl/dsr_messages.idl: one count per StalenessHistogram bucket");
+
 protocol::ReportMsg FromDds(const dsr_msgs::AgentReport& r) {
-  return {r.run_id(),    r.agent(),      r.updates(),      r.late(),
-          r.stale_sum(), r.stale_max(),  r.stale_inputs(), r.fresh_inputs()};
+  protocol::ReportMsg m;
+  m.run = r.run_id();
+  m.agent = r.agent();
+  m.updates = r.updates();
+  m.late = r.late();
+  m.stale_sum = r.stale_sum();
+  m.stale_max = r.stale_max();
+  m.stale_inputs = r.stale_inputs();
+  m.fresh_inputs = r.fresh_inputs();
+  std::copy(r.stale_counts().begin(), r.stale_counts().end(), m.stale_counts.begin());
+  return m;
 }
 
 void ToDds(const protocol::StateMsg& s, dsr_msgs::AgentState& out) {
@@ -77,6 +93,7 @@ void ToDds(const protocol::ReportMsg& r, dsr_msgs::AgentReport& out) {
   out.stale_max(r.stale_max);
   out.stale_inputs(r.stale_inputs);
   out.fresh_inputs(r.fresh_inputs);
+  std::copy(r.stale_counts.begin(), r.stale_counts.end(), out.stale_counts().begin());
 }
 
 protocol::Timing TimingOf(const NodeOptions& options) {

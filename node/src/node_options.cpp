@@ -61,6 +61,28 @@ void WaitOverUdp(const cli::CommandLine& cli, NodeOptions& o) {
   o.dds.transport = dds::Transport::kUdp;
 }
 
+// --impair acts on the UDP path: shared memory and data sharing would carry the states past it,
+// and DDS Security would hide from it which datagrams carry them. A shared-memory transport or
+// data sharing asked for explicitly is an error; by default the process switches to UDPv4 and
+// transport delivery (the participant says so). An XML profile is checked when it is loaded: it
+// must have UDPv4 transports only (dds::Participant).
+void ImpairOverUdp(const cli::CommandLine& cli, NodeOptions& o) {
+  const cli::RunOptionTable& table = cli::RunOptions();
+  if (!o.dds.secure_dir.empty())
+    throw std::invalid_argument(
+        "--impair: not with --secure (encrypted datagrams do not say which carry states)");
+  if (!cli.defaulted(table.transport.name) && o.dds.transport != dds::Transport::kUdp)
+    throw std::invalid_argument("--transport " + table.transport.WordOf(o.dds.transport) +
+                                ": not with --impair (shared memory bypasses the impaired UDP path); "
+                                "use --transport udp");
+  if (!cli.defaulted(table.delivery.name) && o.stream.data_sharing)
+    throw std::invalid_argument(
+        "--delivery data-sharing: not with --impair (data sharing bypasses the impaired UDP path); "
+        "use --delivery transport");
+  o.dds.transport = dds::Transport::kUdp;
+  o.stream.data_sharing = false;
+}
+
 // Every option of the DDS layer, each checked by its row.
 dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
   const cli::RunOptionTable& table = cli::RunOptions();
@@ -73,6 +95,7 @@ dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
   o.discovery = table.discovery.From(cli);
   o.discovery_port = table.discovery_port.From(cli);
   o.secure_dir = table.secure.From(cli);
+  o.impairment = table.impair.From(cli);
   return o;
 }
 
@@ -86,6 +109,7 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   o.stream.data_sharing = table.delivery.From(cli) == Delivery::kDataSharing;
   o.wait_on_fault = table.on_fault.From(cli) == OnFault::kWait;
   if (o.wait_on_fault) WaitOverUdp(cli, o);
+  if (o.dds.impairment) ImpairOverUdp(cli, o);
   const Topics topics = table.topics.From(cli);
   // auto: one inbox per agent, the faster layout, where it fits. DDS Security cannot tell the
   // writers of a shared inbox apart; the paused run of --on-fault wait is measured per sender,

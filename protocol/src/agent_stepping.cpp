@@ -116,6 +116,7 @@ void AgentMachine::CountStaleness(std::int64_t k) {
     report_.stale_sum += stale;
     report_.stale_max = std::max(report_.stale_max, stale);
     ++report_.stale_inputs;
+    ++report_.stale_counts[StalenessHistogram::BucketOf(stale)];
     if (stale == 0) ++report_.fresh_inputs;
   }
 }

@@ -7,6 +7,7 @@
 #include "dsr/core/metrics.hpp"
 #include "dsr/core/number_format.hpp"
 #include "dsr/protocol/monitor_machine.hpp"
+#include "dsr/protocol/staleness.hpp"
 
 namespace dsr::protocol {
 
@@ -57,10 +58,28 @@ std::string SettlingTime(const TransitionMetrics& m) {
   return m.settled ? FormatShort(m.settling_time) + " s" : "not settled";
 }
 
+/// The inputs per staleness, as a JSON object of the histogram's labels: {"<=-1": 3, "0": 450, ...}.
+std::string HistogramJson(const StalenessHistogram& h) {
+  std::string json = "{";
+  for (size_t b = 0; b < StalenessHistogram::kBuckets; ++b)
+    json += (b ? ", \"" : "\"") + StalenessHistogram::Label(b) + "\": " + std::to_string(h.counts()[b]);
+  return json + "}";
+}
+
+/// The buckets that hold inputs, as "0: 450, 1: 100, >=32: 2".
+std::string HistogramLine(const StalenessHistogram& h) {
+  std::string line;
+  for (size_t b = 0; b < StalenessHistogram::kBuckets; ++b)
+    if (h.counts()[b] > 0)
+      line += (line.empty() ? "" : ", ") + StalenessHistogram::Label(b) + ": " + std::to_string(h.counts()[b]);
+  return line.empty() ? "none" : line;
+}
+
 /// The real-time clocks' account against what the same scenario reaches in lockstep.
 std::vector<JsonExtra> RealtimeSummary(const MonitorConfig& c, const std::vector<ReportMsg>& reports,
                                        const TransitionMetrics& realtime, std::vector<LogLine>& lines) {
   long long updates = 0, late = 0, stale_sum = 0, stale_max = 0, inputs = 0, fresh = 0;
+  StalenessHistogram histogram;
   for (const auto& r : reports) {
     updates += r.updates;
     late += r.late;
@@ -68,16 +87,26 @@ std::vector<JsonExtra> RealtimeSummary(const MonitorConfig& c, const std::vector
     stale_max = std::max<long long>(stale_max, r.stale_max);
     inputs += r.stale_inputs;
     fresh += r.fresh_inputs;
+    histogram.Merge(r.stale_counts);
   }
   const TransitionMetrics lockstep = ComputeMetrics(Simulate(c.scenario), c.scenario.zd());
   const double late_fraction = updates ? static_cast<double>(late) / static_cast<double>(updates) : 0.0;
   const double mean_stale = inputs ? static_cast<double>(stale_sum) / static_cast<double>(inputs) : 0.0;
   const double fresh_fraction = inputs ? static_cast<double>(fresh) / static_cast<double>(inputs) : 0.0;
   auto settled = [](const TransitionMetrics& m, double v) { return m.settled ? JsonNumber(v) : "null"; };
+  // Percentiles of the merged histogram: -1 stands for newer than k, kCap for kCap or older.
+  const bool counted = histogram.Total() > 0;
+  auto percentile = [&](int p) { return counted ? std::to_string(histogram.Percentile(p)) : std::string("null"); };
+  auto said_percentile = [&](int p) {  // as the histogram's labels: "<=-1", "3", ">=32"
+    return counted ? StalenessHistogram::Label(StalenessHistogram::BucketOf(histogram.Percentile(p))) : "-";
+  };
   lines.push_back(Said(c, "monitor: real time: " + std::to_string(late) + " of " + std::to_string(updates) +
                               " updates late (" + FormatShort(100.0 * late_fraction) + "%), input staleness mean " +
-                              FormatShort(mean_stale) + " max " + std::to_string(stale_max) + " steps (" +
-                              FormatShort(100.0 * fresh_fraction) + "% as fresh as lockstep)"));
+                              FormatShort(mean_stale) + " p50 " + said_percentile(50) + " p90 " +
+                              said_percentile(90) + " p99 " + said_percentile(99) + " max " +
+                              std::to_string(stale_max) + " steps (" + FormatShort(100.0 * fresh_fraction) +
+                              "% as fresh as lockstep)"));
+  lines.push_back(Said(c, "monitor: inputs per staleness [steps]: " + HistogramLine(histogram)));
   lines.push_back(Said(c, "monitor:            settling time   Delta*"));
   lines.push_back(Said(c, "monitor: real time  " + SettlingTime(realtime) + "      " + FormatShort(realtime.delta_star)));
   lines.push_back(Said(c, "monitor: lockstep   " + SettlingTime(lockstep) + "      " + FormatShort(lockstep.delta_star)));
@@ -87,6 +116,10 @@ std::vector<JsonExtra> RealtimeSummary(const MonitorConfig& c, const std::vector
           {"late_fraction", JsonNumber(late_fraction)},
           {"staleness_mean_steps", JsonNumber(mean_stale)},
           {"staleness_max_steps", std::to_string(stale_max)},
+          {"staleness_p50_steps", percentile(50)},
+          {"staleness_p90_steps", percentile(90)},
+          {"staleness_p99_steps", percentile(99)},
+          {"staleness_histogram_steps", HistogramJson(histogram)},
           {"fresh_input_fraction", JsonNumber(fresh_fraction)},
           {"lockstep_settling_time", settled(lockstep, lockstep.settling_time)},
           {"lockstep_delta_star", settled(lockstep, lockstep.delta_star)},

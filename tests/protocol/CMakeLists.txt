@@ -7,5 +7,5 @@ function(dsr_protocol_test name)
 endfunction()
 
 dsr_protocol_test(dsr_protocol_agent_tests agent_machine_test.cpp)
-dsr_protocol_test(dsr_protocol_monitor_tests monitor_machine_test.cpp)
+dsr_protocol_test(dsr_protocol_monitor_tests monitor_machine_test.cpp staleness_test.cpp)
 dsr_protocol_test(dsr_protocol_source_tests control_book_test.cpp source_machine_test.cpp source_pause_test.cpp)

@@ -620,6 +620,12 @@ TEST(AgentRealTime, TheClockStepsWithTheNewestInputsAndCountsTheirAge) {
   // Agent 2 held step 2 at k = 0 and 1 (stale -2, -1); agents 4, 6, 8 nothing: k + 1 each.
   EXPECT_EQ(r.stale_sum, -2 - 1 + 3 * (1 + 2));
   EXPECT_EQ(r.fresh_inputs, 0);
+  // Per staleness: the two of agent 2 newer than k, three 1 old (k = 0), three 2 old (k = 1).
+  StalenessHistogram::Counts counts{};
+  counts[StalenessHistogram::BucketOf(-1)] = 2;
+  counts[StalenessHistogram::BucketOf(1)] = 3;
+  counts[StalenessHistogram::BucketOf(2)] = 3;
+  EXPECT_EQ(r.stale_counts, counts);
   EXPECT_TRUE(Said(a.m.outbox(), "agent 5: real time: 1 of 4 updates late (25%)"));
 }
 

@@ -379,22 +379,33 @@ TEST_F(MonitorMachineTest, RealTimeSummaryOnceEveryReportCame) {
   for (std::uint32_t agent = 1; agent <= 4; ++agent) {
     Tick(m, Go());
     EXPECT_FALSE(m.outbox().stop) << "waiting for the report of agent " << agent;
-    ReportMsg r{kRun, agent, 200, agent == 2 ? 2 : 0, 300, 3, 600, 450};
+    ReportMsg r{kRun, agent, 200, agent == 2 ? 2 : 0, 300, 3, 600, 450, {}};
+    // The 600 inputs per staleness, as the 300 summed: 450 fresh, 50 each one, two, three old.
+    r.stale_counts[StalenessHistogram::BucketOf(0)] = 450;
+    for (std::int64_t stale : {1, 2, 3}) r.stale_counts[StalenessHistogram::BucketOf(stale)] = 50;
     m.OnReport(now_, r);
   }
-  m.OnReport(now_, ReportMsg{kRun + 1, 1, 0, 0, 0, 0, 0, 0});  // another run's: ignored
+  m.OnReport(now_, ReportMsg{kRun + 1, 1, 0, 0, 0, 0, 0, 0, {}});  // another run's: ignored
   Tick(m, Go());
   ASSERT_TRUE(m.outbox().files);
   EXPECT_EQ(m.outbox().stop->code(), 0);
   const MonitorSummary s = Summarize(m.config(), *m.outbox().files);
-  ASSERT_EQ(s.before.size(), 4u);
+  ASSERT_EQ(s.before.size(), 5u);
+  // Merged, 2400 inputs: 1800 fresh, then 200 each one, two, three old. Nearest rank: the 1200th
+  // is fresh, the 2160th two old, the 2376th three old.
   EXPECT_EQ(s.before[0].text,
-            "monitor: real time: 2 of 800 updates late (0.25%), input staleness mean 0.5 max 3 steps (75% as fresh "
-            "as lockstep)");
-  EXPECT_EQ(s.before[1].text, "monitor:            settling time   Delta*");
-  EXPECT_EQ(s.before[2].text.rfind("monitor: real time  ", 0), 0u);
-  EXPECT_EQ(s.before[3].text.rfind("monitor: lockstep   ", 0), 0u);
+            "monitor: real time: 2 of 800 updates late (0.25%), input staleness mean 0.5 p50 0 p90 2 p99 3 max 3 steps "
+            "(75% as fresh as lockstep)");
+  EXPECT_EQ(s.before[1].text, "monitor: inputs per staleness [steps]: 0: 1800, 1: 200, 2: 200, 3: 200");
+  EXPECT_EQ(s.before[2].text, "monitor:            settling time   Delta*");
+  EXPECT_EQ(s.before[3].text.rfind("monitor: real time  ", 0), 0u);
+  EXPECT_EQ(s.before[4].text.rfind("monitor: lockstep   ", 0), 0u);
   EXPECT_TRUE(Has(s.json, "\"mode\": \"realtime\",\n  \"updates\": 800,\n  \"late_updates\": 2,")) << s.json;
+  EXPECT_TRUE(Has(s.json, "\"staleness_max_steps\": 3,\n  \"staleness_p50_steps\": 0,\n  \"staleness_p90_steps\": 2,\n"
+                          "  \"staleness_p99_steps\": 3,\n  \"staleness_histogram_steps\": {\"<=-1\": 0, \"0\": 1800, "
+                          "\"1\": 200, \"2\": 200, \"3\": 200, \"4\": 0,"))
+      << s.json;
+  EXPECT_TRUE(Has(s.json, "\"31\": 0, \">=32\": 0},\n  \"fresh_input_fraction\": 0.75,")) << s.json;
 }
 
 TEST_F(MonitorMachineTest, StopSignalEndsWithNothingWritten) {

@@ -15,6 +15,7 @@ add_executable(dsr_unit_tests
   scenario_test.cpp
   temp_dir.cpp
   trajectory_test.cpp
+  transport_impairment_test.cpp
   tuning_test.cpp)
 target_link_libraries(dsr_unit_tests PRIVATE dsr::core GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_unit_tests DISCOVERY_MODE PRE_TEST
@@ -24,6 +25,13 @@ add_executable(dsr_option_tests run_options_test.cpp)
 target_link_libraries(dsr_option_tests PRIVATE dsr::cli GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_option_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 120)
+
+# The impaired transport's reading of RTPS datagrams: its source alone, no Fast DDS.
+add_executable(dsr_rtps_datagram_tests rtps_datagram_test.cpp ${PROJECT_SOURCE_DIR}/dds/src/rtps_datagram.cpp)
+target_include_directories(dsr_rtps_datagram_tests PRIVATE ${PROJECT_SOURCE_DIR}/dds/include)
+target_link_libraries(dsr_rtps_datagram_tests PRIVATE GTest::gtest_main dsr_warnings)
+gtest_discover_tests(dsr_rtps_datagram_tests DISCOVERY_MODE PRE_TEST
+                     PROPERTIES LABELS unit TIMEOUT 60)
 
 # Runs the dsr-sim binary as a child process and checks its exit status, stderr and outputs.
 add_executable(dsr_cli_tests

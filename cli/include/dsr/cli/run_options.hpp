@@ -2,9 +2,11 @@
 // The options of a distributed run, as one table. CommandLine declares them for every program
 // (dsr-sim accepts and ignores them, so one INI file serves every program); node::NodeOptionsFrom
 // reads them back through the same rows, typed and checked.
+#include <optional>
 #include <string>
 
 #include "dsr/cli/option_table.hpp"
+#include "dsr/core/transport_impairment.hpp"
 #include "dsr/dds/dds_options.hpp"
 #include "dsr/node/node_options.hpp"
 
@@ -23,6 +25,17 @@ struct CpuList {
   node::CpuAffinity From(const CommandLine& cli, long cpus) const {
     return Parse(cli.get<std::string>(name), cpus);
   }
+};
+
+/// --impair: loss, delay and jitter of the state and source datagrams this process sends.
+struct ImpairSpec {
+  const char* name;
+  const char* help;
+
+  void Declare(po::options_description& into) const;
+  /// None when not given; else the spec parsed, or "--impair: ..." naming what is wrong.
+  std::optional<TransportImpairment> Parse(const std::string& text) const;
+  std::optional<TransportImpairment> From(const CommandLine& cli) const;
 };
 
 /// Every distributed-run option, in the order of --help.
@@ -49,6 +62,7 @@ struct RunOptionTable {
   Text secure;
   Choice<node::Scheduling> scheduling;
   CpuList cpu_affinity;
+  ImpairSpec impair;
 
   /// Declares every row, in the order above.
   void Declare(po::options_description& into) const;

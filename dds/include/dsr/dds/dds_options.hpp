@@ -1,7 +1,10 @@
 #pragma once
 // How a process joins the DDS network and sends its streams: plain settings, no Fast DDS header,
 // so the command-line table (dsr/cli/run_options.hpp) can name them without linking DDS.
+#include <optional>
 #include <string>
+
+#include "dsr/core/transport_impairment.hpp"
 
 namespace dsr::dds {
 
@@ -44,6 +47,9 @@ struct DdsOptions {
   std::string secure_dir;
   /// Whose certificate and permissions under secure_dir: agent-<I>, source or monitor.
   std::string identity;
+  /// --impair: the DATA of this participant's state and source writers goes through an impaired
+  /// transport wrapped around UDPv4 (docs/impairments.md). Needs UDPv4 transports only.
+  std::optional<TransportImpairment> impairment;
 };
 
 /// Agent states and source values: the lockstep's hot path.

@@ -30,6 +30,7 @@ class Writer : public fdds::DataWriterListener {
                                                          fdds::StatusMask::publication_matched());
     if (!writer_)
       throw std::runtime_error("cannot create a writer on " + topic + participant.refusal_hint());
+    participant.NoteWriter(topic, *writer_);
   }
   ~Writer() override {
     writer_->set_listener(nullptr);

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -23,6 +24,8 @@
 namespace dsr::dds {
 
 namespace fdds = eprosima::fastdds::dds;
+
+class ImpairedTraffic;
 
 /// `options` for the participant with this id (see DdsOptions::participant_id).
 DdsOptions WithParticipantId(DdsOptions options, int participant_id);
@@ -70,6 +73,9 @@ class Participant {
 
   /// The topic `dsr/<run id>/<suffix>`, created once per name.
   fdds::Topic* TopicFor(const std::string& suffix, fdds::TypeSupport type);
+  /// A writer was made on topic `suffix`: under --impair, the DATA of the state and source
+  /// writers (state/I, inbox/J, inbox/source, source) goes through the impaired transport.
+  void NoteWriter(const std::string& suffix, const fdds::DataWriter& writer);
   fdds::Publisher* publisher() { return publisher_; }
   fdds::Subscriber* subscriber() { return subscriber_; }
   std::uint64_t run_hash() const { return run_hash_; }
@@ -107,6 +113,8 @@ class Participant {
   std::map<std::string, fdds::Topic*> topics_;
   Signal signal_;
   std::string refusal_hint_;
+  std::string name_;
+  std::shared_ptr<ImpairedTraffic> impaired_;  // null without --impair
   mutable std::mutex failure_mutex_;
   std::optional<std::string> failure_;
 };

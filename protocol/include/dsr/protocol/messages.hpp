@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dsr/core/custody.hpp"
+#include "dsr/protocol/staleness.hpp"
 
 namespace dsr::protocol {
 
@@ -61,6 +62,8 @@ struct ReportMsg {
   std::int64_t stale_max = 0;
   std::int64_t stale_inputs = 0;  ///< inputs counted in stale_sum
   std::int64_t fresh_inputs = 0;  ///< inputs whose step was k (what lockstep would use)
+  /// The inputs of stale_inputs per staleness (StalenessHistogram's buckets).
+  StalenessHistogram::Counts stale_counts{};
 };
 
 /// The same sample marked as its sender's last: it is leaving the run after a fault.

@@ -1,0 +1,66 @@
+#pragma once
+// --impair: what a process does to the agent-state and source datagrams it sends (loss, delay,
+// jitter), parsed once, and the seeded dice that decide each datagram's fate. Pure: the DDS layer's
+// impaired transport (dds/src/impaired_transport.cpp) applies the fates.
+#include <cstdint>
+#include <string>
+
+namespace dsr {
+
+/// One sender's impairment of the datagrams it sends.
+struct TransportImpairment {
+  double loss = 0.0;       ///< probability that a datagram to one destination is dropped, in [0, 1]
+  double delay_ms = 0.0;   ///< mean delay added before it is sent [ms]
+  double jitter_ms = 0.0;  ///< the delay is uniform in [delay - jitter, delay + jitter] [ms]
+  std::uint64_t seed = 0;  ///< with the sender's participant id, seeds its dice
+
+  bool Delays() const { return delay_ms > 0.0 || jitter_ms > 0.0; }
+};
+
+/// The longest delay --impair takes [ms]: beyond it a lockstep run would only time out.
+constexpr double kMaxImpairDelayMs = 10000.0;
+
+/// "loss=P,delay=MS,jitter=MS,seed=S": every key optional, none twice, at least one given.
+/// Throws std::invalid_argument saying what follows "--impair: ", e.g. "loss=1.5: expected a
+/// probability in [0, 1]".
+TransportImpairment ParseImpairment(const std::string& spec);
+
+/// Every key, as the parser reads it: "loss=0.2,delay=6,jitter=0,seed=1".
+std::string SpecOf(const TransportImpairment& impairment);
+
+/// What happens to one datagram on its way to one destination.
+struct DatagramFate {
+  bool dropped = false;
+  double delay_ms = 0.0;  ///< when not dropped
+};
+
+/// SplitMix64 (Steele, Lea and Flood, 2014): 64 random bits per call, and doubles made from them
+/// by hand, so a seed gives the same numbers on every platform and standard library (the
+/// distributions of <random> do not).
+class SplitMix64 {
+ public:
+  explicit SplitMix64(std::uint64_t state) : state_(state) {}
+  std::uint64_t Next();
+  /// In [0, 1): the top 53 bits of Next().
+  double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
+
+ private:
+  std::uint64_t state_;
+};
+
+/// The fates of one sender's datagrams: a SplitMix64 stream seeded from the impairment's seed and
+/// the sender's participant id, so the senders of one run differ.
+class ImpairmentDice {
+ public:
+  ImpairmentDice(const TransportImpairment& impairment, std::uint64_t participant_id);
+
+  /// The next datagram's fate. Every fate draws two numbers, dropped or not, so the delays of a
+  /// seed do not depend on the loss.
+  DatagramFate Next();
+
+ private:
+  TransportImpairment impairment_;
+  SplitMix64 bits_;
+};
+
+}  // namespace dsr

@@ -1,0 +1,113 @@
+// Telling the datagrams that carry a writer's DATA from the rest, as the impaired transport does.
+#include "dsr/dds/rtps_datagram.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace dsr::test {
+namespace {
+
+using dds::CarriesDataOf;
+using dds::EntityId;
+using Bytes = std::vector<std::uint8_t>;
+
+const EntityId kState{0x00, 0x00, 0x12, 0x03};   // a user writer with key (kind 0x03)
+const EntityId kRecord{0x00, 0x00, 0x13, 0x03};
+const EntityId kDiscovery{0x00, 0x01, 0x00, 0xc2};  // the builtin participant writer
+
+Bytes Header() {
+  Bytes b{'R', 'T', 'P', 'S', 2, 3, 0x01, 0x0f};
+  for (int i = 0; i < 12; ++i) b.push_back(static_cast<std::uint8_t>(i));  // GUID prefix
+  return b;
+}
+
+// A submessage: id, flags (E set: little endian unless `big`), length, body.
+void Add(Bytes& m, std::uint8_t id, const Bytes& body, bool big = false, bool zero_length = false) {
+  const auto length = zero_length ? 0 : static_cast<std::uint16_t>(body.size());
+  m.push_back(id);
+  m.push_back(big ? 0x04 : 0x05);
+  m.push_back(static_cast<std::uint8_t>(big ? length >> 8 : length & 0xff));
+  m.push_back(static_cast<std::uint8_t>(big ? length & 0xff : length >> 8));
+  m.insert(m.end(), body.begin(), body.end());
+}
+
+// A DATA (or DATA_FRAG) body: extraFlags, octetsToInlineQos, readerId, writerId, SN, payload.
+Bytes DataBody(const EntityId& writer) {
+  Bytes b{0, 0, 16, 0, 0, 0, 0, 0};
+  b.insert(b.end(), writer.begin(), writer.end());
+  for (int i = 0; i < 8 + 40; ++i) b.push_back(0xab);
+  return b;
+}
+
+Bytes InfoTs() { return Bytes(8, 0x11); }
+
+TEST(RtpsDatagram, TheDataOfANamedWriter) {
+  Bytes m = Header();
+  Add(m, 0x09, InfoTs());
+  Add(m, 0x15, DataBody(kState));
+  EXPECT_TRUE(CarriesDataOf(m.data(), m.size(), {kState}));
+  EXPECT_TRUE(CarriesDataOf(m.data(), m.size(), {kRecord, kState}));
+  EXPECT_FALSE(CarriesDataOf(m.data(), m.size(), {kRecord}));
+  EXPECT_FALSE(CarriesDataOf(m.data(), m.size(), {}));
+}
+
+TEST(RtpsDatagram, DataFragAndBigEndianAndTheLastSubmessageToTheEnd) {
+  Bytes frag = Header();
+  Add(frag, 0x16, DataBody(kState), true);
+  EXPECT_TRUE(CarriesDataOf(frag.data(), frag.size(), {kState}));
+  Bytes last = Header();
+  Add(last, 0x09, InfoTs());
+  Add(last, 0x15, DataBody(kState), false, true);  // octetsToNextHeader 0: up to the end
+  EXPECT_TRUE(CarriesDataOf(last.data(), last.size(), {kState}));
+}
+
+TEST(RtpsDatagram, AfterOtherSubmessagesAndOtherWriters) {
+  Bytes m = Header();
+  Add(m, 0x0e, Bytes(12, 0x22));  // INFO_DST
+  Add(m, 0x15, DataBody(kRecord));
+  Add(m, 0x07, Bytes(28, 0x00));  // HEARTBEAT
+  Add(m, 0x15, DataBody(kState));
+  EXPECT_TRUE(CarriesDataOf(m.data(), m.size(), {kState}));
+  EXPECT_TRUE(CarriesDataOf(m.data(), m.size(), {kRecord}));
+}
+
+TEST(RtpsDatagram, HeartbeatsAcknacksAndDiscoveryAreNot) {
+  // A HEARTBEAT and an ACKNACK name the writer too, at the same offset: only DATA counts.
+  Bytes hb = Header();
+  Bytes hb_body{0, 0, 0, 0};
+  hb_body.insert(hb_body.end(), kState.begin(), kState.end());
+  for (int i = 0; i < 20; ++i) hb_body.push_back(0);
+  Add(hb, 0x07, hb_body);
+  EXPECT_FALSE(CarriesDataOf(hb.data(), hb.size(), {kState}));
+  Bytes ack = Header();
+  Add(ack, 0x06, DataBody(kState));
+  EXPECT_FALSE(CarriesDataOf(ack.data(), ack.size(), {kState}));
+  Bytes spdp = Header();
+  Add(spdp, 0x09, InfoTs());
+  Add(spdp, 0x15, DataBody(kDiscovery));
+  EXPECT_FALSE(CarriesDataOf(spdp.data(), spdp.size(), {kState}));
+}
+
+TEST(RtpsDatagram, MalformedIsNot) {
+  Bytes m = Header();
+  Add(m, 0x15, DataBody(kState));
+  EXPECT_FALSE(CarriesDataOf(m.data(), 19, {kState}));       // shorter than the header
+  Bytes cut(m.begin(), m.begin() + 30);                      // the DATA cut before its writer
+  EXPECT_FALSE(CarriesDataOf(cut.data(), cut.size(), {kState}));
+  Bytes liar = m;
+  liar[22] = 0xff;  // a length past the end
+  liar[23] = 0x7f;
+  EXPECT_FALSE(CarriesDataOf(liar.data(), liar.size(), {kState}));
+  Bytes other = m;
+  other[3] = 'X';  // not RTPS
+  EXPECT_FALSE(CarriesDataOf(other.data(), other.size(), {kState}));
+  Bytes empty_pad = Header();
+  Add(empty_pad, 0x01, {}, false, true);  // a PAD of length 0 is empty, not the rest
+  Add(empty_pad, 0x15, DataBody(kState));
+  EXPECT_TRUE(CarriesDataOf(empty_pad.data(), empty_pad.size(), {kState}));
+}
+
+}  // namespace
+}  // namespace dsr::test
