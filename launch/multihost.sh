@@ -8,7 +8,9 @@
 # checked bit for bit against dsr-sim. Needs root (network namespaces).
 #   launch/multihost.sh                       # the paper's 5x5 grid on 3 hosts
 #   launch/multihost.sh --hosts 2 --graph grid:3x3 --steps 500
+#   launch/multihost.sh --host-impair 2=loss=0.2,delay=5   # host 2's processes send through a bad link
 # Own options: --hosts N (2..9, default 3), --port P (discovery server, default 11811),
+# --host-impair H=SPEC (the processes of host H run with --impair SPEC; repeat per host),
 # --name NAME, --runs-dir DIR, --build-dir DIR, --no-build, --quiet. Every other option goes to
 # every program.
 set -euo pipefail
@@ -24,6 +26,8 @@ if [ "${DSR_MULTIHOST_ROLE:-}" = host ]; then
   read -r -a ids < "$DIR/host-$HOST/agents"
   hostdir="$DIR/host-$HOST"
   profile=(--dds-profile "$hostdir/profile.xml")
+  # --host-impair: what this host's processes send goes through the impaired transport.
+  [ -s "$hostdir/impair" ] && profile+=(--impair "$(cat "$hostdir/impair")")
   pids=()
   stop() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; }
   trap 'stop; exit 143' TERM INT
@@ -95,6 +99,7 @@ runs="$root/runs"
 name="multihost-$(date +%Y%m%d-%H%M%S)-$$"
 hosts=3 port=11811 do_build=1 quiet=0
 pass=()
+host_impair=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --hosts) hosts="$2"; shift 2 ;;
@@ -104,7 +109,8 @@ while [ $# -gt 0 ]; do
     --build-dir) build="$2"; shift 2 ;;
     --no-build) do_build=0; shift ;;
     --quiet) quiet=1; shift ;;
-    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --host-impair) host_impair+=("$2"); shift 2 ;;
+    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     --dds-profile|--transport|--discovery|--discovery-port|--delivery)
       echo "multihost.sh: $1 is set per host by this script" >&2; exit 2 ;;
     *) pass+=("$1"); shift ;;
@@ -113,6 +119,20 @@ done
 case "$hosts" in [2-9]) ;; *) echo "multihost.sh: --hosts: expected 2..9, got '$hosts'" >&2; exit 2 ;; esac
 case "$port" in ''|*[!0-9]*) echo "multihost.sh: --port: expected a UDP port, got '$port'" >&2; exit 2 ;; esac
 case "$name" in *[!A-Za-z0-9_.-]*|"") echo "multihost.sh: --name: use [A-Za-z0-9_.-]" >&2; exit 2 ;; esac
+declare -A impair_of=()
+for item in "${host_impair[@]}"; do
+  h=${item%%=*} spec=${item#*=}
+  case "$h" in [1-9]) ;; *) echo "multihost.sh: --host-impair: expected H=SPEC with H in 1..$hosts, got '$item'" >&2; exit 2 ;; esac
+  [ "$h" -le "$hosts" ] || { echo "multihost.sh: --host-impair $item: there are only $hosts hosts" >&2; exit 2; }
+  [ -n "$spec" ] && [ "$spec" != "$item" ] ||
+    { echo "multihost.sh: --host-impair: expected H=SPEC (SPEC as --impair takes it), got '$item'" >&2; exit 2; }
+  case "$spec" in *[!A-Za-z0-9.,=]*) echo "multihost.sh: --host-impair $item: SPEC is KEY=VALUE,... (see --impair)" >&2; exit 2 ;; esac
+  [ -z "${impair_of[$h]:-}" ] || { echo "multihost.sh: --host-impair: host $h given twice" >&2; exit 2; }
+  impair_of[$h]=$spec
+done
+case " ${pass[*]:-} " in *" --impair"*)
+  [ ${#impair_of[@]} = 0 ] || { echo "multihost.sh: --impair (every host) and --host-impair: use one" >&2; exit 2; } ;;
+esac
 if [ "$(id -u)" != 0 ] || ! unshare --net true 2>/dev/null; then
   echo "multihost.sh: needs root to create network namespaces" >&2
   exit 77
@@ -155,6 +175,7 @@ for h in $(seq "$hosts"); do
   mkdir -p "$dir/host-$h"
   # Agents in contiguous blocks: host h gets ids (h-1)*n/hosts+1 .. h*n/hosts.
   echo $(seq $(((h - 1) * n / hosts + 1)) $((h * n / hosts))) > "$dir/host-$h/agents"
+  if [ -n "${impair_of[$h]:-}" ]; then echo "${impair_of[$h]}" > "$dir/host-$h/impair"; else rm -f "$dir/host-$h/impair"; fi
   cat > "$dir/host-$h/profile.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- A client of the run's discovery server at 10.77.0.1:$port, over UDPv4 on $ip only. -->
@@ -207,7 +228,9 @@ XML
 printf '%q ' "$0" "$@" > "$dir/command.txt"; echo >> "$dir/command.txt"
 
 echo "multihost.sh: $n agents on $hosts hosts (10.77.0.1..$hosts), discovery server 10.77.0.1:$port; output in $dir"
-for h in $(seq "$hosts"); do echo "multihost.sh:   host $h: agents $(cat "$dir/host-$h/agents")$([ "$h" = 1 ] && echo "+ source, monitor, discovery server")"; done
+for h in $(seq "$hosts"); do
+  echo "multihost.sh:   host $h: agents $(cat "$dir/host-$h/agents")$([ "$h" = 1 ] && echo " + source, monitor, discovery server")$([ -n "${impair_of[$h]:-}" ] && echo "; sends with --impair ${impair_of[$h]}")"
+done
 set +e
 DSR_MULTIHOST_ROLE=switch HOSTS=$hosts DIR=$dir BUILD=$build QUIET=$quiet unshare --mount --net -- "$self" &
 switch=$!

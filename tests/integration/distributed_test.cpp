@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <iostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dsr/support/processes.hpp"
@@ -167,6 +169,7 @@ TEST_F(DistributedRun, RealTimeModeRecordsEveryStepAndReportsLateness) {
   ExpectCleanRun(r, false);
   EXPECT_EQ(DataRows(r.csv), 401u);  // (equal to lockstep's bits when every input was fresh)
   for (const char* key : {"\"mode\": \"realtime\"", "\"late_fraction\"", "\"staleness_mean_steps\"",
+                          "\"staleness_p50_steps\"", "\"staleness_p99_steps\"", "\"staleness_histogram_steps\": {\"<=-1\": ",
                           "\"fresh_input_fraction\"", "\"lockstep_settling_time\"", "\"updates\": 3600"})
     EXPECT_NE(r.metrics_json.find(key), std::string::npos) << key << " in\n" << r.metrics_json;
 }
@@ -178,6 +181,85 @@ TEST_F(DistributedRun, RealTimeModeWithTheClockWritingPerSenderRecordsEveryStep)
   ExpectCleanRun(r, false);
   EXPECT_EQ(DataRows(r.csv), 401u);
   EXPECT_NE(r.metrics_json.find("\"updates\": 3600"), std::string::npos) << r.metrics_json;
+}
+
+// The impaired transport's account in an agent's log: "... N state datagrams to a destination: D
+// dropped (...". {N, D}, or {0, 0} if the line is missing.
+std::pair<long, long> ImpairedAccount(const std::string& log) {
+  const std::string mark = "--impair: ";
+  const size_t at = log.find(mark);
+  if (at == std::string::npos) return {0, 0};
+  long sent = 0, dropped = 0;
+  std::istringstream in(log.substr(at + mark.size()));
+  std::string words;
+  in >> sent;
+  for (int i = 0; i < 5 && in >> words;) i += 1;  // "state datagrams to a destination:"
+  in >> dropped;
+  return {sent, dropped};
+}
+
+// 20% of every sender's state and source datagrams lost on the way (UDP, transport delivery):
+// lockstep only slows down, recovering each loss from the next sample's z_prev or a republish, and
+// the trajectory stays dsr-sim's to the bit.
+TEST_F(DistributedRun, LossOnEverySenderLeavesLockstepBitIdentical) {
+  const auto started = std::chrono::steady_clock::now();
+  const RunResult r = Run(25, {"--graph", "grid:5x5", "--steps", "300", "--impair", "loss=0.2,seed=1"});
+  const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  ExpectCleanRun(r);
+  long sent = 0, dropped = 0;
+  for (const Child& c : r.children) {
+    if (c.name.rfind("agent", 0) != 0 && c.name != "source") continue;
+    const std::string log = ReadFile(c.log);
+    EXPECT_NE(log.find("--impair loss=0.2,delay=0,jitter=0,seed=1: UDPv4 only and transport delivery"),
+              std::string::npos) << c.name << ":\n" << log;
+    const auto [own_sent, own_dropped] = ImpairedAccount(log);
+    EXPECT_GT(own_sent, 200) << c.name << " impaired nothing:\n" << log;
+    sent += own_sent;
+    dropped += own_dropped;
+  }
+  // Binomial over thousands of datagrams: well inside 15..25%.
+  ASSERT_GT(sent, 0);
+  EXPECT_NEAR(static_cast<double>(dropped) / static_cast<double>(sent), 0.2, 0.05) << dropped << " of " << sent;
+  std::cout << "300 steps of grid:5x5 with 20% loss on every sender took " << took_s << " s\n";
+}
+
+// --impair needs the UDP path: shared memory, data sharing and encryption are refused by name, as
+// is a bad spec; an XML profile only with UDPv4 transports alone.
+TEST_F(DistributedRun, ImpairmentsOffTheUdpPathAreOneClearError) {
+  ProcessGroup group;
+  const std::string profile = DSR_PROFILES "/shm-only.xml";
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases{
+      {"spec", {"--impair", "loss=2"}},
+      {"key", {"--impair", "loss=0.1,drop=3"}},
+      {"shm", {"--impair", "loss=0.1", "--transport", "shm"}},
+      {"shm+udp", {"--impair", "delay=3", "--transport", "shm+udp"}},
+      {"sharing", {"--impair", "delay=3", "--delivery", "data-sharing"}},
+      {"profile", {"--impair", "delay=3", "--dds-profile", profile}},
+  };
+  for (const auto& [name, options] : cases) {
+    std::vector<std::string> args{DSR_AGENT, "--id", "1"};
+    args.insert(args.end(), options.begin(), options.end());
+    for (const std::string& o : RunOptions()) args.push_back(o);
+    group.Spawn(name, args, Path(name + ".log"));
+  }
+  ASSERT_TRUE(group.WaitAll(std::chrono::seconds(30)));
+  const std::vector<std::pair<std::string, std::string>> said{
+      {"spec", "dsr-agent: --impair: loss=2: expected a probability in [0, 1]\n"},
+      {"key", "dsr-agent: --impair: unknown key 'drop' (keys: loss, delay, jitter, seed)\n"},
+      {"shm", "dsr-agent: --transport shm: not with --impair (shared memory bypasses the impaired UDP path); "
+              "use --transport udp\n"},
+      {"shm+udp", "dsr-agent: --transport shm+udp: not with --impair (shared memory bypasses the impaired UDP "
+                  "path); use --transport udp\n"},
+      {"sharing", "dsr-agent: --delivery data-sharing: not with --impair (data sharing bypasses the impaired UDP "
+                  "path); use --delivery transport\n"},
+      {"profile", "dsr-agent: --impair: not with --dds-profile " + profile +
+                      ": its participant has a transport other than UDPv4 (shared memory?), which would bypass "
+                      "the impaired UDP path\n"},
+  };
+  for (const auto& [name, line] : said) {
+    EXPECT_EQ(group.at(name).status, 2) << name;
+    EXPECT_EQ(ReadFile(Path(name + ".log")), line) << name;
+  }
 }
 
 // No socket of any process is bound to, or connected to, anything but loopback, and no

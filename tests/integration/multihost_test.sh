@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # launch/multihost.sh on the paper's grid over 3 namespace hosts: bit-identical to dsr-sim, every
 # host's sockets bound to its own address only, the agents really split, nothing left in /dev/shm.
+# Then again with host 2 sending through a lossy, delayed link (--host-impair): still bit-identical,
+# and only host 2's processes impaired what they sent.
 set -euo pipefail
 build="$1"
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -32,6 +34,23 @@ done
 [ "$agents" = 25 ] || fail "$agents agent logs, expected 25"
 grep -q "Server Addresses:   UDPv4:\[10.77.0.1\]" "$work/$name/host-1/discovery-server.log" ||
   fail "the discovery server did not run on host 1"
+
+name="multihost-impaired-$$"
+set +e
+"$root/launch/multihost.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name" --quiet \
+  --graph grid:5x5 --steps 300 --domain "$DSR_DOMAIN" --host-impair 2=loss=0.2,delay=2,jitter=1,seed=4 \
+  > "$work/impaired.log" 2>&1
+status=$?
+set -e
+[ "$status" = 0 ] || { cat "$work/impaired.log"; fail "multihost.sh --host-impair exited $status"; }
+grep -q "bit-identical to dsr-sim" "$work/impaired.log" || { cat "$work/impaired.log"; fail "impaired run not compared"; }
+for f in "$work/$name"/host-2/agent-*.log; do
+  grep -Eq -- "--impair: [0-9]+ state datagrams to a destination: [1-9][0-9]* dropped" "$f" ||
+    fail "$f: host 2 dropped nothing: $(grep -- --impair "$f")"
+done
+for f in "$work/$name"/host-[13]/*.log; do
+  ! grep -q -- "--impair" "$f" || fail "$f: impaired, but only host 2 should be"
+done
 left=$("$root/launch/shm-left-behind.sh" "$DSR_DOMAIN" <<<"$shm_before")
 [ -z "$left" ] || { echo "$(basename "$0"): /dev/shm entries left: $left" >&2; exit 1; }
 echo "multihost_test: ok"
