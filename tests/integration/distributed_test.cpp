@@ -203,7 +203,11 @@ std::pair<long, long> ImpairedAccount(const std::string& log) {
 // the trajectory stays dsr-sim's to the bit.
 TEST_F(DistributedRun, LossOnEverySenderLeavesLockstepBitIdentical) {
   const auto started = std::chrono::steady_clock::now();
-  const RunResult r = Run(25, {"--graph", "grid:5x5", "--steps", "300", "--impair", "loss=0.2,seed=1"});
+  // An agent waiting for a lost input shows it is alive only by the republish its main thread sends
+  // every 20 ms, and on a busy machine those wake-ups lag: 3 s of liveliness (0.8 s by default)
+  // keeps that from reading as a lost peer. The run takes 15-20 s here.
+  const RunResult r = Run(25, {"--graph", "grid:5x5", "--steps", "300", "--impair", "loss=0.2,seed=1",
+                               "--liveliness", "3"});
   const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   ExpectCleanRun(r);
   long sent = 0, dropped = 0;

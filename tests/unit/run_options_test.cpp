@@ -215,6 +215,22 @@ TEST(RunOptions, TextAndFlags) {
   EXPECT_TRUE(t.no_monitor.From(*given));
 }
 
+TEST(RunOptions, Impair) {
+  const cli::ImpairSpec& row = RunOptions().impair;
+  EXPECT_FALSE(row.From(*Parsed({})).has_value());
+  const auto given = row.From(*Parsed({"--impair", "loss=0.2,delay=6,jitter=1,seed=3"}));
+  ASSERT_TRUE(given.has_value());
+  EXPECT_EQ(given->loss, 0.2);
+  EXPECT_EQ(given->delay_ms, 6.0);
+  EXPECT_EQ(given->jitter_ms, 1.0);
+  EXPECT_EQ(given->seed, 3u);
+  EXPECT_EQ(row.From(*FromIni("impair = delay=6\n"))->delay_ms, 6.0);
+  EXPECT_EQ(InvalidArgumentMessage([&] { row.From(*Parsed({"--impair", "loss=2"})); }),
+            "--impair: loss=2: expected a probability in [0, 1]");
+  EXPECT_EQ(InvalidArgumentMessage([&] { row.From(*Parsed({"--impair", "drop=1"})); }),
+            "--impair: unknown key 'drop' (keys: loss, delay, jitter, seed)");
+}
+
 // --help shows each choice's default as the table spells it.
 TEST(RunOptions, HelpShowsTheTablesDefaults) {
   ::testing::internal::CaptureStdout();
