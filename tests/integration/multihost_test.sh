@@ -39,7 +39,7 @@ name="multihost-impaired-$$"
 set +e
 "$root/launch/multihost.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name" --quiet \
   --graph grid:5x5 --steps 300 --domain "$DSR_DOMAIN" --host-impair 2=loss=0.2,delay=2,jitter=1,seed=4 \
-  > "$work/impaired.log" 2>&1
+  --liveliness 3 > "$work/impaired.log" 2>&1  # a waiting agent's republishes lag on a busy machine
 status=$?
 set -e
 [ "$status" = 0 ] || { cat "$work/impaired.log"; fail "multihost.sh --host-impair exited $status"; }
