@@ -6,12 +6,14 @@
 #include "dsr/core/partition.hpp"
 
 #include "agent_node.hpp"
+#include "dsr/dds/version.hpp"
 #include "dsr/node/convert.hpp"
 
 int main(int argc, char** argv) {
   const auto started = dsr::node::Clock::now();
   return dsr::cli::RunMain("dsr-agent", [&] {
     dsr::cli::CommandLine cli("dsr-agent", "one agent of a distributed DSR consensus network");
+    cli.set_version(dsr::dds::VersionWithFastDds());
     cli.own().add_options()
       ("id", dsr::cli::po::value<int>(), "this agent's id, 1-based as in the graph file")
       ("resume", dsr::cli::po::bool_switch(),
@@ -19,7 +21,7 @@ int main(int argc, char** argv) {
           "the state its listeners hold");
     if (!cli.Parse(argc, argv)) return 0;
     if (!cli.has("id")) throw std::invalid_argument("--id is required (1..n)");
-    const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
+    const dsr::Scenario scenario = cli.BuildScenario();
     const int id = cli.get<int>("id");
     if (id < 1 || id > scenario.graph.size())
       throw std::invalid_argument("--id " + std::to_string(id) + ": not an agent of " +

@@ -14,6 +14,7 @@
 
 #include "bench.hpp"
 #include "dsr/cli/options.hpp"
+#include "dsr/dds/version.hpp"
 #include "dsr/support/domain_lease.hpp"
 #include "dsr/support/processes.hpp"
 #include "table.hpp"
@@ -35,8 +36,8 @@ using dsr::support::ReadFile;
 std::string MakeCertificates(const std::string& g, const fs::path& dir) {
   const std::string log = (dir.parent_path() / ("certificates-" + g + ".log")).string();
   ProcessGroup group;
-  group.Spawn("make-security.sh", {DSR_MAKE_SECURITY, "--graph", "grid:" + g, "--out", dir.string(),
-                                   "--dsr-sim", DSR_SIM, "--force"}, log);
+  group.Spawn("make-security.sh", {dsr::bench::Beside("dsr-make-security"), "--graph", "grid:" + g, "--out",
+                                   dir.string(), "--dsr-sim", dsr::bench::Beside("dsr-sim"), "--force"}, log);
   if (!group.WaitAll(std::chrono::seconds(300))) return "make-security.sh timed out";
   if (group.at("make-security.sh").status == 0) return "";
   std::string text = ReadFile(log);
@@ -95,6 +96,16 @@ void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std:
   }
 }
 
+// What reading the run from another DDS costs: the same grid with --interop (simple discovery,
+// per-sender topics, transport delivery, docs/interop.md), unless the caller set it.
+void AddInteropRow(const Scenario& s, const std::vector<std::string>& extra, std::vector<Scenario>& rows) {
+  if (Contains(extra, "--interop")) return;
+  Scenario interop = s;
+  interop.label += ", --interop";
+  interop.args.push_back("--interop");
+  rows.push_back(interop);
+}
+
 // The options dsr-bench gives every process it starts: the distributed-run options given to
 // dsr-bench itself, then the words of --extra.
 std::vector<std::string> ExtraOptions(const dsr::cli::CommandLine& cli) {
@@ -106,8 +117,9 @@ std::vector<std::string> ExtraOptions(const dsr::cli::CommandLine& cli) {
   return extra;
 }
 
-// The rows of --grids: each grid in lockstep, grid:5x5 with its levers beside it, each grid of
-// --secure-grids with its secure rows (or a note why not), their certificates in `certificates`.
+// The rows of --grids: each grid in lockstep, grid:5x5 with its levers and --interop beside it,
+// each grid of --secure-grids with its secure rows (or a note why not), their certificates in
+// `certificates`.
 std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const std::string& steps,
                                         const std::vector<std::string>& extra, const fs::path& work,
                                         std::vector<std::string>& notes, CertificateDirs& certificates) {
@@ -123,7 +135,10 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const 
     if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     scenarios.push_back(s);
-    if (g == "5x5") AddLeverRows(s, extra, scenarios);
+    if (g == "5x5") {
+      AddLeverRows(s, extra, scenarios);
+      AddInteropRow(s, extra, scenarios);
+    }
     if (secure_grids.find("," + g + ",") == std::string::npos) continue;
     const fs::path dir = work / ("certificates-" + g);
     fs::create_directories(work);
@@ -274,6 +289,7 @@ std::vector<int> BenchDomains(const dsr::cli::CommandLine& cli, size_t rows,
 
 int Run(int argc, char** argv) {
   dsr::cli::CommandLine cli("dsr-bench", "benchmark of the distributed DSR network");
+  cli.set_version(dsr::dds::VersionWithFastDds());
   AddOptions(cli);
   if (!cli.Parse(argc, argv)) return 0;
   const int repeat = cli.get<int>("repeat");

@@ -5,12 +5,16 @@
 #   network.png    the network, the pinned (leader) agents in red (Fig. 2)
 # Usage: launch/plot.sh RUN_DIR [TITLE]
 set -euo pipefail
+case "${1:-}" in -h|--help) sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 dir="${1:?usage: plot.sh RUN_DIR [TITLE]}"
 title="${2:-$(basename "$dir")}"
 csv="$dir/trajectory.csv"
 [ -f "$csv" ] || { echo "plot.sh: $csv: no trajectory" >&2; exit 2; }
-command -v gnuplot >/dev/null || { echo "plot.sh: gnuplot is not installed (scripts/install-deps.sh)" >&2; exit 2; }
+command -v gnuplot >/dev/null || { echo "plot.sh: gnuplot is not installed (apt-get install gnuplot-nox)" >&2; exit 2; }
 n=$(head -1 "$csv" | awk -F, '{print NF - 3}')
+# A long run is drawn from every step-th row (about 5000 points a curve); the formation below
+# integrates every row.
+step=$(( $(wc -l <"$csv") / 5000 + 1 ))
 
 gnuplot <<GP
 set terminal pngcairo size 1000,600 font "sans,11"
@@ -21,8 +25,8 @@ set xlabel "time t [s]"
 set ylabel "Z (velocity) [m/s]"
 set key outside right top
 set grid
-plot for [i=4:$((n + 3))] "$csv" every ::1 using 2:i with lines lw 1 notitle, \
-     "$csv" every ::1 using 2:3 with lines lw 3 dt 2 lc rgb "black" title "Z_s (source)", \
+plot for [i=4:$((n + 3))] "$csv" every $step::1 using 2:i with lines lw 1 notitle, \
+     "$csv" every $step::1 using 2:3 with lines lw 3 dt 2 lc rgb "black" title "Z_s (source)", \
      NaN with lines lw 1 lc rgb "gray" title "Z_{1} ... Z_{$n} (agents)"
 GP
 

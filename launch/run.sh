@@ -1,22 +1,35 @@
 #!/usr/bin/env bash
 # The paper's network as real processes: one dsr-agent per agent, dsr-source, dsr-monitor.
-# Builds if needed, shows the monitor's live readout, writes runs/<name>/ and checks the run
-# against the reference simulator. Every other option is passed to every program, e.g.
+# Builds if needed (in the source tree), shows the monitor's live readout, writes runs/<name>/
+# and checks the run against the reference simulator. Every other option goes to every program:
 #   launch/run.sh --beta 0 --steps 2000
 #   launch/run.sh --graph my-network.txt --profile ramp --name my-run
 #   launch/run.sh --compare          # the same network without DSR, with DSR, with the tuned beta
+#   launch/run.sh --sweep beta=0,0.5,0.95   # a distributed run per point (launch/sweep.sh)
 # Own options: --name NAME, --runs-dir DIR, --build-dir DIR, --no-build, --no-reference,
-# --compare, --no-plots.
+# --compare, --no-plots, --no-sweep (ignore a sweep of --config: one point of launch/sweep.sh).
+# Installed (dsr-run), it runs the installed programs and builds nothing (--build-dir DIR: that
+# build tree's instead); runs/ is then made in the current directory.
 set -euo pipefail
 
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build="${DSR_BUILD_DIR:-$root/build}"
-runs="$root/runs"
+here=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")" && pwd)  # through links: where the script is
+# In the source tree the programs are built in build/; the installed copy
+# (bin/dsr-run, written by cmake/install.cmake) says installed=1 and runs the programs beside it.
+installed=0  # rewritten by the install
+if [ "$installed" = 1 ]; then
+  root="" build="${DSR_BUILD_DIR:-}" runs="$PWD/runs"
+  plot="$here/dsr-plot" shm_left_behind="$libexec/shm-left-behind.sh" sweep_script="$libexec/sweep.sh"
+else
+  root=$(cd "$here/.." && pwd) build="${DSR_BUILD_DIR:-$root/build}" runs="$root/runs"
+  plot="$root/launch/plot.sh" shm_left_behind="$root/launch/shm-left-behind.sh"
+  sweep_script="$root/launch/sweep.sh"
+fi
 name="run-$(date +%Y%m%d-%H%M%S)-$$"
 do_build=1
 reference=1
 compare=0
 plots=1
+sweep=1
 pass=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -27,7 +40,8 @@ while [ $# -gt 0 ]; do
     --no-reference) reference=0; shift ;;
     --compare) compare=1; shift ;;
     --no-plots) plots=0; shift ;;
-    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --no-sweep) sweep=0; shift ;;
+    -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) pass+=("$1"); shift ;;
   esac
 done
@@ -35,17 +49,37 @@ done
 case " ${pass[*]:-} " in *" --cpu-affinity"*) ;; *) pass+=(--cpu-affinity auto) ;; esac
 case "$name" in *[!A-Za-z0-9_.-]*|"") echo "run.sh: --name: use [A-Za-z0-9_.-]" >&2; exit 2 ;; esac
 
-if [ "$do_build" = 1 ]; then
+if [ "$do_build" = 1 ] && [ "$installed" = 0 ]; then
   "$root/scripts/install-deps.sh"
   if [ ! -f "$build/CMakeCache.txt" ]; then
     cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF >/dev/null
   fi
   cmake --build "$build" -j "$(nproc)" --target dsr-agent dsr-source dsr-monitor dsr-sim >/dev/null
 fi
-sim="$build/sim/dsr-sim"
-agent="$build/agent/dsr-agent"
-source_bin="$build/source/dsr-source"
-monitor="$build/monitor/dsr-monitor"
+if [ -n "$build" ]; then
+  sim="$build/sim/dsr-sim" agent="$build/agent/dsr-agent"
+  source_bin="$build/source/dsr-source" monitor="$build/monitor/dsr-monitor"
+else
+  sim="$here/dsr-sim" agent="$here/dsr-agent" source_bin="$here/dsr-source" monitor="$here/dsr-monitor"
+fi
+# dsr-sim's options: the programs', and, for one point of a sweep, no sweep from --config.
+sim_args=("${pass[@]}")
+[ "$sweep" = 0 ] && sim_args+=(--sweep none)
+
+if [ "$sweep" = 1 ]; then
+  # --sweep (or a sweep in --config): a run per point, each checked as a single run is.
+  points=$("$sim" "${pass[@]}" --sweep-points) || exit 2
+  if [ -n "$points" ] && [ "$compare" = 1 ]; then
+    echo "run.sh: --compare runs three laws of one scenario; it does not take a sweep" >&2; exit 2
+  fi
+  if [ -n "$points" ]; then
+    own=(--run "$(readlink -f "${BASH_SOURCE[0]}")" --sim "$sim" --runs-dir "$runs" --name "$name")
+    [ -n "$build" ] && own+=(--build-dir "$build")
+    [ "$reference" = 0 ] && own+=(--no-reference)
+    [ "$plots" = 0 ] && own+=(--no-plots)
+    exec "$sweep_script" "${own[@]}" -- "${pass[@]}"
+  fi
+fi
 
 if [ "$compare" = 1 ]; then
   # Three runs of the same network: the standard law, DSR with the chosen beta (default 0.95),
@@ -55,7 +89,8 @@ if [ "$compare" = 1 ]; then
     if [ "${pass[$i]}" = --beta ]; then beta="${pass[$((i + 1))]}"; ((++i)); else others+=("${pass[$i]}"); fi
   done
   tuned=$("$sim" "${others[@]}" --tune | awk '/best beta/ { sub(/.*beta /, ""); sub(/:.*/, ""); print; exit }')
-  flags=(--no-build --build-dir "$build" --runs-dir "$runs")
+  flags=(--no-build --runs-dir "$runs")
+  [ -n "$build" ] && flags+=(--build-dir "$build")
   [ "$reference" = 0 ] && flags+=(--no-reference)
   [ "$plots" = 0 ] && flags+=(--no-plots)
   for variant in "standard 0" "dsr $beta" "tuned $tuned"; do
@@ -99,7 +134,7 @@ GP
 fi
 
 # The scenario is validated once here, with one clear line, before any process starts.
-n=$("$sim" "${pass[@]}" --print-agents) || exit 2
+n=$("$sim" "${sim_args[@]}" --print-agents) || exit 2
 dir="$runs/$name"
 mkdir -p "$dir"
 common=(--run-id "$name" "${pass[@]}")
@@ -123,7 +158,17 @@ cleanup() {
   fi
   # What killed processes left in /dev/shm (a clean run leaves nothing; a run beside keeps its own).
   if [ -n "${shm_before+x}" ] && [ "$status" != 0 ]; then
-    "$root/launch/shm-left-behind.sh" <<<"$shm_before" | while read -r entry; do rm -f "/dev/shm/$entry"; done
+    "$shm_left_behind" <<<"$shm_before" | while read -r entry; do rm -f "/dev/shm/$entry"; done
+  fi
+  # A stopped or failed run keeps what the monitor recorded (its steps 0..K, marked incomplete in
+  # metrics.json): draw the figures of what there is.
+  if [ "$status" != 0 ] && [ -n "${dir:-}" ] && [ -f "$dir/trajectory.csv" ] &&
+     [ "$(wc -l <"$dir/trajectory.csv")" -gt 2 ]; then
+    echo "run.sh: kept the $(($(wc -l <"$dir/trajectory.csv") - 1)) steps recorded in $dir" >&2
+    if [ "$plots" = 1 ] && command -v gnuplot >/dev/null; then
+      "$sim" "${pass[@]}" --dot "$dir/network.dot" --print-agents >/dev/null 2>&1 || true
+      "$plot" "$dir" "$name (stopped)" >/dev/null 2>&1 || true
+    fi
   fi
   exit "$status"
 }
@@ -149,9 +194,11 @@ if [ "$waiting" = 1 ]; then
   echo "  $(printf '%q ' "$agent" --id I --resume "${common[@]}")"
 fi
 set +e
-# In the background and waited for, so a signal to this script runs the cleanup at once.
+# In the background and waited for, so a signal to this script runs the cleanup at once. The tees
+# ignore Ctrl-C: they must outlive the monitor, which writes what it recorded when it stops.
 "$monitor" "${common[@]}" --launch-time "$launch_time" --csv "$dir/trajectory.csv" \
-  --metrics-json "$dir/metrics.json" > >(tee "$dir/monitor.log") 2> >(tee "$dir/monitor.err" >&2) &
+  --metrics-json "$dir/metrics.json" > >(trap '' INT; exec tee "$dir/monitor.log") \
+  2> >(trap '' INT; exec tee "$dir/monitor.err" >&2) &
 monitor_pid=$!
 pids+=("$monitor_pid")
 wait "$monitor_pid"
@@ -180,7 +227,7 @@ if [ "$monitor_status" != 0 ] || [ "$failed" != 0 ]; then
 fi
 
 if [ "$reference" = 1 ]; then
-  "$sim" "${pass[@]}" --csv "$dir/reference.csv" --metrics-json "$dir/reference.json" >"$dir/reference.log"
+  "$sim" "${sim_args[@]}" --csv "$dir/reference.csv" --metrics-json "$dir/reference.json" >"$dir/reference.log"
   if grep -q '"mode": "realtime"' "$dir/metrics.json"; then
     # Each agent used the newest inputs it had: not meant to equal the lockstep bits. The
     # monitor's summary puts its settling time and Delta* beside the lockstep ones.
@@ -192,9 +239,9 @@ if [ "$reference" = 1 ]; then
     exit 1
   fi
 fi
-"$sim" "${pass[@]}" --dot "$dir/network.dot" --print-agents >/dev/null
+"$sim" "${sim_args[@]}" --dot "$dir/network.dot" --print-agents >/dev/null
 if [ "$plots" = 1 ] && command -v gnuplot >/dev/null; then
   beta=$(awk '$1 == "\"beta\":" { v = $2; sub(/,$/, "", v); print v + 0 }' "$dir/metrics.json")
-  "$root/launch/plot.sh" "$dir" "$name ($n agents, beta = $beta)" >/dev/null || echo "run.sh: plotting failed" >&2
+  "$plot" "$dir" "$name ($n agents, beta = $beta)" >/dev/null || echo "run.sh: plotting failed" >&2
 fi
 echo "run.sh: results in $dir (trajectory.csv, metrics.json, states.png, formation.png, network.png, logs)"

@@ -1,4 +1,5 @@
 // dsr-monitor: records a distributed run and shows it live.
+#include "dsr/dds/version.hpp"
 #include "dsr/node/convert.hpp"
 #include "monitor_node.hpp"
 
@@ -6,6 +7,7 @@ int main(int argc, char** argv) {
   return dsr::cli::RunMain("dsr-monitor", [&] {
     namespace po = dsr::cli::po;
     dsr::cli::CommandLine cli("dsr-monitor", "records and shows a distributed DSR consensus run");
+    cli.set_version(dsr::dds::VersionWithFastDds());
     // clang-format off
     cli.own().add_options()
       ("csv", po::value<std::string>(), "write the trajectory CSV (same contract as dsr-sim)")
@@ -20,7 +22,7 @@ int main(int argc, char** argv) {
                                   "sent joins by itself, but only --join takes a participant id of its own)");
     // clang-format on
     if (!cli.Parse(argc, argv)) return 0;
-    const dsr::Scenario scenario = dsr::Scenario::Build(cli.scenario());
+    const dsr::Scenario scenario = cli.BuildScenario();
     dsr::MonitorOutputs outputs;
     if (cli.has("csv")) outputs.csv = cli.get<std::string>("csv");
     if (cli.has("metrics-json")) outputs.metrics_json = cli.get<std::string>("metrics-json");

@@ -11,6 +11,8 @@ packages=(
   gnuplot-nox graphviz
   clang libclang-rt-14-dev
   openssl
+  cyclonedds-dev cyclonedds-tools  # tests only: another DDS reading an --interop run (tests/interop)
+  help2man man-db dpkg-dev  # man pages from --help, man -l, dpkg-shlibdeps for cpack -G DEB
 )
 
 missing=()

@@ -9,6 +9,7 @@
 #include "dsr/core/scenario.hpp"
 #include "dsr/core/tuning.hpp"
 #include "paper.hpp"
+#include "sweep_command.hpp"
 
 namespace {
 
@@ -67,17 +68,21 @@ int Run(int argc, char** argv) {
     ("metrics-json", dsr::cli::po::value<std::string>(), "write the metrics as JSON")
     ("dot", dsr::cli::po::value<std::string>(), "write the network as Graphviz DOT")
     ("tune", dsr::cli::po::bool_switch(), "print the best beta (and heavy-ball gains) for this graph")
-    ("paper", dsr::cli::po::bool_switch(), "print the paper's values beside ours (Markdown)")
+    ("paper", dsr::cli::po::bool_switch(),
+        "fit the ramp time Tr the paper does not state, then print the paper's values beside ours (Markdown)")
     ("print-agents", dsr::cli::po::bool_switch(), "print the number of agents of --graph and exit")
     ("print-neighbours", dsr::cli::po::bool_switch(),
         "print one line per agent, \"I: j k ...\", its in-neighbours (\"source\" when pinned), and exit");
   // clang-format on
+  dsr::DeclareSweepOptions(cli);
   if (!cli.Parse(argc, argv)) return 0;
+  if (dsr::WantsSweep(cli)) return dsr::RunSweep(cli);
+  if (cli.get<bool>("sweep-points")) return 0;  // no sweep: no points
   if (cli.get<bool>("paper")) {
     std::cout << dsr::PaperTable();
     return 0;
   }
-  const dsr::Scenario s = dsr::Scenario::Build(cli.scenario());
+  const dsr::Scenario s = cli.BuildScenario();
   if (cli.has("dot")) {
     const std::string dot = s.graph.ToDot();
     dsr::WriteFileAtomically(cli.get<std::string>("dot"), [&](std::ostream& o) { o << dot; });

@@ -13,12 +13,15 @@
 #include "dsr/cli/run_options.hpp"
 #include "dsr/core/exit_status.hpp"
 #include "dsr/core/number_format.hpp"
+#include "dsr/core/trajectory.hpp"
+#include "dsr/core/version.hpp"
 
 namespace dsr::cli {
 
 CommandLine::CommandLine(std::string program, std::string summary)
     : program_(std::move(program)),
       summary_(std::move(summary)),
+      version_(kVersion),
       own_("Options of " + program_),
       scenario_("Scenario (shared by dsr-sim, dsr-agent, dsr-source and dsr-monitor)"),
       distributed_("Distributed run (dsr-agent, dsr-source, dsr-monitor; accepted and ignored by "
@@ -28,7 +31,11 @@ CommandLine::CommandLine(std::string program, std::string summary)
   // clang-format off
   scenario_.add_options()
     ("graph", po::value<std::string>()->default_value(d.graph),
-        "network: a graph file or grid:RxC (row-major ids, source on the last agent)")
+        "network: a graph file or a generator: grid:RxC (row-major ids), torus:RxC, ring:N, line:N, "
+        "complete:N, star:N, geometric:N:R:SEED, digraph:N:P:SEED (source on the last agent; "
+        "docs/graphs.md)")
+    ("write-graph", po::value<std::string>(),
+        "write the network of --graph as a graph file, which --graph FILE reads back bit for bit")
     ("gamma", po::value<double>(), "update gain gamma (default gamma_bar / 2, Lemma 1)")
     ("beta", po::value<double>()->default_value(d.beta, "0.95"),
         "DSR gain beta (0 = standard consensus)")
@@ -42,7 +49,8 @@ CommandLine::CommandLine(std::string program, std::string summary)
     ("allow-unstable", po::bool_switch(), "accept gamma >= gamma_bar");
   general_.add_options()
     ("config", po::value<std::string>(), "INI file with any of these options (key = value)")
-    ("help,h", "print this help");
+    ("help,h", "print this help")
+    ("version", "print the program's version (and the Fast DDS it runs on)");
   // clang-format on
   RunOptions().Declare(distributed_);
 }
@@ -98,6 +106,10 @@ std::string Describe(const po::error& e, bool input_has_percent) {
   return "invalid use of option '" + Printable(named->get_option_name()) + "'";
 }
 
+// Keys of one program that the others accept and ignore in a --config file, since launch/run.sh
+// hands one file to every program: dsr-sim's sweep (run.sh runs each point).
+bool KeyOfAnotherProgram(const std::string& key) { return key == "sweep" || key == "sweep-steps"; }
+
 }  // namespace
 
 void CommandLine::CheckConfigKey(const std::string& key, const std::string& where) const {
@@ -107,7 +119,7 @@ void CommandLine::CheckConfigKey(const std::string& key, const std::string& wher
             distributed_.find_nothrow(key, false);
   } catch (const po::error&) {  // ambiguous_option: a key that matches several options
   }
-  if (!known || key == "config" || key == "help")
+  if (!known || key == "config" || key == "help" || key == "version")
     throw std::invalid_argument(where + ": unknown option '" + Printable(key) + "' for " + program_);
 }
 
@@ -123,6 +135,10 @@ bool CommandLine::Parse(int argc, char** argv) {
   }
   if (values_.count("help")) {
     std::cout << program_ << ": " << summary_ << "\n\n" << all << "\n";
+    return false;
+  }
+  if (values_.count("version")) {
+    std::cout << program_ << " " << version_ << "\n";
     return false;
   }
   if (values_.count("config")) {
@@ -159,6 +175,7 @@ void CommandLine::StoreConfig(const std::string& text, const std::string& path) 
   std::map<std::string, const ConfigEntry*> entry_of;
   for (const ConfigEntry& entry : entries) {
     const std::string where = path + ":" + std::to_string(entry.line);
+    if (KeyOfAnotherProgram(entry.key) && !own_.find_nothrow(entry.key, false)) continue;
     CheckConfigKey(entry.key, where);
     const auto [first, inserted] = entry_of.emplace(entry.key, &entry);
     if (!inserted)
@@ -196,6 +213,15 @@ ScenarioOptions CommandLine::scenario() const {
   o.steps = get<long long>("steps");
   o.allow_unstable = get<bool>("allow-unstable");
   return o;
+}
+
+Scenario CommandLine::BuildScenario() const {
+  Scenario s = Scenario::Build(scenario());
+  if (has("write-graph")) {
+    const std::string text = s.graph.ToText();
+    WriteFileAtomically(get<std::string>("write-graph"), [&](std::ostream& o) { o << text; });
+  }
+  return s;
 }
 
 namespace {

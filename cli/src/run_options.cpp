@@ -129,6 +129,11 @@ RunOptionTable MakeTable() {
         "process sends with probability P, and send the others after a delay uniform in "
         "[delay-jitter, delay+jitter] ms, seeded by S and the participant id; discovery, heartbeats and "
         "ACKNACKs pass untouched. Runs over UDPv4 only with transport delivery (see docs/impairments.md)"},
+    {"interop", "let any RTPS implementation (Cyclone DDS, RTI, ROS 2 tools) discover and read the run: "
+        "--discovery simple, --topics per-sender, --delivery transport, UDP kept (see docs/interop.md; "
+        "every process of the run must say it)"},
+    {"ros2-names", "topics and types under ROS 2's names (rt/dsr/<run id, '-' and '.' as '_'>/state/agent_5, "
+        "dsr_msgs::msg::dds_::AgentState_), so ROS 2 tools can list and echo the run (with --interop)"},
   };
   // clang-format on
 }
@@ -159,6 +164,8 @@ void RunOptionTable::Declare(po::options_description& into) const {
   scheduling.Declare(into);
   cpu_affinity.Declare(into);
   impair.Declare(into);
+  interop.Declare(into);
+  ros2_names.Declare(into);
 }
 
 const RunOptionTable& RunOptions() {

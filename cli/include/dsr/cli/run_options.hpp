@@ -63,6 +63,8 @@ struct RunOptionTable {
   Choice<node::Scheduling> scheduling;
   CpuList cpu_affinity;
   ImpairSpec impair;
+  Flag interop;
+  Flag ros2_names;
 
   /// Declares every row, in the order above.
   void Declare(po::options_description& into) const;

@@ -50,6 +50,11 @@ struct DdsOptions {
   /// --impair: the DATA of this participant's state and source writers goes through an impaired
   /// transport wrapped around UDPv4 (docs/impairments.md). Needs UDPv4 transports only.
   std::optional<TransportImpairment> impairment;
+  /// --interop: topic names every DDS accepts (names.hpp: '-' and '.' of the run id as '_').
+  bool portable_names = false;
+  /// --ros2-names: ROS 2's names (names.hpp): topics `rt/dsr/<run>/...`, types
+  /// `dsr_msgs::msg::dds_::X_`.
+  bool ros2_names = false;
 };
 
 /// Agent states and source values: the lockstep's hot path.

@@ -20,6 +20,7 @@
 #include <string>
 
 #include "dsr/dds/dds_options.hpp"
+#include "dsr/dds/names.hpp"
 
 namespace dsr::dds {
 
@@ -71,7 +72,7 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  /// The topic `dsr/<run id>/<suffix>`, created once per name.
+  /// The topic `dsr/<run id>/<suffix>` (or its ROS 2 name, names.hpp), created once per name.
   fdds::Topic* TopicFor(const std::string& suffix, fdds::TypeSupport type);
   /// A writer was made on topic `suffix`: under --impair, the DATA of the state and source
   /// writers (state/I, inbox/J, inbox/source, source) goes through the impaired transport.
@@ -110,6 +111,7 @@ class Participant {
   fdds::Subscriber* subscriber_ = nullptr;
   std::string run_id_;
   std::uint64_t run_hash_;
+  Naming naming_;
   std::map<std::string, fdds::Topic*> topics_;
   Signal signal_;
   std::string refusal_hint_;
