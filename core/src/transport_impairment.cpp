@@ -94,11 +94,6 @@ std::string SpecOf(const TransportImpairment& impairment) {
          ",jitter=" + FormatShort(impairment.jitter_ms) + ",seed=" + std::to_string(impairment.seed);
 }
 
-std::uint64_t SplitMix64::Next() {
-  state_ += 0x9e3779b97f4a7c15ull;  // a Weyl sequence through the mixer
-  return Mix(state_);
-}
-
 // Seed and participant mixed apart first, so seed s of participant p is no neighbour of seed s + 1.
 ImpairmentDice::ImpairmentDice(const TransportImpairment& impairment, std::uint64_t participant_id)
     : impairment_(impairment), bits_(Mix(impairment.seed) ^ Mix(~participant_id)) {}

@@ -93,17 +93,6 @@ TEST(ImpairmentDice, ASeedAndAParticipantGiveOneSequence) {
   EXPECT_FALSE(SameFates(Fates(impairment, 3, 1000), Fates(ParseImpairment("loss=0.3,delay=6,jitter=2,seed=2"), 3, 1000)));
 }
 
-TEST(SplitMix64, TheReferenceSequence) {
-  // The published test vector of SplitMix64 seeded with 1234567 (Vigna's splitmix64.c).
-  SplitMix64 bits(1234567);
-  for (std::uint64_t expected : {6457827717110365317ull, 3203168211198807973ull, 9817491932198370423ull,
-                                 4593380528125082431ull, 16408922859458223821ull})
-    EXPECT_EQ(bits.Next(), expected);
-  // A double is the top 53 bits over 2^53.
-  SplitMix64 again(1234567);
-  EXPECT_EQ(again.Uniform(), static_cast<double>(6457827717110365317ull >> 11) / 9007199254740992.0);
-}
-
 TEST(ImpairmentDice, LossIsTheFractionDropped) {
   for (double loss : {0.0, 0.05, 0.2, 0.5, 1.0}) {
     TransportImpairment impairment;

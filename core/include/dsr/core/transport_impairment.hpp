@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <string>
 
+#include "dsr/core/graph.hpp"  // SplitMix64: the same numbers from a seed on every platform
+
 namespace dsr {
 
 /// One sender's impairment of the datagrams it sends.
@@ -32,20 +34,6 @@ std::string SpecOf(const TransportImpairment& impairment);
 struct DatagramFate {
   bool dropped = false;
   double delay_ms = 0.0;  ///< when not dropped
-};
-
-/// SplitMix64 (Steele, Lea and Flood, 2014): 64 random bits per call, and doubles made from them
-/// by hand, so a seed gives the same numbers on every platform and standard library (the
-/// distributions of <random> do not).
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t state) : state_(state) {}
-  std::uint64_t Next();
-  /// In [0, 1): the top 53 bits of Next().
-  double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
-
- private:
-  std::uint64_t state_;
 };
 
 /// The fates of one sender's datagrams: a SplitMix64 stream seeded from the impairment's seed and
