@@ -15,6 +15,7 @@ add_library(dsr_core STATIC
   src/profile.cpp
   src/scenario.cpp
   src/trajectory.cpp
+  src/transport_impairment.cpp
   src/tuning.cpp)
 add_library(dsr::core ALIAS dsr_core)
 add_library(DsrConsensus::core ALIAS dsr_core)  # the name find_package(DsrConsensus) gives
