@@ -152,19 +152,16 @@ namespace {
 
 using EachStep = std::function<void(long long k, double zs, const std::vector<double>& z)>;
 
-// What every agent has received of its in-neighbours (row order) and of the source.
-void SimulateDelivered(const Scenario& s, const EachStep& each_step) {
+// Steps every agent through DsrAgentLaw from the same Z[k], handing each step to `each_step`.
+// inputs(i, row, k, Z[k], Zs[k], neighbour_z) fills what agent i uses of its in-neighbours at
+// step k (row order) and returns the Zs it uses.
+template <typename Inputs>
+void StepAll(const Scenario& s, const EachStep& each_step, Inputs inputs) {
   const int n = s.graph.size();
   std::vector<DsrAgentLaw> agents;
-  std::vector<std::vector<DelayLine>> lanes(static_cast<size_t>(n));
-  std::vector<DelayLine> source;
   agents.reserve(static_cast<size_t>(n));
-  source.reserve(static_cast<size_t>(n));
-  for (const AgentRow& r : s.graph.rows()) {
+  for (const AgentRow& r : s.graph.rows())
     agents.emplace_back(r, s.gains, s.graph.initial()[static_cast<size_t>(r.id - 1)]);
-    for (const InLink& link : r.in) lanes[static_cast<size_t>(r.id - 1)].emplace_back(s.delivery, r.id, link.from);
-    source.emplace_back(s.delivery, r.id, 0);
-  }
   std::vector<double> current = s.graph.initial();
   std::vector<double> next(static_cast<size_t>(n));
   double zs = s.profile.At(0, s.dt);
@@ -174,13 +171,8 @@ void SimulateDelivered(const Scenario& s, const EachStep& each_step) {
     for (DsrAgentLaw& agent : agents) {
       const auto i = static_cast<size_t>(agent.row().id - 1);
       neighbour_z.clear();
-      for (size_t m = 0; m < agent.row().in.size(); ++m) {
-        DelayLine& lane = lanes[i][m];
-        lane.Push(k, current[static_cast<size_t>(agent.row().in[m].from - 1)]);
-        neighbour_z.push_back(lane.At(k));
-      }
-      source[i].Push(k, zs);
-      next[i] = agent.Step(neighbour_z, source[i].At(k));
+      const double used_zs = inputs(i, agent.row(), k, current, zs, neighbour_z);
+      next[i] = agent.Step(neighbour_z, used_zs);
     }
     current.swap(next);
     zs = s.profile.At(k + 1, s.dt);
@@ -188,32 +180,39 @@ void SimulateDelivered(const Scenario& s, const EachStep& each_step) {
   }
 }
 
+// What every agent has received of its in-neighbours and of the source (DelayLine).
+void SimulateDelivered(const Scenario& s, const EachStep& each_step) {
+  const int n = s.graph.size();
+  std::vector<std::vector<DelayLine>> lanes(static_cast<size_t>(n));
+  std::vector<DelayLine> source;
+  source.reserve(static_cast<size_t>(n));
+  for (const AgentRow& r : s.graph.rows()) {
+    for (const InLink& link : r.in) lanes[static_cast<size_t>(r.id - 1)].emplace_back(s.delivery, r.id, link.from);
+    source.emplace_back(s.delivery, r.id, 0);
+  }
+  StepAll(s, each_step,
+          [&](size_t i, const AgentRow& row, long long k, const std::vector<double>& current, double zs,
+              std::vector<double>& neighbour_z) {
+            for (size_t m = 0; m < row.in.size(); ++m) {
+              DelayLine& lane = lanes[i][m];
+              lane.Push(k, current[static_cast<size_t>(row.in[m].from - 1)]);
+              neighbour_z.push_back(lane.At(k));
+            }
+            source[i].Push(k, zs);
+            return source[i].At(k);
+          });
+}
+
 }  // namespace
 
 void Simulate(const Scenario& s, const EachStep& each_step) {
   if (!s.delivery.Immediate()) return SimulateDelivered(s, each_step);
-  const int n = s.graph.size();
-  std::vector<DsrAgentLaw> agents;
-  agents.reserve(static_cast<size_t>(n));
-  for (const AgentRow& r : s.graph.rows())
-    agents.emplace_back(r, s.gains, s.graph.initial()[static_cast<size_t>(r.id - 1)]);
-
-  std::vector<double> current = s.graph.initial();
-  std::vector<double> next(static_cast<size_t>(n));
-  double zs = s.profile.At(0, s.dt);
-  each_step(0, zs, current);
-  std::vector<double> neighbour_z;
-  for (long long k = 0; k < s.steps; ++k) {
-    for (DsrAgentLaw& agent : agents) {
-      neighbour_z.clear();
-      for (const InLink& link : agent.row().in)
-        neighbour_z.push_back(current[static_cast<size_t>(link.from - 1)]);
-      next[static_cast<size_t>(agent.row().id - 1)] = agent.Step(neighbour_z, zs);
-    }
-    current.swap(next);
-    zs = s.profile.At(k + 1, s.dt);
-    each_step(k + 1, zs, current);
-  }
+  StepAll(s, each_step,
+          [](size_t, const AgentRow& row, long long, const std::vector<double>& current, double zs,
+             std::vector<double>& neighbour_z) {
+            for (const InLink& link : row.in) neighbour_z.push_back(current[static_cast<size_t>(link.from - 1)]);
+            return zs;
+          });
 }
 
 Trajectory Simulate(const Scenario& s) {
