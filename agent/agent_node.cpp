@@ -4,6 +4,7 @@
 
 #include "dsr/core/number_format.hpp"
 #include "dsr/node/convert.hpp"
+#include "dsr/protocol/participant_ids.hpp"
 
 namespace dsr {
 
@@ -30,7 +31,9 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
                      node::Clock::time_point created, bool resume)
     : options_(options),
       in_ids_(NeighbourIds(scenario.graph.row(id))),
-      participant_(dds::WithParticipantId(options.dds, id), "dsr-agent-" + std::to_string(id)),
+      participant_(dds::WithPeers(dds::WithParticipantId(options.dds, protocol::AgentParticipant(id)),
+                                   protocol::AgentPeers(scenario.graph, id)),
+                   "dsr-agent-" + std::to_string(id)),
       control_(participant_, dds::Role::kAgent, static_cast<std::uint32_t>(id),
                node::RunFingerprint(scenario, options), false),
       machine_(ConfigOf(scenario, id, options, participant_, resume), created) {
@@ -239,7 +242,7 @@ int AgentNode::Run() {
       RunClock();
       continue;  // the clock's end, a fault or an ABORT: the next tick says which
     }
-    signal.WaitPast(seen, std::chrono::milliseconds(20));
+    signal.WaitPast(seen, look_every_);
   }
 }
 
@@ -253,6 +256,7 @@ protocol::AgentMachine::Phase AgentNode::Tick(protocol::AgentOutbox& aside) {
     machine_.OnTick(now, tick);
     Apply(machine_.outbox());
     phase = machine_.phase();
+    look_every_ = std::chrono::duration_cast<std::chrono::milliseconds>(machine_.LookEvery());
     std::swap(aside, set_aside_);
   }
   SendAside(aside);

@@ -5,10 +5,18 @@
 
 #include "dsr/core/trajectory.hpp"
 #include "dsr/node/convert.hpp"
+#include "dsr/protocol/participant_ids.hpp"
 
 namespace dsr {
 
 namespace {
+
+// A monitor joining beside a live one takes the next id: two participants never share ports.
+// Either talks to every participant.
+dds::DdsOptions MonitorDds(const Graph& graph, const dds::DdsOptions& options, bool joining) {
+  const int id = protocol::MonitorParticipant(graph, joining);
+  return dds::WithPeers(dds::WithParticipantId(options, id), protocol::EveryParticipantBut(graph, id));
+}
 
 using std::chrono::milliseconds;
 
@@ -33,9 +41,7 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
     : options_(options),
       outputs_(std::move(outputs)),
       start_wall_(node::WallSeconds()),
-      // A monitor joining beside a live one takes the next id: two participants never share ports.
-      participant_(dds::WithParticipantId(options.dds, scenario.graph.size() + (outputs_.join ? 2 : 1)),
-                   "dsr-monitor"),
+      participant_(MonitorDds(scenario.graph, options.dds, outputs_.join), "dsr-monitor"),
       control_(participant_, dds::Role::kMonitor, 0, node::RunFingerprint(scenario, options), false),
       machine_(ConfigFor(scenario, options, outputs_, participant_.run_hash(), start_wall_)) {
   if (!outputs_.csv.empty()) csv_ = std::make_unique<CsvFile>(outputs_.csv, scenario.graph.size());

@@ -12,6 +12,7 @@ add_library(dsr_protocol STATIC
   src/monitor_machine.cpp
   src/monitor_record.cpp
   src/monitor_summary.cpp
+  src/participant_ids.cpp
   src/record_batcher.cpp
   src/source_machine.cpp
   src/source_supervision.cpp

@@ -1,6 +1,7 @@
 #include "source_node.hpp"
 
 #include "dsr/node/convert.hpp"
+#include "dsr/protocol/participant_ids.hpp"
 
 #include <iostream>
 #include <utility>
@@ -11,9 +12,11 @@ namespace {
 
 using protocol::Stop;
 
-dds::DdsOptions AsDiscoveryServer(dds::DdsOptions options) {
+// The source is the discovery server (--discovery server) and talks to every participant.
+dds::DdsOptions SourceDds(const Graph& graph, dds::DdsOptions options) {
   options.discovery_server = options.discovery == dds::Discovery::kServer;
-  return dds::WithParticipantId(options, 0);
+  return dds::WithPeers(dds::WithParticipantId(options, protocol::kSourceParticipant),
+                        protocol::EveryParticipantBut(graph, protocol::kSourceParticipant));
 }
 
 // The main thread looks this often when nothing wakes it: the republish interval is 20 ms.
@@ -31,7 +34,7 @@ protocol::SourceConfig ConfigFor(const Scenario& scenario, const node::NodeOptio
 
 SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& options)
     : options_(options),
-      participant_(AsDiscoveryServer(options.dds), "dsr-source"),
+      participant_(SourceDds(scenario.graph, options.dds), "dsr-source"),
       control_(participant_, dds::Role::kSource, 0, node::RunFingerprint(scenario, options), true),
       machine_(ConfigFor(scenario, options, participant_.run_hash()), created_) {
   writer_ = std::make_unique<dds::Writer<dsr_msgs::SourceValuePubSubType>>(participant_, "source",

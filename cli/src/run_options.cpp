@@ -71,9 +71,12 @@ RunOptionTable MakeTable() {
     {"transport", d.transport,
         {{"shm+udp", Transport::kShmUdp}, {"shm", Transport::kShm}, {"udp", Transport::kUdp}},
         "default transports: shm+udp (shared memory + UDPv4 on 127.0.0.1), shm, or udp"},
-    {"discovery", d.discovery, {{"server", Discovery::kServer}, {"simple", Discovery::kSimple}},
-        "server (the source is the run's discovery server on 127.0.0.1, the others its clients: "
-        "discovery grows with n) or simple (everyone announces to everyone over loopback unicast)"},
+    {"discovery", d.discovery,
+        {{"server", Discovery::kServer}, {"simple", Discovery::kSimple}, {"graph", Discovery::kGraph}},
+        "server (the source is the run's discovery server on 127.0.0.1, the others its clients), "
+        "simple (everyone announces to everyone over loopback unicast) or graph (simple, but each "
+        "agent announces itself only to its neighbours, the source and the monitors: discovery "
+        "grows with the graph's degree, not n; needs UDP)"},
     {"discovery-port", d.discovery_port,
         "UDP port of the discovery server on 127.0.0.1 (0: derived from domain and run id, 6800..7299)",
         InRange(0, 65535, false)},

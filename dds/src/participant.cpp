@@ -72,6 +72,11 @@ DdsOptions WithParticipantId(DdsOptions options, int participant_id) {
   return options;
 }
 
+DdsOptions WithPeers(DdsOptions options, std::vector<int> peers) {
+  options.peers = std::move(peers);
+  return options;
+}
+
 SecurityFiles SecurityFilesOf(const DdsOptions& options) {
   if (options.identity.empty())
     throw std::invalid_argument("--secure: this program has no DDS Security identity");
@@ -133,6 +138,21 @@ void UseDiscoveryServer(const DdsOptions& options, fdds::DomainParticipantQos& q
   builtin.discovery_config.discoveryServer_client_syncperiod = eprosima::fastrtps::Duration_t(0, 100000000);
 }
 
+// --discovery graph: the initial peers are the metatraffic ports of the participants this one
+// talks to, not every id up to `participants`. Simple discovery then stays among them: a
+// participant answers who announced itself, and nobody relays what it heard. With every id as
+// an initial peer, 402 processes sent each announcement 410 times, and every participant
+// exchanged endpoints with every other.
+void AnnounceToPeers(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
+  const auto& port = qos.wire_protocol().port;
+  auto& peers = qos.wire_protocol().builtin.initialPeersList;
+  for (int id : options.peers) {
+    const auto metatraffic = port.portBase + port.domainIDGain * static_cast<std::uint32_t>(options.domain) +
+                             port.offsetd1 + port.participantIDGain * static_cast<std::uint32_t>(id);
+    peers.push_back(Loopback(static_cast<int>(metatraffic)));
+  }
+}
+
 // Shared memory plus UDPv4 bound to 127.0.0.1, unicast discovery, no multicast anywhere.
 fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::string& name) {
   fdds::DomainParticipantQos qos;
@@ -169,8 +189,11 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
     // With an explicit unicast metatraffic locator and an empty multicast list, Fast DDS adds
     // no multicast locator; the initial peer reaches every participant id on loopback.
     builtin.metatrafficUnicastLocatorList.push_back(Loopback());
-    builtin.initialPeersList.push_back(Loopback());
     builtin.avoid_builtin_multicast = true;
+    if (options.discovery == Discovery::kGraph && !options.peers.empty())
+      AnnounceToPeers(options, qos);
+    else
+      builtin.initialPeersList.push_back(Loopback());
   }
   if (options.discovery == Discovery::kServer) {
     if (!udp)

@@ -124,6 +124,14 @@ dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
   o.participants = processes + 8;
   o.discovery = table.discovery.From(cli);
   o.discovery_port = table.discovery_port.From(cli);
+  if (o.discovery == dds::Discovery::kGraph && o.transport == dds::Transport::kShm) {
+    // Shared memory alone announces on one port every participant listens to: there is no one
+    // to leave out. UDP's unicast initial peers are what names the neighbours.
+    if (!cli.defaulted(table.discovery.name))
+      throw std::invalid_argument("--discovery graph: needs UDP (--transport shm+udp or udp); "
+                                  "with --transport shm use --discovery simple");
+    o.discovery = dds::Discovery::kSimple;
+  }
   o.secure_dir = table.secure.From(cli);
   o.impairment = table.impair.From(cli);
   o.ros2_names = table.ros2_names.From(cli);

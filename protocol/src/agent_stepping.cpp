@@ -84,7 +84,7 @@ void AgentMachine::Advance(Time now) {
     if (pinned) source_.Take(&zs);
     law_.Step(gathered_.data(), zs);
     PublishState();
-    last_progress_ = now;
+    Progress(now);
   }
 }
 
@@ -111,8 +111,13 @@ void AgentMachine::AdvanceDelayed(Time now) {
     for (size_t lane = 0; lane < delayed_.size(); ++lane) gathered_[lane] = delayed_[lane].At(k);
     law_.Step(gathered_.data(), pinned ? source.At(k) : 0.0);
     PublishState();
-    last_progress_ = now;
+    Progress(now);
   }
+}
+
+void AgentMachine::Progress(Time now) {
+  last_progress_ = now;
+  republish_.Progress(now);
 }
 
 void AgentMachine::PublishState() {
@@ -135,7 +140,7 @@ void AgentMachine::OnClockTick(Time now, bool late) {
   law_.Step(gathered_.data(), latest_zs_);
   ++report_.updates;
   PublishState();
-  last_progress_ = now;
+  Progress(now);
 }
 
 void AgentMachine::CountStaleness(std::int64_t k) {

@@ -50,11 +50,7 @@ void AgentMachine::FinishOrRepublish(Time now) {
   }
   // A neighbour may have lost our last sample, or may still need it, and it judges us alive by
   // our stream: send it again.
-  if ((!config_.realtime || done) && now - last_progress_ > kRepublishAfter &&
-      now - last_republish_ > kRepublishAfter) {
-    out_.states.push_back(state_sample_);
-    last_republish_ = now;
-  }
+  if ((!config_.realtime || done) && republish_.Due(now)) out_.states.push_back(state_sample_);
 }
 
 void AgentMachine::FollowPauses(Time now, const ControlView& control) {
@@ -82,6 +78,7 @@ void AgentMachine::FollowPauses(Time now, const ControlView& control) {
   }
   if (!changes.ended.empty()) {  // every wait starts afresh
     last_progress_ = now;
+    republish_.Start(now);
     silence_.Restart(now);
   }
   for (const auto& pause : changes.begun) {

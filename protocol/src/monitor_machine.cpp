@@ -161,7 +161,12 @@ void MonitorMachine::Record(Time now, const MonitorTick& tick) {
     WriteIncomplete(*tick.control.abort);
     return;
   }
-  Beat(false);
+  // Every process judges the monitor alive by this stream, four beats per liveliness. It is read
+  // by all n + 1 of them: every 20 ms, it was the largest time-driven traffic of a big run.
+  if (!last_beat_ || now - *last_beat_ >= config_.timing.liveliness / 4) {
+    Beat(false);
+    last_beat_ = now;
+  }
   FollowPauses(now, tick.control);
   SayCompleteFrom();
   const bool complete = Complete();

@@ -161,6 +161,17 @@ TEST_F(DistributedRun, SimpleDiscoveryGivesTheSameBits) {
       EXPECT_EQ(a, "127.0.0.1") << r.children[i].name << " binds " << a;
 }
 
+// --discovery graph: each agent announces itself only to its in- and out-neighbours, the source
+// and the monitors. On a directed graph a listener that is not an in-neighbour must be among them
+// too, or its state reader never matches.
+TEST_F(DistributedRun, GraphDiscoveryOnADirectedGraphGivesTheSameBits) {
+  const RunResult r = Run(8, {"--graph", "digraph:8:0.25:3", "--steps", "300", "--discovery", "graph"}, true);
+  ExpectCleanRun(r);
+  for (size_t i = 0; i < r.sockets.size(); ++i)
+    for (const std::string& a : r.sockets[i].local_addresses)
+      EXPECT_EQ(a, "127.0.0.1") << r.children[i].name << " binds " << a;
+}
+
 // Two runs at once on one machine, one in the same domain under another run id and one in
 // another domain: neither disturbs the other, both bit-identical to the reference.
 TEST_F(DistributedRun, TwoRunsSideBySideAreBothBitIdentical) {

@@ -577,5 +577,20 @@ TEST_F(MonitorMachineTest, ReadoutShowsTheLastCompleteStep) {
   EXPECT_FALSE(m.outbox().readout) << "one readout every 250 ms";
 }
 
+// Every process reads the heartbeat: four per liveliness (0.8 s), not one per 20 ms tick.
+TEST_F(MonitorMachineTest, BeatsFourTimesPerLiveliness) {
+  MonitorMachine m(Config());
+  StartRecording(m);
+  int beats = 0;
+  for (int tick = 0; tick < 40; ++tick) {  // 800 ms of 20 ms ticks
+    Advance(std::chrono::milliseconds(20));
+    Tick(m, Go());
+    beats += static_cast<int>(m.outbox().beats.size());
+    for (const BeatOut& b : m.outbox().beats) EXPECT_FALSE(b.leaving);
+    m.outbox().Clear();
+  }
+  EXPECT_EQ(beats, 4);
+}
+
 }  // namespace
 }  // namespace dsr::protocol

@@ -75,10 +75,12 @@ TEST(RunOptions, Transport) {
 TEST(RunOptions, Discovery) {
   using dds::Discovery;
   ExpectChoice<Discovery>({RunOptions().discovery,
-                           {{"server", Discovery::kServer}, {"simple", Discovery::kSimple}},
+                           {{"server", Discovery::kServer},
+                            {"simple", Discovery::kSimple},
+                            {"graph", Discovery::kGraph}},
                            Discovery::kServer,
                            "multicast",
-                           "--discovery: expected server or simple, got 'multicast'"});
+                           "--discovery: expected server, simple or graph, got 'multicast'"});
   EXPECT_EQ(RunOptions().discovery.fallback, dds::DdsOptions().discovery);
 }
 

@@ -3,6 +3,7 @@
 // so the command-line table (dsr/cli/run_options.hpp) can name them without linking DDS.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "dsr/core/transport_impairment.hpp"
 
@@ -22,6 +23,10 @@ enum class Discovery {
   kServer,
   /// Every participant announces itself to every other over loopback unicast.
   kSimple,
+  /// Simple discovery, but each participant announces itself only to the participants it
+  /// exchanges samples with (DdsOptions::peers, from the graph): an agent to its in- and
+  /// out-neighbours, the source and the monitors. Discovery grows with the graph's degree, not n.
+  kGraph,
 };
 
 /// How a process joins the DDS network. The defaults here are the command line's defaults.
@@ -37,6 +42,9 @@ struct DdsOptions {
   Discovery discovery = Discovery::kServer;
   /// UDP port of the discovery server on 127.0.0.1; 0 derives one from the domain and run id.
   int discovery_port = 0;
+  /// kGraph: the RTPS participant ids this participant announces itself to. Empty: every id
+  /// below `participants`. Set by the programs from the graph (WithPeers).
+  std::vector<int> peers;
   /// This participant is the discovery server (the source, with discovery kServer).
   bool discovery_server = false;
   /// The RTPS participant id, which fixes its well-known ports: the source 0, agent I is I, the

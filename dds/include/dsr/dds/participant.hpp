@@ -30,6 +30,8 @@ class ImpairedTraffic;
 
 /// `options` for the participant with this id (see DdsOptions::participant_id).
 DdsOptions WithParticipantId(DdsOptions options, int participant_id);
+/// The participant ids that --discovery graph announces this participant to (DdsOptions::peers).
+DdsOptions WithPeers(DdsOptions options, std::vector<int> peers);
 
 /// The DDS Security files of `options.identity` under `options.secure_dir`.
 struct SecurityFiles {

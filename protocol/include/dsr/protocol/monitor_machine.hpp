@@ -193,6 +193,7 @@ class MonitorMachine {
   bool said_from_ = false;  // "record complete from step K" said
   double ready_s_ = 0.0;
   Time go_time_, last_record_;
+  std::optional<Time> last_beat_;
   // The readout.
   std::optional<Time> last_print_;
   Time last_readout_time_;

@@ -35,7 +35,7 @@ class SilenceWatch {
 };
 
 /// Whether the monitor is there, judged as the processes judge each other: by its stream (the
-/// `monitor` heartbeat, every 20 ms from GO). Used by the agents and the source, so the run can
+/// `monitor` heartbeat, every quarter of the liveliness from GO). Used by the agents and the source, so the run can
 /// go on without a monitor that went away, or stop with it under --require-monitor.
 class MonitorPresence {
  public:
@@ -60,6 +60,35 @@ class MonitorPresence {
   std::string left_;        // a leaving beat since the last Poll
   bool unmatched_ = false;  // the heartbeat writers went away since the last Poll
   Time last_beat_;
+};
+
+/// When a waiting lockstep process sends its newest sample again. A neighbour may have lost it
+/// (best-effort), and it judges us alive by our stream. The network's own pace sets the wait:
+/// kRepublishAfter, or four recent steps when the network steps slower than that (402 processes
+/// on two cores step every 30-50 ms: republishing every 20 ms there sent each state twice and
+/// kept every process awake), then doubling while nothing moves, at most a quarter of the
+/// liveliness, so peers still hear us four times before they would call us lost.
+class RepublishPace {
+ public:
+  explicit RepublishPace(Duration liveliness);
+  /// Stepping starts (GO, a resume): nothing is due before the first wait has passed.
+  void Start(Time now);
+  /// A step done: the wait starts again from the network's pace.
+  void Progress(Time now);
+  /// Whether a republish is due now; if so, the next one is a longer wait away.
+  bool Due(Time now);
+  /// The current wait: how often the process needs to look.
+  Duration wait() const { return wait_; }
+
+ private:
+  Duration Base() const;
+
+  Duration cap_;
+  Duration wait_ = kRepublishAfter;
+  Duration step_period_{0};  // a moving average of the time between steps
+  bool stepped_ = false;
+  Time last_progress_;
+  Time last_republish_;
 };
 
 /// "lost (silent for 0.8 s)".
