@@ -26,6 +26,14 @@ void UseSecurity(const cli::CommandLine& cli, const std::string& identity, NodeO
           "bypasses DDS Security); use --delivery transport");
     o.stream.data_sharing = false;
   }
+  if (o.dds.discovery == dds::Discovery::kGraph) {
+    // Measured on grid:3x3: with security on, agents announcing only to their neighbours knew 2
+    // of their 4 peers after 60 s, while announcing to every id they were ready in 2 s.
+    if (!cli.defaulted(table.discovery.name))
+      throw std::invalid_argument("--discovery graph: not with --secure (Fast DDS 2.9's authentication did not "
+                                  "complete among agents announcing only to their neighbours); use --discovery simple");
+    o.dds.discovery = dds::Discovery::kSimple;
+  }
   if (o.dds.discovery == dds::Discovery::kServer) {
     // Measured: with security on, the clients of a 2.9 discovery server never match an endpoint
     // (a secure discovery server came with Fast DDS 2.10).
