@@ -154,6 +154,9 @@ TEST_F(Security, AMissingFileOrAnIncompatibleOptionIsNamedInOneLineBeforeAnyDdsW
   group.Spawn("agent 4", {DSR_AGENT, "--id", "4", "--graph", "grid:3x3", "--secure", Certificates("run"),
                           "--discovery", "server", "--run-id", run_id(), "--domain", std::to_string(domain())},
               Path("agent-4.log"));
+  group.Spawn("agent 5", {DSR_AGENT, "--id", "5", "--graph", "grid:3x3", "--secure", Certificates("run"),
+                          "--discovery", "graph", "--run-id", run_id(), "--domain", std::to_string(domain())},
+              Path("agent-5.log"));
   ASSERT_TRUE(group.WaitAll(seconds(60)));
   EXPECT_EQ(group.at("agent 3").status, 2);
   EXPECT_EQ(ReadFile(Path("agent-3.log")), "dsr-agent: --secure " + partial.string() + ": cannot read " +
@@ -163,6 +166,10 @@ TEST_F(Security, AMissingFileOrAnIncompatibleOptionIsNamedInOneLineBeforeAnyDdsW
   EXPECT_EQ(ReadFile(Path("agent-4.log")),
             "dsr-agent: --discovery server: Fast DDS 2.9 has no secure discovery server; use --discovery "
             "simple with --secure\n");
+  EXPECT_EQ(group.at("agent 5").status, 2);
+  EXPECT_EQ(ReadFile(Path("agent-5.log")),
+            "dsr-agent: --discovery graph: not with --secure (Fast DDS 2.9's authentication did not complete "
+            "among agents announcing only to their neighbours); use --discovery simple\n");
 }
 
 }  // namespace
