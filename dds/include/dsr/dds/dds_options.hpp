@@ -23,7 +23,7 @@ enum class Discovery {
   kServer,
   /// Every participant announces itself to every other over loopback unicast.
   kSimple,
-  /// Simple discovery, but each participant announces itself only to the participants it
+  /// The default. Simple discovery, but each participant announces itself only to the participants it
   /// exchanges samples with (DdsOptions::peers, from the graph): an agent to its in- and
   /// out-neighbours, the source and the monitors. Discovery grows with the graph's degree, not n.
   kGraph,
@@ -39,7 +39,7 @@ struct DdsOptions {
   Transport transport = Transport::kShmUdp;  ///< of the safe default
   /// Participants expected on this host: sizes unicast discovery (maxInitialPeersRange).
   int participants = 32;
-  Discovery discovery = Discovery::kServer;
+  Discovery discovery = Discovery::kGraph;
   /// UDP port of the discovery server on 127.0.0.1; 0 derives one from the domain and run id.
   int discovery_port = 0;
   /// kGraph: the RTPS participant ids this participant announces itself to. Empty: every id
