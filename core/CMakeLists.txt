@@ -9,6 +9,7 @@ add_library(dsr_core STATIC
   src/graph_generators.cpp
   src/inbox.cpp
   src/laplacian.cpp
+  src/measured_delay.cpp
   src/metrics.cpp
   src/number_format.cpp
   src/partition.cpp

@@ -49,7 +49,8 @@ CommandLine::CommandLine(std::string program, std::string summary)
     ("delay-steps", po::value<int>()->default_value(d.delay_steps),
         "neighbours' states and Zs arrive D steps late (docs/delay.md)")
     ("delay-dist", po::value<std::string>(),
-        "a file of delay probabilities (lines p0, p1, ... or 'd p'): each delivery's delay drawn from it")
+        "a file of delay probabilities (lines p0, p1, ... or 'd p'), or a real-time run's metrics JSON (its "
+        "staleness_histogram_steps): each delivery's delay drawn from it")
     ("loss", po::value<double>()->default_value(d.loss, "0"),
         "probability that one neighbour's (or the source's) sample is lost; the newest held is used")
     ("seed", po::value<unsigned long long>()->default_value(d.seed), "seed of the --loss and --delay-dist draws")

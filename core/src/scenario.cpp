@@ -2,15 +2,35 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "dsr/core/laplacian.hpp"
+#include "dsr/core/measured_delay.hpp"
 #include "dsr/core/number_format.hpp"
 #include "dsr/core/tuning.hpp"
 
 namespace dsr {
 
 namespace {
+
+// --delay-dist FILE: a list of probabilities, or a real-time run's monitor JSON, whose measured
+// staleness gives the delays and a loss (measured_delay.hpp), on top of any --loss.
+void LoadDelays(const std::string& path, DeliveryModel& d) {
+  std::ifstream file(path);
+  if (!file) throw std::invalid_argument(path + ": cannot open delay distribution file");
+  std::ostringstream text;
+  text << file.rdbuf();
+  d.delay_source = path;
+  if (!LooksLikeJson(text.str())) {
+    d.delay_pmf = DeliveryModel::ParseDelayDistribution(text.str(), path);
+    return;
+  }
+  const MeasuredDelivery measured = DeliveryFromStaleness(ParseStalenessHistogram(text.str(), path), path);
+  d.delay_pmf = measured.delay_pmf;
+  d.loss = 1.0 - (1.0 - d.loss) * (1.0 - measured.loss);
+}
 
 DeliveryModel DeliveryOf(const ScenarioOptions& o) {
   if (o.delay_steps < 0 || o.delay_steps > DeliveryModel::kMaxDelay)
@@ -26,8 +46,7 @@ DeliveryModel DeliveryOf(const ScenarioOptions& o) {
     if (o.delay_steps != 0)
       throw std::invalid_argument("--delay-dist: a distribution of delays replaces --delay-steps " +
                                   std::to_string(o.delay_steps) + ": give one of them");
-    d.delay_pmf = DeliveryModel::LoadDelayDistribution(o.delay_dist);
-    d.delay_source = o.delay_dist;
+    LoadDelays(o.delay_dist, d);
   }
   return d;
 }

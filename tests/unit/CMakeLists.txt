@@ -13,6 +13,7 @@ add_executable(dsr_unit_tests
   graph_test.cpp
   inbox_test.cpp
   laplacian_test.cpp
+  measured_delay_test.cpp
   metrics_test.cpp
   profile_test.cpp
   reference.cpp
