@@ -81,3 +81,8 @@ if(DSR_WITH_DDS)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_test.sh ${PROJECT_VERSION} ${fastrtps_VERSION} ${programs})
   set_tests_properties(unit.program_versions PROPERTIES LABELS unit TIMEOUT 60)
 endif()
+
+# The generator of docs/figures/delay-loss (launch/delay-loss.sh), its model part on a few points.
+add_test(NAME unit.delay_loss_figure
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/delay_loss_figure_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(unit.delay_loss_figure PROPERTIES LABELS unit TIMEOUT 120)

@@ -75,6 +75,28 @@ TEST_F(DsrSim, BadDelayDistributionNamesFileAndLine) {
   ExpectUsageError({"--delay-dist", path}, path + ":3: probability must be >= 0, got -0.25");
 }
 
+// A real-time run's monitor JSON as --delay-dist: tuned from its staleness histogram, and a JSON
+// without one (a lockstep run's) or a malformed one refused in one line naming the file.
+TEST_F(DsrSim, DelayDistributionFromAMonitorJson) {
+  std::string histogram = "{\"<=-1\": 0";
+  for (int s = 0; s < 32; ++s) histogram += ", \"" + std::to_string(s) + "\": " + (s == 1 ? "900" : "0");
+  histogram += ", \">=32\": 0}";
+  const std::string good = dir_.Write("realtime.json", "{\n  \"mode\": \"realtime\",\n  \"staleness_histogram_steps\": " +
+                                                           histogram + ",\n  \"settled\": true\n}\n");
+  const ChildResult r = Run({"--graph", "grid:3x3", "--beta", "0", "--steps", "1500", "--delay-dist", good, "--tune"});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  // Every input one step old: the delay 1, so the radii are those of --delay-steps 1.
+  EXPECT_TRUE(Contains(r.out, "delays drawn from " + good + " (mean 1 steps; radii at 1 steps)")) << r.out;
+  const ChildResult fixed = Run({"--graph", "grid:3x3", "--beta", "0", "--steps", "1500", "--delay-steps", "1"});
+  ASSERT_EQ(fixed.exit_status, 0) << fixed.err;
+  EXPECT_TRUE(Contains(r.out, fixed.out.substr(fixed.out.find("settled at k")))) << r.out << fixed.out;
+
+  const std::string lockstep = dir_.Write("lockstep.json", "{\n  \"n\": 9,\n  \"settled\": true\n}\n");
+  ExpectUsageError({"--delay-dist", lockstep}, lockstep + ": no \"staleness_histogram_steps\" in this JSON");
+  const std::string broken = dir_.Write("broken.json", "{\"staleness_histogram_steps\": {\"0\": 12, \"1\": }}");
+  ExpectUsageError({"--delay-dist", broken}, broken + ": staleness_histogram_steps: \"1\": expected a count");
+}
+
 TEST_F(DsrSim, ConfigFileWithUnknownKey) {
   const std::string path = dir_.Write("run.ini", "# a run\nbeta = 0.5\n\ncolour = red\n");
   ExpectUsageError({"--config", path}, path + ":4: unknown option 'colour'");
