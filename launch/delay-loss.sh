@@ -90,10 +90,10 @@ measure_point() {  # AXIS X LAW BETA -> one line of measured columns
     echo "failed - - - - - - - - - - - -"
     return
   fi
-  # The model on the measured staleness (--tune prints the delays and loss it read).
+  # The model on the measured staleness (its summary line says the delays and loss it read).
   local t="$dir/$run/measured-model.json" tune="$dir/$run/measured-model.txt"
   "$sim" --config "$scenario" --sweep none --allow-unstable "${pass[@]}" --beta "$beta" --delay-dist "$m" \
-    --tune --metrics-json "$t" >"$tune" 2>&1 || true
+    --metrics-json "$t" >"$tune" 2>&1 || true
   local mean_delay lost
   mean_delay=$(sed -n 's/.*(mean \([^ ]*\) steps;.*/\1/p' "$tune" | head -1)
   lost=$(sed -n 's/.*, \([0-9.e+-]*\)% of samples lost.*/\1/p' "$tune" | head -1)

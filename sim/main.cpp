@@ -163,7 +163,7 @@ int Run(int argc, char** argv) {
   std::cout << s.graph.name() << ": n = " << s.graph.size() << ", gamma_bar = " << FormatShort(s.gamma_bar)
             << ", gamma = " << FormatShort(s.gains.gamma) << ", beta = " << FormatShort(s.gains.beta)
             << ", " << s.profile.description() << ", " << s.steps << " steps of " << FormatShort(s.dt)
-            << " s\n";
+            << " s" << (s.delivery.Immediate() ? std::string() : "; " + DeliveryLabel(s.delivery)) << "\n";
   if (m.settled)
     std::cout << "settled at k = " << m.settling_steps << " (T_s = " << FormatShort(m.settling_time)
               << " s), Delta = " << FormatShort(m.delta) << " (Zd Delta = " << FormatShort(m.delta_zd)
