@@ -65,7 +65,8 @@ endif()
 install(DIRECTORY launch/profiles DESTINATION ${DSR_DATADIR} COMPONENT runtime)
 install(FILES tests/data/directed6.txt DESTINATION ${DSR_DATADIR}/graphs COMPONENT runtime)
 install(FILES launch/scenarios/paper-grid.ini launch/scenarios/large-grid.ini
-              launch/scenarios/beta-sweep.ini launch/scenarios/size-sweep.ini launch/scenarios/delay-loss.ini
+              launch/scenarios/beta-sweep.ini launch/scenarios/size-sweep.ini
+              launch/scenarios/delay-loss.ini
         DESTINATION ${DSR_DATADIR}/scenarios COMPONENT runtime)
 # directed.ini names its graph relative to the source tree; the installed one, where the graph is
 # installed (the prefix as installed to, also under cpack's staging DESTDIR).

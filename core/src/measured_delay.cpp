@@ -4,11 +4,14 @@
 #include <cctype>
 #include <stdexcept>
 
+#include "dsr/core/number_format.hpp"
+
 namespace dsr {
 
 namespace {
 
 constexpr const char* kKey = "\"staleness_histogram_steps\"";
+constexpr int kMaxCap = 64;  // the monitor's is 32; the model's delays go to DeliveryModel::kMaxDelay
 
 // A reader of the one object we need, "label": count pairs; errors name the file and the key.
 class HistogramReader {
@@ -60,9 +63,10 @@ class HistogramReader {
     SkipBlanks();
     const size_t begin = at_;
     while (at_ < text_.size() && std::isdigit(static_cast<unsigned char>(text_[at_]))) ++at_;
-    if (at_ == begin || at_ - begin > 18) Fail("\"" + label + "\": expected a count (a whole number >= 0)");
+    if (at_ == begin || at_ - begin > 15) Fail(Quoted(label) + ": expected a count (a whole number >= 0, below 1e15)");
     return std::stoll(text_.substr(begin, at_ - begin));
   }
+  static std::string Quoted(const std::string& label) { return "\"" + Printable(label) + "\""; }
   static bool Digits(const std::string& s) {
     return !s.empty() && s.size() <= 9 && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
   }
@@ -72,7 +76,9 @@ class HistogramReader {
     bool newer_seen = false;
     for (const auto& [label, count] : entries)
       if (label.rfind(">=", 0) == 0) {
-        if (!Digits(label.substr(2)) || counts.cap >= 0) Fail("\"" + label + "\": expected one \">=N\" bucket");
+        if (!Digits(label.substr(2)) || counts.cap >= 0 || std::stoi(label.substr(2)) < 1 ||
+            std::stoi(label.substr(2)) > kMaxCap)
+          Fail(Quoted(label) + ": expected one \">=N\" bucket, N in 1.." + std::to_string(kMaxCap));
         counts.cap = std::stoi(label.substr(2));
         counts.capped = count;
       }
@@ -87,10 +93,10 @@ class HistogramReader {
         counts.newer = count;
         continue;
       }
-      if (!Digits(label)) Fail("unknown bucket \"" + label + "\" (expected \"<=-1\", \"0\", ..., \">=N\")");
+      if (!Digits(label)) Fail("unknown bucket " + Quoted(label) + " (expected \"<=-1\", \"0\", ..., \">=N\")");
       const int s = std::stoi(label);
-      if (s >= counts.cap) Fail("bucket \"" + label + "\" not below \">=" + std::to_string(counts.cap) + "\"");
-      if (seen[static_cast<size_t>(s)]) Fail("bucket \"" + label + "\" given twice");
+      if (s >= counts.cap) Fail("bucket " + Quoted(label) + " not below \">=" + std::to_string(counts.cap) + "\"");
+      if (seen[static_cast<size_t>(s)]) Fail("bucket " + Quoted(label) + " given twice");
       seen[static_cast<size_t>(s)] = true;
       counts.steps[static_cast<size_t>(s)] = count;
     }
