@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -49,8 +50,23 @@ std::string LastLine(const std::string& path) {
   return line.size() > 200 ? line.substr(0, 200) + "..." : line;
 }
 
+// Threads: of /proc/PID/status, -1 if the process is gone.
+int ThreadsOf(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("Threads:", 0) == 0) return std::stoi(line.substr(8));
+  return -1;
+}
+
+// The first number of `text` after `prefix` (at a line's start), -1 if none.
+double NumberAfter(const std::string& text, const std::string& prefix) {
+  std::smatch m;
+  const std::regex pattern("(^|\\n)" + prefix + "([-0-9.eE+]+)");
+  return std::regex_search(text, m, pattern) ? std::stod(m[2]) : -1.0;
+}
+
 // Every 250 ms of a run: the CPU spent before the first step (discovery, not a step's cost) and,
-// from then on, the agents' memory.
+// from then on, the agents' memory and the threads of an agent, the source and the monitor.
 class RunSampler {
  public:
   RunSampler(ProcessGroup& group, std::string source_log, int agents)
@@ -71,10 +87,16 @@ class RunSampler {
       rss_sum += m.rss_kib;
       ++samples;
     }
+    // SpawnNetwork's order: agents 1..n, the source, the monitor.
+    const auto& children = group_.children();
+    threads.agent = std::max(threads.agent, ThreadsOf(children.front().pid));
+    threads.source = std::max(threads.source, ThreadsOf(children[static_cast<size_t>(agents_)].pid));
+    threads.monitor = std::max(threads.monitor, ThreadsOf(children[static_cast<size_t>(agents_) + 1].pid));
   }
 
   double cpu_at_go = -1;
   long pss_sum = 0, rss_sum = 0, samples = 0;
+  ThreadCounts threads;
 
  private:
   ProcessGroup& group_;
@@ -88,6 +110,12 @@ std::string Executable(const fs::path& path) {
 }
 
 }  // namespace
+
+std::string Scenario::graph() const {
+  for (size_t i = 0; i + 1 < args.size(); ++i)
+    if (args[i] == "--graph") return args[i + 1];
+  return "";
+}
 
 double JsonNumber(const std::string& json, const std::string& key) {
   const std::regex pattern("\"" + key + "\": ([-0-9.eE+]+)");
@@ -150,7 +178,7 @@ Result Bench::RunScenario(const Scenario& s, const ProgramSet& programs, int ind
   fs::create_directories(run);
   Result r = RunNetwork(s, programs, index, run);
   // Real time is not meant to equal the lockstep bits.
-  if (!s.realtime()) r.identical = MatchesSim(s, programs, run);
+  if (!s.realtime()) r.identical = MatchesSim(s, programs.sim, run);
   if (r.ok) fs::remove_all(run);
   return r;
 }
@@ -180,20 +208,62 @@ Result Bench::RunNetwork(const Scenario& s, const ProgramSet& programs, int inde
     r.pss_mb = static_cast<double>(sampler.pss_sum) / samples / 1024.0;
     r.rss_mb = static_cast<double>(sampler.rss_sum) / samples / 1024.0;
   }
+  r.threads = sampler.threads;
   r.ok = r.failure.empty();
   return r;
 }
 
 // The same scenario through the reference simulator: the bits must agree.
-bool Bench::MatchesSim(const Scenario& s, const ProgramSet& programs, const fs::path& run) {
+bool Bench::MatchesSim(const Scenario& s, const std::string& program, const fs::path& run, const std::string& csv_name) {
   const std::string reference = (run / "reference.csv").string();
-  std::vector<std::string> sim{programs.sim, "--csv", reference};
+  std::vector<std::string> sim{program, "--csv", reference};
   sim.insert(sim.end(), s.args.begin(), s.args.end());
   ProcessGroup group;
   group.Spawn("dsr-sim", sim, (run / "sim.log").string());
   group.WaitAll(std::chrono::seconds(120));
-  const std::string csv = ReadFile((run / "run.csv").string());
+  const std::string csv = ReadFile((run / csv_name).string());
   return !csv.empty() && csv == ReadFile(reference);
+}
+
+FloorResult Bench::RunFloor(const Scenario& s, int index, int round) {
+  const fs::path run = dir_ / ("s" + std::to_string(index) + "-" + std::to_string(round) + "-floor");
+  fs::create_directories(run);
+  const std::string log = (run / "floor.log").string();
+  std::vector<std::string> argv{Beside("dsr-floor"), "--csv", (run / "floor.csv").string()};
+  argv.insert(argv.end(), s.args.begin(), s.args.end());
+  ProcessGroup group;
+  group.Spawn("dsr-floor", argv, log);
+  const bool in_time = group.WaitAll(std::chrono::seconds(600));
+  const Child& c = group.children().front();
+  const std::string out = ReadFile(log);
+  FloorResult r;
+  r.steps_per_s = NumberAfter(out, "floor steps/s: ");
+  r.cpu_us_per_agent_step = NumberAfter(out, "floor CPU per agent-step: ");
+  r.threads = static_cast<int>(NumberAfter(out, "floor threads per agent process: "));
+  if (!in_time) r.failure = "dsr-floor timed out, log in " + log;
+  else if (r.steps_per_s <= 0)
+    r.failure = "dsr-floor exited with " + std::to_string(c.status) + " (" + LastLine(log) + "), log in " + log;
+  r.ok = r.failure.empty();
+  r.identical = r.ok && c.status == 0 && MatchesSim(s, Beside("dsr-sim"), run, "floor.csv");
+  if (r.ok && r.identical) fs::remove_all(run);
+  return r;
+}
+
+PeerResult Bench::RunPeer(const std::string& dir, const std::string& steps, int round) {
+  const std::string log = (dir_ / ("peer-" + std::to_string(round) + ".log")).string();
+  ProcessGroup group;
+  group.Spawn("peer", {"/bin/bash", (fs::path(dir) / "run.sh").string(), steps}, log);
+  const bool in_time = group.WaitAll(std::chrono::seconds(600));
+  PeerResult r;
+  const std::string last = LastLine(log);
+  std::smatch m;
+  if (!in_time) r.failure = "the peer timed out, log in " + log;
+  else if (group.children().front().status != 0 || !std::regex_match(last, m, std::regex("([0-9.]+)")))
+    r.failure = "the peer exited with " + std::to_string(group.children().front().status) + " (" + last + "), log in " + log;
+  else r.steps_per_s = std::stod(m[1]);
+  r.ok = r.failure.empty() && r.steps_per_s > 0;
+  if (r.ok) fs::remove(log);
+  return r;
 }
 
 std::string Bench::Refusal(const Scenario& s, const ProgramSet& programs, int index) {

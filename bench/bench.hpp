@@ -13,7 +13,10 @@ struct Scenario {
   int agents;
   std::vector<std::string> args;  // scenario options
   std::string dt;                 // real time: the clock period [s]; lockstep: empty
+  bool floor = false;             // a grid's plain lockstep row: dsr-floor runs beside it
   bool realtime() const { return !dt.empty(); }
+  /// The value of its --graph.
+  std::string graph() const;
 };
 
 struct ClockFloorResult {
@@ -21,14 +24,37 @@ struct ClockFloorResult {
   double late_percent = 0, worst_us = 0;
 };
 
+/// Threads of a running agent (agent 1), the source and the monitor: the most seen while it ran.
+struct ThreadCounts {
+  int agent = -1, source = -1, monitor = -1;
+};
+
 struct Result {
   bool ok = false;
   std::string failure;
   double steps_per_s = 0, ready_s = 0, cpu_ms_per_step = 0;
   double pss_mb = 0, rss_mb = 0;
+  ThreadCounts threads;
   bool identical = false;
   std::string json;        // the monitor's metrics
   ClockFloorResult floor;  // real time: one clock thread alone right after the run
+};
+
+/// One run of dsr-floor: the same lockstep without middleware (bench/floor.cpp).
+struct FloorResult {
+  bool ok = false;  ///< ran to its end (identical or not)
+  std::string failure;
+  double steps_per_s = 0;           ///< the slowest agent's
+  double cpu_us_per_agent_step = 0;  ///< the agents' CPU while stepping / (n x steps)
+  int threads = -1;                  ///< of an agent process
+  bool identical = false;            ///< its CSV equals dsr-sim's byte for byte
+};
+
+/// One run of an external peer, `DIR/run.sh STEPS` printing its steps/s (--peer-dir).
+struct PeerResult {
+  bool ok = false;
+  std::string failure;
+  double steps_per_s = 0;
 };
 
 /// The programs one side of a comparison runs, and its name in the table.
@@ -67,6 +93,11 @@ class Bench {
   /// "" if every program of `programs` accepts the options scenario `index` gives it (asked with
   /// --help, which parses them first), else the first refusal as the program printed it.
   std::string Refusal(const Scenario& s, const ProgramSet& programs, int index);
+  /// Scenario `index`'s network through dsr-floor, repetition `round` (its directory kept if it
+  /// fails), its CSV checked byte for byte against this build's dsr-sim.
+  FloorResult RunFloor(const Scenario& s, int index, int round);
+  /// `dir`/run.sh `steps`, repetition `round`: its last line is its steps/s.
+  PeerResult RunPeer(const std::string& dir, const std::string& steps, int round);
   /// One-hop latency floor: p50 and p99 round trip between two processes, in microseconds.
   bool PingPong(const std::vector<std::string>& qos, double& p50, double& p99);
   /// The real-time floor: the late wake-ups of one clock thread alone at `dt` over `periods`.
@@ -76,7 +107,8 @@ class Bench {
  private:
   std::vector<std::string> CommonOptions(const Scenario& s, const ProgramSet& programs, int index) const;
   Result RunNetwork(const Scenario& s, const ProgramSet& programs, int index, const std::filesystem::path& run);
-  bool MatchesSim(const Scenario& s, const ProgramSet& programs, const std::filesystem::path& run);
+  bool MatchesSim(const Scenario& s, const std::string& sim, const std::filesystem::path& run,
+                  const std::string& csv = "run.csv");
   std::filesystem::path dir_;
   std::vector<int> domains_;
 };

@@ -24,6 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 using dsr::bench::Bench;
 using dsr::bench::Fixed;
+using dsr::bench::FloorResult;
 using dsr::bench::ProgramSet;
 using dsr::bench::Result;
 using dsr::bench::Row;
@@ -134,7 +135,9 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const 
     // Past 50 processes on 2 cores, discovery alone can take longer than the default barrier wait.
     if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
     s.args.insert(s.args.end(), extra.begin(), extra.end());
-    scenarios.push_back(s);
+    Scenario plain = s;
+    plain.floor = true;  // the lever, interop and secure rows below are the same graph: no floor of their own
+    scenarios.push_back(plain);
     if (g == "5x5") {
       AddLeverRows(s, extra, scenarios);
       AddInteropRow(s, extra, scenarios);
@@ -188,7 +191,7 @@ std::vector<Row> MakeRows(Bench& bench, const std::vector<Scenario>& scenarios, 
                           const std::vector<ProgramSet>& sets) {
   std::vector<Row> rows;
   for (size_t i = 0; i < scenarios.size(); ++i) {
-    Row row{scenarios[i], std::vector<std::vector<Result>>(sets.size()), std::vector<std::string>(sets.size())};
+    Row row{scenarios[i], std::vector<std::vector<Result>>(sets.size()), std::vector<std::string>(sets.size()), {}, nullptr};
     for (size_t k = 0; k + 1 < sets.size(); ++k) {
       row.refusals[k] = bench.Refusal(scenarios[i], sets[k], static_cast<int>(first_index + i));
       if (!row.refusals[k].empty())
@@ -226,10 +229,59 @@ void RunRow(Bench& bench, Row& row, int index, int round, const std::vector<Prog
   }
 }
 
+// Every row points to the floor of its graph (the plain row's): its ours / floor column.
+void LinkFloors(std::vector<Row>& rows) {
+  for (Row& row : rows)
+    for (const Row& other : rows)
+      if (other.scenario.floor && other.scenario.graph() == row.scenario.graph()) row.floor_row = &other;
+}
+
+// dsr-floor beside `row`, once a round; before or after it (alternating) as the caller says.
+void RunFloor(Bench& bench, Row& row, int index, int round, const Rounds& rounds) {
+  FloorResult r = bench.RunFloor(row.scenario, index, round);
+  std::cerr << "dsr-bench: round " << round + 1 << " of " << rounds.repeat << ": " << row.scenario.graph()
+            << " floor (dsr-floor): "
+            << (!r.ok ? "failed: " + r.failure : Fixed(r.steps_per_s, 0) + " steps/s" + (r.identical ? "" : ", NOT bit-identical"))
+            << std::endl;
+  row.floor.push_back(std::move(r));
+}
+
+void RunPeer(Bench& bench, const std::string& dir, std::vector<dsr::bench::PeerResult>& peer, int round,
+             const Rounds& rounds) {
+  dsr::bench::PeerResult r = bench.RunPeer(dir, rounds.steps, round);
+  std::cerr << "dsr-bench: round " << round + 1 << " of " << rounds.repeat << ": peer " << dir << "/run.sh: "
+            << (r.ok ? Fixed(r.steps_per_s, 0) + " steps/s" : "failed: " + r.failure) << std::endl;
+  peer.push_back(std::move(r));
+}
+
+// The peer of --peer-dir (/work/shared/peers/run.sh) runs on DDS domain 11, which it does not
+// lease: unless one of the benchmark's own leases is 11, take that domain's lease too, so no test
+// or other benchmark uses it meanwhile. Leases taken on the way to it are given back.
+void LeasePeerDomain(std::vector<dsr::support::DomainLease>& leases, const std::vector<int>& domains,
+                     std::vector<std::string>& notes) {
+  constexpr int kPeerDomain = 11;
+  if (std::find(domains.begin(), domains.end(), kPeerDomain) != domains.end()) return;
+  std::vector<dsr::support::DomainLease> passing;
+  while (true) {
+    dsr::support::DomainLease lease;
+    if (lease.domain() == kPeerDomain) {
+      leases.push_back(std::move(lease));
+      return;
+    }
+    if (lease.domain() > kPeerDomain) break;
+    passing.push_back(std::move(lease));
+  }
+  notes.push_back("the peer's DDS domain 11 was leased by another run: the peer may have shared it");
+}
+
 void PrintPreamble(double p50, double p99, double hop_ms, int repeat, const std::vector<ProgramSet>& sets) {
   std::cout << "one DDS hop (2-process ping-pong, same transport and QoS): round trip p50 " << Fixed(p50, 1)
             << " us, p99 " << Fixed(p99, 1) << " us; one hop = " << Fixed(hop_ms * 1000, 1) << " us\n";
   std::cout << "each row: the median of " << repeat << (repeat == 1 ? " run" : " runs, the rows taking turns") << "\n";
+  std::cout << "floor: dsr-floor, the same network and law without middleware (a process per agent, POSIX shared "
+               "memory, futex wake-ups), run beside each grid's plain row in every round, its CSV checked bit for bit "
+               "against dsr-sim; its CPU is the agents' while stepping, ours that of all processes from GO on, both "
+               "per agent and step; ours / floor on every row of that grid\n";
   if (sets.size() > 1) {
     const std::string& before = sets.front().label;
     const std::string& now = sets.back().label;
@@ -262,6 +314,9 @@ void AddOptions(dsr::cli::CommandLine& cli) {
         "row is run by those too, the two taking turns in every round, shown side by side with the ratio "
         "(bench/run.sh --baseline REV builds one)")
     ("baseline-label", po::value<std::string>()->default_value("baseline"), "the name of --baseline-bin's rows")
+    ("peer-dir", po::value<std::string>()->default_value(""),
+        "a directory whose run.sh STEPS runs an external grid:5x5 lockstep and prints its steps/s: run in every "
+        "round right after grid:5x5, shown below the lockstep table against it (empty: none)")
     ("label", po::value<std::string>()->default_value("this build"), "the name of this build's rows beside a baseline");
   // clang-format on
 }
@@ -310,6 +365,18 @@ int Run(int argc, char** argv) {
   Bench bench(work, domains);
   std::vector<Row> lockstep_rows = MakeRows(bench, lockstep, 0, sets);
   std::vector<Row> realtime_rows = MakeRows(bench, realtime, lockstep.size(), sets);
+  LinkFloors(lockstep_rows);
+  const std::string peer_dir = cli.get<std::string>("peer-dir");
+  if (!peer_dir.empty()) {
+    if (access((fs::path(peer_dir) / "run.sh").c_str(), R_OK) != 0)
+      throw std::invalid_argument("--peer-dir: no readable run.sh in " + peer_dir);
+    LeasePeerDomain(leases, domains, notes);
+  }
+  const Row* peer_row = nullptr;  // grid:5x5's plain row, which the peer is set against
+  for (const Row& row : lockstep_rows)
+    if (row.scenario.floor && row.scenario.graph() == "grid:5x5") peer_row = &row;
+  if (!peer_dir.empty() && !peer_row) throw std::invalid_argument("--peer-dir: needs grid 5x5 in --grids");
+  std::vector<dsr::bench::PeerResult> peer;
   double p50 = 0, p99 = 0;
   const bool have_floor = bench.PingPong(extra, p50, p99);
   const double hop_ms = p50 / 2000.0;
@@ -319,13 +386,23 @@ int Run(int argc, char** argv) {
   // Every row once per round, rounds one after another: a slow phase of the machine then falls
   // on every row alike, and the rows stay comparable side by side.
   for (int round = 0; round < repeat; ++round) {
-    for (size_t i = 0; i < lockstep_rows.size(); ++i)
-      RunRow(bench, lockstep_rows[i], static_cast<int>(i), round, sets, rounds);
+    for (size_t i = 0; i < lockstep_rows.size(); ++i) {
+      Row& row = lockstep_rows[i];
+      const int index = static_cast<int>(i);
+      // The floor (and the peer) right before or right after the row, alternating.
+      const bool beside_first = (round + index) % 2 == 1;
+      if (beside_first && row.scenario.floor) RunFloor(bench, row, index, round, rounds);
+      if (beside_first && &row == peer_row && !peer_dir.empty()) RunPeer(bench, peer_dir, peer, round, rounds);
+      RunRow(bench, row, index, round, sets, rounds);
+      if (!beside_first && row.scenario.floor) RunFloor(bench, row, index, round, rounds);
+      if (!beside_first && &row == peer_row && !peer_dir.empty()) RunPeer(bench, peer_dir, peer, round, rounds);
+    }
     for (size_t i = 0; i < realtime_rows.size(); ++i)
       RunRow(bench, realtime_rows[i], static_cast<int>(lockstep_rows.size() + i), round, sets, rounds);
   }
   PrintPreamble(p50, p99, hop_ms, repeat, sets);
   int failures = dsr::bench::PrintLockstepTable(lockstep_rows, sets, {have_floor, hop_ms});
+  failures += dsr::bench::PrintPeerLine(peer, peer_dir + "/run.sh " + steps, peer_row);
   for (const std::string& note : notes) std::cout << "\n" << note << "\n";
   failures += dsr::bench::PrintRealtimeTable(realtime_rows, sets);
   return failures == 0 ? 0 : 1;

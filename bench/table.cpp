@@ -73,7 +73,40 @@ std::string RealtimeComparison(const std::vector<Result>& now, const std::vector
          Ratio(JsonNumber(a.json, "staleness_mean_steps"), JsonNumber(b.json, "staleness_mean_steps"));
 }
 
-Cells LockstepCells(const std::vector<Result>& runs, const HopFloor& hop) {
+// The median of `field` over the floor runs that succeeded, 0 if none did.
+double MedianFloor(const std::vector<FloorResult>& runs, double FloorResult::*field) {
+  std::vector<double> values;
+  for (const FloorResult& r : runs)
+    if (r.ok) values.push_back(r.*field);
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  return values[(values.size() - 1) / 2];
+}
+
+// The most threads seen of agent / source / monitor over the runs, "-" where never seen.
+std::string ThreadsText(const std::vector<Result>& runs) {
+  ThreadCounts most;
+  for (const Result& r : runs) {
+    most.agent = std::max(most.agent, r.threads.agent);
+    most.source = std::max(most.source, r.threads.source);
+    most.monitor = std::max(most.monitor, r.threads.monitor);
+  }
+  auto text = [](int n) { return n < 0 ? std::string("-") : std::to_string(n); };
+  return text(most.agent) + " / " + text(most.source) + " / " + text(most.monitor);
+}
+
+// "yes", or "NO (k of m)" of the runs that are, with the floor's own count when it differs.
+std::string IdenticalText(int identical, size_t runs, int floor_identical, size_t floor_runs) {
+  const bool ours = identical == static_cast<int>(runs);
+  const bool floor = floor_identical == static_cast<int>(floor_runs);
+  if (ours && floor) return "yes";
+  std::string text = "NO (";
+  if (!ours) text += std::to_string(identical) + " of " + std::to_string(runs);
+  if (!floor) text += std::string(ours ? "" : ", ") + "floor " + std::to_string(floor_identical) + " of " + std::to_string(floor_runs);
+  return text + ")";
+}
+
+Cells LockstepCells(const std::vector<Result>& runs, const HopFloor& hop, const Row& row) {
   auto median = [&](double Result::*field) { return MedianOfGood(runs, field); };
   const double steps_per_s = median(&Result::steps_per_s);
   const double ms_per_step = steps_per_s > 0 ? 1000.0 / steps_per_s : 0.0;
@@ -86,14 +119,32 @@ Cells LockstepCells(const std::vector<Result>& runs, const HopFloor& hop) {
     if (!r.ok && c.failure.empty()) c.failure = " " + r.failure;
   }
   c.failures = static_cast<int>(runs.size()) - identical;
-  const std::string all_identical =
-      identical == static_cast<int>(runs.size())
-          ? std::string("yes")
-          : "NO (" + std::to_string(identical) + " of " + std::to_string(runs.size()) + ")";
+  // The floor's figures on its own row; ours / floor on every row of its graph.
+  std::string floor_steps = "-", floor_cpu = "-", ours_over_floor = "-";
+  int floor_identical = 0;
+  for (const FloorResult& f : row.floor) {
+    floor_identical += f.ok && f.identical;
+    if (!f.ok && c.failure.empty()) c.failure = " floor: " + f.failure;
+  }
+  c.failures += static_cast<int>(row.floor.size()) - floor_identical;
+  if (!row.floor.empty()) {
+    std::string floor_each;
+    for (const FloorResult& f : row.floor)
+      floor_each += (floor_each.empty() ? "" : " / ") + (f.ok ? Fixed(f.steps_per_s, 0) : std::string("failed"));
+    floor_steps = Fixed(MedianFloor(row.floor, &FloorResult::steps_per_s), 0) + " (" + floor_each + ")";
+    floor_cpu = Fixed(MedianFloor(row.floor, &FloorResult::cpu_us_per_agent_step), 2);
+  }
+  if (row.floor_row) {
+    const double floor_median = MedianFloor(row.floor_row->floor, &FloorResult::steps_per_s);
+    ours_over_floor = steps_per_s > 0 && floor_median > 0 ? Fixed(steps_per_s / floor_median, 3) : "-";
+  }
+  const double cpu_us_per_agent_step = 1000.0 * median(&Result::cpu_ms_per_step) / row.scenario.agents;
   c.cells = {Fixed(steps_per_s, 0), each, Fixed(ms_per_step, 3),
              hop.ok ? Fixed(ms_per_step / hop.hop_ms, 1) : "-", Fixed(median(&Result::ready_s), 2),
              Fixed(median(&Result::pss_mb), 2), Fixed(median(&Result::rss_mb), 1),
-             Fixed(median(&Result::cpu_ms_per_step), 3), all_identical};
+             Fixed(median(&Result::cpu_ms_per_step), 3), Fixed(cpu_us_per_agent_step, 1), floor_steps, floor_cpu,
+             ours_over_floor, ThreadsText(runs),
+             IdenticalText(identical, runs.size(), floor_identical, row.floor.size())};
   return c;
 }
 
@@ -140,7 +191,7 @@ int PrintRows(const std::vector<Row>& rows, const std::vector<ProgramSet>& sets,
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& row = rows[i];
     for (size_t k = 0; k < sets.size(); ++k) {
-      const Cells c = row.refusals[k].empty() ? cells_of(row.runs[k]) : RefusedCells(columns, row.refusals[k]);
+      const Cells c = row.refusals[k].empty() ? cells_of(row.runs[k], row) : RefusedCells(columns, row.refusals[k]);
       failures += c.failures;
       std::vector<std::string> cells{row.scenario.label};
       if (sets.size() > 1) cells.push_back(sets[k].label);
@@ -171,12 +222,46 @@ void PrintHeader(std::vector<std::string> columns, size_t figure_column, const s
 
 int PrintLockstepTable(const std::vector<Row>& rows, const std::vector<ProgramSet>& sets, const HopFloor& hop) {
   PrintHeader({"scenario", "processes", "steps/s", "each run's steps/s", "ms/step", "steps per hop-time (ms/step / hop)",
-               "ready s", "PSS/agent MB", "RSS/agent MB", "CPU ms/step (all processes)", "bit-identical to dsr-sim"},
+               "ready s", "PSS/agent MB", "RSS/agent MB", "CPU ms/step (all processes)",
+               "CPU us/agent-step (all processes / agents)", "floor steps/s (each run)", "floor CPU us/agent-step",
+               "ours / floor steps/s", "threads agent / source / monitor", "bit-identical to dsr-sim"},
               2, "steps/s " + sets.back().label + " / " + sets.front().label + " (each round)", sets.size() > 1);
   std::vector<std::string> processes;
   for (const Row& row : rows) processes.push_back(std::to_string(row.scenario.agents + 2));
-  return PrintRows(rows, sets, 9, processes, [&](const std::vector<Result>& runs) { return LockstepCells(runs, hop); },
+  return PrintRows(rows, sets, 14, processes,
+                   [&](const std::vector<Result>& runs, const Row& row) { return LockstepCells(runs, hop, row); },
                    StepsRatio);
+}
+
+int PrintPeerLine(const std::vector<PeerResult>& peer, const std::string& command, const Row* row) {
+  if (peer.empty()) return 0;
+  std::vector<double> good;
+  std::string each;
+  int failures = 0;
+  std::string failure;
+  for (const PeerResult& p : peer) {
+    each += (each.empty() ? "" : " / ") + (p.ok ? Fixed(p.steps_per_s, 0) : std::string("failed"));
+    if (p.ok) good.push_back(p.steps_per_s);
+    else if (failure.empty()) failure = "; " + p.failure;
+    failures += !p.ok;
+  }
+  std::sort(good.begin(), good.end());
+  const double median = good.empty() ? 0.0 : good[(good.size() - 1) / 2];
+  std::cout << "\npeer (" << command << ": grid:5x5, 25 processes of plain Fast DDS, no source, no monitor), run in the same "
+            << "rounds right after grid:5x5 lockstep: " << Fixed(median, 0) << " steps/s (each run: " << each << ")";
+  if (row && !row->runs.empty() && median > 0) {
+    const std::vector<Result>& ours = row->runs.back();
+    std::string rounds;
+    for (size_t k = 0; k < ours.size() && k < peer.size(); ++k)
+      rounds += (rounds.empty() ? "" : " / ") +
+                (ours[k].ok && peer[k].ok ? Fixed(ours[k].steps_per_s / peer[k].steps_per_s, 2) : std::string("-"));
+    std::cout << "; ours / peer " << Fixed(MedianOfGood(ours, &Result::steps_per_s) / median, 2) << " (each round: " << rounds
+              << ")";
+    const double floor_median = row->floor.empty() ? 0.0 : MedianFloor(row->floor, &FloorResult::steps_per_s);
+    if (floor_median > 0) std::cout << "; floor / peer " << Fixed(floor_median / median, 1);
+  }
+  std::cout << failure << "\n";
+  return failures;
 }
 
 int PrintRealtimeTable(const std::vector<Row>& rows, const std::vector<ProgramSet>& sets) {
@@ -188,7 +273,8 @@ int PrintRealtimeTable(const std::vector<Row>& rows, const std::vector<ProgramSe
                "T_s real time / lockstep [s]", "Delta* real time / lockstep"},
               1, sets.back().label + " against " + sets.front().label + ": late updates (difference), mean input staleness (ratio)",
               sets.size() > 1);
-  return PrintRows(rows, sets, 7, {}, RealtimeCells, RealtimeComparison);
+  return PrintRows(rows, sets, 7, {}, [](const std::vector<Result>& runs, const Row&) { return RealtimeCells(runs); },
+                   RealtimeComparison);
 }
 
 }  // namespace dsr::bench

@@ -15,6 +15,8 @@ struct Row {
   Scenario scenario;
   std::vector<std::vector<Result>> runs;
   std::vector<std::string> refusals;
+  std::vector<FloorResult> floor;  ///< a grid's plain row (scenario.floor): dsr-floor's runs
+  const Row* floor_row = nullptr;  ///< the row of the same graph holding its floor, if any
 };
 
 /// The one-hop DDS latency the lockstep steps are set against.
@@ -26,6 +28,9 @@ struct HopFloor {
 /// The tables of `rows`, run by `sets`: this build alone, or a baseline and then this build.
 /// Each returns how many runs failed or differed from dsr-sim, a refusal counting as one.
 int PrintLockstepTable(const std::vector<Row>& rows, const std::vector<ProgramSet>& sets, const HopFloor& hop);
+/// Below the lockstep table: the external peer's runs (--peer-dir) against `row` (grid:5x5's plain
+/// row) run by the last set. Returns how many peer runs failed.
+int PrintPeerLine(const std::vector<PeerResult>& peer, const std::string& command, const Row* row);
 int PrintRealtimeTable(const std::vector<Row>& rows, const std::vector<ProgramSet>& sets);
 
 }  // namespace dsr::bench

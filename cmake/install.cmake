@@ -14,7 +14,7 @@ set(DSR_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/DsrConsensus)
 # --- Programs -----------------------------------------------------------------------------------
 set(dsr_programs dsr-sim)
 if(DSR_WITH_DDS)
-  list(APPEND dsr_programs dsr-agent dsr-source dsr-monitor dsr-bench dsr-pingpong dsr-clock-floor)
+  list(APPEND dsr_programs dsr-agent dsr-source dsr-monitor dsr-bench dsr-pingpong dsr-clock-floor dsr-floor)
 endif()
 # Every program links the project's libraries statically and Fast DDS, Boost and the C++ runtime
 # from the system's library directories: no RPATH is needed, and none is installed.
@@ -95,6 +95,7 @@ if(HELP2MAN AND GZIP)
   set(summary_dsr-bench "benchmark of the distributed DSR network")
   set(summary_dsr-pingpong "round-trip latency of one DDS hop")
   set(summary_dsr-clock-floor "late wake-ups of one real-time clock thread alone")
+  set(summary_dsr-floor "the DSR lockstep without middleware: shared memory and futexes")
   set(summary_dsr-run "runs a DSR consensus network as processes and checks it against dsr-sim")
   set(summary_dsr-plot "draws the figures of a dsr-run run directory")
   set(summary_dsr-multihost "a DSR consensus network over several hosts, as network namespaces")

@@ -83,6 +83,7 @@ AgentMachine::AgentMachine(AgentConfig config, Time created)
   state_sample_.agent = static_cast<std::uint32_t>(config_.id);
   report_.run = config_.run;
   report_.agent = static_cast<std::uint32_t>(config_.id);
+  if (config_.dt > 0.0) updates_per_minute_ = std::max<std::int64_t>(1, std::llround(60.0 / config_.dt));
   if (config_.wait_on_fault) custody_.assign(in_ids_.size(), StateCustody(config_.id));
   if (!config_.delivery.Immediate()) {
     for (int sender : in_ids_) delayed_.emplace_back(config_.delivery, config_.id, sender);

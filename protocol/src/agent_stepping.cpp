@@ -136,6 +136,11 @@ void AgentMachine::OnClockTick(Time now, bool late) {
   ++report_.updates;
   PublishState();
   last_progress_ = now;
+  if (report_.updates % updates_per_minute_ != 0) return;
+  out_.Say(name_ + ": real time: minute " + std::to_string(report_.updates / updates_per_minute_) + ": " +
+           std::to_string(report_.late - late_before_minute_) + " of " + std::to_string(updates_per_minute_) +
+           " updates late");
+  late_before_minute_ = report_.late;
 }
 
 void AgentMachine::CountStaleness(std::int64_t k) {

@@ -27,7 +27,7 @@ logged() {  # runs "$@" with its output in $work/$1.log, shown if it fails
 
 logged install cmake --install "$build" --prefix "$prefix"
 for f in bin/dsr-sim bin/dsr-agent bin/dsr-source bin/dsr-monitor bin/dsr-bench bin/dsr-pingpong \
-         bin/dsr-clock-floor bin/dsr-run bin/dsr-plot bin/dsr-multihost bin/dsr-make-security \
+         bin/dsr-clock-floor bin/dsr-floor bin/dsr-run bin/dsr-plot bin/dsr-multihost bin/dsr-make-security \
          libexec/dsr-consensus/shm-left-behind.sh share/dsr-consensus/scenarios/paper-grid.ini \
          share/dsr-consensus/scenarios/directed.ini share/dsr-consensus/graphs/directed6.txt \
          share/dsr-consensus/profiles/shm-only.xml share/man/man1/dsr-agent.1.gz \

@@ -40,3 +40,11 @@ add_test(NAME integration.sweep_script
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(integration.sweep_script PROPERTIES
   LABELS integration TIMEOUT 300 RESOURCE_LOCK dsr_processes)
+
+# dsr-floor, the benchmark's floor without middleware: bit-identical to dsr-sim, a killed agent
+# or SIGINT ends it cleanly.
+add_test(NAME integration.floor
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/floor_test.sh $<TARGET_FILE:dsr-floor> $<TARGET_FILE:dsr-sim>
+          ${PROJECT_SOURCE_DIR}/tests/data)
+set_tests_properties(integration.floor PROPERTIES
+  LABELS integration TIMEOUT 180 RESOURCE_LOCK dsr_processes)

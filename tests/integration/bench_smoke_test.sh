@@ -22,7 +22,10 @@ grep -Eq '^\| grid:3x3 lockstep \| 11 \| [0-9]+ \| [0-9]+ / [0-9]+ \|.*\| yes \|
   fail "no bit-identical grid:3x3 row with two runs"
 rt_rows=$(grep -Ec '^\| grid:5x5 real time, dt = 0.003 s[^|]* \| [0-9.]+% \| [0-9.]+% \([0-9.]+%\) / [0-9.]+% \([0-9.]+%\) \|' "$work/out.txt")
 [ "$rt_rows" = 4 ] || fail "expected 4 real-time rows (the default and 3 levers), got $rt_rows"
-[ "$(grep -c "^dsr-bench: round 2 of 2: " "$work/err.txt")" = 5 ] || fail "expected 5 rows in round 2"
+[ "$(grep -c "^dsr-bench: round 2 of 2: " "$work/err.txt")" = 6 ] || fail "expected 5 rows and the floor in round 2"
+# The floor beside grid:3x3 (its median and two runs), ours / floor and the threads measured.
+grep -Eq '^\| grid:3x3 lockstep \| 11 \|( [^|]+ \|){9} [0-9]+ \([0-9]+ / [0-9]+\) \| [0-9.]+ \| [0-9.]+ \| [0-9]+ / [0-9]+ / [0-9]+ \| yes \|$' \
+  "$work/out.txt" || fail "no floor, ours / floor and threads in the grid:3x3 row"
 ! grep -q "failed" "$work/out.txt" || fail "a run failed"
 
 # Beside a baseline. The defaults given explicitly leave the lever rows out: one lockstep row and
@@ -67,7 +70,7 @@ domains="$domains $(domains_used)"
 refusal="dsr-agent: unrecognised option '--scheduling'"
 [ "$(grep -v -e "^dsr-bench: round " -e "^dsr-bench: DDS domains " "$work/err.txt")" = "dsr-bench: baseline cannot run \"grid:3x3 lockstep\": $refusal" ] ||
   fail "expected one line naming the refused option"
-grep -qxF "| grid:3x3 lockstep | baseline | 11 | - | - | - | - | - | - | - | - | - | - | not run: $refusal" \
+grep -qxF "| grid:3x3 lockstep | baseline | 11 | - | - | - | - | - | - | - | - | - | - | - | - | - | - | - | not run: $refusal" \
   "$work/out.txt" || fail "no baseline row saying why it was not run"
 grep -Eq '^\| grid:3x3 lockstep \| this build \| 11 \| [0-9]+ \| - \| [0-9]+ \|.*\| yes \|$' "$work/out.txt" ||
   fail "no bit-identical row of this build beside the refused one"

@@ -631,6 +631,31 @@ TEST(AgentRealTime, TheClockStepsWithTheNewestInputsAndCountsTheirAge) {
   EXPECT_TRUE(Said(a.m.outbox(), "agent 5: real time: 1 of 4 updates late (25%)"));
 }
 
+TEST(AgentRealTime, SaysTheLateUpdatesOfEveryMinuteOfItsClock) {
+  AgentConfig c = ConfigOf(Grid3x3(400), 5);
+  c.realtime = true;
+  c.dt = 0.5;  // 120 updates a minute
+  Agent a(c);
+  a.Start();
+  ASSERT_EQ(a.m.UpdatesPerMinute(), 120);
+  auto minute_lines = [&] {
+    int lines = 0;
+    for (const LogLine& line : a.m.outbox().log) lines += line.text.find(": real time: minute ") != std::string::npos;
+    return lines;
+  };
+  // Minute 1: updates 0, 10, ..., 110 late; minute 2: none; minute 3: the first 7 of the minute.
+  for (int u = 0; u < 360; ++u) {
+    a.m.OnClockTick(a.now, u < 120 ? u % 10 == 0 : u >= 240 && u < 247);
+    if (u == 118) {
+      EXPECT_EQ(minute_lines(), 0) << "a line before the minute was over";
+    }
+  }
+  EXPECT_EQ(minute_lines(), 3);
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: real time: minute 1: 12 of 120 updates late"));
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: real time: minute 2: 0 of 120 updates late"));
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: real time: minute 3: 7 of 120 updates late"));
+}
+
 TEST(AgentRealTime, TheClockWatchesItsPeersEveryTenMilliseconds) {
   AgentConfig c = ConfigOf(Grid3x3(4), 5);
   c.realtime = true;

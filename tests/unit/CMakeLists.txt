@@ -80,3 +80,11 @@ if(DSR_WITH_DDS)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version_test.sh ${PROJECT_VERSION} ${fastrtps_VERSION} ${programs})
   set_tests_properties(unit.program_versions PROPERTIES LABELS unit TIMEOUT 60)
 endif()
+
+# dsr-floor's ring logic (bench/floor_ring.hpp): pure, checked in every order of the agents' actions.
+if(TARGET dsr_floor_ring)
+  add_executable(dsr_floor_ring_tests floor_ring_test.cpp)
+  target_link_libraries(dsr_floor_ring_tests PRIVATE dsr_floor_ring dsr::core GTest::gtest_main dsr_warnings)
+  gtest_discover_tests(dsr_floor_ring_tests DISCOVERY_MODE PRE_TEST
+                       PROPERTIES LABELS unit TIMEOUT 60)
+endif()

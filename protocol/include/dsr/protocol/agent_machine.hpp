@@ -115,8 +115,12 @@ class AgentMachine {
   /// The main thread, every few milliseconds and whenever woken.
   void OnTick(Time now, const AgentTick& tick);
 
-  // Real time: the clock thread's update of step k -> k+1 with the newest inputs held.
+  // Real time: the clock thread's update of step k -> k+1 with the newest inputs held. After
+  // every minute of the run's clock (UpdatesPerMinute updates) it says how many of that minute's
+  // updates were late, for a long run's account minute by minute (bench/soak.sh).
   void OnClockTick(Time now, bool late);
+  /// round(60 s / dt), at least 1.
+  std::int64_t UpdatesPerMinute() const { return updates_per_minute_; }
   /// The clock watches its peers (silence, monitor, DDS failures) when this says so.
   bool WatchDue(Time now) const { return now - last_watch_ >= kClockWatchEvery; }
   void OnWatch(Time now, const Health& health);
@@ -201,6 +205,8 @@ class AgentMachine {
   double latest_zs_ = 0.0;
   std::int64_t latest_zs_step_ = -1;
   ReportMsg report_;
+  std::int64_t updates_per_minute_ = 1;
+  std::int64_t late_before_minute_ = 0;  // report_.late when the minute began
   // --on-fault wait.
   std::vector<StateCustody> custody_;  // what this agent holds of each in-neighbour
   std::set<int> lost_agents_;          // in-neighbours lost, waited for
