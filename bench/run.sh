@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# The benchmark: builds in Release, runs the distributed scenarios and the one-hop ping-pong,
-# and prints one Markdown table. Extra arguments go to dsr-bench, e.g.
+# The benchmark: builds in Release, runs the distributed scenarios, the one-hop ping-pong and,
+# beside each grid, the same lockstep without middleware (dsr-floor), and prints one Markdown
+# table. Extra arguments go to dsr-bench, e.g.
 #   bench/run.sh --grids 5x5 --bench-steps 10000 --repeat 5
 #   bench/run.sh --extra "--reliable"
+#   bench/run.sh --peer-dir DIR    # DIR/run.sh STEPS, an external grid:5x5 lockstep printing its
+#                                  # steps/s, run in the same rounds and set against ours
 # --baseline REV (a git revision of this repository) builds REV in Release too, in a git worktree
 # under the build directory (removed afterwards), and runs every row with both builds' programs,
 # taking turns in every round, side by side with the ratio. This code against the commit before:

@@ -88,7 +88,7 @@ rss_kib() {  # builtins only: 27 processes are read within milliseconds even on 
   local key value rest
   while read -r key value rest; do
     if [ "$key" = VmRSS: ]; then echo "$value"; return 0; fi
-  done < "/proc/$1/status" 2>/dev/null || true
+  done 2>/dev/null < "/proc/$1/status" || true
 }
 sample() {  # one line: the RSS in KiB of every process, in the order of pids ("-" if gone)
   local p line="" v
@@ -103,12 +103,22 @@ until grep -q " GO " "$dir/source.log" 2>/dev/null; do
 done
 go=$(date +%s.%N)
 samples=("$(sample)")  # samples[m]: at GO + m minutes, the last one 10 s before the end
+all_alive() {
+  local p
+  for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null || return 1; done
+}
+ended_early=""
 for m in $(seq 1 "$minutes"); do
   at=$(awk -v go="$go" -v m="$m" -v last="$minutes" 'BEGIN { printf "%.3f", go + 60 * m - (m == last ? 10 : 0) }')
-  wait_s=$(awk -v at="$at" -v now="$(date +%s.%N)" 'BEGIN { d = at - now; printf "%.3f", (d > 0 ? d : 0) }')
-  sleep "$wait_s"  # the sampling period, not a synchronisation
+  while true; do  # the sampling period, in slices of at most a second to notice a process ending
+    wait_s=$(awk -v at="$at" -v now="$(date +%s.%N)" 'BEGIN { d = at - now; printf "%.3f", (d > 1 ? 1 : d > 0 ? d : 0) }')
+    [ "$wait_s" != 0.000 ] || break
+    all_alive || { ended_early="a process ended during minute $m"; break 2; }
+    sleep "$wait_s"
+  done
   samples+=("$(sample)")
 done
+sampled=$((${#samples[@]} - 1))  # minutes with a sample at their end
 
 status=0
 for i in "${!pids[@]}"; do
@@ -125,7 +135,7 @@ echo "soak: $graph real time, dt = $dt s, $steps steps ($minutes min), $(date -u
 echo
 echo "| minute | late updates (all agents) | late fraction | RSS source MB | RSS monitor MB | RSS max agent MB |"
 echo "|---|---|---|---|---|---|"
-for m in $(seq 1 "$minutes"); do
+for m in $(seq 1 "$sampled"); do
   late=$(cat "$dir"/agent-*.log | awk -v m="$m" '$0 ~ ": real time: minute " m ": " {
     sub(/.*: real time: minute [0-9]+: /, ""); late += $1; all += $3 } END { printf "%d %d", late, all }')
   read -r l u <<<"$late"
@@ -138,10 +148,10 @@ for m in $(seq 1 "$minutes"); do
   echo "| $m | $l of $u | $fraction | $(mb "${rss[0]}") | $(mb "${rss[$((n + 1))]}") | $(mb "$max") |"
 done
 echo
-echo "| process | RSS at GO MB | RSS at the end MB | difference MB |"
+echo "| process | RSS at GO MB | RSS at the end MB (minute $sampled) | difference MB |"
 echo "|---|---|---|---|"
 read -ra first <<<"${samples[0]}"
-read -ra last <<<"${samples[$minutes]}"
+read -ra last <<<"${samples[$sampled]}"
 flat=yes worst=0
 for i in "${!names[@]}"; do
   if [ "${first[$i]}" = - ] || [ "${last[$i]}" = - ]; then
@@ -157,6 +167,7 @@ done
 echo
 overall=$(grep -o '"late_fraction": [0-9.e+-]*' "$dir/run.json" 2>/dev/null | awk '{ printf "%.3f%%", 100 * $2 }')
 echo "the whole run: ${overall:-no metrics} late (the monitor's late_fraction); largest RSS change $(mb "$worst") MB"
+[ -z "$ended_early" ] || { flat=no; echo "$ended_early: the table stops at the last minute all ran through"; }
 echo "RSS flat within $flat_mb MB: $flat"
 [ "$status" = 0 ] || { echo "soak.sh: the run failed" >&2; exit 1; }
 [ "$flat" = yes ] || exit 1

@@ -248,7 +248,7 @@ int PrintPeerLine(const std::vector<PeerResult>& peer, const std::string& comman
   std::sort(good.begin(), good.end());
   const double median = good.empty() ? 0.0 : good[(good.size() - 1) / 2];
   std::cout << "\npeer (" << command << ": grid:5x5, 25 processes of plain Fast DDS, no source, no monitor), run in the same "
-            << "rounds right after grid:5x5 lockstep: " << Fixed(median, 0) << " steps/s (each run: " << each << ")";
+            << "rounds right before or after grid:5x5 lockstep (alternating): " << Fixed(median, 0) << " steps/s (each run: " << each << ")";
   if (row && !row->runs.empty() && median > 0) {
     const std::vector<Result>& ours = row->runs.back();
     std::string rounds;
