@@ -40,7 +40,8 @@ for p in "$agent" "$source_bin" "$monitor"; do [ -x "$p" ] || { echo "soak.sh: n
 # seconds into a run: over minutes it would end most soaks, which watch memory and lateness, not
 # fault detection. Unless the caller sets it, 5 s.
 case " ${pass[*]:-} " in *" --liveliness"*) ;; *) pass+=(--liveliness 5) ;; esac
-steps=$(awk -v m="$minutes" -v dt="$dt" 'BEGIN { printf "%d", m * 60 / dt + 0.5 }')
+# Whole minutes of the agents' clock (round(60 s / dt) updates each, as they count them).
+steps=$(awk -v m="$minutes" -v dt="$dt" 'BEGIN { printf "%d", m * int(60 / dt + 0.5) }')
 n=$("$build/sim/dsr-sim" --graph "$graph" --print-agents)
 
 # shellcheck source=../tests/support/domain_lease.sh
@@ -145,7 +146,9 @@ for m in $(seq 1 "$sampled"); do
     if [ "${rss[$i]}" != - ] && [ "${rss[$i]}" -gt "$max" ]; then max=${rss[$i]}; fi
   done
   fraction=$(awk -v l="$l" -v u="$u" 'BEGIN { if (u > 0) printf "%.3f%%", 100 * l / u; else print "-" }')
-  echo "| $m | $l of $u | $fraction | $(mb "${rss[0]}") | $(mb "${rss[$((n + 1))]}") | $(mb "$max") |"
+  counted="$l of $u"
+  [ "$u" != 0 ] || counted="- (no agent's line)"
+  echo "| $m | $counted | $fraction | $(mb "${rss[0]}") | $(mb "${rss[$((n + 1))]}") | $(mb "$max") |"
 done
 echo
 echo "| process | RSS at GO MB | RSS at the end MB (minute $sampled) | difference MB |"
