@@ -168,7 +168,7 @@ for i in "${!names[@]}"; do
   echo "| ${names[$i]} | $(mb "${first[$i]}") | $(mb "${last[$i]}") | $(awk -v d="$d" 'BEGIN { printf "%+.1f", d / 1024 }') |"
 done
 echo
-overall=$(grep -o '"late_fraction": [0-9.e+-]*' "$dir/run.json" 2>/dev/null | awk '{ printf "%.3f%%", 100 * $2 }')
+overall=$({ grep -o '"late_fraction": [0-9.e+-]*' "$dir/run.json" 2>/dev/null || true; } | awk '{ printf "%.3f%%", 100 * $2 }')
 echo "the whole run: ${overall:-no metrics} late (the monitor's late_fraction); largest RSS change $(mb "$worst") MB"
 [ -z "$ended_early" ] || { flat=no; echo "$ended_early: the table stops at the last minute all ran through"; }
 echo "RSS flat within $flat_mb MB: $flat"
