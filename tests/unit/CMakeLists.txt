@@ -86,3 +86,11 @@ endif()
 add_test(NAME unit.delay_loss_figure
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/delay_loss_figure_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(unit.delay_loss_figure PROPERTIES LABELS unit TIMEOUT 120)
+
+# dsr-floor's ring logic (bench/floor_ring.hpp): pure, checked in every order of the agents' actions.
+if(TARGET dsr_floor_ring)
+  add_executable(dsr_floor_ring_tests floor_ring_test.cpp)
+  target_link_libraries(dsr_floor_ring_tests PRIVATE dsr_floor_ring dsr::core GTest::gtest_main dsr_warnings)
+  gtest_discover_tests(dsr_floor_ring_tests DISCOVERY_MODE PRE_TEST
+                       PROPERTIES LABELS unit TIMEOUT 60)
+endif()
