@@ -78,7 +78,6 @@ AgentMachine::AgentMachine(AgentConfig config, Time created)
       drops_(name_),
       silence_(in_ids_.size() + (config_.pinned() ? 1 : 0)),
       presence_(config_.timing.liveliness),
-      republish_(config_.timing.liveliness),
       latest_step_(in_ids_.size(), -1) {
   state_sample_.run = config_.run;
   state_sample_.agent = static_cast<std::uint32_t>(config_.id);

@@ -51,26 +51,9 @@ MonitorPresence::Change MonitorPresence::Poll(Time now, int writers, std::string
   return Change::kBack;
 }
 
-RepublishPace::RepublishPace(Duration liveliness) : cap_(std::max<Duration>(liveliness / 4, kRepublishAfter)) {}
-
-void RepublishPace::Start(Time now) {
-  last_progress_ = last_republish_ = now;
-  wait_ = Base();
-}
-
-void RepublishPace::Progress(Time now) {
-  if (stepped_) step_period_ += (now - last_progress_ - step_period_) / 8;
-  stepped_ = true;
-  last_progress_ = now;
-  wait_ = Base();
-}
-
-Duration RepublishPace::Base() const { return std::clamp<Duration>(4 * step_period_, kRepublishAfter, cap_); }
-
 bool RepublishPace::Due(Time now) {
-  if (now - std::max(last_progress_, last_republish_) <= wait_) return false;
+  if (now - last_progress_ <= kRepublishAfter || now - last_republish_ <= kRepublishAfter) return false;
   last_republish_ = now;
-  wait_ = std::min<Duration>(2 * wait_, cap_);
   return true;
 }
 

@@ -150,20 +150,10 @@ TEST_F(DistributedRun, PerSenderTopicsAndNormalSchedulingGiveTheSameBits) {
   ExpectCleanRun(r);
 }
 
-// The default discovery announces each agent to its neighbours only (--discovery graph); simple
-// discovery (every participant announcing itself to every other on loopback) and the source as
-// the run's discovery server must work as well.
+// The default discovery makes the source the run's discovery server; simple discovery (every
+// participant announcing itself to every other on loopback) must work as well.
 TEST_F(DistributedRun, SimpleDiscoveryGivesTheSameBits) {
   const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--discovery", "simple"}, true);
-  ExpectCleanRun(r);
-  ASSERT_GT(r.scans, 0);
-  for (size_t i = 0; i < r.sockets.size(); ++i)
-    for (const std::string& a : r.sockets[i].local_addresses)
-      EXPECT_EQ(a, "127.0.0.1") << r.children[i].name << " binds " << a;
-}
-
-TEST_F(DistributedRun, TheSourceAsDiscoveryServerGivesTheSameBits) {
-  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--discovery", "server"}, true);
   ExpectCleanRun(r);
   ASSERT_GT(r.scans, 0);
   for (size_t i = 0; i < r.sockets.size(); ++i)
@@ -175,7 +165,7 @@ TEST_F(DistributedRun, TheSourceAsDiscoveryServerGivesTheSameBits) {
 // and the monitors. On a directed graph a listener that is not an in-neighbour must be among them
 // too, or its state reader never matches.
 TEST_F(DistributedRun, GraphDiscoveryOnADirectedGraphGivesTheSameBits) {
-  const RunResult r = Run(8, {"--graph", "digraph:8:0.25:3", "--steps", "300"}, true);
+  const RunResult r = Run(8, {"--graph", "digraph:8:0.25:3", "--steps", "300", "--discovery", "graph"}, true);
   ExpectCleanRun(r);
   for (size_t i = 0; i < r.sockets.size(); ++i)
     for (const std::string& a : r.sockets[i].local_addresses)

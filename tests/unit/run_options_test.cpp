@@ -78,7 +78,7 @@ TEST(RunOptions, Discovery) {
                            {{"server", Discovery::kServer},
                             {"simple", Discovery::kSimple},
                             {"graph", Discovery::kGraph}},
-                           Discovery::kGraph,
+                           Discovery::kServer,
                            "multicast",
                            "--discovery: expected server, simple or graph, got 'multicast'"});
   EXPECT_EQ(RunOptions().discovery.fallback, dds::DdsOptions().discovery);

@@ -23,9 +23,11 @@ enum class Discovery {
   kServer,
   /// Every participant announces itself to every other over loopback unicast.
   kSimple,
-  /// The default. Simple discovery, but each participant announces itself only to the participants it
+  /// Simple discovery, but each participant announces itself only to the participants it
   /// exchanges samples with (DdsOptions::peers, from the graph): an agent to its in- and
   /// out-neighbours, the source and the monitors. Discovery grows with the graph's degree, not n.
+  /// One run per domain: a second run's participants, their fixed ports taken, move to other
+  /// ports, which the peers' announcements do not reach.
   kGraph,
 };
 
@@ -39,7 +41,7 @@ struct DdsOptions {
   Transport transport = Transport::kShmUdp;  ///< of the safe default
   /// Participants expected on this host: sizes unicast discovery (maxInitialPeersRange).
   int participants = 32;
-  Discovery discovery = Discovery::kGraph;
+  Discovery discovery = Discovery::kServer;
   /// UDP port of the discovery server on 127.0.0.1; 0 derives one from the domain and run id.
   int discovery_port = 0;
   /// kGraph: the RTPS participant ids this participant announces itself to. Empty: every id

@@ -128,8 +128,7 @@ class AgentMachine {
   void OnClockDone();
 
   Phase phase() const { return phase_; }
-  /// How long the node may wait for an event before its next OnTick: the republish wait, which
-  /// follows the network's pace (20 ms on a fast network, up to a quarter of the liveliness).
+  /// How long the node may wait for an event before its next OnTick: the republish wait.
   Duration LookEvery() const { return republish_.wait(); }
   const AgentOutbox& outbox() const { return out_; }
   AgentOutbox& outbox() { return out_; }

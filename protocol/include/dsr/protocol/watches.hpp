@@ -35,7 +35,7 @@ class SilenceWatch {
 };
 
 /// Whether the monitor is there, judged as the processes judge each other: by its stream (the
-/// `monitor` heartbeat, every quarter of the liveliness from GO). Used by the agents and the source, so the run can
+/// `monitor` heartbeat, four per liveliness from GO). Used by the agents and the source, so the run can
 /// go on without a monitor that went away, or stop with it under --require-monitor.
 class MonitorPresence {
  public:
@@ -62,31 +62,24 @@ class MonitorPresence {
   Time last_beat_;
 };
 
-/// When a waiting lockstep process sends its newest sample again. A neighbour may have lost it
-/// (best-effort), and it judges us alive by our stream. The network's own pace sets the wait:
-/// kRepublishAfter, or four recent steps when the network steps slower than that (402 processes
-/// on two cores step every 30-50 ms: republishing every 20 ms there sent each state twice and
-/// kept every process awake), then doubling while nothing moves, at most a quarter of the
-/// liveliness, so peers still hear us four times before they would call us lost.
+/// When a waiting lockstep process sends its newest sample again: a neighbour may have lost it
+/// (best-effort), and it judges us alive by our stream. Every kRepublishAfter without progress.
+/// Measured against two alternatives (2026-12-17, grid:5x5, `--impair loss=0.2 --liveliness 3`,
+/// 300 steps): waiting four of the network's recent steps fed back on itself, since losses
+/// slow the steps (the run stalled: a peer silent for 3 s); doubling the wait after each
+/// republish took the run from 9 s to 24 s.
 class RepublishPace {
  public:
-  explicit RepublishPace(Duration liveliness);
   /// Stepping starts (GO, a resume): nothing is due before the first wait has passed.
-  void Start(Time now);
-  /// A step done: the wait starts again from the network's pace.
-  void Progress(Time now);
-  /// Whether a republish is due now; if so, the next one is a longer wait away.
+  void Start(Time now) { last_progress_ = last_republish_ = now; }
+  /// A step done: the wait starts again.
+  void Progress(Time now) { last_progress_ = now; }
+  /// Whether a republish is due now; if so, the next one is a wait away.
   bool Due(Time now);
-  /// The current wait: how often the process needs to look.
-  Duration wait() const { return wait_; }
+  /// How often the process needs to look.
+  Duration wait() const { return kRepublishAfter; }
 
  private:
-  Duration Base() const;
-
-  Duration cap_;
-  Duration wait_ = kRepublishAfter;
-  Duration step_period_{0};  // a moving average of the time between steps
-  bool stepped_ = false;
   Time last_progress_;
   Time last_republish_;
 };
