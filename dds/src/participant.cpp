@@ -141,8 +141,8 @@ void UseDiscoveryServer(const DdsOptions& options, fdds::DomainParticipantQos& q
 // --discovery graph: the initial peers are the metatraffic ports of the participants this one
 // talks to, not every id up to `participants`. Simple discovery then stays among them: a
 // participant answers who announced itself, and nobody relays what it heard. With every id as
-// an initial peer, 402 processes sent each announcement 410 times, and every participant
-// exchanged endpoints with every other.
+// an initial peer, each announcement goes to every id up to `participants` (410 for grid:20x20),
+// and every participant exchanges endpoints with every other.
 void AnnounceToPeers(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
   const auto& port = qos.wire_protocol().port;
   auto& peers = qos.wire_protocol().builtin.initialPeersList;

@@ -161,8 +161,8 @@ void MonitorMachine::Record(Time now, const MonitorTick& tick) {
     WriteIncomplete(*tick.control.abort);
     return;
   }
-  // Every process judges the monitor alive by this stream, four beats per liveliness. It is read
-  // by all n + 1 of them: every 20 ms, it was the largest time-driven traffic of a big run.
+  // Every process judges the monitor alive by this stream: four beats per liveliness are enough.
+  // All n + 1 of them read it; every 20 ms, it was 5000 samples/s from the monitor at n = 100.
   if (!last_beat_ || now - *last_beat_ >= config_.timing.liveliness / 4) {
     Beat(false);
     last_beat_ = now;
