@@ -242,7 +242,7 @@ int AgentNode::Run() {
       RunClock();
       continue;  // the clock's end, a fault or an ABORT: the next tick says which
     }
-    signal.WaitPast(seen, look_every_);
+    signal.WaitPast(seen, std::chrono::milliseconds(20));
   }
 }
 
@@ -256,7 +256,6 @@ protocol::AgentMachine::Phase AgentNode::Tick(protocol::AgentOutbox& aside) {
     machine_.OnTick(now, tick);
     Apply(machine_.outbox());
     phase = machine_.phase();
-    look_every_ = std::chrono::duration_cast<std::chrono::milliseconds>(machine_.LookEvery());
     std::swap(aside, set_aside_);
   }
   SendAside(aside);

@@ -100,7 +100,6 @@ class AgentNode {
   dsr_msgs::AgentState state_out_;
   dsr_msgs::Record record_out_;
   protocol::AgentOutbox set_aside_;  // for the main thread
-  std::chrono::milliseconds look_every_{20};  // the main thread's longest wait (machine_.LookEvery)
   // Real-time mode: the clock hands full record batches to this thread (see RunClock).
   node::WriterThread<dsr_msgs::Record>* record_thread_ = nullptr;
 };

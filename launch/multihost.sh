@@ -53,12 +53,15 @@ if [ "${DSR_MULTIHOST_ROLE:-}" = host ]; then
     monitor_pid=$!
     pids+=("$monitor_pid")
   fi
-  # What this host's sockets are bound to, once its processes run: the test checks it.
+  # What this host's sockets are bound to, while its processes start and run: the test checks
+  # it. Listed at every look, since a short run may be over before the look after its GO.
+  : > "$hostdir/sockets.txt"
   for _ in $(seq 400); do
+    ss -uanH >> "$hostdir/sockets.txt" 2>&1 || true
     grep -q ": GO " "$hostdir/agent-${ids[0]}.log" 2>/dev/null && break
     sleep 0.05  # polling a log, bounded at 20 s
   done
-  ss -uanH > "$hostdir/sockets.txt" 2>&1 || true
+  ss -uanH >> "$hostdir/sockets.txt" 2>&1 || true
   ip -br -4 addr > "$hostdir/interfaces.txt" 2>&1 || true
   failed=0
   for p in "${pids[@]}"; do wait "$p" || failed=1; done

@@ -246,7 +246,7 @@ void AgentMachine::StartStepping(Time now) {
   phase_ = Phase::kStepping;
   phase_since_ = now;
   last_progress_ = now;
-  republish_.Start(now);
+  last_republish_ = now;
   last_watch_ = now;
   silence_.Restart(now);
 }

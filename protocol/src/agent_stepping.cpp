@@ -84,7 +84,7 @@ void AgentMachine::Advance(Time now) {
     if (pinned) source_.Take(&zs);
     law_.Step(gathered_.data(), zs);
     PublishState();
-    Progress(now);
+    last_progress_ = now;
   }
 }
 
@@ -111,13 +111,8 @@ void AgentMachine::AdvanceDelayed(Time now) {
     for (size_t lane = 0; lane < delayed_.size(); ++lane) gathered_[lane] = delayed_[lane].At(k);
     law_.Step(gathered_.data(), pinned ? source.At(k) : 0.0);
     PublishState();
-    Progress(now);
+    last_progress_ = now;
   }
-}
-
-void AgentMachine::Progress(Time now) {
-  last_progress_ = now;
-  republish_.Progress(now);
 }
 
 void AgentMachine::PublishState() {
@@ -140,7 +135,7 @@ void AgentMachine::OnClockTick(Time now, bool late) {
   law_.Step(gathered_.data(), latest_zs_);
   ++report_.updates;
   PublishState();
-  Progress(now);
+  last_progress_ = now;
   if (report_.updates % updates_per_minute_ != 0) return;
   out_.Say(name_ + ": real time: minute " + std::to_string(report_.updates / updates_per_minute_) + ": " +
            std::to_string(report_.late - late_before_minute_) + " of " + std::to_string(updates_per_minute_) +

@@ -50,7 +50,11 @@ void AgentMachine::FinishOrRepublish(Time now) {
   }
   // A neighbour may have lost our last sample, or may still need it, and it judges us alive by
   // our stream: send it again.
-  if ((!config_.realtime || done) && republish_.Due(now)) out_.states.push_back(state_sample_);
+  if ((!config_.realtime || done) && now - last_progress_ > kRepublishAfter &&
+      now - last_republish_ > kRepublishAfter) {
+    out_.states.push_back(state_sample_);
+    last_republish_ = now;
+  }
 }
 
 void AgentMachine::FollowPauses(Time now, const ControlView& control) {
@@ -78,7 +82,6 @@ void AgentMachine::FollowPauses(Time now, const ControlView& control) {
   }
   if (!changes.ended.empty()) {  // every wait starts afresh
     last_progress_ = now;
-    republish_.Start(now);
     silence_.Restart(now);
   }
   for (const auto& pause : changes.begun) {

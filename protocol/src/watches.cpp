@@ -51,10 +51,4 @@ MonitorPresence::Change MonitorPresence::Poll(Time now, int writers, std::string
   return Change::kBack;
 }
 
-bool RepublishPace::Due(Time now) {
-  if (now - last_progress_ <= kRepublishAfter || now - last_republish_ <= kRepublishAfter) return false;
-  last_republish_ = now;
-  return true;
-}
-
 }  // namespace dsr::protocol

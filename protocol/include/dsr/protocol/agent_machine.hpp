@@ -128,8 +128,6 @@ class AgentMachine {
   void OnClockDone();
 
   Phase phase() const { return phase_; }
-  /// How long the node may wait for an event before its next OnTick: the republish wait.
-  Duration LookEvery() const { return republish_.wait(); }
   const AgentOutbox& outbox() const { return out_; }
   AgentOutbox& outbox() { return out_; }
   const DsrState& state() const { return law_.state(); }
@@ -168,8 +166,6 @@ class AgentMachine {
   void StoreRealTime(size_t lane, const StateMsg& s);
   void Advance(Time now);
   void AdvanceDelayed(Time now);
-  /// A step done at `now`: the stall clock and the republish pace start again.
-  void Progress(Time now);
   void PublishState();
   void RecordState();
   void CountStaleness(std::int64_t k);
@@ -200,9 +196,9 @@ class AgentMachine {
   DropLedger drops_;
   SilenceWatch silence_;  // in-neighbours (row order), then the source
   MonitorPresence presence_;
-  RepublishPace republish_;
   std::string fault_;  // the first lost peer: the run stops with it
   Time last_progress_;
+  Time last_republish_;
   Time last_watch_;
   // Real time: the newest input from each in-neighbour (row order) and from the source.
   std::vector<std::int64_t> latest_step_;

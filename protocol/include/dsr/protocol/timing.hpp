@@ -12,7 +12,11 @@ using std::chrono::milliseconds;
 using std::chrono::seconds;
 
 /// A peer that may have lost our newest sample, or still needs it, hears it again this often
-/// while we make no progress; it also judges us alive by that stream.
+/// while we make no progress; it also judges us alive by that stream. Measured against two
+/// alternatives (2026-12-17, grid:5x5, `--impair loss=0.2 --liveliness 3`, 300 steps): waiting
+/// four of the network's recent steps instead fed back on itself, since losses slow the steps
+/// (the run stalled: a peer silent for 3 s); doubling the wait after each republish took the
+/// run from 9 s to 24 s.
 constexpr Duration kRepublishAfter = milliseconds(20);
 /// How long an ABORT is given to reach the others: a dead peer never acknowledges.
 constexpr Duration kAbortFlush = milliseconds(300);

@@ -35,8 +35,8 @@ class SilenceWatch {
 };
 
 /// Whether the monitor is there, judged as the processes judge each other: by its stream (the
-/// `monitor` heartbeat, four per liveliness from GO). Used by the agents and the source, so the run can
-/// go on without a monitor that went away, or stop with it under --require-monitor.
+/// `monitor` heartbeat, four per liveliness from GO). Used by the agents and the source, so the
+/// run can go on without a monitor that went away, or stop with it under --require-monitor.
 class MonitorPresence {
  public:
   explicit MonitorPresence(Duration liveliness) : liveliness_(liveliness) {}
@@ -60,28 +60,6 @@ class MonitorPresence {
   std::string left_;        // a leaving beat since the last Poll
   bool unmatched_ = false;  // the heartbeat writers went away since the last Poll
   Time last_beat_;
-};
-
-/// When a waiting lockstep process sends its newest sample again: a neighbour may have lost it
-/// (best-effort), and it judges us alive by our stream. Every kRepublishAfter without progress.
-/// Measured against two alternatives (2026-12-17, grid:5x5, `--impair loss=0.2 --liveliness 3`,
-/// 300 steps): waiting four of the network's recent steps fed back on itself, since losses
-/// slow the steps (the run stalled: a peer silent for 3 s); doubling the wait after each
-/// republish took the run from 9 s to 24 s.
-class RepublishPace {
- public:
-  /// Stepping starts (GO, a resume): nothing is due before the first wait has passed.
-  void Start(Time now) { last_progress_ = last_republish_ = now; }
-  /// A step done: the wait starts again.
-  void Progress(Time now) { last_progress_ = now; }
-  /// Whether a republish is due now; if so, the next one is a wait away.
-  bool Due(Time now);
-  /// How often the process needs to look.
-  Duration wait() const { return kRepublishAfter; }
-
- private:
-  Time last_progress_;
-  Time last_republish_;
 };
 
 /// "lost (silent for 0.8 s)".
