@@ -72,6 +72,14 @@ class DistributedRun : public ProcessTest {
     }
     EXPECT_EQ(SharedMemoryLeft(), std::vector<std::string>{}) << "/dev/shm entries left behind";
   }
+
+  /// Every socket of every process, seen while the run went, was bound to 127.0.0.1.
+  static void ExpectBindsLoopbackOnly(const RunResult& r) {
+    ASSERT_GT(r.scans, 0);
+    for (size_t i = 0; i < r.sockets.size(); ++i)
+      for (const std::string& a : r.sockets[i].local_addresses)
+        EXPECT_EQ(a, "127.0.0.1") << r.children[i].name << " binds " << a;
+  }
 };
 
 size_t DataRows(const std::string& csv) {
@@ -155,10 +163,7 @@ TEST_F(DistributedRun, PerSenderTopicsAndNormalSchedulingGiveTheSameBits) {
 TEST_F(DistributedRun, SimpleDiscoveryGivesTheSameBits) {
   const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--discovery", "simple"}, true);
   ExpectCleanRun(r);
-  ASSERT_GT(r.scans, 0);
-  for (size_t i = 0; i < r.sockets.size(); ++i)
-    for (const std::string& a : r.sockets[i].local_addresses)
-      EXPECT_EQ(a, "127.0.0.1") << r.children[i].name << " binds " << a;
+  ExpectBindsLoopbackOnly(r);
 }
 
 // --discovery graph: each agent announces itself only to its in- and out-neighbours, the source
@@ -167,9 +172,7 @@ TEST_F(DistributedRun, SimpleDiscoveryGivesTheSameBits) {
 TEST_F(DistributedRun, GraphDiscoveryOnADirectedGraphGivesTheSameBits) {
   const RunResult r = Run(8, {"--graph", "digraph:8:0.25:3", "--steps", "300", "--discovery", "graph"}, true);
   ExpectCleanRun(r);
-  for (size_t i = 0; i < r.sockets.size(); ++i)
-    for (const std::string& a : r.sockets[i].local_addresses)
-      EXPECT_EQ(a, "127.0.0.1") << r.children[i].name << " binds " << a;
+  ExpectBindsLoopbackOnly(r);
 }
 
 // Two runs at once on one machine, one in the same domain under another run id and one in
