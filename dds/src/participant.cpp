@@ -146,11 +146,9 @@ void UseDiscoveryServer(const DdsOptions& options, fdds::DomainParticipantQos& q
 void AnnounceToPeers(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
   const auto& port = qos.wire_protocol().port;
   auto& peers = qos.wire_protocol().builtin.initialPeersList;
-  for (int id : options.peers) {
-    const auto metatraffic = port.portBase + port.domainIDGain * static_cast<std::uint32_t>(options.domain) +
-                             port.offsetd1 + port.participantIDGain * static_cast<std::uint32_t>(id);
-    peers.push_back(Loopback(static_cast<int>(metatraffic)));
-  }
+  for (int id : options.peers)  // the port Fast DDS gives participant `id` for its metatraffic
+    peers.push_back(Loopback(static_cast<int>(
+        port.getUnicastPort(static_cast<std::uint32_t>(options.domain), static_cast<std::uint32_t>(id)))));
 }
 
 // Shared memory plus UDPv4 bound to 127.0.0.1, unicast discovery, no multicast anywhere.
