@@ -258,8 +258,9 @@ TransitionMetrics MonitorMachine::MetricsSoFar() const {
 }
 
 void MonitorMachine::Finish(Time now) {
-  // FINISHED before the files: writing a long run's CSV takes a while, and the source need not
-  // wait for it (nor take the silent heartbeat meanwhile for a lost monitor).
+  // FINISHED before the files: committing them (and, in real time, simulating the lockstep run
+  // beside) takes a while, and the source need not wait for it (nor take the silent heartbeat
+  // meanwhile for a lost monitor).
   out_.Send(Control(ControlOut::Kind::kFinished, book_.steps()));
   DrainRows();
   Readout(now, true);
