@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -32,13 +33,16 @@ using dsr::bench::Scenario;
 using dsr::support::ProcessGroup;
 using dsr::support::ReadFile;
 
-// The DDS Security files of grid:`g` in `dir`, made by security/make-security.sh. Returns "" on
-// success, else why not: the secure rows are then left out, the rest of the table is not.
-std::string MakeCertificates(const std::string& g, const fs::path& dir) {
-  const std::string log = (dir.parent_path() / ("certificates-" + g + ".log")).string();
+// The DDS Security files of grid:`g` in `dir`, made by security/make-security.sh with the
+// streams' protection `streams`. Returns "" on success, else why not: the secure rows are then
+// left out, the rest of the table is not.
+std::string MakeCertificates(const std::string& g, const std::string& streams, const fs::path& dir) {
+  const std::string log = (dir.parent_path() / (dir.filename().string() + ".log")).string();
   ProcessGroup group;
   group.Spawn("make-security.sh", {dsr::bench::Beside("dsr-make-security"), "--graph", "grid:" + g, "--out",
-                                   dir.string(), "--dsr-sim", dsr::bench::Beside("dsr-sim"), "--force"}, log);
+                                   dir.string(), "--stream-protection", streams, "--dsr-sim",
+                                   dsr::bench::Beside("dsr-sim"), "--force"},
+              log);
   if (!group.WaitAll(std::chrono::seconds(300))) return "make-security.sh timed out";
   if (group.at("make-security.sh").status == 0) return "";
   std::string text = ReadFile(log);
@@ -65,21 +69,22 @@ bool Contains(const std::vector<std::string>& args, const std::string& option) {
   return std::find(args.begin(), args.end(), option) != args.end();
 }
 
-// Beside a grid's plain row: the same grid with --secure, and without security but with the two
-// settings --secure implies (transport delivery, simple discovery), which cost something alone.
-void AddSecureRows(const Scenario& plain, const std::string& certificates, std::vector<Scenario>& scenarios) {
-  Scenario transport = plain;
-  transport.label += ", --delivery transport --discovery simple";
-  if (!Contains(transport.args, "--delivery")) transport.args.insert(transport.args.end(), {"--delivery", "transport"});
-  if (!Contains(transport.args, "--discovery")) transport.args.insert(transport.args.end(), {"--discovery", "simple"});
-  scenarios.push_back(transport);
-  Scenario secure = plain;
-  secure.label += ", --secure";
-  secure.args.insert(secure.args.end(), {"--secure", certificates});
-  // Measured: the security handshakes alone have held the start barrier for 15-19 s on a busy
-  // 2-core machine (1.8-3.5 s when it was quiet); the default 30 s wait is too close.
-  if (!Contains(secure.args, "--ready-timeout")) secure.args.insert(secure.args.end(), {"--ready-timeout", "120"});
-  scenarios.push_back(secure);
+// Beside a grid's plain row: the same grid without security but with the settings --secure
+// defaults to (UDP, graph discovery), which cost something alone, then with --secure, once per
+// protection of the streams in `certificates` (protection, directory).
+void AddSecureRows(const Scenario& plain, const std::vector<std::pair<std::string, fs::path>>& certificates,
+                   std::vector<Scenario>& scenarios) {
+  Scenario implied = plain;
+  implied.label += ", --transport udp --discovery graph";
+  if (!Contains(implied.args, "--transport")) implied.args.insert(implied.args.end(), {"--transport", "udp"});
+  if (!Contains(implied.args, "--discovery")) implied.args.insert(implied.args.end(), {"--discovery", "graph"});
+  scenarios.push_back(implied);
+  for (const auto& [streams, dir] : certificates) {
+    Scenario secure = plain;
+    secure.label += ", --secure (streams " + streams + ")";
+    secure.args.insert(secure.args.end(), {"--secure", dir.string()});
+    scenarios.push_back(secure);
+  }
 }
 
 // The default's levers, each turned alone in a row beside it, so their effect is measured in the
@@ -110,22 +115,44 @@ void AddInteropRow(const Scenario& s, const std::vector<std::string>& extra, std
 // The options dsr-bench gives every process it starts: the distributed-run options given to
 // dsr-bench itself, then the words of --extra.
 std::vector<std::string> ExtraOptions(const dsr::cli::CommandLine& cli) {
-  std::vector<std::string> extra{"--cpu-affinity", cli.get<std::string>("cpu-affinity"), "--transport",
-                                 cli.get<std::string>("transport")};
+  std::vector<std::string> extra{"--cpu-affinity", cli.get<std::string>("cpu-affinity")};
+  // Given only when asked for: --secure chooses its own transport.
+  if (!cli.defaulted("transport")) extra.insert(extra.end(), {"--transport", cli.get<std::string>("transport")});
   if (cli.get<bool>("reliable")) extra.push_back("--reliable");
   std::istringstream words(cli.get<std::string>("extra"));
   for (std::string w; words >> w;) extra.push_back(w);
   return extra;
 }
 
+// The DDS Security files of every grid of --secure-grids, once per protection of
+// --secure-streams, in `work`; a grid whose files could not be made gets a note instead.
+struct SecureFiles {
+  std::map<std::string, std::vector<std::pair<std::string, fs::path>>> by_grid;  // grid -> (streams, dir)
+  CertificateDirs made;
+};
+
+void MakeSecureFiles(const dsr::cli::CommandLine& cli, const fs::path& work, std::vector<std::string>& notes,
+                     SecureFiles& files) {
+  std::stringstream grids(cli.get<std::string>("secure-grids"));
+  for (std::string g; std::getline(grids, g, ',');) {
+    std::stringstream protections(cli.get<std::string>("secure-streams"));
+    for (std::string streams; std::getline(protections, streams, ',');) {
+      const fs::path dir = work / ("certificates-" + g + "-" + streams);
+      fs::create_directories(work);
+      files.made.dirs.push_back(dir);
+      if (const std::string why = MakeCertificates(g, streams, dir); !why.empty())
+        notes.push_back("grid:" + g + " --secure (streams " + streams + ") left out: " + why);
+      else
+        files.by_grid[g].emplace_back(streams, dir);
+    }
+  }
+}
+
 // The rows of --grids: each grid in lockstep, grid:5x5 with its levers and --interop beside it,
-// each grid of --secure-grids with its secure rows (or a note why not), their certificates in
-// `certificates`.
+// each grid of --secure-grids with its secure rows.
 std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const std::string& steps,
-                                        const std::vector<std::string>& extra, const fs::path& work,
-                                        std::vector<std::string>& notes, CertificateDirs& certificates) {
+                                        const std::vector<std::string>& extra, const SecureFiles& secure) {
   std::vector<Scenario> scenarios;
-  const std::string secure_grids = "," + cli.get<std::string>("secure-grids") + ",";
   std::stringstream grids(cli.get<std::string>("grids"));
   for (std::string g; std::getline(grids, g, ',');) {
     const size_t x = g.find('x');
@@ -142,21 +169,15 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const 
       AddLeverRows(s, extra, scenarios);
       AddInteropRow(s, extra, scenarios);
     }
-    if (secure_grids.find("," + g + ",") == std::string::npos) continue;
-    const fs::path dir = work / ("certificates-" + g);
-    fs::create_directories(work);
-    if (const std::string why = MakeCertificates(g, dir); !why.empty())
-      notes.push_back("grid:" + g + " --secure left out: " + why);
-    else
-      AddSecureRows(s, dir.string(), scenarios);
-    certificates.dirs.push_back(dir);
+    if (const auto it = secure.by_grid.find(g); it != secure.by_grid.end()) AddSecureRows(s, it->second, scenarios);
   }
   return scenarios;
 }
 
-// The rows of --realtime-dts: grid:5x5 in real time at each dt, with its levers beside it.
+// The rows of --realtime-dts: grid:5x5 in real time at each dt, with its levers beside it, and
+// with each of grid:5x5's --secure files.
 std::vector<Scenario> RealtimeScenarios(const std::string& dts_text, const std::string& steps,
-                                        const std::vector<std::string>& extra) {
+                                        const std::vector<std::string>& extra, const SecureFiles& secure) {
   std::vector<Scenario> realtime;
   std::stringstream dts(dts_text);
   for (std::string dt; std::getline(dts, dt, ',');) {
@@ -165,6 +186,13 @@ std::vector<Scenario> RealtimeScenarios(const std::string& dts_text, const std::
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     realtime.push_back(s);
     AddLeverRows(s, extra, realtime);
+    if (const auto it = secure.by_grid.find("5x5"); it != secure.by_grid.end())
+      for (const auto& [streams, dir] : it->second) {
+        Scenario secured = s;
+        secured.label += ", --secure (streams " + streams + ")";
+        secured.args.insert(secured.args.end(), {"--secure", dir.string()});
+        realtime.push_back(secured);
+      }
   }
   return realtime;
 }
@@ -307,8 +335,11 @@ void AddOptions(dsr::cli::CommandLine& cli) {
     ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"")
     ("realtime-dts", po::value<std::string>()->default_value("0.00075131,0.0015"),
         "dt values [s] of the real-time runs on grid:5x5 (empty: none)")
-    ("secure-grids", po::value<std::string>()->default_value("3x3"),
-        "grids also run with DDS Security (--secure), beside their plain row (empty: none)")
+    ("secure-grids", po::value<std::string>()->default_value("3x3,5x5"),
+        "grids also run with DDS Security (--secure), beside their plain row, and grid:5x5 in real time "
+        "(empty: none)")
+    ("secure-streams", po::value<std::string>()->default_value("NONE,SIGN"),
+        "the streams' protections of the secure rows (make-security.sh --stream-protection): a row each")
     ("baseline-bin", po::value<std::string>()->default_value(""),
         "a directory with dsr-agent, dsr-source, dsr-monitor (and dsr-sim) built from another commit: every "
         "row is run by those too, the two taking turns in every round, shown side by side with the ratio "
@@ -354,9 +385,11 @@ int Run(int argc, char** argv) {
   std::vector<std::string> notes;
   const std::vector<ProgramSet> sets = ProgramSets(cli, notes);
   const fs::path work = cli.get<std::string>("work-dir") + "/" + std::to_string(getpid());
-  CertificateDirs certificate_dirs;  // removed at the end, also on an error: they hold a CA's private key
-  const std::vector<Scenario> lockstep = LockstepScenarios(cli, steps, extra, work, notes, certificate_dirs);
-  const std::vector<Scenario> realtime = RealtimeScenarios(cli.get<std::string>("realtime-dts"), steps, extra);
+  SecureFiles secure;  // removed at the end, also on an error: they hold a CA's private key
+  MakeSecureFiles(cli, work, notes, secure);
+  const std::vector<Scenario> lockstep = LockstepScenarios(cli, steps, extra, secure);
+  const std::vector<Scenario> realtime =
+      RealtimeScenarios(cli.get<std::string>("realtime-dts"), steps, extra, secure);
   std::vector<dsr::support::DomainLease> leases;  // held until the benchmark ends
   const std::vector<int> domains = BenchDomains(cli, lockstep.size() + realtime.size(), leases);
   std::cerr << "dsr-bench: DDS domains";  // for a caller's /dev/shm check (bench_smoke_test.sh)

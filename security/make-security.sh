@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
 # Makes the DDS Security files of one network, for `--secure DIR` on every program:
-#   security/make-security.sh --graph grid:5x5 --out DIR [--dsr-sim PATH] [--force]
+#   security/make-security.sh --graph grid:5x5 --out DIR [--stream-protection NONE|SIGN|ENCRYPT]
+#                             [--dsr-sim PATH] [--force]
 # DIR/ca.cert.pem                  the CA (ECDSA prime256v1): identity CA and permissions CA
-# DIR/governance.xml, .smime       authentication required, discovery, liveliness and data
-#                                  encrypted, messages signed, read and write access control on dsr/*
+# DIR/governance.xml, .smime       authentication required, read and write access control on
+#                                  every topic dsr/*; discovery, liveliness and the control topics
+#                                  encrypted; the streams (states, source, records) as
+#                                  --stream-protection says: NONE (the default: access control
+#                                  only, data sharing on one host), SIGN (every sample
+#                                  authenticated) or ENCRYPT (also confidential); each costs a
+#                                  message authentication code per sample received
 # DIR/<p>/cert.pem, key.pem        one identity per process p: agent-1..agent-n, source, monitor
 # DIR/<p>/permissions.xml, .smime  what p may publish and subscribe to; everything else is denied
 # DIR/private/ca.key.pem           the CA's key: only needed to sign more documents, keep it apart
@@ -18,7 +24,7 @@ here=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")" && pwd)  # through l
 # dsr-sim of the source tree's build/; the installed copy (bin/dsr-make-security, written by
 # cmake/install.cmake) says installed=1 and takes the dsr-sim beside it.
 installed=0  # rewritten by the install
-graph="" out="" force=0
+graph="" out="" force=0 streams=NONE
 if [ "$installed" = 1 ]; then sim="${DSR_SIM:-$here/dsr-sim}"; else sim="${DSR_SIM:-$(dirname "$here")/build/sim/dsr-sim}"; fi
 die() { echo "$me: $*" >&2; exit 2; }
 
@@ -27,8 +33,12 @@ while [ $# -gt 0 ]; do
     --graph) [ $# -ge 2 ] || die "--graph needs a value"; graph="$2"; shift 2 ;;
     --out) [ $# -ge 2 ] || die "--out needs a directory"; out="$2"; shift 2 ;;
     --dsr-sim) [ $# -ge 2 ] || die "--dsr-sim needs a path"; sim="$2"; shift 2 ;;
+    --stream-protection) [ $# -ge 2 ] || die "--stream-protection needs NONE, SIGN or ENCRYPT"
+      streams=$(tr '[:lower:]' '[:upper:]' <<<"$2")
+      case "$streams" in NONE|SIGN|ENCRYPT) ;; *) die "--stream-protection: NONE, SIGN or ENCRYPT, not '$2'" ;; esac
+      shift 2 ;;
     --force) force=1; shift ;;
-    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
@@ -125,7 +135,27 @@ XML
   sign "$partial/$name/permissions.xml" "$partial/$name/permissions.smime"
 }
 
-cat >"$partial/governance.xml" <<'XML'
+# One topic rule: authenticated participants only, read and write access control always;
+# metadata protection (SIGN or ENCRYPT) covers the whole DATA submessage, the payload with it, so
+# payload protection would only decode each sample a second time. The first rule that matches a
+# topic is the one used.
+topic_rule() {  # <expression> <metadata protection kind>
+  cat <<XML
+        <topic_rule>
+          <topic_expression>$1</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>$2</metadata_protection_kind>
+          <data_protection_kind>NONE</data_protection_kind>
+        </topic_rule>
+XML
+}
+
+# rtps_protection_kind NONE: protecting the whole RTPS message as well as its submessages costs
+# Fast DDS 2.9 one more key derivation per datagram received (docs/faults-and-security.md#its-cost).
+cat >"$partial/governance.xml" <<XML
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-Security/20170801/omg_shared_ca_governance.xsd">
@@ -136,19 +166,12 @@ cat >"$partial/governance.xml" <<'XML'
       <enable_join_access_control>true</enable_join_access_control>
       <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
       <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
-      <!-- SIGN: every RTPS message is authenticated; the data and its metadata are already
-           encrypted below, encrypting the whole message again would only cost time. -->
-      <rtps_protection_kind>SIGN</rtps_protection_kind>
+      <rtps_protection_kind>NONE</rtps_protection_kind>
       <topic_access_rules>
-        <topic_rule>
-          <topic_expression>dsr/*</topic_expression>
-          <enable_discovery_protection>true</enable_discovery_protection>
-          <enable_liveliness_protection>true</enable_liveliness_protection>
-          <enable_read_access_control>true</enable_read_access_control>
-          <enable_write_access_control>true</enable_write_access_control>
-          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>
-          <data_protection_kind>ENCRYPT</data_protection_kind>
-        </topic_rule>
+$(topic_rule 'dsr/*/state/*' "$streams")
+$(topic_rule 'dsr/*/source' "$streams")
+$(topic_rule 'dsr/*/record' "$streams")
+$(topic_rule 'dsr/*' ENCRYPT)
       </topic_access_rules>
     </domain_rule>
   </domain_access_rules>
@@ -189,4 +212,4 @@ if [ -e "$out" ]; then
 else
   mv "$partial" "$out"
 fi
-echo "$me: $(wc -l <<<"$neighbours") agents, the source and the monitor; files in $out"
+echo "$me: $(wc -l <<<"$neighbours") agents, the source and the monitor; streams $streams; files in $out"

@@ -117,9 +117,9 @@ RunOptionTable MakeTable() {
         "(the clock thread itself)"},
     {"secure", d.secure_dir,
         "DDS Security from DIR, made by security/make-security.sh: only processes with a certificate "
-        "of its CA join, data and discovery are encrypted, each process may use only its own topics. "
-        "Implies --delivery transport (Fast DDS refuses data sharing on protected topics) and "
-        "--discovery simple (Fast DDS 2.9 has no secure discovery server)"},
+        "of its CA join, each process may use only its own topics, discovery and control are "
+        "encrypted, the streams as DIR's governance says. Defaults to --transport udp and --discovery "
+        "graph (Fast DDS 2.9 has no secure discovery server); data sharing only on unprotected topics"},
     {"scheduling", Scheduling::kBatch, {{"batch", Scheduling::kBatch}, {"normal", Scheduling::kNormal}},
         "batch (every thread of the process SCHED_BATCH: a receive thread woken by a sample does not "
         "preempt the thread that wrote it, so a writer finishes its step's writes and a reader takes "

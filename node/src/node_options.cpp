@@ -12,36 +12,28 @@ namespace dsr::node {
 
 namespace {
 
-// What --secure changes besides the participant's properties: two defaults that Fast DDS 2.9
-// cannot combine with DDS Security. Given explicitly, they are an error rather than ignored.
+// What --secure changes besides the participant's properties. Data sharing stays asked for:
+// Fast DDS 2.9 uses it on a topic the governance leaves unprotected and the transport on one it
+// protects (it refuses to share what it must sign or encrypt). The defaults below are measured
+// on grid:5x5 (docs/faults-and-security.md#its-cost); given explicitly, a combination Fast DDS
+// 2.9 cannot make is an error rather than ignored.
 void UseSecurity(const cli::CommandLine& cli, const std::string& identity, NodeOptions& o) {
   const cli::RunOptionTable& table = cli::RunOptions();
   o.dds.identity = identity;
   dds::SecurityFilesOf(o.dds);  // a missing file is named now, before any DDS work
-  if (o.stream.data_sharing) {
-    // Fast DDS refuses data sharing on a protected topic: it would bypass the encryption.
-    if (!cli.defaulted(table.delivery.name))
-      throw std::invalid_argument(
-          "--delivery data-sharing: not possible with --secure (data sharing "
-          "bypasses DDS Security); use --delivery transport");
-    o.stream.data_sharing = false;
-  }
-  if (o.dds.discovery == dds::Discovery::kGraph) {
-    // Measured on grid:3x3: with security on, agents announcing only to their neighbours knew 2
-    // of their 4 peers after 60 s, while announcing to every id they were ready in 2 s.
-    if (!cli.defaulted(table.discovery.name))
-      throw std::invalid_argument("--discovery graph: not with --secure (Fast DDS 2.9's authentication did not "
-                                  "complete among agents announcing only to their neighbours); use --discovery simple");
-    o.dds.discovery = dds::Discovery::kSimple;
-  }
+  // Shared memory beside UDP delivers a protected sample on both, and each copy is decoded
+  // before the duplicate is dropped: 612-687 steps/s on grid:3x3 against 1037-1050 over UDP.
+  if (cli.defaulted(table.transport.name)) o.dds.transport = dds::Transport::kUdp;
   if (o.dds.discovery == dds::Discovery::kServer) {
     // Measured: with security on, the clients of a 2.9 discovery server never match an endpoint
     // (a secure discovery server came with Fast DDS 2.10).
     if (!cli.defaulted(table.discovery.name))
       throw std::invalid_argument(
           "--discovery server: Fast DDS 2.9 has no secure discovery server; "
-          "use --discovery simple with --secure");
-    o.dds.discovery = dds::Discovery::kSimple;
+          "use --discovery graph or simple with --secure");
+    // Each participant authenticates only those it exchanges samples with: grid:5x5 was ready
+    // in 3-5 s, against 37-46 s with simple discovery's 351 handshakes.
+    o.dds.discovery = o.dds.transport == dds::Transport::kShm ? dds::Discovery::kSimple : dds::Discovery::kGraph;
   }
   // Permissions name topics, not senders: on a shared inbox an agent allowed to write it could
   // write a state under another in-neighbour's id. Its own topic per sender prevents that.

@@ -182,12 +182,16 @@ int Run(int argc, char** argv) {
     ("inject", po::value<std::vector<std::string>>()->multitoken(),
      "state/J or inbox/J...: write bad variants of the real states on the topic (agent J's, or any in-neighbour's on J's inbox)")
     ("claim", po::value<std::uint32_t>()->default_value(0),
-     "the agent id the wrong-sender variant names (0: J + 1)");
+     "the agent id the wrong-sender variant names (0: J + 1)")
+    ("participant-id", po::value<int>()->default_value(-1),
+     "its RTPS participant id (-1: Fast DDS picks the first free one, which may be a run's)");
   // clang-format on
   if (!cli.Parse(argc, argv)) return 0;
   dsr::node::InstallStopHandlers();
-  const auto options = dsr::node::NodeOptionsFrom(cli, 16, cli.get<std::string>("as"));
-  Participant participant(options.dds, "dsr-security-probe");
+  // 120 processes: it announces itself to every participant id of a run up to grid:10x10.
+  const auto options = dsr::node::NodeOptionsFrom(cli, 120, cli.get<std::string>("as"));
+  Participant participant(dsr::dds::WithParticipantId(options.dds, cli.get<int>("participant-id")),
+                          "dsr-security-probe");
   std::unique_ptr<dsr::dds::Writer<dsr_msgs::AgentStatePubSubType>> writer;
   dsr_msgs::AgentState forged;
   if (cli.has("write")) {

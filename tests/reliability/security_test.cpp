@@ -19,8 +19,10 @@ using namespace dsr::support;
 namespace fs = std::filesystem;
 using std::chrono::seconds;
 
-// The certificates of a 3x3 grid, made once by the script the README documents: one set of the
-// run's CA and one of a foreign CA, for an intruder whose certificate is valid but not ours.
+// The certificates of the paper's 5x5 grid, made once by the script the README documents: the
+// run's (streams under access control only, the default), the same CA's files with signed and
+// with encrypted streams, and a foreign CA's, for an intruder whose certificate is valid but not
+// ours.
 class Security : public ProcessTest {
  protected:
   Security() : ProcessTest("sec") {}
@@ -28,14 +30,18 @@ class Security : public ProcessTest {
     certificates_ = fs::temp_directory_path() / ("dsr-security-" + std::to_string(getpid()));
     fs::create_directories(certificates_);
     MakeCertificates("run");
+    MakeCertificates("signed", "SIGN");
+    MakeCertificates("encrypted", "ENCRYPT");
     MakeCertificates("foreign");
   }
   static void TearDownTestSuite() { fs::remove_all(certificates_); }
-  static void MakeCertificates(const std::string& name) {
+  static void MakeCertificates(const std::string& name, const std::string& streams = "NONE") {
     ProcessGroup group;
     const std::string log = (certificates_ / (name + ".log")).string();
-    group.Spawn("make-security.sh", {DSR_MAKE_SECURITY, "--graph", "grid:3x3", "--out",
-                                     (certificates_ / name).string(), "--dsr-sim", DSR_SIM}, log);
+    group.Spawn("make-security.sh", {DSR_MAKE_SECURITY, "--graph", "grid:5x5", "--out",
+                                     (certificates_ / name).string(), "--stream-protection", streams,
+                                     "--dsr-sim", DSR_SIM},
+                log);
     ASSERT_TRUE(group.WaitAll(seconds(120))) << ReadFile(log);
     ASSERT_EQ(group.at("make-security.sh").status, 0) << ReadFile(log);
   }
@@ -43,9 +49,10 @@ class Security : public ProcessTest {
 
   void SetUp() override {
     ProcessTest::SetUp();
-    // Simple discovery given explicitly: the unsecured intruders must look where the run is.
-    // A handshake retried on a loaded machine can hold the start barrier well past the default.
-    run_ = WithRun({"--discovery", "simple", "--ready-timeout", "90"});
+    // The programs' own discovery (graph, under --secure); the intruders announce themselves to
+    // every participant id. A handshake retried on a loaded machine can hold the start barrier
+    // well past the default.
+    run_ = WithRun({"--ready-timeout", "90"});
   }
 
   std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) const {
@@ -53,18 +60,22 @@ class Security : public ProcessTest {
     args.insert(args.end(), run_.begin(), run_.end());
     return args;
   }
-  // A dsr-security-probe, started in `group`, log `name`.log.
+  // A dsr-security-probe, started in `group`, log `name`.log, on a participant id past the
+  // run's 0..27 (the ids, so the ports, of the source, the agents and the monitors).
   void SpawnProbe(ProcessGroup& group, const std::string& name, const std::vector<std::string>& args) {
-    group.Spawn(name, With({DSR_PROBE}, args), Path(name + ".log"));
+    const std::string id = std::to_string(30 + probes_++);
+    group.Spawn(name, With({DSR_PROBE, "--participant-id", id}, args), Path(name + ".log"));
   }
-  // Runs the secure 3x3 network to the end and checks it against dsr-sim.
-  void ExpectSecureRunIsBitIdentical(const std::vector<std::string>& scenario) {
+  // Runs the secure 5x5 network to the end with the files of `certificates` and checks it
+  // against dsr-sim.
+  void ExpectSecureRunIsBitIdentical(const std::vector<std::string>& scenario,
+                                     const std::string& certificates = "run") {
     ProcessGroup network;
     std::vector<std::string> options = scenario;
-    options.insert(options.end(), {"--secure", Certificates("run")});
+    options.insert(options.end(), {"--secure", Certificates(certificates)});
     NetworkStart start;
     start.run_options = run_;
-    StartNetwork(network, 9, options, start);
+    StartNetwork(network, 25, options, start);
     EXPECT_TRUE(network.WaitAll(seconds(150))) << "some process had to be killed";
     for (const Child& c : network.children())
       EXPECT_EQ(c.status, 0) << c.name << " exited with " << c.status << ":\n" << ReadFile(c.log);
@@ -78,14 +89,22 @@ class Security : public ProcessTest {
   }
 
   static fs::path certificates_;
-  std::vector<std::string> run_;  // the run options, with simple discovery and a longer barrier wait
+  std::vector<std::string> run_;  // the run options, with a longer barrier wait
+  int probes_ = 0;
 };
 
 fs::path Security::certificates_;
 
 TEST_F(Security, ASecureRunIsBitIdenticalToTheReference) {
-  ExpectSecureRunIsBitIdentical({"--graph", "grid:3x3", "--steps", "400"});
+  ExpectSecureRunIsBitIdentical({"--graph", "grid:5x5", "--steps", "400"});
   EXPECT_TRUE(SharedMemoryLeft().empty()) << "/dev/shm entries left behind";
+}
+
+// Signed or encrypted streams travel by transport (Fast DDS shares no protected sample), each
+// sample decoded by its reader: the same bits.
+TEST_F(Security, SignedAndEncryptedStreamsGiveTheSameBits) {
+  ExpectSecureRunIsBitIdentical({"--graph", "grid:5x5", "--steps", "300"}, "signed");
+  ExpectSecureRunIsBitIdentical({"--graph", "grid:5x5", "--steps", "300"}, "encrypted");
 }
 
 // Intruders join first and stay for the whole run: one with no certificate at all, one with a
@@ -101,7 +120,7 @@ TEST_F(Security, ParticipantsWithoutACertificateOfTheRunsCaNeitherReadNorInject)
     ASSERT_TRUE(WaitForText(Path(std::string(name) + ".log"), "probe: ready", seconds(60)))
         << ReadFile(Path(std::string(name) + ".log"));
 
-  ExpectSecureRunIsBitIdentical({"--graph", "grid:3x3", "--steps", "1500"});
+  ExpectSecureRunIsBitIdentical({"--graph", "grid:5x5", "--steps", "1500"});
 
   for (Child& c : intruders.children()) kill(c.pid, SIGTERM);
   ASSERT_TRUE(intruders.WaitAll(seconds(30)));
@@ -119,7 +138,7 @@ TEST_F(Security, AnAgentMayNeitherPublishAnotherAgentsStateNorReadANonNeighbour)
   ProcessGroup probes;
   const std::string run = Certificates("run");
   SpawnProbe(probes, "impersonator", {"--secure", run, "--as", "agent-1", "--write", "state/5"});
-  SpawnProbe(probes, "eavesdropper", {"--secure", run, "--as", "agent-1", "--read", "state/9"});
+  SpawnProbe(probes, "eavesdropper", {"--secure", run, "--as", "agent-1", "--read", "state/25"});
   // The same probe within agent 5's own permissions is accepted: the refusals above are theirs.
   SpawnProbe(probes, "agent-5", {"--secure", run, "--as", "agent-5", "--write", "state/5", "--read",
                                  "state/4", "control/down"});
@@ -137,7 +156,7 @@ TEST_F(Security, AnAgentMayNeitherPublishAnotherAgentsStateNorReadANonNeighbour)
   EXPECT_EQ(impersonator.find("probe: ready"), std::string::npos) << impersonator;
   const std::string eavesdropper = ReadFile(Path("eavesdropper.log"));
   EXPECT_EQ(probes.at("eavesdropper").status, 2) << eavesdropper;
-  EXPECT_NE(eavesdropper.find("dsr-security-probe: cannot create a reader on state/9"), std::string::npos)
+  EXPECT_NE(eavesdropper.find("dsr-security-probe: cannot create a reader on state/25"), std::string::npos)
       << eavesdropper;
   EXPECT_TRUE(SharedMemoryLeft().empty()) << "/dev/shm entries left behind";
 }
@@ -149,13 +168,13 @@ TEST_F(Security, AMissingFileOrAnIncompatibleOptionIsNamedInOneLineBeforeAnyDdsW
   fs::copy(Certificates("run"), partial, fs::copy_options::recursive);
   fs::remove(partial / "agent-3" / "key.pem");
   ProcessGroup group;
-  group.Spawn("agent 3", With({DSR_AGENT, "--id", "3", "--graph", "grid:3x3", "--secure", partial.string()}, {}),
+  group.Spawn("agent 3", With({DSR_AGENT, "--id", "3", "--graph", "grid:5x5", "--secure", partial.string()}, {}),
               Path("agent-3.log"));
-  group.Spawn("agent 4", {DSR_AGENT, "--id", "4", "--graph", "grid:3x3", "--secure", Certificates("run"),
+  group.Spawn("agent 4", {DSR_AGENT, "--id", "4", "--graph", "grid:5x5", "--secure", Certificates("run"),
                           "--discovery", "server", "--run-id", run_id(), "--domain", std::to_string(domain())},
               Path("agent-4.log"));
-  group.Spawn("agent 5", {DSR_AGENT, "--id", "5", "--graph", "grid:3x3", "--secure", Certificates("run"),
-                          "--discovery", "graph", "--run-id", run_id(), "--domain", std::to_string(domain())},
+  group.Spawn("agent 5", {DSR_AGENT, "--id", "5", "--graph", "grid:5x5", "--secure", Certificates("run"),
+                          "--topics", "per-receiver", "--run-id", run_id(), "--domain", std::to_string(domain())},
               Path("agent-5.log"));
   ASSERT_TRUE(group.WaitAll(seconds(60)));
   EXPECT_EQ(group.at("agent 3").status, 2);
@@ -165,11 +184,11 @@ TEST_F(Security, AMissingFileOrAnIncompatibleOptionIsNamedInOneLineBeforeAnyDdsW
   EXPECT_EQ(group.at("agent 4").status, 2);
   EXPECT_EQ(ReadFile(Path("agent-4.log")),
             "dsr-agent: --discovery server: Fast DDS 2.9 has no secure discovery server; use --discovery "
-            "simple with --secure\n");
+            "graph or simple with --secure\n");
   EXPECT_EQ(group.at("agent 5").status, 2);
   EXPECT_EQ(ReadFile(Path("agent-5.log")),
-            "dsr-agent: --discovery graph: not with --secure (Fast DDS 2.9's authentication did not complete "
-            "among agents announcing only to their neighbours); use --discovery simple\n");
+            "dsr-agent: --topics per-receiver: not with --secure (on a shared inbox DDS Security cannot tell "
+            "which in-neighbour wrote a state); use --topics per-sender\n");
 }
 
 }  // namespace
