@@ -175,7 +175,8 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const 
 }
 
 // The rows of --realtime-dts: grid:5x5 in real time at each dt, with its levers beside it, and
-// with each of grid:5x5's --secure files.
+// with grid:5x5's first --secure files (signed or encrypted streams cost grid:5x5 about 7 ms of
+// CPU a step: no dt near a millisecond can keep up).
 std::vector<Scenario> RealtimeScenarios(const std::string& dts_text, const std::string& steps,
                                         const std::vector<std::string>& extra, const SecureFiles& secure) {
   std::vector<Scenario> realtime;
@@ -186,13 +187,13 @@ std::vector<Scenario> RealtimeScenarios(const std::string& dts_text, const std::
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     realtime.push_back(s);
     AddLeverRows(s, extra, realtime);
-    if (const auto it = secure.by_grid.find("5x5"); it != secure.by_grid.end())
-      for (const auto& [streams, dir] : it->second) {
-        Scenario secured = s;
-        secured.label += ", --secure (streams " + streams + ")";
-        secured.args.insert(secured.args.end(), {"--secure", dir.string()});
-        realtime.push_back(secured);
-      }
+    if (const auto it = secure.by_grid.find("5x5"); it != secure.by_grid.end()) {
+      const auto& [streams, dir] = it->second.front();
+      Scenario secured = s;
+      secured.label += ", --secure (streams " + streams + ")";
+      secured.args.insert(secured.args.end(), {"--secure", dir.string()});
+      realtime.push_back(secured);
+    }
   }
   return realtime;
 }
