@@ -8,8 +8,8 @@
 #                                  encrypted; the streams (states, source, records) as
 #                                  --stream-protection says: NONE (the default: access control
 #                                  only, data sharing on one host), SIGN (every sample
-#                                  authenticated) or ENCRYPT (also confidential); each costs a
-#                                  message authentication code per sample received
+#                                  authenticated) or ENCRYPT (also confidential), which cost a
+#                                  key derivation for every sample received
 # DIR/<p>/cert.pem, key.pem        one identity per process p: agent-1..agent-n, source, monitor
 # DIR/<p>/permissions.xml, .smime  what p may publish and subscribe to; everything else is denied
 # DIR/private/ca.key.pem           the CA's key: only needed to sign more documents, keep it apart
