@@ -82,6 +82,10 @@ void AddSecureRows(const Scenario& plain, const std::vector<std::pair<std::strin
   for (const auto& [streams, dir] : certificates) {
     Scenario secure = plain;
     secure.label += ", --secure (streams " + streams + ")";
+    // --secure derives its own barrier wait from the network's size (a secure start grows with
+    // the square of the participants), longer than the large grids' wait above.
+    const auto wait = std::find(secure.args.begin(), secure.args.end(), "--ready-timeout");
+    if (wait != secure.args.end()) secure.args.erase(wait, wait + 2);
     secure.args.insert(secure.args.end(), {"--secure", dir.string()});
     scenarios.push_back(secure);
   }
@@ -124,6 +128,14 @@ std::vector<std::string> ExtraOptions(const dsr::cli::CommandLine& cli) {
   return extra;
 }
 
+// The agents of a grid of --grids or --secure-grids, "RxC".
+int AgentsOf(const std::string& grid) {
+  const size_t x = grid.find('x');
+  if (x == std::string::npos || x == 0 || x + 1 == grid.size())
+    throw std::invalid_argument("--grids, --secure-grids: expected RxC items, got '" + grid + "'");
+  return std::stoi(grid.substr(0, x)) * std::stoi(grid.substr(x + 1));
+}
+
 // The DDS Security files of every grid of --secure-grids, once per protection of
 // --secure-streams, in `work`; a grid whose files could not be made gets a note instead.
 struct SecureFiles {
@@ -136,7 +148,13 @@ void MakeSecureFiles(const dsr::cli::CommandLine& cli, const fs::path& work, std
   std::stringstream grids(cli.get<std::string>("secure-grids"));
   for (std::string g; std::getline(grids, g, ',');) {
     std::stringstream protections(cli.get<std::string>("secure-streams"));
-    for (std::string streams; std::getline(protections, streams, ',');) {
+    bool first = true;
+    for (std::string streams; std::getline(protections, streams, ','); first = false) {
+      if (!first && AgentsOf(g) > 50) {  // a secure start of 100 agents alone takes a minute or more
+        notes.push_back("grid:" + g + " --secure (streams " + streams +
+                        ") left out: past 50 agents only the first of --secure-streams");
+        continue;
+      }
       const fs::path dir = work / ("certificates-" + g + "-" + streams);
       fs::create_directories(work);
       files.made.dirs.push_back(dir);
@@ -155,9 +173,7 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const 
   std::vector<Scenario> scenarios;
   std::stringstream grids(cli.get<std::string>("grids"));
   for (std::string g; std::getline(grids, g, ',');) {
-    const size_t x = g.find('x');
-    if (x == std::string::npos) throw std::invalid_argument("--grids: expected RxC items, got '" + g + "'");
-    const int agents = std::stoi(g.substr(0, x)) * std::stoi(g.substr(x + 1));
+    const int agents = AgentsOf(g);
     Scenario s{"grid:" + g + " lockstep", agents, {"--graph", "grid:" + g, "--steps", steps}, ""};
     // Past 50 processes on 2 cores, discovery alone can take longer than the default barrier wait.
     if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
@@ -336,11 +352,12 @@ void AddOptions(dsr::cli::CommandLine& cli) {
     ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"")
     ("realtime-dts", po::value<std::string>()->default_value("0.00075131,0.0015"),
         "dt values [s] of the real-time runs on grid:5x5 (empty: none)")
-    ("secure-grids", po::value<std::string>()->default_value("3x3,5x5"),
+    ("secure-grids", po::value<std::string>()->default_value("3x3,5x5,10x10"),
         "grids also run with DDS Security (--secure), beside their plain row, and grid:5x5 in real time "
         "(empty: none)")
     ("secure-streams", po::value<std::string>()->default_value("NONE,SIGN"),
-        "the streams' protections of the secure rows (make-security.sh --stream-protection): a row each")
+        "the streams' protections of the secure rows (make-security.sh --stream-protection): a row each; "
+        "past 50 agents only the first")
     ("baseline-bin", po::value<std::string>()->default_value(""),
         "a directory with dsr-agent, dsr-source, dsr-monitor (and dsr-sim) built from another commit: every "
         "row is run by those too, the two taking turns in every round, shown side by side with the ratio "

@@ -10,7 +10,7 @@ packages=(
   iproute2 procps util-linux
   gnuplot-nox graphviz
   clang libclang-rt-14-dev
-  openssl
+  openssl libssl-dev  # libssl-dev: the security tests read certificates as Fast DDS does
   cyclonedds-dev cyclonedds-tools  # tests only: another DDS reading an --interop run (tests/interop)
   help2man man-db dpkg-dev  # man pages from --help, man -l, dpkg-shlibdeps for cpack -G DEB
 )

@@ -78,13 +78,13 @@ ssl req -new -x509 -sha256 -key "$ca_key" -out "$ca_cert" -days "$days" -subj "/
 # Fast DDS needs S/MIME signed by the permissions CA, with the document as text.
 sign() { ssl smime -sign -text -in "$1" -out "$2" -signer "$ca_cert" -inkey "$ca_key"; }
 
-# The subject exactly as Fast DDS prints it (RFC 2253), for the permissions' subject_name.
+# make_identity <process> [<subject>]: a key and a certificate signed by the CA.
 make_identity() {
-  local name="$1" dir="$partial/$1"
+  local name="$1" dir="$partial/$1" subject="${2:-/O=dsr/CN=$1}"
   mkdir -p "$dir"
   ssl ecparam -name prime256v1 -genkey -noout -out "$dir/key.pem"
   chmod 600 "$dir/key.pem"
-  ssl req -new -sha256 -key "$dir/key.pem" -out "$dir/req.pem" -subj "/O=dsr/CN=$name"
+  ssl req -new -sha256 -key "$dir/key.pem" -out "$dir/req.pem" -subj "$subject"
   printf 'basicConstraints=CA:FALSE\nkeyUsage=critical,digitalSignature,keyAgreement\n' >"$dir/ext.cnf"
   ssl x509 -req -sha256 -in "$dir/req.pem" -CA "$ca_cert" -CAkey "$ca_key" -CAcreateserial \
     -out "$dir/cert.pem" -days "$days" -extfile "$dir/ext.cnf"
@@ -94,6 +94,79 @@ make_identity() {
 topics() {  # <topic> lines for run-id wildcards: topics state/1 record -> dsr/*/state/1 ...
   local t
   for t in "$@"; do printf '            <topic>dsr/*/%s</topic>\n' "$t"; done
+}
+
+# Who starts a handshake. Fast DDS 2.9 makes the participant with the lower key of a pair send
+# the handshake request, and that one keeps its final message in a history of at most 100 for as
+# long as the other lives; the key starts with 47 bits of the SHA-256 of the certificate's subject
+# (the DER of the X.509 name). A hub (the source, the monitor) that started the handshakes of more
+# than 100 agents could not finish them, so its subject carries an OU chosen to sort its key above
+# every agent's: the agents then start, and a hub keeps nothing once a handshake is done.
+# The DER of /O=dsr/CN=<cn>[/OU=<ou>] (UTF8String values, as openssl req encodes them) in hex,
+# in $der_hex: built without a fork, as the hubs' subjects are searched among thousands.
+der_element() {  # der_element <tag hex> <content hex>: appends one element to $element
+  local length=$((${#2} / 2))
+  [ "$length" -lt 128 ] || die "subject part too long: $2"
+  printf -v element '%s%02x%s' "$1" "$length" "$2"
+}
+rdn_hex() {  # rdn_hex <oid hex> <ASCII value>: appends the relative name to $der_hex
+  local value="" i c element
+  for ((i = 0; i < ${#2}; i++)); do printf -v c '%02x' "'${2:i:1}"; value+=$c; done
+  der_element 0c "$value"; value=$element
+  der_element 06 "$1"; der_element 30 "$element$value"
+  der_element 31 "$element"; der_hex+=$element
+}
+name_der_hex() {  # name_der_hex <cn> [<ou>]
+  local element
+  der_hex=""
+  rdn_hex 55040a dsr; rdn_hex 550403 "$1"
+  [ $# -lt 2 ] || rdn_hex 55040b "$2"
+  der_element 30 "$der_hex"; der_hex=$element
+}
+# keys_of <file>...: "<key> <file>" per file of DER, the key as 12 hex digits comparable as text.
+keys_of() {
+  openssl dgst -sha256 -r "$@" | while read -r digest file; do echo "${digest:0:12} ${file#\*}"; done
+}
+write_der() {  # write_der <file>: $der_hex as bytes
+  local escaped="" i
+  for ((i = 0; i < ${#der_hex}; i += 2)); do escaped+="\\x${der_hex:i:2}"; done
+  printf '%b' "$escaped" >"$1"
+}
+# The subject of a certificate as Fast DDS hashes it: the sixth element of the tbsCertificate
+# (version, serial, signature, issuer, validity, subject), written to <file>.
+subject_der_of_cert() {  # subject_der_of_cert <cert.pem> <file>
+  local line
+  ssl x509 -in "$1" -outform DER -out "$2.cert"
+  line=$(openssl asn1parse -inform DER -in "$2.cert" | grep -E 'd=2 +hl= *[0-9]+ +l= *[0-9]+ +cons: SEQUENCE' | sed -n 4p)
+  [[ "$line" =~ ^\ *([0-9]+):d=2\ +hl=\ *([0-9]+)\ +l=\ *([0-9]+) ]] || die "cannot find the subject of $1"
+  tail -c +$((BASH_REMATCH[1] + 1)) "$2.cert" | head -c $((BASH_REMATCH[2] + BASH_REMATCH[3])) >"$2"
+  rm -f "$2.cert"
+}
+# The highest key of the agents <id>..., from their names; checked on the first one's
+# certificate (an openssl.cnf that encoded subjects otherwise would break the prediction).
+highest_agent_key() {  # highest_agent_key <id>...
+  local dir="$partial/keys" id
+  mkdir -p "$dir"
+  for id in "$@"; do name_der_hex "agent-$id"; write_der "$dir/agent-$id"; done
+  subject_der_of_cert "$partial/agent-$1/cert.pem" "$dir/cert"
+  cmp -s "$dir/agent-$1" "$dir/cert" ||
+    die "agent-$1's certificate does not encode its subject as UTF8String (openssl.cnf's string_mask?)"
+  rm -f "$dir/cert"
+  keys_of "$dir"/agent-* | sort | tail -n 1 | cut -d' ' -f1
+  rm -rf "$dir"
+}
+# hub_subject <name> <key>: /O=dsr/CN=<name>/OU=replier <k> for the first k whose key sorts above
+# <key>, tried 256 at a time (one openssl for each batch).
+hub_subject() {
+  local dir="$partial/keys" first k found
+  mkdir -p "$dir"
+  for ((first = 0; first < 65536; first += 256)); do
+    for ((k = first; k < first + 256; k++)); do name_der_hex "$1" "replier $k"; write_der "$dir/$k"; done
+    found=$(keys_of "$dir"/* | awk -v key="$2" '$1 > key { n = $2; sub(".*/", "", n); print n }' | sort -n | head -n 1)
+    rm -f "$dir"/*
+    if [ -n "$found" ]; then rm -rf "$dir"; echo "/O=dsr/CN=$1/OU=replier $found"; return; fi
+  done
+  die "no subject for $1 sorts above key $2"
 }
 
 # permissions <process> "<published suffixes>" "<subscribed suffixes>"
@@ -180,7 +253,7 @@ XML
 sign "$partial/governance.xml" "$partial/governance.smime"
 
 # The topics each program really opens (agent/, source/, monitor/ and dds/src/run_control.cpp).
-pinned=()
+pinned=() agents=()
 while IFS= read -r line; do
   id="${line%%:*}"
   [[ "$id" =~ ^[0-9]+$ ]] || die "unexpected line from dsr-sim --print-neighbours: '$line'"
@@ -189,17 +262,29 @@ while IFS= read -r line; do
     if [ "$from" = source ]; then subscribe+=" source"; pinned+=("$id"); else subscribe+=" state/$from"; fi
   done
   make_identity "agent-$id"
+  agents+=("$id")
   # custody: what it holds of a lost in-neighbour, and (--resume) what the others hold of it.
   permissions "agent-$id" "state/$id record report control/up custody" "$subscribe"
 done <<<"$neighbours"
 [ ${#pinned[@]} -gt 0 ] || die "no agent of $graph is pinned to the source"
 
-make_identity source
+# The hubs' subjects, found from the agents' keys and checked on the hubs' certificates.
+agent_key=$(highest_agent_key "${agents[@]}") || exit 2
+make_hub_identity() {
+  local subject
+  subject=$(hub_subject "$1" "$agent_key") || exit 2
+  make_identity "$1" "$subject"
+  subject_der_of_cert "$partial/$1/cert.pem" "$partial/$1.der"
+  [[ "$(keys_of "$partial/$1.der" | cut -d' ' -f1)" > "$agent_key" ]] ||
+    die "the $1's certificate does not sort above the agents' (openssl.cnf's string_mask?)"
+  rm -f "$partial/$1.der"
+}
+make_hub_identity source
 source_reads="control/up monitor"
 for id in "${pinned[@]}"; do source_reads+=" state/$id"; done
 permissions source "source record control/down custody" "$source_reads"
 
-make_identity monitor
+make_hub_identity monitor
 permissions monitor "control/up monitor" "record report control/down"
 
 rm -f "$log" "$partial/ca.cert.srl"

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "dsr/cli/run_options.hpp"
@@ -41,6 +42,15 @@ void UseSecurity(const cli::CommandLine& cli, const std::string& identity, NodeO
     throw std::invalid_argument(
         "--topics per-receiver: not with --secure (on a shared inbox DDS Security "
         "cannot tell which in-neighbour wrote a state); use --topics per-sender");
+}
+
+// A secure start takes time quadratic in the participants: Fast DDS 2.9 sends each of the
+// source's and the monitor's key exchanges with one agent to every participant it knows (its
+// volatile message writer has no destination filter), and each decodes and acknowledges them.
+// Measured: grid:5x5 ready in 3-5 s, grid:10x10 in 64-81 s (2-core VM, 2026-12-20).
+std::chrono::milliseconds SecureReadyTimeout(int processes) {
+  const auto p = static_cast<long long>(processes);
+  return std::chrono::milliseconds(15 * p * p);
 }
 
 // --on-fault wait keeps the network alive beside a SIGKILLed process. A process killed inside
@@ -181,6 +191,8 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   o.timeout = table.timeout.From(cli);
   o.stream.liveliness_s = std::chrono::duration<double>(table.liveliness.From(cli)).count();
   o.ready_timeout = table.ready_timeout.From(cli);
+  if (!o.dds.secure_dir.empty() && cli.defaulted(table.ready_timeout.name))
+    o.ready_timeout = std::max(o.ready_timeout, SecureReadyTimeout(processes));
   o.expect_monitor = !table.no_monitor.From(cli);
   o.require_monitor = table.require_monitor.From(cli);
   if (o.require_monitor && !o.expect_monitor)

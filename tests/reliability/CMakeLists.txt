@@ -17,7 +17,8 @@ gtest_discover_tests(dsr_monitor_fault_tests DISCOVERY_MODE PRE_TEST
 add_executable(dsr-security-probe security_probe.cpp)
 target_link_libraries(dsr-security-probe PRIVATE dsr::node dsr_warnings)
 add_executable(dsr_security_tests security_test.cpp)
-target_link_libraries(dsr_security_tests PRIVATE dsr_process_test GTest::gtest_main dsr_warnings)
+find_package(OpenSSL REQUIRED)  # to read the certificates' subjects as Fast DDS does
+target_link_libraries(dsr_security_tests PRIVATE dsr_process_test OpenSSL::Crypto GTest::gtest_main dsr_warnings)
 target_compile_definitions(dsr_security_tests PRIVATE
   DSR_PROBE="$<TARGET_FILE:dsr-security-probe>"
   DSR_MAKE_SECURITY="${PROJECT_SOURCE_DIR}/security/make-security.sh")

@@ -5,6 +5,12 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <openssl/evp.h>
+#include <openssl/pem.h>
+#include <openssl/x509.h>
+
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -159,6 +165,42 @@ TEST_F(Security, AnAgentMayNeitherPublishAnotherAgentsStateNorReadANonNeighbour)
   EXPECT_NE(eavesdropper.find("dsr-security-probe: cannot create a reader on state/25"), std::string::npos)
       << eavesdropper;
   EXPECT_TRUE(SharedMemoryLeft().empty()) << "/dev/shm entries left behind";
+}
+
+// The start of a participant's key, as Fast DDS 2.9's PKI-DH derives it from its certificate
+// (adjust_participant_key in PKIDH.cpp): a set top bit, then 47 bits of the SHA-256 of the DER of
+// the certificate's subject.
+std::array<unsigned char, 6> ParticipantKeyOf(const fs::path& certificate) {
+  std::array<unsigned char, 6> key{};
+  FILE* file = std::fopen(certificate.c_str(), "r");
+  if (file == nullptr) ADD_FAILURE() << "cannot read " << certificate;
+  if (file == nullptr) return key;
+  X509* x509 = PEM_read_X509(file, nullptr, nullptr, nullptr);
+  std::fclose(file);
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  if (x509 == nullptr || !X509_NAME_digest(X509_get_subject_name(x509), EVP_sha256(), md, &length)) {
+    ADD_FAILURE() << "not a certificate: " << certificate;
+  } else {
+    key[0] = static_cast<unsigned char>(0x80 | (md[0] >> 1));
+    for (int i = 1; i < 6; ++i) key[i] = static_cast<unsigned char>((md[i - 1] << 7) | (md[i] >> 1));
+  }
+  X509_free(x509);
+  return key;
+}
+
+// Of two participants the lower key sends the handshake request and keeps its final message for
+// as long as the other lives, in a history of at most 100. The source and the monitor know every
+// agent, so their keys must sort above all the agents': the agents start every handshake.
+TEST_F(Security, TheSourceAndTheMonitorAnswerEveryAgentsHandshake) {
+  const fs::path run = Certificates("run");
+  for (const char* hub : {"source", "monitor"}) {
+    const auto hub_key = ParticipantKeyOf(run / hub / "cert.pem");
+    for (int id = 1; id <= 25; ++id) {
+      const std::string agent = "agent-" + std::to_string(id);
+      EXPECT_LT(ParticipantKeyOf(run / agent / "cert.pem"), hub_key) << agent << " against the " << hub;
+    }
+  }
 }
 
 // Every program checks the files of its own identity before it creates a participant, and

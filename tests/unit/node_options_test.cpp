@@ -1,0 +1,65 @@
+// What the programs derive from their command line (node::NodeOptionsFrom) where a default
+// depends on other options: here the start barrier's wait of a secure run.
+#include "dsr/node/node_options.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dsr/cli/options.hpp"
+#include "temp_dir.hpp"
+
+namespace dsr::test {
+namespace {
+
+using std::chrono::milliseconds;
+
+std::unique_ptr<cli::CommandLine> Parsed(std::vector<std::string> args) {
+  auto cli = std::make_unique<cli::CommandLine>("dsr-test", "the derived options under test");
+  args.insert(args.begin(), "dsr-test");
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  EXPECT_TRUE(cli->Parse(static_cast<int>(argv.size()), argv.data()));
+  return cli;
+}
+
+// The files --secure DIR names for agent-1 (only their presence is checked before DDS starts).
+class SecureDir {
+ public:
+  SecureDir() {
+    for (const char* file : {"ca.cert.pem", "governance.smime", "agent-1/cert.pem", "agent-1/key.pem",
+                             "agent-1/permissions.smime"}) {
+      std::filesystem::create_directories(std::filesystem::path(dir_.File(file)).parent_path());
+      dir_.Write(file, "");
+    }
+  }
+  const std::string& path() const { return dir_.path(); }
+
+ private:
+  TempDir dir_;
+};
+
+TEST(NodeOptions, ASecureStartWaitsLongerForLargerNetworks) {
+  SecureDir secure;
+  // 15 ms x participants^2, never below the plain default of 30 s.
+  EXPECT_EQ(node::NodeOptionsFrom(*Parsed({"--secure", secure.path()}), 102, "agent-1").ready_timeout,
+            milliseconds(156060));
+  EXPECT_EQ(node::NodeOptionsFrom(*Parsed({"--secure", secure.path()}), 27, "agent-1").ready_timeout,
+            milliseconds(30000));
+}
+
+TEST(NodeOptions, AGivenReadyTimeoutIsKept) {
+  SecureDir secure;
+  EXPECT_EQ(node::NodeOptionsFrom(*Parsed({"--secure", secure.path(), "--ready-timeout", "20"}), 102, "agent-1")
+                .ready_timeout,
+            milliseconds(20000));
+  EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 102, "agent-1").ready_timeout, milliseconds(30000))
+      << "without --secure the default stands";
+}
+
+}  // namespace
+}  // namespace dsr::test
