@@ -11,6 +11,8 @@
 #                                  authenticated) or ENCRYPT (also confidential), which cost a
 #                                  key derivation for every sample received
 # DIR/<p>/cert.pem, key.pem        one identity per process p: agent-1..agent-n, source, monitor
+#                                  (O=dsr, CN=<p>; the source and the monitor also OU=replier K,
+#                                  so that the agents start every handshake with them)
 # DIR/<p>/permissions.xml, .smime  what p may publish and subscribe to; everything else is denied
 # DIR/private/ca.key.pem           the CA's key: only needed to sign more documents, keep it apart
 # The agents' permissions follow the graph: agent I publishes only its own state and subscribes
@@ -38,7 +40,7 @@ while [ $# -gt 0 ]; do
       case "$streams" in NONE|SIGN|ENCRYPT) ;; *) die "--stream-protection: NONE, SIGN or ENCRYPT, not '$2'" ;; esac
       shift 2 ;;
     --force) force=1; shift ;;
-    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
