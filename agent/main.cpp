@@ -29,10 +29,9 @@ int main(int argc, char** argv) {
                                   std::to_string(scenario.graph.size()) + ")");
     dsr::node::InstallStopHandlers();
     const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(id));
-    const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
     dsr::node::ApplyScheduling(options.batch_scheduling);
     dsr::node::ApplyCpuAffinity(options.cpu_affinity,
-        dsr::PartitionAgents(scenario.graph, static_cast<int>(cpus))[static_cast<size_t>(id - 1)]);
+        dsr::PartitionAgents(scenario.graph, dsr::node::AllowedCpuCount())[static_cast<size_t>(id - 1)]);
     const bool resume = cli.get<bool>("resume");
     if (resume && !options.wait_on_fault)
       throw std::invalid_argument("--resume: needs --on-fault wait, like every process of the run it rejoins");

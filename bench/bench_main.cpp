@@ -92,10 +92,11 @@ void AddSecureRows(const Scenario& plain, const std::vector<std::pair<std::strin
 }
 
 // The default's levers, each turned alone in a row beside it, so their effect is measured in the
-// same run: the topic layout, the scheduling policy and, in real time, who writes the clock's
-// state. A lever the caller set is left alone.
+// same run: the topic layout, the scheduling policy, the placement and, in real time, who writes
+// the clock's state. A lever the caller set is left alone.
 void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std::vector<Scenario>& rows) {
-  std::vector<std::pair<std::string, std::string>> levers{{"--topics", "per-sender"}, {"--scheduling", "normal"}};
+  std::vector<std::pair<std::string, std::string>> levers{
+      {"--topics", "per-sender"}, {"--scheduling", "normal"}, {"--cpu-affinity", "none"}};
   if (s.realtime()) levers.emplace_back("--rt-write", "clock");
   for (const auto& [option, value] : levers) {
     if (Contains(extra, option)) continue;
@@ -119,7 +120,8 @@ void AddInteropRow(const Scenario& s, const std::vector<std::string>& extra, std
 // The options dsr-bench gives every process it starts: the distributed-run options given to
 // dsr-bench itself, then the words of --extra.
 std::vector<std::string> ExtraOptions(const dsr::cli::CommandLine& cli) {
-  std::vector<std::string> extra{"--cpu-affinity", cli.get<std::string>("cpu-affinity")};
+  std::vector<std::string> extra;
+  if (!cli.defaulted("cpu-affinity")) extra.insert(extra.end(), {"--cpu-affinity", cli.get<std::string>("cpu-affinity")});
   // Given only when asked for: --secure chooses its own transport.
   if (!cli.defaulted("transport")) extra.insert(extra.end(), {"--transport", cli.get<std::string>("transport")});
   if (cli.get<bool>("reliable")) extra.push_back("--reliable");

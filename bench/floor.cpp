@@ -212,17 +212,29 @@ class FloorAgent {
   }
 
  private:
+  // "auto" as an agent applies it: its part of the graph split into as many parts as this process
+  // may use CPUs, on the k-th of those CPUs.
+  int AutoCpu() const {
+    cpu_set_t mask;
+    CPU_ZERO(&mask);
+    std::vector<int> allowed;
+    if (sched_getaffinity(0, sizeof mask, &mask) == 0)
+      for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+        if (CPU_ISSET(cpu, &mask)) allowed.push_back(cpu);
+    if (allowed.empty()) allowed.push_back(0);
+    const int part = dsr::PartitionAgents(s_.graph, static_cast<int>(allowed.size()))[static_cast<size_t>(id_ - 1)];
+    return allowed[static_cast<size_t>(part) % allowed.size()];
+  }
+
   // --cpu-affinity as the agents of a distributed run apply it ("auto": neighbours on one core);
   // SCHED_BATCH only when asked for (FloorOptions::batch).
   void Place() {
     using Kind = dsr::node::CpuAffinity::Kind;
-    const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
     if (o_.affinity.kind != Kind::kNone) {
       cpu_set_t set;
       CPU_ZERO(&set);
       if (o_.affinity.kind == Kind::kAuto)
-        CPU_SET(static_cast<size_t>(dsr::PartitionAgents(s_.graph, static_cast<int>(cpus))[static_cast<size_t>(id_ - 1)]),
-                &set);
+        CPU_SET(static_cast<size_t>(AutoCpu()), &set);
       else
         for (const int cpu : o_.affinity.cpus) CPU_SET(static_cast<size_t>(cpu), &set);
       if (sched_setaffinity(0, sizeof set, &set) != 0) std::fprintf(stderr, "dsr-floor: agent %d: sched_setaffinity failed\n", id_);

@@ -72,5 +72,4 @@ if [ -n "$baseline" ]; then
   header="$header, this build $this against baseline $short ($baseline)"
 fi
 echo "$header"
-case " $* " in *" --cpu-affinity"*) ;; *) set -- --cpu-affinity auto "$@" ;; esac
 "$build/bench/dsr-bench" "$@"

@@ -49,7 +49,7 @@ n=$("$build/sim/dsr-sim" --graph "$graph" --print-agents)
 dsr_lease_domain
 dir=$(mktemp -d /tmp/dsr-soak.XXXXXX)
 common=(--graph "$graph" --mode realtime --dt "$dt" --steps "$steps" --domain "$DSR_DOMAIN" --run-id "soak-$$"
-        --cpu-affinity auto "${pass[@]}")
+        "${pass[@]}")
 pids=() names=() logs=()
 shm_before=$(ls /dev/shm | sort)
 cleanup() {
@@ -93,7 +93,15 @@ rss_kib() {  # builtins only: 27 processes are read within milliseconds even on 
 }
 sample() {  # one line: the RSS in KiB of every process, in the order of pids ("-" if gone)
   local p line="" v
-  for p in "${pids[@]}"; do v=$(rss_kib "$p"); line+="${v:--} "; done
+  for p in "${pids[@]}"; do
+    # A read can come back empty from a live process on a loaded machine (seen once in 270
+    # reads, 2026-12-20): ask again before calling it gone.
+    for _ in 1 2 3; do
+      v=$(rss_kib "$p")
+      [ -z "$v" ] && kill -0 "$p" 2>/dev/null || break
+    done
+    line+="${v:--} "
+  done
   echo "$line"
 }
 deadline=$((SECONDS + 180))

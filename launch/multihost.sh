@@ -147,7 +147,6 @@ if [ "$(id -u)" != 0 ] || ! unshare --net true 2>/dev/null; then
   exit 77
 fi
 case " ${pass[*]:-} " in *" --graph"*) ;; *) pass+=(--graph grid:5x5) ;; esac
-case " ${pass[*]:-} " in *" --cpu-affinity"*) ;; *) pass+=(--cpu-affinity auto) ;; esac
 for arg in "${pass[@]}"; do
   case "$arg" in *[[:space:]]*) echo "multihost.sh: options with spaces are not supported: '$arg'" >&2; exit 2 ;; esac
 done

@@ -45,8 +45,6 @@ while [ $# -gt 0 ]; do
     *) pass+=("$1"); shift ;;
   esac
 done
-# Neighbours on one core: cross-core wake-ups dominate a lockstep on a small machine.
-case " ${pass[*]:-} " in *" --cpu-affinity"*) ;; *) pass+=(--cpu-affinity auto) ;; esac
 case "$name" in *[!A-Za-z0-9_.-]*|"") echo "run.sh: --name: use [A-Za-z0-9_.-]" >&2; exit 2 ;; esac
 
 if [ "$do_build" = 1 ] && [ "$installed" = 0 ]; then

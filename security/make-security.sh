@@ -20,6 +20,7 @@
 # (--graph takes the programs' syntax). Everything is built in DIR.partial and renamed at the end,
 # so a failed run leaves no DIR behind.
 set -euo pipefail
+export LC_ALL=C  # sort and compare the keys' hex digits byte by byte
 
 me=${BASH_SOURCE[0]##*/}
 here=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")" && pwd)  # through links: where the script is
@@ -104,6 +105,8 @@ topics() {  # <topic> lines for run-id wildcards: topics state/1 record -> dsr/*
 # (the DER of the X.509 name). A hub (the source, the monitor) that started the handshakes of more
 # than 100 agents could not finish them, so its subject carries an OU chosen to sort its key above
 # every agent's: the agents then start, and a hub keeps nothing once a handshake is done.
+# The keys are compared as text of hex digits, byte by byte (LC_ALL=C below).
+
 # The DER of /O=dsr/CN=<cn>[/OU=<ou>] (UTF8String values, as openssl req encodes them) in hex,
 # in $der_hex: built without a fork, as the hubs' subjects are searched among thousands.
 der_element() {  # der_element <tag hex> <content hex>: appends one element to $element
@@ -164,7 +167,7 @@ hub_subject() {
   mkdir -p "$dir"
   for ((first = 0; first < 65536; first += 256)); do
     for ((k = first; k < first + 256; k++)); do name_der_hex "$1" "replier $k"; write_der "$dir/$k"; done
-    found=$(keys_of "$dir"/* | awk -v key="$2" '$1 > key { n = $2; sub(".*/", "", n); print n }' | sort -n | head -n 1)
+    found=$(keys_of "$dir"/* | awk -v key="$2" '($1 "") > (key "") { n = $2; sub(".*/", "", n); print n }' | sort -n | head -n 1)
     rm -f "$dir"/*
     if [ -n "$found" ]; then rm -rf "$dir"; echo "/O=dsr/CN=$1/OU=replier $found"; return; fi
   done

@@ -17,10 +17,9 @@ int main(int argc, char** argv) {
     // "auto": the core of the first agent the source feeds, which it talks to every step.
     int pinned = 0;
     while (scenario.graph.rows()[static_cast<size_t>(pinned)].source_weight == 0.0) ++pinned;
-    const auto cpus = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
     dsr::node::ApplyScheduling(options.batch_scheduling);
-    dsr::node::ApplyCpuAffinity(options.cpu_affinity,
-                                dsr::PartitionAgents(scenario.graph, cpus)[static_cast<size_t>(pinned)]);
+    dsr::node::ApplyCpuAffinity(options.cpu_affinity, dsr::PartitionAgents(scenario.graph, dsr::node::AllowedCpuCount())
+                                                          [static_cast<size_t>(pinned)]);
     dsr::node::StartWatchdog("source",
                              dsr::node::Millis(dsr::node::TimingOf(options).CoordinatorBarrierWatch()));
     dsr::SourceNode source(scenario, options);

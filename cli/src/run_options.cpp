@@ -125,9 +125,10 @@ RunOptionTable MakeTable() {
         "batch (every thread of the process SCHED_BATCH: a receive thread woken by a sample does not "
         "preempt the thread that wrote it, so a writer finishes its step's writes and a reader takes "
         "several samples per wake-up) or normal; the real-time clock thread is SCHED_FIFO either way"},
-    {"cpu-affinity", "none",
-        "none, auto (agents on the cores of a breadth-first split of the graph, the source "
-        "with its pinned agent) or a CPU list like 0,1"},
+    {"cpu-affinity", "auto",
+        "auto (agents on the cores of a spectral split of the graph, the source with its pinned "
+        "agent: a lockstep's wake-ups then stay on one core), none (the scheduler places them) or a "
+        "CPU list like 0,1"},
     {"impair",
         "loss=P,delay=MS,jitter=MS,seed=S (each key optional): drop each state or source datagram this "
         "process sends with probability P, and send the others after a delay uniform in "

@@ -149,7 +149,7 @@ TEST(RunOptions, AWordIsMatchedWhole) {  // no prefixes, no case folding, no spa
 TEST(RunOptions, CpuAffinity) {
   using Kind = node::CpuAffinity::Kind;
   const cli::CpuList& row = RunOptions().cpu_affinity;
-  EXPECT_EQ(row.From(*Parsed({}), 2).kind, Kind::kNone);
+  EXPECT_EQ(row.From(*Parsed({}), 2).kind, Kind::kAuto);
   EXPECT_EQ(row.Parse("none", 2).kind, Kind::kNone);
   EXPECT_EQ(row.Parse("auto", 2).kind, Kind::kAuto);
   const node::CpuAffinity list = row.From(*Parsed({"--cpu-affinity", "1,0"}), 2);
@@ -279,7 +279,7 @@ TEST(RunOptions, HelpShowsTheTablesDefaults) {
   for (const char* shown :
        {"--transport arg (=shm+udp)", "--discovery arg (=server)", "--topics arg (=auto)",
         "--on-fault arg (=stop)", "--delivery arg (=data-sharing)", "--mode arg (=lockstep)",
-        "--rt-write arg (=thread)", "--scheduling arg (=batch)", "--cpu-affinity arg (=none)",
+        "--rt-write arg (=thread)", "--scheduling arg (=batch)", "--cpu-affinity arg (=auto)",
         "--rt-priority arg (=20)", "--timeout arg (=5)", "--run-id arg (=dsr)"})
     EXPECT_TRUE(Contains(help, shown));
 }

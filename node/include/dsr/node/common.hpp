@@ -69,8 +69,13 @@ class CustodyPublisher {
 void SleepUntilWallNs(std::int64_t ns);
 std::int64_t WallNs();
 
+/// The CPUs this process may run on (its affinity mask, which a container's cpuset narrows):
+/// the parts "auto" splits the graph into.
+int AllowedCpuCount();
+
 /// Applies --cpu-affinity before any thread starts (DDS threads inherit it). `auto_cpu` is the
-/// core "auto" means for this process, or -1 to leave it unpinned. Throws if the kernel refuses.
+/// part of the graph "auto" means for this process (0 .. AllowedCpuCount() - 1, the k-th
+/// allowed CPU), or -1 to leave it unpinned. Throws if the kernel refuses.
 void ApplyCpuAffinity(const CpuAffinity& affinity, int auto_cpu);
 
 /// Applies --scheduling before any thread starts (DDS threads inherit it): SCHED_BATCH when
