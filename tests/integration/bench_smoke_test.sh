@@ -21,8 +21,8 @@ grep -q "^each row: the median of 2 runs" "$work/out.txt" || fail "no repetition
 grep -Eq '^\| grid:3x3 lockstep \| 11 \| [0-9]+ \| [0-9]+ / [0-9]+ \|.*\| yes \|$' "$work/out.txt" ||
   fail "no bit-identical grid:3x3 row with two runs"
 rt_rows=$(grep -Ec '^\| grid:5x5 real time, dt = 0.003 s[^|]* \| [0-9.]+% \| [0-9.]+% \([0-9.]+%\) / [0-9.]+% \([0-9.]+%\) \|' "$work/out.txt")
-[ "$rt_rows" = 4 ] || fail "expected 4 real-time rows (the default and 3 levers), got $rt_rows"
-[ "$(grep -c "^dsr-bench: round 2 of 2: " "$work/err.txt")" = 6 ] || fail "expected 5 rows and the floor in round 2"
+[ "$rt_rows" = 5 ] || fail "expected 5 real-time rows (the default and 4 levers), got $rt_rows"
+[ "$(grep -c "^dsr-bench: round 2 of 2: " "$work/err.txt")" = 7 ] || fail "expected 6 rows and the floor in round 2"
 # The floor beside grid:3x3 (its median and two runs), ours / floor and the threads measured.
 grep -Eq '^\| grid:3x3 lockstep \| 11 \|( [^|]+ \|){9} [0-9]+ \([0-9]+ / [0-9]+\) \| [0-9.]+ \| [0-9.]+ \| [0-9]+ / [0-9]+ / [0-9]+ \| yes \|$' \
   "$work/out.txt" || fail "no floor, ours / floor and threads in the grid:3x3 row"
@@ -33,7 +33,7 @@ grep -Eq '^\| grid:3x3 lockstep \| 11 \|( [^|]+ \|){9} [0-9]+ \([0-9]+ / [0-9]+\
 mkdir "$work/baseline-bin" "$work/old-bin" "$work/empty"
 ln -s "${programs[@]}" "$work/baseline-bin/"
 "$bench" --grids 3x3 --bench-steps 300 --realtime-dts 0.003 --secure-grids "" --repeat 2 \
-  --extra "--topics auto --scheduling batch --rt-write thread" --baseline-bin "$work/baseline-bin" \
+  --extra "--topics auto --scheduling batch --rt-write thread --cpu-affinity auto" --baseline-bin "$work/baseline-bin" \
   --work-dir "$work/bench" > "$work/out.txt" 2> "$work/err.txt" ||
   fail "dsr-bench --baseline-bin exited with $?"
 domains="$domains $(domains_used)"
