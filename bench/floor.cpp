@@ -215,13 +215,7 @@ class FloorAgent {
   // "auto" as an agent applies it: its part of the graph split into as many parts as this process
   // may use CPUs, on the k-th of those CPUs.
   int AutoCpu() const {
-    cpu_set_t mask;
-    CPU_ZERO(&mask);
-    std::vector<int> allowed;
-    if (sched_getaffinity(0, sizeof mask, &mask) == 0)
-      for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
-        if (CPU_ISSET(cpu, &mask)) allowed.push_back(cpu);
-    if (allowed.empty()) allowed.push_back(0);
+    const std::vector<int> allowed = dsr::node::AllowedCpus();
     const int part = dsr::PartitionAgents(s_.graph, static_cast<int>(allowed.size()))[static_cast<size_t>(id_ - 1)];
     return allowed[static_cast<size_t>(part) % allowed.size()];
   }

@@ -117,22 +117,6 @@ std::int64_t WallNs() {
   return static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
 }
 
-namespace {
-
-std::vector<int> AllowedCpus() {
-  cpu_set_t mask;
-  CPU_ZERO(&mask);
-  std::vector<int> cpus;
-  if (sched_getaffinity(0, sizeof mask, &mask) == 0)
-    for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
-      if (CPU_ISSET(cpu, &mask)) cpus.push_back(cpu);
-  if (cpus.empty())
-    for (long cpu = 0; cpu < sysconf(_SC_NPROCESSORS_ONLN); ++cpu) cpus.push_back(static_cast<int>(cpu));
-  return cpus;
-}
-
-}  // namespace
-
 int AllowedCpuCount() { return static_cast<int>(AllowedCpus().size()); }
 
 void ApplyCpuAffinity(const CpuAffinity& affinity, int auto_cpu) {

@@ -2,6 +2,9 @@
 // The options of a distributed run beyond the scenario, typed. No Fast DDS header: the
 // command-line table (dsr/cli/run_options.hpp), which owns their names, defaults, help texts and
 // checks, parses the words of the command line into these enums once.
+#include <sched.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <string>
 #include <vector>
@@ -62,6 +65,21 @@ struct CpuAffinity {
   std::vector<int> cpus;  ///< kList: each in 0..(online CPUs - 1)
   std::string text;       ///< as given, for messages
 };
+
+/// The CPUs "auto" spreads the processes over: those this process may run on (its affinity mask,
+/// which a container's cpuset narrows), else every online CPU. Inline: dsr-floor places its
+/// agents the same way without linking this library.
+inline std::vector<int> AllowedCpus() {
+  cpu_set_t mask;
+  CPU_ZERO(&mask);
+  std::vector<int> cpus;
+  if (sched_getaffinity(0, sizeof mask, &mask) == 0)
+    for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+      if (CPU_ISSET(cpu, &mask)) cpus.push_back(cpu);
+  if (cpus.empty())
+    for (long cpu = 0; cpu < sysconf(_SC_NPROCESSORS_ONLN); ++cpu) cpus.push_back(static_cast<int>(cpu));
+  return cpus;
+}
 
 /// Options of a distributed run, beyond the scenario. NodeOptionsFrom sets every field; the
 /// defaults are the table's (cli::RunOptions()), so a default-constructed NodeOptions is not one.
