@@ -242,7 +242,7 @@ int AgentNode::Run() {
       RunClock();
       continue;  // the clock's end, a fault or an ABORT: the next tick says which
     }
-    signal.WaitPast(seen, std::chrono::milliseconds(20));
+    signal.WaitPast(seen, node::Millis(machine_.LookAgainWithin()));
   }
 }
 

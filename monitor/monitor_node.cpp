@@ -15,7 +15,7 @@ namespace {
 // Either talks to every participant.
 dds::DdsOptions MonitorDds(const Graph& graph, const dds::DdsOptions& options, bool joining) {
   const int id = protocol::MonitorParticipant(graph, joining);
-  return dds::WithPeers(dds::WithParticipantId(options, id), protocol::EveryParticipantBut(graph, id));
+  return dds::WithPeers(dds::WithParticipantId(options, id), protocol::HubPeers(graph, id));
 }
 
 using std::chrono::milliseconds;

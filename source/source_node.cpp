@@ -16,7 +16,7 @@ using protocol::Stop;
 dds::DdsOptions SourceDds(const Graph& graph, dds::DdsOptions options) {
   options.discovery_server = options.discovery == dds::Discovery::kServer;
   return dds::WithPeers(dds::WithParticipantId(options, protocol::kSourceParticipant),
-                        protocol::EveryParticipantBut(graph, protocol::kSourceParticipant));
+                        protocol::HubPeers(graph, protocol::kSourceParticipant));
 }
 
 // The main thread looks this often when nothing wakes it: the republish interval is 20 ms.

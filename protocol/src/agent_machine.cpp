@@ -115,6 +115,11 @@ void AgentMachine::OnTick(Time now, const AgentTick& tick) {
   }
 }
 
+Duration AgentMachine::LookAgainWithin() const {
+  const bool starting = phase_ == Phase::kMatching || phase_ == Phase::kAwaitingGo;
+  return starting ? kStartLookEvery : kRepublishAfter;
+}
+
 bool AgentMachine::StartInterrupted(const AgentTick& tick, bool refusable) {
   if (tick.stop_signal != 0) {
     End(Stop::Signal(tick.stop_signal));

@@ -13,9 +13,9 @@ std::vector<int> AgentPeers(const Graph& graph, int agent) {
   return peers;
 }
 
-std::vector<int> EveryParticipantBut(const Graph& graph, int self) {
+std::vector<int> HubPeers(const Graph& graph, int self) {
   std::vector<int> peers;
-  for (int id = kSourceParticipant; id <= MonitorParticipant(graph, true); ++id)
+  for (int id : {kSourceParticipant, MonitorParticipant(graph, false), MonitorParticipant(graph, true)})
     if (id != self) peers.push_back(id);
   return peers;
 }

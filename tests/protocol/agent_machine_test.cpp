@@ -170,6 +170,22 @@ TEST(AgentBarrier, NoGoWithinTheReadyTimeoutFails) {
   EXPECT_EQ(a.m.outbox().stop->line, "agent 5: no GO from the source after the start barrier");
 }
 
+// Waiting to start, the main thread has nothing of its own to do often: matches and GO wake it.
+// Once stepping it must look every republish interval.
+TEST(AgentBarrier, TheMainThreadLooksRarelyUntilStepsStart) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  EXPECT_EQ(a.m.LookAgainWithin(), kStartLookEvery);
+  a.matches = AllMatched(a.config);
+  a.Step();
+  ASSERT_EQ(a.m.phase(), AgentMachine::Phase::kAwaitingGo);
+  EXPECT_EQ(a.m.LookAgainWithin(), kStartLookEvery);
+  a.control.go = true;
+  a.Step();
+  ASSERT_EQ(a.m.phase(), AgentMachine::Phase::kStepping);
+  EXPECT_EQ(a.m.LookAgainWithin(), kRepublishAfter);
+  EXPECT_GT(kStartLookEvery, kRepublishAfter);
+}
+
 TEST(AgentBarrier, AStopSignalEndsWith128PlusTheSignal) {
   Agent a(ConfigOf(Grid3x3(), 5));
   a.m.OnTick(a.now, [&] {

@@ -38,10 +38,10 @@ TEST(ParticipantIds, OnADirectedGraphBothDirectionsCount) {
   }
 }
 
-TEST(ParticipantIds, TheSourceAndTheMonitorsTalkToEveryone) {
+TEST(ParticipantIds, TheSourceAndTheMonitorsAnnounceThemselvesOnlyToEachOther) {
   const Graph grid = GraphOf("grid:2x2");
-  EXPECT_EQ(EveryParticipantBut(grid, kSourceParticipant), (std::vector<int>{1, 2, 3, 4, 5, 6}));
-  EXPECT_EQ(EveryParticipantBut(grid, MonitorParticipant(grid, false)), (std::vector<int>{0, 1, 2, 3, 4, 6}));
+  EXPECT_EQ(HubPeers(grid, kSourceParticipant), (std::vector<int>{5, 6}));
+  EXPECT_EQ(HubPeers(grid, MonitorParticipant(grid, false)), (std::vector<int>{0, 6}));
 }
 
 }  // namespace

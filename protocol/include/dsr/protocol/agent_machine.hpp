@@ -112,8 +112,11 @@ class AgentMachine {
   void OnMonitorBeat(Time now, bool leaving) { presence_.OnBeat(now, leaving); }
   void OnMonitorWritersGone() { presence_.OnWritersGone(); }
 
-  /// The main thread, every few milliseconds and whenever woken.
+  /// The main thread, whenever woken and at least every LookAgainWithin().
   void OnTick(Time now, const AgentTick& tick);
+  /// The longest the main thread may wait for a wake-up before its next OnTick: short once the
+  /// agent steps (republishing), long while it waits to start.
+  Duration LookAgainWithin() const;
 
   // Real time: the clock thread's update of step k -> k+1 with the newest inputs held. After
   // every minute of the run's clock (UpdatesPerMinute updates) it says how many of that minute's

@@ -20,7 +20,11 @@ inline int MonitorParticipant(const Graph& graph, bool joining) { return graph.s
 /// Ascending, without duplicates.
 std::vector<int> AgentPeers(const Graph& graph, int agent);
 
-/// The source and the monitors talk to everyone: 0..n+2, without `self`.
-std::vector<int> EveryParticipantBut(const Graph& graph, int self);
+/// Whom the source or a monitor announces itself to: the other two of them, not the agents.
+/// They talk to every agent, but every agent announces itself to them, and a hub answers each
+/// new participant by sending its announcement again to everyone it knows (Fast DDS 2.9's
+/// PDPSimple::assignRemoteEndpoints): with every agent among its initial peers too, a hub's
+/// start-up sent about 2 n^2 announcements, 320 000 at grid:20x20.
+std::vector<int> HubPeers(const Graph& graph, int self);
 
 }  // namespace dsr::protocol

@@ -18,6 +18,11 @@ using std::chrono::seconds;
 /// (the run stalled: a peer silent for 3 s); doubling the wait after each republish took the
 /// run from 9 s to 24 s.
 constexpr Duration kRepublishAfter = milliseconds(20);
+/// Before the first step every agent only waits for matches and GO, and each of those wakes its
+/// main thread; the look it takes on its own is for the ready timeout, a stop signal and the
+/// watchdog. At 20 ms, 400 waiting agents woke 20 000 times a second and kept the 2 cores busy
+/// while they were still discovering each other (grid:20x20, 2026-12-22).
+constexpr Duration kStartLookEvery = milliseconds(200);
 /// How long an ABORT is given to reach the others: a dead peer never acknowledges.
 constexpr Duration kAbortFlush = milliseconds(300);
 /// The real-time clock watches its peers this often: plenty against the 0.8 s silence limit.
