@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
     dsr::node::InstallStopHandlers();
     const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "monitor");
     dsr::node::ApplyScheduling(options.batch_scheduling);
+    dsr::node::RaiseHubPriority("monitor", scenario.graph.size());
     dsr::node::ApplyCpuAffinity(options.cpu_affinity, -1);  // "auto": free to run anywhere
     dsr::node::StartWatchdog("monitor", dsr::node::Millis(dsr::node::TimingOf(options).CoordinatorBarrierWatch()));
     dsr::MonitorNode monitor(scenario, options, outputs);

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
     int pinned = 0;
     while (scenario.graph.rows()[static_cast<size_t>(pinned)].source_weight == 0.0) ++pinned;
     dsr::node::ApplyScheduling(options.batch_scheduling);
+    dsr::node::RaiseHubPriority("source", scenario.graph.size());
     dsr::node::ApplyCpuAffinity(options.cpu_affinity, dsr::PartitionAgents(scenario.graph, dsr::node::AllowedCpuCount())
                                                           [static_cast<size_t>(pinned)]);
     dsr::node::StartWatchdog("source",

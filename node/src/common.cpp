@@ -3,11 +3,14 @@
 #include "dsr/core/exit_status.hpp"
 
 #include <sched.h>
+#include <sys/resource.h>
 #include <time.h>
 
 #include <pthread.h>
 
 #include <algorithm>
+#include <cmath>
+#include <iostream>
 #include <cerrno>
 #include <cstring>
 #include <unistd.h>
@@ -145,6 +148,29 @@ void ApplyScheduling(bool batch) {
   sched_param param{};
   if (sched_setscheduler(0, SCHED_BATCH, &param) != 0)
     throw std::runtime_error(std::string("--scheduling batch: sched_setscheduler failed (") + std::strerror(errno) + ")");
+}
+
+// Measured on grid:10x10 lockstep (2026-12-22, 2-core VM, 8 s of a graph-discovery run): the
+// monitor took 53 ticks of CPU, the source 17, an agent 17-18, so the monitor needs about 0.03
+// of an agent's CPU per agent it serves. Twice that, as a weight: the kernel's weights grow
+// 1.25 times a nice level. grid:20x20 (402 processes) ran to its end only with the hubs raised
+// (nice -15); at equal nice the monitor fell silent for 10 s at a time.
+int HubNiceLevels(int agents) {
+  constexpr double kHubWeightPerAgent = 0.06;
+  const double levels = std::log(kHubWeightPerAgent * agents) / std::log(1.25);
+  return static_cast<int>(std::lround(std::clamp(levels, 0.0, 20.0)));
+}
+
+void RaiseHubPriority(const std::string& program, int agents) {
+  const int levels = HubNiceLevels(agents);
+  if (levels == 0) return;
+  errno = 0;
+  const int now = getpriority(PRIO_PROCESS, 0);
+  if (errno != 0 || now - levels >= now) return;
+  if (setpriority(PRIO_PROCESS, 0, now - levels) != 0)
+    std::cerr << program << ": cannot raise its CPU priority by " << levels << " nice levels for " << agents
+              << " agents (" << std::strerror(errno) << "; needs CAP_SYS_NICE or RLIMIT_NICE): on a saturated "
+              << "machine it may fall behind" << std::endl;
 }
 
 namespace {

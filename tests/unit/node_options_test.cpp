@@ -1,6 +1,7 @@
 // What the programs derive from their command line (node::NodeOptionsFrom) where a default
 // depends on other options: here the start barrier's wait of a secure run.
 #include "dsr/node/node_options.hpp"
+#include "dsr/node/common.hpp"
 
 #include <gtest/gtest.h>
 
@@ -59,6 +60,16 @@ TEST(NodeOptions, AGivenReadyTimeoutIsKept) {
             milliseconds(20000));
   EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 102, "agent-1").ready_timeout, milliseconds(30000))
       << "without --secure the default stands";
+}
+
+// The source and the monitor serve every agent: their weight grows with n, 1.25 times a level.
+TEST(HubPriority, GrowsWithTheLogarithmOfTheAgentsServed) {
+  EXPECT_EQ(node::HubNiceLevels(9), 0) << "a small network needs no priority";
+  EXPECT_EQ(node::HubNiceLevels(25), 2);
+  EXPECT_EQ(node::HubNiceLevels(100), 8);
+  EXPECT_EQ(node::HubNiceLevels(400), 14);
+  EXPECT_EQ(node::HubNiceLevels(100000), 20) << "nice goes no further than -20";
+  for (int n = 2; n < 1000; ++n) EXPECT_LE(node::HubNiceLevels(n), node::HubNiceLevels(n + 1)) << n;
 }
 
 }  // namespace

@@ -82,6 +82,14 @@ void ApplyCpuAffinity(const CpuAffinity& affinity, int auto_cpu);
 /// `batch`, else the process keeps normal scheduling. Throws if the kernel refuses.
 void ApplyScheduling(bool batch);
 
+/// How many nice levels the source and the monitor rise above the agents with `agents` agents.
+/// Each serves every agent, so its share of the CPU must grow with n while the kernel's fair
+/// share gives it 1/n of a saturated machine. Pure.
+int HubNiceLevels(int agents);
+/// Raises the calling process (before any thread starts: threads inherit it) by HubNiceLevels.
+/// Without the privilege (CAP_SYS_NICE or RLIMIT_NICE) says so in one line and goes on.
+void RaiseHubPriority(const std::string& program, int agents);
+
 /// The last guard against a hang: a thread that ends the process (status 5, one line naming
 /// `program`) once the main thread has not called KeepAlive for as long as it last asked. Every
 /// wait of ours is bounded; this bounds the ones inside Fast DDS, e.g. a write blocked on a
