@@ -96,8 +96,9 @@ RunOptionTable MakeTable() {
         "then finishes as if nothing happened; a lost source still stops the run)"},
     {"wait-timeout", 120.0,
         "--on-fault wait: longest pause for a lost agent to resume before the run stops [s]"},
-    {"ready-timeout", 30.0, "longest wait for the start barrier [s]; with --secure, unless given, at least "
-        "15 ms x participants^2 (156 s for grid:10x10: a secure start grows with the square of n)"},
+    {"ready-timeout", 30.0, "longest wait for the start barrier [s]; unless given, at least 1.5 ms x "
+        "participants^2 (242 s for grid:20x20), with --secure 15 ms x participants^2 (156 s for grid:10x10): "
+        "a start grows with the square of n"},
     {"no-monitor", "run without a monitor process"},
     {"require-monitor", "the monitor lost (killed, or silent for --liveliness) is a "
         "fault that stops the run, like a lost agent; by default the run goes on without it"},

@@ -53,6 +53,14 @@ std::chrono::milliseconds SecureReadyTimeout(int processes) {
   return std::chrono::milliseconds(15 * p * p);
 }
 
+// Unsecured, a start also grows faster than n on 2 cores: grid:10x10 was ready in 5-7 s,
+// grid:15x15 in 20-29 s, grid:20x20 in 66 s (about 0.4-0.6 ms x participants^2; 2026-12-22,
+// the 2-core VM). 1.5 ms x participants^2 leaves room for a slower machine or phase.
+std::chrono::milliseconds PlainReadyTimeout(int processes) {
+  const auto p = static_cast<long long>(processes);
+  return std::chrono::milliseconds(3 * p * p / 2);
+}
+
 // --on-fault wait keeps the network alive beside a SIGKILLed process. A process killed inside
 // one of Fast DDS's shared-memory locks (a data-sharing reader's notification, a shared-memory
 // port) leaves it locked, and Fast DDS 2.9 throws "Interprocess mutex timeout" in the next
@@ -191,8 +199,9 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   o.timeout = table.timeout.From(cli);
   o.stream.liveliness_s = std::chrono::duration<double>(table.liveliness.From(cli)).count();
   o.ready_timeout = table.ready_timeout.From(cli);
-  if (!o.dds.secure_dir.empty() && cli.defaulted(table.ready_timeout.name))
-    o.ready_timeout = std::max(o.ready_timeout, SecureReadyTimeout(processes));
+  if (cli.defaulted(table.ready_timeout.name))
+    o.ready_timeout = std::max(o.ready_timeout, o.dds.secure_dir.empty() ? PlainReadyTimeout(processes)
+                                                                         : SecureReadyTimeout(processes));
   o.expect_monitor = !table.no_monitor.From(cli);
   o.require_monitor = table.require_monitor.From(cli);
   if (o.require_monitor && !o.expect_monitor)

@@ -58,8 +58,15 @@ TEST(NodeOptions, AGivenReadyTimeoutIsKept) {
   EXPECT_EQ(node::NodeOptionsFrom(*Parsed({"--secure", secure.path(), "--ready-timeout", "20"}), 102, "agent-1")
                 .ready_timeout,
             milliseconds(20000));
-  EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 102, "agent-1").ready_timeout, milliseconds(30000))
-      << "without --secure the default stands";
+  EXPECT_EQ(node::NodeOptionsFrom(*Parsed({"--ready-timeout", "20"}), 402, "agent-1").ready_timeout,
+            milliseconds(20000));
+}
+
+TEST(NodeOptions, APlainStartWaitsLongerForLargeNetworksToo) {
+  // 1.5 ms x participants^2, never below 30 s: grid:20x20's 402 processes wait 242 s.
+  EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 102, "agent-1").ready_timeout, milliseconds(30000));
+  EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 227, "agent-1").ready_timeout, milliseconds(77293));
+  EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 402, "agent-1").ready_timeout, milliseconds(242406));
 }
 
 // The source and the monitor serve every agent: their weight grows with n, 1.25 times a level.
