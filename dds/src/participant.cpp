@@ -162,6 +162,9 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
   if (shm) {
     auto descriptor = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
     descriptor->segment_size(256 * 1024);  // our samples are tens of bytes; 512 KB is the default
+    // A port holds 512 messages by default: the source's and the monitor's discovery ports each
+    // take a burst from every participant at once.
+    descriptor->port_queue_capacity(std::max<uint32_t>(512, 8 * static_cast<uint32_t>(options.participants)));
     transport.user_transports.push_back(descriptor);
   }
   // A send buffer per sending thread is the default guess: start with two, grow if needed.
