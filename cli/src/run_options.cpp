@@ -89,7 +89,8 @@ RunOptionTable MakeTable() {
     {"reliable", "reliable agent-state and source topics (default best-effort, "
         "a lost sample is recovered from the next one or a republish)"},
     {"timeout", 5.0, "longest wait for any one sample [s]"},
-    {"liveliness", s.liveliness_s, "a process whose streams are silent this long is reported lost [s]"},
+    {"liveliness", s.liveliness_s, "a process whose streams are silent this long is reported lost [s]; "
+        "unless given, at least 10 ms x participants (4.02 s for grid:20x20)"},
     {"on-fault", OnFault::kStop, {{"stop", OnFault::kStop}, {"wait", OnFault::kWait}},
         "an agent lost mid-run: stop (every process ends, non-zero, the record kept up to the fault) "
         "or wait (lockstep only: the run pauses until `dsr-agent --id I --resume` takes its place, "

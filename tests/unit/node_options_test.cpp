@@ -62,6 +62,13 @@ TEST(NodeOptions, AGivenReadyTimeoutIsKept) {
             milliseconds(20000));
 }
 
+TEST(NodeOptions, LargeNetworksWaitLongerBeforeCallingAProcessLost) {
+  EXPECT_DOUBLE_EQ(node::NodeOptionsFrom(*Parsed({}), 27, "agent-1").stream.liveliness_s, 0.8);
+  EXPECT_DOUBLE_EQ(node::NodeOptionsFrom(*Parsed({}), 402, "agent-1").stream.liveliness_s, 4.02);
+  EXPECT_DOUBLE_EQ(node::NodeOptionsFrom(*Parsed({"--liveliness", "0.5"}), 402, "agent-1").stream.liveliness_s, 0.5)
+      << "a given value is kept";
+}
+
 TEST(NodeOptions, APlainStartWaitsLongerForLargeNetworksToo) {
   // 1.5 ms x participants^2, never below 30 s: grid:20x20's 402 processes wait 242 s.
   EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 102, "agent-1").ready_timeout, milliseconds(30000));
