@@ -166,7 +166,7 @@ void RaiseHubPriority(const std::string& program, int agents) {
   if (levels == 0) return;
   errno = 0;
   const int now = getpriority(PRIO_PROCESS, 0);
-  if (errno != 0 || now - levels >= now) return;
+  if (errno != 0) return;
   if (setpriority(PRIO_PROCESS, 0, now - levels) != 0)
     std::cerr << program << ": cannot raise its CPU priority by " << levels << " nice levels for " << agents
               << " agents (" << std::strerror(errno) << "; needs CAP_SYS_NICE or RLIMIT_NICE): on a saturated "

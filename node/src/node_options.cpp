@@ -54,17 +54,17 @@ std::chrono::milliseconds SecureReadyTimeout(int processes) {
 }
 
 // Unsecured, a start also grows faster than n on 2 cores: grid:10x10 was ready in 5-7 s,
-// grid:15x15 in 20-29 s, grid:20x20 in 66 s (about 0.4-0.6 ms x participants^2; 2026-12-22,
+// grid:15x15 in 20-29 s, grid:20x20 in 66-102 s (about 0.4-0.6 ms x participants^2; 2026-12-22,
 // the 2-core VM). 1.5 ms x participants^2 leaves room for a slower machine or phase.
-// Silence that means lost: on a saturated machine a process waits its turn for longer the more
-// processes share it. grid:15x15 ran with 0.8 s; at grid:20x20 an agent was silent for 0.8 s
-// right after GO, and 4 s ran (2026-12-22, the 2-core VM). 10 ms a participant: 4.02 s there.
-double PlainLivelinessS(int processes) { return 0.01 * processes; }
-
 std::chrono::milliseconds PlainReadyTimeout(int processes) {
   const auto p = static_cast<long long>(processes);
   return std::chrono::milliseconds(3 * p * p / 2);
 }
+
+// Silence that means lost: on a saturated machine a process waits its turn for longer the more
+// processes share it. grid:15x15 ran with 0.8 s; at grid:20x20 an agent was silent for 0.8 s
+// right after GO, and 4 s ran (2026-12-22, the 2-core VM). 10 ms a participant: 4.02 s there.
+double PlainLivelinessS(int processes) { return 0.01 * processes; }
 
 // --on-fault wait keeps the network alive beside a SIGKILLed process. A process killed inside
 // one of Fast DDS's shared-memory locks (a data-sharing reader's notification, a shared-memory

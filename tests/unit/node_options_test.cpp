@@ -1,5 +1,6 @@
 // What the programs derive from their command line (node::NodeOptionsFrom) where a default
-// depends on other options: here the start barrier's wait of a secure run.
+// depends on other options or on the network's size: the start barrier's wait, the silence that
+// means lost; and the priority the source and the monitor take (node::HubNiceLevels).
 #include "dsr/node/node_options.hpp"
 #include "dsr/node/common.hpp"
 

@@ -24,7 +24,7 @@ std::vector<int> AgentPeers(const Graph& graph, int agent);
 /// They talk to every agent, but every agent announces itself to them, and a hub answers each
 /// new participant by sending its announcement again to everyone it knows (Fast DDS 2.9's
 /// PDPSimple::assignRemoteEndpoints): with every agent among its initial peers too, a hub's
-/// start-up sent about 2 n^2 announcements, 320 000 at grid:20x20.
+/// start-up sent about 2 n^2 announcements (some 320 000 at grid:20x20).
 std::vector<int> HubPeers(const Graph& graph, int self);
 
 }  // namespace dsr::protocol
