@@ -68,9 +68,12 @@ RunOptionTable MakeTable() {
     {"dds-profile", std::nullopt,
         "Fast DDS XML file; its participant profile 'dsr_participant' (or default profile) "
         "replaces the loopback-only default"},
-    {"transport", d.transport,
-        {{"shm+udp", Transport::kShmUdp}, {"shm", Transport::kShm}, {"udp", Transport::kUdp}},
-        "default transports: shm+udp (shared memory + UDPv4 on 127.0.0.1), shm, or udp"},
+    {"transport", Transport::kAuto,
+        {{"auto", Transport::kAuto}, {"shm+udp", Transport::kShmUdp}, {"shm", Transport::kShm},
+         {"udp", Transport::kUdp}},
+        "default transports: auto (udp with data-sharing delivery, whose samples travel in shared "
+        "memory anyway; shm+udp with transport delivery), shm+udp (shared memory + UDPv4 on "
+        "127.0.0.1), shm, or udp"},
     {"discovery", d.discovery,
         {{"server", Discovery::kServer}, {"simple", Discovery::kSimple}, {"graph", Discovery::kGraph}},
         "server (the source is the run's discovery server on 127.0.0.1, the others its clients), "

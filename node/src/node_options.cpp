@@ -136,6 +136,16 @@ void UseInterop(const cli::CommandLine& cli, Topics topics, NodeOptions& o) {
   o.stream.data_sharing = false;
 }
 
+// --transport auto. Data sharing carries the samples in shared memory whatever the transport, which
+// is left with discovery and the reliable streams' acknowledgements: a shared-memory transport
+// beside UDP then only costs. Measured (2026-12-22, the 2-core VM, launch/run.sh, alternating):
+// grid:10x10 ready in 3.1-3.9 s over UDP against 4.2-5.3 s with shared memory beside it, 331-359
+// steps/s against 260-338; grid:5x5 2061-2094 steps/s against 2006-2072, real time at dt 0.75 ms
+// 0.25-0.29% late against 0.36%. Transport delivery keeps shared memory, its faster path.
+dds::Transport AutoTransport(const dds::StreamQos& stream) {
+  return stream.data_sharing ? dds::Transport::kUdp : dds::Transport::kShmUdp;
+}
+
 // Every option of the DDS layer, each checked by its row.
 dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
   const cli::RunOptionTable& table = cli::RunOptions();
@@ -201,6 +211,7 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   o.per_receiver = topics == Topics::kPerReceiver ||
                    (topics == Topics::kAuto && o.dds.secure_dir.empty() && !o.wait_on_fault && !o.interop);
   if (!o.dds.secure_dir.empty()) UseSecurity(cli, identity, o);
+  if (o.dds.transport == dds::Transport::kAuto) o.dds.transport = AutoTransport(o.stream);
   o.timeout = table.timeout.From(cli);
   o.stream.liveliness_s = std::chrono::duration<double>(table.liveliness.From(cli)).count();
   if (cli.defaulted(table.liveliness.name))

@@ -1,6 +1,7 @@
 // What the programs derive from their command line (node::NodeOptionsFrom) where a default
-// depends on other options or on the network's size: the start barrier's wait, the silence that
-// means lost; and the priority the source and the monitor take (node::HubNiceLevels).
+// depends on other options or on the network's size: the transports, the start barrier's wait,
+// the silence that means lost; and the priority the source and the monitor take
+// (node::HubNiceLevels).
 #include "dsr/node/node_options.hpp"
 #include "dsr/node/common.hpp"
 
@@ -75,6 +76,22 @@ TEST(NodeOptions, APlainStartWaitsLongerForLargeNetworksToo) {
   EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 102, "agent-1").ready_timeout, milliseconds(30000));
   EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 227, "agent-1").ready_timeout, milliseconds(77293));
   EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 402, "agent-1").ready_timeout, milliseconds(242406));
+}
+
+TEST(NodeOptions, TheDefaultTransportFollowsTheDelivery) {
+  using dds::Transport;
+  auto transport = [](std::vector<std::string> args) {
+    return node::NodeOptionsFrom(*Parsed(std::move(args)), 27, "agent-1").dds.transport;
+  };
+  EXPECT_EQ(transport({}), Transport::kUdp) << "data sharing carries the samples";
+  EXPECT_EQ(transport({"--delivery", "transport"}), Transport::kShmUdp);
+  EXPECT_EQ(transport({"--interop"}), Transport::kShmUdp) << "--interop delivers by the transport";
+  EXPECT_EQ(transport({"--impair", "loss=0.1"}), Transport::kUdp);
+  EXPECT_EQ(transport({"--on-fault", "wait"}), Transport::kUdp);
+  EXPECT_EQ(transport({"--transport", "shm+udp"}), Transport::kShmUdp) << "a given transport is kept";
+  EXPECT_EQ(transport({"--transport", "auto", "--delivery", "transport"}), Transport::kShmUdp);
+  SecureDir secure;
+  EXPECT_EQ(transport({"--secure", secure.path()}), Transport::kUdp);
 }
 
 // The source and the monitor serve every agent: their weight grows with n, 1.25 times a level.

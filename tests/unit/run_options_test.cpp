@@ -65,11 +65,13 @@ TEST(RunOptions, Transport) {
   using dds::Transport;
   ExpectChoice<Transport>(
       {RunOptions().transport,
-       {{"shm+udp", Transport::kShmUdp}, {"shm", Transport::kShm}, {"udp", Transport::kUdp}},
-       Transport::kShmUdp,
+       {{"auto", Transport::kAuto},
+        {"shm+udp", Transport::kShmUdp},
+        {"shm", Transport::kShm},
+        {"udp", Transport::kUdp}},
+       Transport::kAuto,
        "tcp",
-       "--transport: expected shm+udp, shm or udp, got 'tcp'"});
-  EXPECT_EQ(RunOptions().transport.fallback, dds::DdsOptions().transport);  // the DDS layer's own
+       "--transport: expected auto, shm+udp, shm or udp, got 'tcp'"});
 }
 
 TEST(RunOptions, Discovery) {
@@ -143,7 +145,7 @@ TEST(RunOptions, RtWrite) {
 TEST(RunOptions, AWordIsMatchedWhole) {  // no prefixes, no case folding, no spaces
   for (const char* word : {"", "Shm", "shm ", "sh", "shm+udp+"})
     EXPECT_EQ(InvalidArgumentMessage([&] { RunOptions().transport.Parse(word); }),
-              "--transport: expected shm+udp, shm or udp, got '" + std::string(word) + "'");
+              "--transport: expected auto, shm+udp, shm or udp, got '" + std::string(word) + "'");
 }
 
 TEST(RunOptions, CpuAffinity) {
@@ -277,7 +279,7 @@ TEST(RunOptions, HelpShowsTheTablesDefaults) {
   EXPECT_FALSE(cli.Parse(2, argv));
   const std::string help = ::testing::internal::GetCapturedStdout();
   for (const char* shown :
-       {"--transport arg (=shm+udp)", "--discovery arg (=server)", "--topics arg (=auto)",
+       {"--transport arg (=auto)", "--discovery arg (=server)", "--topics arg (=auto)",
         "--on-fault arg (=stop)", "--delivery arg (=data-sharing)", "--mode arg (=lockstep)",
         "--rt-write arg (=thread)", "--scheduling arg (=batch)", "--cpu-affinity arg (=auto)",
         "--rt-priority arg (=20)", "--timeout arg (=5)", "--run-id arg (=dsr)"})

@@ -11,6 +11,9 @@ namespace dsr::dds {
 
 /// Transports of the safe default participant.
 enum class Transport {
+  /// The programs' default, resolved by node::NodeOptionsFrom: UDPv4 alone when the samples go by
+  /// data sharing, shared memory beside it otherwise. A participant given it uses both.
+  kAuto,
   kShmUdp,  ///< shared memory plus UDPv4 on 127.0.0.1
   kShm,     ///< shared memory only
   kUdp,     ///< UDPv4 on 127.0.0.1 only
