@@ -167,6 +167,16 @@ TEST(PartitionAgents, SplitsThePaperGridInHalvesAlongALine) {
   EXPECT_LE(CutLinks(g, part), 12);
 }
 
+TEST(PartitionAgents, CutsLargeNetworksAsFewTimesAsTheirShapeAllows) {
+  const Graph grid = Graph::Grid(20, 20);
+  const std::vector<int> halves = PartitionAgents(grid, 2);
+  EXPECT_EQ(std::count(halves.begin(), halves.end(), 0), 200);
+  EXPECT_EQ(CutLinks(grid, halves), 40) << "a straight line across: 20 links, both directions";
+  // A ring cut into 2 arcs crosses 2 links (each counted in both directions).
+  const Graph ring = Graph::Ring(400);
+  EXPECT_EQ(CutLinks(ring, PartitionAgents(ring, 2)), 4);
+}
+
 TEST(PartitionAgents, IsTheSameEveryTimeAndCoversEveryPart) {
   const Graph g = Graph::Grid(7, 7);
   const std::vector<int> a = PartitionAgents(g, 2), b = PartitionAgents(g, 2);
