@@ -1,4 +1,4 @@
-// dsr-agent --id I: one agent of the network, as its own process.
+// dsr-agent --id I: one agent of the network, as its own process; --ids: several, each forked.
 #include <unistd.h>
 
 #include <iostream>
@@ -8,6 +8,45 @@
 #include "agent_node.hpp"
 #include "dsr/dds/version.hpp"
 #include "dsr/node/convert.hpp"
+#include "dsr/node/forked.hpp"
+
+namespace {
+
+// One agent of the network, in this process: what `--id I` runs, and each child of `--ids`.
+int RunAgent(const dsr::cli::CommandLine& cli, const dsr::Scenario& scenario, int id,
+             dsr::node::Clock::time_point started, bool resume) {
+  dsr::node::InstallStopHandlers();
+  const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(id));
+  dsr::node::ApplyScheduling(options.batch_scheduling);
+  dsr::node::ApplyCpuAffinity(options.cpu_affinity,
+      dsr::PartitionAgents(scenario.graph, dsr::node::AllowedCpuCount())[static_cast<size_t>(id - 1)]);
+  if (resume && !options.wait_on_fault)
+    throw std::invalid_argument("--resume: needs --on-fault wait, like every process of the run it rejoins");
+  dsr::node::StartWatchdog("agent " + std::to_string(id),
+                           dsr::node::Millis(dsr::node::TimingOf(options).FirstWatch()));
+  dsr::AgentNode agent(scenario, id, options, started, resume);
+  const int status = agent.Run();
+  // What is left: deleting the DDS entities.
+  dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit));
+  return status;
+}
+
+// --ids: every option checked once here, before any process starts, so that bad input is one
+// line and nothing half-started; then one forked process per agent.
+int RunAgents(const dsr::cli::CommandLine& cli, const dsr::Scenario& scenario) {
+  if (cli.has("id")) throw std::invalid_argument("--ids: not with --id");
+  if (cli.get<bool>("resume")) throw std::invalid_argument("--ids: not with --resume (resume one agent with --id)");
+  const std::vector<int> ids = dsr::node::ParseAgentIds(cli.get<std::string>("ids"), scenario.graph.size());
+  dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(ids.front()));
+  const std::string log_dir = cli.has("log-dir") ? cli.get<std::string>("log-dir") : "";
+  if (!log_dir.empty() && access(log_dir.c_str(), W_OK) != 0)
+    throw std::invalid_argument("--log-dir " + log_dir + ": not a writable directory");
+  return dsr::node::RunForked(ids, log_dir, [&](int id) {
+    return RunAgent(cli, scenario, id, dsr::node::Clock::now(), false);
+  });
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   const auto started = dsr::node::Clock::now();
@@ -16,31 +55,26 @@ int main(int argc, char** argv) {
     cli.set_version(dsr::dds::VersionWithFastDds());
     cli.own().add_options()
       ("id", dsr::cli::po::value<int>(), "this agent's id, 1-based as in the graph file")
+      ("ids", dsr::cli::po::value<std::string>(),
+          "instead of --id: start these agents, each its own process forked from this one ('all', or "
+          "ids and ranges like 1-12,20), wait for them and pass SIGINT/SIGTERM on; the forked "
+          "processes share the loaded libraries' pages, which runs lockstep faster than as many "
+          "separately started ones")
+      ("log-dir", dsr::cli::po::value<std::string>(),
+          "with --ids: each agent's output in DIR/agent-<id>.log instead of this process's")
       ("resume", dsr::cli::po::bool_switch(),
           "take the place of this agent, lost in a run paused for it (--on-fault wait): continue from "
           "the state its listeners hold");
     if (!cli.Parse(argc, argv)) return 0;
-    if (!cli.has("id")) throw std::invalid_argument("--id is required (1..n)");
     const dsr::Scenario scenario = cli.BuildScenario();
+    if (cli.has("ids")) return RunAgents(cli, scenario);
+    if (cli.has("log-dir")) throw std::invalid_argument("--log-dir: only with --ids");
+    if (!cli.has("id")) throw std::invalid_argument("--id is required (1..n), or --ids");
     const int id = cli.get<int>("id");
     if (id < 1 || id > scenario.graph.size())
       throw std::invalid_argument("--id " + std::to_string(id) + ": not an agent of " +
                                   scenario.graph.name() + " (1.." +
                                   std::to_string(scenario.graph.size()) + ")");
-    dsr::node::InstallStopHandlers();
-    const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(id));
-    dsr::node::ApplyScheduling(options.batch_scheduling);
-    dsr::node::ApplyCpuAffinity(options.cpu_affinity,
-        dsr::PartitionAgents(scenario.graph, dsr::node::AllowedCpuCount())[static_cast<size_t>(id - 1)]);
-    const bool resume = cli.get<bool>("resume");
-    if (resume && !options.wait_on_fault)
-      throw std::invalid_argument("--resume: needs --on-fault wait, like every process of the run it rejoins");
-    dsr::node::StartWatchdog("agent " + std::to_string(id),
-                             dsr::node::Millis(dsr::node::TimingOf(options).FirstWatch()));
-    dsr::AgentNode agent(scenario, id, options, started, resume);
-    const int status = agent.Run();
-    // What is left: deleting the DDS entities.
-    dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit));
-    return status;
+    return RunAgent(cli, scenario, id, started, cli.get<bool>("resume"));
   });
 }

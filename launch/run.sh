@@ -180,16 +180,16 @@ launch_time=$(date +%s.%N)
 # The source first: it is the run's discovery server.
 "$source_bin" "${common[@]}" >"$dir/source.log" 2>&1 &
 source_pid=$!
-for i in $(seq 1 "$n"); do
-  "$agent" --id "$i" "${common[@]}" >"$dir/agent-$i.log" 2>&1 &
-  pids+=($!)
-done
-pids+=("$source_pid")
+# Every agent a process of its own, forked by one dsr-agent: they share its loaded libraries.
+"$agent" --ids all --log-dir "$dir" "${common[@]}" >"$dir/agents.log" 2>&1 &
+agents_pid=$!
+pids+=("$agents_pid" "$source_pid")
 echo "run.sh: $n agents, the source and the monitor; run id $name; output in $dir"
 waiting=0
 case " ${pass[*]} " in *" --on-fault wait "*|*" --on-fault=wait "*) waiting=1 ;; esac
 if [ "$waiting" = 1 ]; then
-  echo "run.sh: --on-fault wait: a lost agent I pauses the run; to resume it, run (in $PWD):"
+  echo "run.sh: --on-fault wait: a lost agent I (its pid on the first line of $dir/agent-I.log)"
+  echo "  pauses the run; to resume it, run (in $PWD):"
   echo "  $(printf '%q ' "$agent" --id I --resume "${common[@]}")"
 fi
 set +e
@@ -202,22 +202,29 @@ monitor_pid=$!
 pids+=("$monitor_pid")
 wait "$monitor_pid"
 monitor_status=$?
-unset 'pids[-1]'
 failed=0
-for i in "${!pids[@]}"; do
-  wait "${pids[$i]}"
-  s=$?
-  if [ "$s" != 0 ]; then
-    who="agent $((i + 1))"; [ "$i" = "$n" ] && who="source"
-    if [ "$waiting" = 1 ] && [ "$s" = 137 ] && [ "$i" != "$n" ] && [ "$monitor_status" = 0 ]; then
-      # Killed, and the run finished all the same: a process started with --resume took its place.
-      echo "run.sh: $who was killed (SIGKILL); the run resumed it and finished" >&2
-      continue
-    fi
-    failed=1
-    echo "run.sh: $who exited with status $s: $(tail -n 1 "$dir/$( [ "$i" = "$n" ] && echo source || echo "agent-$((i + 1))").log")" >&2
+wait "$agents_pid"
+agents_status=$?
+# dsr-agent --ids names each agent that did not end with 0: "dsr-agent: agent I ended with status S".
+while read -r _ _ i _ _ _ s; do
+  if [ "$waiting" = 1 ] && [ "$s" = 137 ] && [ "$monitor_status" = 0 ]; then
+    # Killed, and the run finished all the same: a process started with --resume took its place.
+    echo "run.sh: agent $i was killed (SIGKILL); the run resumed it and finished" >&2
+    continue
   fi
-done
+  failed=1
+  echo "run.sh: agent $i exited with status $s: $(tail -n 1 "$dir/agent-$i.log")" >&2
+done < <(grep -E '^dsr-agent: agent [0-9]+ ended with status [0-9]+$' "$dir/agents.log")
+if [ "$agents_status" != 0 ] && ! grep -qE '^dsr-agent: agent [0-9]+ ended' "$dir/agents.log"; then
+  failed=1
+  echo "run.sh: the agents' dsr-agent exited with status $agents_status: $(tail -n 1 "$dir/agents.log")" >&2
+fi
+wait "$source_pid"
+s=$?
+if [ "$s" != 0 ]; then
+  failed=1
+  echo "run.sh: source exited with status $s: $(tail -n 1 "$dir/source.log")" >&2
+fi
 pids=()
 set -e
 if [ "$monitor_status" != 0 ] || [ "$failed" != 0 ]; then

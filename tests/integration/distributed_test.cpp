@@ -382,6 +382,24 @@ TEST_F(DistributedRun, BadPlacementOptionsAreOneClearError) {
   EXPECT_EQ(ReadFile(Path("rt-write.log")), "dsr-monitor: --rt-write: expected thread or clock, got 'later'\n");
 }
 
+TEST_F(DistributedRun, BadAgentIdsAreOneClearErrorAndStartNoAgent) {
+  ProcessGroup group;
+  group.Spawn("range", {DSR_AGENT, "--ids", "0-3"}, Path("range.log"));
+  group.Spawn("both", {DSR_AGENT, "--ids", "1-3", "--id", "2"}, Path("both.log"));
+  group.Spawn("log-dir", {DSR_AGENT, "--id", "1", "--log-dir", Path("")}, Path("log-dir.log"));
+  group.Spawn("no-dir", {DSR_AGENT, "--ids", "all", "--log-dir", "/nonexistent"}, Path("no-dir.log"));
+  ASSERT_TRUE(group.WaitAll(std::chrono::seconds(30)));
+  const std::vector<std::pair<std::string, std::string>> expected{
+      {"range", "dsr-agent: --ids 0-3: agent 0 out of range 1..25\n"},
+      {"both", "dsr-agent: --ids: not with --id\n"},
+      {"log-dir", "dsr-agent: --log-dir: only with --ids\n"},
+      {"no-dir", "dsr-agent: --log-dir /nonexistent: not a writable directory\n"}};
+  for (const auto& [name, message] : expected) {
+    EXPECT_EQ(group.at(name).status, 2) << name;
+    EXPECT_EQ(ReadFile(Path(name + ".log")), message);
+  }
+}
+
 // Run by ctest inside a fresh network namespace where only `lo` exists (see CMakeLists.txt).
 TEST_F(DistributedRun, RunsInANetworkNamespaceWithOnlyLoopback) {
   if (!std::getenv("DSR_IN_NETNS")) GTEST_SKIP() << "run by ctest under unshare --net";
