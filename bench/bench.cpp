@@ -69,8 +69,8 @@ double NumberAfter(const std::string& text, const std::string& prefix) {
 // from then on, the agents' memory and the threads of an agent, the source and the monitor.
 class RunSampler {
  public:
-  RunSampler(ProcessGroup& group, std::string source_log, int agents)
-      : group_(group), source_log_(std::move(source_log)), agents_(agents) {}
+  RunSampler(ProcessGroup& group, std::string source_log, int agents, bool forked)
+      : group_(group), source_log_(std::move(source_log)), agents_(agents), forked_(forked) {}
 
   void operator()() {
     const auto now = std::chrono::steady_clock::now();
@@ -79,19 +79,22 @@ class RunSampler {
     if (cpu_at_go < 0 && ReadFile(source_log_).find(" GO ") != std::string::npos) {
       cpu_at_go = 0;
       for (const Child& c : group_.children()) cpu_at_go += CpuSecondsOf(c.pid);
+      if (forked_)  // a live child's CPU is not yet in its parent's
+        for (pid_t agent : AgentPids()) cpu_at_go += CpuSecondsOf(agent);
     }
     if (cpu_at_go < 0) return;
-    for (int i = 0; i < agents_; ++i) {
-      const auto m = dsr::support::ReadMemory(group_.children()[static_cast<size_t>(i)].pid);
+    const std::vector<pid_t> agents = AgentPids();
+    for (pid_t agent : agents) {
+      const auto m = dsr::support::ReadMemory(agent);
       pss_sum += m.pss_kib;
       rss_sum += m.rss_kib;
       ++samples;
     }
-    // SpawnNetwork's order: agents 1..n, the source, the monitor.
     const auto& children = group_.children();
-    threads.agent = std::max(threads.agent, ThreadsOf(children.front().pid));
-    threads.source = std::max(threads.source, ThreadsOf(children[static_cast<size_t>(agents_)].pid));
-    threads.monitor = std::max(threads.monitor, ThreadsOf(children[static_cast<size_t>(agents_) + 1].pid));
+    const size_t source = forked_ ? 1 : static_cast<size_t>(agents_);
+    if (!agents.empty()) threads.agent = std::max(threads.agent, ThreadsOf(agents.front()));
+    threads.source = std::max(threads.source, ThreadsOf(children[source].pid));
+    threads.monitor = std::max(threads.monitor, ThreadsOf(children[source + 1].pid));
   }
 
   double cpu_at_go = -1;
@@ -99,9 +102,20 @@ class RunSampler {
   ThreadCounts threads;
 
  private:
+  // SpawnNetwork's order: agents 1..n, the source, the monitor; forked, the agents' parent
+  // instead of the n agents.
+  std::vector<pid_t> AgentPids() const {
+    const auto& children = group_.children();
+    if (forked_) return dsr::support::ChildrenOf(children.front().pid);
+    std::vector<pid_t> pids;
+    for (int i = 0; i < agents_; ++i) pids.push_back(children[static_cast<size_t>(i)].pid);
+    return pids;
+  }
+
   ProcessGroup& group_;
   std::string source_log_;
   int agents_;
+  bool forked_;
   std::chrono::steady_clock::time_point last_sample_ = std::chrono::steady_clock::now();
 };
 
@@ -145,7 +159,8 @@ ProgramSet ThisBuild(const std::string& label) {
 
 ProgramSet FromDirectory(const std::string& dir, const std::string& label, std::string& note) {
   if (!fs::is_directory(dir)) throw std::invalid_argument("--baseline-bin: " + dir + " is not a directory");
-  ProgramSet set{label, "", "", "", "", "-baseline"};
+  // An earlier commit's dsr-agent may not have --ids: its agents are started one by one.
+  ProgramSet set{label, "", "", "", "", "-baseline", false};
   const std::pair<std::string*, std::string> programs[] = {
       {&set.agent, "dsr-agent"}, {&set.source, "dsr-source"}, {&set.monitor, "dsr-monitor"}, {&set.sim, "dsr-sim"}};
   for (const auto& [program, name] : programs) {
@@ -185,9 +200,10 @@ Result Bench::RunScenario(const Scenario& s, const ProgramSet& programs, int ind
 
 Result Bench::RunNetwork(const Scenario& s, const ProgramSet& programs, int index, const fs::path& run) {
   ProcessGroup group;
+  const bool forked = s.forked && programs.has_ids;
   dsr::support::SpawnNetwork(group, {programs.agent, programs.source, programs.monitor}, s.agents,
-                             CommonOptions(s, programs, index), run.string());
-  RunSampler sampler(group, (run / "source.log").string(), s.agents);
+                             CommonOptions(s, programs, index), run.string(), false, {}, forked);
+  RunSampler sampler(group, (run / "source.log").string(), s.agents, forked);
   const bool in_time = group.WaitAll(std::chrono::seconds(600), std::ref(sampler));
   Result r;
   double cpu_total = 0;

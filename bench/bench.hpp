@@ -14,6 +14,9 @@ struct Scenario {
   std::vector<std::string> args;  // scenario options
   std::string dt;                 // real time: the clock period [s]; lockstep: empty
   bool floor = false;             // a grid's plain lockstep row: dsr-floor runs beside it
+  /// The agents forked by one `dsr-agent --ids all`, as launch/run.sh starts them; false: one
+  /// `dsr-agent --id I` started per agent.
+  bool forked = true;
   bool realtime() const { return !dt.empty(); }
   /// The value of its --graph.
   std::string graph() const;
@@ -62,6 +65,7 @@ struct ProgramSet {
   std::string label;
   std::string agent, source, monitor, sim;
   std::string run_suffix;  // of its runs' directories and run ids: "" for this build
+  bool has_ids = true;     // its dsr-agent has --ids (an earlier commit's may not)
 };
 
 /// The program `name` beside dsr-bench: in bin/ once installed; in the build tree bench/

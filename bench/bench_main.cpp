@@ -92,8 +92,9 @@ void AddSecureRows(const Scenario& plain, const std::vector<std::pair<std::strin
 }
 
 // The default's levers, each turned alone in a row beside it, so their effect is measured in the
-// same run: the topic layout, the scheduling policy, the placement and, in real time, who writes
-// the clock's state. A lever the caller set is left alone.
+// same run: the topic layout, the scheduling policy, the placement, in real time who writes the
+// clock's state, and the agents started one by one instead of forked by one dsr-agent --ids. A
+// lever the caller set is left alone.
 void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std::vector<Scenario>& rows) {
   std::vector<std::pair<std::string, std::string>> levers{
       {"--topics", "per-sender"}, {"--scheduling", "normal"}, {"--cpu-affinity", "none"}};
@@ -105,6 +106,10 @@ void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std:
     lever.args.insert(lever.args.end(), {option, value});
     rows.push_back(lever);
   }
+  Scenario one_by_one = s;
+  one_by_one.label += ", agents started one by one (--id)";
+  one_by_one.forked = false;
+  rows.push_back(one_by_one);
 }
 
 // What reading the run from another DDS costs: the same grid with --interop (simple discovery,
@@ -179,6 +184,13 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const 
     Scenario s{"grid:" + g + " lockstep", agents, {"--graph", "grid:" + g, "--steps", steps}, ""};
     // Past 50 processes on 2 cores, discovery alone can take longer than the default barrier wait.
     if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
+    // Past 100 agents the discovery server does not start the run (docs/limits.md): graph
+    // discovery; and fewer steps, each costing n times more.
+    if (agents > 100 && !Contains(extra, "--discovery")) {
+      s.label += ", --discovery graph";
+      s.args[3] = std::to_string(std::max(200, std::stoi(steps) * 100 / agents));
+      s.args.insert(s.args.end(), {"--discovery", "graph"});
+    }
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     Scenario plain = s;
     plain.floor = true;  // the lever, interop and secure rows below are the same graph: no floor of their own

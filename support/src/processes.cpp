@@ -120,20 +120,41 @@ const Child& ProcessGroup::at(const std::string& name) const {
 
 void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agents,
                   const std::vector<std::string>& common, const std::string& dir, bool readout,
-                  const std::vector<std::string>& monitor_options) {
+                  const std::vector<std::string>& monitor_options, bool forked_agents) {
   auto spawn = [&](const std::string& name, std::vector<std::string> argv, const std::string& log) {
     argv.insert(argv.end(), common.begin(), common.end());
     group.Spawn(name, argv, dir + "/" + log);
   };
-  for (int id = 1; id <= agents; ++id)
-    spawn("agent " + std::to_string(id), {programs.agent, "--id", std::to_string(id)},
-          "agent-" + std::to_string(id) + ".log");
+  if (forked_agents)
+    spawn("agents", {programs.agent, "--ids", "all", "--log-dir", dir}, "agents.log");
+  else
+    for (int id = 1; id <= agents; ++id)
+      spawn("agent " + std::to_string(id), {programs.agent, "--id", std::to_string(id)},
+            "agent-" + std::to_string(id) + ".log");
   spawn("source", {programs.source}, "source.log");
   std::vector<std::string> monitor{programs.monitor, "--csv", dir + "/run.csv", "--metrics-json",
                                    dir + "/run.json"};
   if (!readout) monitor.push_back("--quiet");
   monitor.insert(monitor.end(), monitor_options.begin(), monitor_options.end());
   spawn("monitor", monitor, "monitor.log");
+}
+
+std::vector<pid_t> ChildrenOf(pid_t parent) {
+  std::vector<pid_t> children;
+  DIR* proc = opendir("/proc");
+  if (proc == nullptr) return children;
+  while (dirent* e = readdir(proc)) {
+    if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
+    const std::string stat = ReadFile(std::string("/proc/") + e->d_name + "/stat");
+    const size_t close = stat.rfind(')');  // the name may hold spaces and parentheses
+    if (close == std::string::npos) continue;
+    std::istringstream fields(stat.substr(close + 2));
+    std::string state;
+    pid_t ppid = 0;
+    if (fields >> state >> ppid && ppid == parent) children.push_back(static_cast<pid_t>(std::stol(e->d_name)));
+  }
+  closedir(proc);
+  return children;
 }
 
 std::string ReadFile(const std::string& path) {

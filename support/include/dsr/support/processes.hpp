@@ -46,10 +46,14 @@ struct NetworkPrograms {
 };
 /// Starts agents 1..n ("agent I", log agent-I.log), the source ("source") and the monitor
 /// ("monitor", writing run.csv and run.json; --quiet unless `readout`; plus `monitor_options`),
-/// all with `common` options, logs in `dir`.
+/// all with `common` options, logs in `dir`. With `forked_agents`, one child "agents" instead of
+/// the n first, `dsr-agent --ids all --log-dir dir` (log agents.log), forks the agents, as
+/// launch/run.sh starts them.
 void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agents,
                   const std::vector<std::string>& common, const std::string& dir, bool readout = false,
-                  const std::vector<std::string>& monitor_options = {});
+                  const std::vector<std::string>& monitor_options = {}, bool forked_agents = false);
+/// The live processes whose parent is `parent` (from /proc), in no particular order.
+std::vector<pid_t> ChildrenOf(pid_t parent);
 
 std::string ReadFile(const std::string& path);
 /// Polls `path` until it contains `text` or `timeout` passes; returns whether it did.
