@@ -92,9 +92,8 @@ void AddSecureRows(const Scenario& plain, const std::vector<std::pair<std::strin
 }
 
 // The default's levers, each turned alone in a row beside it, so their effect is measured in the
-// same run: the topic layout, the scheduling policy, the placement, in real time who writes the
-// clock's state, and the agents started one by one instead of forked by one dsr-agent --ids. A
-// lever the caller set is left alone.
+// same run: the topic layout, the scheduling policy, the placement and, in real time, who writes
+// the clock's state. A lever the caller set is left alone.
 void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std::vector<Scenario>& rows) {
   std::vector<std::pair<std::string, std::string>> levers{
       {"--topics", "per-sender"}, {"--scheduling", "normal"}, {"--cpu-affinity", "none"}};
@@ -106,6 +105,11 @@ void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std:
     lever.args.insert(lever.args.end(), {option, value});
     rows.push_back(lever);
   }
+}
+
+// The agents started one by one (dsr-agent --id I each), as a user starting the programs by
+// hand does, beside the default of launch/run.sh: forked by one dsr-agent --ids.
+void AddOneByOneRow(const Scenario& s, std::vector<Scenario>& rows) {
   Scenario one_by_one = s;
   one_by_one.label += ", agents started one by one (--id)";
   one_by_one.forked = false;
@@ -197,6 +201,7 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const 
     scenarios.push_back(plain);
     if (g == "5x5") {
       AddLeverRows(s, extra, scenarios);
+      AddOneByOneRow(s, scenarios);
       AddInteropRow(s, extra, scenarios);
     }
     if (const auto it = secure.by_grid.find(g); it != secure.by_grid.end()) AddSecureRows(s, it->second, scenarios);
