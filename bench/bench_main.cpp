@@ -97,7 +97,7 @@ void AddSecureRows(const Scenario& plain, const std::vector<std::pair<std::strin
 void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std::vector<Scenario>& rows) {
   std::vector<std::pair<std::string, std::string>> levers{
       {"--topics", "per-sender"}, {"--scheduling", "normal"}, {"--cpu-affinity", "none"}};
-  if (s.realtime()) levers.emplace_back("--rt-write", "clock");
+  if (s.realtime()) levers.emplace_back("--rt-write", "thread");
   for (const auto& [option, value] : levers) {
     if (Contains(extra, option)) continue;
     Scenario lever = s;

@@ -117,10 +117,10 @@ RunOptionTable MakeTable() {
         "real-time mode: SCHED_FIFO priority of the clock thread (1..99, 0 = normal scheduling; "
         "without the privilege it warns and runs normally)",
         InRange(0, 99)},
-    {"rt-write", RtWrite::kThread, {{"thread", RtWrite::kThread}, {"clock", RtWrite::kClock}},
-        "real-time mode: who writes an agent's new state: thread (a writer thread of normal "
-        "scheduling, so the clocks of a tick are not held up by each other's writes) or clock "
-        "(the clock thread itself)"},
+    {"rt-write", RtWrite::kClock, {{"thread", RtWrite::kThread}, {"clock", RtWrite::kClock}},
+        "real-time mode: who writes an agent's new state: clock (the clock thread itself, as soon "
+        "as it has it) or thread (a writer thread of normal scheduling, once the clocks of the "
+        "tick have run)"},
     {"secure", d.secure_dir,
         "DDS Security from DIR, made by security/make-security.sh: only processes with a certificate "
         "of its CA join, each process may use only its own topics, discovery and control are "

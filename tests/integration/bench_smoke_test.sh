@@ -33,7 +33,7 @@ grep -Eq '^\| grid:3x3 lockstep \| 11 \|( [^|]+ \|){9} [0-9]+ \([0-9]+ / [0-9]+\
 mkdir "$work/baseline-bin" "$work/old-bin" "$work/empty"
 ln -s "${programs[@]}" "$work/baseline-bin/"
 "$bench" --grids 3x3 --bench-steps 300 --realtime-dts 0.003 --secure-grids "" --repeat 2 \
-  --extra "--topics auto --scheduling batch --rt-write thread --cpu-affinity auto" --baseline-bin "$work/baseline-bin" \
+  --extra "--topics auto --scheduling batch --rt-write clock --cpu-affinity auto" --baseline-bin "$work/baseline-bin" \
   --work-dir "$work/bench" > "$work/out.txt" 2> "$work/err.txt" ||
   fail "dsr-bench --baseline-bin exited with $?"
 domains="$domains $(domains_used)"

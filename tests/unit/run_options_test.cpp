@@ -137,7 +137,7 @@ TEST(RunOptions, RtWrite) {
   using node::RtWrite;
   ExpectChoice<RtWrite>({RunOptions().rt_write,
                          {{"thread", RtWrite::kThread}, {"clock", RtWrite::kClock}},
-                         RtWrite::kThread,
+                         RtWrite::kClock,
                          "later",
                          "--rt-write: expected thread or clock, got 'later'"});
 }
@@ -281,7 +281,7 @@ TEST(RunOptions, HelpShowsTheTablesDefaults) {
   for (const char* shown :
        {"--transport arg (=auto)", "--discovery arg (=server)", "--topics arg (=auto)",
         "--on-fault arg (=stop)", "--delivery arg (=data-sharing)", "--mode arg (=lockstep)",
-        "--rt-write arg (=thread)", "--scheduling arg (=batch)", "--cpu-affinity arg (=auto)",
+        "--rt-write arg (=clock)", "--scheduling arg (=batch)", "--cpu-affinity arg (=auto)",
         "--rt-priority arg (=20)", "--timeout arg (=5)", "--run-id arg (=dsr)"})
     EXPECT_TRUE(Contains(help, shown));
 }
