@@ -104,7 +104,7 @@ int RunForked(const std::vector<int>& ids, const std::string& log_dir, const std
   std::cout.flush();
   std::cerr.flush();
   std::map<pid_t, int> children;  // pid -> agent id
-  bool stopping = false;
+  bool stopping = false, all_started = true;
   auto pass_on = [&](int signal, const std::map<int, int>& ended) {
     for (const auto& [pid, id] : children)
       if (!ended.count(id)) kill(pid, signal);
@@ -112,8 +112,9 @@ int RunForked(const std::vector<int>& ids, const std::string& log_dir, const std
   for (int id : ids) {
     const pid_t pid = fork();
     if (pid < 0) {
-      std::cerr << "dsr-agent: cannot start agent " << id << " (fork failed)" << std::endl;
+      std::cerr << "dsr-agent: cannot start agent " << id << " (fork failed); stopping the others" << std::endl;
       stopping = true;
+      all_started = false;
       break;
     }
     if (pid == 0) {
@@ -147,7 +148,7 @@ int RunForked(const std::vector<int>& ids, const std::string& log_dir, const std
   }
   alarm(0);
   sigprocmask(SIG_SETMASK, &before, nullptr);
-  int first_failure = 0;
+  int first_failure = all_started ? 0 : ExitCode(ExitStatus::kFailed);
   for (const auto& [id, status] : status_of) {
     if (status == 0) continue;
     std::cerr << "dsr-agent: agent " << id << " ended with status " << status << std::endl;
