@@ -65,8 +65,8 @@ double NumberAfter(const std::string& text, const std::string& prefix) {
   return std::regex_search(text, m, pattern) ? std::stod(m[2]) : -1.0;
 }
 
-// Every 250 ms of a run: the CPU spent before the first step (discovery, not a step's cost) and,
-// from then on, the agents' memory and the threads of an agent, the source and the monitor.
+// The CPU spent before the first step (discovery, not a step's cost) and, from GO on every
+// 250 ms, the agents' memory and the threads of an agent, the source and the monitor.
 class RunSampler {
  public:
   RunSampler(ProcessGroup& group, std::string source_log, int agents, bool forked)
@@ -74,15 +74,18 @@ class RunSampler {
 
   void operator()() {
     const auto now = std::chrono::steady_clock::now();
-    if (now - last_sample_ < std::chrono::milliseconds(250)) return;
-    last_sample_ = now;
-    if (cpu_at_go < 0 && ReadFile(source_log_).find(" GO ") != std::string::npos) {
+    // GO is looked for at every poll and sampled at once: a small grid's whole run can take less
+    // than one sampling period.
+    if (cpu_at_go < 0) {
+      if (ReadFile(source_log_).find(" GO ") == std::string::npos) return;
       cpu_at_go = 0;
       for (const Child& c : group_.children()) cpu_at_go += CpuSecondsOf(c.pid);
       if (forked_)  // a live child's CPU is not yet in its parent's
         for (pid_t agent : AgentPids()) cpu_at_go += CpuSecondsOf(agent);
+    } else if (now - last_sample_ < std::chrono::milliseconds(250)) {
+      return;
     }
-    if (cpu_at_go < 0) return;
+    last_sample_ = now;
     const std::vector<pid_t> agents = AgentPids();
     for (pid_t agent : agents) {
       const auto m = dsr::support::ReadMemory(agent);
