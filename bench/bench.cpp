@@ -8,7 +8,6 @@
 #include <fstream>
 #include <functional>
 #include <regex>
-#include <sstream>
 #include <stdexcept>
 
 #include "dsr/support/processes.hpp"
@@ -24,21 +23,9 @@ namespace {
 
 // utime + stime of a live process, in seconds.
 double CpuSecondsOf(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const size_t close = text.rfind(')');
-  if (close == std::string::npos) return 0.0;
-  std::istringstream fields(text.substr(close + 2));
-  std::string field;
-  double utime = 0, stime = 0;
-  for (int i = 3; fields >> field; ++i) {
-    if (i == 14) utime = std::stod(field);
-    if (i == 15) {
-      stime = std::stod(field);
-      break;
-    }
-  }
-  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+  const std::vector<std::string> fields = dsr::support::StatFields(pid);
+  if (fields.size() < 13) return 0.0;
+  return (std::stod(fields[11]) + std::stod(fields[12])) / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
 // The last non-empty line of a log, cut to a readable length: what a program that stopped at

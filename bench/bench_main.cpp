@@ -185,14 +185,15 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const 
   std::stringstream grids(cli.get<std::string>("grids"));
   for (std::string g; std::getline(grids, g, ',');) {
     const int agents = AgentsOf(g);
-    Scenario s{"grid:" + g + " lockstep", agents, {"--graph", "grid:" + g, "--steps", steps}, ""};
-    // Past 50 processes on 2 cores, discovery alone can take longer than the default barrier wait.
-    if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
     // Past 100 agents the discovery server does not start the run (docs/limits.md): graph
     // discovery; and fewer steps, each costing n times more.
-    if (agents > 100 && !Contains(extra, "--discovery")) {
+    const bool large = agents > 100 && !Contains(extra, "--discovery");
+    const std::string grid_steps = large ? std::to_string(std::max(200, std::stoi(steps) * 100 / agents)) : steps;
+    Scenario s{"grid:" + g + " lockstep", agents, {"--graph", "grid:" + g, "--steps", grid_steps}, ""};
+    // Past 50 processes on 2 cores, discovery alone can take longer than the default barrier wait.
+    if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
+    if (large) {
       s.label += ", --discovery graph";
-      s.args[3] = std::to_string(std::max(200, std::stoi(steps) * 100 / agents));
       s.args.insert(s.args.end(), {"--discovery", "graph"});
     }
     s.args.insert(s.args.end(), extra.begin(), extra.end());

@@ -44,21 +44,17 @@ void UseSecurity(const cli::CommandLine& cli, const std::string& identity, NodeO
         "cannot tell which in-neighbour wrote a state); use --topics per-sender");
 }
 
-// A secure start takes time quadratic in the participants: Fast DDS 2.9 sends each of the
-// source's and the monitor's key exchanges with one agent to every participant it knows (its
-// volatile message writer has no destination filter), and each decodes and acknowledges them.
-// Measured: grid:5x5 ready in 3-5 s, grid:10x10 in 64-81 s (2-core VM, 2026-12-20).
-std::chrono::milliseconds SecureReadyTimeout(int processes) {
+// The start barrier's wait, unless given: a start grows with the square of the participants.
+// Secure, 15 ms each squared: Fast DDS 2.9 sends each of the source's and the monitor's key
+// exchanges with one agent to every participant it knows (its volatile message writer has no
+// destination filter), and each decodes and acknowledges them; measured grid:5x5 ready in 3-5 s,
+// grid:10x10 in 64-81 s (2-core VM, 2026-12-20). Plain, 1.5 ms: on 2 cores grid:10x10 was ready
+// in 5-7 s, grid:15x15 in 20-29 s, grid:20x20 in 66-102 s (about 0.4-0.6 ms x participants^2;
+// 2026-12-22, the 2-core VM, each agent started by its own exec), with room for a slower
+// machine or phase.
+std::chrono::milliseconds StartWait(int processes, bool secure) {
   const auto p = static_cast<long long>(processes);
-  return std::chrono::milliseconds(15 * p * p);
-}
-
-// Unsecured, a start also grows faster than n on 2 cores: grid:10x10 was ready in 5-7 s,
-// grid:15x15 in 20-29 s, grid:20x20 in 66-102 s (about 0.4-0.6 ms x participants^2; 2026-12-22,
-// the 2-core VM). 1.5 ms x participants^2 leaves room for a slower machine or phase.
-std::chrono::milliseconds PlainReadyTimeout(int processes) {
-  const auto p = static_cast<long long>(processes);
-  return std::chrono::milliseconds(3 * p * p / 2);
+  return std::chrono::milliseconds(secure ? 15 * p * p : 3 * p * p / 2);
 }
 
 // Silence that means lost: on a saturated machine a process waits its turn for longer the more
@@ -218,8 +214,7 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
     o.stream.liveliness_s = std::max(o.stream.liveliness_s, PlainLivelinessS(processes));
   o.ready_timeout = table.ready_timeout.From(cli);
   if (cli.defaulted(table.ready_timeout.name))
-    o.ready_timeout = std::max(o.ready_timeout, o.dds.secure_dir.empty() ? PlainReadyTimeout(processes)
-                                                                         : SecureReadyTimeout(processes));
+    o.ready_timeout = std::max(o.ready_timeout, StartWait(processes, !o.dds.secure_dir.empty()));
   o.expect_monitor = !table.no_monitor.From(cli);
   o.require_monitor = table.require_monitor.From(cli);
   if (o.require_monitor && !o.expect_monitor)

@@ -26,6 +26,17 @@ namespace dsr::support {
 
 namespace {
 
+// Every process /proc lists now.
+std::vector<pid_t> LivePids() {
+  std::vector<pid_t> pids;
+  if (DIR* proc = opendir("/proc")) {
+    while (dirent* e = readdir(proc))
+      if (e->d_name[0] >= '0' && e->d_name[0] <= '9') pids.push_back(static_cast<pid_t>(std::stol(e->d_name)));
+    closedir(proc);
+  }
+  return pids;
+}
+
 std::mutex spawned_mutex;
 std::vector<pid_t> spawned;  // guarded by spawned_mutex
 
@@ -141,20 +152,21 @@ void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agen
 
 std::vector<pid_t> ChildrenOf(pid_t parent) {
   std::vector<pid_t> children;
-  DIR* proc = opendir("/proc");
-  if (proc == nullptr) return children;
-  while (dirent* e = readdir(proc)) {
-    if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
-    const std::string stat = ReadFile(std::string("/proc/") + e->d_name + "/stat");
-    const size_t close = stat.rfind(')');  // the name may hold spaces and parentheses
-    if (close == std::string::npos) continue;
-    std::istringstream fields(stat.substr(close + 2));
-    std::string state;
-    pid_t ppid = 0;
-    if (fields >> state >> ppid && ppid == parent) children.push_back(static_cast<pid_t>(std::stol(e->d_name)));
+  for (pid_t pid : LivePids()) {
+    const std::vector<std::string> fields = StatFields(pid);
+    if (fields.size() > 1 && std::stol(fields[1]) == parent) children.push_back(pid);  // field 4, ppid
   }
-  closedir(proc);
   return children;
+}
+
+std::vector<std::string> StatFields(pid_t pid) {
+  const std::string stat = ReadFile("/proc/" + std::to_string(pid) + "/stat");
+  const size_t close = stat.rfind(')');  // the name may hold spaces and parentheses
+  std::vector<std::string> fields;
+  if (close == std::string::npos || close + 2 > stat.size()) return fields;
+  std::istringstream words(stat.substr(close + 2));
+  for (std::string word; words >> word;) fields.push_back(word);
+  return fields;
 }
 
 std::string ReadFile(const std::string& path) {
@@ -210,11 +222,7 @@ void SharedMemoryOf(const std::string& base, std::set<std::string>& used) {
 // Every /dev/shm entry some readable process maps (a segment) or holds open (a lock file).
 std::set<std::string> SharedMemoryInUse() {
   std::set<std::string> used;
-  DIR* proc = opendir("/proc");
-  if (!proc) return used;
-  while (dirent* p = readdir(proc))
-    if (p->d_name[0] >= '0' && p->d_name[0] <= '9') SharedMemoryOf(std::string("/proc/") + p->d_name, used);
-  closedir(proc);
+  for (pid_t pid : LivePids()) SharedMemoryOf("/proc/" + std::to_string(pid), used);
   return used;
 }
 

@@ -54,6 +54,9 @@ void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agen
                   const std::vector<std::string>& monitor_options = {}, bool forked_agents = false);
 /// The live processes whose parent is `parent` (from /proc), in no particular order.
 std::vector<pid_t> ChildrenOf(pid_t parent);
+/// The fields of /proc/PID/stat after the command name: [0] is field 3 (the state), [1] field 4
+/// (the parent), [11] and [12] fields 14 and 15 (utime, stime). Empty if the process is gone.
+std::vector<std::string> StatFields(pid_t pid);
 
 std::string ReadFile(const std::string& path);
 /// Polls `path` until it contains `text` or `timeout` passes; returns whether it did.
