@@ -1,11 +1,13 @@
 #include "dsr/node/forked.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <iostream>
 #include <map>
 #include <set>
@@ -68,6 +70,41 @@ int StatusOf(int wait_status) {
   return ExitCode(ExitStatus::kFailed);
 }
 
+// The children wait at a gate until the parent has forked the last of them. Started as they were
+// forked, the first ones' discovery kept the two cores busy, the parent forking them got a share
+// of 1 / (children + 1) of them, and the forks of grid:20x20 spread over 20 s in which every agent
+// already started answered heartbeats and announcements. The gate is a pipe whose write end only
+// the parent holds: its close, or the parent's end, opens it.
+class StartGate {
+ public:
+  StartGate() {
+    if (pipe2(ends_, O_CLOEXEC) != 0) ends_[0] = ends_[1] = -1;  // no gate: each child starts at once
+  }
+  /// In the parent, once every child is forked.
+  void Open() { Close(); }
+  /// In a child: waits for Open, at most `limit` (the gate only orders the start; it never stops it).
+  void Pass(int limit_ms) {
+    CloseEnd(1);
+    if (ends_[0] < 0) return;
+    pollfd gate{ends_[0], POLLIN, 0};
+    while (poll(&gate, 1, limit_ms) < 0 && errno == EINTR) {
+    }
+    CloseEnd(0);
+  }
+  ~StartGate() { Close(); }
+
+ private:
+  void Close() {
+    CloseEnd(0);
+    CloseEnd(1);
+  }
+  void CloseEnd(int end) {
+    if (ends_[end] >= 0) close(ends_[end]);
+    ends_[end] = -1;
+  }
+  int ends_[2];
+};
+
 }  // namespace
 
 std::vector<int> ParseAgentIds(const std::string& spec, int agents) {
@@ -109,6 +146,7 @@ int RunForked(const std::vector<int>& ids, const std::string& log_dir, const std
     for (const auto& [pid, id] : children)
       if (!ended.count(id)) kill(pid, signal);
   };
+  StartGate gate;
   for (int id : ids) {
     const pid_t pid = fork();
     if (pid < 0) {
@@ -119,10 +157,12 @@ int RunForked(const std::vector<int>& ids, const std::string& log_dir, const std
     }
     if (pid == 0) {
       BecomeAgent(id, log_dir, parent);
+      gate.Pass(30000);
       return agent(id);
     }
     children[pid] = id;
   }
+  gate.Open();
   std::map<int, int> status_of;  // agent id -> exit code
   if (stopping) {
     pass_on(SIGTERM, status_of);

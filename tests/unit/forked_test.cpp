@@ -2,13 +2,16 @@
 #include "dsr/node/forked.hpp"
 
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "temp_dir.hpp"
@@ -84,6 +87,47 @@ TEST(RunForked, PassesAStopSignalOnToEveryAgent) {
   const std::string said = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(status, 128 + SIGTERM);
   EXPECT_EQ(said, "dsr-agent: agent 1 ended with status 143\ndsr-agent: agent 2 ended with status 143\n");
+}
+
+// How many children `parent` has now (Linux's /proc/PID/task/PID/children, zombies included).
+int ChildrenOf(pid_t parent) {
+  const std::string list = ReadFile("/proc/" + std::to_string(parent) + "/task/" + std::to_string(parent) + "/children");
+  std::istringstream words(list);
+  int count = 0;
+  for (std::string pid; words >> pid;) ++count;
+  return count;
+}
+
+TEST(RunForked, NoAgentStartsBeforeTheLastOneIsForked) {
+  // Each child counts its parent's children as its agent starts and tells a thread of this process,
+  // then stays until every child has counted: one that had already ended and been reaped would
+  // lower the others' counts.
+  constexpr int kAgents = 12;
+  int counts[2], release[2];
+  ASSERT_EQ(pipe(counts), 0);
+  ASSERT_EQ(pipe(release), 0);
+  std::vector<int> seen;
+  std::thread collector([&] {
+    for (pollfd in{counts[0], POLLIN, 0}; static_cast<int>(seen.size()) < kAgents && poll(&in, 1, 20000) > 0;) {
+      unsigned char count = 0;
+      if (read(counts[0], &count, 1) != 1) break;
+      seen.push_back(count);
+    }
+    close(release[1]);  // with every child's copy closed too: the children may end
+  });
+  std::vector<int> ids;
+  for (int id = 1; id <= kAgents; ++id) ids.push_back(id);
+  const int status = RunForkedHere(ids, "", [&](int) {
+    close(release[1]);
+    const auto count = static_cast<unsigned char>(ChildrenOf(getppid()));
+    if (write(counts[1], &count, 1) != 1) return 1;
+    pollfd until{release[0], POLLIN, 0};
+    return poll(&until, 1, 20000) > 0 ? 0 : 2;
+  });
+  collector.join();
+  for (int end : {counts[0], counts[1], release[0]}) close(end);
+  EXPECT_EQ(status, 0);
+  EXPECT_EQ(seen, std::vector<int>(kAgents, kAgents));
 }
 
 }  // namespace
