@@ -147,9 +147,21 @@ ProgramSet ThisBuild(const std::string& label) {
   return {label, Beside("dsr-agent"), Beside("dsr-source"), Beside("dsr-monitor"), Beside("dsr-sim"), ""};
 }
 
+// Whether `agent --help` offers --ids (an earlier commit's dsr-agent may not).
+bool OffersIds(const std::string& agent) {
+  std::string quoted = "'";
+  for (char c : agent) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  FILE* help = popen((quoted + "' --help 2>/dev/null").c_str(), "r");
+  if (!help) return false;
+  std::string text;
+  char chunk[4096];
+  for (std::size_t got; (got = fread(chunk, 1, sizeof chunk, help)) > 0;) text.append(chunk, got);
+  pclose(help);
+  return text.find("--ids") != std::string::npos;
+}
+
 ProgramSet FromDirectory(const std::string& dir, const std::string& label, std::string& note) {
   if (!fs::is_directory(dir)) throw std::invalid_argument("--baseline-bin: " + dir + " is not a directory");
-  // An earlier commit's dsr-agent may not have --ids: its agents are started one by one.
   ProgramSet set{label, "", "", "", "", "-baseline", false};
   const std::pair<std::string*, std::string> programs[] = {
       {&set.agent, "dsr-agent"}, {&set.source, "dsr-source"}, {&set.monitor, "dsr-monitor"}, {&set.sim, "dsr-sim"}};
@@ -158,9 +170,13 @@ ProgramSet FromDirectory(const std::string& dir, const std::string& label, std::
     if (!program->empty() || name == "dsr-sim") continue;
     throw std::invalid_argument("--baseline-bin: no executable " + name + " in " + dir);
   }
+  // Agents forked as this build's are, or, by a dsr-agent without --ids, started one by one.
+  set.has_ids = OffersIds(set.agent);
+  if (!set.has_ids) note = label + ": its dsr-agent has no --ids, its agents are started one by one";
   if (set.sim.empty()) {
+    if (!note.empty()) note += "; ";
     set.sim = Beside("dsr-sim");
-    note = label + ": no dsr-sim in " + dir + ", its lockstep runs are checked against this build's";
+    note += label + ": no dsr-sim in " + dir + ", its lockstep runs are checked against this build's";
   }
   return set;
 }

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cctype>
 #include <cstdint>
 #include <cstdio>
@@ -136,6 +137,10 @@ void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agen
     argv.insert(argv.end(), common.begin(), common.end());
     group.Spawn(name, argv, dir + "/" + log);
   };
+  // The monitor's ready_s counts from here, as launch/run.sh's does: from its own start it would
+  // leave out the agents started one by one before it, not the forked ones' start.
+  const double launch_wall_s =
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   if (forked_agents)
     spawn("agents", {programs.agent, "--ids", "all", "--log-dir", dir}, "agents.log");
   else
@@ -144,7 +149,7 @@ void SpawnNetwork(ProcessGroup& group, const NetworkPrograms& programs, int agen
             "agent-" + std::to_string(id) + ".log");
   spawn("source", {programs.source}, "source.log");
   std::vector<std::string> monitor{programs.monitor, "--csv", dir + "/run.csv", "--metrics-json",
-                                   dir + "/run.json"};
+                                   dir + "/run.json", "--launch-time", std::to_string(launch_wall_s)};
   if (!readout) monitor.push_back("--quiet");
   monitor.insert(monitor.end(), monitor_options.begin(), monitor_options.end());
   spawn("monitor", monitor, "monitor.log");

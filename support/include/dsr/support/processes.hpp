@@ -45,7 +45,8 @@ struct NetworkPrograms {
   std::string agent, source, monitor;
 };
 /// Starts agents 1..n ("agent I", log agent-I.log), the source ("source") and the monitor
-/// ("monitor", writing run.csv and run.json; --quiet unless `readout`; plus `monitor_options`),
+/// ("monitor", writing run.csv and run.json, its ready_s counted from before the first spawn;
+/// --quiet unless `readout`; plus `monitor_options`),
 /// all with `common` options, logs in `dir`. With `forked_agents`, one child "agents" instead of
 /// the n first, `dsr-agent --ids all --log-dir dir` (log agents.log), forks the agents, as
 /// launch/run.sh starts them.
