@@ -1,6 +1,7 @@
 # The thin DDS layer: participant with the safe loopback default, typed endpoints, QoS, and the
 # run-control protocol (start barrier, end, abort). No mathematics.
 add_library(dsr_dds STATIC src/impaired_transport.cpp src/participant.cpp src/qos.cpp src/rtps_datagram.cpp
+            src/serialized_transport.cpp
             src/run_control.cpp)
 add_library(dsr::dds ALIAS dsr_dds)
 add_library(DsrConsensus::dds ALIAS dsr_dds)  # the name find_package(DsrConsensus COMPONENTS dds) gives

@@ -15,6 +15,7 @@
 
 #include "dsr/dds/impaired_transport.hpp"
 #include "dsr/dds/names.hpp"
+#include "dsr/dds/serialized_transport.hpp"
 
 namespace dsr::dds {
 
@@ -261,6 +262,14 @@ void ImpairUdp(const DdsOptions& options, const std::shared_ptr<ImpairedTraffic>
     throw std::invalid_argument("--impair: not" + profile + ": its participant has no UDPv4 transport to impair");
 }
 
+// Every UDPv4 transport of the participant opens and sends under one lock (serialized_transport.hpp);
+// the impaired ones already do.
+void SerializeUdp(fdds::DomainParticipantQos& qos) {
+  for (auto& descriptor : qos.transport().user_transports)
+    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(descriptor))
+      descriptor = SerializedDescriptor(descriptor);
+}
+
 // The DDS topics whose DATA --impair impairs: the agent states and the source values.
 bool IsStreamTopic(const std::string& suffix) {
   auto starts = [&](const char* prefix) { return suffix.rfind(prefix, 0) == 0; };
@@ -285,6 +294,7 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
     impaired_ = std::make_shared<ImpairedTraffic>();
     ImpairUdp(options, impaired_, qos);
   }
+  SerializeUdp(qos);
   const bool secure = !options.secure_dir.empty();
   if (secure) {
     const SecurityFiles files = SecurityFilesOf(options);
