@@ -82,7 +82,7 @@ class StartGate {
   }
   /// In the parent, once every child is forked.
   void Open() { Close(); }
-  /// In a child: waits for Open, at most `limit` (the gate only orders the start; it never stops it).
+  /// In a child: waits for Open, at most `limit_ms` (the gate orders the start, never stops it).
   void Pass(int limit_ms) {
     CloseEnd(1);
     if (ends_[0] < 0) return;
