@@ -98,6 +98,6 @@ endif()
 # What the programs derive from their options (node::NodeOptionsFrom), and dsr-agent --ids's
 # forked processes (node::RunForked); links the DDS layer, starts no participant.
 add_executable(dsr_node_options_tests node_options_test.cpp forked_test.cpp temp_dir.cpp)
-target_link_libraries(dsr_node_options_tests PRIVATE dsr::node GTest::gtest_main dsr_warnings)
+target_link_libraries(dsr_node_options_tests PRIVATE dsr::node dsr::support GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_node_options_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 60)

@@ -8,12 +8,12 @@
 
 #include <cstdlib>
 #include <iostream>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "dsr/support/processes.hpp"
 #include "temp_dir.hpp"
 
 namespace dsr::test {
@@ -89,15 +89,6 @@ TEST(RunForked, PassesAStopSignalOnToEveryAgent) {
   EXPECT_EQ(said, "dsr-agent: agent 1 ended with status 143\ndsr-agent: agent 2 ended with status 143\n");
 }
 
-// How many children `parent` has now (Linux's /proc/PID/task/PID/children, zombies included).
-int ChildrenOf(pid_t parent) {
-  const std::string list = ReadFile("/proc/" + std::to_string(parent) + "/task/" + std::to_string(parent) + "/children");
-  std::istringstream words(list);
-  int count = 0;
-  for (std::string pid; words >> pid;) ++count;
-  return count;
-}
-
 TEST(RunForked, NoAgentStartsBeforeTheLastOneIsForked) {
   // Each child counts its parent's children as its agent starts and tells a thread of this process,
   // then stays until every child has counted: one that had already ended and been reaped would
@@ -119,7 +110,7 @@ TEST(RunForked, NoAgentStartsBeforeTheLastOneIsForked) {
   for (int id = 1; id <= kAgents; ++id) ids.push_back(id);
   const int status = RunForkedHere(ids, "", [&](int) {
     close(release[1]);
-    const auto count = static_cast<unsigned char>(ChildrenOf(getppid()));
+    const auto count = static_cast<unsigned char>(support::ChildrenOf(getppid()).size());
     if (write(counts[1], &count, 1) != 1) return 1;
     pollfd until{release[0], POLLIN, 0};
     return poll(&until, 1, 20000) > 0 ? 0 : 2;
