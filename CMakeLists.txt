@@ -33,6 +33,7 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 
+add_subdirectory(sync)
 add_subdirectory(core)
 add_subdirectory(protocol)
 add_subdirectory(cli)

@@ -46,6 +46,7 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
         });
     control_.ResumeAs();
   }
+  participant_.Enable();
 }
 
 AgentNode::~AgentNode() {
@@ -235,18 +236,19 @@ int AgentNode::Run() {
     node::KeepAlive(node::Millis(machine_.config().timing.LoopWatch()));  // one pass of this loop
     const std::uint64_t seen = signal.generation();
     protocol::AgentOutbox aside;
-    const auto phase = Tick(aside);
+    protocol::Duration look{};
+    const auto phase = Tick(aside, look);
     if (aside.stop) return Finish(aside);
     if (options_.realtime && !clock_ran && phase == protocol::AgentMachine::Phase::kStepping) {
       clock_ran = true;
       RunClock();
       continue;  // the clock's end, a fault or an ABORT: the next tick says which
     }
-    signal.WaitPast(seen, node::Millis(machine_.LookAgainWithin()));
+    signal.WaitPast(seen, node::Millis(look));
   }
 }
 
-protocol::AgentMachine::Phase AgentNode::Tick(protocol::AgentOutbox& aside) {
+protocol::AgentMachine::Phase AgentNode::Tick(protocol::AgentOutbox& aside, protocol::Duration& look) {
   const protocol::AgentTick tick = ReadTick();  // DDS state, read before the lock
   protocol::AgentMachine::Phase phase;
   {
@@ -256,6 +258,7 @@ protocol::AgentMachine::Phase AgentNode::Tick(protocol::AgentOutbox& aside) {
     machine_.OnTick(now, tick);
     Apply(machine_.outbox());
     phase = machine_.phase();
+    look = machine_.LookAgainWithin();
     std::swap(aside, set_aside_);
   }
   SendAside(aside);

@@ -52,7 +52,7 @@ class AgentNode {
   protocol::Health ReadHealth() const;
   /// One look of the main thread: the machine's tick, then what it set aside, sent. Fills
   /// `aside` with it (its stop, if any).
-  protocol::AgentMachine::Phase Tick(protocol::AgentOutbox& aside);
+  protocol::AgentMachine::Phase Tick(protocol::AgentOutbox& aside, protocol::Duration& look);
   void RunClock();  // real-time mode: one update every dt on this agent's clock
   /// The update due at `due_ns` (wall clock), under the node lock; the new state into `sample`.
   /// False if the machine is stopping.

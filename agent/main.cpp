@@ -16,7 +16,8 @@ namespace {
 int RunAgent(const dsr::cli::CommandLine& cli, const dsr::Scenario& scenario, int id,
              dsr::node::Clock::time_point started, bool resume) {
   dsr::node::InstallStopHandlers();
-  const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(id));
+  auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(id));
+  const auto ports = dsr::node::ClaimRunPorts(options, scenario.graph);
   dsr::node::ApplyScheduling(options.batch_scheduling);
   dsr::node::ApplyCpuAffinity(options.cpu_affinity,
       dsr::PartitionAgents(scenario.graph, dsr::node::AllowedCpuCount())[static_cast<size_t>(id - 1)]);
@@ -37,7 +38,10 @@ int RunAgents(const dsr::cli::CommandLine& cli, const dsr::Scenario& scenario) {
   if (cli.has("id")) throw std::invalid_argument("--ids: not with --id");
   if (cli.get<bool>("resume")) throw std::invalid_argument("--ids: not with --resume (resume one agent with --id)");
   const std::vector<int> ids = dsr::node::ParseAgentIds(cli.get<std::string>("ids"), scenario.graph.size());
-  dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(ids.front()));
+  auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(ids.front()));
+  // Claimed once here, before the children join it each in turn: the claim lives while this
+  // process waits for them.
+  const auto ports = dsr::node::ClaimRunPorts(options, scenario.graph);
   const std::string log_dir = cli.has("log-dir") ? cli.get<std::string>("log-dir") : "";
   if (!log_dir.empty() && access(log_dir.c_str(), W_OK) != 0)
     throw std::invalid_argument("--log-dir " + log_dir + ": not a writable directory");

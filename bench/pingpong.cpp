@@ -59,6 +59,7 @@ int Run(int argc, char** argv) {
         if (s.step() + 1 < count) send(s.step() + 1);
         participant.signal().Notify();
       });
+  participant.Enable();
   auto& signal = participant.signal();
   if (!signal.WaitUntil([&] { return writer.matched() >= 1 && reader.matched() >= 1; }, options.ready_timeout)) {
     std::cerr << "dsr-pingpong: no peer matched" << std::endl;

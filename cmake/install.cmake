@@ -139,9 +139,9 @@ install(EXPORT DsrConsensusCore NAMESPACE DsrConsensus:: FILE DsrConsensusCoreTa
 if(DSR_WITH_DDS)
   # The DDS layer (participant, typed endpoints, QoS, run control), with the protocol machines
   # and the IDL types it uses, for a program that joins a run's topics itself.
-  install(TARGETS dsr_dds dsr_protocol dsr_idl EXPORT DsrConsensusDds
+  install(TARGETS dsr_dds dsr_protocol dsr_idl dsr_sync EXPORT DsrConsensusDds
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
-  install(DIRECTORY protocol/include/dsr dds/include/dsr DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  install(DIRECTORY protocol/include/dsr dds/include/dsr sync/include/dsr DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
           COMPONENT development FILES_MATCHING PATTERN "*.hpp")
   install(FILES ${PROJECT_BINARY_DIR}/idl/generated/dsr_messages.h
                 ${PROJECT_BINARY_DIR}/idl/generated/dsr_messagesPubSubTypes.h
@@ -153,7 +153,7 @@ endif()
 # lose their debug information then too (which names the sources), as Debian's -dev packages do.
 set(dsr_archives dsr_core)
 if(DSR_WITH_DDS)
-  list(APPEND dsr_archives dsr_dds dsr_protocol dsr_idl)
+  list(APPEND dsr_archives dsr_dds dsr_protocol dsr_idl dsr_sync)
 endif()
 foreach(archive ${dsr_archives})
   install(CODE "

@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
     if (cli.has("launch-time")) outputs.launch_time = cli.get<double>("launch-time");
     outputs.join = cli.get<bool>("join");
     dsr::node::InstallStopHandlers();
-    const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "monitor");
+    auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "monitor");
+    const auto ports = dsr::node::ClaimRunPorts(options, scenario.graph);
     dsr::node::ApplyScheduling(options.batch_scheduling);
     dsr::node::RaiseHubPriority("monitor", scenario.graph.size());
     dsr::node::ApplyCpuAffinity(options.cpu_affinity, -1);  // "auto": free to run anywhere

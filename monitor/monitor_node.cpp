@@ -56,6 +56,7 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
   if (options.realtime)
     report_reader_ = std::make_unique<dds::Reader<dsr_msgs::AgentReportPubSubType>>(
         participant_, "report", dds::ControlReaderQos(), [this](const dsr_msgs::AgentReport& r) { OnReport(r); });
+  participant_.Enable();
 }
 
 MonitorNode::~MonitorNode() {

@@ -13,7 +13,8 @@ int main(int argc, char** argv) {
     if (!cli.Parse(argc, argv)) return 0;
     const dsr::Scenario scenario = cli.BuildScenario();
     dsr::node::InstallStopHandlers();
-    const auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "source");
+    auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "source");
+    const auto ports = dsr::node::ClaimRunPorts(options, scenario.graph);
     // "auto": the core of the first agent the source feeds, which it talks to every step.
     int pinned = 0;
     while (scenario.graph.rows()[static_cast<size_t>(pinned)].source_weight == 0.0) ++pinned;

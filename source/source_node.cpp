@@ -44,6 +44,7 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
         std::make_unique<dds::Writer<dsr_msgs::RecordPubSubType>>(participant_, "record", dds::RecordWriterQos());
   record_.values().reserve(protocol::kRecordBatch);
   CreateReaders();
+  participant_.Enable();
 }
 
 SourceNode::~SourceNode() {

@@ -76,10 +76,11 @@ RunOptionTable MakeTable() {
         "127.0.0.1), shm, or udp"},
     {"discovery", d.discovery,
         {{"server", Discovery::kServer}, {"simple", Discovery::kSimple}, {"graph", Discovery::kGraph}},
-        "server (the source is the run's discovery server on 127.0.0.1, the others its clients), "
-        "simple (everyone announces to everyone over loopback unicast) or graph (simple, but each "
-        "agent announces itself only to its neighbours, the source and the monitors: discovery "
-        "grows with the graph's degree, not n; needs UDP)"},
+        "graph (each agent announces itself only to its neighbours, the source and the monitors, on "
+        "ports of a block of participant ids its run claims on the host: discovery grows with the "
+        "graph's degree, not n; needs UDP), simple (everyone announces to everyone over loopback "
+        "unicast) or server (the source is the run's discovery server on 127.0.0.1, the others its "
+        "clients; its work grows with n^2)"},
     {"discovery-port", d.discovery_port,
         "UDP port of the discovery server on 127.0.0.1 (0: derived from domain and run id, 6800..7299)",
         InRange(0, 65535, false)},

@@ -1,21 +1,29 @@
 #include "dsr/dds/participant.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantFactoryQos.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <dirent.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
+#include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include "dsr/dds/impaired_transport.hpp"
 #include "dsr/dds/names.hpp"
-#include "dsr/dds/serialized_transport.hpp"
+#include "dsr/dds/wire_transport.hpp"
 
 namespace dsr::dds {
 
@@ -27,38 +35,34 @@ std::uint64_t RunIdHash(const std::string& run_id) {
 
 void Signal::Notify() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    sync::MutexLock lock(mutex_);
     ++generation_;
   }
-  changed_.notify_all();
+  changed_.NotifyAll();
 }
 
 std::uint64_t Signal::generation() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return generation_;
 }
 
-void Signal::WaitPast(std::uint64_t seen, std::chrono::milliseconds timeout) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait_for(lock, timeout, [&] { return generation_ != seen; });
+void Signal::WaitPast(std::uint64_t seen, sync::SteadyTime deadline) {
+  sync::MutexLock lock(mutex_);
+  while (generation_ == seen && changed_.WaitUntil(mutex_, deadline)) {
+  }
 }
 
 bool Signal::WaitUntil(const std::function<bool()>& ready, std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (true) {
-    std::uint64_t seen;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      seen = generation_;
-    }
+    const std::uint64_t seen = generation();
     // Evaluated unlocked: a predicate taking a node's lock while a callback holding that lock
-    // notifies would otherwise deadlock (seen with 102 processes).
+    // notifies would otherwise deadlock (seen with 102 processes). The last look, at the deadline,
+    // is unlocked too: evaluated under this lock, it deadlocked a monitor whose record callback
+    // was notifying (seen once, hung 18 min).
     if (ready()) return true;
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (!changed_.wait_until(lock, deadline, [&] { return generation_ != seen; })) {
-      lock.unlock();  // the last look, unlocked too: evaluated under this lock, it deadlocked a
-      return ready();  // monitor whose record callback was notifying (seen once, hung 18 min)
-    }
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    WaitPast(seen, deadline);
   }
 }
 
@@ -148,8 +152,27 @@ void AnnounceToPeers(const DdsOptions& options, fdds::DomainParticipantQos& qos)
   const auto& port = qos.wire_protocol().port;
   auto& peers = qos.wire_protocol().builtin.initialPeersList;
   for (int id : options.peers)  // the port Fast DDS gives participant `id` for its metatraffic
-    peers.push_back(Loopback(static_cast<int>(
-        port.getUnicastPort(static_cast<std::uint32_t>(options.domain), static_cast<std::uint32_t>(id)))));
+    peers.push_back(Loopback(static_cast<int>(port.getUnicastPort(static_cast<std::uint32_t>(options.domain),
+                                                                  static_cast<std::uint32_t>(options.first_id + id)))));
+}
+
+// How a participant announces itself while a run starts. With the peers of --discovery graph or
+// simple, whoever starts later announces itself to the earlier ones, which answer at once: a few
+// announcements cover a lost datagram, and the periodic one (Fast DDS's 3 s) the rest; a run whose
+// processes start over minutes (one by one, on several hosts) needs no more. The discovery server's
+// clients ask the server again every 100 ms instead (UseDiscoveryServer), announcing for the whole
+// start-up window, as a server that starts late must still hear of them.
+void AnnounceForStart(const DdsOptions& options, eprosima::fastrtps::rtps::DiscoverySettings& discovery) {
+  using eprosima::fastrtps::Duration_t;
+  if (options.discovery == Discovery::kServer) {
+    discovery.initial_announcements.count = 30;
+    discovery.initial_announcements.period = Duration_t(0, 100000000);
+    discovery.leaseDuration_announcementperiod = Duration_t(1, 0);
+    return;
+  }
+  discovery.initial_announcements.count = 5;
+  discovery.initial_announcements.period = Duration_t(0, 200000000);
+  discovery.leaseDuration_announcementperiod = Duration_t(3, 0);
 }
 
 // Shared memory plus UDPv4 bound to 127.0.0.1, unicast discovery, no multicast anywhere.
@@ -172,12 +195,12 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
   qos.allocation().send_buffers.preallocated_number = 2;
   qos.allocation().send_buffers.dynamic = true;
   auto& builtin = qos.wire_protocol().builtin;
-  // Processes of one run start over a second or more on a busy machine. Fast DDS announces itself
-  // 5 times in 0.5 s, then every 3 s: a late starter then waits up to 3 s to hear of the early
-  // ones. Announce quickly for the whole start-up window instead.
-  builtin.discovery_config.initial_announcements.count = 30;
-  builtin.discovery_config.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 100000000);
-  builtin.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
+  AnnounceForStart(options, builtin.discovery_config);
+  // The writer liveliness protocol asserts AUTOMATIC and MANUAL_BY_PARTICIPANT liveliness, which no
+  // endpoint here uses (a process is judged by its streams: dds_options.hpp, StreamQos): without
+  // it, two reliable builtin endpoints fewer to match with every peer (13% of a grid:20x20 start's
+  // datagrams were its heartbeats and acknowledgements).
+  builtin.use_WriterLivelinessProtocol = false;
   if (udp) {
     auto descriptor = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     descriptor->interfaceWhiteList = {"127.0.0.1"};
@@ -239,9 +262,19 @@ fdds::DomainParticipantQos ProfileQos(const DdsOptions& options, const std::stri
   return qos;
 }
 
-// --impair: every transport of the participant must be UDPv4, each then wrapped in the impaired
-// transport. Shared memory (and Fast DDS's builtin transports, which include it) would carry the
-// states past it.
+// Every transport of the participant inside a wire transport (wire_transport.hpp). Fast DDS's
+// builtin transports (a profile's default) are left as they are.
+void WrapTransports(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
+  WireOptions wire;
+  // Announcements at most every 250 ms to one destination: the initial ones (every 200 ms) pass,
+  // the repeats a burst of discoveries would send do not.
+  if (options.discovery != Discovery::kServer) wire.announcement_gap = std::chrono::milliseconds(250);
+  for (auto& descriptor : qos.transport().user_transports) descriptor = WireDescriptor(descriptor, wire);
+}
+
+// --impair: every transport of the participant must be UDPv4 (in its wire transport), each then
+// wrapped in the impaired transport. Shared memory (and Fast DDS's builtin transports, which
+// include it) would carry the states past it.
 void ImpairUdp(const DdsOptions& options, const std::shared_ptr<ImpairedTraffic>& traffic,
                fdds::DomainParticipantQos& qos) {
   auto& transport = qos.transport();
@@ -250,9 +283,10 @@ void ImpairUdp(const DdsOptions& options, const std::shared_ptr<ImpairedTraffic>
     throw std::invalid_argument("--impair: not" + profile +
                                 ": its participant uses Fast DDS's builtin transports (shared memory and UDP); "
                                 "give it UDPv4 transports only (useBuiltinTransports false)");
-  const auto participant_id = static_cast<std::uint64_t>(std::max(0, qos.wire_protocol().participant_id));
+  // The run's own id of the participant, not its port block's: the dice of a run stay its own.
+  const auto participant_id = static_cast<std::uint64_t>(std::max(0, options.participant_id));
   for (auto& descriptor : transport.user_transports) {
-    if (!std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(descriptor))
+    if (!IsWireOverUdp(descriptor))
       throw std::invalid_argument("--impair: not" + profile +
                                   ": its participant has a transport other than UDPv4 (shared memory?), which "
                                   "would bypass the impaired UDP path");
@@ -262,12 +296,73 @@ void ImpairUdp(const DdsOptions& options, const std::shared_ptr<ImpairedTraffic>
     throw std::invalid_argument("--impair: not" + profile + ": its participant has no UDPv4 transport to impair");
 }
 
-// Every UDPv4 transport of the participant opens and sends under one lock (serialized_transport.hpp);
-// the impaired ones already do.
-void SerializeUdp(fdds::DomainParticipantQos& qos) {
-  for (auto& descriptor : qos.transport().user_transports)
-    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(descriptor))
-      descriptor = SerializedDescriptor(descriptor);
+// The factory creates participants disabled (see Participant): once per process.
+void CreateDisabled() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    fdds::DomainParticipantFactoryQos qos;
+    factory->get_qos(qos);
+    qos.entity_factory().autoenable_created_entities = false;
+    factory->set_qos(qos);
+  });
+}
+
+// The UDP sockets bound to `port` on this host (their inodes), from /proc/net/udp.
+std::set<unsigned long> UdpSocketsOn(int port) {
+  std::set<unsigned long> inodes;
+  std::ifstream table("/proc/net/udp");
+  std::string line;
+  std::getline(table, line);  // the header
+  while (std::getline(table, line)) {
+    std::istringstream fields(line);
+    std::string slot, local, remote, state, queues, timer, retransmits, uid, timeout;
+    unsigned long inode = 0;
+    fields >> slot >> local >> remote >> state >> queues >> timer >> retransmits >> uid >> timeout >> inode;
+    const auto colon = local.find(':');
+    if (colon != std::string::npos && std::stoi(local.substr(colon + 1), nullptr, 16) == port) inodes.insert(inode);
+  }
+  return inodes;
+}
+
+// The targets of process `pid`'s open files ("self" for this one): paths, "socket:[inode]", ...
+std::vector<std::string> OpenFilesOf(const std::string& pid) {
+  std::vector<std::string> targets;
+  const std::string dir = "/proc/" + pid + "/fd";
+  DIR* fds = opendir(dir.c_str());
+  if (!fds) return targets;
+  char target[4096];
+  while (dirent* entry = readdir(fds)) {
+    const ssize_t length = readlink((dir + "/" + entry->d_name).c_str(), target, sizeof target - 1);
+    if (length > 0) targets.emplace_back(target, static_cast<size_t>(length));
+  }
+  closedir(fds);
+  return targets;
+}
+
+bool HoldsSocketOf(const std::string& pid, const std::set<unsigned long>& inodes) {
+  for (const std::string& target : OpenFilesOf(pid)) {
+    unsigned long inode = 0;
+    if (std::sscanf(target.c_str(), "socket:[%lu]", &inode) == 1 && inodes.count(inode)) return true;
+  }
+  return false;
+}
+
+// The process holding one of `inodes`, "" if none is found (another user's, say).
+std::string HolderOf(const std::set<unsigned long>& inodes) {
+  DIR* proc = opendir("/proc");
+  if (!proc) return "";
+  std::string holder;
+  while (dirent* entry = readdir(proc)) {
+    const std::string pid = entry->d_name;
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (HoldsSocketOf(pid, inodes)) {
+      holder = pid;
+      break;
+    }
+  }
+  closedir(proc);
+  return holder;
 }
 
 // The DDS topics whose DATA --impair impairs: the agent states and the source values.
@@ -279,7 +374,8 @@ bool IsStreamTopic(const std::string& suffix) {
 }  // namespace
 
 Participant::Participant(const DdsOptions& options, const std::string& name)
-    : run_id_(options.run_id), run_hash_(RunIdHash(options.run_id)), naming_(NamingOf(options)), name_(name) {
+    : run_id_(options.run_id), run_hash_(RunIdHash(options.run_id)), naming_(NamingOf(options)), name_(name),
+      options_(options) {
   if (options.domain < 0 || options.domain > 232)
     throw std::invalid_argument("--domain: must be in 0..232, got " + std::to_string(options.domain));
   if (run_id_.empty() || run_id_.size() > 64 ||
@@ -289,39 +385,83 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
   if (naming_ == Naming::kRos2) Ros2RunToken(run_id_);  // a run id ROS 2 cannot name is refused now
   fdds::DomainParticipantQos qos =
       options.profile_file.empty() ? SafeDefaultQos(options, name) : ProfileQos(options, name);
-  if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.participant_id;
+  if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.first_id + options.participant_id;
+  WrapTransports(options, qos);
   if (options.impairment) {
     impaired_ = std::make_shared<ImpairedTraffic>();
     ImpairUdp(options, impaired_, qos);
   }
-  SerializeUdp(qos);
-  const bool secure = !options.secure_dir.empty();
-  if (secure) {
+  if (!options.secure_dir.empty()) {
     const SecurityFiles files = SecurityFilesOf(options);
     AddSecurity(files, qos);
     refusal_hint_ = ": not allowed by " + files.permissions + "?";
   }
-  auto* factory = fdds::DomainParticipantFactory::get_instance();
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain), qos, &discovery_,
-                                             fdds::StatusMask::none());
-  if (!participant_) {
-    std::string why = "cannot create the DDS participant (domain " + std::to_string(options.domain) + ")";
-    if (secure)
-      why += ": DDS Security refused the files of " + options.identity + " in " + options.secure_dir +
-             " (certificate not signed by ca.cert.pem, key not matching it, or a document badly signed?)";
-    else if (options.discovery_server && options.profile_file.empty())
-      why += ": is UDP port " + std::to_string(DiscoveryPort(options)) +
-             " on 127.0.0.1 taken (another run with the same domain and run id?); see --discovery-port";
-    throw std::runtime_error(why);
-  }
-  if (impaired_)
-    std::cerr << name_ << ": --impair " << SpecOf(*options.impairment)
-              << ": UDPv4 only and transport delivery (shared memory and data sharing would bypass it); "
-                 "impairs the DATA of its state and source writers"
-              << std::endl;
+  CreateDisabled();
+  participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
+      static_cast<fdds::DomainId_t>(options.domain), qos, &discovery_, fdds::StatusMask::none());
+  if (!participant_)
+    throw std::runtime_error("cannot create the DDS participant (domain " + std::to_string(options.domain) + ")");
+  // Fast DDS 2.9's discovery server announces only the endpoints made after it started: its
+  // clients never matched those of a server enabled after them.
+  if (options.discovery_server) Enable();
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create publisher/subscriber");
+}
+
+void Participant::Enable() {
+  if (enabled_) return;
+  if (participant_->enable() != ReturnCode_t::RETCODE_OK) {
+    std::string why = "cannot start the DDS participant (domain " + std::to_string(options_.domain) + ")";
+    if (!options_.secure_dir.empty())
+      why += ": DDS Security refused the files of " + options_.identity + " in " + options_.secure_dir +
+             " (certificate not signed by ca.cert.pem, key not matching it, or a document badly signed?)";
+    else if (options_.discovery_server && options_.profile_file.empty())
+      why += ": is UDP port " + std::to_string(DiscoveryPort(options_)) +
+             " on 127.0.0.1 taken (another run with the same domain and run id?); see --discovery-port";
+    throw std::runtime_error(why);
+  }
+  enabled_ = true;
+  for (const auto& [endpoint, what] : std::exchange(pending_endpoints_, {}))
+    if (!endpoint->is_enabled()) throw std::runtime_error("cannot create " + what + refusal_hint_);
+  CheckOwnPorts();
+  if (impaired_)
+    std::cerr << name_ << ": --impair " << SpecOf(*options_.impairment)
+              << ": UDPv4 only and transport delivery (shared memory and data sharing would bypass it); "
+                 "impairs the DATA of its state and source writers"
+              << std::endl;
+  for (const fdds::DataWriter* writer : std::exchange(impaired_writers_, {})) Impair(*writer);
+}
+
+// Under --discovery graph a participant must hold its well-known ports itself: Fast DDS 2.9 moves
+// one whose port is taken to another, silently, where the announcements of peers that start later
+// never arrive (they go to the process holding the port). A process of this run may hold it (a
+// second process with one identity, a killed one's place taken too early): the run protocol
+// refuses that one by name. Anyone else is another run on these ports: refused at once. (The
+// discovery server and simple discovery learn a participant's ports from its announcements.)
+void Participant::CheckOwnPorts() const {
+  if (options_.discovery != dds::Discovery::kGraph || options_.participant_id < 0 || !options_.profile_file.empty() ||
+      options_.transport == Transport::kShm)
+    return;
+  const eprosima::fastrtps::rtps::PortParameters ports;
+  const auto domain = static_cast<std::uint32_t>(options_.domain);
+  const auto id = static_cast<std::uint32_t>(options_.first_id + options_.participant_id);
+  const std::uint32_t user = ports.portBase + ports.domainIDGain * domain + ports.offsetd3 + ports.participantIDGain * id;
+  for (const std::uint32_t port : {ports.getUnicastPort(domain, id), user}) {
+    const std::set<unsigned long> sockets = UdpSocketsOn(static_cast<int>(port));
+    if (HoldsSocketOf("self", sockets)) continue;
+    const std::string holder = HolderOf(sockets);
+    if (holder.empty() && sockets.empty()) continue;  // nobody holds it: Fast DDS did not bind it (no UDP)
+    if (!holder.empty() && !options_.claim_file.empty()) {
+      const std::vector<std::string> files = OpenFilesOf(holder);
+      if (std::find(files.begin(), files.end(), options_.claim_file) != files.end()) continue;  // this run's
+    }
+    throw std::runtime_error(
+        "UDP port " + std::to_string(port) + " of participant " + std::to_string(id) + " in domain " +
+        std::to_string(domain) + " is held by " + (holder.empty() ? std::string("another process") : "process " + holder) +
+        " (another run in domain " + std::to_string(domain) +
+        " or a neighbouring one?): give this run a free --domain (launch/run.sh picks one when none is given)");
+  }
 }
 
 void Participant::Discovery::on_participant_discovery(
@@ -340,6 +480,23 @@ Participant::~Participant() {
 
 void Participant::NoteWriter(const std::string& suffix, const fdds::DataWriter& writer) {
   if (!impaired_ || !IsStreamTopic(suffix)) return;
+  if (enabled_)
+    Impair(writer);
+  else
+    impaired_writers_.push_back(&writer);  // its GUID comes with Enable()
+}
+
+void Participant::NoteEndpoint(const fdds::Entity* endpoint, std::string what) {
+  if (!enabled_) pending_endpoints_.emplace_back(endpoint, std::move(what));
+}
+
+void Participant::ForgetEndpoint(const fdds::Entity* endpoint) {
+  pending_endpoints_.erase(std::remove_if(pending_endpoints_.begin(), pending_endpoints_.end(),
+                                          [&](const auto& pending) { return pending.first == endpoint; }),
+                           pending_endpoints_.end());
+}
+
+void Participant::Impair(const fdds::DataWriter& writer) {
   EntityId entity;
   const auto& id = writer.guid().entityId.value;
   std::copy(std::begin(id), std::end(id), entity.begin());
@@ -348,7 +505,7 @@ void Participant::NoteWriter(const std::string& suffix, const fdds::DataWriter& 
 
 void Participant::ReportFailure(const std::string& what) {
   {
-    std::lock_guard<std::mutex> lock(failure_mutex_);
+    sync::MutexLock lock(failure_mutex_);
     if (failure_) return;
     failure_ = what;
   }
@@ -356,7 +513,7 @@ void Participant::ReportFailure(const std::string& what) {
 }
 
 std::optional<std::string> Participant::failure() const {
-  std::lock_guard<std::mutex> lock(failure_mutex_);
+  sync::MutexLock lock(failure_mutex_);
   return failure_;
 }
 

@@ -21,7 +21,18 @@
 #include <thread>
 #include <vector>
 
+#include "dsr/protocol/participant_ids.hpp"
+
 namespace dsr::node {
+
+std::unique_ptr<dds::PortClaim> ClaimRunPorts(NodeOptions& options, const Graph& graph) {
+  if (options.dds.discovery != dds::Discovery::kGraph || !options.dds.profile_file.empty()) return nullptr;
+  auto claim = std::make_unique<dds::PortClaim>(options.dds.domain, options.dds.run_id,
+                                                protocol::ParticipantCount(graph));
+  options.dds.first_id = claim->first_id();
+  options.dds.claim_file = claim->file();
+  return claim;
+}
 
 std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options) {
   // Mode and fault policy too: a process that would stop where the others wait breaks the run.
@@ -46,10 +57,15 @@ void KeepAlive(std::chrono::milliseconds limit) {
 void StartWatchdog(const std::string& program, std::chrono::milliseconds first_limit) {
   KeepAlive(first_limit);
   std::thread([program] {
+    // It sleeps until the deadline it last saw, at most a second: a KeepAlive moves the deadline,
+    // not this thread (looking every 200 ms, 400 agents' watchdogs woke 2 000 times a second).
+    constexpr std::int64_t kLongestSleepNs = 1000000000;
     while (true) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));  // a bound, not a sync
       const std::int64_t late_ns = SteadyNs() - watchdog_deadline_ns.load();
-      if (late_ns <= 0) continue;
+      if (late_ns < 0) {
+        std::this_thread::sleep_for(std::chrono::nanoseconds(std::min(-late_ns + 1000000, kLongestSleepNs)));
+        continue;
+      }
       const std::string line = program + ": the main thread has been stuck past its limit (inside DDS: a "
                                "peer killed while holding a shared-memory lock?); ending the process\n";
       const ssize_t written = write(2, line.data(), line.size());

@@ -94,6 +94,7 @@ AgentMachine::AgentMachine(AgentConfig config, Time created)
 }
 
 void AgentMachine::OnTick(Time now, const AgentTick& tick) {
+  last_event_ = now;
   if (first_tick_) {  // the waits count from the first look, as the adapter starts them
     first_tick_ = false;
     phase_since_ = now;
@@ -117,7 +118,11 @@ void AgentMachine::OnTick(Time now, const AgentTick& tick) {
 
 Duration AgentMachine::LookAgainWithin() const {
   const bool starting = phase_ == Phase::kMatching || phase_ == Phase::kAwaitingGo;
-  return starting ? kStartLookEvery : kRepublishAfter;
+  if (starting) return kStartLookEvery;
+  const Time due = std::max(last_progress_, last_republish_) +
+                   (wait_since_progress_ == last_progress_ ? republish_wait_ : config_.timing.republish_after);
+  const Duration look = std::min({due - last_event_, kSteppingLookEvery, config_.timing.liveliness / 4});
+  return std::max<Duration>(look, milliseconds(1));
 }
 
 bool AgentMachine::StartInterrupted(const AgentTick& tick, bool refusable) {
@@ -252,6 +257,8 @@ void AgentMachine::StartStepping(Time now) {
   phase_since_ = now;
   last_progress_ = now;
   last_republish_ = now;
+  republish_wait_ = config_.timing.republish_after;
+  wait_since_progress_ = now;
   last_watch_ = now;
   silence_.Restart(now);
 }

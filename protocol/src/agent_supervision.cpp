@@ -50,11 +50,19 @@ void AgentMachine::FinishOrRepublish(Time now) {
   }
   // A neighbour may have lost our last sample, or may still need it, and it judges us alive by
   // our stream: send it again.
-  if ((!config_.realtime || done) && now - last_progress_ > kRepublishAfter &&
-      now - last_republish_ > kRepublishAfter) {
+  if ((!config_.realtime || done) && now > RepublishDue()) {
     out_.states.push_back(state_sample_);
     last_republish_ = now;
+    republish_wait_ = std::min(2 * republish_wait_, config_.timing.RepublishCeiling());
   }
+}
+
+Time AgentMachine::RepublishDue() {
+  if (wait_since_progress_ != last_progress_) {  // progress since the last republish: start again
+    wait_since_progress_ = last_progress_;
+    republish_wait_ = config_.timing.republish_after;
+  }
+  return std::max(last_progress_, last_republish_) + republish_wait_;
 }
 
 void AgentMachine::FollowPauses(Time now, const ControlView& control) {

@@ -35,6 +35,7 @@ TEST(DdsFailure, AThrowingSampleCallbackIsReportedOnceNamingItsTopic) {
         throw std::runtime_error("refused step " + std::to_string(s.step()));
       });
   dds::Writer<dsr_msgs::AgentStatePubSubType> writer(participant, "inbox/1", dds::StreamWriterQos({}));
+  participant.Enable();
   ASSERT_TRUE(participant.signal().WaitUntil([&] { return writer.matched() == 1 && reader.matched() == 1; }, 10s));
   EXPECT_FALSE(participant.failure().has_value());
 

@@ -211,6 +211,7 @@ int Run(int argc, char** argv) {
       injectors.push_back(std::make_unique<Injector>(participant, suffix,
                                                      claim ? claim : AgentOf(suffix, "--inject") + 1, options.stream));
     }
+  participant.Enable();
   std::cout << "probe: ready" << std::endl;
 
   // Samples that look real: this run's id, a plausible step, a value far from any agent's.

@@ -40,6 +40,13 @@ target_link_libraries(dsr_rtps_datagram_tests PRIVATE GTest::gtest_main dsr_warn
 gtest_discover_tests(dsr_rtps_datagram_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 60)
 
+# The participant-id blocks of the runs on one host: its source alone, no Fast DDS.
+add_executable(dsr_port_claim_tests port_claim_test.cpp temp_dir.cpp ${PROJECT_SOURCE_DIR}/dds/src/port_claim.cpp)
+target_include_directories(dsr_port_claim_tests PRIVATE ${PROJECT_SOURCE_DIR}/dds/include)
+target_link_libraries(dsr_port_claim_tests PRIVATE GTest::gtest_main dsr_warnings)
+gtest_discover_tests(dsr_port_claim_tests DISCOVERY_MODE PRE_TEST
+                     PROPERTIES LABELS unit TIMEOUT 60)
+
 # Runs the dsr-sim binary as a child process and checks its exit status, stderr and outputs.
 add_executable(dsr_cli_tests
   bad_graphs.cpp

@@ -1,9 +1,11 @@
-// Telling the datagrams that carry a writer's DATA from the rest, as the impaired transport does.
+// Telling the datagrams that carry a writer's DATA from the rest, as the impaired transport does, and
+// a participant's announcements and goodbyes from the rest, as the wire transport does.
 #include "dsr/dds/rtps_datagram.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace dsr::test {
@@ -11,6 +13,8 @@ namespace {
 
 using dds::CarriesDataOf;
 using dds::EntityId;
+using dds::ParticipantNews;
+using dds::ParticipantNewsOf;
 using Bytes = std::vector<std::uint8_t>;
 
 const EntityId kState{0x00, 0x00, 0x12, 0x03};   // a user writer with key (kind 0x03)
@@ -107,6 +111,68 @@ TEST(RtpsDatagram, MalformedIsNot) {
   Add(empty_pad, 0x01, {}, false, true);  // a PAD of length 0 is empty, not the rest
   Add(empty_pad, 0x15, DataBody(kState));
   EXPECT_TRUE(CarriesDataOf(empty_pad.data(), empty_pad.size(), {kState}));
+}
+
+// A DATA of the participant announcer with `flags` (E always set) and, if `status` is given, an
+// inline QoS holding PID_STATUS_INFO with those flags.
+Bytes Announcer(std::uint8_t flags, std::optional<std::uint8_t> status = std::nullopt) {
+  Bytes body{0, 0, 16, 0, 0, 0, 0, 0};
+  body.insert(body.end(), kDiscovery.begin(), kDiscovery.end());
+  for (int i = 0; i < 8; ++i) body.push_back(0);  // writerSN
+  if (status) {
+    const Bytes qos{0x70, 0x00, 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16,  // PID_KEY_HASH
+                    0x71, 0x00, 4, 0, 0, 0, 0, *status,                                   // PID_STATUS_INFO
+                    0x01, 0x00, 0, 0};                                                    // PID_SENTINEL
+    body.insert(body.end(), qos.begin(), qos.end());
+  }
+  for (int i = 0; i < 40; ++i) body.push_back(0xab);
+  Bytes m = Header();
+  Add(m, 0x09, InfoTs());
+  m.push_back(0x15);
+  m.push_back(static_cast<std::uint8_t>(flags | 0x01));
+  m.push_back(static_cast<std::uint8_t>(body.size() & 0xff));
+  m.push_back(static_cast<std::uint8_t>(body.size() >> 8));
+  m.insert(m.end(), body.begin(), body.end());
+  return m;
+}
+
+TEST(ParticipantNews, AnAnnouncementIsTheAnnouncersDataAlone) {
+  const Bytes plain = Announcer(0x04);
+  EXPECT_EQ(ParticipantNewsOf(plain.data(), plain.size()), ParticipantNews::kAnnouncement);
+  const Bytes alive = Announcer(0x06, 0x00);  // inline QoS, status info without a flag
+  EXPECT_EQ(ParticipantNewsOf(alive.data(), alive.size()), ParticipantNews::kAnnouncement);
+  Bytes statistics = plain;
+  Add(statistics, 0x80, Bytes(52, 0x33));  // Fast DDS's statistics submessage rides along
+  EXPECT_EQ(ParticipantNewsOf(statistics.data(), statistics.size()), ParticipantNews::kAnnouncement);
+}
+
+TEST(ParticipantNews, AGoodbyeCarriesAKeyOrADisposedStatus) {
+  const Bytes key = Announcer(0x08);
+  EXPECT_EQ(ParticipantNewsOf(key.data(), key.size()), ParticipantNews::kGoodbye);
+  const Bytes disposed = Announcer(0x06, 0x01);
+  EXPECT_EQ(ParticipantNewsOf(disposed.data(), disposed.size()), ParticipantNews::kGoodbye);
+  const Bytes unregistered = Announcer(0x0a, 0x02);
+  EXPECT_EQ(ParticipantNewsOf(unregistered.data(), unregistered.size()), ParticipantNews::kGoodbye);
+  Bytes with_others = disposed;  // other submessages do not hide it
+  Add(with_others, 0x07, Bytes(28, 0x00));
+  EXPECT_EQ(ParticipantNewsOf(with_others.data(), with_others.size()), ParticipantNews::kGoodbye);
+}
+
+TEST(ParticipantNews, AnythingElseIsNone) {
+  Bytes user = Header();
+  Add(user, 0x15, DataBody(kState));
+  EXPECT_EQ(ParticipantNewsOf(user.data(), user.size()), ParticipantNews::kNone);
+  Bytes mixed = Announcer(0x04);  // an announcement beside other DATA is not only an announcement
+  Add(mixed, 0x15, DataBody(kState));
+  EXPECT_EQ(ParticipantNewsOf(mixed.data(), mixed.size()), ParticipantNews::kNone);
+  Bytes heartbeat = Header();
+  Add(heartbeat, 0x07, Bytes(28, 0x00));
+  EXPECT_EQ(ParticipantNewsOf(heartbeat.data(), heartbeat.size()), ParticipantNews::kNone);
+  const Bytes cut = Announcer(0x08);
+  EXPECT_EQ(ParticipantNewsOf(cut.data(), 30), ParticipantNews::kNone);  // the DATA cut short
+  Bytes liar = Announcer(0x06, 0x01);  // a parameter past the end of its submessage
+  liar[20 + 12 + 4 + 20 + 2] = 0xff;
+  EXPECT_EQ(ParticipantNewsOf(liar.data(), liar.size()), ParticipantNews::kAnnouncement);
 }
 
 }  // namespace

@@ -80,7 +80,7 @@ TEST(RunOptions, Discovery) {
                            {{"server", Discovery::kServer},
                             {"simple", Discovery::kSimple},
                             {"graph", Discovery::kGraph}},
-                           Discovery::kServer,
+                           Discovery::kGraph,
                            "multicast",
                            "--discovery: expected server, simple or graph, got 'multicast'"});
   EXPECT_EQ(RunOptions().discovery.fallback, dds::DdsOptions().discovery);
@@ -279,7 +279,7 @@ TEST(RunOptions, HelpShowsTheTablesDefaults) {
   EXPECT_FALSE(cli.Parse(2, argv));
   const std::string help = ::testing::internal::GetCapturedStdout();
   for (const char* shown :
-       {"--transport arg (=auto)", "--discovery arg (=server)", "--topics arg (=auto)",
+       {"--transport arg (=auto)", "--discovery arg (=graph)", "--topics arg (=auto)",
         "--on-fault arg (=stop)", "--delivery arg (=data-sharing)", "--mode arg (=lockstep)",
         "--rt-write arg (=clock)", "--scheduling arg (=batch)", "--cpu-affinity arg (=auto)",
         "--rt-priority arg (=20)", "--timeout arg (=5)", "--run-id arg (=dsr)"})

@@ -21,16 +21,16 @@ enum class Transport {
 
 /// How participants find each other.
 enum class Discovery {
-  /// The source process is the run's discovery server and the others its clients, so discovery
-  /// traffic grows with n instead of n^2.
+  /// The source process is the run's discovery server and the others its clients. Fast DDS 2.9's
+  /// server relays every participant's and endpoint's announcement to every client: its work grows
+  /// with n^2, and grid:20x20 never started with it.
   kServer,
   /// Every participant announces itself to every other over loopback unicast.
   kSimple,
-  /// Simple discovery, but each participant announces itself only to the participants it
-  /// exchanges samples with (DdsOptions::peers, from the graph): an agent to its in- and
+  /// The default. Simple discovery, but each participant announces itself only to the participants
+  /// it exchanges samples with (DdsOptions::peers, from the graph): an agent to its in- and
   /// out-neighbours, the source and the monitors. Discovery grows with the graph's degree, not n.
-  /// One run per domain: a second run's participants, their fixed ports taken, move to other
-  /// ports, which the peers' announcements do not reach.
+  /// Every participant has fixed ports, in a block of ids its run claims on the host (PortClaim).
   kGraph,
 };
 
@@ -44,7 +44,7 @@ struct DdsOptions {
   Transport transport = Transport::kShmUdp;  ///< of the safe default
   /// Participants expected on this host: sizes unicast discovery (maxInitialPeersRange).
   int participants = 32;
-  Discovery discovery = Discovery::kServer;
+  Discovery discovery = Discovery::kGraph;
   /// UDP port of the discovery server on 127.0.0.1; 0 derives one from the domain and run id.
   int discovery_port = 0;
   /// kGraph: the RTPS participant ids this participant announces itself to. Empty: every id
@@ -56,6 +56,11 @@ struct DdsOptions {
   /// monitor n + 1. -1 lets Fast DDS probe for a free one, which gives up after 100 tries and
   /// leaves the 101st participant on a host deaf, with no receive port at all (seen at 102).
   int participant_id = -1;
+  /// Added to participant_id and to every id of `peers`: where this run's block of ids starts on
+  /// this host under --discovery graph (PortClaim), so that two runs share a domain.
+  int first_id = 0;
+  /// The file of that claim: a process holding it open belongs to this run.
+  std::string claim_file;
   /// DDS Security: a directory made by security/make-security.sh, or "" for none.
   std::string secure_dir;
   /// Whose certificate and permissions under secure_dir: agent-<I>, source or monitor.

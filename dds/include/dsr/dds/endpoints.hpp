@@ -31,8 +31,10 @@ class Writer : public fdds::DataWriterListener {
     if (!writer_)
       throw std::runtime_error("cannot create a writer on " + topic + participant.refusal_hint());
     participant.NoteWriter(topic, *writer_);
+    participant.NoteEndpoint(writer_, "a writer on " + topic);
   }
   ~Writer() override {
+    participant_.ForgetEndpoint(writer_);
     writer_->set_listener(nullptr);
     participant_.publisher()->delete_datawriter(writer_);
   }
@@ -97,9 +99,11 @@ class Reader : public fdds::DataReaderListener {
     reader_ = participant.subscriber()->create_datareader(t, qos, this, mask);
     if (!reader_)
       throw std::runtime_error("cannot create a reader on " + topic + participant.refusal_hint());
+    participant.NoteEndpoint(reader_, "a reader on " + topic);
   }
   /// Deleting the reader waits for a callback in progress: after this, none runs.
   ~Reader() override {
+    participant_.ForgetEndpoint(reader_);
     reader_->set_listener(nullptr);
     participant_.subscriber()->delete_datareader(reader_);
   }

@@ -10,17 +10,17 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "dsr/dds/dds_options.hpp"
 #include "dsr/dds/names.hpp"
+#include "dsr/sync/mutex.hpp"
 
 namespace dsr::dds {
 
@@ -51,22 +51,28 @@ std::uint64_t RunIdHash(const std::string& run_id);
 /// DDS callbacks notify while holding their node's lock, and predicates take that lock too.
 class Signal {
  public:
-  void Notify();
+  void Notify() EXCLUDES(mutex_);
   /// Waits until `ready()` holds or `timeout` passes; returns ready().
-  bool WaitUntil(const std::function<bool()>& ready, std::chrono::milliseconds timeout);
+  bool WaitUntil(const std::function<bool()>& ready, std::chrono::milliseconds timeout) EXCLUDES(mutex_);
   /// How many notifications so far: a loop reads it before it looks at its state, then waits
   /// past it (WaitPast), so no notification between the look and the wait is missed.
-  std::uint64_t generation();
-  /// Waits for a notification after `seen`, or `timeout`.
-  void WaitPast(std::uint64_t seen, std::chrono::milliseconds timeout);
+  std::uint64_t generation() EXCLUDES(mutex_);
+  /// Waits for a notification after `seen`, or until `deadline`.
+  void WaitPast(std::uint64_t seen, sync::SteadyTime deadline) EXCLUDES(mutex_);
+  void WaitPast(std::uint64_t seen, std::chrono::milliseconds timeout) EXCLUDES(mutex_) {
+    WaitPast(seen, std::chrono::steady_clock::now() + timeout);
+  }
 
  private:
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::uint64_t generation_ = 0;  // counts notifications: none is lost between check and wait
+  sync::Mutex mutex_;
+  sync::CondVar changed_;
+  std::uint64_t generation_ GUARDED_BY(mutex_) = 0;  // counts notifications: none is lost between check and wait
 };
 
 /// Owns the DDS participant. Writers and readers made on it must be destroyed before it.
+/// It is created disabled: the endpoints made on it wait, and Enable() starts the participant with
+/// all of them, so discovery announces them once instead of one by one (a grid:20x20 start lost
+/// seconds to the updates) and no endpoint is made while discovery already runs.
 class Participant {
  public:
   Participant(const DdsOptions& options, const std::string& name);
@@ -76,9 +82,19 @@ class Participant {
 
   /// The topic `dsr/<run id>/<suffix>` (or its ROS 2 name, names.hpp), created once per name.
   fdds::Topic* TopicFor(const std::string& suffix, fdds::TypeSupport type);
+  /// Starts the participant and every endpoint made on it so far (later ones start as they are
+  /// made). With a fixed participant id, throws std::runtime_error naming the port when another
+  /// process holds this participant's well-known port (another run in the same domain).
+  void Enable();
+  bool enabled() const { return enabled_; }
   /// A writer was made on topic `suffix`: under --impair, the DATA of the state and source
   /// writers (state/I, inbox/J, inbox/source, source) goes through the impaired transport.
   void NoteWriter(const std::string& suffix, const fdds::DataWriter& writer);
+  /// An endpoint made before Enable(), described as "a writer on state/5": Fast DDS refuses an
+  /// endpoint of a disabled participant (one DDS Security does not permit, say) only as it
+  /// enables it, and Enable() then throws "cannot create <what>" and the refusal hint.
+  void NoteEndpoint(const fdds::Entity* endpoint, std::string what);
+  void ForgetEndpoint(const fdds::Entity* endpoint);
   fdds::Publisher* publisher() { return publisher_; }
   fdds::Subscriber* subscriber() { return subscriber_; }
   std::uint64_t run_hash() const { return run_hash_; }
@@ -92,10 +108,12 @@ class Participant {
   /// A write or a sample callback threw (Fast DDS 2.9 throws "Interprocess mutex timeout" from a
   /// shared-memory lock that a SIGKILLed process held): the first such failure, kept for the
   /// node to stop on, instead of an exception escaping into a DDS thread and aborting.
-  void ReportFailure(const std::string& what);
-  std::optional<std::string> failure() const;
+  void ReportFailure(const std::string& what) EXCLUDES(failure_mutex_);
+  std::optional<std::string> failure() const EXCLUDES(failure_mutex_);
 
  private:
+  void CheckOwnPorts() const;
+  void Impair(const fdds::DataWriter& writer);
   // Counts remote participants; only the participant-level callback, nothing else.
   class Discovery : public fdds::DomainParticipantListener {
    public:
@@ -118,9 +136,13 @@ class Participant {
   Signal signal_;
   std::string refusal_hint_;
   std::string name_;
+  DdsOptions options_;
+  bool enabled_ = false;
   std::shared_ptr<ImpairedTraffic> impaired_;  // null without --impair
-  mutable std::mutex failure_mutex_;
-  std::optional<std::string> failure_;
+  std::vector<const fdds::DataWriter*> impaired_writers_;  // noted before Enable(): no GUID yet
+  std::vector<std::pair<const fdds::Entity*, std::string>> pending_endpoints_;  // made before Enable()
+  mutable sync::Mutex failure_mutex_;
+  std::optional<std::string> failure_ GUARDED_BY(failure_mutex_);
 };
 
 }  // namespace dsr::dds

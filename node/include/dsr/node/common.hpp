@@ -14,6 +14,7 @@
 #include "dsr/core/scenario.hpp"
 #include "dsr/dds/endpoints.hpp"
 #include "dsr/dds/participant.hpp"
+#include "dsr/dds/port_claim.hpp"
 #include "dsr/dds/qos.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/node_options.hpp"
@@ -45,6 +46,11 @@ class PiMutex {
 
 /// Gives the calling thread SCHED_FIFO `priority` (0: leave it). Returns a warning, or "".
 std::string RaiseClockThreadPriority(int priority);
+
+/// Under --discovery graph with the default participant: this run's block of participant ids on
+/// this host (dds::PortClaim, held while the result lives), with options.dds.first_id set to its
+/// start. Nothing otherwise. Throws std::runtime_error naming a clash.
+std::unique_ptr<dds::PortClaim> ClaimRunPorts(NodeOptions& options, const Graph& graph);
 
 /// The fingerprint every process of a run must share: the scenario and the mode.
 std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options);

@@ -114,8 +114,9 @@ class AgentMachine {
 
   /// The main thread, whenever woken and at least every LookAgainWithin().
   void OnTick(Time now, const AgentTick& tick);
-  /// The longest the main thread may wait for a wake-up before its next OnTick: short once the
-  /// agent steps (republishing), long while it waits to start.
+  /// The longest the main thread may wait for a wake-up before its next OnTick, as of the last
+  /// event: until the next republish is due once the agent steps (at most kSteppingLookEvery and
+  /// a quarter of the liveliness), kStartLookEvery while it waits to start.
   Duration LookAgainWithin() const;
 
   // Real time: the clock thread's update of step k -> k+1 with the newest inputs held. After
@@ -162,6 +163,8 @@ class AgentMachine {
   void WatchMonitor(Time now, int writers);
   std::optional<std::string> Overdue(Time now) const;
   void FinishOrRepublish(Time now);
+  /// When the next republish is due.
+  Time RepublishDue();
   void Leave(const std::string& fault);
   void End(Stop stop);
   std::string StallMessage() const;
@@ -202,6 +205,9 @@ class AgentMachine {
   std::string fault_;  // the first lost peer: the run stops with it
   Time last_progress_;
   Time last_republish_;
+  Duration republish_wait_;  // before the next republish: doubles with each since the last progress
+  Time wait_since_progress_;  // last_progress_ when republish_wait_ was last reset
+  Time last_event_;  // the time of the newest event or tick: LookAgainWithin's now
   Time last_watch_;
   // Real time: the newest input from each in-neighbour (row order) and from the source.
   std::vector<std::int64_t> latest_step_;

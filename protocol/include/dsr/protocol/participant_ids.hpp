@@ -15,6 +15,9 @@ inline int AgentParticipant(int agent) { return agent; }
 /// The run's monitor is n + 1; a monitor joining beside it (--join) n + 2.
 inline int MonitorParticipant(const Graph& graph, bool joining) { return graph.size() + (joining ? 2 : 1); }
 
+/// How many participant ids a run's layout spans: 0 .. n + 2.
+inline int ParticipantCount(const Graph& graph) { return graph.size() + 3; }
+
 /// Whom agent `agent` exchanges samples with: its in-neighbours (it reads their states), its
 /// listeners (they read its state), the source (control, Zs) and both monitors (reports, beats).
 /// Ascending, without duplicates.

@@ -1,6 +1,7 @@
 #pragma once
 // Every deadline of the run protocol, by name. The machines are handed the time with each event
 // and compare it with these; they never read a clock.
+#include <algorithm>
 #include <chrono>
 
 namespace dsr::protocol {
@@ -18,6 +19,9 @@ using std::chrono::seconds;
 /// (the run stalled: a peer silent for 3 s); doubling the wait after each republish took the
 /// run from 9 s to 24 s.
 constexpr Duration kRepublishAfter = milliseconds(20);
+/// Once it steps, an agent's main thread looks at least this often whatever else it waits for: a
+/// stop signal is noticed within it.
+constexpr Duration kSteppingLookEvery = milliseconds(250);
 /// Before the first step every agent only waits for matches and GO, and each of those wakes its
 /// main thread; the look it takes on its own is for the ready timeout, a stop signal and the
 /// watchdog. At 20 ms, 400 waiting agents woke 20 000 times a second and kept the 2 cores busy
@@ -40,7 +44,15 @@ struct Timing {
   Duration ready_timeout = seconds(30);  ///< the start barrier
   Duration liveliness = milliseconds(800);  ///< a peer silent this long is lost
   Duration wait_timeout = seconds(120);  ///< --on-fault wait: the longest pause
+  /// An agent without progress republishes its state after this long, then after twice as long as
+  /// the time before, up to RepublishCeiling(). kRepublishAfter where a sample can be lost (UDP,
+  /// --impair); where none is (data sharing on one host) the republish only says the agent is
+  /// alive, and RepublishCeiling() is enough: at 20 ms, 400 waiting agents woke 80 000 receive
+  /// threads a second and the run fell to a step a second (grid:20x20, 2026-12-23).
+  Duration republish_after = kRepublishAfter;
 
+  /// The longest an agent waits between two republishes: four to a liveliness.
+  Duration RepublishCeiling() const { return std::max(republish_after, liveliness / 4); }
   /// A lockstep agent waits this long for one input before it calls the run stalled.
   Duration StallLimit() const { return timeout; }
   /// An agent that finished waits this long for SHUTDOWN.
