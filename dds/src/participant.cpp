@@ -8,7 +8,10 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <arpa/inet.h>
 #include <dirent.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -267,8 +270,12 @@ fdds::DomainParticipantQos ProfileQos(const DdsOptions& options, const std::stri
 void WrapTransports(const DdsOptions& options, fdds::DomainParticipantQos& qos) {
   WireOptions wire;
   // Announcements at most every 250 ms to one destination: the initial ones (every 200 ms) pass,
-  // the repeats a burst of discoveries would send do not.
-  if (options.discovery != Discovery::kServer) wire.announcement_gap = std::chrono::milliseconds(250);
+  // the repeats a burst of discoveries would send do not. The endpoint announcers' heartbeats at
+  // most every 500 ms: their periodic ones (every second) pass.
+  if (options.discovery != Discovery::kServer) {
+    wire.announcement_gap = std::chrono::milliseconds(250);
+    wire.heartbeat_gap = std::chrono::milliseconds(500);
+  }
   for (auto& descriptor : qos.transport().user_transports) descriptor = WireDescriptor(descriptor, wire);
 }
 
@@ -338,6 +345,26 @@ std::vector<std::string> OpenFilesOf(const std::string& pid) {
   }
   closedir(fds);
   return targets;
+}
+
+// Whether one of this process's sockets is bound to UDP `port`.
+bool HoldsPort(int port) {
+  DIR* fds = opendir("/proc/self/fd");
+  if (!fds) return false;
+  bool holds = false;
+  while (dirent* entry = readdir(fds)) {
+    const int fd = std::atoi(entry->d_name);
+    sockaddr_in address{};
+    socklen_t length = sizeof address;
+    int type = 0;
+    socklen_t type_length = sizeof type;
+    if (fd > 2 && getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0 &&
+        address.sin_family == AF_INET && ntohs(address.sin_port) == port &&
+        getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &type_length) == 0 && type == SOCK_DGRAM)
+      holds = true;
+  }
+  closedir(fds);
+  return holds;
 }
 
 bool HoldsSocketOf(const std::string& pid, const std::set<unsigned long>& inodes) {
@@ -448,8 +475,8 @@ void Participant::CheckOwnPorts() const {
   const auto id = static_cast<std::uint32_t>(options_.first_id + options_.participant_id);
   const std::uint32_t user = ports.portBase + ports.domainIDGain * domain + ports.offsetd3 + ports.participantIDGain * id;
   for (const std::uint32_t port : {ports.getUnicastPort(domain, id), user}) {
+    if (HoldsPort(static_cast<int>(port))) continue;
     const std::set<unsigned long> sockets = UdpSocketsOn(static_cast<int>(port));
-    if (HoldsSocketOf("self", sockets)) continue;
     const std::string holder = HolderOf(sockets);
     if (holder.empty() && sockets.empty()) continue;  // nobody holds it: Fast DDS did not bind it (no UDP)
     if (!holder.empty() && !options_.claim_file.empty()) {

@@ -15,6 +15,7 @@ constexpr std::size_t kSubmessageHeader = 4;
 constexpr std::uint8_t kPad = 0x01;
 constexpr std::uint8_t kInfoTimestamp = 0x09;
 constexpr std::uint8_t kInfoDestination = 0x0e;
+constexpr std::uint8_t kHeartbeat = 0x07;
 constexpr std::uint8_t kData = 0x15;
 constexpr std::uint8_t kDataFrag = 0x16;
 constexpr std::uint8_t kFirstVendorSubmessage = 0x80;  // Fast DDS's statistics submessage among them
@@ -26,6 +27,8 @@ constexpr std::uint8_t kFlagKey = 0x08;
 // In DATA and DATA_FRAG: extraFlags (2), octetsToInlineQos (2), readerId (4), then writerId (4).
 constexpr std::size_t kInlineQosOffsetAt = 2;
 constexpr std::size_t kWriterIdAt = 8;
+// In HEARTBEAT: readerId (4), then writerId (4).
+constexpr std::size_t kHeartbeatWriterIdAt = 4;
 constexpr std::size_t kAfterOctetsToInlineQos = 4;
 // Parameter ids (9.6.2.2).
 constexpr std::uint16_t kPidSentinel = 0x0001;
@@ -65,8 +68,8 @@ bool ForEachSubmessage(const std::uint8_t* datagram, std::size_t size, Visit vis
 
 EntityId WriterOf(const std::uint8_t* datagram, const Submessage& s) {
   EntityId writer{};
-  if (s.body + kWriterIdAt + writer.size() <= s.end)
-    std::memcpy(writer.data(), datagram + s.body + kWriterIdAt, writer.size());
+  const std::size_t at = s.body + (s.id == kHeartbeat ? kHeartbeatWriterIdAt : kWriterIdAt);
+  if (at + writer.size() <= s.end) std::memcpy(writer.data(), datagram + at, writer.size());
   return writer;
 }
 
@@ -103,10 +106,17 @@ bool CarriesDataOf(const std::uint8_t* datagram, std::size_t size, const std::ve
 
 ParticipantNews ParticipantNewsOf(const std::uint8_t* datagram, std::size_t size) {
   bool announcement = false, other = false, goodbye = false;
+  std::optional<EntityId> heartbeat;  // the announcer whose heartbeats these are
   const bool well_formed = ForEachSubmessage(datagram, size, [&](const Submessage& s) {
     if (s.id == kInfoTimestamp || s.id == kInfoDestination || s.id == kPad || s.id >= kFirstVendorSubmessage)
       return true;
-    if (s.id != kData || WriterOf(datagram, s) != kParticipantAnnouncer) {
+    const EntityId writer = WriterOf(datagram, s);
+    if (s.id == kHeartbeat && s.body + kHeartbeatWriterIdAt + 4 <= s.end &&
+        (writer == kPublicationsAnnouncer || writer == kSubscriptionsAnnouncer) && (!heartbeat || *heartbeat == writer)) {
+      heartbeat = writer;
+      return true;
+    }
+    if (s.id != kData || writer != kParticipantAnnouncer) {
       other = true;
       return true;
     }
@@ -118,7 +128,10 @@ ParticipantNews ParticipantNewsOf(const std::uint8_t* datagram, std::size_t size
   });
   if (!well_formed) return ParticipantNews::kNone;
   if (goodbye) return ParticipantNews::kGoodbye;
-  return announcement && !other ? ParticipantNews::kAnnouncement : ParticipantNews::kNone;
+  if (other || announcement == heartbeat.has_value()) return ParticipantNews::kNone;  // both, or neither
+  if (announcement) return ParticipantNews::kAnnouncement;
+  return *heartbeat == kPublicationsAnnouncer ? ParticipantNews::kPublicationsHeartbeat
+                                              : ParticipantNews::kSubscriptionsHeartbeat;
 }
 
 }  // namespace dsr::dds

@@ -80,10 +80,16 @@ class OneLocator : public fdrtps::LocatorsIterator {
 //   sent 86 000 each to 400 agents during one start, and their receive buffers overflowed (160 000
 //   datagrams dropped, then repaired by SEDP heartbeats). Held to one per destination per gap:
 //   186 000 datagrams in all instead of 900 000, none dropped, ready in 15 s instead of 18-21.
+//   Likewise the heartbeats of its endpoint announcers, which it sends to every matched reader at
+//   each new match: 160 000 to the agents of one start, each answered by an acknowledgement to the
+//   source. A reader missing an announcement asks again at the next heartbeat it gets.
 class WireTransport : public fdrtps::ChainingTransport {
  public:
   explicit WireTransport(const WireTransportDescriptor& descriptor)
-      : ChainingTransport(descriptor), udp_(descriptor.udp), options_(descriptor.options) {}
+      : ChainingTransport(descriptor),
+        udp_(descriptor.udp),
+        options_(descriptor.options),
+        holds_back_(options_.announcement_gap.count() > 0 || options_.heartbeat_gap.count() > 0) {}
 
   ~WireTransport() override {
     if (socket_ >= 0) close(socket_);
@@ -100,10 +106,22 @@ class WireTransport : public fdrtps::ChainingTransport {
     return low_level_transport_->get_configuration();
   }
 
+  // Fast DDS opens a channel for every destination of every endpoint it matches; the UDP transport
+  // then appends the destination to its statistics list after a linear search (4% of the machine's
+  // CPU in a grid:20x20 start, at the hubs). Unicast leaves by this transport's own socket: the
+  // lower one opens its sender resource once, and only multicast, which it still sends, is noted.
+  bool OpenOutputChannel(fdrtps::SendResourceList& resources, const frtps::Locator_t& locator) override {
+    const bool unicast = socket_ >= 0 && locator.kind == LOCATOR_KIND_UDPv4 && !IPLocator::isMulticast(locator);
+    if (unicast && unicast_channel_open_) return true;  // Fast DDS opens channels under its own lock
+    const bool opened = ChainingTransport::OpenOutputChannel(resources, locator);
+    if (opened && unicast) unicast_channel_open_ = true;
+    return opened;
+  }
+
   bool send(frtps::SenderResource* low, const frtps::octet* bytes, std::uint32_t size,
             frtps::LocatorsIterator* begin, frtps::LocatorsIterator* end, const Clock::time_point& timeout) override {
-    const bool announcement = options_.announcement_gap.count() > 0 &&
-                              ParticipantNewsOf(bytes, size) == ParticipantNews::kAnnouncement;
+    const ParticipantNews news = holds_back_ ? ParticipantNewsOf(bytes, size) : ParticipantNews::kNone;
+    const bool announcement = news != ParticipantNews::kNone && news != ParticipantNews::kGoodbye;
     if (socket_ < 0) return announcement ? SendHeldBack(low, bytes, size, begin, end, timeout)
                                          : low->send(bytes, size, begin, end, timeout);
     // Fast DDS calls this once per send resource of the transport (one per interface allowed, and
@@ -122,7 +140,7 @@ class WireTransport : public fdrtps::ChainingTransport {
         sent = low->send(bytes, size, &one, &past, timeout) && sent;
         continue;
       }
-      if (!owns_unicast || (announcement && !DueFor(destination, now))) continue;
+      if (!owns_unicast || (announcement && !DueFor(destination, news, now))) continue;
       sent = SendTo(destination, bytes, size) && sent;
     }
     return sent;
@@ -167,14 +185,17 @@ class WireTransport : public fdrtps::ChainingTransport {
     return sent == static_cast<ssize_t>(size) || errno == EAGAIN || errno == ECONNREFUSED;
   }
 
-  // Whether an announcement may go to `destination` now; if so, notes that it went.
-  bool DueFor(const frtps::Locator_t& destination, Clock::time_point now) {
-    std::uint64_t key = IPLocator::getPhysicalPort(destination);
+  // Whether an announcement (or an endpoint announcer's heartbeat) may go to `destination` now; if
+  // so, notes that it went.
+  bool DueFor(const frtps::Locator_t& destination, ParticipantNews news, Clock::time_point now) {
+    std::uint64_t key = static_cast<std::uint64_t>(news);
+    key = key << 16 | IPLocator::getPhysicalPort(destination);
     for (int i = 12; i < 16; ++i) key = key << 8 | destination.address[i];
+    const auto gap = news == ParticipantNews::kAnnouncement ? options_.announcement_gap : options_.heartbeat_gap;
     sync::MutexLock lock(announced_mutex_);
     auto [at, first] = announced_.try_emplace(key, now);
     if (first) return true;
-    if (now - at->second < options_.announcement_gap) return false;
+    if (now - at->second < gap) return false;
     at->second = now;
     return true;
   }
@@ -186,7 +207,7 @@ class WireTransport : public fdrtps::ChainingTransport {
     const auto now = Clock::now();
     for (frtps::LocatorsIterator& at = *begin; at != *end; ++at) {
       const frtps::Locator_t destination = *at;
-      if (!DueFor(destination, now)) continue;
+      if (!DueFor(destination, ParticipantNewsOf(bytes, size), now)) continue;
       OneLocator one(&destination), past(&destination + 1);
       sent = low->send(bytes, size, &one, &past, timeout) && sent;
     }
@@ -195,7 +216,9 @@ class WireTransport : public fdrtps::ChainingTransport {
 
   const std::shared_ptr<fdrtps::UDPv4TransportDescriptor> udp_;
   const WireOptions options_;
+  const bool holds_back_;
   int socket_ = -1;
+  bool unicast_channel_open_ = false;
   std::atomic<const frtps::SenderResource*> unicast_owner_{nullptr};
   sync::Mutex multicast_;
   sync::Mutex announced_mutex_;

@@ -158,6 +158,35 @@ TEST(ParticipantNews, AGoodbyeCarriesAKeyOrADisposedStatus) {
   EXPECT_EQ(ParticipantNewsOf(with_others.data(), with_others.size()), ParticipantNews::kGoodbye);
 }
 
+// A HEARTBEAT body: readerId, writerId, first and last SN, count.
+Bytes HeartbeatBody(const EntityId& writer) {
+  Bytes b{0, 0, 0, 0};
+  b.insert(b.end(), writer.begin(), writer.end());
+  for (int i = 0; i < 20; ++i) b.push_back(0);
+  return b;
+}
+
+TEST(ParticipantNews, HeartbeatsOfOneEndpointAnnouncerAlone) {
+  const EntityId publications{0x00, 0x00, 0x03, 0xc2}, subscriptions{0x00, 0x00, 0x04, 0xc2};
+  Bytes pub = Header();
+  Add(pub, 0x0e, Bytes(12, 0x22));  // INFO_DST
+  Add(pub, 0x07, HeartbeatBody(publications));
+  EXPECT_EQ(ParticipantNewsOf(pub.data(), pub.size()), ParticipantNews::kPublicationsHeartbeat);
+  Bytes sub = Header();
+  Add(sub, 0x07, HeartbeatBody(subscriptions));
+  Add(sub, 0x07, HeartbeatBody(subscriptions));
+  EXPECT_EQ(ParticipantNewsOf(sub.data(), sub.size()), ParticipantNews::kSubscriptionsHeartbeat);
+  Bytes both = pub;  // two announcers in one datagram: neither alone
+  Add(both, 0x07, HeartbeatBody(subscriptions));
+  EXPECT_EQ(ParticipantNewsOf(both.data(), both.size()), ParticipantNews::kNone);
+  Bytes with_data = pub;  // a heartbeat riding with the announcements it covers
+  Add(with_data, 0x15, DataBody(publications));
+  EXPECT_EQ(ParticipantNewsOf(with_data.data(), with_data.size()), ParticipantNews::kNone);
+  Bytes user = Header();
+  Add(user, 0x07, HeartbeatBody(kState));
+  EXPECT_EQ(ParticipantNewsOf(user.data(), user.size()), ParticipantNews::kNone);
+}
+
 TEST(ParticipantNews, AnythingElseIsNone) {
   Bytes user = Header();
   Add(user, 0x15, DataBody(kState));

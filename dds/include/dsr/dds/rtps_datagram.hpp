@@ -20,11 +20,18 @@ constexpr EntityId kParticipantAnnouncer{0x00, 0x01, 0x00, 0xc2};
 /// writers are not; a malformed message is not either.
 bool CarriesDataOf(const std::uint8_t* datagram, std::size_t size, const std::vector<EntityId>& writers);
 
-/// What a datagram says of its sender's participant.
+/// The builtin writers of endpoint announcements (SEDP), RTPS 2.3 9.3.1.4.
+constexpr EntityId kPublicationsAnnouncer{0x00, 0x00, 0x03, 0xc2};
+constexpr EntityId kSubscriptionsAnnouncer{0x00, 0x00, 0x04, 0xc2};
+
+/// What a datagram is, for the wire transport.
 enum class ParticipantNews {
   kNone,          ///< anything else, or a malformed message
   kAnnouncement,  ///< only the participant's announcement (SPDP DATA, alive), besides timestamps and padding
   kGoodbye,       ///< an SPDP DATA disposing or unregistering the participant: it is leaving
+  /// Only heartbeats of one endpoint announcer (SEDP), besides timestamps, destinations and padding.
+  kPublicationsHeartbeat,
+  kSubscriptionsHeartbeat,
 };
 
 /// Reads `datagram` as ParticipantNews says. A goodbye is a DATA of kParticipantAnnouncer that

@@ -10,10 +10,11 @@
 
 namespace dsr::dds {
 
-/// What a participant's transports do to its announcements: the shortest time between two that
-/// go to one destination. Zero: none held back.
+/// What a participant's transports do to its announcements, and to the heartbeats of its endpoint
+/// announcers: the shortest time between two that go to one destination. Zero: none held back.
 struct WireOptions {
   std::chrono::milliseconds announcement_gap{0};
+  std::chrono::milliseconds heartbeat_gap{0};
 };
 
 /// `low` (UDPv4 or shared memory) inside a wire transport.
