@@ -44,7 +44,7 @@ void AgentNode::RunClock() {
     if (node::StopRequested() || control_.abort_reason()) return;  // the next tick says so
     const std::int64_t due = start + k * dt_ns;
     node::SleepUntilWallNs(due);
-    node::KeepAlive(keep_alive);
+    node::KeepAlive(keep_alive, "its real-time clock");
     if (!ClockStep(due, dt_ns, sample)) return;  // a fault: the next tick leaves the run
     // Outside the node lock: a write wakes every listener, and the receive threads storing
     // neighbour states must not wait for that.

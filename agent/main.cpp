@@ -28,7 +28,7 @@ int RunAgent(const dsr::cli::CommandLine& cli, const dsr::Scenario& scenario, in
   dsr::AgentNode agent(scenario, id, options, started, resume);
   const int status = agent.Run();
   // What is left: deleting the DDS entities.
-  dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit));
+  dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit), "deleting its DDS entities");
   return status;
 }
 

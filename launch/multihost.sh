@@ -1,18 +1,17 @@
 #!/usr/bin/env bash
 # The network spread over several hosts, shown on one machine: every host is a network namespace
-# with its own IP on a bridge (10.77.0.H/24), its own /dev/shm, and only UDPv4 on its own address.
-# Discovery goes through Fast DDS's Discovery Server (`fast-discovery-server`, Debian's
-# fastdds-tools) on host 1, which also runs the source and the monitor; the agents are split
-# across the hosts in blocks. Each process gets the same XML profile a real machine would use
-# (written to runs/<name>/host-H/profile.xml; see docs/multihost.md), and the trajectory is
-# checked bit for bit against dsr-sim. Needs root (network namespaces).
+# with its own IP on a bridge (10.77.0.H/24) and its own /dev/shm. Every process gets the one
+# file a real deployment gives them, a placement of the processes on hosts (runs/<name>/
+# placement.txt; see docs/multihost.md): with graph discovery, the default, each announces itself
+# to its peers' hosts at their fixed ports, so discovery grows with each agent's degree, not n.
+# Host 1 runs the source and the monitor; the agents are split across the hosts in blocks. The
+# trajectory is checked bit for bit against dsr-sim. Needs root (network namespaces).
 #   launch/multihost.sh                       # the paper's 5x5 grid on 3 hosts
-#   launch/multihost.sh --hosts 2 --graph grid:3x3 --steps 500
+#   launch/multihost.sh --hosts 8 --graph grid:20x20 --steps 300
 #   launch/multihost.sh --host-impair 2=loss=0.2,delay=5   # host 2's processes send through a bad link
-# Own options: --hosts N (2..9, default 3), --port P (discovery server, default 11811),
-# --host-impair H=SPEC (the processes of host H run with --impair SPEC; repeat per host),
-# --name NAME, --runs-dir DIR, --build-dir DIR, --no-build, --quiet. Every other option goes to
-# every program.
+# Own options: --hosts N (2..9, default 3), --host-impair H=SPEC (the processes of host H run
+# with --impair SPEC; repeat per host), --name NAME, --runs-dir DIR, --build-dir DIR, --no-build,
+# --quiet. Every other option goes to every program.
 set -euo pipefail
 
 here=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")" && pwd)  # through links: where the script is
@@ -28,17 +27,12 @@ if [ "${DSR_MULTIHOST_ROLE:-}" = host ]; then
   read -r -a common < "$DIR/common.args"
   read -r -a ids < "$DIR/host-$HOST/agents"
   hostdir="$DIR/host-$HOST"
-  profile=(--dds-profile "$hostdir/profile.xml")
+  profile=(--placement "$DIR/placement.txt")
   # --host-impair: what this host's processes send goes through the impaired transport.
   [ -s "$hostdir/impair" ] && profile+=(--impair "$(cat "$hostdir/impair")")
   pids=()
   stop() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; }
   trap 'stop; exit 143' TERM INT
-  server=""
-  if [ "$HOST" = 1 ]; then
-    fast-discovery-server -x "$hostdir/server.xml" > "$hostdir/discovery-server.log" 2>&1 &
-    server=$!
-  fi
   for i in "${ids[@]}"; do
     "$AGENT" --id "$i" "${common[@]}" "${profile[@]}" > "$hostdir/agent-$i.log" 2>&1 &
     pids+=($!)
@@ -65,7 +59,6 @@ if [ "${DSR_MULTIHOST_ROLE:-}" = host ]; then
   ip -br -4 addr > "$hostdir/interfaces.txt" 2>&1 || true
   failed=0
   for p in "${pids[@]}"; do wait "$p" || failed=1; done
-  [ -n "$server" ] && { kill -TERM "$server" 2>/dev/null || true; wait "$server" 2>/dev/null || true; }
   [ -n "$(ls -A /dev/shm)" ] && echo "multihost.sh: host $HOST: /dev/shm not empty: $(ls /dev/shm)" >&2
   exit "$failed"
 fi
@@ -106,27 +99,25 @@ else
   root=$(cd "$here/.." && pwd) build="${DSR_BUILD_DIR:-$root/build}" runs="$root/runs"
 fi
 name="multihost-$(date +%Y%m%d-%H%M%S)-$$"
-hosts=3 port=11811 do_build=1 quiet=0
+hosts=3 do_build=1 quiet=0
 pass=()
 host_impair=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --hosts) hosts="$2"; shift 2 ;;
-    --port) port="$2"; shift 2 ;;
     --name) name="$2"; shift 2 ;;
     --runs-dir) runs="$2"; shift 2 ;;
     --build-dir) build="$2"; shift 2 ;;
     --no-build) do_build=0; shift ;;
     --quiet) quiet=1; shift ;;
     --host-impair) host_impair+=("$2"); shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
-    --dds-profile|--transport|--discovery|--discovery-port|--delivery)
+    -h|--help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --dds-profile|--placement|--discovery|--discovery-port)
       echo "multihost.sh: $1 is set per host by this script" >&2; exit 2 ;;
     *) pass+=("$1"); shift ;;
   esac
 done
 case "$hosts" in [2-9]) ;; *) echo "multihost.sh: --hosts: expected 2..9, got '$hosts'" >&2; exit 2 ;; esac
-case "$port" in ''|*[!0-9]*) echo "multihost.sh: --port: expected a UDP port, got '$port'" >&2; exit 2 ;; esac
 case "$name" in *[!A-Za-z0-9_.-]*|"") echo "multihost.sh: --name: use [A-Za-z0-9_.-]" >&2; exit 2 ;; esac
 declare -A impair_of=()
 for item in "${host_impair[@]}"; do
@@ -166,83 +157,26 @@ fi
 n=$("$sim" "${pass[@]}" --print-agents) || exit 2
 dir="$runs/$name"
 mkdir -p "$dir"
-# Transport delivery: data sharing is for processes of one host.
-echo "--run-id $name --delivery transport ${pass[*]}" > "$dir/common.args"
+echo "--run-id $name ${pass[*]}" > "$dir/common.args"
 
-# The discovery server's GUID prefix: Fast DDS's default for server id 0, as `fastdds discovery -i 0`.
-prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41"
-udp_only() {  # UDPv4 on this host's address only: no shared memory, no multicast
-  cat <<XML
-    <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>udp_host</transport_id>
-        <type>UDPv4</type>
-        <interfaceWhiteList><address>$1</address></interfaceWhiteList>
-      </transport_descriptor>
-    </transport_descriptors>
-XML
-}
-locator() { echo "<locator><udpv4><address>$1</address>${2:+<port>$2</port>}</udpv4></locator>"; }
+# Agents in contiguous blocks: host h gets ids (h-1)*n/hosts+1 .. h*n/hosts; host 1 the hubs too.
+{
+  echo "# ADDRESS WHO... (launch/multihost.sh: $n agents on $hosts hosts)"
+  for h in $(seq "$hosts"); do
+    first=$(((h - 1) * n / hosts + 1)) last=$((h * n / hosts))
+    echo "10.77.0.$h $([ "$h" = 1 ] && echo "source monitor ")$first-$last"
+  done
+} > "$dir/placement.txt"
 for h in $(seq "$hosts"); do
-  ip="10.77.0.$h"
   mkdir -p "$dir/host-$h"
-  # Agents in contiguous blocks: host h gets ids (h-1)*n/hosts+1 .. h*n/hosts.
   echo $(seq $(((h - 1) * n / hosts + 1)) $((h * n / hosts))) > "$dir/host-$h/agents"
   if [ -n "${impair_of[$h]:-}" ]; then echo "${impair_of[$h]}" > "$dir/host-$h/impair"; else rm -f "$dir/host-$h/impair"; fi
-  cat > "$dir/host-$h/profile.xml" <<XML
-<?xml version="1.0" encoding="UTF-8"?>
-<!-- A client of the run's discovery server at 10.77.0.1:$port, over UDPv4 on $ip only. -->
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <profiles>
-$(udp_only "$ip")
-    <participant profile_name="dsr_participant" is_default_profile="true">
-      <rtps>
-        <useBuiltinTransports>false</useBuiltinTransports>
-        <userTransports><transport_id>udp_host</transport_id></userTransports>
-        <defaultUnicastLocatorList>$(locator "$ip")</defaultUnicastLocatorList>
-        <builtin>
-          <discovery_config>
-            <discoveryProtocol>CLIENT</discoveryProtocol>
-            <discoveryServersList>
-              <RemoteServer prefix="$prefix">
-                <metatrafficUnicastLocatorList>$(locator 10.77.0.1 "$port")</metatrafficUnicastLocatorList>
-              </RemoteServer>
-            </discoveryServersList>
-            <clientAnnouncementPeriod><sec>0</sec><nanosec>100000000</nanosec></clientAnnouncementPeriod>
-          </discovery_config>
-          <metatrafficUnicastLocatorList>$(locator "$ip")</metatrafficUnicastLocatorList>
-        </builtin>
-      </rtps>
-    </participant>
-  </profiles>
-</dds>
-XML
 done
-cat > "$dir/host-1/server.xml" <<XML
-<?xml version="1.0" encoding="UTF-8"?>
-<!-- The run's discovery server on 10.77.0.1:$port, for fast-discovery-server -x. -->
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <profiles>
-$(udp_only 10.77.0.1)
-    <participant profile_name="dsr_discovery_server" is_default_profile="true">
-      <rtps>
-        <prefix>$prefix</prefix>
-        <useBuiltinTransports>false</useBuiltinTransports>
-        <userTransports><transport_id>udp_host</transport_id></userTransports>
-        <builtin>
-          <discovery_config><discoveryProtocol>SERVER</discoveryProtocol></discovery_config>
-          <metatrafficUnicastLocatorList>$(locator 10.77.0.1 "$port")</metatrafficUnicastLocatorList>
-        </builtin>
-      </rtps>
-    </participant>
-  </profiles>
-</dds>
-XML
 printf '%q ' "$0" "$@" > "$dir/command.txt"; echo >> "$dir/command.txt"
 
-echo "multihost.sh: $n agents on $hosts hosts (10.77.0.1..$hosts), discovery server 10.77.0.1:$port; output in $dir"
+echo "multihost.sh: $n agents on $hosts hosts (10.77.0.1..$hosts), placed by $dir/placement.txt"
 for h in $(seq "$hosts"); do
-  echo "multihost.sh:   host $h: agents $(cat "$dir/host-$h/agents")$([ "$h" = 1 ] && echo " + source, monitor, discovery server")$([ -n "${impair_of[$h]:-}" ] && echo "; sends with --impair ${impair_of[$h]}")"
+  echo "multihost.sh:   host $h: agents $(awk '{ print $1 ($NF != $1 ? ".." $NF : "") }' "$dir/host-$h/agents")$([ "$h" = 1 ] && echo " + source, monitor")$([ -n "${impair_of[$h]:-}" ] && echo "; sends with --impair ${impair_of[$h]}")"
 done
 set +e
 DSR_MULTIHOST_ROLE=switch HOSTS=$hosts DIR=$dir AGENT=$agent SOURCE=$source_bin MONITOR=$monitor QUIET=$quiet unshare --mount --net -- "$self" &

@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
     dsr::MonitorNode monitor(scenario, options, outputs);
     const int status = monitor.Run();
     // What is left: deleting the DDS entities.
-    dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit));
+    dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit), "deleting its DDS entities");
     return status;
   });
 }

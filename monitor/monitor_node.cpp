@@ -164,7 +164,7 @@ void MonitorNode::AppendRows(const protocol::RecordRows& rows) {
 }
 
 void MonitorNode::WriteFiles(const protocol::MonitorFiles& files) {
-  node::KeepAlive(node::Millis(protocol::kWriteFilesLimit));  // a real-time run's lockstep beside
+  node::KeepAlive(node::Millis(protocol::kWriteFilesLimit), "writing its files");  // a real-time run's lockstep beside
   const protocol::MonitorSummary summary = protocol::Summarize(machine_.config(), files);
   for (const auto& line : summary.before) node::Print(line);
   if (csv_) csv_->Commit();

@@ -245,7 +245,7 @@ int SourceNode::Finish(const Stop& stop) {
   }
   if (stop.flush_ms > 0) {
     const std::chrono::milliseconds flush(stop.flush_ms);
-    node::KeepAlive(flush + kFlushWatchMargin);
+    node::KeepAlive(flush + kFlushWatchMargin, "flushing the control topic");
     control_.Flush(flush);
   }
   return stop.code();

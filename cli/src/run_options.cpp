@@ -84,6 +84,11 @@ RunOptionTable MakeTable() {
     {"discovery-port", d.discovery_port,
         "UDP port of the discovery server on 127.0.0.1 (0: derived from domain and run id, 6800..7299)",
         InRange(0, 65535, false)},
+    {"placement", std::nullopt,
+        "FILE placing the run's processes on hosts, for --discovery graph over several machines: lines "
+        "'ADDRESS WHO...' (WHO: source, monitor, an agent id I or a range I-J; docs/multihost.md). "
+        "Each process binds its host's address and announces itself to its peers' hosts; over "
+        "several hosts the samples go by UDP and the ports are the domain's first block"},
     {"topics", Topics::kAuto,
         {{"auto", Topics::kAuto}, {"per-receiver", Topics::kPerReceiver}, {"per-sender", Topics::kPerSender}},
         "where agent states travel: per-receiver (agent I writes its state to inbox/J of each "
@@ -158,6 +163,7 @@ void RunOptionTable::Declare(po::options_description& into) const {
   transport.Declare(into);
   discovery.Declare(into);
   discovery_port.Declare(into);
+  placement.Declare(into);
   topics.Declare(into);
   reliable.Declare(into);
   timeout.Declare(into);

@@ -10,6 +10,7 @@
 
 #include <arpa/inet.h>
 #include <dirent.h>
+#include <ifaddrs.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -146,6 +147,48 @@ void UseDiscoveryServer(const DdsOptions& options, fdds::DomainParticipantQos& q
   builtin.discovery_config.discoveryServer_client_syncperiod = eprosima::fastrtps::Duration_t(0, 100000000);
 }
 
+// Participant `id`'s unicast locator: its host's address from the placement, else loopback.
+Locator_t HostOf(const DdsOptions& options, int id, int port = 0) {
+  Locator_t locator = Loopback(port);
+  if (id >= 0 && static_cast<std::size_t>(id) < options.placement.address_of.size())
+    IPLocator::setIPv4(locator, options.placement.address_of[static_cast<std::size_t>(id)]);
+  return locator;
+}
+
+// This participant's own address: its host's under a placement, else 127.0.0.1.
+std::string OwnAddress(const DdsOptions& options) {
+  return IPLocator::ip_to_string(HostOf(options, options.participant_id));
+}
+
+// The IPv4 addresses of this host's interfaces.
+std::vector<std::string> HostAddresses() {
+  std::vector<std::string> addresses;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return addresses;
+  for (const ifaddrs* i = list; i; i = i->ifa_next) {
+    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET) continue;
+    char text[INET_ADDRSTRLEN] = {};
+    inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(i->ifa_addr)->sin_addr, text, sizeof text);
+    addresses.emplace_back(text);
+  }
+  freeifaddrs(list);
+  return addresses;
+}
+
+// A participant placed on an address this host does not have would bind nothing and hear no one
+// (Fast DDS 2.9 drops a whitelist entry it cannot find, silently): refused at once.
+void CheckPlacedHere(const DdsOptions& options) {
+  if (options.placement.empty() || options.participant_id < 0) return;
+  const std::string own = OwnAddress(options);
+  const std::vector<std::string> here = HostAddresses();
+  if (std::find(here.begin(), here.end(), own) != here.end()) return;
+  std::string list;
+  for (const auto& address : here) list += (list.empty() ? "" : ", ") + address;
+  const int agents = static_cast<int>(options.placement.address_of.size()) - 3;
+  throw std::invalid_argument("--placement: " + WhoIs(options.participant_id, agents) + " is placed on " + own +
+                              ", which is not an address of this host (it has " + list + ")");
+}
+
 // --discovery graph: the initial peers are the metatraffic ports of the participants this one
 // talks to, not every id up to `participants`. Simple discovery then stays among them: a
 // participant answers who announced itself, and nobody relays what it heard. With every id as
@@ -155,8 +198,9 @@ void AnnounceToPeers(const DdsOptions& options, fdds::DomainParticipantQos& qos)
   const auto& port = qos.wire_protocol().port;
   auto& peers = qos.wire_protocol().builtin.initialPeersList;
   for (int id : options.peers)  // the port Fast DDS gives participant `id` for its metatraffic
-    peers.push_back(Loopback(static_cast<int>(port.getUnicastPort(static_cast<std::uint32_t>(options.domain),
-                                                                  static_cast<std::uint32_t>(options.first_id + id)))));
+    peers.push_back(HostOf(options, id,
+                           static_cast<int>(port.getUnicastPort(static_cast<std::uint32_t>(options.domain),
+                                                                static_cast<std::uint32_t>(options.first_id + id)))));
 }
 
 // How a participant announces itself while a run starts. With the peers of --discovery graph or
@@ -206,7 +250,7 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
   builtin.use_WriterLivelinessProtocol = false;
   if (udp) {
     auto descriptor = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    descriptor->interfaceWhiteList = {"127.0.0.1"};
+    descriptor->interfaceWhiteList = {OwnAddress(options)};
     descriptor->maxInitialPeersRange = static_cast<uint32_t>(options.participants);
     // Discovery arrives in bursts (the server relays every endpoint to every client): with the
     // 208 KiB default, 10% of datagrams were dropped for a full receive buffer at 102 processes.
@@ -216,7 +260,7 @@ fdds::DomainParticipantQos SafeDefaultQos(const DdsOptions& options, const std::
     transport.user_transports.push_back(descriptor);
     // With an explicit unicast metatraffic locator and an empty multicast list, Fast DDS adds
     // no multicast locator; the initial peer reaches every participant id on loopback.
-    builtin.metatrafficUnicastLocatorList.push_back(Loopback());
+    builtin.metatrafficUnicastLocatorList.push_back(HostOf(options, options.participant_id));
     builtin.avoid_builtin_multicast = true;
     if (options.discovery == Discovery::kGraph && !options.peers.empty())
       AnnounceToPeers(options, qos);
@@ -410,6 +454,7 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
           std::string::npos)
     throw std::invalid_argument("--run-id: 1..64 characters of [A-Za-z0-9_.-], got '" + run_id_ + "'");
   if (naming_ == Naming::kRos2) Ros2RunToken(run_id_);  // a run id ROS 2 cannot name is refused now
+  CheckPlacedHere(options);
   fdds::DomainParticipantQos qos =
       options.profile_file.empty() ? SafeDefaultQos(options, name) : ProfileQos(options, name);
   if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.first_id + options.participant_id;

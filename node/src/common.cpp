@@ -27,8 +27,10 @@ namespace dsr::node {
 
 std::unique_ptr<dds::PortClaim> ClaimRunPorts(NodeOptions& options, const Graph& graph) {
   if (options.dds.discovery != dds::Discovery::kGraph || !options.dds.profile_file.empty()) return nullptr;
+  // Over several hosts every host must give a participant the same ports: the domain's first block.
+  const int first_id = options.dds.placement.SpansHosts() ? 0 : -1;
   auto claim = std::make_unique<dds::PortClaim>(options.dds.domain, options.dds.run_id,
-                                                protocol::ParticipantCount(graph));
+                                                protocol::ParticipantCount(graph), first_id);
   options.dds.first_id = claim->first_id();
   options.dds.claim_file = claim->file();
   return claim;
@@ -45,17 +47,22 @@ std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& option
 
 namespace {
 std::atomic<std::int64_t> watchdog_deadline_ns{0};  // steady clock; 0: no watchdog
+std::atomic<std::int64_t> watchdog_since_ns{0};     // when the main thread last said it was alive
+std::atomic<const char*> watchdog_doing{"its start"};
 std::int64_t SteadyNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
 }
 }  // namespace
 
-void KeepAlive(std::chrono::milliseconds limit) {
-  watchdog_deadline_ns.store(SteadyNs() + std::chrono::duration_cast<std::chrono::nanoseconds>(limit).count());
+void KeepAlive(std::chrono::milliseconds limit, const char* doing) {
+  const std::int64_t now = SteadyNs();
+  watchdog_doing.store(doing);
+  watchdog_since_ns.store(now);
+  watchdog_deadline_ns.store(now + std::chrono::duration_cast<std::chrono::nanoseconds>(limit).count());
 }
 
 void StartWatchdog(const std::string& program, std::chrono::milliseconds first_limit) {
-  KeepAlive(first_limit);
+  KeepAlive(first_limit, "its start");
   std::thread([program] {
     // It sleeps until the deadline it last saw, at most a second: a KeepAlive moves the deadline,
     // not this thread (looking every 200 ms, 400 agents' watchdogs woke 2 000 times a second).
@@ -66,8 +73,10 @@ void StartWatchdog(const std::string& program, std::chrono::milliseconds first_l
         std::this_thread::sleep_for(std::chrono::nanoseconds(std::min(-late_ns + 1000000, kLongestSleepNs)));
         continue;
       }
-      const std::string line = program + ": the main thread has been stuck past its limit (inside DDS: a "
-                               "peer killed while holding a shared-memory lock?); ending the process\n";
+      const double stuck_s = static_cast<double>(SteadyNs() - watchdog_since_ns.load()) / 1e9;
+      const std::string line = program + ": the main thread has been stuck past its limit (" +
+                               std::to_string(static_cast<int>(stuck_s)) + " s in " + watchdog_doing.load() +
+                               "); ending the process\n";
       const ssize_t written = write(2, line.data(), line.size());
       (void)written;
       std::_Exit(ExitCode(ExitStatus::kStuck));

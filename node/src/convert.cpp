@@ -102,9 +102,10 @@ protocol::Timing TimingOf(const NodeOptions& options) {
   t.ready_timeout = options.ready_timeout;
   t.liveliness = std::chrono::round<protocol::Duration>(std::chrono::duration<double>(options.stream.liveliness_s));
   t.wait_timeout = options.wait_timeout;
-  // Data sharing between processes of one host loses nothing; UDP (--impair, a profile's other
-  // hosts) may.
-  const bool lossless = options.stream.data_sharing && !options.dds.impairment && options.dds.profile_file.empty();
+  // Between the processes of one host nothing is lost: data sharing, and UDP on loopback, whose
+  // receive buffers (4 MiB) hold far more than the few samples a step brings. --impair and a
+  // profile's other hosts may lose samples.
+  const bool lossless = !options.dds.impairment && options.dds.profile_file.empty();
   if (lossless) t.republish_after = t.liveliness / 4;
   return t;
 }

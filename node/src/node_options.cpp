@@ -103,6 +103,29 @@ void ImpairOverUdp(const cli::CommandLine& cli, NodeOptions& o) {
   o.stream.data_sharing = false;
 }
 
+// --placement over several hosts: the addresses of graph discovery's fixed ports. Shared memory
+// and data sharing reach only the processes of one host, and Fast DDS 2.9 takes a peer whose
+// shared-memory locator it cannot open for one of its own host when the hosts share a name (the
+// namespaces of launch/multihost.sh): the samples go by UDP.
+void SpanHosts(const cli::CommandLine& cli, NodeOptions& o) {
+  const cli::RunOptionTable& table = cli::RunOptions();
+  const std::string file = "--placement " + table.placement.From(cli);
+  if (o.dds.discovery != dds::Discovery::kGraph)
+    throw std::invalid_argument(file + ": with --discovery graph only (its fixed ports are what a placement "
+                                "addresses)");
+  if (!o.dds.profile_file.empty())
+    throw std::invalid_argument(file + ": not with --dds-profile (the profile names its own locators)");
+  if (!o.dds.placement.SpansHosts()) return;
+  if (o.dds.transport != dds::Transport::kAuto && o.dds.transport != dds::Transport::kUdp)
+    throw std::invalid_argument("--transport " + table.transport.WordOf(o.dds.transport) + ": " + file +
+                                " spans hosts, which only UDP reaches; use --transport udp");
+  if (!cli.defaulted(table.delivery.name) && o.stream.data_sharing)
+    throw std::invalid_argument("--delivery data-sharing: " + file +
+                                " spans hosts, which data sharing does not reach; use --delivery transport");
+  o.dds.transport = dds::Transport::kUdp;
+  o.stream.data_sharing = false;
+}
+
 // --interop: what lets another DDS implementation discover and read the run. The discovery
 // server is Fast DDS's own protocol, data sharing its own shared-memory pools, and an inbox mixes
 // the states of several agents on one topic; simple discovery, transport delivery and state/I per
@@ -161,6 +184,8 @@ dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
                                   "with --transport shm use --discovery simple");
     o.discovery = dds::Discovery::kSimple;
   }
+  const std::string placement = table.placement.From(cli);
+  if (!placement.empty()) o.placement = dds::ReadPlacement(placement, processes - 2);
   o.secure_dir = table.secure.From(cli);
   o.impairment = table.impair.From(cli);
   o.ros2_names = table.ros2_names.From(cli);
@@ -198,6 +223,7 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   o.wait_on_fault = table.on_fault.From(cli) == OnFault::kWait;
   if (o.wait_on_fault) WaitOverUdp(cli, o);
   if (o.dds.impairment) ImpairOverUdp(cli, o);
+  if (!o.dds.placement.empty()) SpanHosts(cli, o);
   const Topics topics = table.topics.From(cli);
   if (table.interop.From(cli)) UseInterop(cli, topics, o);
   // auto: one inbox per agent, the faster layout, where it fits. DDS Security cannot tell the

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -366,6 +367,44 @@ TEST_F(DistributedRun, AMissingXmlProfileIsOneClearError) {
   EXPECT_EQ(group.at("agent").status, 2);
   EXPECT_NE(ReadFile(Path("agent.log")).find("--dds-profile /nonexistent.xml: cannot load"), std::string::npos)
       << ReadFile(Path("agent.log"));
+}
+
+// --placement: a file that misses someone, a host this machine is not, or options that cannot
+// reach several hosts are refused by name before anyone joins the network.
+TEST_F(DistributedRun, APlacementThatCannotBeKeptIsOneClearError) {
+  const std::string spans = Path("spans.txt"), partial = Path("partial.txt"), away = Path("away.txt");
+  std::ofstream(spans) << "127.0.0.1 source monitor 1-4\n127.0.0.2 5-9\n";
+  std::ofstream(partial) << "127.0.0.1 source monitor 1-8\n";
+  std::ofstream(away) << "127.0.0.1 source monitor\n192.0.2.1 1-9  # TEST-NET-1: nobody's\n";
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases{
+      {"partial", {"--placement", partial}},
+      {"away", {"--placement", away}},
+      {"simple", {"--placement", spans, "--discovery", "simple"}},
+      {"shm", {"--placement", spans, "--transport", "shm+udp"}},
+      {"sharing", {"--placement", spans, "--delivery", "data-sharing"}},
+  };
+  ProcessGroup group;
+  for (const auto& [name, options] : cases) {
+    std::vector<std::string> args{DSR_AGENT, "--id", "1", "--graph", "grid:3x3"};
+    args.insert(args.end(), options.begin(), options.end());
+    for (const std::string& o : RunOptions()) args.push_back(o);
+    group.Spawn(name, args, Path(name + ".log"));
+  }
+  ASSERT_TRUE(group.WaitAll(std::chrono::seconds(30)));
+  const std::vector<std::pair<std::string, std::string>> said{
+      {"partial", "dsr-agent: " + partial + ": agent 9 has no host (place every agent, the source and the monitor)\n"},
+      {"away", "dsr-agent: --placement: agent 1 is placed on 192.0.2.1, which is not an address of this host (it has "},
+      {"simple", "dsr-agent: --placement " + spans + ": with --discovery graph only (its fixed ports are what a "
+                 "placement addresses)\n"},
+      {"shm", "dsr-agent: --transport shm+udp: --placement " + spans + " spans hosts, which only UDP reaches; use "
+              "--transport udp\n"},
+      {"sharing", "dsr-agent: --delivery data-sharing: --placement " + spans + " spans hosts, which data sharing "
+                  "does not reach; use --delivery transport\n"},
+  };
+  for (const auto& [name, line] : said) {
+    EXPECT_EQ(group.at(name).status, 2) << name;
+    EXPECT_EQ(ReadFile(Path(name + ".log")).substr(0, line.size()), line) << name;
+  }
 }
 
 TEST_F(DistributedRun, BadPlacementOptionsAreOneClearError) {

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# launch/multihost.sh on the paper's grid over 3 namespace hosts: bit-identical to dsr-sim, every
-# host's sockets bound to its own address only, the agents really split, nothing left in /dev/shm.
+# launch/multihost.sh on the paper's grid over 3 namespace hosts, placed by one file: bit-identical
+# to dsr-sim, every host's sockets bound to its own address only, the agents really split, no
+# discovery server, nothing left in /dev/shm.
 # Then again with host 2 sending through a lossy, delayed link (--host-impair): still bit-identical,
 # and only host 2's processes impaired what they sent.
 set -euo pipefail
@@ -32,8 +33,9 @@ for h in 1 2 3; do
   for f in "$d"/agent-*.log; do grep -q "GO" "$f" || fail "$f never started"; agents=$((agents + 1)); done
 done
 [ "$agents" = 25 ] || fail "$agents agent logs, expected 25"
-grep -q "Server Addresses:   UDPv4:\[10.77.0.1\]" "$work/$name/host-1/discovery-server.log" ||
-  fail "the discovery server did not run on host 1"
+grep -qx "10.77.0.1 source monitor 1-8" "$work/$name/placement.txt" ||
+  fail "host 1 is not placed with the source, the monitor and agents 1-8: $(cat "$work/$name/placement.txt")"
+! ls "$work/$name"/host-1/discovery-server.log 2>/dev/null || fail "a discovery server ran: graph discovery needs none"
 
 name="multihost-impaired-$$"
 set +e

@@ -47,6 +47,13 @@ target_link_libraries(dsr_port_claim_tests PRIVATE GTest::gtest_main dsr_warning
 gtest_discover_tests(dsr_port_claim_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 60)
 
+# The placement of a run's processes on hosts: its source alone, no Fast DDS.
+add_executable(dsr_placement_tests placement_test.cpp ${PROJECT_SOURCE_DIR}/dds/src/placement.cpp)
+target_include_directories(dsr_placement_tests PRIVATE ${PROJECT_SOURCE_DIR}/dds/include)
+target_link_libraries(dsr_placement_tests PRIVATE GTest::gtest_main dsr_warnings)
+gtest_discover_tests(dsr_placement_tests DISCOVERY_MODE PRE_TEST
+                     PROPERTIES LABELS unit TIMEOUT 60)
+
 # Runs the dsr-sim binary as a child process and checks its exit status, stderr and outputs.
 add_executable(dsr_cli_tests
   bad_graphs.cpp

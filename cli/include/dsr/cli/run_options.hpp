@@ -46,6 +46,7 @@ struct RunOptionTable {
   Choice<dds::Transport> transport;
   Choice<dds::Discovery> discovery;
   Number<int> discovery_port;
+  Text placement;
   Choice<node::Topics> topics;
   Flag reliable;
   Seconds timeout;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dsr/core/transport_impairment.hpp"
+#include "dsr/dds/placement.hpp"
 
 namespace dsr::dds {
 
@@ -50,6 +51,10 @@ struct DdsOptions {
   /// kGraph: the RTPS participant ids this participant announces itself to. Empty: every id
   /// below `participants`. Set by the programs from the graph (WithPeers).
   std::vector<int> peers;
+  /// kGraph over several hosts (--placement): every participant id's IPv4 address. This
+  /// participant binds its own and announces itself to its peers' at their well-known ports.
+  /// Empty: every participant on 127.0.0.1.
+  Placement placement;
   /// This participant is the discovery server (the source, with discovery kServer).
   bool discovery_server = false;
   /// The RTPS participant id, which fixes its well-known ports: the source 0, agent I is I, the

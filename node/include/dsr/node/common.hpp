@@ -102,7 +102,8 @@ void RaiseHubPriority(const std::string& program, int agents);
 /// shared-memory lock that a SIGKILLed peer held (Fast DDS 2.9 never gives that lock back).
 void StartWatchdog(const std::string& program, std::chrono::milliseconds first_limit);
 /// The main thread is alive and will call again (or end) within `limit`.
-void KeepAlive(std::chrono::milliseconds limit);
+/// `doing` (a string that lives as long as the program) says what, for the watchdog's line.
+void KeepAlive(std::chrono::milliseconds limit, const char* doing = "its main loop");
 
 /// SIGINT and SIGTERM only set a flag; the main loop notices and ends cleanly.
 void InstallStopHandlers();
