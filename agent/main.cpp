@@ -28,7 +28,7 @@ int RunAgent(const dsr::cli::CommandLine& cli, const dsr::Scenario& scenario, in
   dsr::AgentNode agent(scenario, id, options, started, resume);
   const int status = agent.Run();
   // What is left: deleting the DDS entities.
-  dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit), "deleting its DDS entities");
+  dsr::node::KeepAlive(dsr::node::Millis(dsr::node::TimingOf(options).TeardownWatch()), "deleting its DDS entities");
   return status;
 }
 

@@ -69,23 +69,18 @@ bool Contains(const std::vector<std::string>& args, const std::string& option) {
   return std::find(args.begin(), args.end(), option) != args.end();
 }
 
-// Beside a grid's plain row: the same grid without security but with the settings --secure
-// defaults to (UDP, graph discovery), which cost something alone, then with --secure, once per
+// Beside a grid's plain row: the same grid without security but with the transport --secure
+// defaults to (UDP), which costs something alone, then with --secure, once per
 // protection of the streams in `certificates` (protection, directory).
 void AddSecureRows(const Scenario& plain, const std::vector<std::pair<std::string, fs::path>>& certificates,
                    std::vector<Scenario>& scenarios) {
   Scenario implied = plain;
-  implied.label += ", --transport udp --discovery graph";
+  implied.label += ", --transport udp";
   if (!Contains(implied.args, "--transport")) implied.args.insert(implied.args.end(), {"--transport", "udp"});
-  if (!Contains(implied.args, "--discovery")) implied.args.insert(implied.args.end(), {"--discovery", "graph"});
   scenarios.push_back(implied);
   for (const auto& [streams, dir] : certificates) {
     Scenario secure = plain;
     secure.label += ", --secure (streams " + streams + ")";
-    // --secure derives its own barrier wait from the network's size (a secure start grows with
-    // the square of the participants), longer than the large grids' wait above.
-    const auto wait = std::find(secure.args.begin(), secure.args.end(), "--ready-timeout");
-    if (wait != secure.args.end()) secure.args.erase(wait, wait + 2);
     secure.args.insert(secure.args.end(), {"--secure", dir.string()});
     scenarios.push_back(secure);
   }
@@ -185,17 +180,10 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const 
   std::stringstream grids(cli.get<std::string>("grids"));
   for (std::string g; std::getline(grids, g, ',');) {
     const int agents = AgentsOf(g);
-    // Past 100 agents the discovery server does not start the run (docs/limits.md): graph
-    // discovery; and fewer steps, each costing n times more.
-    const bool large = agents > 100 && !Contains(extra, "--discovery");
+    // Every row runs the programs' defaults. Past 100 agents fewer steps, each costing n times more.
+    const bool large = agents > 100;
     const std::string grid_steps = large ? std::to_string(std::max(200, std::stoi(steps) * 100 / agents)) : steps;
     Scenario s{"grid:" + g + " lockstep", agents, {"--graph", "grid:" + g, "--steps", grid_steps}, ""};
-    // Past 50 processes on 2 cores, discovery alone can take longer than the default barrier wait.
-    if (agents > 50) s.args.insert(s.args.end(), {"--ready-timeout", "120", "--timeout", "30"});
-    if (large) {
-      s.label += ", --discovery graph";
-      s.args.insert(s.args.end(), {"--discovery", "graph"});
-    }
     s.args.insert(s.args.end(), extra.begin(), extra.end());
     Scenario plain = s;
     plain.floor = true;  // the lever, interop and secure rows below are the same graph: no floor of their own

@@ -19,7 +19,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ -x "$build/monitor/dsr-monitor" ] || { echo "monitor-memory.sh: no $build/monitor/dsr-monitor (bench/run.sh builds it)" >&2; exit 2; }
-source "$root/tests/support/domain_lease.sh"
+source "$root/launch/lib.sh"
 dsr_lease_domain
 work=$(mktemp -d)
 run_pid=""

@@ -44,8 +44,8 @@ case " ${pass[*]:-} " in *" --liveliness"*) ;; *) pass+=(--liveliness 5) ;; esac
 steps=$(awk -v m="$minutes" -v dt="$dt" 'BEGIN { printf "%d", m * int(60 / dt + 0.5) }')
 n=$("$build/sim/dsr-sim" --graph "$graph" --print-agents)
 
-# shellcheck source=../tests/support/domain_lease.sh
-. "$root/tests/support/domain_lease.sh"
+# shellcheck source=../launch/lib.sh
+. "$root/launch/lib.sh"
 dsr_lease_domain
 dir=$(mktemp -d /tmp/dsr-soak.XXXXXX)
 common=(--graph "$graph" --mode realtime --dt "$dt" --steps "$steps" --domain "$DSR_DOMAIN" --run-id "soak-$$"

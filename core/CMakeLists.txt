@@ -15,6 +15,7 @@ add_library(dsr_core STATIC
   src/partition.cpp
   src/profile.cpp
   src/scenario.cpp
+  src/spectrum_cache.cpp
   src/trajectory.cpp
   src/transport_impairment.cpp
   src/tuning.cpp)

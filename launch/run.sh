@@ -19,11 +19,14 @@ installed=0  # rewritten by the install
 if [ "$installed" = 1 ]; then
   root="" build="${DSR_BUILD_DIR:-}" runs="$PWD/runs"
   plot="$here/dsr-plot" shm_left_behind="$libexec/shm-left-behind.sh" sweep_script="$libexec/sweep.sh"
+  lib="$libexec/lib.sh"
 else
   root=$(cd "$here/.." && pwd) build="${DSR_BUILD_DIR:-$root/build}" runs="$root/runs"
   plot="$root/launch/plot.sh" shm_left_behind="$root/launch/shm-left-behind.sh"
-  sweep_script="$root/launch/sweep.sh"
+  sweep_script="$root/launch/sweep.sh" lib="$root/launch/lib.sh"
 fi
+# shellcheck source=lib.sh
+. "$lib"
 name="run-$(date +%Y%m%d-%H%M%S)-$$"
 do_build=1
 reference=1
@@ -137,6 +140,13 @@ n=$("$sim" "${sim_args[@]}" --print-agents) || exit 2
 dir="$runs/$name"
 mkdir -p "$dir"
 common=(--run-id "$name" "${pass[@]}")
+# A domain of its own unless one is given: no other run, test or benchmark of this host uses it.
+domain_note=""
+case " ${pass[*]:-} " in *" --domain "*|*" --domain="*) ;; *)
+  dsr_lease_domain || exit 2
+  common+=(--domain "$DSR_DOMAIN")
+  domain_note=" in domain $DSR_DOMAIN" ;;
+esac
 printf '%q ' "$0" "$@" > "$dir/command.txt"; echo >> "$dir/command.txt"
 
 pids=()
@@ -184,7 +194,7 @@ source_pid=$!
 "$agent" --ids all --log-dir "$dir" "${common[@]}" >"$dir/agents.log" 2>&1 &
 agents_pid=$!
 pids+=("$agents_pid" "$source_pid")
-echo "run.sh: $n agents, the source and the monitor; run id $name; output in $dir"
+echo "run.sh: $n agents, the source and the monitor; run id $name$domain_note; output in $dir"
 waiting=0
 case " ${pass[*]} " in *" --on-fault wait "*|*" --on-fault=wait "*) waiting=1 ;; esac
 if [ "$waiting" = 1 ]; then

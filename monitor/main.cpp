@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
     dsr::MonitorNode monitor(scenario, options, outputs);
     const int status = monitor.Run();
     // What is left: deleting the DDS entities.
-    dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit), "deleting its DDS entities");
+    dsr::node::KeepAlive(dsr::node::Millis(dsr::node::TimingOf(options).TeardownWatch()), "deleting its DDS entities");
     return status;
   });
 }

@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
     dsr::SourceNode source(scenario, options);
     const int status = source.Run();
     // What is left: deleting the DDS entities.
-    dsr::node::KeepAlive(dsr::node::Millis(dsr::protocol::kTeardownLimit), "deleting its DDS entities");
+    dsr::node::KeepAlive(dsr::node::Millis(dsr::node::TimingOf(options).TeardownWatch()), "deleting its DDS entities");
     return status;
   });
 }

@@ -13,6 +13,7 @@
 #include "dsr/cli/run_options.hpp"
 #include "dsr/core/exit_status.hpp"
 #include "dsr/core/number_format.hpp"
+#include "dsr/core/spectrum_cache.hpp"
 #include "dsr/core/trajectory.hpp"
 #include "dsr/core/version.hpp"
 
@@ -229,7 +230,7 @@ ScenarioOptions CommandLine::scenario() const {
 }
 
 Scenario CommandLine::BuildScenario() const {
-  Scenario s = Scenario::Build(scenario());
+  Scenario s = Scenario::Build(scenario(), [](const Eigen::MatrixXd& k) { return CachedEigenvalues(k); });
   if (has("write-graph")) {
     const std::string text = s.graph.ToText();
     WriteFileAtomically(get<std::string>("write-graph"), [&](std::ostream& o) { o << text; });

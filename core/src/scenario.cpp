@@ -93,7 +93,8 @@ void CheckStable(const ScenarioOptions& o, const Scenario& s, const Eigen::Matri
 
 }  // namespace
 
-Scenario Scenario::Build(const ScenarioOptions& o) {
+Scenario Scenario::Build(const ScenarioOptions& o,
+                         const std::function<std::vector<std::complex<double>>(const Eigen::MatrixXd&)>& eigenvalues_of) {
   if (!(o.dt > 0.0) || !std::isfinite(o.dt))
     throw std::invalid_argument("--dt: must be a positive number of seconds, got " +
                                 FormatShort(o.dt));
@@ -104,7 +105,7 @@ Scenario Scenario::Build(const ScenarioOptions& o) {
   Scenario s{Graph::Load(o.graph), 0.0, {}, SourceProfile::FromSpec(o.profile, o.zd, o.ramp_time),
              o.dt, o.steps, DeliveryOf(o)};
   const Eigen::MatrixXd k = PinnedLaplacian(s.graph);
-  const std::vector<std::complex<double>> eigenvalues = Eigenvalues(k);
+  const std::vector<std::complex<double>> eigenvalues = eigenvalues_of(k);
   s.gamma_bar = GammaBar(eigenvalues);
   const double gamma = o.gamma.value_or(s.gamma_bar / 2.0);
   if (!(gamma > 0.0) || !std::isfinite(gamma))

@@ -102,6 +102,10 @@ protocol::Timing TimingOf(const NodeOptions& options) {
   t.ready_timeout = options.ready_timeout;
   t.liveliness = std::chrono::round<protocol::Duration>(std::chrono::duration<double>(options.stream.liveliness_s));
   t.wait_timeout = options.wait_timeout;
+  // A start stands still for longer the more processes share the machine (the hubs discover the
+  // agents in turn): ten livelinesses, which grow with the participants, and at least 30 s.
+  t.start_stall = std::max(t.start_stall, 10 * t.liveliness);
+  if (options.ready_timeout_given) t.start_stall = protocol::Duration::zero();
   // Between the processes of one host nothing is lost: data sharing, and UDP on loopback, whose
   // receive buffers (4 MiB) hold far more than the few samples a step brings. --impair and a
   // profile's other hosts may lose samples.

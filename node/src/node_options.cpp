@@ -239,7 +239,8 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   if (cli.defaulted(table.liveliness.name))
     o.stream.liveliness_s = std::max(o.stream.liveliness_s, PlainLivelinessS(processes));
   o.ready_timeout = table.ready_timeout.From(cli);
-  if (cli.defaulted(table.ready_timeout.name))
+  o.ready_timeout_given = !cli.defaulted(table.ready_timeout.name);
+  if (!o.ready_timeout_given)
     o.ready_timeout = std::max(o.ready_timeout, StartWait(processes, !o.dds.secure_dir.empty()));
   o.expect_monitor = !table.no_monitor.From(cli);
   o.require_monitor = table.require_monitor.From(cli);

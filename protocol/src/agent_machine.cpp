@@ -137,13 +137,43 @@ bool AgentMachine::StartInterrupted(const AgentTick& tick, bool refusable) {
   return phase_ == Phase::kStopped;
 }
 
+// Matches only grow while this agent's part of a start is healthy; none for start_stall means the
+// peers it still lacks are not coming (dead, or never started), and the source's ABORT cannot
+// reach an agent that has not matched its control topic.
+bool AgentMachine::StartProgressing(Time now, const AgentMatches& m) {
+  std::int64_t progress = (m.control ? 1 : 0) + m.state_readers + std::max(m.record_readers, 0) +
+                          std::max(m.beat_writers, 0) + std::max(m.report_readers, 0) +
+                          std::max(m.source_writers, 0) + m.participants_known;
+  for (int writers : m.neighbour_writers) progress += writers;
+  if (progress != start_progress_ || start_progress_ < 0) {
+    start_progress_ = progress;
+    start_progress_at_ = now;
+  }
+  return config_.timing.start_stall == Duration::zero() || now - start_progress_at_ < config_.timing.start_stall;
+}
+
 void AgentMachine::Match(Time now, const AgentTick& tick) {
   const bool matched = BarrierMatched(tick.matches);
   if (!matched && !tick.control.abort && tick.stop_signal == 0) {
-    if (now - phase_since_ > config_.timing.ready_timeout)
-      End(Stop::Quietly(ExitStatus::kFailed, name_ + ": start barrier not reached: missing" + BarrierMissing(tick.matches) + " (knows " +
-               std::to_string(tick.matches.participants_known) + " other participants)"));
+    const bool progressing = StartProgressing(now, tick.matches);
+    const bool timed_out = now - phase_since_ > config_.timing.ready_timeout;
+    if (timed_out || !progressing)
+      End(Stop::Quietly(ExitStatus::kFailed,
+                        name_ + ": start barrier not reached" +
+                            (timed_out ? std::string()
+                                         : " (nothing matched for " +
+                                               FormatShort(SecondsOf(config_.timing.start_stall)) + " s)") +
+                            ": missing" + BarrierMissing(tick.matches) + " (knows " +
+                            std::to_string(tick.matches.participants_known) + " other participants)"));
     return;
+  }
+  // An ABORT of a start that never matched here: what this agent itself was missing says who did
+  // not discover whom.
+  if (!matched && tick.control.abort && tick.stop_signal == 0) {
+    std::string missing = BarrierMissing(tick.matches);
+    missing.pop_back();  // its last ';'
+    return End(Stop::Quietly(ExitStatus::kFailed,
+                             name_ + ": run aborted: " + *tick.control.abort + "; " + name_ + " was missing" + missing));
   }
   if (StartInterrupted(tick, false)) return;
   out_.Say(name_ + ": endpoints matched " + FormatShort(SecondsOf(now - created_)) + " s after start, wall clock " +

@@ -140,10 +140,40 @@ bool SourceMachine::BarrierMatched(const SourceMatches& m) const {
                      [&](int writers) { return writers >= writers_each; });
 }
 
+// Matches and READYs only grow while a start is healthy; their sum standing still for
+// start_stall means the processes still missing are not coming.
+bool SourceMachine::StartProgressing(Time now, const SourceTick& tick) {
+  const SourceMatches& m = tick.matches;
+  std::int64_t progress = m.zs_readers + m.control_readers + std::max(m.record_readers, 0) + std::max(m.beat_writers, 0);
+  for (int writers : m.pinned_writers) progress += writers;
+  for (const auto& [name, status] : tick.peers) progress += 1 + (status.ready ? 1 : 0);
+  if (progress != start_progress_ || start_progress_ < 0) {
+    start_progress_ = progress;
+    start_progress_at_ = now;
+  }
+  return config_.timing.start_stall == Duration::zero() || now - start_progress_at_ < config_.timing.start_stall;
+}
+
+// "agent 7, agent 9 (never heard from: agent 9)": who is not READY, and, with `unheard_too`, which
+// of them the source never heard a word from (not started, dead before it joined, not discovered).
+std::string SourceMachine::NotReady(const SourceTick& tick, bool unheard_too) const {
+  const auto missing = PeersWithout(tick.peers, &PeerStatus::ready);
+  if (missing.empty())
+    return "the source's own endpoints (its control writer matched " + std::to_string(tick.matches.control_readers) +
+           " readers)";
+  std::vector<std::string> unheard;
+  for (const std::string& name : missing)
+    if (!tick.peers.count(name)) unheard.push_back(name);
+  std::string text = detail::Join(missing);
+  if (unheard_too && !unheard.empty()) text += " (never heard from: " + detail::Join(unheard) + ")";
+  return text;
+}
+
 void SourceMachine::Match(Time now, const SourceTick& tick) {
-  if (!tick.stop_signal && !BarrierMatched(tick.matches) && now - phase_since_ < config_.timing.ready_timeout)
+  if (!tick.stop_signal && !BarrierMatched(tick.matches) && now - phase_since_ < config_.timing.ready_timeout &&
+      StartProgressing(now, tick))
     return;
-  out_.Say("source: own endpoints matched, wall clock " + FormatExact(tick.wall_s));
+  if (BarrierMatched(tick.matches)) out_.Say("source: own endpoints matched, wall clock " + FormatExact(tick.wall_s));
   Enter(Phase::kAwaitingReady, now);
   AwaitReady(now, tick);
 }
@@ -157,14 +187,13 @@ void SourceMachine::AwaitReady(Time now, const SourceTick& tick) {
   }
   // Everyone READY (each has matched all its endpoints) and our own endpoints matched.
   if (BarrierMatched(tick.matches) && PeersWithout(tick.peers, &PeerStatus::ready).empty()) return Go(now, tick);
-  if (now - phase_since_ < config_.timing.ready_timeout) return;
-  const auto missing = PeersWithout(tick.peers, &PeerStatus::ready);
-  Abort("start barrier not reached after " + std::to_string(detail::WholeSeconds(config_.timing.ready_timeout)) +
-            " s: not ready: " +
-            (missing.empty() ? "the source's own endpoints (its control writer matched " +
-                                   std::to_string(tick.matches.control_readers) + " readers)"
-                             : detail::Join(missing)),
-        ExitStatus::kFailed);
+  const bool progressing = StartProgressing(now, tick);
+  if (now - phase_since_ < config_.timing.ready_timeout && progressing) return;
+  const std::string after =
+      progressing ? "after " + std::to_string(detail::WholeSeconds(config_.timing.ready_timeout)) + " s"
+                  : "(nobody matched or became ready for " +
+                        std::to_string(detail::WholeSeconds(config_.timing.start_stall)) + " s)";
+  Abort("start barrier not reached " + after + ": not ready: " + NotReady(tick, !progressing), ExitStatus::kFailed);
 }
 
 void SourceMachine::AbortStart(Time now, const SourceTick& tick) {

@@ -128,6 +128,47 @@ TEST(AgentBarrier, MissedAfterTheReadyTimeoutNamesWhatIsMissing) {
   EXPECT_EQ(a.m.phase(), Phase::kStopped);
 }
 
+// Nothing new matched for start_stall: the peers this agent lacks are not coming, and the
+// source's ABORT could not reach it. It fails then, long before its ready timeout.
+TEST(AgentBarrier, NoNewMatchForTheStallLimitFailsEarly) {
+  AgentConfig c = ConfigOf(Grid3x3(), 5);
+  c.timing.ready_timeout = 600s;
+  c.timing.start_stall = 30s;
+  Agent a(c);
+  a.matches = AllMatched(c);
+  a.matches.neighbour_writers[1] = 0;  // agent 4
+  a.matches.control = false;
+  a.matches.participants_known = 3;
+  a.Step();
+  a.Step(20s);
+  a.matches.control = true;  // a match: the clock starts again
+  a.Step();
+  a.Step(29s);
+  EXPECT_FALSE(a.m.outbox().stop);
+  a.Step(1s);
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->line,
+            "agent 5: start barrier not reached (nothing matched for 30 s): missing agent 4; (knows 3 other "
+            "participants)");
+  EXPECT_EQ(a.m.outbox().stop->code(), 3);
+}
+
+TEST(AgentBarrier, WithoutAStallLimitTheBarrierWaitsItsReadyTimeout) {
+  AgentConfig c = ConfigOf(Grid3x3(), 5);
+  c.timing.ready_timeout = 100s;
+  c.timing.start_stall = Duration::zero();
+  Agent a(c);
+  a.matches = AllMatched(c);
+  a.matches.neighbour_writers[1] = 0;
+  a.Step();
+  a.Step(99s);
+  EXPECT_FALSE(a.m.outbox().stop);
+  a.Step(2s);
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->line.rfind("agent 5: start barrier not reached: missing agent 4;", 0), 0u)
+      << a.m.outbox().stop->line;
+}
+
 TEST(AgentBarrier, PerReceiverCountsTheInboxWriters) {
   AgentConfig c = ConfigOf(Grid3x3(), 5);
   c.per_receiver = true;
@@ -157,6 +198,21 @@ TEST(AgentBarrier, ARefusalBeforeGoIsBadInputAndAnAbortAFailure) {
   ASSERT_TRUE(aborted.m.outbox().stop);
   EXPECT_EQ(aborted.m.outbox().stop->code(), 3);
   EXPECT_EQ(aborted.m.outbox().stop->line, "agent 5: run aborted: monitor runs a different scenario");
+}
+
+// The source gives up on a start this agent had not matched: its own line adds what it was
+// missing, which says who did not discover whom.
+TEST(AgentBarrier, AnAbortBeforeThisAgentMatchedSaysWhatItWasMissing) {
+  Agent a(ConfigOf(Grid3x3(), 5));
+  a.matches = AllMatched(a.config);
+  a.matches.state_readers -= 1;
+  a.control.abort = "start barrier not reached (nobody matched or became ready for 30 s): not ready: agent 5";
+  a.Step();
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->code(), 3);
+  EXPECT_EQ(a.m.outbox().stop->line,
+            "agent 5: run aborted: start barrier not reached (nobody matched or became ready for 30 s): not ready: "
+            "agent 5; agent 5 was missing 1 state reader(s)");
 }
 
 TEST(AgentBarrier, NoGoWithinTheReadyTimeoutFails) {

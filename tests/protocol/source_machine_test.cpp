@@ -73,6 +73,70 @@ TEST_F(SourceTest, OwnEndpointsUnmatchedAtTheBarrierAreSaidSo) {
             "writer matched 2 readers)");
 }
 
+// A start in which nothing moves for start_stall cannot succeed by waiting: it fails then, long
+// before the ready timeout, naming who is not ready and whom the source never heard from.
+TEST_F(SourceTest, AStartThatStopsProgressingFailsAtTheStallNamingWhoWasNeverHeardFrom) {
+  SourceConfig config = SmallRun();
+  config.timing.ready_timeout = seconds(600);
+  config.timing.start_stall = seconds(30);
+  Make(config);
+  SourceTick tick = Everyone();
+  tick.peers.erase("agent 3");
+  Tick(tick);
+  Advance(milliseconds(29999));
+  Tick(tick);
+  EXPECT_FALSE(out().stop);
+  Advance(milliseconds(1));
+  Tick(tick);
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line,
+            "start barrier not reached (nobody matched or became ready for 30 s): not ready: agent 3 "
+            "(never heard from: agent 3)");
+  EXPECT_EQ(out().stop->status, ExitStatus::kFailed);
+  EXPECT_TRUE(out().stop->abort);
+}
+
+TEST_F(SourceTest, EveryMatchOrWordFromAPeerRestartsTheStallClock) {
+  SourceConfig config = SmallRun();
+  config.timing.ready_timeout = seconds(600);
+  config.timing.start_stall = seconds(30);
+  Make(config);
+  SourceTick tick = Everyone();
+  tick.peers.erase("agent 3");
+  tick.matches.control_readers = 2;
+  Tick(tick);
+  Advance(seconds(20));
+  tick.matches.control_readers = 3;  // a match: progress
+  Tick(tick);
+  Advance(seconds(20));
+  tick.peers["agent 3"] = PeerStatus{};  // its first word, not READY yet: progress
+  Tick(tick);
+  Advance(seconds(29));
+  Tick(tick);
+  EXPECT_FALSE(out().stop);
+  Advance(seconds(1));
+  Tick(tick);
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line, "start barrier not reached (nobody matched or became ready for 30 s): not ready: agent 3");
+}
+
+TEST_F(SourceTest, WithoutAStallLimitOnlyTheReadyTimeoutEndsAStart) {
+  SourceConfig config = SmallRun();
+  config.timing.ready_timeout = seconds(100);
+  config.timing.start_stall = Duration::zero();  // --ready-timeout given: processes started by hand
+  Make(config);
+  SourceTick tick = Everyone();
+  tick.peers.erase("agent 3");
+  Tick(tick);
+  Advance(milliseconds(99999));
+  Tick(tick);
+  EXPECT_FALSE(out().stop);
+  Advance(milliseconds(1));
+  Tick(tick);
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->line, "start barrier not reached after 100 s: not ready: agent 3");
+}
+
 TEST_F(SourceTest, AnAbortBeforeGoWaitsForThePeersToMatchTheControlWriter) {
   Make(SmallRun());
   SourceTick tick = Everyone();

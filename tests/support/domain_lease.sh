@@ -1,22 +1,3 @@
-# Sourced by the shell tests: dsr_lease_domain takes a DDS domain as support/domain_lease.hpp does
-# (the lowest free one of 1..232, an exclusive flock on /tmp/dsr-domains/<domain>.lock), so a
-# script's runs share no domain with any test, benchmark or other script. It sets DSR_DOMAIN; the
-# lock is held by file descriptor $dsr_lease_fd, which every process the script starts inherits:
-# the domain is free again once the script and all of them have ended.
-dsr_lease_domain() {
-  local dir=/tmp/dsr-domains d file
-  [ -d "$dir" ] || mkdir -m 1777 "$dir" 2>/dev/null || [ -d "$dir" ] || {
-    echo "dsr_lease_domain: cannot make $dir" >&2; return 1; }
-  for ((d = 1; d <= 232; d++)); do
-    file="$dir/$d.lock"
-    [ -e "$file" ] || (umask 022; : > "$file") 2>/dev/null
-    { exec {dsr_lease_fd}<"$file"; } 2>/dev/null || continue  # braces: exec 2>/dev/null would stay
-    if flock -n "$dsr_lease_fd"; then
-      DSR_DOMAIN=$d
-      return 0
-    fi
-    exec {dsr_lease_fd}<&-
-  done
-  echo "dsr_lease_domain: every DDS domain 1..232 is taken (lock files in $dir)" >&2
-  return 1
-}
+# Sourced by the shell tests: dsr_lease_domain, from launch/lib.sh.
+# shellcheck source=../../launch/lib.sh
+. "$(cd "$(dirname "${BASH_SOURCE[0]}")/../../launch" && pwd)/lib.sh"

@@ -18,6 +18,7 @@ add_executable(dsr_unit_tests
   profile_test.cpp
   reference.cpp
   scenario_test.cpp
+  spectrum_cache_test.cpp
   temp_dir.cpp
   trajectory_test.cpp
   transport_impairment_test.cpp

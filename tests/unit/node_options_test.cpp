@@ -4,6 +4,7 @@
 // (node::HubNiceLevels).
 #include "dsr/node/node_options.hpp"
 #include "dsr/node/common.hpp"
+#include "dsr/node/convert.hpp"
 
 #include <gtest/gtest.h>
 
@@ -102,6 +103,31 @@ TEST(HubPriority, GrowsWithTheLogarithmOfTheAgentsServed) {
   EXPECT_EQ(node::HubNiceLevels(400), 14);
   EXPECT_EQ(node::HubNiceLevels(100000), 20) << "nice goes no further than -20";
   for (int n = 2; n < 1000; ++n) EXPECT_LE(node::HubNiceLevels(n), node::HubNiceLevels(n + 1)) << n;
+}
+
+// A placement over several hosts: UDP and transport delivery, which reach other hosts; on one
+// address the defaults of one host stay.
+TEST(NodeOptions, APlacementOverSeveralHostsSendsTheSamplesByUdp) {
+  TempDir dir;
+  const std::string two = dir.Write("two.txt", "10.0.0.1 source monitor 1-2\n10.0.0.2 3-4\n");
+  const node::NodeOptions spread = node::NodeOptionsFrom(*Parsed({"--placement", two}), 6, "agent-1");
+  EXPECT_EQ(spread.dds.transport, dds::Transport::kUdp);
+  EXPECT_FALSE(spread.stream.data_sharing);
+  ASSERT_EQ(spread.dds.placement.address_of.size(), 7u);
+  EXPECT_EQ(spread.dds.placement.address_of[3], "10.0.0.2");
+  const std::string one = dir.Write("one.txt", "127.0.0.1 source monitor 1-4\n");
+  const node::NodeOptions here = node::NodeOptionsFrom(*Parsed({"--placement", one}), 6, "agent-1");
+  EXPECT_TRUE(here.stream.data_sharing);
+  EXPECT_FALSE(here.dds.placement.SpansHosts());
+}
+
+// The start stall: ten livelinesses, at least 30 s; none with an explicit --ready-timeout.
+TEST(NodeOptions, TheStartStallGrowsWithTheLivelinessUnlessTheReadyTimeoutIsGiven) {
+  EXPECT_EQ(node::TimingOf(node::NodeOptionsFrom(*Parsed({}), 27, "agent-1")).start_stall, std::chrono::seconds(30));
+  EXPECT_EQ(node::TimingOf(node::NodeOptionsFrom(*Parsed({}), 1002, "agent-1")).start_stall,
+            std::chrono::milliseconds(100200));  // liveliness 10.02 s
+  EXPECT_EQ(node::TimingOf(node::NodeOptionsFrom(*Parsed({"--ready-timeout", "60"}), 27, "agent-1")).start_stall,
+            protocol::Duration::zero());
 }
 
 }  // namespace

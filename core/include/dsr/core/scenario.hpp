@@ -9,6 +9,7 @@
 #include "dsr/core/delivery.hpp"
 #include "dsr/core/dsr_law.hpp"
 #include "dsr/core/graph.hpp"
+#include "dsr/core/laplacian.hpp"
 #include "dsr/core/metrics.hpp"
 #include "dsr/core/profile.hpp"
 #include "dsr/core/trajectory.hpp"
@@ -49,7 +50,11 @@ struct Scenario {
 
   /// Validates the options; throws std::invalid_argument naming the option or file. Refuses
   /// gains whose (delayed) recursion has a spectral radius >= 1 unless allow_unstable.
-  static Scenario Build(const ScenarioOptions& options);
+  /// `eigenvalues_of` gives the eigenvalues of the pinned Laplacian, exactly as Eigenvalues does
+  /// (CachedEigenvalues shares them between the processes of a host).
+  static Scenario Build(const ScenarioOptions& options,
+                        const std::function<std::vector<std::complex<double>>(const Eigen::MatrixXd&)>&
+                            eigenvalues_of = Eigenvalues);
   /// A hash of everything that decides the trajectory: processes of one run compare it.
   std::uint64_t Fingerprint() const;
   double zd() const { return profile.Final(); }

@@ -88,6 +88,9 @@ struct NodeOptions {
   dds::StreamQos stream;
   std::chrono::milliseconds timeout{};        ///< longest wait for any one thing
   std::chrono::milliseconds ready_timeout{};  ///< start barrier
+  /// --ready-timeout given: the start waits that long even when nothing progresses (hand-started
+  /// processes); by default a start that stops progressing fails early (Timing::start_stall).
+  bool ready_timeout_given = false;
   bool expect_monitor{};                      ///< not --no-monitor
   /// --require-monitor: the monitor lost stops the run; by default the run goes on without it.
   bool require_monitor{};

@@ -144,6 +144,7 @@ class AgentMachine {
  private:
   // Start (agent_machine.cpp).
   void Match(Time now, const AgentTick& tick);
+  bool StartProgressing(Time now, const AgentMatches& matches);
   void AwaitGo(Time now, const AgentTick& tick);
   void AwaitCustody(Time now, const AgentTick& tick);
   void AwaitResume(Time now, const AgentTick& tick);
@@ -185,6 +186,8 @@ class AgentMachine {
   const std::vector<int> in_ids_;  // the in-neighbours, row order
   Phase phase_ = Phase::kMatching;
   Time phase_since_;
+  std::int64_t start_progress_ = -1;  // the barrier's last measure of progress (StartProgressing)
+  Time start_progress_at_;            // when it last changed
   bool first_tick_ = true;
   AgentOutbox out_;
 

@@ -146,6 +146,9 @@ class SourceMachine {
   // Start (source_machine.cpp).
   void Match(Time now, const SourceTick& tick);
   void AwaitReady(Time now, const SourceTick& tick);
+  // The start has moved (a match, a READY, a first word from a peer) within timing.start_stall.
+  bool StartProgressing(Time now, const SourceTick& tick);
+  std::string NotReady(const SourceTick& tick, bool unheard_too) const;
   void AbortStart(Time now, const SourceTick& tick);
   bool BarrierMatched(const SourceMatches& m) const;
   void Enter(Phase phase, Time now);
@@ -184,6 +187,8 @@ class SourceMachine {
   Time phase_since_;
   bool first_tick_ = true;
   std::string start_abort_;  // kAbortingStart: the reason
+  std::int64_t start_progress_ = -1;  // the start's last measure of progress (StartProgressing)
+  Time start_progress_at_;            // when it last changed
   SourceOutbox out_;
 
   std::int64_t published_ = -1;  // highest k whose Zs[k] went out

@@ -50,6 +50,11 @@ struct Timing {
   /// alive, and RepublishCeiling() is enough: at 20 ms, 400 waiting agents woke 80 000 receive
   /// threads a second and the run fell to a step a second (grid:20x20, 2026-12-23).
   Duration republish_after = kRepublishAfter;
+  /// The source: a start in which no participant matches or becomes READY for this long cannot
+  /// succeed by waiting (a process died, or never started) and fails then, naming who is missing,
+  /// rather than after the whole ready_timeout. Zero: only ready_timeout ends a start (an explicit
+  /// --ready-timeout, for processes a user starts by hand over minutes).
+  Duration start_stall = seconds(30);
 
   /// The longest an agent waits between two republishes: four to a liveliness.
   Duration RepublishCeiling() const { return std::max(republish_after, liveliness / 4); }
@@ -73,7 +78,13 @@ struct Timing {
   Duration CoordinatorBarrierWatch() const { return 2 * ready_timeout + 2 * timeout; }
   Duration ResumeWatch() const { return 2 * ready_timeout + timeout; }
   Duration FirstWatch() const { return ready_timeout + 2 * timeout; }
-  Duration LoopWatch() const { return 2 * timeout + seconds(5); }
+  // A saturated machine delays every thread the more the more processes share it: the liveliness
+  // (by default 10 ms a participant) says how late a live process may be, and the watchdog allows
+  // twice that besides, so it ends hung processes, not starved ones (at grid:25x40, 1003
+  // processes on 2 cores, live agents went 15 s without a pass of their loop during the start).
+  Duration LoopWatch() const { return 2 * timeout + seconds(5) + 2 * liveliness; }
+  /// Deleting the DDS entities: a hub's are matched with every agent.
+  Duration TeardownWatch() const { return kTeardownLimit + 2 * liveliness; }
   Duration ClockWatch() const { return 2 * timeout; }
 };
 
