@@ -25,8 +25,6 @@ else
   plot="$root/launch/plot.sh" shm_left_behind="$root/launch/shm-left-behind.sh"
   sweep_script="$root/launch/sweep.sh" lib="$root/launch/lib.sh"
 fi
-# shellcheck source=lib.sh
-. "$lib"
 name="run-$(date +%Y%m%d-%H%M%S)-$$"
 do_build=1
 reference=1
@@ -143,6 +141,8 @@ common=(--run-id "$name" "${pass[@]}")
 # A domain of its own unless one is given: no other run, test or benchmark of this host uses it.
 domain_note=""
 case " ${pass[*]:-} " in *" --domain "*|*" --domain="*) ;; *)
+  # shellcheck source=lib.sh
+  . "$lib"
   dsr_lease_domain || exit 2
   common+=(--domain "$DSR_DOMAIN")
   domain_note=" in domain $DSR_DOMAIN" ;;

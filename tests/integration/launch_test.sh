@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # launch/run.sh end to end on a small graph: exit 0, bit-identical to dsr-sim, every output and
-# figure written, no process left behind, /dev/shm as before; then real time and --compare.
+# figure written, no process left behind, /dev/shm as before; then real time, --compare, and two
+# runs at once that each take a free domain.
 set -euo pipefail
 build="$1"
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -63,6 +64,20 @@ done
 if command -v gnuplot >/dev/null; then
   [ -s "$work/$name-cmp-compare.png" ] || { echo "launch_test: compare.png missing" >&2; exit 1; }
 fi
+# Two runs at once without --domain: each takes a free domain of its own, and both are bit-identical.
+for i in 1 2; do
+  "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-both-$i" \
+    --graph grid:3x3 --steps 300 > "$work/both-$i.log" 2>&1 &
+  both[$i]=$!
+done
+for i in 1 2; do
+  wait "${both[$i]}" || { cat "$work/both-$i.log"; echo "launch_test: concurrent run $i failed" >&2; exit 1; }
+  grep -q "bit-identical to dsr-sim" "$work/both-$i.log" || { cat "$work/both-$i.log"; exit 1; }
+done
+domain_of() { sed -n 's/.* in domain \([0-9]*\);.*/\1/p' "$work/both-$1.log"; }
+d1=$(domain_of 1) d2=$(domain_of 2)
+[ -n "$d1" ] && [ -n "$d2" ] && [ "$d1" != "$d2" ] && [ "$d1" != "$DSR_DOMAIN" ] && [ "$d2" != "$DSR_DOMAIN" ] || {
+  echo "launch_test: the concurrent runs took domains '$d1' and '$d2' (this test holds $DSR_DOMAIN)" >&2; exit 1; }
 left=$("$root/launch/shm-left-behind.sh" "$DSR_DOMAIN" <<<"$shm_before")
 [ -z "$left" ] || { echo "$(basename "$0"): /dev/shm entries left: $left" >&2; exit 1; }
 echo "launch_test: ok"
