@@ -229,6 +229,10 @@ void AgentMachine::AwaitGo(Time now, const AgentTick& tick) {
   if (!tick.control.go && !tick.control.refused && !tick.control.abort && tick.stop_signal == 0) {
     if (now - phase_since_ > config_.timing.ready_timeout)
       End(Stop::Quietly(ExitStatus::kFailed, name_ + ": no GO from the source after the start barrier"));
+    // The source's control topics unmatched after they had matched: it left (an ABORT that did
+    // not reach this agent, or a crash), and no GO will come.
+    else if (!tick.matches.control)
+      End(Stop::Quietly(ExitStatus::kFailed, name_ + ": the source left before GO (its control topics unmatched)"));
     return;
   }
   if (StartInterrupted(tick, true)) return;

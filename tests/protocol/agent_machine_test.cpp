@@ -169,6 +169,24 @@ TEST(AgentBarrier, WithoutAStallLimitTheBarrierWaitsItsReadyTimeout) {
       << a.m.outbox().stop->line;
 }
 
+// READY sent, then the source's control topics unmatch (it left, its ABORT lost): no GO can come,
+// and the agent says so at once instead of waiting out its ready timeout.
+TEST(AgentBarrier, TheSourceLeavingBeforeGoEndsTheWait) {
+  AgentConfig c = ConfigOf(Grid3x3(), 5);
+  c.timing.ready_timeout = 600s;
+  Agent a(c);
+  a.matches = AllMatched(c);
+  a.Step();
+  EXPECT_EQ(a.m.phase(), Phase::kAwaitingGo);
+  a.Step(10s);
+  EXPECT_FALSE(a.m.outbox().stop);
+  a.matches.control = false;
+  a.Step(1s);
+  ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_EQ(a.m.outbox().stop->line, "agent 5: the source left before GO (its control topics unmatched)");
+  EXPECT_EQ(a.m.outbox().stop->code(), 3);
+}
+
 TEST(AgentBarrier, PerReceiverCountsTheInboxWriters) {
   AgentConfig c = ConfigOf(Grid3x3(), 5);
   c.per_receiver = true;
