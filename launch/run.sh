@@ -187,7 +187,7 @@ trap 'exit 143' TERM
 
 shm_before=$(ls /dev/shm | sort)
 launch_time=$(date +%s.%N)
-# The source first: it is the run's discovery server.
+# The source first: with --discovery server it is the run's discovery server.
 "$source_bin" "${common[@]}" >"$dir/source.log" 2>&1 &
 source_pid=$!
 # Every agent a process of its own, forked by one dsr-agent: they share its loaded libraries.
