@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "dsr/core/number_format.hpp"
+#include "one_locator.hpp"
 
 namespace dsr::dds {
 
@@ -53,23 +54,7 @@ namespace frtps = eprosima::fastrtps::rtps;
 namespace fdrtps = eprosima::fastdds::rtps;
 using Clock = std::chrono::steady_clock;
 
-// One destination as the iterator range a sender resource takes.
-class OneLocator : public fdrtps::LocatorsIterator {
- public:
-  explicit OneLocator(const frtps::Locator_t* at) : at_(at) {}
-  LocatorsIterator& operator++() override {
-    ++at_;
-    return *this;
-  }
-  bool operator==(const LocatorsIterator& other) const override {
-    return at_ == static_cast<const OneLocator&>(other).at_;
-  }
-  bool operator!=(const LocatorsIterator& other) const override { return !(*this == other); }
-  const frtps::Locator_t& operator*() const override { return *at_; }
-
- private:
-  const frtps::Locator_t* at_;
-};
+using detail::OneLocator;
 
 bool SendTo(frtps::SenderResource& low, const frtps::octet* bytes, std::uint32_t size,
             const frtps::Locator_t& destination, Clock::time_point timeout) {

@@ -21,6 +21,7 @@
 
 #include "dsr/dds/rtps_datagram.hpp"
 #include "dsr/sync/mutex.hpp"
+#include "one_locator.hpp"
 
 namespace dsr::dds {
 
@@ -42,23 +43,7 @@ struct WireTransportDescriptor : fdrtps::ChainingTransportDescriptor {
   WireOptions options;
 };
 
-// One destination as the iterator range a sender resource takes.
-class OneLocator : public fdrtps::LocatorsIterator {
- public:
-  explicit OneLocator(const frtps::Locator_t* at) : at_(at) {}
-  LocatorsIterator& operator++() override {
-    ++at_;
-    return *this;
-  }
-  bool operator==(const LocatorsIterator& other) const override {
-    return at_ == static_cast<const OneLocator&>(other).at_;
-  }
-  bool operator!=(const LocatorsIterator& other) const override { return !(*this == other); }
-  const frtps::Locator_t& operator*() const override { return *at_; }
-
- private:
-  const frtps::Locator_t* at_;
-};
+using detail::OneLocator;
 
 // Why each part, measured on the project's 2-core VM (2026-12-23, grid:20x20, graph discovery):
 // - Sending. Fast DDS 2.9's UDP send first looks the destination up in a per-transport statistics
