@@ -145,11 +145,7 @@ bool AgentMachine::StartProgressing(Time now, const AgentMatches& m) {
                           std::max(m.beat_writers, 0) + std::max(m.report_readers, 0) +
                           std::max(m.source_writers, 0) + m.participants_known;
   for (int writers : m.neighbour_writers) progress += writers;
-  if (progress != start_progress_ || start_progress_ < 0) {
-    start_progress_ = progress;
-    start_progress_at_ = now;
-  }
-  return config_.timing.start_stall == Duration::zero() || now - start_progress_at_ < config_.timing.start_stall;
+  return start_watch_.Moving(now, progress, config_.timing.start_stall);
 }
 
 void AgentMachine::Match(Time now, const AgentTick& tick) {

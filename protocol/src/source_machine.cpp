@@ -147,11 +147,7 @@ bool SourceMachine::StartProgressing(Time now, const SourceTick& tick) {
   std::int64_t progress = m.zs_readers + m.control_readers + std::max(m.record_readers, 0) + std::max(m.beat_writers, 0);
   for (int writers : m.pinned_writers) progress += writers;
   for (const auto& [name, status] : tick.peers) progress += 1 + (status.ready ? 1 : 0);
-  if (progress != start_progress_ || start_progress_ < 0) {
-    start_progress_ = progress;
-    start_progress_at_ = now;
-  }
-  return config_.timing.start_stall == Duration::zero() || now - start_progress_at_ < config_.timing.start_stall;
+  return start_watch_.Moving(now, progress, config_.timing.start_stall);
 }
 
 // "agent 7, agent 9 (never heard from: agent 9)": who is not READY, and, with `unheard_too`, which

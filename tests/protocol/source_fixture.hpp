@@ -65,6 +65,14 @@ class SourceTest : public ::testing::Test {
   static void Finish(SourceTick& tick, const std::string& peer) { tick.peers[peer].finished = true; }
 
   void Tick(const SourceTick& tick) { machine_->OnTick(now_, tick); }
+  /// Ticks `tick` a millisecond before `wait` has passed, expecting no stop yet, then as it passes.
+  void TickAcross(const SourceTick& tick, Duration wait) {
+    Advance(wait - milliseconds(1));
+    Tick(tick);
+    EXPECT_FALSE(out().stop) << "stopped before the wait was over: " << out().stop->line;
+    Advance(milliseconds(1));
+    Tick(tick);
+  }
   /// Ticks until GO, then forgets the outbox.
   void Start() {
     Tick(Everyone());

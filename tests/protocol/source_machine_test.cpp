@@ -75,19 +75,19 @@ TEST_F(SourceTest, OwnEndpointsUnmatchedAtTheBarrierAreSaidSo) {
 
 // A start in which nothing moves for start_stall cannot succeed by waiting: it fails then, long
 // before the ready timeout, naming who is not ready and whom the source never heard from.
-TEST_F(SourceTest, AStartThatStopsProgressingFailsAtTheStallNamingWhoWasNeverHeardFrom) {
+SourceConfig StallingRun() {
   SourceConfig config = SmallRun();
   config.timing.ready_timeout = seconds(600);
   config.timing.start_stall = seconds(30);
-  Make(config);
+  return config;
+}
+
+TEST_F(SourceTest, AStartThatStopsProgressingFailsAtTheStallNamingWhoWasNeverHeardFrom) {
+  Make(StallingRun());
   SourceTick tick = Everyone();
   tick.peers.erase("agent 3");
   Tick(tick);
-  Advance(milliseconds(29999));
-  Tick(tick);
-  EXPECT_FALSE(out().stop);
-  Advance(milliseconds(1));
-  Tick(tick);
+  TickAcross(tick, seconds(30));
   ASSERT_TRUE(out().stop);
   EXPECT_EQ(out().stop->line,
             "start barrier not reached (nobody matched or became ready for 30 s): not ready: agent 3 "
@@ -97,10 +97,7 @@ TEST_F(SourceTest, AStartThatStopsProgressingFailsAtTheStallNamingWhoWasNeverHea
 }
 
 TEST_F(SourceTest, EveryMatchOrWordFromAPeerRestartsTheStallClock) {
-  SourceConfig config = SmallRun();
-  config.timing.ready_timeout = seconds(600);
-  config.timing.start_stall = seconds(30);
-  Make(config);
+  Make(StallingRun());
   SourceTick tick = Everyone();
   tick.peers.erase("agent 3");
   tick.matches.control_readers = 2;
@@ -111,11 +108,7 @@ TEST_F(SourceTest, EveryMatchOrWordFromAPeerRestartsTheStallClock) {
   Advance(seconds(20));
   tick.peers["agent 3"] = PeerStatus{};  // its first word, not READY yet: progress
   Tick(tick);
-  Advance(seconds(29));
-  Tick(tick);
-  EXPECT_FALSE(out().stop);
-  Advance(seconds(1));
-  Tick(tick);
+  TickAcross(tick, seconds(30));
   ASSERT_TRUE(out().stop);
   EXPECT_EQ(out().stop->line, "start barrier not reached (nobody matched or became ready for 30 s): not ready: agent 3");
 }
@@ -128,11 +121,7 @@ TEST_F(SourceTest, WithoutAStallLimitOnlyTheReadyTimeoutEndsAStart) {
   SourceTick tick = Everyone();
   tick.peers.erase("agent 3");
   Tick(tick);
-  Advance(milliseconds(99999));
-  Tick(tick);
-  EXPECT_FALSE(out().stop);
-  Advance(milliseconds(1));
-  Tick(tick);
+  TickAcross(tick, seconds(100));
   ASSERT_TRUE(out().stop);
   EXPECT_EQ(out().stop->line, "start barrier not reached after 100 s: not ready: agent 3");
 }

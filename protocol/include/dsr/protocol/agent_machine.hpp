@@ -186,8 +186,7 @@ class AgentMachine {
   const std::vector<int> in_ids_;  // the in-neighbours, row order
   Phase phase_ = Phase::kMatching;
   Time phase_since_;
-  std::int64_t start_progress_ = -1;  // the barrier's last measure of progress (StartProgressing)
-  Time start_progress_at_;            // when it last changed
+  StallWatch start_watch_;  // whether the start still moves (StartProgressing)
   bool first_tick_ = true;
   AgentOutbox out_;
 

@@ -187,8 +187,7 @@ class SourceMachine {
   Time phase_since_;
   bool first_tick_ = true;
   std::string start_abort_;  // kAbortingStart: the reason
-  std::int64_t start_progress_ = -1;  // the start's last measure of progress (StartProgressing)
-  Time start_progress_at_;            // when it last changed
+  StallWatch start_watch_;  // whether the start still moves (StartProgressing)
   SourceOutbox out_;
 
   std::int64_t published_ = -1;  // highest k whose Zs[k] went out

@@ -1,6 +1,6 @@
 #pragma once
-// The liveness watches the agents and the source share: their peers' streams, and the monitor's
-// heartbeat. Time comes with every call.
+// The liveness watches the agents and the source share: their peers' streams, the monitor's
+// heartbeat, and whether a start still moves. Time comes with every call.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -9,6 +9,24 @@
 #include "dsr/protocol/timing.hpp"
 
 namespace dsr::protocol {
+
+/// Whether a start still moves. Its measure of progress (a sum of matches and READYs) only grows
+/// while it is healthy; the same measure for `stall` means the processes still missing are not
+/// coming. A zero `stall` never calls a start stalled.
+class StallWatch {
+ public:
+  bool Moving(Time now, std::int64_t progress, Duration stall) {
+    if (progress != last_ || last_ < 0) {
+      last_ = progress;
+      since_ = now;
+    }
+    return stall == Duration::zero() || now - since_ < stall;
+  }
+
+ private:
+  std::int64_t last_ = -1;  // no measure yet
+  Time since_;              // when the measure last changed
+};
 
 /// When each of a fixed set of peers was last heard. Silent past a limit is lost.
 class SilenceWatch {
