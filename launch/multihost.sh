@@ -160,16 +160,12 @@ mkdir -p "$dir"
 echo "--run-id $name ${pass[*]}" > "$dir/common.args"
 
 # Agents in contiguous blocks: host h gets ids (h-1)*n/hosts+1 .. h*n/hosts; host 1 the hubs too.
-{
-  echo "# ADDRESS WHO... (launch/multihost.sh: $n agents on $hosts hosts)"
-  for h in $(seq "$hosts"); do
-    first=$(((h - 1) * n / hosts + 1)) last=$((h * n / hosts))
-    echo "10.77.0.$h $([ "$h" = 1 ] && echo "source monitor ")$first-$last"
-  done
-} > "$dir/placement.txt"
+echo "# ADDRESS WHO... (launch/multihost.sh: $n agents on $hosts hosts)" > "$dir/placement.txt"
 for h in $(seq "$hosts"); do
+  first=$(((h - 1) * n / hosts + 1)) last=$((h * n / hosts))
+  echo "10.77.0.$h $([ "$h" = 1 ] && echo "source monitor ")$first-$last" >> "$dir/placement.txt"
   mkdir -p "$dir/host-$h"
-  echo $(seq $(((h - 1) * n / hosts + 1)) $((h * n / hosts))) > "$dir/host-$h/agents"
+  echo $(seq "$first" "$last") > "$dir/host-$h/agents"
   if [ -n "${impair_of[$h]:-}" ]; then echo "${impair_of[$h]}" > "$dir/host-$h/impair"; else rm -f "$dir/host-$h/impair"; fi
 done
 printf '%q ' "$0" "$@" > "$dir/command.txt"; echo >> "$dir/command.txt"
