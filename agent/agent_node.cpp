@@ -32,7 +32,7 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
     : options_(options),
       in_ids_(NeighbourIds(scenario.graph.row(id))),
       participant_(dds::WithPeers(dds::WithParticipantId(options.dds, protocol::AgentParticipant(id)),
-                                   protocol::AgentPeers(scenario.graph, id)),
+                                   dds::LayoutOf(options.dds, scenario.graph.size()).AgentPeers(scenario.graph, id)),
                    "dsr-agent-" + std::to_string(id)),
       control_(participant_, dds::Role::kAgent, static_cast<std::uint32_t>(id),
                node::RunFingerprint(scenario, options), false),

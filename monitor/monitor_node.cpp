@@ -11,11 +11,12 @@ namespace dsr {
 
 namespace {
 
-// A monitor joining beside a live one takes the next id: two participants never share ports.
-// Either talks to every participant.
-dds::DdsOptions MonitorDds(const Graph& graph, const dds::DdsOptions& options, bool joining) {
-  const int id = protocol::MonitorParticipant(graph, joining);
-  return dds::WithPeers(dds::WithParticipantId(options, id), protocol::HubPeers(graph, id));
+// A monitor joining beside a live one takes other ids: two participants never share ports.
+protocol::Hub MonitorHub(bool joining) { return joining ? protocol::Hub::kJoiningMonitor : protocol::Hub::kMonitor; }
+
+// The record writers of a block: its agents, and on the first the source.
+int RecordWritersOf(const protocol::ParticipantLayout& layout, int block) {
+  return layout.LastAgentOf(block) - layout.FirstAgentOf(block) + 1 + (block == 0 ? 1 : 0);
 }
 
 using std::chrono::milliseconds;
@@ -41,27 +42,35 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
     : options_(options),
       outputs_(std::move(outputs)),
       start_wall_(node::WallSeconds()),
-      participant_(MonitorDds(scenario.graph, options.dds, outputs_.join), "dsr-monitor"),
+      participants_(options.dds, dds::LayoutOf(options.dds, scenario.graph.size()), MonitorHub(outputs_.join),
+                    "dsr-monitor"),
+      participant_(participants_.home()),
       control_(participant_, dds::Role::kMonitor, 0, node::RunFingerprint(scenario, options), false),
       machine_(ConfigFor(scenario, options, outputs_, participant_.run_hash(), start_wall_)) {
   if (!outputs_.csv.empty()) csv_ = std::make_unique<CsvFile>(outputs_.csv, scenario.graph.size());
   if (outputs_.join) control_.JoinAsObserver();
-  const int writers = machine_.config().writers();
-  reader_ = std::make_unique<dds::Reader<dsr_msgs::RecordPubSubType>>(
-      participant_, "record", dds::RecordReaderQos(writers), [this](const dsr_msgs::Record& r) { OnRecord(r); },
-      [this](int remaining) { OnRecordWritersGone(remaining); });
-  beat_writer_ = std::make_unique<dds::Writer<dsr_msgs::MonitorBeatPubSubType>>(participant_, "monitor",
-                                                                                dds::BeatWriterQos());
   beat_.run_id(participant_.run_hash());
-  if (options.realtime)
-    report_reader_ = std::make_unique<dds::Reader<dsr_msgs::AgentReportPubSubType>>(
-        participant_, "report", dds::ControlReaderQos(), [this](const dsr_msgs::AgentReport& r) { OnReport(r); });
-  participant_.Enable();
+  const protocol::ParticipantLayout& layout = participants_.layout();
+  for (int block = 0; block < participants_.blocks(); ++block) {
+    dds::Participant& participant = participants_.OfBlock(block);
+    const int writers = RecordWritersOf(layout, block);
+    record_writers_.push_back(writers);
+    readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::RecordPubSubType>>(
+        participant, "record", dds::RecordReaderQos(writers), [this](const dsr_msgs::Record& r) { OnRecord(r); },
+        [this, block](int remaining) { OnRecordWritersGone(block, remaining); }));
+    beat_writers_.push_back(
+        std::make_unique<dds::Writer<dsr_msgs::MonitorBeatPubSubType>>(participant, "monitor", dds::BeatWriterQos()));
+    if (options.realtime)
+      report_readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::AgentReportPubSubType>>(
+          participant, "report", dds::ControlReaderQos(),
+          [this](const dsr_msgs::AgentReport& r) { OnReport(r); }));
+  }
+  participants_.Enable();
 }
 
 MonitorNode::~MonitorNode() {
-  reader_.reset();  // after this no callback runs: the machine may go
-  report_reader_.reset();
+  readers_.clear();  // after this no callback runs: the machine may go
+  report_readers_.clear();
 }
 
 // ---- Receive threads ----
@@ -83,9 +92,13 @@ void MonitorNode::OnReport(const dsr_msgs::AgentReport& r) {
   WakeIfAskedLocked();
 }
 
-void MonitorNode::OnRecordWritersGone(int remaining) {
+void MonitorNode::OnRecordWritersGone(int block, int remaining) {
   std::lock_guard<std::mutex> lock(mutex_);
-  machine_.OnRecordWritersGone(remaining);
+  // The machine counts the writers of the whole run: the blocks no writer left keep theirs.
+  record_writers_[static_cast<std::size_t>(block)] = remaining;
+  int total = 0;
+  for (int writers : record_writers_) total += writers;
+  machine_.OnRecordWritersGone(total);
   WakeIfAskedLocked();
 }
 
@@ -100,12 +113,13 @@ void MonitorNode::WakeIfAskedLocked() {
 protocol::MonitorTick MonitorNode::Look() const {
   protocol::MonitorTick tick;
   tick.stop_signal = node::StopSignal();
-  tick.dds_failure = participant_.failure();
+  tick.dds_failure = participants_.failure();
   tick.control = node::ViewOf(control_, true);
   tick.matches.control = tick.control.matched;
-  tick.matches.record_writers = reader_->matched();
-  tick.matches.beat_readers = beat_writer_->matched();
-  tick.matches.report_writers = report_reader_ ? report_reader_->matched() : -1;
+  for (const auto& reader : readers_) tick.matches.record_writers += reader->matched();
+  for (const auto& writer : beat_writers_) tick.matches.beat_readers += writer->matched();
+  if (!report_readers_.empty()) tick.matches.report_writers = 0;  // -1: none, not real time
+  for (const auto& reader : report_readers_) tick.matches.report_writers += reader->matched();
   tick.wall_s = node::WallSeconds();
   return tick;
 }
@@ -153,7 +167,7 @@ std::optional<int> MonitorNode::Apply(const protocol::MonitorOutbox& out) {
 void MonitorNode::Beat(const protocol::BeatOut& beat) {
   beat_.complete_through(beat.complete_through);
   beat_.leaving(beat.leaving);
-  beat_writer_->Write(beat_);
+  for (const auto& writer : beat_writers_) writer->Write(beat_);
 }
 
 void MonitorNode::AppendRows(const protocol::RecordRows& rows) {

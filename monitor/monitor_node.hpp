@@ -12,6 +12,7 @@
 #include "dsr/core/trajectory.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/common.hpp"
+#include "dsr/node/hub_participants.hpp"
 #include "dsr/protocol/monitor_machine.hpp"
 
 namespace dsr {
@@ -38,7 +39,7 @@ class MonitorNode {
   // Receive threads: each takes the lock and hands the machine one event.
   void OnRecord(const dsr_msgs::Record& r);
   void OnReport(const dsr_msgs::AgentReport& r);
-  void OnRecordWritersGone(int remaining);
+  void OnRecordWritersGone(int block, int remaining);
   /// Wakes the main loop if the machine asked for it. Called with the lock held.
   void WakeIfAskedLocked();
 
@@ -55,17 +56,20 @@ class MonitorNode {
   const MonitorOutputs outputs_;
   const double start_wall_;
 
-  dds::Participant participant_;
+  node::HubParticipants participants_;  // one per block of agents (protocol::ParticipantLayout)
+  dds::Participant& participant_;       // the first: control with the source, the news
   dds::RunControl control_;
-  std::unique_ptr<dds::Reader<dsr_msgs::RecordPubSubType>> reader_;
-  std::unique_ptr<dds::Reader<dsr_msgs::AgentReportPubSubType>> report_reader_;
-  std::unique_ptr<dds::Writer<dsr_msgs::MonitorBeatPubSubType>> beat_writer_;
+  // One of each per block: the block's agents (and on the first, the source) write and read them.
+  std::vector<std::unique_ptr<dds::Reader<dsr_msgs::RecordPubSubType>>> readers_;
+  std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentReportPubSubType>>> report_readers_;
+  std::vector<std::unique_ptr<dds::Writer<dsr_msgs::MonitorBeatPubSubType>>> beat_writers_;
   dsr_msgs::MonitorBeat beat_;
   std::unique_ptr<CsvFile> csv_;  // main thread only
 
   std::mutex mutex_;
   protocol::MonitorMachine machine_;  // guarded by mutex_ (its config is constant: read freely)
   protocol::RecordMsg record_;        // guarded by mutex_: OnRecord's buffer
+  std::vector<int> record_writers_;   // guarded by mutex_: each block's, as its last change said
 };
 
 }  // namespace dsr

@@ -13,10 +13,9 @@ namespace {
 using protocol::Stop;
 
 // The source is the discovery server (--discovery server) and talks to every participant.
-dds::DdsOptions SourceDds(const Graph& graph, dds::DdsOptions options) {
+dds::DdsOptions SourceDds(dds::DdsOptions options) {
   options.discovery_server = options.discovery == dds::Discovery::kServer;
-  return dds::WithPeers(dds::WithParticipantId(options, protocol::kSourceParticipant),
-                        protocol::HubPeers(graph, protocol::kSourceParticipant));
+  return options;
 }
 
 // The main thread looks this often when nothing wakes it: the republish interval is 20 ms.
@@ -34,22 +33,34 @@ protocol::SourceConfig ConfigFor(const Scenario& scenario, const node::NodeOptio
 
 SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& options)
     : options_(options),
-      participant_(SourceDds(scenario.graph, options.dds), "dsr-source"),
-      control_(participant_, dds::Role::kSource, 0, node::RunFingerprint(scenario, options), true),
+      participants_(SourceDds(options.dds), dds::LayoutOf(options.dds, scenario.graph.size()),
+                    protocol::Hub::kSource, "dsr-source"),
+      participant_(participants_.home()),
+      control_(participants_.All(), dds::Role::kSource, 0, node::RunFingerprint(scenario, options), true),
       machine_(ConfigFor(scenario, options, participant_.run_hash()), created_) {
-  writer_ = std::make_unique<dds::Writer<dsr_msgs::SourceValuePubSubType>>(participant_, "source",
-                                                                           dds::StreamWriterQos(options.stream));
-  if (options.expect_monitor)
-    record_writer_ =
-        std::make_unique<dds::Writer<dsr_msgs::RecordPubSubType>>(participant_, "record", dds::RecordWriterQos());
+  CreateWriters();
   record_.values().reserve(protocol::kRecordBatch);
   CreateReaders();
-  participant_.Enable();
+  participants_.Enable();
 }
 
 SourceNode::~SourceNode() {
   pinned_readers_.clear();
   beat_reader_.reset();
+}
+
+void SourceNode::CreateWriters() {
+  std::vector<bool> pinned_in(static_cast<std::size_t>(participants_.blocks()), false);
+  for (int id : machine_.config().pinned) pinned_in[static_cast<std::size_t>(participants_.layout().BlockOf(id))] = true;
+  for (int block = 0; block < participants_.blocks(); ++block) {
+    if (pinned_in[static_cast<std::size_t>(block)] || block == 0)  // block 0: a graph without pinned agents is refused later
+      writers_.push_back(std::make_unique<ZsWriter>(participants_.OfBlock(block), "source",
+                                                    dds::StreamWriterQos(options_.stream)));
+    custody_out_.push_back(std::make_unique<node::CustodyPublisher>(participants_.OfBlock(block)));
+  }
+  if (options_.expect_monitor)
+    record_writer_ =
+        std::make_unique<dds::Writer<dsr_msgs::RecordPubSubType>>(participant_, "record", dds::RecordWriterQos());
 }
 
 void SourceNode::CreateReaders() {
@@ -59,16 +70,21 @@ void SourceNode::CreateReaders() {
         participant_, "monitor", dds::BeatReaderQos(), [this](const dsr_msgs::MonitorBeat& b) { OnMonitorBeat(b); },
         [this](int remaining) { OnMonitorWritersGone(remaining); });
   const std::vector<int>& pinned = machine_.config().pinned;  // const: no lock needed
-  if (options_.per_receiver) {  // one reader for all, as the agents (AgentNode)
-    if (!pinned.empty())
+  if (options_.per_receiver) {  // one reader for all of a block, as the agents (AgentNode)
+    std::vector<bool> read(static_cast<std::size_t>(participants_.blocks()), false);
+    for (int id : pinned) {
+      const auto block = static_cast<std::size_t>(participants_.layout().BlockOf(id));
+      if (read[block]) continue;
+      read[block] = true;
       pinned_readers_.push_back(std::make_unique<StateReader>(
-          participant_, "inbox/source", dds::StreamReaderQos(options_.stream),
+          participants_.OfBlock(static_cast<int>(block)), "inbox/source", dds::StreamReaderQos(options_.stream),
           [this](const dsr_msgs::AgentState& s) { OnPinnedState(static_cast<int>(s.agent()), s); }));
+    }
     return;
   }
   for (int id : pinned)
     pinned_readers_.push_back(std::make_unique<StateReader>(
-        participant_, "state/" + std::to_string(id), dds::StreamReaderQos(options_.stream),
+        participants_.OfAgent(id), "state/" + std::to_string(id), dds::StreamReaderQos(options_.stream),
         [this, id](const dsr_msgs::AgentState& s) { OnPinnedState(id, s); },
         [this, id](int remaining) { OnPinnedWritersGone(id, remaining); }));
 }
@@ -103,9 +119,8 @@ void SourceNode::OnMonitorWritersGone(int remaining) {
 void SourceNode::WriteSamplesLocked() {
   auto& out = machine_.outbox();
   for (const protocol::SourceMsg& s : out.sources) {
-    if (!writer_) break;  // left the run after a fault
     node::ToDds(s, sample_);
-    writer_->Write(sample_);
+    for (const auto& writer : writers_) writer->Write(sample_);  // none once it left the run after a fault
   }
   for (const protocol::RecordMsg& r : out.records) {
     if (!record_writer_) break;  // no monitor, or left the run
@@ -122,14 +137,19 @@ protocol::SourceTick SourceNode::ReadTick() const {
   tick.wall_s = node::WallSeconds();
   tick.wall_ns = node::WallNs();
   // The writers change only on this thread (Leave): read without the lock.
-  tick.matches.zs_readers = writer_ ? writer_->matched() : 0;
+  for (const auto& writer : writers_) tick.matches.zs_readers += writer->matched();
   tick.matches.control_readers = control_.ReadersMatched();
   if (record_writer_) tick.matches.record_readers = record_writer_->matched();
   if (beat_reader_) tick.matches.beat_writers = beat_reader_->matched();
-  for (const auto& reader : pinned_readers_) tick.matches.pinned_writers.push_back(reader->matched());
+  if (options_.per_receiver) {  // the blocks' inbox readers: together the one the machine counts
+    if (!pinned_readers_.empty()) tick.matches.pinned_writers.push_back(0);
+    for (const auto& reader : pinned_readers_) tick.matches.pinned_writers.back() += reader->matched();
+  } else {
+    for (const auto& reader : pinned_readers_) tick.matches.pinned_writers.push_back(reader->matched());
+  }
   tick.peers = control_.peers();
   tick.abort = control_.abort_reason();
-  tick.dds_failure = participant_.failure();
+  tick.dds_failure = participants_.failure();
   return tick;
 }
 
@@ -153,7 +173,9 @@ std::optional<Stop> SourceNode::Tick() {
   }
   for (const auto& line : log) node::Print(line);
   // Outside the lock: creating the custody writer waits for DDS threads (CustodyPublisher).
-  for (const auto& c : custody) custody_out_.Publish(c.pause, c.agent, c.held);
+  for (const auto& c : custody)
+    custody_out_.at(static_cast<std::size_t>(participants_.layout().BlockOf(static_cast<int>(c.agent))))
+        ->Publish(c.pause, c.agent, c.held);
   return stop;
 }
 
@@ -217,18 +239,18 @@ int SourceNode::Run() {
 }
 
 void SourceNode::Leave() {
-  std::unique_ptr<dds::Writer<dsr_msgs::SourceValuePubSubType>> leaving;
+  std::vector<std::unique_ptr<ZsWriter>> leaving;
   std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> leaving_record;
   dsr_msgs::SourceValue last;
   {
     std::lock_guard<node::PiMutex> lock(mutex_);
-    leaving = std::move(writer_);
+    leaving.swap(writers_);
     leaving_record = std::move(record_writer_);
     node::ToDds(machine_.outbox().farewell, last);
   }
   // Deleted after unlocking: deletion waits for DDS threads whose callbacks take the lock.
-  if (leaving) leaving->Write(last);  // tell the pinned agents before going
-  leaving.reset();
+  for (const auto& writer : leaving) writer->Write(last);  // tell the pinned agents before going
+  leaving.clear();
   leaving_record.reset();
 }
 
@@ -246,7 +268,9 @@ int SourceNode::Finish(const Stop& stop) {
   if (stop.flush_ms > 0) {
     const std::chrono::milliseconds flush(stop.flush_ms);
     node::KeepAlive(flush + kFlushWatchMargin, "flushing the control topic");
-    control_.Flush(flush);
+    if (!control_.Flush(flush))
+      std::cerr << "source: what it sent last was not acknowledged by every process within "
+                << protocol::SecondsOf(flush) << " s" << std::endl;
   }
   return stop.code();
 }

@@ -10,6 +10,7 @@
 #include "dsr/core/scenario.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/common.hpp"
+#include "dsr/node/hub_participants.hpp"
 #include "dsr/protocol/source_machine.hpp"
 
 namespace dsr {
@@ -24,6 +25,7 @@ class SourceNode {
  private:
   using Machine = protocol::SourceMachine;
 
+  void CreateWriters();
   void CreateReaders();
   // Callbacks (DDS receive threads).
   void OnPinnedState(int topic_agent, const dsr_msgs::AgentState& s);
@@ -46,13 +48,16 @@ class SourceNode {
   /// The farewell sample, then the stream writers deleted: the pinned agents stop at once.
   void Leave();
 
+  using ZsWriter = dds::Writer<dsr_msgs::SourceValuePubSubType>;
+
   const node::Clock::time_point created_ = node::Clock::now();
   const node::NodeOptions options_;
-  dds::Participant participant_;
-  dds::RunControl control_;
-  std::unique_ptr<dds::Writer<dsr_msgs::SourceValuePubSubType>> writer_;
+  node::HubParticipants participants_;  // one per block of agents (protocol::ParticipantLayout)
+  dds::Participant& participant_;       // the first: the monitor's, the record's, the news
+  dds::RunControl control_;             // on every participant
+  std::vector<std::unique_ptr<ZsWriter>> writers_;  // one per block with pinned agents
   std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> record_writer_;
-  node::CustodyPublisher custody_out_{participant_};
+  std::vector<std::unique_ptr<node::CustodyPublisher>> custody_out_;  // one per block
 
   node::PiMutex mutex_{options_.realtime};  // shared with the real-time clock thread
   Machine machine_;                         // guarded by mutex_

@@ -89,6 +89,12 @@ RunOptionTable MakeTable() {
         "'ADDRESS WHO...' (WHO: source, monitor, an agent id I or a range I-J; docs/multihost.md). "
         "Each process binds its host's address and announces itself to its peers' hosts; over "
         "several hosts the samples go by UDP and the ports are the domain's first block"},
+    {"agents-per-hub", d.agents_per_hub,
+        "under --discovery graph, the source and the monitor each take one DDS participant per block of "
+        "this many agents, in one process (0: one participant each): a participant's discovery work grows "
+        "with the participants it talks to, and DDS Security's handshake in Fast DDS 2.9 serves at most "
+        "100 of them (docs/design.md)",
+        InRange(0, 1000000)},
     {"topics", Topics::kAuto,
         {{"auto", Topics::kAuto}, {"per-receiver", Topics::kPerReceiver}, {"per-sender", Topics::kPerSender}},
         "where agent states travel: per-receiver (agent I writes its state to inbox/J of each "
@@ -115,7 +121,9 @@ RunOptionTable MakeTable() {
     {"delivery", s.data_sharing ? Delivery::kDataSharing : Delivery::kTransport,
         {{"data-sharing", Delivery::kDataSharing}, {"transport", Delivery::kTransport}},
         "how agent states travel on one host: data-sharing (Fast DDS zero-copy pools) or "
-        "transport (shared-memory/UDP messages)"},
+        "transport (shared-memory/UDP messages). Unless --delivery or --transport is given, a run of "
+        "more than 250 processes per CPU goes by transport over UDP: Fast DDS 2.9 gives up on a "
+        "shared-memory lock after 1 s, and on a crowded host a holder can wait longer for the CPU"},
     {"mode", Mode::kLockstep, {{"lockstep", Mode::kLockstep}, {"realtime", Mode::kRealtime}},
         "lockstep (step k+1 once every input of step k is in: bit-identical to dsr-sim) or "
         "realtime (every agent updates on its own clock every dt with the latest inputs it has)"},
@@ -164,6 +172,7 @@ void RunOptionTable::Declare(po::options_description& into) const {
   discovery.Declare(into);
   discovery_port.Declare(into);
   placement.Declare(into);
+  agents_per_hub.Declare(into);
   topics.Declare(into);
   reliable.Declare(into);
   timeout.Declare(into);

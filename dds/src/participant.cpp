@@ -81,6 +81,10 @@ DdsOptions WithParticipantId(DdsOptions options, int participant_id) {
   return options;
 }
 
+protocol::ParticipantLayout LayoutOf(const DdsOptions& options, int agents) {
+  return protocol::ParticipantLayout(agents, options.agents_per_hub);
+}
+
 DdsOptions WithPeers(DdsOptions options, std::vector<int> peers) {
   options.peers = std::move(peers);
   return options;
@@ -184,8 +188,8 @@ void CheckPlacedHere(const DdsOptions& options) {
   if (std::find(here.begin(), here.end(), own) != here.end()) return;
   std::string list;
   for (const auto& address : here) list += (list.empty() ? "" : ", ") + address;
-  const int agents = static_cast<int>(options.placement.address_of.size()) - 3;
-  throw std::invalid_argument("--placement: " + WhoIs(options.participant_id, agents) + " is placed on " + own +
+  const std::string who = LayoutOf(options, options.placement.agents).WhoIs(options.participant_id);
+  throw std::invalid_argument("--placement: " + who + " is placed on " + own +
                               ", which is not an address of this host (it has " + list + ")");
 }
 
@@ -581,7 +585,7 @@ void Participant::ReportFailure(const std::string& what) {
     if (failure_) return;
     failure_ = what;
   }
-  signal_.Notify();
+  signal_->Notify();
 }
 
 std::optional<std::string> Participant::failure() const {

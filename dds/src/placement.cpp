@@ -1,5 +1,7 @@
 #include "dsr/dds/placement.hpp"
 
+#include "dsr/protocol/participant_ids.hpp"
+
 #include <arpa/inet.h>
 
 #include <algorithm>
@@ -49,15 +51,16 @@ std::vector<std::string> Placement::Hosts() const {
   return hosts;
 }
 
-std::string WhoIs(int id, int agents) {
-  if (id == 0) return "the source";
-  if (id == agents + 1) return "the monitor";
-  if (id == agents + 2) return "the joining monitor";
-  return "agent " + std::to_string(id);
+void Placement::PlaceHubParticipants(const protocol::ParticipantLayout& layout) {
+  for (int id = static_cast<int>(address_of.size()); id < layout.Count(); ++id)
+    address_of.push_back(address_of[static_cast<std::size_t>(layout.HomeOf(id))]);
 }
+
+std::string WhoIs(int id, int agents) { return protocol::ParticipantLayout(agents, 0).WhoIs(id); }
 
 Placement ParsePlacement(std::istream& in, const std::string& file, int agents) {
   Placement placement;
+  placement.agents = agents;
   placement.address_of.assign(static_cast<std::size_t>(agents) + 3, "");
   std::vector<int> line_of(placement.address_of.size(), 0);
   std::string text;

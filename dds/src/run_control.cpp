@@ -67,26 +67,50 @@ protocol::ControlSelf SelfOf(const Participant& participant, Role role, std::uin
 
 }  // namespace
 
-RunControl::RunControl(Participant& participant, Role role, std::uint32_t id,
+RunControl::RunControl(std::vector<Participant*> participants, Role role, std::uint32_t id,
                        std::uint64_t fingerprint, bool coordinator)
-    : participant_(participant),
+    : participants_(std::move(participants)),
+      participant_(*participants_.front()),
       role_(role),
       id_(id),
       fingerprint_(fingerprint),
       coordinator_(coordinator),
       instance_(DrawInstance()),
       started_ns_(NowNs()),
-      book_(SelfOf(participant, role, id, fingerprint, coordinator, instance_)) {
+      book_(SelfOf(participant_, role, id, fingerprint, coordinator, instance_)) {
   const std::string out = coordinator ? "control/down" : "control/up";
   const std::string in = coordinator ? "control/up" : "control/down";
-  writer_ = std::make_unique<Writer<dsr_msgs::ControlPubSubType>>(participant, out, ControlWriterQos());
-  reader_ = std::make_unique<Reader<dsr_msgs::ControlPubSubType>>(
-      participant, in, ControlReaderQos(), [this](const dsr_msgs::Control& c) { OnControl(c); });
+  for (Participant* participant : participants_) {
+    writers_.push_back(std::make_unique<Writer<dsr_msgs::ControlPubSubType>>(*participant, out, ControlWriterQos()));
+    readers_.push_back(std::make_unique<Reader<dsr_msgs::ControlPubSubType>>(
+        *participant, in, ControlReaderQos(), [this](const dsr_msgs::Control& c) { OnControl(c); }));
+  }
 }
 
-bool RunControl::Matched() const { return writer_->matched() >= 1 && reader_->matched() >= 1; }
+bool RunControl::Matched() const {
+  return std::all_of(writers_.begin(), writers_.end(), [](const auto& w) { return w->matched() >= 1; }) &&
+         std::all_of(readers_.begin(), readers_.end(), [](const auto& r) { return r->matched() >= 1; });
+}
 
-int RunControl::ReadersMatched() const { return writer_->matched(); }
+int RunControl::ReadersMatched() const {
+  int matched = 0;
+  for (const auto& writer : writers_) matched += writer->matched();
+  return matched;
+}
+
+bool RunControl::Flush(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  bool all = true;
+  for (const auto& writer : writers_) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    all = writer->WaitForAcknowledgments(std::max(left, std::chrono::milliseconds(0))) && all;
+  }
+  return all;
+}
+
+void RunControl::Write(dsr_msgs::Control& c) {
+  for (const auto& writer : writers_) writer->Write(c);
+}
 
 void RunControl::Fill(dsr_msgs::Control& c, dsr_msgs::ControlKind kind, std::int64_t step,
                       const std::string& text, std::int64_t time_ns) const {
@@ -112,7 +136,7 @@ void RunControl::Send(dsr_msgs::ControlKind kind, std::int64_t step, const std::
     std::lock_guard<std::mutex> lock(mutex_);
     c.instances() = book_.GoSent();
   }
-  writer_->Write(c);
+  Write(c);
 }
 
 void RunControl::Send(const protocol::ControlOut& c) {
@@ -144,7 +168,7 @@ void RunControl::SendPause(std::uint32_t agent, std::uint32_t pause, const std::
     std::lock_guard<std::mutex> lock(mutex_);
     book_.PauseSent(agent);
   }
-  writer_->Write(c);
+  Write(c);
 }
 
 void RunControl::SendResume(std::uint32_t agent, std::uint32_t pause, std::uint64_t instance) {
@@ -157,7 +181,7 @@ void RunControl::SendResume(std::uint32_t agent, std::uint32_t pause, std::uint6
     std::lock_guard<std::mutex> lock(mutex_);
     book_.ResumeSent(agent);
   }
-  writer_->Write(c);
+  Write(c);
 }
 
 bool RunControl::go() const {
@@ -243,7 +267,7 @@ void RunControl::OnControl(const dsr_msgs::Control& c) {
     dsr_msgs::Control refuse;
     Fill(refuse, dsr_msgs::REFUSE, 0, outcome.refuse->text, 0);
     refuse.instances().push_back(outcome.refuse->refused);
-    writer_->Write(refuse);
+    Write(refuse);
   }
   participant_.signal().Notify();
 }

@@ -30,7 +30,7 @@ std::unique_ptr<dds::PortClaim> ClaimRunPorts(NodeOptions& options, const Graph&
   // Over several hosts every host must give a participant the same ports: the domain's first block.
   const int first_id = options.dds.placement.SpansHosts() ? 0 : -1;
   auto claim = std::make_unique<dds::PortClaim>(options.dds.domain, options.dds.run_id,
-                                                protocol::ParticipantCount(graph), first_id);
+                                                dds::LayoutOf(options.dds, graph.size()).Count(), first_id);
   options.dds.first_id = claim->first_id();
   options.dds.claim_file = claim->file();
   return claim;
@@ -40,9 +40,11 @@ std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& option
   // Mode and fault policy too: a process that would stop where the others wait breaks the run.
   // --interop too: a process started without it but with the same layout by explicit options
   // is named at the start barrier instead of quietly making the run's promise to other DDS untrue.
+  // The hubs' blocks too: a process of another layout would talk to the wrong participants.
   return scenario.Fingerprint() ^ (options.realtime ? 0x9e3779b97f4a7c15ull : 0ull) ^
          (options.wait_on_fault ? 0x5851f42d4c957f2dull : 0ull) ^ (options.per_receiver ? 0xd1b54a32d192ed03ull : 0ull) ^
-         (options.interop ? 0x2545f4914f6cdd1dull : 0ull);
+         (options.interop ? 0x2545f4914f6cdd1dull : 0ull) ^
+         static_cast<std::uint64_t>(options.dds.agents_per_hub) * 0xbf58476d1ce4e5b9ull;
 }
 
 namespace {

@@ -8,6 +8,7 @@
 #include "dsr/cli/run_options.hpp"
 #include "dsr/dds/names.hpp"
 #include "dsr/dds/participant.hpp"
+#include "dsr/node/common.hpp"
 
 namespace dsr::node {
 
@@ -165,6 +166,23 @@ dds::Transport AutoTransport(const dds::StreamQos& stream) {
   return stream.data_sharing ? dds::Transport::kUdp : dds::Transport::kShmUdp;
 }
 
+// Fast DDS 2.9 gives up on a lock of its shared memory (data sharing's pools, the shared-memory
+// transport's ports) after 1 s, a limit compiled into it, and throws. With many processes to a
+// core a holder can wait longer than that for the CPU: grid:25x40 on 2 cores (501 processes a
+// core) lost agents to "Interprocess mutex timeout" with data sharing, stalled with the
+// shared-memory transport, and ran bit-identical over UDP (ready 29.9 s); grid:20x20 (201 a core)
+// ran 10 of 10 with data sharing, the faster there (85 against 58 steps/s). 2026-12-24.
+constexpr int kSharedMemoryMostProcessesPerCpu = 250;
+
+// A crowded host: unless asked otherwise, the samples go by UDP and nothing waits on shared memory.
+void AvoidSharedMemoryWhenCrowded(const cli::CommandLine& cli, int processes, NodeOptions& o) {
+  const cli::RunOptionTable& table = cli::RunOptions();
+  if (processes <= kSharedMemoryMostProcessesPerCpu * std::max(AllowedCpuCount(), 1)) return;
+  if (!cli.defaulted(table.delivery.name) || !cli.defaulted(table.transport.name)) return;
+  o.stream.data_sharing = false;
+  o.dds.transport = dds::Transport::kUdp;
+}
+
 // Every option of the DDS layer, each checked by its row.
 dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
   const cli::RunOptionTable& table = cli::RunOptions();
@@ -184,8 +202,15 @@ dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
                                   "with --transport shm use --discovery simple");
     o.discovery = dds::Discovery::kSimple;
   }
+  // A profile of the user's own replaces graph discovery: its participants find everyone anyway,
+  // and a hub with several would be heard twice.
+  o.agents_per_hub = table.agents_per_hub.From(cli);
+  if (o.discovery != dds::Discovery::kGraph || !o.profile_file.empty()) o.agents_per_hub = 0;
   const std::string placement = table.placement.From(cli);
-  if (!placement.empty()) o.placement = dds::ReadPlacement(placement, processes - 2);
+  if (!placement.empty()) {
+    o.placement = dds::ReadPlacement(placement, processes - 2);
+    o.placement.PlaceHubParticipants(dds::LayoutOf(o, processes - 2));
+  }
   o.secure_dir = table.secure.From(cli);
   o.impairment = table.impair.From(cli);
   o.ros2_names = table.ros2_names.From(cli);
@@ -220,6 +245,7 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   o.dds = DdsOptionsFrom(cli, processes);
   o.stream.reliable = table.reliable.From(cli);
   o.stream.data_sharing = table.delivery.From(cli) == Delivery::kDataSharing;
+  AvoidSharedMemoryWhenCrowded(cli, processes, o);
   o.wait_on_fault = table.on_fault.From(cli) == OnFault::kWait;
   if (o.wait_on_fault) WaitOverUdp(cli, o);
   if (o.dds.impairment) ImpairOverUdp(cli, o);

@@ -124,7 +124,11 @@ void SourceMachine::Shutdown() {
   out_.Send(shutdown);
   Stop stop;
   const bool lingering = monitor_lost_ || agent_replaced_;
-  stop.flush_ms = detail::Milliseconds(lingering ? kFlushPastALostReader : config_.timing.timeout);
+  // Returns once every live reader acknowledged. As the first processes leave, their teardown
+  // takes the CPU from the last to hear SHUTDOWN: on a crowded host allow what a live peer may lag
+  // (grid:25x40 on 2 cores: 4 of 1000 agents still unacknowledged after 5 s, 2026-12-24).
+  stop.flush_ms = detail::Milliseconds(lingering ? kFlushPastALostReader
+                                                 : config_.timing.timeout + config_.timing.liveliness);
   End(std::move(stop));
 }
 

@@ -176,6 +176,30 @@ TEST_F(DistributedRun, GraphDiscoveryOnADirectedGraphGivesTheSameBits) {
   ExpectBindsLoopbackOnly(r);
 }
 
+// The source and the monitor in blocks of 4 agents, a DDS participant each (1-4, 5-8 and 9):
+// every agent talks to its block's participants, and the run keeps dsr-sim's bits, with the
+// states in inboxes or on a topic per sender, and in real time every step is recorded.
+TEST_F(DistributedRun, HubsInBlocksOfAgentsGiveTheSameBits) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--agents-per-hub", "4"}, true);
+  ExpectCleanRun(r);
+  ExpectBindsLoopbackOnly(r);
+}
+
+TEST_F(DistributedRun, HubsInBlocksWithATopicPerSenderGiveTheSameBits) {
+  // A directed graph: agent 1's listeners reach into other blocks than its own.
+  const RunResult r = Run(8, {"--graph", "digraph:8:0.25:3", "--steps", "300", "--agents-per-hub", "3",
+                              "--topics", "per-sender"});
+  ExpectCleanRun(r);
+}
+
+TEST_F(DistributedRun, HubsInBlocksInRealTimeRecordEveryStep) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "400", "--dt", "0.003", "--mode", "realtime",
+                              "--agents-per-hub", "4"});
+  ExpectCleanRun(r, false);
+  EXPECT_EQ(DataRows(r.csv), 401u);
+  EXPECT_NE(r.metrics_json.find("\"updates\": 3600"), std::string::npos) << r.metrics_json;
+}
+
 // Two runs at once on one machine, one in the same domain under another run id and one in
 // another domain: neither disturbs the other, both bit-identical to the reference.
 TEST_F(DistributedRun, TwoRunsSideBySideAreBothBitIdentical) {

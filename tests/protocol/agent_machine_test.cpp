@@ -496,11 +496,15 @@ TEST(AgentSupervision, FinishedWithoutShutdownFailsAfterItsLimit) {
   Agent a(ConfigOf(Grid3x3(1), 5));
   a.Start();
   a.Feed(0, 1.0);
-  for (int i = 0; i < 11 && !a.m.outbox().stop; ++i) {
+  const Duration limit = a.m.config().timing.ShutdownLimit();
+  const Time finished = a.now;
+  for (int i = 0; i < 60 && !a.m.outbox().stop; ++i) {
     a.Step(1s);
     a.m.OnMonitorBeat(a.now, false);
   }
   ASSERT_TRUE(a.m.outbox().stop);
+  EXPECT_GE(a.now - finished, limit);  // the source's own limits for the last FINISHED come first
+  EXPECT_GT(limit, a.m.config().timing.SourceFinishLimit() + a.m.config().timing.MonitorFinishLimit());
   EXPECT_EQ(a.m.outbox().stop->line, "agent 5: finished step 1 but no SHUTDOWN from the source");
   EXPECT_EQ(a.m.outbox().stop->code(), 3);
 }

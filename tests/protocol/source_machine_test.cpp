@@ -307,7 +307,7 @@ TEST_F(SourceTest, EveryoneFinishedIsShutdown) {
   ASSERT_TRUE(out().stop);
   EXPECT_EQ(out().stop->code(), 0);
   EXPECT_FALSE(out().stop->abort);
-  EXPECT_EQ(out().stop->flush_ms, 4000);  // --timeout: every reader acknowledges
+  EXPECT_EQ(out().stop->flush_ms, 4800);  // --timeout and a liveliness: every reader acknowledges
 }
 
 TEST_F(SourceTest, AProcessNotFinishedLongAfterTheLastStepFailsTheRun) {

@@ -33,13 +33,29 @@ class FaultWait : public KilledNetwork {
     argv.insert(argv.end(), extra.begin(), extra.end());
     return group_.Spawn("resumed agent " + std::to_string(id), argv, Path(log));
   }
+  /// Kills agent 5 mid-run, resumes it, and checks the run ends bit-identical.
+  void ResumeAgent5();
 };
 
 double SecondsBetween(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
-TEST_F(FaultWait, AKilledAgentResumedFromWhatItsListenersHoldFinishesBitIdentical) {
+// The same with the hubs in blocks of 4 agents (protocol::ParticipantLayout): agent 5 is in the
+// second, whose participants of the source and the monitor pause and resume it.
+class FaultWaitInBlocks : public FaultWait {
+ protected:
+  void SetUp() override {
+    FaultWait::SetUp();
+    common_.insert(common_.end(), {"--agents-per-hub", "4"});
+  }
+};
+
+TEST_F(FaultWait, AKilledAgentResumedFromWhatItsListenersHoldFinishesBitIdentical) { ResumeAgent5(); }
+
+TEST_F(FaultWaitInBlocks, AKilledAgentOfAnotherBlockResumedFinishesBitIdentical) { ResumeAgent5(); }
+
+void FaultWait::ResumeAgent5() {
   Start();
   // A --resume for an agent that is alive is refused: the run is not paused for it.
   Child& early = Resume(3, "early-resume.log", {"--ready-timeout", "2"});

@@ -51,7 +51,7 @@ gtest_discover_tests(dsr_port_claim_tests DISCOVERY_MODE PRE_TEST
 # The placement of a run's processes on hosts: its source alone, no Fast DDS.
 add_executable(dsr_placement_tests placement_test.cpp ${PROJECT_SOURCE_DIR}/dds/src/placement.cpp)
 target_include_directories(dsr_placement_tests PRIVATE ${PROJECT_SOURCE_DIR}/dds/include)
-target_link_libraries(dsr_placement_tests PRIVATE GTest::gtest_main dsr_warnings)
+target_link_libraries(dsr_placement_tests PRIVATE GTest::gtest_main dsr::protocol dsr_warnings)
 gtest_discover_tests(dsr_placement_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 60)
 

@@ -2,6 +2,8 @@
 // a file that places someone twice, no one, or nowhere is refused naming its line.
 #include "dsr/dds/placement.hpp"
 
+#include "dsr/protocol/participant_ids.hpp"
+
 #include <gtest/gtest.h>
 
 #include <sstream>
@@ -26,6 +28,18 @@ std::string RefusalOf(const std::string& text, int agents) {
     return e.what();
   }
   return "";
+}
+
+TEST(Placement, TheHubsFurtherParticipantsLiveWithTheirFirst) {
+  Placement p = Parse("10.0.0.1 1-4\n10.0.0.2 source 5-8\n10.0.0.3 monitor 9\n", 9);
+  const protocol::ParticipantLayout layout(9, 4);
+  p.PlaceHubParticipants(layout);
+  ASSERT_EQ(p.address_of.size(), static_cast<std::size_t>(layout.Count()));
+  for (int block = 1; block < layout.blocks(); ++block) {
+    EXPECT_EQ(p.address_of[static_cast<std::size_t>(layout.Source(block))], "10.0.0.2");
+    EXPECT_EQ(p.address_of[static_cast<std::size_t>(layout.Monitor(false, block))], "10.0.0.3");
+    EXPECT_EQ(p.address_of[static_cast<std::size_t>(layout.Monitor(true, block))], "10.0.0.3");
+  }
 }
 
 TEST(Placement, EveryParticipantIdGetsTheAddressOfItsLine) {

@@ -47,6 +47,7 @@ struct RunOptionTable {
   Choice<dds::Discovery> discovery;
   Number<int> discovery_port;
   Text placement;
+  Number<int> agents_per_hub;
   Choice<node::Topics> topics;
   Flag reliable;
   Seconds timeout;

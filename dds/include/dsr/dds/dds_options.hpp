@@ -55,6 +55,9 @@ struct DdsOptions {
   /// participant binds its own and announces itself to its peers' at their well-known ports.
   /// Empty: every participant on 127.0.0.1.
   Placement placement;
+  /// kGraph: the source and the monitor take one participant per block of this many agents
+  /// (protocol::ParticipantLayout); 0: one each. Every process of a run must be given the same.
+  int agents_per_hub = 25;
   /// This participant is the discovery server (the source, with discovery kServer).
   bool discovery_server = false;
   /// The RTPS participant id, which fixes its well-known ports: the source 0, agent I is I, the

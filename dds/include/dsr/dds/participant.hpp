@@ -20,6 +20,7 @@
 
 #include "dsr/dds/dds_options.hpp"
 #include "dsr/dds/names.hpp"
+#include "dsr/protocol/participant_ids.hpp"
 #include "dsr/sync/mutex.hpp"
 
 namespace dsr::dds {
@@ -30,6 +31,8 @@ class ImpairedTraffic;
 
 /// `options` for the participant with this id (see DdsOptions::participant_id).
 DdsOptions WithParticipantId(DdsOptions options, int participant_id);
+/// Who is who in a run of `agents` agents with these options (the hubs' blocks).
+protocol::ParticipantLayout LayoutOf(const DdsOptions& options, int agents);
 /// The participant ids that --discovery graph announces this participant to (DdsOptions::peers).
 DdsOptions WithPeers(DdsOptions options, std::vector<int> peers);
 
@@ -100,7 +103,10 @@ class Participant {
   std::uint64_t run_hash() const { return run_hash_; }
   const std::string& run_id() const { return run_id_; }
   int domain() const { return static_cast<int>(participant_->get_domain_id()); }
-  Signal& signal() { return signal_; }
+  Signal& signal() { return *signal_; }
+  /// This participant's news (matches, control, failures) wakes `home`'s waiters instead: the
+  /// further participants of a hub's process (protocol::ParticipantLayout). Before any endpoint.
+  void WakeWith(Participant& home) { signal_ = &home.signal(); }
   /// Remote participants discovered and not lost: says whether a stuck start is discovery's.
   int participants_known() const { return known_.load(); }
   /// Why creating an endpoint may have failed, beyond a bad QoS: "" without security.
@@ -133,7 +139,8 @@ class Participant {
   std::uint64_t run_hash_;
   Naming naming_;
   std::map<std::string, fdds::Topic*> topics_;
-  Signal signal_;
+  Signal own_signal_;
+  Signal* signal_ = &own_signal_;
   std::string refusal_hint_;
   std::string name_;
   DdsOptions options_;

@@ -11,12 +11,20 @@
 #include <string>
 #include <vector>
 
+namespace dsr::protocol {
+class ParticipantLayout;
+}
+
 namespace dsr::dds {
 
 /// The IPv4 address of every participant id of a run of `agents` agents: the source 0, agent I
 /// at I, the monitor n + 1 and a monitor joining beside it n + 2 (on the monitor's host).
 struct Placement {
   std::vector<std::string> address_of;  ///< by participant id; empty: every process on 127.0.0.1
+  int agents = 0;
+
+  /// The hubs' further participants (blocks 1 and up) on their first participant's host.
+  void PlaceHubParticipants(const protocol::ParticipantLayout& layout);
 
   bool empty() const { return address_of.empty(); }
   /// More than one address: the run spans hosts.
@@ -32,7 +40,7 @@ Placement ParsePlacement(std::istream& in, const std::string& file, int agents);
 /// The same, from the file `path`.
 Placement ReadPlacement(const std::string& path, int agents);
 
-/// Who participant `id` is, in words: "the source", "agent 7", "the monitor".
+/// Who participant `id` of a run without hub blocks is, in words: "the source", "agent 7", "the monitor".
 std::string WhoIs(int id, int agents);
 
 }  // namespace dsr::dds

@@ -32,9 +32,16 @@ class RunControl {
 
   /// A coordinator reads the up topic and writes the down topic; everyone else the reverse.
   RunControl(Participant& participant, Role role, std::uint32_t id, std::uint64_t fingerprint,
+             bool coordinator)
+      : RunControl(std::vector<Participant*>{&participant}, role, id, fingerprint, coordinator) {}
+  /// The same on each of a hub's participants (protocol::ParticipantLayout): what it sends goes out
+  /// on all of them, what comes in on any is one book. The first is the process's own: its signal
+  /// wakes on news.
+  RunControl(std::vector<Participant*> participants, Role role, std::uint32_t id, std::uint64_t fingerprint,
              bool coordinator);
-  ~RunControl() { reader_.reset(); }  // its callback uses the members below
+  ~RunControl() { readers_.clear(); }  // their callbacks use the members below
 
+  /// Every participant's control writer and reader have matched someone.
   bool Matched() const;
   /// Readers our control writer has matched: the coordinator's GO reaches only these.
   int ReadersMatched() const;
@@ -49,7 +56,7 @@ class RunControl {
   /// Up (anyone): agent `agent`, reported lost, was heard again: it was not lost after all.
   void SendResume(std::uint32_t agent, std::uint32_t pause, std::uint64_t instance);
   /// Waits until what was sent is acknowledged, so it survives this process ending.
-  bool Flush(std::chrono::milliseconds timeout) { return writer_->WaitForAcknowledgments(timeout); }
+  bool Flush(std::chrono::milliseconds timeout);
 
   // What came down (non-coordinators).
   bool go() const;
@@ -88,15 +95,18 @@ class RunControl {
   void Fill(dsr_msgs::Control& c, dsr_msgs::ControlKind kind, std::int64_t step, const std::string& text,
             std::int64_t time_ns) const;
 
-  Participant& participant_;
+  void Write(dsr_msgs::Control& c);
+
+  std::vector<Participant*> participants_;
+  Participant& participant_;  // the first
   Role role_;
   std::uint32_t id_;
   std::uint64_t fingerprint_;
   bool coordinator_;
   const std::uint64_t instance_;
   const std::int64_t started_ns_;
-  std::unique_ptr<Writer<dsr_msgs::ControlPubSubType>> writer_;
-  std::unique_ptr<Reader<dsr_msgs::ControlPubSubType>> reader_;
+  std::vector<std::unique_ptr<Writer<dsr_msgs::ControlPubSubType>>> writers_;  // one per participant
+  std::vector<std::unique_ptr<Reader<dsr_msgs::ControlPubSubType>>> readers_;
   mutable std::mutex mutex_;
   protocol::ControlBook book_;  // guarded by mutex_
 };

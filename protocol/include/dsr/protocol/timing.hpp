@@ -60,8 +60,11 @@ struct Timing {
   Duration RepublishCeiling() const { return std::max(republish_after, liveliness / 4); }
   /// A lockstep agent waits this long for one input before it calls the run stalled.
   Duration StallLimit() const { return timeout; }
-  /// An agent that finished waits this long for SHUTDOWN.
-  Duration ShutdownLimit() const { return 2 * timeout; }
+  /// An agent that finished waits this long for SHUTDOWN: longer than the source waits for the
+  /// last FINISHED and the monitor, so the source's verdict comes first. Agents finish apart by up
+  /// to the graph's diameter in steps (grid:25x40 on 2 cores: over 10 s between the first and the
+  /// last).
+  Duration ShutdownLimit() const { return SourceFinishLimit() + MonitorFinishLimit() + liveliness; }
   /// A process following a pause gives the source its --wait-timeout and then the ABORT's way.
   Duration FollowedPauseLimit() const { return wait_timeout + 2 * timeout; }
   /// The source: no progress of the pinned agents this long is a stalled run.
