@@ -103,7 +103,7 @@ RunOptionTable MakeTable() {
         "(per-receiver, but per-sender with --secure or --on-fault wait)"},
     {"reliable", "reliable agent-state and source topics (default best-effort, "
         "a lost sample is recovered from the next one or a republish)"},
-    {"timeout", 5.0, "longest wait for any one sample [s]"},
+    {"timeout", 5.0, "longest wait for any one sample [s]; unless given, at least the liveliness"},
     {"liveliness", s.liveliness_s, "a process whose streams are silent this long is reported lost [s]; "
         "unless given, at least 10 ms x participants (4.02 s for grid:20x20)"},
     {"on-fault", OnFault::kStop, {{"stop", OnFault::kStop}, {"wait", OnFault::kWait}},

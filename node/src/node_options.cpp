@@ -264,6 +264,11 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   o.stream.liveliness_s = std::chrono::duration<double>(table.liveliness.From(cli)).count();
   if (cli.defaulted(table.liveliness.name))
     o.stream.liveliness_s = std::max(o.stream.liveliness_s, PlainLivelinessS(processes));
+  // A sample awaited for less than a liveliness would call the run stalled before its silent
+  // sender even counts as lost: grid:25x40 on 2 cores (10 s of liveliness) saw inputs 5 s late.
+  if (cli.defaulted(table.timeout.name))
+    o.timeout = std::max(o.timeout, std::chrono::duration_cast<std::chrono::milliseconds>(
+                                        std::chrono::duration<double>(o.stream.liveliness_s)));
   o.ready_timeout = table.ready_timeout.From(cli);
   o.ready_timeout_given = !cli.defaulted(table.ready_timeout.name);
   if (!o.ready_timeout_given)

@@ -41,6 +41,7 @@ void MonitorMachine::OnRecord(Time now, const RecordMsg& r) {
   if (r.run != config_.run || phase_ == Phase::kStopped) return;
   last_record_ = now;
   RecordBook::Added added = book_.Add(r);
+  if (added.kind == RecordBook::Added::Kind::kLeaving) return Departure(std::move(added.problem));
   if (!added.problem.empty()) Problem(std::move(added.problem));
 }
 
@@ -56,13 +57,18 @@ void MonitorMachine::OnRecordWritersGone(int remaining) {
   // A writer leaving before its record is complete: the process died or gave up. With
   // --on-fault wait the run may pause for it instead; if it stops, an ABORT says so.
   if (config_.wait_on_fault || phase_ != Phase::kRecording || book_.CompleteThrough() >= book_.steps()) return;
-  Problem("monitor: a process left the run before the end (record complete through step " +
-          std::to_string(book_.CompleteThrough()) + ")");
+  Departure("monitor: a process left the run before the end (record complete through step " +
+            std::to_string(book_.CompleteThrough()) + ")");
 }
 
 void MonitorMachine::Problem(std::string problem) {
   out_.wake = true;
   if (problem_.empty()) problem_ = std::move(problem);
+}
+
+void MonitorMachine::Departure(std::string problem) {
+  if (problem_.empty()) departure_ = true;
+  Problem(std::move(problem));
 }
 
 // ---- The start ----
@@ -170,6 +176,7 @@ void MonitorMachine::Record(Time now, const MonitorTick& tick) {
   FollowPauses(now, tick.control);
   SayCompleteFrom();
   const bool complete = Complete();
+  if (departure_ && !departure_seen_) departure_seen_ = now;
   const std::string failure = Failure(now, tick, complete);
   if (!failure.empty()) {
     Fail(failure);
@@ -211,7 +218,9 @@ bool MonitorMachine::Complete() const {
 
 std::string MonitorMachine::Failure(Time now, const MonitorTick& tick, bool complete) const {
   const Timing& t = config_.timing;
-  if (!problem_.empty()) return problem_;
+  if (!problem_.empty() && !departure_) return problem_;
+  // Waiting for the source's ABORT, which names the lost process and who saw it.
+  if (!problem_.empty() && now - departure_seen_.value_or(now) >= t.liveliness) return problem_;
   if (tick.dds_failure) return "monitor: " + *tick.dds_failure;
   if (pauses_.PausedFor(now) > t.FollowedPauseLimit())
     return "monitor: paused with neither RESUME nor ABORT from the source";

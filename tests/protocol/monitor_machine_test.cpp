@@ -245,6 +245,9 @@ TEST_F(MonitorMachineTest, LeavingRecordFailsTheRun) {
   EXPECT_EQ(m.problem(), "monitor: agent 2 left the run (record complete through step 63)");
   EXPECT_TRUE(m.outbox().wake) << "the main thread looks at once";
   Tick(m, Go());
+  EXPECT_FALSE(m.outbox().stop) << "the source's ABORT, naming the fault, may be on its way";
+  Advance(m.config().timing.liveliness);
+  Tick(m, Go());
   ASSERT_TRUE(m.outbox().stop);
   EXPECT_TRUE(m.outbox().stop->abort);
   EXPECT_EQ(m.outbox().stop->line, m.problem());
@@ -481,6 +484,38 @@ TEST_F(MonitorMachineTest, NoGoAfterTheBarrier) {
   ASSERT_TRUE(m.outbox().stop);
   EXPECT_EQ(m.outbox().stop->line, "monitor: no GO from the source after the start barrier");
   EXPECT_EQ(m.outbox().stop->code(), 3);
+}
+
+// Agent 2 killed: agent 3 saw it first, and its leaving record may reach the monitor before the
+// source's ABORT that names the lost agent. The monitor says what the ABORT says, every time.
+TEST_F(MonitorMachineTest, ALeavingNeighbourWaitsForTheAbortThatNamesTheLostAgent) {
+  MonitorMachine m(Config());
+  StartRecording(m);
+  Feed(m, 0, 63);
+  m.OnRecord(now_, Leaving(Batch(3, 64, 64)));
+  Tick(m, Go());
+  EXPECT_FALSE(m.outbox().stop);
+  Advance(m.config().timing.liveliness / 2);
+  MonitorTick abort = Go();
+  abort.control.abort = "agent 3: agent 2 lost (silent for 0.8 s) at step 64";
+  Tick(m, abort);
+  ASSERT_TRUE(m.outbox().stop);
+  EXPECT_EQ(m.outbox().stop->line, "monitor: run aborted: agent 3: agent 2 lost (silent for 0.8 s) at step 64");
+  EXPECT_FALSE(m.outbox().stop->abort) << "the source has told everyone already";
+}
+
+TEST_F(MonitorMachineTest, AWriterGoneWaitsForTheAbortTooAndThenFailsWithoutIt) {
+  MonitorMachine m(Config());
+  StartRecording(m);
+  Feed(m, 0, 63);
+  m.OnRecordWritersGone(4);
+  Tick(m, Go());
+  EXPECT_FALSE(m.outbox().stop);
+  Advance(m.config().timing.liveliness);
+  Tick(m, Go());
+  ASSERT_TRUE(m.outbox().stop);
+  EXPECT_EQ(m.outbox().stop->line, "monitor: a process left the run before the end (record complete through step 63)");
+  EXPECT_TRUE(m.outbox().stop->abort);
 }
 
 TEST_F(MonitorMachineTest, RecordWriterGoneBeforeTheEndIsAProblem) {

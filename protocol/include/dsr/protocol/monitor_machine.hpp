@@ -162,6 +162,7 @@ class MonitorMachine {
   bool Complete() const;
   std::string Failure(Time now, const MonitorTick& tick, bool complete) const;
   void Problem(std::string problem);
+  void Departure(std::string problem);
   // The end.
   void Fail(const std::string& failure);
   void Finish(Time now);
@@ -188,6 +189,11 @@ class MonitorMachine {
   MetricsAccumulator metrics_;  // fed the drained rows, from step 0 (not when joined mid-run)
   std::int64_t metered_ = 0;    // rows fed to metrics_
   std::string problem_;  // the first gap or bad record: the run fails with it
+  // A process leaving (its leaving record, or its writer gone) is what a fault does to its
+  // neighbours: the fault itself, who was lost and who saw it, comes as ABORT from the source.
+  // The run fails with the departure only if no ABORT came within a liveliness of the next tick.
+  bool departure_ = false;
+  std::optional<Time> departure_seen_;
   std::vector<std::optional<ReportMsg>> reports_;  // real time, by agent
   PauseFollower pauses_;
   bool said_from_ = false;  // "record complete from step K" said
