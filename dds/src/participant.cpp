@@ -440,6 +440,18 @@ std::string HolderOf(const std::set<unsigned long>& inodes) {
   return holder;
 }
 
+// A process whose well-known ports a live process holds (a second one of this identity: the run
+// protocol refuses it by name) takes the claim's spare ids instead of the next id's ports, which
+// Fast DDS 2.9 would move it to: those of a peer that may not have started yet (an agent 3 started
+// twice took agent 4's, and agent 4 never matched its neighbours).
+int OwnOrSpareId(const DdsOptions& options) {
+  if (options.spare_id < 0 || options.discovery != Discovery::kGraph || !options.profile_file.empty()) return options.participant_id;
+  const eprosima::fastrtps::rtps::PortParameters ports;
+  const auto port = ports.getUnicastPort(static_cast<std::uint32_t>(options.domain),
+                                         static_cast<std::uint32_t>(options.first_id + options.participant_id));
+  return UdpSocketsOn(static_cast<int>(port)).empty() ? options.participant_id : options.spare_id;
+}
+
 // The DDS topics whose DATA --impair impairs: the agent states and the source values.
 bool IsStreamTopic(const std::string& suffix) {
   auto starts = [&](const char* prefix) { return suffix.rfind(prefix, 0) == 0; };
@@ -461,7 +473,7 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
   CheckPlacedHere(options);
   fdds::DomainParticipantQos qos =
       options.profile_file.empty() ? SafeDefaultQos(options, name) : ProfileQos(options, name);
-  if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.first_id + options.participant_id;
+  if (options.participant_id >= 0) qos.wire_protocol().participant_id = options.first_id + OwnOrSpareId(options);
   WrapTransports(options, qos);
   if (options.impairment) {
     impaired_ = std::make_shared<ImpairedTraffic>();

@@ -25,14 +25,21 @@
 
 namespace dsr::node {
 
+namespace {
+// Ids past the layout in a run's claim, for a second process of one identity (dds::DdsOptions::spare_id).
+constexpr int kSpareParticipantIds = 8;
+}  // namespace
+
 std::unique_ptr<dds::PortClaim> ClaimRunPorts(NodeOptions& options, const Graph& graph) {
   if (options.dds.discovery != dds::Discovery::kGraph || !options.dds.profile_file.empty()) return nullptr;
   // Over several hosts every host must give a participant the same ports: the domain's first block.
   const int first_id = options.dds.placement.SpansHosts() ? 0 : -1;
-  auto claim = std::make_unique<dds::PortClaim>(options.dds.domain, options.dds.run_id,
-                                                dds::LayoutOf(options.dds, graph.size()).Count(), first_id);
+  const int ids = dds::LayoutOf(options.dds, graph.size()).Count();
+  auto claim = std::make_unique<dds::PortClaim>(options.dds.domain, options.dds.run_id, ids + kSpareParticipantIds,
+                                                first_id);
   options.dds.first_id = claim->first_id();
   options.dds.claim_file = claim->file();
+  options.dds.spare_id = ids;
   return claim;
 }
 

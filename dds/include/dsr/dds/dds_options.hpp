@@ -69,6 +69,11 @@ struct DdsOptions {
   int first_id = 0;
   /// The file of that claim: a process holding it open belongs to this run.
   std::string claim_file;
+  /// The first of the claim's spare ids, past the run's layout (relative, like participant_id):
+  /// a second process of one identity, whose own ports a live process of the run holds, starts
+  /// there. Fast DDS 2.9 moves a participant whose port is taken to the next id's ports, which
+  /// would be a peer's that has not started yet. -1: none.
+  int spare_id = -1;
   /// DDS Security: a directory made by security/make-security.sh, or "" for none.
   std::string secure_dir;
   /// Whose certificate and permissions under secure_dir: agent-<I>, source or monitor.
