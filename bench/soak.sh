@@ -55,16 +55,9 @@ shm_before=$(ls /dev/shm | sort)
 cleanup() {
   local status=$? p
   trap - EXIT INT TERM
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  for _ in $(seq 50); do
-    local left=0
-    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && left=1; done
-    [ "$left" = 0 ] && break
-    sleep 0.1
-  done
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  dsr_stop "${pids[@]}"
   if [ "$status" != 0 ]; then
-    "$root/launch/shm-left-behind.sh" "$DSR_DOMAIN" <<<"$shm_before" | while read -r entry; do rm -f "/dev/shm/$entry"; done
+    dsr_remove_shm_left_behind "$shm_before" "$DSR_DOMAIN"
     echo "soak.sh: logs kept in $dir" >&2
   else
     rm -rf "$dir"

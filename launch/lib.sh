@@ -23,3 +23,30 @@ dsr_lease_domain() {
   echo "dsr_lease_domain: every DDS domain 1..232 is taken (lock files in $dir)" >&2
   return 1
 }
+
+dsr_lib_dir=$(dirname "${BASH_SOURCE[0]}")
+
+# dsr_stop PID...: ends processes the script started, by PID (never by name): TERM, up to 5 s for
+# them to go, then KILL for any still there.
+dsr_stop() {
+  local alive=() p _ left
+  for p in "$@"; do kill -0 "$p" 2>/dev/null && alive+=("$p"); done
+  [ ${#alive[@]} -gt 0 ] || return 0
+  kill -TERM "${alive[@]}" 2>/dev/null || true
+  for _ in $(seq 50); do
+    left=0
+    for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && left=1; done
+    [ "$left" = 0 ] && return 0
+    sleep 0.1  # polling for the processes to end, bounded at 5 s
+  done
+  for p in "${alive[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+}
+
+# dsr_remove_shm_left_behind BEFORE [DOMAIN...]: removes what killed processes of the run (in
+# DOMAIN..., if given) left in /dev/shm since BEFORE, the sorted `ls /dev/shm` taken before it;
+# never an entry a live process holds (shm-left-behind.sh).
+dsr_remove_shm_left_behind() {
+  local before=$1 entry
+  shift
+  "$dsr_lib_dir/shm-left-behind.sh" "$@" <<<"$before" | while read -r entry; do rm -f "/dev/shm/$entry"; done
+}

@@ -18,11 +18,11 @@ here=$(cd "$(dirname "$(readlink -f "${BASH_SOURCE[0]}")")" && pwd)  # through l
 installed=0  # rewritten by the install
 if [ "$installed" = 1 ]; then
   root="" build="${DSR_BUILD_DIR:-}" runs="$PWD/runs"
-  plot="$here/dsr-plot" shm_left_behind="$libexec/shm-left-behind.sh" sweep_script="$libexec/sweep.sh"
+  plot="$here/dsr-plot" sweep_script="$libexec/sweep.sh"
   lib="$libexec/lib.sh"
 else
   root=$(cd "$here/.." && pwd) build="${DSR_BUILD_DIR:-$root/build}" runs="$root/runs"
-  plot="$root/launch/plot.sh" shm_left_behind="$root/launch/shm-left-behind.sh"
+  plot="$root/launch/plot.sh"
   sweep_script="$root/launch/sweep.sh" lib="$root/launch/lib.sh"
 fi
 name="run-$(date +%Y%m%d-%H%M%S)-$$"
@@ -138,11 +138,11 @@ n=$("$sim" "${sim_args[@]}" --print-agents) || exit 2
 dir="$runs/$name"
 mkdir -p "$dir"
 common=(--run-id "$name" "${pass[@]}")
+# shellcheck source=lib.sh
+. "$lib"
 # A domain of its own unless one is given: no other run, test or benchmark of this host uses it.
 domain_note=""
 case " ${pass[*]:-} " in *" --domain "*|*" --domain="*) ;; *)
-  # shellcheck source=lib.sh
-  . "$lib"
   dsr_lease_domain || exit 2
   common+=(--domain "$DSR_DOMAIN")
   domain_note=" in domain $DSR_DOMAIN" ;;
@@ -153,22 +153,9 @@ pids=()
 cleanup() {
   local status=$?
   trap - EXIT INT TERM
-  local alive=()
-  for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive+=("$p"); done
-  if [ ${#alive[@]} -gt 0 ]; then
-    kill -TERM "${alive[@]}" 2>/dev/null || true
-    for _ in $(seq 50); do
-      local left=0
-      for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && left=1; done
-      [ "$left" = 0 ] && break
-      sleep 0.1
-    done
-    for p in "${alive[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-  fi
+  dsr_stop "${pids[@]}"
   # What killed processes left in /dev/shm (a clean run leaves nothing; a run beside keeps its own).
-  if [ -n "${shm_before+x}" ] && [ "$status" != 0 ]; then
-    "$shm_left_behind" <<<"$shm_before" | while read -r entry; do rm -f "/dev/shm/$entry"; done
-  fi
+  if [ -n "${shm_before+x}" ] && [ "$status" != 0 ]; then dsr_remove_shm_left_behind "$shm_before"; fi
   # A stopped or failed run keeps what the monitor recorded (its steps 0..K, marked incomplete in
   # metrics.json): draw the figures of what there is.
   if [ "$status" != 0 ] && [ -n "${dir:-}" ] && [ -f "$dir/trajectory.csv" ] &&
