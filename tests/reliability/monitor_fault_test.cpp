@@ -113,8 +113,12 @@ TEST_F(MonitorFault, WithRequireMonitorAKilledMonitorStopsEveryProcessSoon) {
 
 // A monitor restarted after the first was killed, with --join: a participant id of its own, since
 // the killed monitor's ports stay dead to its peers until its lease (20 s) ends.
+// Long enough that the run is still going when the restarted monitor has joined: without a
+// monitor a grid:3x3 runs at up to 8000 steps/s, and 30000 steps once ended first.
+constexpr const char* kRestartSteps = "100000";
+
 TEST_F(MonitorFault, AMonitorRestartedAfterAKillRecordsTheRestOfTheRunExactly) {
-  Start("30000");
+  Start(kRestartSteps);
   const Time killed_at = KillMonitorMidRun();
   ASSERT_TRUE(WaitForText(Path("source.log"), "the monitor lost", seconds(20))) << ReadFile(Path("source.log"));
   SpawnSecondMonitor({"--join"});
@@ -127,7 +131,7 @@ TEST_F(MonitorFault, AMonitorRestartedAfterAKillRecordsTheRestOfTheRunExactly) {
   EXPECT_NE(ReadFile(Path("source.log")).find("source: a monitor joined after Zs["), std::string::npos)
       << ReadFile(Path("source.log"));
   std::cout << "the restarted monitor's record was complete " << joined_s << " s after the first was killed\n";
-  ExpectSecondRecordEqualsTheSimulatorFrom("30000");
+  ExpectSecondRecordEqualsTheSimulatorFrom(kRestartSteps);
 }
 
 // A second monitor beside the first (--join: a participant id of its own); both record to the end.
