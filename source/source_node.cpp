@@ -49,9 +49,14 @@ SourceNode::~SourceNode() {
   beat_reader_.reset();
 }
 
-void SourceNode::CreateWriters() {
+std::vector<bool> SourceNode::BlocksWithPinnedAgents() const {
   std::vector<bool> pinned_in(static_cast<std::size_t>(participants_.blocks()), false);
   for (int id : machine_.config().pinned) pinned_in[static_cast<std::size_t>(participants_.layout().BlockOf(id))] = true;
+  return pinned_in;
+}
+
+void SourceNode::CreateWriters() {
+  const std::vector<bool> pinned_in = BlocksWithPinnedAgents();
   for (int block = 0; block < participants_.blocks(); ++block) {
     if (pinned_in[static_cast<std::size_t>(block)] || block == 0)  // block 0: a graph without pinned agents is refused later
       writers_.push_back(std::make_unique<ZsWriter>(participants_.OfBlock(block), "source",
@@ -71,13 +76,11 @@ void SourceNode::CreateReaders() {
         [this](int remaining) { OnMonitorWritersGone(remaining); });
   const std::vector<int>& pinned = machine_.config().pinned;  // const: no lock needed
   if (options_.per_receiver) {  // one reader for all of a block, as the agents (AgentNode)
-    std::vector<bool> read(static_cast<std::size_t>(participants_.blocks()), false);
-    for (int id : pinned) {
-      const auto block = static_cast<std::size_t>(participants_.layout().BlockOf(id));
-      if (read[block]) continue;
-      read[block] = true;
+    const std::vector<bool> pinned_in = BlocksWithPinnedAgents();
+    for (int block = 0; block < participants_.blocks(); ++block) {
+      if (!pinned_in[static_cast<std::size_t>(block)]) continue;
       pinned_readers_.push_back(std::make_unique<StateReader>(
-          participants_.OfBlock(static_cast<int>(block)), "inbox/source", dds::StreamReaderQos(options_.stream),
+          participants_.OfBlock(block), "inbox/source", dds::StreamReaderQos(options_.stream),
           [this](const dsr_msgs::AgentState& s) { OnPinnedState(static_cast<int>(s.agent()), s); }));
     }
     return;

@@ -25,6 +25,8 @@ class SourceNode {
  private:
   using Machine = protocol::SourceMachine;
 
+  /// By block: whether it has pinned agents (the Zs and their states travel on its participant).
+  std::vector<bool> BlocksWithPinnedAgents() const;
   void CreateWriters();
   void CreateReaders();
   // Callbacks (DDS receive threads).

@@ -69,8 +69,7 @@ protocol::ControlSelf SelfOf(const Participant& participant, Role role, std::uin
 
 RunControl::RunControl(std::vector<Participant*> participants, Role role, std::uint32_t id,
                        std::uint64_t fingerprint, bool coordinator)
-    : participants_(std::move(participants)),
-      participant_(*participants_.front()),
+    : participant_(*participants.front()),
       role_(role),
       id_(id),
       fingerprint_(fingerprint),
@@ -80,7 +79,7 @@ RunControl::RunControl(std::vector<Participant*> participants, Role role, std::u
       book_(SelfOf(participant_, role, id, fingerprint, coordinator, instance_)) {
   const std::string out = coordinator ? "control/down" : "control/up";
   const std::string in = coordinator ? "control/up" : "control/down";
-  for (Participant* participant : participants_) {
+  for (Participant* participant : participants) {
     writers_.push_back(std::make_unique<Writer<dsr_msgs::ControlPubSubType>>(*participant, out, ControlWriterQos()));
     readers_.push_back(std::make_unique<Reader<dsr_msgs::ControlPubSubType>>(
         *participant, in, ControlReaderQos(), [this](const dsr_msgs::Control& c) { OnControl(c); }));

@@ -32,7 +32,7 @@ std::string ParticipantLayout::WhoIs(int id) const {
   const int home = HomeOf(id);
   std::string who = home == Source(0) ? "the source" : home == Monitor(false, 0) ? "the monitor" : "the joining monitor";
   if (blocks_ == 1) return who;
-  const int block = id <= agents_ + 2 ? 0 : (id - agents_) / 3;
+  const int block = HubBlockOf(id);
   return who + " (agents " + std::to_string(FirstAgentOf(block)) + "-" + std::to_string(LastAgentOf(block)) + ")";
 }
 
@@ -47,7 +47,7 @@ std::vector<int> ParticipantLayout::AgentPeers(const Graph& graph, int agent) co
 }
 
 std::vector<int> ParticipantLayout::HubPeers(int self) const {
-  const int block = self <= agents_ + 2 ? 0 : (self - agents_) / 3;
+  const int block = HubBlockOf(self);
   std::vector<int> peers;
   for (int id : {Source(block), Monitor(false, block), Monitor(true, block)})
     if (id != self) peers.push_back(id);

@@ -97,7 +97,6 @@ class RunControl {
 
   void Write(dsr_msgs::Control& c);
 
-  std::vector<Participant*> participants_;
   Participant& participant_;  // the first
   Role role_;
   std::uint32_t id_;

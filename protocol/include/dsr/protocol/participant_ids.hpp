@@ -65,6 +65,9 @@ class ParticipantLayout {
   std::vector<int> HubPeers(int self) const;
 
  private:
+  /// The block of hub participant `id`.
+  int HubBlockOf(int id) const { return id <= agents_ + 2 ? 0 : (id - agents_) / 3; }
+
   int agents_;
   int per_hub_;
   int blocks_;
