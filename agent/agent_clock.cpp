@@ -19,26 +19,24 @@ void AgentNode::RunClock() {
   std::optional<node::WriterThread<dsr_msgs::Record>> record_out;
   if (record_writer_) {
     record_out.emplace(node::Backlog::kEvery, [this](dsr_msgs::Record& r) { record_writer_->Write(r); });
-    std::lock_guard<node::PiMutex> lock(mutex_);
-    record_thread_ = &*record_out;
+    host_.Locked([&](Machine&, AgentEffects& e) { e.record_thread = &*record_out; });
   }
   // However the loop ends: from here on, Apply writes the records itself again. Declared after
   // record_out, so it runs first, and record_out then writes every batch still pending.
   struct RecordHandBack {
     AgentNode& agent;
     ~RecordHandBack() {
-      std::lock_guard<node::PiMutex> lock(agent.mutex_);
-      agent.record_thread_ = nullptr;
+      agent.host_.Locked([](Machine&, AgentEffects& e) { e.record_thread = nullptr; });
     }
   } hand_back{*this};
   const std::string warning = node::RaiseClockThreadPriority(options_.rt_priority);
-  if (!warning.empty()) std::cerr << machine_.name() << ": " << warning << std::endl;
-  const std::int64_t steps = machine_.config().steps;
-  const auto dt_ns = static_cast<std::int64_t>(machine_.config().dt * 1e9);
+  if (!warning.empty()) std::cerr << name_ << ": " << warning << std::endl;
+  const std::int64_t steps = config_.steps;
+  const auto dt_ns = static_cast<std::int64_t>(config_.dt * 1e9);
   // All clocks tick together. Spreading the agents' phases over the period was measured worse
   // here (17% late against 2% at dt = 0.75 ms): the receive threads then never get a quiet gap.
   const std::int64_t start = control_.start_ns();
-  const auto keep_alive = node::Millis(machine_.config().timing.ClockWatch());
+  const auto keep_alive = node::Millis(config_.timing.ClockWatch());
   dsr_msgs::AgentState sample;
   for (std::int64_t k = 0; k < steps; ++k) {
     if (node::StopRequested() || control_.abort_reason()) return;  // the next tick says so
@@ -46,7 +44,7 @@ void AgentNode::RunClock() {
     node::SleepUntilWallNs(due);
     node::KeepAlive(keep_alive, "its real-time clock");
     if (!ClockStep(due, dt_ns, sample)) return;  // a fault: the next tick leaves the run
-    // Outside the node lock: a write wakes every listener, and the receive threads storing
+    // Outside the host's lock: a write wakes every listener, and the receive threads storing
     // neighbour states must not wait for that.
     if (state_out)
       state_out->Post(sample);
@@ -54,23 +52,23 @@ void AgentNode::RunClock() {
       state_writer_->Write(sample);
   }
   state_out.reset();  // the last state written before the report
-  Locked([](protocol::AgentMachine& m) { m.OnClockDone(); });
+  host_.Locked([](Machine& m, AgentEffects&) { m.OnClockDone(); });
 }
 
 bool AgentNode::ClockStep(std::int64_t due_ns, std::int64_t dt_ns, dsr_msgs::AgentState& sample) {
-  std::lock_guard<node::PiMutex> lock(mutex_);
-  if (machine_.Stopping()) return false;
-  const auto now = node::Clock::now();
-  machine_.OnClockTick(now, node::WallNs() - due_ns > dt_ns);  // late: more than a period after its time
-  if (machine_.WatchDue(now)) {
-    FeedBeats(now);
-    machine_.OnWatch(now, ReadHealth());
-  }
-  protocol::AgentOutbox& out = machine_.outbox();
-  node::ToDds(out.states.back(), sample);
-  out.states.clear();  // written by the caller, outside the lock
-  Apply(out);
-  return true;
+  return host_.Locked([&](Machine& m, AgentEffects&) {
+    if (m.Stopping()) return false;
+    const auto now = node::Clock::now();
+    m.OnClockTick(now, node::WallNs() - due_ns > dt_ns);  // late: more than a period after its time
+    if (m.WatchDue(now)) {
+      FeedBeats(m, now);
+      m.OnWatch(now, ReadHealth());
+    }
+    protocol::AgentOutbox& out = m.outbox();
+    node::ToDds(out.states.back(), sample);
+    out.states.clear();  // written by the caller, outside the lock
+    return true;
+  });
 }
 
 }  // namespace dsr

@@ -31,18 +31,22 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
                      node::Clock::time_point created, bool resume)
     : options_(options),
       in_ids_(NeighbourIds(scenario.graph.row(id))),
+      created_(created),
       participant_(dds::WithPeers(dds::WithParticipantId(options.dds, protocol::AgentParticipant(id)),
                                    dds::LayoutOf(options.dds, scenario.graph.size()).AgentPeers(scenario.graph, id)),
                    "dsr-agent-" + std::to_string(id)),
+      config_(ConfigOf(scenario, id, options, participant_, resume)),
+      name_("agent " + std::to_string(id)),
       control_(participant_, dds::Role::kAgent, static_cast<std::uint32_t>(id),
                node::RunFingerprint(scenario, options), false),
-      machine_(ConfigOf(scenario, id, options, participant_, resume), created) {
+      host_(Machine(config_, created), AgentEffects{},
+            options.realtime, participant_.signal()) {
   CreateStreams(scenario);
   if (resume) {
     custody_reader_ = std::make_unique<dds::Reader<dsr_msgs::CustodyPubSubType>>(
         participant_, "custody", dds::ControlReaderQos(), [this](const dsr_msgs::Custody& c) {
-          Locked([&](protocol::AgentMachine& m) { m.OnCustody(node::FromDds(c)); });
-          participant_.signal().Notify();
+          host_.Locked([&](Machine& m, AgentEffects&) { m.OnCustody(node::FromDds(c)); });
+          host_.signal().Notify();
         });
     control_.ResumeAs();
   }
@@ -50,7 +54,7 @@ AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& 
 }
 
 AgentNode::~AgentNode() {
-  // The readers' callbacks use the machine: stop them before it goes.
+  // The readers' callbacks use the host: stop them before it goes.
   neighbour_readers_.clear();
   source_reader_.reset();
   custody_reader_.reset();
@@ -58,25 +62,29 @@ AgentNode::~AgentNode() {
 }
 
 void AgentNode::CreateStreams(const Scenario& scenario) {
-  const int id = machine_.config().id;
+  const int id = config_.id;
   std::vector<std::string> out_topics{"state/" + std::to_string(id)};
   if (options_.per_receiver) {
     out_topics.clear();
     for (int listener : scenario.graph.Listeners(id)) out_topics.push_back("inbox/" + std::to_string(listener));
-    if (machine_.config().pinned()) out_topics.push_back("inbox/source");
+    if (config_.pinned()) out_topics.push_back("inbox/source");
   }
-  state_writer_ = std::make_unique<StateWriter>(participant_, out_topics, dds::StreamWriterQos(options_.stream));
+  state_writer_ = std::make_unique<AgentStateWriter>(participant_, out_topics, dds::StreamWriterQos(options_.stream));
   if (options_.expect_monitor) {
-    record_writer_ = std::make_unique<RecordWriter>(participant_, "record", dds::RecordWriterQos());
+    record_writer_ = std::make_unique<AgentRecordWriter>(participant_, "record", dds::RecordWriterQos());
     CreateWatchReaders();
   }
+  host_.Locked([this](Machine&, AgentEffects& e) {
+    e.state = state_writer_.get();
+    e.record = record_writer_.get();
+  });
   CreateNeighbourReaders();
-  if (machine_.config().pinned())
+  if (config_.pinned())
     source_reader_ = std::make_unique<dds::Reader<dsr_msgs::SourceValuePubSubType>>(
         participant_, "source", dds::StreamReaderQos(options_.stream),
-        [this](const dsr_msgs::SourceValue& s) { Post(0, 0, {}, s); },
+        [this](const dsr_msgs::SourceValue& s) { host_.Post({0, 0, {}, s}); },
         [this](int remaining) {
-          if (remaining == 0) Locked([](protocol::AgentMachine& m) { m.OnSourceWritersGone(); });
+          if (remaining == 0) host_.Locked([](Machine& m, AgentEffects&) { m.OnSourceWritersGone(); });
         });
   if (options_.realtime && options_.expect_monitor)
     report_writer_ = std::make_unique<dds::Writer<dsr_msgs::AgentReportPubSubType>>(participant_, "report",
@@ -89,21 +97,21 @@ void AgentNode::CreateWatchReaders() {
       participant_, "monitor", dds::BeatReaderQos(),
       [this, run](const dsr_msgs::MonitorBeat& beat) {
         if (beat.run_id() != run) return;
-        // Noted without the node lock, which the stepping threads hold: the machine hears of it at
-        // its next look (every 20 ms; the clock's every 10 ms), woken only by a goodbye.
-        if (!beat.leaving()) return last_beat_ns_.store(node::Clock::now().time_since_epoch().count());
-        beat_leaving_.store(true);
-        participant_.signal().Notify();
+        // Noted without the host's lock, which the stepping threads hold: the machine hears of
+        // it at its next look (every 20 ms; the clock's every 10 ms), woken only by a goodbye.
+        if (!beat.leaving()) return last_beat_.Note(node::Clock::now());
+        beat_leaving_.Note(true);
+        host_.signal().Notify();
       },
       [this](int writers_left) {
         if (writers_left > 0) return;  // another monitor still beats
-        Locked([](protocol::AgentMachine& m) { m.OnMonitorWritersGone(); });
-        participant_.signal().Notify();
+        host_.Locked([](Machine& m, AgentEffects&) { m.OnMonitorWritersGone(); });
+        host_.signal().Notify();
       });
 }
 
 void AgentNode::CreateNeighbourReaders() {
-  const int id = machine_.config().id;
+  const int id = config_.id;
   if (options_.per_receiver) {
     // One reader for all in-neighbours: one receive thread takes a step's samples in a burst,
     // where a reader per neighbour woke one thread per sample. A neighbour leaving is then not
@@ -111,96 +119,65 @@ void AgentNode::CreateNeighbourReaders() {
     if (!in_ids_.empty())
       neighbour_readers_.push_back(std::make_unique<StateReader>(
           participant_, "inbox/" + std::to_string(id), dds::StreamReaderQos(options_.stream),
-          [this](const dsr_msgs::AgentState& s) { Post(static_cast<int>(s.agent()), in_ids_.size(), s, {}); }));
+          [this](const dsr_msgs::AgentState& s) {
+            host_.Post({static_cast<int>(s.agent()), AgentMail::kInbox, s, {}});
+          }));
     return;
   }
   for (size_t lane = 0; lane < in_ids_.size(); ++lane)
     neighbour_readers_.push_back(std::make_unique<StateReader>(
         participant_, "state/" + std::to_string(in_ids_[lane]), dds::StreamReaderQos(options_.stream),
-        [this, from = in_ids_[lane], lane](const dsr_msgs::AgentState& s) { Post(from, lane, s, {}); },
+        [this, from = in_ids_[lane], lane](const dsr_msgs::AgentState& s) { host_.Post({from, lane, s, {}}); },
         [this, from = in_ids_[lane]](int remaining) {
           // Another writer on its topic going (a refused duplicate, a probe) is no loss.
-          if (remaining == 0) Locked([from](protocol::AgentMachine& m) { m.OnNeighbourWritersGone(from); });
+          if (remaining == 0)
+            host_.Locked([from](Machine& m, AgentEffects&) { m.OnNeighbourWritersGone(from); });
         }));
 }
 
-void AgentNode::Post(int from, size_t lane, const dsr_msgs::AgentState& state, const dsr_msgs::SourceValue& source) {
-  {
-    std::lock_guard<std::mutex> lock(mail_mutex_);
-    mail_.push_back({from, lane, state, source});
-  }
-  DeliverMail();
+void AgentEffects::Feed(protocol::AgentMachine& machine, node::Clock::time_point now, const AgentMail& mail) {
+  if (mail.from == 0)
+    machine.OnSource(now, node::FromDds(mail.source));
+  else if (mail.lane == AgentMail::kInbox)
+    machine.OnInbox(now, node::FromDds(mail.state));
+  else
+    machine.OnState(now, mail.from, mail.lane, node::FromDds(mail.state));
 }
 
-// A receive thread that finds the node lock taken by another receive thread leaves its sample
-// in the mail and returns: the holder delivers it after unlocking. Sleeping on the lock instead
-// cost a futex wait and a wake-up per sample (perf: 12% of an agent's samples in lock waits while
-// another thread wrote its state). Held by any other thread (supervision, start, the clock), the
-// lock is waited for as before, since those threads do not deliver.
-void AgentNode::DeliverMail() {
-  while (true) {
-    std::unique_lock<node::PiMutex> node(mutex_, std::try_to_lock);
-    if (!node.owns_lock()) {
-      if (delivering_.load()) return;  // the holder looks at the mail after unlocking
-      node.lock();
-    }
-    delivering_.store(true);
-    {
-      std::lock_guard<std::mutex> lock(mail_mutex_);
-      mail_taken_.swap(mail_);
-    }
-    const auto now = node::Clock::now();
-    for (const Mail& m : mail_taken_) {  // in arrival order: one topic's samples stay in order
-      if (m.from == 0)
-        machine_.OnSource(now, node::FromDds(m.source));
-      else if (m.lane == in_ids_.size())
-        machine_.OnInbox(now, node::FromDds(m.state));
-      else
-        machine_.OnState(now, m.from, m.lane, node::FromDds(m.state));
-      Apply(machine_.outbox());  // a step's state goes out at once
-    }
-    mail_taken_.clear();
-    delivering_.store(false);
-    node.unlock();
-    std::lock_guard<std::mutex> lock(mail_mutex_);
-    if (mail_.empty()) return;
-  }
-}
-
-void AgentNode::Apply(protocol::AgentOutbox& out) {
+void AgentEffects::Apply(protocol::AgentOutbox& out) {
   for (const protocol::LogLine& line : out.log) node::Print(line);
   for (const protocol::StateMsg& s : out.states) {
-    if (!state_writer_) break;  // left the run
-    node::ToDds(s, state_out_);
-    state_writer_->Write(state_out_);
+    if (!state) break;  // left the run
+    node::ToDds(s, state_out);
+    state->Write(state_out);
   }
   for (const protocol::RecordMsg& r : out.records) {
-    node::ToDds(r, record_out_);
-    if (record_thread_)
-      record_thread_->Post(record_out_);
-    else if (record_writer_)
-      record_writer_->Write(record_out_);
+    node::ToDds(r, record_out);
+    if (record_thread)
+      record_thread->Post(record_out);
+    else if (record)
+      record->Write(record_out);
   }
-  set_aside_.controls.insert(set_aside_.controls.end(), out.controls.begin(), out.controls.end());
-  set_aside_.custody.insert(set_aside_.custody.end(), out.custody.begin(), out.custody.end());
-  if (out.report) set_aside_.report = out.report;
-  if (out.stop && !set_aside_.stop) {
-    set_aside_.stop = out.stop;
-    set_aside_.farewell_state = out.farewell_state;
-    set_aside_.farewell_record = out.farewell_record;
+  aside.controls.insert(aside.controls.end(), out.controls.begin(), out.controls.end());
+  aside.custody.insert(aside.custody.end(), out.custody.begin(), out.custody.end());
+  if (out.report) aside.report = out.report;
+  if (out.stop && !aside.stop) {
+    aside.stop = out.stop;
+    aside.farewell_state = out.farewell_state;
+    aside.farewell_record = out.farewell_record;
   }
-  const bool wake = out.wake;
   out.Clear();
-  if (wake) participant_.signal().Notify();
 }
 
-void AgentNode::FeedBeats(node::Clock::time_point now) {
-  if (const auto ns = last_beat_ns_.exchange(0))
-    machine_.OnMonitorBeat(node::Clock::time_point(node::Clock::duration(ns)), false);
-  if (beat_leaving_.exchange(false)) machine_.OnMonitorBeat(now, true);
+void AgentEffects::SetAside(protocol::AgentOutbox&, protocol::AgentOutbox& taken) { std::swap(taken, aside); }
+
+void AgentNode::FeedBeats(Machine& machine, node::Clock::time_point now) {
+  if (const auto beat = last_beat_.Take()) machine.OnMonitorBeat(*beat, false);
+  if (beat_leaving_.Take()) machine.OnMonitorBeat(now, true);
 }
 
 protocol::AgentMatches AgentNode::ReadMatches() const {
+  // The writers change only on this thread (Leave): read without the host's lock.
   protocol::AgentMatches m;
   m.control = control_.Matched();
   m.state_readers = state_writer_ ? state_writer_->matched() : 0;
@@ -228,44 +205,34 @@ protocol::AgentTick AgentNode::ReadTick() {
 }
 
 int AgentNode::Run() {
-  std::cout << machine_.name() << ": DDS entities created " << FormatShort(node::SecondsSince(machine_.created()))
+  std::cout << name_ << ": DDS entities created " << FormatShort(node::SecondsSince(created_))
             << " s after start, wall clock " << FormatExact(node::WallSeconds()) << std::endl;
-  auto& signal = participant_.signal();
-  bool clock_ran = false;
-  while (true) {
-    node::KeepAlive(node::Millis(machine_.config().timing.LoopWatch()));  // one pass of this loop
-    const std::uint64_t seen = signal.generation();
-    protocol::AgentOutbox aside;
-    protocol::Duration look{};
-    const auto phase = Tick(aside, look);
-    if (aside.stop) return Finish(aside);
-    if (options_.realtime && !clock_ran && phase == protocol::AgentMachine::Phase::kStepping) {
-      clock_ran = true;
-      RunClock();
-      continue;  // the clock's end, a fault or an ABORT: the next tick says which
-    }
-    signal.WaitPast(seen, node::Millis(look));
-  }
+  return host_.Loop([this] { return Look(); });
 }
 
-protocol::AgentMachine::Phase AgentNode::Tick(protocol::AgentOutbox& aside, protocol::Duration& look) {
+node::NextLook AgentNode::Look() {
+  node::KeepAlive(node::Millis(config_.timing.LoopWatch()));  // one look and one wait
   const protocol::AgentTick tick = ReadTick();  // DDS state, read before the lock
-  protocol::AgentMachine::Phase phase;
-  {
-    std::lock_guard<node::PiMutex> lock(mutex_);
+  Machine::Phase phase{};
+  protocol::Duration look{};
+  const protocol::AgentOutbox aside = host_.Take([&](Machine& m, AgentEffects&) {
     const auto now = node::Clock::now();
-    FeedBeats(now);
-    machine_.OnTick(now, tick);
-    Apply(machine_.outbox());
-    phase = machine_.phase();
-    look = machine_.LookAgainWithin();
-    std::swap(aside, set_aside_);
-  }
+    FeedBeats(m, now);
+    m.OnTick(now, tick);
+    phase = m.phase();
+    look = m.LookAgainWithin();
+  });
   SendAside(aside);
-  return phase;
+  if (aside.stop) return node::NextLook::Done(Finish(aside));
+  if (options_.realtime && !clock_ran_ && phase == Machine::Phase::kStepping) {
+    clock_ran_ = true;
+    RunClock();
+    return node::NextLook::Within({});  // the clock's end, a fault or an ABORT: the next look says which
+  }
+  return node::NextLook::Within(node::Millis(look));
 }
 
-// The main thread, without the node lock: these writes may wait for DDS threads whose callbacks
+// The main thread, without the host's lock: these writes may wait for DDS threads whose callbacks
 // take it.
 void AgentNode::SendAside(const protocol::AgentOutbox& aside) {
   for (const protocol::ControlOut& c : aside.controls) control_.Send(c);
@@ -292,20 +259,18 @@ int AgentNode::Finish(const protocol::AgentOutbox& aside) {
 // Our listeners and the monitor hear that we go, then see our writers go. Deleted with the
 // lock released: deletion waits for DDS threads whose callbacks take it.
 void AgentNode::Leave(const protocol::AgentOutbox& aside) {
-  std::unique_ptr<StateWriter> state;
-  std::unique_ptr<RecordWriter> record;
-  {
-    std::lock_guard<node::PiMutex> lock(mutex_);
-    state = std::move(state_writer_);
-    record = std::move(record_writer_);
-  }
+  host_.Locked([](Machine&, AgentEffects& e) { e.state = nullptr, e.record = nullptr; });
+  std::unique_ptr<AgentStateWriter> state = std::move(state_writer_);
+  std::unique_ptr<AgentRecordWriter> record = std::move(record_writer_);
   if (state) {
-    node::ToDds(aside.farewell_state, state_out_);
-    state->Write(state_out_);
+    dsr_msgs::AgentState farewell;
+    node::ToDds(aside.farewell_state, farewell);
+    state->Write(farewell);
   }
   if (record) {
-    node::ToDds(aside.farewell_record, record_out_);
-    record->Write(record_out_);
+    dsr_msgs::Record farewell;
+    node::ToDds(aside.farewell_record, farewell);
+    record->Write(farewell);
   }
 }
 

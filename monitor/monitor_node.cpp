@@ -46,7 +46,8 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
                     "dsr-monitor"),
       participant_(participants_.home()),
       control_(participant_, dds::Role::kMonitor, 0, node::RunFingerprint(scenario, options), false),
-      machine_(ConfigFor(scenario, options, outputs_, participant_.run_hash(), start_wall_)) {
+      config_(ConfigFor(scenario, options, outputs_, participant_.run_hash(), start_wall_)),
+      host_(Machine(config_), MonitorEffects{}, false, participant_.signal()) {
   if (!outputs_.csv.empty()) csv_ = std::make_unique<CsvFile>(outputs_.csv, scenario.graph.size());
   if (outputs_.join) control_.JoinAsObserver();
   beat_.run_id(participant_.run_hash());
@@ -54,7 +55,7 @@ MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& opti
   for (int block = 0; block < participants_.blocks(); ++block) {
     dds::Participant& participant = participants_.OfBlock(block);
     const int writers = RecordWritersOf(layout, block);
-    record_writers_.push_back(writers);
+    host_.Locked([writers](Machine&, MonitorEffects& e) { e.record_writers.push_back(writers); });
     readers_.push_back(std::make_unique<dds::Reader<dsr_msgs::RecordPubSubType>>(
         participant, "record", dds::RecordReaderQos(writers), [this](const dsr_msgs::Record& r) { OnRecord(r); },
         [this, block](int remaining) { OnRecordWritersGone(block, remaining); }));
@@ -76,41 +77,33 @@ MonitorNode::~MonitorNode() {
 // ---- Receive threads ----
 
 void MonitorNode::OnRecord(const dsr_msgs::Record& r) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  record_.run = r.run_id();
-  record_.agent = r.agent();
-  record_.first_step = r.first_step();
-  record_.values.assign(r.values().begin(), r.values().end());  // the buffer is reused: no allocation
-  machine_.OnRecord(node::Clock::now(), record_);
-  WakeIfAskedLocked();
+  host_.Locked([&](Machine& m, MonitorEffects& e) {
+    e.record.run = r.run_id();
+    e.record.agent = r.agent();
+    e.record.first_step = r.first_step();
+    e.record.values.assign(r.values().begin(), r.values().end());  // the buffer is reused: no allocation
+    m.OnRecord(node::Clock::now(), e.record);
+  });
 }
 
 void MonitorNode::OnReport(const dsr_msgs::AgentReport& r) {
-  const protocol::ReportMsg m = node::FromDds(r);
-  std::lock_guard<std::mutex> lock(mutex_);
-  machine_.OnReport(node::Clock::now(), m);
-  WakeIfAskedLocked();
+  const protocol::ReportMsg report = node::FromDds(r);
+  host_.Locked([&](Machine& m, MonitorEffects&) { m.OnReport(node::Clock::now(), report); });
 }
 
 void MonitorNode::OnRecordWritersGone(int block, int remaining) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  // The machine counts the writers of the whole run: the blocks no writer left keep theirs.
-  record_writers_[static_cast<std::size_t>(block)] = remaining;
-  int total = 0;
-  for (int writers : record_writers_) total += writers;
-  machine_.OnRecordWritersGone(total);
-  WakeIfAskedLocked();
-}
-
-void MonitorNode::WakeIfAskedLocked() {
-  if (!machine_.outbox().wake) return;
-  machine_.outbox().wake = false;
-  participant_.signal().Notify();  // safe under any lock: the main loop's wait takes none of ours
+  host_.Locked([&](Machine& m, MonitorEffects& e) {
+    // The machine counts the writers of the whole run: the blocks no writer left keep theirs.
+    e.record_writers[static_cast<std::size_t>(block)] = remaining;
+    int total = 0;
+    for (int writers : e.record_writers) total += writers;
+    m.OnRecordWritersGone(total);
+  });
 }
 
 // ---- The main thread ----
 
-protocol::MonitorTick MonitorNode::Look() const {
+protocol::MonitorTick MonitorNode::ReadTick() const {
   protocol::MonitorTick tick;
   tick.stop_signal = node::StopSignal();
   tick.dds_failure = participants_.failure();
@@ -124,27 +117,20 @@ protocol::MonitorTick MonitorNode::Look() const {
   return tick;
 }
 
-int MonitorNode::Run() {
-  using Phase = protocol::MonitorMachine::Phase;
-  const protocol::Timing& timing = machine_.config().timing;
-  auto& signal = participant_.signal();
-  while (true) {
-    const std::uint64_t seen = signal.generation();
-    const protocol::MonitorTick tick = Look();  // without our lock: RunControl takes its own
-    protocol::MonitorOutbox out;
-    Phase phase;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      machine_.OnTick(node::Clock::now(), tick);
-      out = std::move(machine_.outbox());
-      machine_.outbox().Clear();
-      phase = machine_.phase();
-    }
-    if (const auto status = Apply(out)) return *status;
-    // The start has two waits (the barrier, then GO), each up to --ready-timeout.
-    node::KeepAlive(node::Millis(phase == Phase::kRecording ? timing.LoopWatch() : timing.CoordinatorBarrierWatch()));
-    signal.WaitPast(seen, kTick);  // any notification (a match, control, a problem) ends the wait
-  }
+int MonitorNode::Run() { return host_.Loop([this] { return Look(); }); }
+
+node::NextLook MonitorNode::Look() {
+  const protocol::MonitorTick tick = ReadTick();  // without our lock: RunControl takes its own
+  bool recording = false;
+  const protocol::MonitorOutbox out = host_.Take([&](Machine& m, MonitorEffects&) {
+    m.OnTick(node::Clock::now(), tick);
+    recording = m.phase() == Machine::Phase::kRecording;
+  });
+  if (const auto status = Apply(out)) return node::NextLook::Done(*status);
+  // The start has two waits (the barrier, then GO), each up to --ready-timeout.
+  const protocol::Timing& timing = config_.timing;
+  node::KeepAlive(node::Millis(recording ? timing.LoopWatch() : timing.CoordinatorBarrierWatch()));
+  return node::NextLook::Within(kTick);  // any notification (a match, control, a problem) ends the wait
 }
 
 std::optional<int> MonitorNode::Apply(const protocol::MonitorOutbox& out) {
@@ -172,14 +158,14 @@ void MonitorNode::Beat(const protocol::BeatOut& beat) {
 
 void MonitorNode::AppendRows(const protocol::RecordRows& rows) {
   if (!csv_) return;
-  const double dt = machine_.config().scenario.dt;
+  const double dt = config_.scenario.dt;
   for (size_t m = 0; m < rows.zs.size(); ++m)
     csv_->Append(rows.first + static_cast<std::int64_t>(m), dt, rows.zs[m], rows.z[m]);
 }
 
 void MonitorNode::WriteFiles(const protocol::MonitorFiles& files) {
   node::KeepAlive(node::Millis(protocol::kWriteFilesLimit), "writing its files");  // a real-time run's lockstep beside
-  const protocol::MonitorSummary summary = protocol::Summarize(machine_.config(), files);
+  const protocol::MonitorSummary summary = protocol::Summarize(config_, files);
   for (const auto& line : summary.before) node::Print(line);
   if (csv_) csv_->Commit();
   if (!outputs_.metrics_json.empty())

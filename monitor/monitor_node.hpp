@@ -4,7 +4,6 @@
 // loop, and applies what the machine leaves in its outbox (heartbeats, readout, lines, control
 // messages, the files) with that lock released.
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 
@@ -13,6 +12,7 @@
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/common.hpp"
 #include "dsr/node/hub_participants.hpp"
+#include "dsr/node/machine_host.hpp"
 #include "dsr/protocol/monitor_machine.hpp"
 
 namespace dsr {
@@ -29,6 +29,20 @@ struct MonitorOutputs {
   bool join = false;
 };
 
+/// What the monitor's effects mean (node::MachineHost's Effects): all of them applied by the main
+/// thread with the lock released (heartbeats, readout, lines, control messages, the files); its
+/// events write nothing. It keeps the receive threads' buffers and counts.
+struct MonitorEffects {
+  protocol::RecordMsg record;      // OnRecord's buffer, reused: no allocation
+  std::vector<int> record_writers;  // each block's, as its last change said
+
+  void Apply(protocol::MonitorOutbox&) {}
+  void SetAside(protocol::MonitorOutbox& out, protocol::MonitorOutbox& aside) {
+    aside = std::move(out);
+    out.Clear();
+  }
+};
+
 class MonitorNode {
  public:
   MonitorNode(const Scenario& scenario, const node::NodeOptions& options, MonitorOutputs outputs);
@@ -40,11 +54,12 @@ class MonitorNode {
   void OnRecord(const dsr_msgs::Record& r);
   void OnReport(const dsr_msgs::AgentReport& r);
   void OnRecordWritersGone(int block, int remaining);
-  /// Wakes the main loop if the machine asked for it. Called with the lock held.
-  void WakeIfAskedLocked();
+  using Machine = protocol::MonitorMachine;
+  using Host = node::MachineHost<Machine, MonitorEffects>;
 
   // The main thread.
-  protocol::MonitorTick Look() const;
+  protocol::MonitorTick ReadTick() const;
+  node::NextLook Look();
   /// The machine's effects, applied without the lock; the exit status once it stopped.
   std::optional<int> Apply(const protocol::MonitorOutbox& out);
   void Beat(const protocol::BeatOut& beat);
@@ -65,11 +80,8 @@ class MonitorNode {
   std::vector<std::unique_ptr<dds::Writer<dsr_msgs::MonitorBeatPubSubType>>> beat_writers_;
   dsr_msgs::MonitorBeat beat_;
   std::unique_ptr<CsvFile> csv_;  // main thread only
-
-  std::mutex mutex_;
-  protocol::MonitorMachine machine_;  // guarded by mutex_ (its config is constant: read freely)
-  protocol::RecordMsg record_;        // guarded by mutex_: OnRecord's buffer
-  std::vector<int> record_writers_;   // guarded by mutex_: each block's, as its last change said
+  const protocol::MonitorConfig config_;  // the machine's, constant
+  Host host_;
 };
 
 }  // namespace dsr

@@ -36,10 +36,10 @@ SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& option
       participants_(SourceDds(options.dds), dds::LayoutOf(options.dds, scenario.graph.size()),
                     protocol::Hub::kSource, "dsr-source"),
       participant_(participants_.home()),
+      config_(ConfigFor(scenario, options, participant_.run_hash())),
       control_(participants_.All(), dds::Role::kSource, 0, node::RunFingerprint(scenario, options), true),
-      machine_(ConfigFor(scenario, options, participant_.run_hash()), created_) {
+      host_(Machine(config_, created_), SourceEffects{}, options.realtime, participant_.signal()) {
   CreateWriters();
-  record_.values().reserve(protocol::kRecordBatch);
   CreateReaders();
   participants_.Enable();
 }
@@ -51,7 +51,7 @@ SourceNode::~SourceNode() {
 
 std::vector<bool> SourceNode::BlocksWithPinnedAgents() const {
   std::vector<bool> pinned_in(static_cast<std::size_t>(participants_.blocks()), false);
-  for (int id : machine_.config().pinned) pinned_in[static_cast<std::size_t>(participants_.layout().BlockOf(id))] = true;
+  for (int id : config_.pinned) pinned_in[static_cast<std::size_t>(participants_.layout().BlockOf(id))] = true;
   return pinned_in;
 }
 
@@ -59,79 +59,72 @@ void SourceNode::CreateWriters() {
   const std::vector<bool> pinned_in = BlocksWithPinnedAgents();
   for (int block = 0; block < participants_.blocks(); ++block) {
     if (pinned_in[static_cast<std::size_t>(block)] || block == 0)  // block 0: a graph without pinned agents is refused later
-      writers_.push_back(std::make_unique<ZsWriter>(participants_.OfBlock(block), "source",
-                                                    dds::StreamWriterQos(options_.stream)));
+      writers_.push_back(std::make_unique<SourceZsWriter>(participants_.OfBlock(block), "source",
+                                                          dds::StreamWriterQos(options_.stream)));
     custody_out_.push_back(std::make_unique<node::CustodyPublisher>(participants_.OfBlock(block)));
   }
   if (options_.expect_monitor)
-    record_writer_ =
-        std::make_unique<dds::Writer<dsr_msgs::RecordPubSubType>>(participant_, "record", dds::RecordWriterQos());
+    record_writer_ = std::make_unique<SourceRecordWriter>(participant_, "record", dds::RecordWriterQos());
+  host_.Locked([this](Machine&, SourceEffects& e) {
+    for (const auto& writer : writers_) e.writers.push_back(writer.get());
+    e.record = record_writer_.get();
+    e.record_out.values().reserve(protocol::kRecordBatch);
+  });
 }
 
 void SourceNode::CreateReaders() {
   using StateReader = dds::Reader<dsr_msgs::AgentStatePubSubType>;
   if (options_.expect_monitor)
     beat_reader_ = std::make_unique<dds::Reader<dsr_msgs::MonitorBeatPubSubType>>(
-        participant_, "monitor", dds::BeatReaderQos(), [this](const dsr_msgs::MonitorBeat& b) { OnMonitorBeat(b); },
-        [this](int remaining) { OnMonitorWritersGone(remaining); });
-  const std::vector<int>& pinned = machine_.config().pinned;  // const: no lock needed
+        participant_, "monitor", dds::BeatReaderQos(),
+        [this](const dsr_msgs::MonitorBeat& b) {
+          host_.Locked([&](Machine& m, SourceEffects&) { m.OnMonitorBeat(node::Clock::now(), b.run_id(), b.leaving()); });
+        },
+        [this](int remaining) {
+          if (remaining > 0) return;  // another monitor still beats
+          host_.Locked([](Machine& m, SourceEffects&) { m.OnMonitorWritersGone(); });
+        });
   if (options_.per_receiver) {  // one reader for all of a block, as the agents (AgentNode)
     const std::vector<bool> pinned_in = BlocksWithPinnedAgents();
     for (int block = 0; block < participants_.blocks(); ++block) {
       if (!pinned_in[static_cast<std::size_t>(block)]) continue;
       pinned_readers_.push_back(std::make_unique<StateReader>(
           participants_.OfBlock(block), "inbox/source", dds::StreamReaderQos(options_.stream),
-          [this](const dsr_msgs::AgentState& s) { OnPinnedState(static_cast<int>(s.agent()), s); }));
+          [this](const dsr_msgs::AgentState& s) { host_.Post({static_cast<int>(s.agent()), node::FromDds(s)}); }));
     }
     return;
   }
-  for (int id : pinned)
+  for (int id : config_.pinned)
     pinned_readers_.push_back(std::make_unique<StateReader>(
         participants_.OfAgent(id), "state/" + std::to_string(id), dds::StreamReaderQos(options_.stream),
-        [this, id](const dsr_msgs::AgentState& s) { OnPinnedState(id, s); },
-        [this, id](int remaining) { OnPinnedWritersGone(id, remaining); }));
+        [this, id](const dsr_msgs::AgentState& s) { host_.Post({id, node::FromDds(s)}); },
+        [this, id](int remaining) {
+          if (remaining > 0) return;  // another writer on its topic (a refused duplicate) went
+          host_.Locked([id](Machine& m, SourceEffects&) { m.OnPinnedWritersGone(node::Clock::now(), id); });
+        }));
 }
 
-void SourceNode::OnPinnedState(int topic_agent, const dsr_msgs::AgentState& s) {
-  const protocol::StateMsg msg = node::FromDds(s);
-  std::lock_guard<node::PiMutex> lock(mutex_);
-  machine_.OnPinnedState(node::Clock::now(), topic_agent, msg);
-  WriteSamplesLocked();  // the hot path: Zs out at once, from this thread
+void SourceEffects::Feed(protocol::SourceMachine& machine, node::Clock::time_point now, const SourceMail& mail) {
+  machine.OnPinnedState(now, mail.topic_agent, mail.state);
 }
 
-void SourceNode::OnPinnedWritersGone(int agent, int remaining) {
-  if (remaining > 0) return;  // another writer on its topic (a refused duplicate) went
-  std::lock_guard<node::PiMutex> lock(mutex_);
-  machine_.OnPinnedWritersGone(node::Clock::now(), agent);
-  WriteSamplesLocked();
-}
-
-void SourceNode::OnMonitorBeat(const dsr_msgs::MonitorBeat& beat) {
-  std::lock_guard<node::PiMutex> lock(mutex_);
-  machine_.OnMonitorBeat(node::Clock::now(), beat.run_id(), beat.leaving());
-  WriteSamplesLocked();
-}
-
-void SourceNode::OnMonitorWritersGone(int remaining) {
-  if (remaining > 0) return;  // another monitor still beats
-  std::lock_guard<node::PiMutex> lock(mutex_);
-  machine_.OnMonitorWritersGone();
-  WriteSamplesLocked();
-}
-
-void SourceNode::WriteSamplesLocked() {
-  auto& out = machine_.outbox();
+void SourceEffects::Apply(protocol::SourceOutbox& out) {
   for (const protocol::SourceMsg& s : out.sources) {
-    node::ToDds(s, sample_);
-    for (const auto& writer : writers_) writer->Write(sample_);  // none once it left the run after a fault
+    node::ToDds(s, sample);
+    for (SourceZsWriter* writer : writers) writer->Write(sample);
   }
   for (const protocol::RecordMsg& r : out.records) {
-    if (!record_writer_) break;  // no monitor, or left the run
-    node::ToDds(r, record_);
-    record_writer_->Write(record_);
+    if (!record) break;
+    node::ToDds(r, record_out);
+    record->Write(record_out);
   }
   out.ClearSamples();
-  if (std::exchange(out.wake, false)) participant_.signal().Notify();
+}
+
+void SourceEffects::SetAside(protocol::SourceOutbox& out, protocol::SourceOutbox& aside) {
+  aside.log.swap(out.log);
+  aside.custody.swap(out.custody);
+  aside.stop = std::exchange(out.stop, std::nullopt);
 }
 
 protocol::SourceTick SourceNode::ReadTick() const {
@@ -156,116 +149,72 @@ protocol::SourceTick SourceNode::ReadTick() const {
   return tick;
 }
 
-std::optional<Stop> SourceNode::Tick() {
+int SourceNode::Run() {
+  return host_.Loop([this] { return Look(); });
+}
+
+node::NextLook SourceNode::Look() {
+  const protocol::Timing& timing = config_.timing;
+  const bool started = host_.Locked([](Machine& m, SourceEffects&) { return m.phase() >= Machine::Phase::kStepping; });
+  node::KeepAlive(node::Millis(started ? timing.LoopWatch() : timing.CoordinatorBarrierWatch()));
   auto tick = ReadTick();
   tick.pause_requests = control_.TakePauseRequests();
   tick.replacements = control_.TakeReplacements();
   tick.heard_again = control_.TakeHeardAgain();
-  std::vector<protocol::LogLine> log;
-  std::vector<protocol::CustodyMsg> custody;
-  std::optional<Stop> stop;
-  {
-    std::lock_guard<node::PiMutex> lock(mutex_);
-    machine_.OnTick(node::Clock::now(), tick);
-    SendControlsLocked();  // first: GO comes before the Zs it starts
-    WriteSamplesLocked();
-    auto& out = machine_.outbox();
-    log.swap(out.log);
-    custody.swap(out.custody);
-    stop = std::exchange(out.stop, std::nullopt);
-  }
-  for (const auto& line : log) node::Print(line);
+  const protocol::SourceOutbox aside = host_.Take([&](Machine& m, SourceEffects&) {
+    m.OnTick(node::Clock::now(), tick);
+    // Here, before the host writes the Zs: GO comes before the Zs it starts.
+    auto& controls = m.outbox().controls;
+    for (const auto& c : controls) control_.Send(c);
+    controls.clear();
+  });
+  for (const auto& line : aside.log) node::Print(line);
   // Outside the lock: creating the custody writer waits for DDS threads (CustodyPublisher).
-  for (const auto& c : custody)
+  for (const auto& c : aside.custody)
     custody_out_.at(static_cast<std::size_t>(participants_.layout().BlockOf(static_cast<int>(c.agent))))
         ->Publish(c.pause, c.agent, c.held);
-  return stop;
-}
-
-void SourceNode::SendControlsLocked() {
-  auto& controls = machine_.outbox().controls;
-  for (const auto& c : controls) control_.Send(c);
-  controls.clear();
-}
-
-void SourceNode::WaitForNews() {
-  bool notified = false;
-  participant_.signal().WaitUntil(
-      [&] {
-        if (std::exchange(notified, true)) return true;  // woken: something changed
-        std::lock_guard<node::PiMutex> lock(mutex_);
-        return machine_.Pending();
-      },
-      kTickEvery);
+  if (aside.stop) return node::NextLook::Done(Finish(*aside.stop));
+  const auto [clock_due, pending] =
+      host_.Locked([](Machine& m, SourceEffects&) { return std::make_pair(m.ClockDue(), m.Pending()); });
+  if (clock_due) {
+    RunClock();  // real time: the supervision goes on once the last Zs is out
+    return node::NextLook::Within({});
+  }
+  return node::NextLook::Within(pending ? std::chrono::milliseconds(0) : kTickEvery);
 }
 
 void SourceNode::RunClock() {
   const std::string warning = node::RaiseClockThreadPriority(options_.rt_priority);
   if (!warning.empty()) std::cerr << "source: " << warning << std::endl;
-  const auto watch = node::Millis(machine_.config().timing.ClockWatch());
+  const auto watch = node::Millis(config_.timing.ClockWatch());
   // A stop or an ABORT ends the clock; the next tick reports it.
   while (!node::StopRequested() && !control_.abort_reason()) {
-    std::optional<std::int64_t> due;
-    {
-      std::lock_guard<node::PiMutex> lock(mutex_);
-      due = machine_.NextSlotNs();
-    }
+    const std::optional<std::int64_t> due = host_.Locked([](Machine& m, SourceEffects&) { return m.NextSlotNs(); });
     if (!due) return;
     node::SleepUntilWallNs(*due);
     node::KeepAlive(watch);
-    std::lock_guard<node::PiMutex> lock(mutex_);
-    machine_.OnClockTick(node::Clock::now());
-    WriteSamplesLocked();
-  }
-}
-
-int SourceNode::Run() {
-  const protocol::Timing& timing = machine_.config().timing;
-  while (true) {
-    bool started = false;
-    bool clock_due = false;
-    {
-      std::lock_guard<node::PiMutex> lock(mutex_);
-      started = machine_.phase() >= Machine::Phase::kStepping;
-    }
-    node::KeepAlive(node::Millis(started ? timing.LoopWatch() : timing.CoordinatorBarrierWatch()));
-    if (const auto stop = Tick()) return Finish(*stop);
-    {
-      std::lock_guard<node::PiMutex> lock(mutex_);
-      clock_due = machine_.ClockDue();
-    }
-    if (clock_due)
-      RunClock();  // real time: the supervision goes on once the last Zs is out
-    else
-      WaitForNews();
+    host_.Locked([](Machine& m, SourceEffects&) { m.OnClockTick(node::Clock::now()); });
   }
 }
 
 void SourceNode::Leave() {
-  std::vector<std::unique_ptr<ZsWriter>> leaving;
-  std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> leaving_record;
   dsr_msgs::SourceValue last;
-  {
-    std::lock_guard<node::PiMutex> lock(mutex_);
-    leaving.swap(writers_);
-    leaving_record = std::move(record_writer_);
-    node::ToDds(machine_.outbox().farewell, last);
-  }
-  // Deleted after unlocking: deletion waits for DDS threads whose callbacks take the lock.
-  for (const auto& writer : leaving) writer->Write(last);  // tell the pinned agents before going
-  leaving.clear();
-  leaving_record.reset();
+  host_.Locked([&](Machine& m, SourceEffects& e) {
+    e.writers.clear();
+    e.record = nullptr;
+    node::ToDds(m.outbox().farewell, last);
+  });
+  // Deleted with the lock released: deletion waits for DDS threads whose callbacks take it.
+  for (const auto& writer : writers_) writer->Write(last);  // tell the pinned agents before going
+  writers_.clear();
+  record_writer_.reset();
 }
 
 int SourceNode::Finish(const Stop& stop) {
   if (!stop.line.empty()) std::cerr << "source: " << stop.line << std::endl;
   if (stop.leave) Leave();
   if (stop.abort) {
-    std::int64_t step = 0;
-    {
-      std::lock_guard<node::PiMutex> lock(mutex_);
-      step = machine_.published();
-    }
+    const std::int64_t step = host_.Locked([](Machine& m, SourceEffects&) { return m.published(); });
     control_.Send(dsr_msgs::ABORT, step, stop.line);
   }
   if (stop.flush_ms > 0) {

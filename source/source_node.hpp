@@ -11,9 +11,33 @@
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/common.hpp"
 #include "dsr/node/hub_participants.hpp"
+#include "dsr/node/machine_host.hpp"
 #include "dsr/protocol/source_machine.hpp"
 
 namespace dsr {
+
+using SourceZsWriter = dds::Writer<dsr_msgs::SourceValuePubSubType>;
+using SourceRecordWriter = dds::Writer<dsr_msgs::RecordPubSubType>;
+
+/// A pinned agent's state, from a receive thread (node::MachineHost::Post).
+struct SourceMail {
+  int topic_agent;
+  protocol::StateMsg state;
+};
+
+/// What the source's effects mean (node::MachineHost's Effects): the Zs and records written
+/// right after each event, under the host's lock (the hot path: a pinned agent's state in, Zs
+/// out, no wake-up); the log, the custody and the stop set aside for the main thread.
+struct SourceEffects {
+  std::vector<SourceZsWriter*> writers;  // one per block with pinned agents; none once it left
+  SourceRecordWriter* record = nullptr;  // none without a monitor, or once it left
+  dsr_msgs::SourceValue sample;          // reused: the hot path allocates nothing
+  dsr_msgs::Record record_out;
+
+  void Apply(protocol::SourceOutbox& out);
+  void SetAside(protocol::SourceOutbox& out, protocol::SourceOutbox& aside);
+  void Feed(protocol::SourceMachine& machine, node::Clock::time_point now, const SourceMail& mail);
+};
 
 class SourceNode {
  public:
@@ -24,25 +48,16 @@ class SourceNode {
 
  private:
   using Machine = protocol::SourceMachine;
+  using Host = node::MachineHost<Machine, SourceEffects, SourceMail>;
 
   /// By block: whether it has pinned agents (the Zs and their states travel on its participant).
   std::vector<bool> BlocksWithPinnedAgents() const;
   void CreateWriters();
   void CreateReaders();
-  // Callbacks (DDS receive threads).
-  void OnPinnedState(int topic_agent, const dsr_msgs::AgentState& s);
-  void OnPinnedWritersGone(int agent, int remaining);
-  void OnMonitorBeat(const dsr_msgs::MonitorBeat& beat);
-  void OnMonitorWritersGone(int remaining);
-  /// After an event: writes the Zs and records it asked for; wakes the main thread if it asks.
-  void WriteSamplesLocked();
   // The main thread.
   protocol::SourceTick ReadTick() const;
-  /// One tick of the machine, its effects applied; the stop, if the run is over.
-  std::optional<protocol::Stop> Tick();
-  void SendControlsLocked();
-  /// Waits for the next tick: kTickEvery, or less if something happened.
-  void WaitForNews();
+  /// One look: the machine's tick, its effects applied, the clock run when due.
+  node::NextLook Look();
   /// Real time: Zs[k+1] at slot k, on this thread raised to the clock's priority.
   void RunClock();
   /// Ends the run as `stop` says; returns the exit code.
@@ -50,21 +65,16 @@ class SourceNode {
   /// The farewell sample, then the stream writers deleted: the pinned agents stop at once.
   void Leave();
 
-  using ZsWriter = dds::Writer<dsr_msgs::SourceValuePubSubType>;
-
   const node::Clock::time_point created_ = node::Clock::now();
   const node::NodeOptions options_;
   node::HubParticipants participants_;  // one per block of agents (protocol::ParticipantLayout)
   dds::Participant& participant_;       // the first: the monitor's, the record's, the news
+  const protocol::SourceConfig config_;  // the machine's, constant
   dds::RunControl control_;             // on every participant
-  std::vector<std::unique_ptr<ZsWriter>> writers_;  // one per block with pinned agents
-  std::unique_ptr<dds::Writer<dsr_msgs::RecordPubSubType>> record_writer_;
+  std::vector<std::unique_ptr<SourceZsWriter>> writers_;  // one per block with pinned agents
+  std::unique_ptr<SourceRecordWriter> record_writer_;
   std::vector<std::unique_ptr<node::CustodyPublisher>> custody_out_;  // one per block
-
-  node::PiMutex mutex_{options_.realtime};  // shared with the real-time clock thread
-  Machine machine_;                         // guarded by mutex_
-  dsr_msgs::SourceValue sample_;            // reused: the hot path allocates nothing
-  dsr_msgs::Record record_;
+  Host host_;
   // Last: their callbacks use everything above (and the destructor deletes them first).
   std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> pinned_readers_;
   std::unique_ptr<dds::Reader<dsr_msgs::MonitorBeatPubSubType>> beat_reader_;  // none with --no-monitor

@@ -116,3 +116,10 @@ add_executable(dsr_node_options_tests node_options_test.cpp forked_test.cpp temp
 target_link_libraries(dsr_node_options_tests PRIVATE dsr::node dsr::support GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_node_options_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 60)
+
+# The one shell of the three roles (node::MachineHost): its lock, the receive threads' hand-off,
+# the effects applied in order and the main thread's loop, with a fake machine and a fake DDS edge.
+add_executable(dsr_machine_host_tests machine_host_test.cpp)
+target_link_libraries(dsr_machine_host_tests PRIVATE dsr::node GTest::gtest_main dsr_warnings)
+gtest_discover_tests(dsr_machine_host_tests DISCOVERY_MODE PRE_TEST
+                     PROPERTIES LABELS unit TIMEOUT 60)
