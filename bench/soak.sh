@@ -51,7 +51,7 @@ dir=$(mktemp -d /tmp/dsr-soak.XXXXXX)
 common=(--graph "$graph" --mode realtime --dt "$dt" --steps "$steps" --domain "$DSR_DOMAIN" --run-id "soak-$$"
         "${pass[@]}")
 pids=() names=() logs=()
-shm_before=$(ls /dev/shm | sort)
+shm_before=$(dsr_shm_listing)
 cleanup() {
   local status=$? p
   trap - EXIT INT TERM

@@ -26,20 +26,48 @@ dsr_lease_domain() {
 
 dsr_lib_dir=$(dirname "${BASH_SOURCE[0]}")
 
-# dsr_stop PID...: ends processes the script started, by PID (never by name): TERM, up to 5 s for
-# them to go, then KILL for any still there.
+# dsr_stop [--groups] [--grace S] ID...: ends processes the script started, by PID (never by
+# name): TERM, up to S seconds (default 5) for them to go, then KILL for any still there. With
+# --groups each ID is a process group the script started with setsid (its leader's PID), and the
+# whole group is ended.
 dsr_stop() {
-  local alive=() p _ left
-  for p in "$@"; do kill -0 "$p" 2>/dev/null && alive+=("$p"); done
-  [ ${#alive[@]} -gt 0 ] || return 0
-  kill -TERM "${alive[@]}" 2>/dev/null || true
-  for _ in $(seq 50); do
-    left=0
-    for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && left=1; done
-    [ "$left" = 0 ] && return 0
-    sleep 0.1  # polling for the processes to end, bounded at 5 s
+  local groups=0 grace=5 alive=() p _ left
+  while [ $# -gt 0 ]; do
+    case "$1" in
+      --groups) groups=1; shift ;;
+      --grace) grace="$2"; shift 2 ;;
+      *) break ;;
+    esac
   done
-  for p in "${alive[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  for p in "$@"; do
+    [ "$groups" = 1 ] && p="-$p"
+    kill -0 -- "$p" 2>/dev/null && alive+=("$p")
+  done
+  [ ${#alive[@]} -gt 0 ] || return 0
+  kill -TERM -- "${alive[@]}" 2>/dev/null || true
+  for _ in $(seq $((grace * 10))); do
+    left=0
+    for p in "${alive[@]}"; do kill -0 -- "$p" 2>/dev/null && left=1; done
+    [ "$left" = 0 ] && return 0
+    sleep 0.1  # polling for the processes to end, bounded by the grace
+  done
+  for p in "${alive[@]}"; do kill -KILL -- "$p" 2>/dev/null || true; done
+}
+
+# dsr_shm_listing: the sorted entries of /dev/shm, taken before a run: the BEFORE of
+# dsr_remove_shm_left_behind and dsr_expect_no_shm_left.
+dsr_shm_listing() { ls /dev/shm | sort; }
+
+# dsr_expect_no_shm_left NAME BEFORE [DOMAIN...]: status 1 and one line "NAME: /dev/shm entries
+# left: ..." when processes of the run (in DOMAIN..., if given) left entries in /dev/shm since
+# BEFORE (shm-left-behind.sh), status 0 otherwise.
+dsr_expect_no_shm_left() {
+  local name=$1 before=$2 left
+  shift 2
+  left=$("$dsr_lib_dir/shm-left-behind.sh" "$@" <<<"$before")
+  [ -z "$left" ] && return 0
+  echo "$name: /dev/shm entries left: $left" >&2
+  return 1
 }
 
 # dsr_remove_shm_left_behind BEFORE [DOMAIN...]: removes what killed processes of the run (in

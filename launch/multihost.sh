@@ -19,6 +19,9 @@ self=$(readlink -f "${BASH_SOURCE[0]}")
 # In the source tree the programs are built in build/; the installed copy
 # (bin/dsr-multihost, written by cmake/install.cmake) says installed=1 and runs those beside it.
 installed=0  # rewritten by the install
+if [ "$installed" = 1 ]; then lib="$libexec/lib.sh"; else lib="$here/lib.sh"; fi
+# shellcheck source=lib.sh
+. "$lib"
 
 # --- Role 3: one host. Runs its share of the processes in the background, by PID. -------------
 if [ "${DSR_MULTIHOST_ROLE:-}" = host ]; then
@@ -31,8 +34,7 @@ if [ "${DSR_MULTIHOST_ROLE:-}" = host ]; then
   # --host-impair: what this host's processes send goes through the impaired transport.
   [ -s "$hostdir/impair" ] && profile+=(--impair "$(cat "$hostdir/impair")")
   pids=()
-  stop() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; }
-  trap 'stop; exit 143' TERM INT
+  trap '[ ${#pids[@]} -eq 0 ] || dsr_stop "${pids[@]}"; exit 143' TERM INT
   for i in "${ids[@]}"; do
     "$AGENT" --id "$i" "${common[@]}" "${profile[@]}" > "$hostdir/agent-$i.log" 2>&1 &
     pids+=($!)
@@ -79,7 +81,7 @@ if [ "${DSR_MULTIHOST_ROLE:-}" = switch ]; then
     ip -n "host$h" link set lo up
   done
   hosts_pids=()
-  trap 'for p in "${hosts_pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; exit 143' TERM INT
+  trap '[ ${#hosts_pids[@]} -eq 0 ] || dsr_stop --grace 15 "${hosts_pids[@]}"; exit 143' TERM INT
   for h in $(seq "$HOSTS"); do
     # A mount namespace per host, so each has its own /dev/shm.
     DSR_MULTIHOST_ROLE=host HOST=$h ip netns exec "host$h" unshare --mount -- "$self" &

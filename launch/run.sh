@@ -172,7 +172,7 @@ trap cleanup EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM
 
-shm_before=$(ls /dev/shm | sort)
+shm_before=$(dsr_shm_listing)
 launch_time=$(date +%s.%N)
 # The source first: with --discovery server it is the run's discovery server.
 "$source_bin" "${common[@]}" >"$dir/source.log" 2>&1 &

@@ -22,6 +22,12 @@ program() {
   if [ -n "$prefix" ]; then echo "$prefix/bin/$1"; else command -v "$1" || echo "$1"; fi
 }
 sim=$(program dsr-sim) agent=$(program dsr-agent) source_bin=$(program dsr-source) monitor=$(program dsr-monitor)
+# The project's shell library (dsr_stop: ends the processes this script started, by PID), from the
+# installation the programs come from, else from the source tree this example is in.
+lib="$(dirname "$agent")/../libexec/dsr-consensus/lib.sh"
+[ -f "$lib" ] || lib="$(dirname "${BASH_SOURCE[0]}")/../../launch/lib.sh"
+# shellcheck source=../../launch/lib.sh
+. "$lib"
 for p in "$sim" "$agent" "$source_bin" "$monitor"; do
   [ -x "$p" ] || { echo "run-3x3.sh: no program $p (--prefix P, or P/bin on PATH)" >&2; exit 2; }
 done
@@ -31,9 +37,7 @@ mkdir -p "$out"
 # The same options for every process: the run id keeps this run apart from any other.
 common=(--graph grid:3x3 --steps "$steps" --domain "$domain" --run-id "run-3x3-$$")
 pids=() names=()
-stop() {  # every process this script started, by PID
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-}
+stop() { [ ${#pids[@]} -eq 0 ] || dsr_stop "${pids[@]}"; }  # every process this script started
 trap stop EXIT
 # Each process under a deadline: a run that hangs ends, the script reports it.
 limit=(timeout --kill-after=5 120)

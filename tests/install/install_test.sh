@@ -90,7 +90,7 @@ logged dds-build cmake --build "$work/dds"
 "$work/dds/uses-dds" | grep "^DsrConsensus::dds $version (Fast DDS [0-9.]*): .* state step 7$" > /dev/null || fail "uses-dds: $("$work/dds/uses-dds")"
 
 # The installed programs as a network, twice: started by hand, and by the installed dsr-run.
-shm_before=$(ls /dev/shm | sort)
+shm_before=$(dsr_shm_listing)
 logged network "$root/examples/network/run-3x3.sh" --prefix "$prefix" --domain "$DSR_DOMAIN" --steps 300 --out "$work/network"
 grep -q "bit-identical to dsr-sim" "$work/network.log" || { cat "$work/network.log"; fail "run-3x3.sh: not bit-identical"; }
 mkdir "$work/elsewhere"
@@ -103,6 +103,5 @@ if command -v gnuplot > /dev/null; then
 fi
 [ "$("$prefix/bin/dsr-sim" --config "$prefix/share/dsr-consensus/scenarios/directed.ini" --print-agents)" = 6 ] ||
   fail "the installed directed.ini does not find its graph"
-left=$("$root/launch/shm-left-behind.sh" "$DSR_DOMAIN" <<<"$shm_before")
-[ -z "$left" ] || fail "/dev/shm entries left: $left"
+dsr_expect_no_shm_left install_test "$shm_before" "$DSR_DOMAIN" || exit 1
 echo "install_test: ok"

@@ -9,8 +9,10 @@ bench="$1"
 programs=("$2" "$3" "$4" "$5")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-shm_before=$(ls /dev/shm | sort)
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+# shellcheck source=../../launch/lib.sh
+. "$root/launch/lib.sh"
+shm_before=$(dsr_shm_listing)
 fail() { cat "$work/out.txt" "$work/err.txt"; echo "bench_smoke_test: $1" >&2; exit 1; }
 "$bench" --grids 3x3 --bench-steps 300 --realtime-dts 0.003 --secure-grids "" --repeat 2 \
   --work-dir "$work/bench" > "$work/out.txt" 2> "$work/err.txt" ||
@@ -81,6 +83,5 @@ if "$bench" --baseline-bin "$work/empty" > "$work/out.txt" 2> "$work/err.txt"; t
 
 [ -n "${domains// /}" ] || fail "dsr-bench did not say its DDS domains"
 # shellcheck disable=SC2086  # one argument per domain
-left=$("$root/launch/shm-left-behind.sh" $domains <<<"$shm_before")
-[ -z "$left" ] || { echo "bench_smoke_test: /dev/shm entries left: $left" >&2; exit 1; }
+dsr_expect_no_shm_left bench_smoke_test "$shm_before" $domains || exit 1
 echo "bench_smoke_test: ok"

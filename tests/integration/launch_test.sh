@@ -9,7 +9,7 @@ source "$root/tests/support/domain_lease.sh"
 dsr_lease_domain
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-shm_before=$(ls /dev/shm | sort)
+shm_before=$(dsr_shm_listing)
 name="launch-test-$$"
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name" \
   --graph grid:3x3 --steps 300 --domain "$DSR_DOMAIN" > "$work/out.log" 2>&1 || {
@@ -78,6 +78,5 @@ domain_of() { sed -n 's/.* in domain \([0-9]*\);.*/\1/p' "$work/both-$1.log"; }
 d1=$(domain_of 1) d2=$(domain_of 2)
 [ -n "$d1" ] && [ -n "$d2" ] && [ "$d1" != "$d2" ] && [ "$d1" != "$DSR_DOMAIN" ] && [ "$d2" != "$DSR_DOMAIN" ] || {
   echo "launch_test: the concurrent runs took domains '$d1' and '$d2' (this test holds $DSR_DOMAIN)" >&2; exit 1; }
-left=$("$root/launch/shm-left-behind.sh" "$DSR_DOMAIN" <<<"$shm_before")
-[ -z "$left" ] || { echo "$(basename "$0"): /dev/shm entries left: $left" >&2; exit 1; }
+dsr_expect_no_shm_left "$(basename "$0")" "$shm_before" "$DSR_DOMAIN" || exit 1
 echo "launch_test: ok"

@@ -12,7 +12,7 @@ dsr_lease_domain
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail() { echo "multihost_test: $*" >&2; exit 1; }
-shm_before=$(ls /dev/shm | sort)
+shm_before=$(dsr_shm_listing)
 name="multihost-test-$$"
 set +e
 "$root/launch/multihost.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name" --quiet \
@@ -53,6 +53,5 @@ done
 for f in "$work/$name"/host-[13]/*.log; do
   ! grep -q -- "--impair" "$f" || fail "$f: impaired, but only host 2 should be"
 done
-left=$("$root/launch/shm-left-behind.sh" "$DSR_DOMAIN" <<<"$shm_before")
-[ -z "$left" ] || { echo "$(basename "$0"): /dev/shm entries left: $left" >&2; exit 1; }
+dsr_expect_no_shm_left "$(basename "$0")" "$shm_before" "$DSR_DOMAIN" || exit 1
 echo "multihost_test: ok"

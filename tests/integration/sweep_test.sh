@@ -9,7 +9,7 @@ source "$root/tests/support/domain_lease.sh"
 dsr_lease_domain
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-shm_before=$(ls /dev/shm | sort)
+shm_before=$(dsr_shm_listing)
 name="sweep-test-$$"
 fail() { cat "$work/out.log" >&2; echo "sweep_test: $*" >&2; exit 1; }
 
@@ -54,6 +54,5 @@ set -e
 grep -q "^dsr-sim: --sweep beta=0:1:0: the step is 0" "$work/out.log" || fail "malformed sweep message"
 [ ! -e "$work/$name-malformed" ] || fail "a malformed sweep made a run directory"
 
-left=$("$root/launch/shm-left-behind.sh" "$DSR_DOMAIN" <<<"$shm_before")
-[ -z "$left" ] || { echo "sweep_test: /dev/shm entries left: $left" >&2; exit 1; }
+dsr_expect_no_shm_left sweep_test "$shm_before" "$DSR_DOMAIN" || exit 1
 echo "sweep_test: ok"

@@ -14,12 +14,7 @@ dsr_lease_domain
 work=$(mktemp -d)
 pids=()
 cleanup() {  # SIGTERM first: a process killed outright leaves its shared-memory ports behind
-  local pid deadline=$((SECONDS + 10))
-  for pid in "${pids[@]}"; do kill -TERM -- "-$pid" 2>/dev/null || true; done
-  for pid in "${pids[@]}"; do
-    while kill -0 -- "-$pid" 2>/dev/null && [ $SECONDS -lt "$deadline" ]; do sleep 0.1; done
-    kill -KILL -- "-$pid" 2>/dev/null || true
-  done
+  [ ${#pids[@]} -eq 0 ] || dsr_stop --groups --grace 10 "${pids[@]}"
   rm -rf "$work"
 }
 trap cleanup EXIT
