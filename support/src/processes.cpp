@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <mutex>
 #include <set>
@@ -54,12 +55,15 @@ ProcessGroup::~ProcessGroup() {
   Reap(true);
 }
 
-Child& ProcessGroup::Spawn(const std::string& name, const std::vector<std::string>& argv,
-                           const std::string& log) {
+pid_t SpawnProgram(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path) {
+  if (argv.empty()) throw std::runtime_error("SpawnProgram: no program");
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (err_path.empty())
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  else
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -67,7 +71,13 @@ Child& ProcessGroup::Spawn(const std::string& name, const std::vector<std::strin
   pid_t pid = -1;
   const int error = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (error != 0) throw std::runtime_error("cannot spawn " + argv[0]);
+  if (error != 0) throw std::runtime_error("cannot spawn " + argv[0] + ": " + std::strerror(error));
+  return pid;
+}
+
+Child& ProcessGroup::Spawn(const std::string& name, const std::vector<std::string>& argv,
+                           const std::string& log) {
+  const pid_t pid = SpawnProgram(argv, log);
   {
     std::lock_guard<std::mutex> lock(spawned_mutex);
     spawned.push_back(pid);

@@ -61,7 +61,7 @@ add_executable(dsr_cli_tests
   child_process.cpp
   cli_test.cpp
   temp_dir.cpp)
-target_link_libraries(dsr_cli_tests PRIVATE GTest::gtest_main dsr_warnings)
+target_link_libraries(dsr_cli_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
 target_compile_definitions(dsr_cli_tests PRIVATE DSR_SIM_PATH="$<TARGET_FILE:dsr-sim>")
 add_dependencies(dsr_cli_tests dsr-sim)
 gtest_discover_tests(dsr_cli_tests DISCOVERY_MODE PRE_TEST

@@ -1,5 +1,5 @@
 #pragma once
-// Runs a program as a child process (posix_spawn), its stdout and stderr captured in files.
+// Runs a program as a child process (support::SpawnProgram), its stdout and stderr captured in files.
 #include <chrono>
 #include <string>
 #include <vector>

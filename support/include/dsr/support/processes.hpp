@@ -10,6 +10,11 @@
 
 namespace dsr::support {
 
+/// Starts argv[0] (a path) with `argv`: stdin from /dev/null, stdout to `out_path`, stderr to
+/// `err_path` (with stdout when empty), both truncated. The one way this project's tests and
+/// benchmark start a program. Throws std::runtime_error naming the program and the reason.
+pid_t SpawnProgram(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path = "");
+
 struct Child {
   std::string name;
   pid_t pid = -1;
