@@ -65,3 +65,9 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# The Python module dsr_consensus (python/, docs/python.md): skipped where pybind11 is absent.
+option(DSR_WITH_PYTHON "Build the Python module dsr_consensus (pybind11)" ON)
+if(DSR_WITH_PYTHON)
+  add_subdirectory(python)
+endif()

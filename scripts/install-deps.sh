@@ -13,6 +13,8 @@ packages=(
   openssl libssl-dev  # libssl-dev: the security tests read certificates as Fast DDS does
   cyclonedds-dev cyclonedds-tools  # tests only: another DDS reading an --interop run (tests/interop)
   help2man man-db dpkg-dev  # man pages from --help, man -l, dpkg-shlibdeps for cpack -G DEB
+  python3-dev pybind11-dev python3-pybind11 python3-numpy  # the Python module dsr_consensus (python/)
+  python3-pytest python3-matplotlib  # its tests and examples
 )
 
 missing=()
