@@ -24,7 +24,7 @@ target_link_libraries(dsr_python_core PRIVATE dsr::cli dsr::core dsr::sweep)
 set_target_properties(dsr_python_core PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${DSR_PYTHON_PACKAGE})
 
-set(dsr_python_sources __init__.py _graph.py _options.py _run.py _sweep.py)
+set(dsr_python_sources __init__.py _graph.py _options.py _result.py _run.py _sweep.py)
 set(dsr_python_copies)
 foreach(file IN LISTS dsr_python_sources)
   add_custom_command(OUTPUT ${DSR_PYTHON_PACKAGE}/${file}

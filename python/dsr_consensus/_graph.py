@@ -10,7 +10,7 @@ class Graph:
     """A network: `Graph("grid:5x5")`, `Graph("ring:8")`, `Graph("my-network.txt")`, ...
 
     Attributes: n (agents), pinned (the ids, 1-based, of the agents listening to the source),
-    K (the pinned Laplacian, n by n) and B (the source weights, n), both numpy arrays.
+    K (the pinned Laplacian, n by n), B (the source weights, n) and initial (Z[0]), numpy arrays.
     """
 
     def __init__(self, spec_or_path, *, _text=None, _name=None):
@@ -25,6 +25,7 @@ class Graph:
         self.K = info["K"]
         self.B = info["B"]
         self.pinned = np.asarray(info["pinned"], dtype=int)
+        self.initial = info["initial"]
         self.text = info["text"]
 
     @classmethod

@@ -9,10 +9,10 @@ from ._graph import Graph
 
 
 def option_arguments(options):
-    """`ramp_time=2` as `--ramp-time=2`, a True flag as `--allow-unstable`; None and False omit.
+    """`ramp_time=2` as `--ramp-time 2`, a True flag as `--allow-unstable`; None and False omit.
 
-    The `--name=value` form keeps a negative value from reading as an option. Floats are written
-    with repr, which reads back as the same double.
+    A value starting with '-' goes as `--zd=-0.02`, so that it does not read as an option. Floats
+    are written with repr, which reads back as the same double.
     """
     args = []
     for key, value in options.items():
@@ -22,10 +22,15 @@ def option_arguments(options):
         if value is True:
             args.append(name)
         elif isinstance(value, (list, tuple)):
-            args.extend(f"{name}={_text(v)}" for v in value)
+            for v in value:
+                args += _pair(name, _text(v))
         else:
-            args.append(f"{name}={_text(value)}")
+            args += _pair(name, _text(value))
     return args
+
+
+def _pair(name, text):
+    return [f"{name}={text}"] if text.startswith("-") else [name, text]
 
 
 def _text(value):

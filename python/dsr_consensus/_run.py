@@ -41,7 +41,8 @@ def run(graph=None, *, runs_dir=None, name=None, timeout=600, plots=False, build
     """The network as processes over DDS, for `graph` and dsr-sim's options (and the distributed
     ones of docs/, e.g. domain=, on_fault=). Returns the Result of the monitor's trajectory.csv
     and metrics.json, with bit_identical (run.sh's comparison with dsr-sim; None in real time)
-    and run_dir. `runs_dir` defaults to a fresh temporary directory, kept afterwards."""
+    and run_dir. `runs_dir` defaults to a fresh temporary directory, kept afterwards; run.sh's
+    output is in RUNS_DIR/NAME.out and NAME.err."""
     runs_dir = os.fspath(runs_dir) if runs_dir is not None else tempfile.mkdtemp(prefix="dsr-runs-")
     name = name or f"py-{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}-{next(_names)}"
     files = ScenarioFiles(os.path.join(runs_dir, name + ".inputs"))
@@ -50,11 +51,13 @@ def run(graph=None, *, runs_dir=None, name=None, timeout=600, plots=False, build
     _core.check_args(args)  # dsr-sim's checks and messages, before any process starts
     command = _launcher(build_dir) + ["--runs-dir", runs_dir, "--name", name]
     command += [] if plots else ["--no-plots"]
-    process = subprocess.Popen(command + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               stdin=subprocess.DEVNULL, text=True, start_new_session=True)
     run_dir = os.path.join(runs_dir, name)
+    out_path, err_path = os.path.join(runs_dir, name + ".out"), os.path.join(runs_dir, name + ".err")
+    with open(out_path, "w") as out_file, open(err_path, "w") as err_file:
+        process = subprocess.Popen(command + args, stdout=out_file, stderr=err_file,
+                                   stdin=subprocess.DEVNULL, start_new_session=True)
     try:
-        out, err = process.communicate(timeout=timeout)
+        process.wait(timeout=timeout)
     except KeyboardInterrupt:
         _stop(process)
         print(f"dsr_consensus.run: stopped; what was recorded is in {run_dir}", file=sys.stderr)
@@ -62,6 +65,8 @@ def run(graph=None, *, runs_dir=None, name=None, timeout=600, plots=False, build
     except subprocess.TimeoutExpired:
         _stop(process)
         raise TimeoutError(f"run: not done in {timeout} s; stopped, what was recorded is in {run_dir}")
+    with open(out_path) as o, open(err_path) as e:
+        out, err = o.read(), e.read()
     return _result(process.returncode, out, err, run_dir)
 
 
@@ -69,10 +74,10 @@ def _stop(process):
     """SIGINT to run.sh's group, as Ctrl-C; SIGKILL to what is left after _STOP_TIMEOUT_S."""
     _signal_group(process.pid, signal.SIGINT)
     try:
-        process.communicate(timeout=_STOP_TIMEOUT_S)
+        process.wait(timeout=_STOP_TIMEOUT_S)
     except subprocess.TimeoutExpired:
         _signal_group(process.pid, signal.SIGKILL)
-        process.communicate(timeout=_STOP_TIMEOUT_S)
+        process.wait(timeout=_STOP_TIMEOUT_S)
     # run.sh has ended; a process of its group still there did not stop on its own.
     _signal_group(process.pid, signal.SIGKILL)
 

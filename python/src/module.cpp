@@ -82,6 +82,7 @@ py::dict GraphInfo(const dsr::Graph& g) {
     d["K"] = Matrix(dsr::PinnedLaplacian(g));
     d["B"] = b;
     d["pinned"] = pinned;
+    d["initial"] = py::array_t<double>(static_cast<py::ssize_t>(g.initial().size()), g.initial().data());
     d["text"] = g.ToText();
     return d;
 }
