@@ -191,8 +191,9 @@ set(CPACK_DEBIAN_RUNTIME_PACKAGE_SECTION science)
 # libstdc++6, libc6) come from dpkg-shlibdeps; the scripts' tools are named here.
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "gnuplot-nox | gnuplot, graphviz, openssl")
-# dsr-multihost: ip, unshare and Fast DDS's discovery server.
-set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "iproute2, fastdds-tools")
+# dsr-multihost: ip, unshare and Fast DDS's discovery server; the Python module dsr_consensus
+# (python/, in /usr/lib/python3/dist-packages when built): python3 and numpy.
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "iproute2, fastdds-tools, python3, python3-numpy")
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_NAME dsr-consensus-dev)
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_SECTION libdevel)
 set(CPACK_DEBIAN_DEVELOPMENT_PACKAGE_DEPENDS "libeigen3-dev (>= 3.3)")
