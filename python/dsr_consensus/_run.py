@@ -78,8 +78,22 @@ def _stop(process):
     except subprocess.TimeoutExpired:
         _signal_group(process.pid, signal.SIGKILL)
         process.wait(timeout=_STOP_TIMEOUT_S)
-    # run.sh has ended; a process of its group still there did not stop on its own.
-    _signal_group(process.pid, signal.SIGKILL)
+    # run.sh has ended; the last of its group (the tees of the monitor's output) end as they see
+    # their input close. What is still there after 5 s did not stop on its own.
+    if not _group_ended(process.pid, timeout_s=5):
+        _signal_group(process.pid, signal.SIGKILL)
+
+
+def _group_ended(pgid, timeout_s):
+    """Polls (bounded) until no process of the group is left: nothing else tells."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.05)
+    return False
 
 
 def _signal_group(pgid, sig):

@@ -75,8 +75,9 @@ def test_keyboard_interrupt_stops_every_process_and_keeps_the_record(tmp_path):
     monitor_log = run_dir / "monitor.log"
 
     def interrupt_once_running():
-        # The monitor's readout shows steps going by: every process is up.
-        if wait_for(lambda: monitor_log.exists() and b"k =" in monitor_log.read_bytes(), 120):
+        # The monitor's readout shows steps going by ("step K of N", K >= 1000, as tests/integration/launch_test.sh waits): every process is up.
+        steps_done = re.compile(rb"step [0-9]{4,} of ")
+        if wait_for(lambda: monitor_log.exists() and steps_done.search(monitor_log.read_bytes()), 120):
             os.kill(os.getpid(), signal.SIGINT)
 
     watcher = threading.Thread(target=interrupt_once_running, daemon=True)
@@ -89,5 +90,10 @@ def test_keyboard_interrupt_stops_every_process_and_keeps_the_record(tmp_path):
     left = subprocess.run([os.path.join(LAUNCH, "shm-left-behind.sh"), domain], input=shm_before,
                           capture_output=True, text=True, timeout=60).stdout
     assert left == ""
-    trajectory = (run_dir / "trajectory.csv").read_text().splitlines()
-    assert len(trajectory) > 2
+    # What the monitor recorded is kept, and is the start of the run dsr-sim computes.
+    kept = (run_dir / "trajectory.csv").read_text().splitlines()
+    assert len(kept) > 1000
+    reference_csv = tmp_path / "reference.csv"
+    subprocess.run([os.environ.get("DSR_SIM", "dsr-sim"), "--graph", "grid:3x3", "--steps", str(len(kept) - 2),
+                    "--csv", str(reference_csv)], check=True, stdout=subprocess.DEVNULL, timeout=60)
+    assert kept == reference_csv.read_text().splitlines()
