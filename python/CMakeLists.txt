@@ -20,7 +20,7 @@ set_target_properties(dsr_cli dsr_sweep PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The package in the build tree is build/python/dsr_consensus: PYTHONPATH=build/python.
 set(DSR_PYTHON_PACKAGE ${CMAKE_CURRENT_BINARY_DIR}/dsr_consensus)
 pybind11_add_module(dsr_python_core MODULE src/module.cpp)
-target_link_libraries(dsr_python_core PRIVATE dsr::cli dsr::core dsr::sweep)
+target_link_libraries(dsr_python_core PRIVATE dsr::cli dsr::core dsr::sweep dsr_warnings)
 set_target_properties(dsr_python_core PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${DSR_PYTHON_PACKAGE})
 

@@ -56,7 +56,8 @@ struct Parsed {
   explicit Parsed(const std::vector<std::string>& args, bool sweep = false) {
     if (sweep) cli.own().add_options()("sweep", dsr::cli::po::value<std::vector<std::string>>(), "sweep");
     Argv argv(args);
-    if (!cli.Parse(argv.argc(), argv.argv())) throw std::invalid_argument("--help and --version print, they do not run");
+    if (!cli.Parse(argv.argc(), argv.argv()))
+      throw std::invalid_argument("--help and --version print, they do not run");
   }
 };
 
@@ -70,21 +71,21 @@ py::array_t<double> Matrix(const Eigen::MatrixXd& m) {
 
 // A graph as the Python Graph needs it: n, name, K, B, the pinned ids, the graph file's text.
 py::dict GraphInfo(const dsr::Graph& g) {
-    py::array_t<double> b(g.size());
-    py::list pinned;
-    for (const dsr::AgentRow& row : g.rows()) {
-      b.mutable_at(row.id - 1) = row.source_weight;
-      if (row.source_weight != 0.0) pinned.append(row.id);
-    }
-    py::dict d;
-    d["n"] = g.size();
-    d["name"] = g.name();
-    d["K"] = Matrix(dsr::PinnedLaplacian(g));
-    d["B"] = b;
-    d["pinned"] = pinned;
-    d["initial"] = py::array_t<double>(static_cast<py::ssize_t>(g.initial().size()), g.initial().data());
-    d["text"] = g.ToText();
-    return d;
+  py::array_t<double> b(g.size());
+  py::list pinned;
+  for (const dsr::AgentRow& row : g.rows()) {
+    b.mutable_at(row.id - 1) = row.source_weight;
+    if (row.source_weight != 0.0) pinned.append(row.id);
+  }
+  py::dict d;
+  d["n"] = g.size();
+  d["name"] = g.name();
+  d["K"] = Matrix(dsr::PinnedLaplacian(g));
+  d["B"] = b;
+  d["pinned"] = pinned;
+  d["initial"] = py::array_t<double>(static_cast<py::ssize_t>(g.initial().size()), g.initial().data());
+  d["text"] = g.ToText();
+  return d;
 }
 
 py::dict LoadGraph(const std::string& spec) {
@@ -125,7 +126,8 @@ py::dict SimulateArgs(const std::vector<std::string>& args) {
     d["t"] = t;
     d["zs"] = zs;
     d["z"] = z;
-    d["metrics_json"] = dsr::MetricsJson(s.graph.size(), s.gamma_bar, s.gains.gamma, s.gains.beta, metrics.Result());
+    d["metrics_json"] =
+        dsr::MetricsJson(s.graph.size(), s.gamma_bar, s.gains.gamma, s.gains.beta, metrics.Result());
     return d;
   });
 }
@@ -155,7 +157,8 @@ py::dict TuneArgs(const std::vector<std::string>& args) {
     d["delay_steps"] = delay;
     d["standard"] = Gains(gamma, 0.0, recursion.SpectralRadius(gamma, 0.0));
     d["chosen"] = Gains(gamma, s.gains.beta, recursion.SpectralRadius(gamma, s.gains.beta));
-    const double best = delay == 0 ? dsr::BestBeta(eigenvalues, gamma).beta : dsr::BestDelayedBeta(recursion, gamma).beta;
+    const double best =
+        delay == 0 ? dsr::BestBeta(eigenvalues, gamma).beta : dsr::BestDelayedBeta(recursion, gamma).beta;
     d["best_beta"] = Gains(gamma, best, recursion.SpectralRadius(gamma, best));
     if (delay != 0) {
       const dsr::GainTuning free = dsr::BestDelayedGains(recursion, s.gamma_bar);
@@ -164,8 +167,11 @@ py::dict TuneArgs(const std::vector<std::string>& args) {
     }
     const auto heavy_ball = dsr::HeavyBallGains(eigenvalues);
     const auto nesterov = dsr::NesterovGains(eigenvalues);
-    d["heavy_ball"] = heavy_ball ? py::object(Gains(heavy_ball->gamma, heavy_ball->beta, heavy_ball->dsr_radius)) : py::none();
-    d["nesterov"] = nesterov ? py::object(Gains(nesterov->gamma, nesterov->beta, nesterov->dsr_radius)) : py::none();
+    d["heavy_ball"] = heavy_ball
+                          ? py::object(Gains(heavy_ball->gamma, heavy_ball->beta, heavy_ball->dsr_radius))
+                          : py::none();
+    d["nesterov"] =
+        nesterov ? py::object(Gains(nesterov->gamma, nesterov->beta, nesterov->dsr_radius)) : py::none();
     return d;
   });
 }
@@ -173,7 +179,8 @@ py::dict TuneArgs(const std::vector<std::string>& args) {
 // The spectral radius of the (delayed) recursion for given gains, and the largest stable beta.
 py::dict Stability(const std::string& spec, double gamma, double beta, int delay_steps) {
   return Checked([&] {
-    if (delay_steps < 0) throw std::invalid_argument("--delay-steps: must be >= 0, got " + std::to_string(delay_steps));
+    if (delay_steps < 0)
+      throw std::invalid_argument("--delay-steps: must be >= 0, got " + std::to_string(delay_steps));
     const Eigen::MatrixXd k = dsr::PinnedLaplacian(dsr::Graph::Load(spec));
     const dsr::DelayedRecursion recursion(k, delay_steps);
     const double radius = recursion.SpectralRadius(gamma, beta);
