@@ -151,3 +151,14 @@ def test_sweep_rows_and_array():
     assert array.shape == (4,) and array["settling_steps"].dtype == float
     with pytest.raises(ValueError):
         dsr.sweep("grid:5x5", "nonsense")
+
+
+@pytest.mark.parametrize("spec", ["grid:3x4", "torus:3x3", "ring:7", "line:5", "complete:4", "star:5",
+                                  "geometric:10:0.5:2", "digraph:6:0.4:9", DIRECTED])
+def test_every_generator_and_a_file(tmp_path, spec):
+    g = dsr.Graph(spec)
+    assert g.K.shape == (g.n, g.n) and g.B.shape == (g.n,) and len(g.pinned) >= 1
+    path = tmp_path / "copy.txt"
+    g.write(path)
+    copy = dsr.Graph(path)  # the graph file reads back bit for bit
+    assert same_bits(copy.K, g.K) and same_bits(copy.B, g.B) and same_bits(copy.initial, g.initial)
