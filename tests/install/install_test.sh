@@ -9,7 +9,8 @@
 #    version rules hold; the dds component links;
 #  - a 3x3 network of the installed dsr-source, 9 dsr-agent and dsr-monitor
 #    (examples/network/run-3x3.sh), and the installed dsr-run from another directory with the
-#    build tree off PATH, are bit-identical to the installed dsr-sim; /dev/shm as before.
+#    build tree off PATH, are bit-identical to the installed dsr-sim, and so is a run() of the
+#    installed Python module; /dev/shm as before.
 #   install_test.sh BUILD_DIR PROJECT_VERSION
 set -euo pipefail
 build=$(cd "$1" && pwd) version="$2"
@@ -100,6 +101,19 @@ grep -q "bit-identical to dsr-sim" "$work/dsr-run.log" || { cat "$work/dsr-run.l
 [ -s "$work/elsewhere/runs/installed/trajectory.csv" ] || fail "dsr-run: no runs/installed/ in the current directory"
 if command -v gnuplot > /dev/null; then
   [ -s "$work/elsewhere/runs/installed/states.png" ] || fail "dsr-run: dsr-plot drew no states.png"
+fi
+# The Python module, where this build made it: Debian's python3 imports it from the prefix alone,
+# simulates as dsr-sim does and runs the installed programs (docs/python.md).
+if [ -n "$(find "$build/python" -name '_core*.so' 2>/dev/null)" ]; then
+  (cd "$work/elsewhere" && logged python env PATH=/usr/bin:/bin PYTHONPATH="$prefix/lib/python3/dist-packages" \
+     /usr/bin/python3 -c '
+import sys
+import dsr_consensus as dsr
+assert dsr.__file__.startswith(sys.argv[1] + "/"), dsr.__file__
+assert dsr.simulate("grid:5x5", beta=0.95, steps=2000).metrics["settling_steps"] == 151
+r = dsr.run("grid:3x3", steps=300, domain=int(sys.argv[2]), runs_dir="python-runs")
+assert r.bit_identical is True, r
+' "$prefix" "$DSR_DOMAIN")
 fi
 [ "$("$prefix/bin/dsr-sim" --config "$prefix/share/dsr-consensus/scenarios/directed.ini" --print-agents)" = 6 ] ||
   fail "the installed directed.ini does not find its graph"
