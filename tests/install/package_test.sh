@@ -40,6 +40,14 @@ dpkg-deb -x "$dev" "$scratch"
 grep -q "^|" "$work/paper.md" || { cat "$work/paper.md"; fail "dsr-sim --paper printed no table"; }
 [ "$("$scratch/usr/bin/dsr-agent" --version)" = "dsr-agent $version (Fast DDS $(dpkg-query -W -f='${Version}' libfastrtps2.9 | sed 's/[+~-].*//'))" ] ||
   fail "dsr-agent --version: $("$scratch/usr/bin/dsr-agent" --version)"
+# The Python module, where this build made it: in Debian's dist-packages, importable from there.
+if [ -n "$(find "$build/python" -name '_core*.so' 2>/dev/null)" ]; then
+  grep -q " \./usr/lib/python3/dist-packages/dsr_consensus/__init__.py\$" "$work/contents.txt" ||
+    fail "no dsr_consensus in $(basename "$deb")"
+  PYTHONPATH="$scratch/usr/lib/python3/dist-packages" /usr/bin/python3 -c \
+    'import dsr_consensus as d; assert d.simulate("grid:5x5", steps=2000).metrics["settling_steps"] == 151' ||
+    fail "dsr_consensus from $(basename "$deb") does not import and simulate"
+fi
 pages=0
 for page in "$scratch"/usr/share/man/man1/*.1.gz; do
   name=$(basename "$page" .1.gz)
