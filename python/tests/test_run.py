@@ -17,7 +17,7 @@ import dsr_consensus as dsr
 
 sys.path.insert(0, os.path.dirname(__file__))
 import reference  # noqa: E402
-from test_simulate import random_network, same_bits  # noqa: E402
+from test_simulate import cli_error, random_network, same_bits  # noqa: E402
 
 LAUNCH = os.path.join(os.path.dirname(__file__), "..", "..", "launch")
 
@@ -40,8 +40,9 @@ def test_a_graph_of_arrays_equals_the_numpy_reference(tmp_path):
 
 
 def test_bad_input_starts_nothing(tmp_path):
-    with pytest.raises(ValueError, match="--beta"):
+    with pytest.raises(ValueError) as error:
         dsr.run("grid:3x3", beta=1.5, runs_dir=tmp_path)
+    assert str(error.value) == cli_error("--graph", "grid:3x3", "--beta", "1.5")
     assert not any(p.is_dir() and not p.name.endswith(".inputs") for p in tmp_path.iterdir())
 
 
