@@ -37,9 +37,7 @@ file(WRITE ${DSR_PYTHON_PACKAGE}/_paths.py
   "# Written by CMake: the build tree's programs.\n"
   "BUILD_DIR = '${PROJECT_BINARY_DIR}'\n"
   "RUN_SCRIPT = '${PROJECT_SOURCE_DIR}/launch/run.sh'\n"
-  "SHM_LEFT_BEHIND = '${PROJECT_SOURCE_DIR}/launch/shm-left-behind.sh'\n"
-  "BIN_FROM_PACKAGE = None\n"
-  "LIBEXEC_FROM_PACKAGE = None\n")
+  "BIN_FROM_PACKAGE = None\n")
 add_custom_target(dsr_python ALL DEPENDS ${dsr_python_copies})
 add_dependencies(dsr_python_core dsr_python)
 
@@ -52,14 +50,11 @@ list(TRANSFORM dsr_python_sources PREPEND dsr_consensus/)
 install(FILES ${dsr_python_sources} DESTINATION ${DSR_PYTHON_INSTALL_DIR}/dsr_consensus COMPONENT runtime)
 # The installed copy runs the installed programs: bin/ relative to the package, so any prefix.
 file(RELATIVE_PATH dsr_bin_from_package /prefix/${DSR_PYTHON_INSTALL_DIR}/dsr_consensus /prefix/${CMAKE_INSTALL_BINDIR})
-file(RELATIVE_PATH dsr_libexec_from_package /prefix/${DSR_PYTHON_INSTALL_DIR}/dsr_consensus /prefix/${DSR_LIBEXECDIR})
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/installed/_paths.py
   "# Written by cmake --install: the installed programs, in bin/ of the prefix.\n"
   "BUILD_DIR = None\n"
   "RUN_SCRIPT = None\n"
-  "SHM_LEFT_BEHIND = None\n"
-  "BIN_FROM_PACKAGE = '${dsr_bin_from_package}'\n"
-  "LIBEXEC_FROM_PACKAGE = '${dsr_libexec_from_package}'\n")
+  "BIN_FROM_PACKAGE = '${dsr_bin_from_package}'\n")
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/installed/_paths.py
         DESTINATION ${DSR_PYTHON_INSTALL_DIR}/dsr_consensus COMPONENT runtime)
 

@@ -37,13 +37,6 @@ def _launcher(build_dir):
     return [os.path.normpath(os.path.join(here, _paths.BIN_FROM_PACKAGE, "dsr-run"))]
 
 
-def _shm_left_behind_script():
-    if _paths.SHM_LEFT_BEHIND is not None:
-        return _paths.SHM_LEFT_BEHIND
-    here = os.path.dirname(os.path.abspath(__file__))
-    return os.path.normpath(os.path.join(here, _paths.LIBEXEC_FROM_PACKAGE, "shm-left-behind.sh"))
-
-
 def run(graph=None, *, runs_dir=None, name=None, timeout=600, plots=False, build_dir=None, **options):
     """The network as processes over DDS, for `graph` and dsr-sim's options (and the distributed
     ones of docs/, e.g. domain=, on_fault=). Returns the Result of the monitor's trajectory.csv
@@ -60,25 +53,24 @@ def run(graph=None, *, runs_dir=None, name=None, timeout=600, plots=False, build
     command += [] if plots else ["--no-plots"]
     run_dir = os.path.join(runs_dir, name)
     out_path, err_path = os.path.join(runs_dir, name + ".out"), os.path.join(runs_dir, name + ".err")
-    shm_before = sorted(os.listdir("/dev/shm"))
     with open(out_path, "w") as out_file, open(err_path, "w") as err_file:
         process = subprocess.Popen(command + args, stdout=out_file, stderr=err_file,
                                    stdin=subprocess.DEVNULL, start_new_session=True)
     try:
         process.wait(timeout=timeout)
     except KeyboardInterrupt:
-        _stop(process, shm_before)
+        _stop(process)
         print(f"dsr_consensus.run: stopped; what was recorded is in {run_dir}", file=sys.stderr)
         raise
     except subprocess.TimeoutExpired:
-        _stop(process, shm_before)
+        _stop(process)
         raise TimeoutError(f"run: not done in {timeout} s; stopped, what was recorded is in {run_dir}")
     with open(out_path) as o, open(err_path) as e:
         out, err = o.read(), e.read()
     return _result(process.returncode, out, err, run_dir)
 
 
-def _stop(process, shm_before):
+def _stop(process):
     """SIGINT to run.sh's group, as Ctrl-C; SIGKILL to what is left after _STOP_TIMEOUT_S."""
     _signal_group(process.pid, signal.SIGINT)
     try:
@@ -90,24 +82,6 @@ def _stop(process, shm_before):
     # their input close. What is still there after 5 s did not stop on its own.
     if not _group_ended(process.pid, timeout_s=5):
         _signal_group(process.pid, signal.SIGKILL)
-        _group_ended(process.pid, timeout_s=5)
-    _remove_shm_left_behind(shm_before)
-
-
-def _remove_shm_left_behind(before):
-    """run.sh's clean-up of /dev/shm once more, now that every process of its group has ended.
-    run.sh's own pass runs as soon as the programs it waits for have ended, and after a Ctrl-C
-    Fast DDS data-sharing segments of the run were at times still found (in 2 of 5 interrupted
-    runs of the test on a loaded machine): a process still ending during that pass, it seems.
-    The same rule as run.sh's, shm-left-behind.sh: entries new since the start that no live
-    process holds."""
-    listing = subprocess.run([_shm_left_behind_script()], input="\n".join(before) + "\n",
-                             capture_output=True, text=True, timeout=60)
-    for entry in listing.stdout.split():
-        try:
-            os.remove(os.path.join("/dev/shm", entry))
-        except FileNotFoundError:
-            pass
 
 
 def _group_ended(pgid, timeout_s):

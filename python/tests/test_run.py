@@ -59,6 +59,21 @@ def processes_of(run_id):
     return found
 
 
+# A data-sharing segment names no domain, so shm-left-behind.sh DOMAIN lists those of every run of
+# the host, other tests' beside this one too; its name holds the writer's GUID prefix, whose
+# bytes 4 and 5 are the low 16 bits of the writer's PID (little-endian, Fast DDS 2.x).
+DATASHARING = re.compile(r"fast_datasharing_(?:[0-9a-f]{2}\.){4}([0-9a-f]{2})\.([0-9a-f]{2})\.")
+
+
+def of_run(entry, pids):
+    """Whether an entry shm-left-behind.sh DOMAIN lists is the run's: a data-sharing segment of
+    one of its processes, or any other entry (those name the domain's ports)."""
+    match = DATASHARING.match(entry)
+    if match is None:
+        return True
+    return int(match.group(2) + match.group(1), 16) in {pid & 0xFFFF for pid in pids}
+
+
 def wait_for(condition, timeout_s):
     """Polls `condition` (bounded): the run's progress is seen only in its files."""
     deadline = time.monotonic() + timeout_s
@@ -75,10 +90,14 @@ def test_keyboard_interrupt_stops_every_process_and_keeps_the_record(tmp_path):
     run_dir = tmp_path / name
     monitor_log = run_dir / "monitor.log"
 
+    ours = set()
+
     def interrupt_once_running():
-        # The monitor's readout shows steps going by ("step K of N", K >= 1000, as tests/integration/launch_test.sh waits): every process is up.
+        # The monitor's readout shows steps going by ("step K of N", K >= 1000, as
+        # tests/integration/launch_test.sh waits): every process is up.
         steps_done = re.compile(rb"step [0-9]{4,} of ")
         if wait_for(lambda: monitor_log.exists() and steps_done.search(monitor_log.read_bytes()), 120):
+            ours.update(processes_of(name))
             os.kill(os.getpid(), signal.SIGINT)
 
     watcher = threading.Thread(target=interrupt_once_running, daemon=True)
@@ -90,7 +109,7 @@ def test_keyboard_interrupt_stops_every_process_and_keeps_the_record(tmp_path):
     domain = re.search(r"in domain (\d+)", (tmp_path / (name + ".out")).read_text()).group(1)
     left = subprocess.run([os.path.join(LAUNCH, "shm-left-behind.sh"), domain], input=shm_before,
                           capture_output=True, text=True, timeout=60).stdout
-    assert left == ""
+    assert ours and [entry for entry in left.split() if of_run(entry, ours)] == []
     # What the monitor recorded is kept, and is the start of the run dsr-sim computes.
     kept = (run_dir / "trajectory.csv").read_text().splitlines()
     assert len(kept) > 1000
