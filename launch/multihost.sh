@@ -19,13 +19,14 @@ self=$(readlink -f "${BASH_SOURCE[0]}")
 # In the source tree the programs are built in build/; the installed copy
 # (bin/dsr-multihost, written by cmake/install.cmake) says installed=1 and runs those beside it.
 installed=0  # rewritten by the install
+# The project's shell library (dsr_stop), for the roles inside the namespaces.
 if [ "$installed" = 1 ]; then lib="$libexec/lib.sh"; else lib="$here/lib.sh"; fi
-# shellcheck source=lib.sh
-. "$lib"
 
 # --- Role 3: one host. Runs its share of the processes in the background, by PID. -------------
 if [ "${DSR_MULTIHOST_ROLE:-}" = host ]; then
   : "${HOST:?}" "${DIR:?}" "${AGENT:?}" "${SOURCE:?}" "${MONITOR:?}"
+  # shellcheck source=lib.sh
+  . "$lib"
   mount -t tmpfs -o size=64m dsr-shm /dev/shm  # this host's own shared memory
   read -r -a common < "$DIR/common.args"
   read -r -a ids < "$DIR/host-$HOST/agents"
@@ -68,6 +69,8 @@ fi
 # --- Role 2: the switch. A private network and mount namespace holding the bridge. ----------
 if [ "${DSR_MULTIHOST_ROLE:-}" = switch ]; then
   : "${HOSTS:?}" "${DIR:?}"
+  # shellcheck source=lib.sh
+  . "$lib"
   mount --make-rprivate /
   mkdir -p /run/netns && mount -t tmpfs dsr-netns /run/netns  # these namespaces vanish with us
   ip link add br0 type bridge
