@@ -18,6 +18,21 @@ include(GNUInstallDirs)
 add_library(dsr_warnings INTERFACE)
 target_compile_options(dsr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion)
+# Clang checks the locking that sync/ annotates (docs/concurrency.md): a field touched without
+# the mutex that GUARDS it, or a function called without the one it REQUIRES, fails the build.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  target_compile_options(dsr_warnings INTERFACE -Wthread-safety -Werror=thread-safety)
+endif()
+
+# -DDSR_SANITIZE=thread: ThreadSanitizer on everything this project compiles (scripts/test-tsan.sh).
+set(DSR_SANITIZE "" CACHE STRING "Sanitizer for the whole build: empty or thread")
+set_property(CACHE DSR_SANITIZE PROPERTY STRINGS "" thread)
+if(DSR_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT DSR_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "DSR_SANITIZE=${DSR_SANITIZE}: only thread (or empty) is known")
+endif()
 
 # The fuzz build instruments everything it compiles, the libraries under test included.
 option(DSR_FUZZ "Build the libFuzzer targets of fuzz/ (clang; ASan and UBSan everywhere)" OFF)

@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <condition_variable>
 #include <thread>
 
 #include "dsr/core/number_format.hpp"
@@ -17,17 +16,17 @@
 namespace dsr::dds {
 
 void ImpairedTraffic::Impair(const EntityId& writer) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   writers_.push_back(writer);
 }
 
 bool ImpairedTraffic::Any() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return !writers_.empty();
 }
 
 bool ImpairedTraffic::Carries(const std::uint8_t* datagram, std::size_t size) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return !writers_.empty() && CarriesDataOf(datagram, size, writers_);
 }
 
@@ -104,14 +103,15 @@ class ImpairedTransport : public fdrtps::ChainingTransport {
 
   ~ImpairedTransport() override {
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      sync::MutexLock lock(mutex_);
       stopping_ = true;
     }
-    wake_.notify_all();
+    wake_.NotifyAll();
     thread_.join();
   }
 
-  bool OpenOutputChannel(fdrtps::SendResourceList& resources, const frtps::Locator_t& locator) override;
+  bool OpenOutputChannel(fdrtps::SendResourceList& resources, const frtps::Locator_t& locator) override
+      EXCLUDES(mutex_);
 
   // The UDPv4 transport's own: what Fast DDS asks of a transport's configuration is the UDP one's.
   fdrtps::TransportDescriptorInterface* get_configuration() override {
@@ -119,7 +119,8 @@ class ImpairedTransport : public fdrtps::ChainingTransport {
   }
 
   bool send(frtps::SenderResource* low, const frtps::octet* bytes, std::uint32_t size,
-            frtps::LocatorsIterator* begin, frtps::LocatorsIterator* end, const Clock::time_point& timeout) override;
+            frtps::LocatorsIterator* begin, frtps::LocatorsIterator* end, const Clock::time_point& timeout) override
+      EXCLUDES(mutex_);
 
   void receive(fdrtps::TransportReceiverInterface* next, const frtps::octet* bytes, std::uint32_t size,
                const frtps::Locator_t& local, const frtps::Locator_t& remote) override {
@@ -127,22 +128,22 @@ class ImpairedTransport : public fdrtps::ChainingTransport {
   }
 
   /// `low` is going away: what is held for it is dropped.
-  void Forget(const frtps::SenderResource* low) {
-    std::lock_guard<std::mutex> lock(mutex_);
+  void Forget(const frtps::SenderResource* low) EXCLUDES(mutex_) {
+    sync::MutexLock lock(mutex_);
     held_.erase(std::remove_if(held_.begin(), held_.end(), [&](const Held& h) { return h.low == low; }),
                 held_.end());
     std::make_heap(held_.begin(), held_.end(), LeavesLater);
   }
 
  private:
-  void DelayLoop();
+  void DelayLoop() EXCLUDES(mutex_);
 
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  ImpairmentDice dice_;        // guarded by mutex_
-  std::vector<Held> held_;     // guarded by mutex_: a heap, the next due first
-  std::uint64_t order_ = 0;    // guarded by mutex_
-  bool stopping_ = false;      // guarded by mutex_
+  sync::Mutex mutex_;
+  sync::CondVar wake_;
+  ImpairmentDice dice_ GUARDED_BY(mutex_);
+  std::vector<Held> held_ GUARDED_BY(mutex_);  // a heap, the next due first
+  std::uint64_t order_ GUARDED_BY(mutex_) = 0;
+  bool stopping_ GUARDED_BY(mutex_) = false;
   std::shared_ptr<ImpairedTraffic> traffic_;
   std::thread thread_;  // last: it starts once everything above is built
 };
@@ -166,7 +167,7 @@ class ImpairedSenderResource : public frtps::SenderResource {
 };
 
 bool ImpairedTransport::OpenOutputChannel(fdrtps::SendResourceList& resources, const frtps::Locator_t& locator) {
-  std::lock_guard<std::mutex> lock(mutex_);  // opening touches the statistics that sending does
+  sync::MutexLock lock(mutex_);  // opening touches the statistics that sending does
   const size_t before = resources.size();
   const bool opened = low_level_transport_->OpenOutputChannel(resources, locator);
   for (size_t i = before; i < resources.size(); ++i) {
@@ -179,29 +180,30 @@ bool ImpairedTransport::OpenOutputChannel(fdrtps::SendResourceList& resources, c
 bool ImpairedTransport::send(frtps::SenderResource* low, const frtps::octet* bytes, std::uint32_t size,
                              frtps::LocatorsIterator* begin, frtps::LocatorsIterator* end,
                              const Clock::time_point& timeout) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  if (!traffic_->Carries(bytes, size)) return low->send(bytes, size, begin, end, timeout);
   bool sent = true;
   bool earlier = false;
-  // Each destination is its own link: its own loss draw and its own delay.
-  for (frtps::LocatorsIterator& at = *begin; at != *end; ++at) {
-    const frtps::Locator_t destination = *at;
-    if (!low_level_transport_->IsLocatorSupported(destination)) continue;
-    const DatagramFate fate = dice_.Next();
-    traffic_->Count(fate);
-    if (fate.dropped) continue;  // lost on the way: for Fast DDS it was sent
-    if (fate.delay_ms <= 0.0) {
-      sent = SendTo(*low, bytes, size, destination, timeout) && sent;
-      continue;
+  {  // the lock's scope: the delay thread is woken after it
+    sync::MutexLock lock(mutex_);
+    if (!traffic_->Carries(bytes, size)) return low->send(bytes, size, begin, end, timeout);
+    // Each destination is its own link: its own loss draw and its own delay.
+    for (frtps::LocatorsIterator& at = *begin; at != *end; ++at) {
+      const frtps::Locator_t destination = *at;
+      if (!low_level_transport_->IsLocatorSupported(destination)) continue;
+      const DatagramFate fate = dice_.Next();
+      traffic_->Count(fate);
+      if (fate.dropped) continue;  // lost on the way: for Fast DDS it was sent
+      if (fate.delay_ms <= 0.0) {
+        sent = SendTo(*low, bytes, size, destination, timeout) && sent;
+        continue;
+      }
+      const auto due = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double, std::milli>(fate.delay_ms));
+      earlier = earlier || held_.empty() || due < held_.front().due;
+      held_.push_back(Held{due, order_++, low, std::vector<frtps::octet>(bytes, bytes + size), destination});
+      std::push_heap(held_.begin(), held_.end(), LeavesLater);
     }
-    const auto due = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                        std::chrono::duration<double, std::milli>(fate.delay_ms));
-    earlier = earlier || held_.empty() || due < held_.front().due;
-    held_.push_back(Held{due, order_++, low, std::vector<frtps::octet>(bytes, bytes + size), destination});
-    std::push_heap(held_.begin(), held_.end(), LeavesLater);
   }
-  lock.unlock();
-  if (earlier) wake_.notify_one();
+  if (earlier) wake_.NotifyOne();
   return sent;
 }
 
@@ -209,16 +211,16 @@ void ImpairedTransport::DelayLoop() {
   // How long a held datagram's send may block: UDP on loopback does not, unless its buffer is full.
   constexpr auto kSendLimit = std::chrono::milliseconds(100);
   constexpr auto kIdleLook = std::chrono::seconds(1);  // every wait has a timeout
-  std::unique_lock<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   while (!stopping_) {
     if (held_.empty()) {
-      wake_.wait_for(lock, kIdleLook);
+      wake_.WaitUntil(mutex_, Clock::now() + kIdleLook);
       continue;
     }
     const auto now = Clock::now();
     const Clock::time_point next = held_.front().due;  // a copy: the heap changes while we wait
     if (next > now) {
-      wake_.wait_until(lock, next);
+      wake_.WaitUntil(mutex_, next);
       continue;
     }
     std::pop_heap(held_.begin(), held_.end(), LeavesLater);

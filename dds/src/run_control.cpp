@@ -132,7 +132,7 @@ void RunControl::Send(dsr_msgs::ControlKind kind, std::int64_t step, const std::
   Fill(c, kind, step, text, time_ns);
   if (coordinator_ && kind == dsr_msgs::GO) {
     // From now on the accepted instances are final; GO names them.
-    std::lock_guard<std::mutex> lock(mutex_);
+    sync::MutexLock lock(mutex_);
     c.instances() = book_.GoSent();
   }
   Write(c);
@@ -164,7 +164,7 @@ void RunControl::SendPause(std::uint32_t agent, std::uint32_t pause, const std::
   c.subject(agent);
   c.pause(pause);
   if (coordinator_) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    sync::MutexLock lock(mutex_);
     book_.PauseSent(agent);
   }
   Write(c);
@@ -177,79 +177,79 @@ void RunControl::SendResume(std::uint32_t agent, std::uint32_t pause, std::uint6
   c.pause(pause);
   if (instance != 0) c.instances().push_back(instance);
   if (coordinator_) {  // the pause is over: nobody may take the agent's place any more
-    std::lock_guard<std::mutex> lock(mutex_);
+    sync::MutexLock lock(mutex_);
     book_.ResumeSent(agent);
   }
   Write(c);
 }
 
 bool RunControl::go() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.go();
 }
 
 std::int64_t RunControl::start_ns() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.start_ns();
 }
 
 bool RunControl::shutdown() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.shutdown();
 }
 
 std::optional<std::string> RunControl::abort_reason() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.abort_reason();
 }
 
 std::optional<std::string> RunControl::refused() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.refused();
 }
 
 std::vector<RunControl::Pause> RunControl::pauses() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.pauses();
 }
 
 void RunControl::ResumeAs() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   book_.ResumeAs();
 }
 
 bool RunControl::resumed() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.resumed();
 }
 
 void RunControl::JoinAsObserver() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   book_.JoinAsObserver();
 }
 
 std::vector<RunControl::Pause> RunControl::TakePauseRequests() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.TakePauseRequests();
 }
 
 std::vector<RunControl::Replacement> RunControl::TakeReplacements() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.TakeReplacements();
 }
 
 std::vector<RunControl::Pause> RunControl::TakeHeardAgain() {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.TakeHeardAgain();
 }
 
 std::uint64_t RunControl::InstanceOf(std::uint32_t agent) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.InstanceOf(agent);
 }
 
 std::map<std::string, RunControl::PeerStatus> RunControl::peers() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  sync::MutexLock lock(mutex_);
   return book_.peers();
 }
 
@@ -257,7 +257,7 @@ void RunControl::OnControl(const dsr_msgs::Control& c) {
   if (c.run_id() != participant_.run_hash()) return;  // another run on the same topic name
   protocol::ControlBook::Outcome outcome;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    sync::MutexLock lock(mutex_);
     outcome = book_.Handle(ToMsg(c));
   }
   for (const auto& line : outcome.log) std::cerr << line.text << std::endl;

@@ -172,7 +172,8 @@ class WireTransport : public fdrtps::ChainingTransport {
 
   // Whether an announcement (or an endpoint announcer's heartbeat) may go to `destination` now; if
   // so, notes that it went.
-  bool DueFor(const frtps::Locator_t& destination, ParticipantNews news, Clock::time_point now) {
+  bool DueFor(const frtps::Locator_t& destination, ParticipantNews news, Clock::time_point now)
+      EXCLUDES(announced_mutex_) {
     std::uint64_t key = static_cast<std::uint64_t>(news);
     key = key << 16 | IPLocator::getPhysicalPort(destination);
     for (int i = 12; i < 16; ++i) key = key << 8 | destination.address[i];

@@ -80,6 +80,12 @@ target_link_libraries(dsr_sweep_tests PRIVATE dsr::sweep GTest::gtest_main dsr_w
 gtest_discover_tests(dsr_sweep_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 120)
 
+# dsr::sync: the annotated mutex, its scoped lock and condition variable (docs/concurrency.md).
+add_executable(dsr_sync_tests sync_test.cpp)
+target_link_libraries(dsr_sync_tests PRIVATE dsr::sync GTest::gtest_main dsr_warnings)
+gtest_discover_tests(dsr_sync_tests DISCOVERY_MODE PRE_TEST
+                     PROPERTIES LABELS unit TIMEOUT 60)
+
 # The ROS 2 messages shipped for --ros2-names (idl/ros2/dsr_msgs) declare the IDL's members.
 add_test(NAME unit.ros2_msgs_match_idl
   COMMAND ${CMAKE_COMMAND} -DIDL=${PROJECT_SOURCE_DIR}/idl/dsr_messages.idl

@@ -8,12 +8,12 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
 #include "dsr/core/transport_impairment.hpp"
 #include "dsr/dds/rtps_datagram.hpp"
+#include "dsr/sync/mutex.hpp"
 
 namespace dsr::dds {
 
@@ -31,8 +31,9 @@ class ImpairedTraffic {
   std::string Account() const;
 
  private:
-  mutable std::mutex mutex_;
-  std::vector<EntityId> writers_;  // guarded by mutex_
+  mutable sync::Mutex mutex_;
+  std::vector<EntityId> writers_ GUARDED_BY(mutex_);
+  // Counters alone, read together only for the account at the end: atomics, no lock.
   std::atomic<std::uint64_t> fates_{0};
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<std::uint64_t> delay_us_{0};  // summed over the datagrams sent

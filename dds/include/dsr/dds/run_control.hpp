@@ -16,6 +16,7 @@
 #include "dsr/dds/endpoints.hpp"
 #include "dsr/protocol/control_book.hpp"
 #include "dsr/protocol/effects.hpp"
+#include "dsr/sync/mutex.hpp"
 #include "dsr_messagesPubSubTypes.h"
 
 namespace dsr::dds {
@@ -91,11 +92,11 @@ class RunControl {
   std::map<std::string, PeerStatus> peers() const;
 
  private:
-  void OnControl(const dsr_msgs::Control& c);
+  void OnControl(const dsr_msgs::Control& c) EXCLUDES(mutex_);
   void Fill(dsr_msgs::Control& c, dsr_msgs::ControlKind kind, std::int64_t step, const std::string& text,
             std::int64_t time_ns) const;
 
-  void Write(dsr_msgs::Control& c);
+  void Write(dsr_msgs::Control& c) EXCLUDES(mutex_);  // a write may wait for the transport
 
   Participant& participant_;  // the first
   Role role_;
@@ -106,8 +107,8 @@ class RunControl {
   const std::int64_t started_ns_;
   std::vector<std::unique_ptr<Writer<dsr_msgs::ControlPubSubType>>> writers_;  // one per participant
   std::vector<std::unique_ptr<Reader<dsr_msgs::ControlPubSubType>>> readers_;
-  mutable std::mutex mutex_;
-  protocol::ControlBook book_;  // guarded by mutex_
+  mutable sync::Mutex mutex_;
+  protocol::ControlBook book_ GUARDED_BY(mutex_);
 };
 
 }  // namespace dsr::dds

@@ -30,6 +30,8 @@ using Clock = std::chrono::steady_clock;
 /// clock's priority until it lets go. Lockable, so std::lock_guard and std::unique_lock work.
 /// Inheritance only where a clock thread exists: contended, a PI mutex always goes through the
 /// kernel, which cost lockstep a quarter of its rate (970 against 1326 steps/s on grid:5x5).
+/// New code takes dsr::sync::Mutex(true) instead, which Clang's thread-safety analysis checks
+/// (docs/concurrency.md); this one stays while agent/, source/ and monitor/ still use it.
 class PiMutex {
  public:
   explicit PiMutex(bool inherit);

@@ -1,13 +1,12 @@
 #pragma once
 // Writes, on a thread of its own, what a thread that must not wait (the real-time clock) posts.
-#include <condition_variable>
+#include <chrono>
 #include <functional>
-#include <mutex>
 #include <thread>
 #include <utility>
 #include <vector>
 
-#include "dsr/node/common.hpp"
+#include "dsr/sync/mutex.hpp"
 
 namespace dsr::node {
 
@@ -29,44 +28,45 @@ class WriterThread {
   /// Writes what is still pending, then ends the thread.
   ~WriterThread() {
     {
-      std::lock_guard<PiMutex> lock(mutex_);
+      sync::MutexLock lock(mutex_);
       stop_ = true;
     }
-    changed_.notify_one();
+    changed_.NotifyOne();
     thread_.join();
   }
   WriterThread(const WriterThread&) = delete;
   WriterThread& operator=(const WriterThread&) = delete;
 
-  void Post(const Sample& sample) {
+  void Post(const Sample& sample) EXCLUDES(mutex_) {
     {
-      std::lock_guard<PiMutex> lock(mutex_);
+      sync::MutexLock lock(mutex_);
       if (backlog_ == Backlog::kNewestOnly) pending_.clear();
       pending_.push_back(sample);
     }
-    changed_.notify_one();
+    changed_.NotifyOne();
   }
 
  private:
-  void Loop() {
+  void Loop() EXCLUDES(mutex_) {
+    constexpr auto kIdleLook = std::chrono::seconds(1);  // every wait has a timeout
     std::vector<Sample> writing;  // swapped with pending_: after the first posts, neither allocates
-    std::unique_lock<PiMutex> lock(mutex_);
+    sync::MutexLock lock(mutex_);
     while (true) {
-      changed_.wait(lock, [&] { return stop_ || !pending_.empty(); });
+      while (!stop_ && pending_.empty()) changed_.WaitUntil(mutex_, std::chrono::steady_clock::now() + kIdleLook);
       if (pending_.empty()) return;  // stopped, nothing left to write
       writing.swap(pending_);
-      lock.unlock();  // the next samples may be posted while these are written
+      lock.Unlock();  // the next samples may be posted while these are written
       for (Sample& sample : writing) write_(sample);
       writing.clear();
-      lock.lock();
+      lock.Lock();
     }
   }
 
   const Backlog backlog_;
-  PiMutex mutex_{true};  // the SCHED_FIFO clock posts: whoever holds it runs at its priority
-  std::condition_variable_any changed_;
-  std::vector<Sample> pending_;
-  bool stop_ = false;
+  sync::Mutex mutex_{true};  // the SCHED_FIFO clock posts: whoever holds it runs at its priority
+  sync::CondVar changed_;
+  std::vector<Sample> pending_ GUARDED_BY(mutex_);
+  bool stop_ GUARDED_BY(mutex_) = false;
   std::function<void(Sample&)> write_;
   std::thread thread_;  // last: it starts with every member above ready
 };

@@ -34,16 +34,29 @@ class CAPABILITY("mutex") Mutex {
   pthread_mutex_t mutex_;
 };
 
-/// Holds a Mutex for its scope.
+/// Holds a Mutex for its scope. Unlock() lets it go early (a loop that works on what it took
+/// without the lock), Lock() takes it again; the destructor releases it only if held.
 class SCOPED_CAPABILITY MutexLock {
  public:
   explicit MutexLock(Mutex& mutex) ACQUIRE(mutex) : mutex_(mutex) { mutex_.Lock(); }
-  ~MutexLock() RELEASE() { mutex_.Unlock(); }
+  ~MutexLock() RELEASE() {
+    if (held_) mutex_.Unlock();
+  }
   MutexLock(const MutexLock&) = delete;
   MutexLock& operator=(const MutexLock&) = delete;
 
+  void Unlock() RELEASE() {
+    held_ = false;
+    mutex_.Unlock();
+  }
+  void Lock() ACQUIRE() {
+    mutex_.Lock();
+    held_ = true;
+  }
+
  private:
   Mutex& mutex_;
+  bool held_ = true;
 };
 
 /// A condition variable on the steady clock.
