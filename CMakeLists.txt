@@ -73,10 +73,33 @@ if(DSR_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
+# Under TSan every executable gets sync/src/tsan_clocklock.cpp: Fast DDS's timed mutexes are then
+# seen by TSan (the file says how).
+if(DSR_SANITIZE STREQUAL "thread")
+  add_library(dsr_tsan_clocklock OBJECT sync/src/tsan_clocklock.cpp)
+  function(dsr_link_clocklock directory)
+    get_property(targets DIRECTORY ${directory} PROPERTY BUILDSYSTEM_TARGETS)
+    foreach(target ${targets})
+      get_target_property(type ${target} TYPE)
+      if(type STREQUAL "EXECUTABLE")
+        target_link_libraries(${target} PRIVATE dsr_tsan_clocklock)
+      endif()
+    endforeach()
+    get_property(subdirectories DIRECTORY ${directory} PROPERTY SUBDIRECTORIES)
+    foreach(subdirectory ${subdirectories})
+      dsr_link_clocklock(${subdirectory})
+    endforeach()
+  endfunction()
+endif()
+
 # cmake --install, the exported CMake package DsrConsensus, man pages and cpack -G DEB.
 include(cmake/install.cmake)
 
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+
+if(DSR_SANITIZE STREQUAL "thread")
+  dsr_link_clocklock(${PROJECT_SOURCE_DIR})
 endif()

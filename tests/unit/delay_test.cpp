@@ -215,8 +215,10 @@ TEST(DelayDistribution, RefusesBadFilesNamingTheLine) {
       {"1 2 3\n", "d.txt:1: expected 'p' or 'delay p'"},
       {"# nothing\n", "d.txt: no probabilities"},
   };
-  for (const auto& [text, message] : cases)
-    EXPECT_TRUE(Contains(InvalidArgumentMessage([&] { DeliveryModel::ParseDelayDistribution(text, "d.txt"); }), message));
+  for (const auto& [text, message] : cases) {
+    const char* const t = text;  // C++17 lambdas cannot capture a structured binding (clang refuses)
+    EXPECT_TRUE(Contains(InvalidArgumentMessage([&] { DeliveryModel::ParseDelayDistribution(t, "d.txt"); }), message));
+  }
   EXPECT_TRUE(Contains(InvalidArgumentMessage([] { DeliveryModel::LoadDelayDistribution("/nonexistent/d.txt"); }),
                        "/nonexistent/d.txt: cannot open delay distribution file"));
 }

@@ -69,8 +69,10 @@ TEST(ImpairmentSpec, BadSpecsSayWhatIsWrong) {
       {"loss=0.1,loss=0.2", "loss given twice in 'loss=0.1,loss=0.2'"},
       {"loss=0.1\r", "loss=0.1\\r: expected a number"},
   };
-  for (const auto& [spec, message] : cases)
-    EXPECT_EQ(InvalidArgumentMessage([&] { ParseImpairment(spec); }), message) << spec;
+  for (const auto& [spec, message] : cases) {
+    const auto& s = spec;  // C++17 lambdas cannot capture a structured binding (clang refuses)
+    EXPECT_EQ(InvalidArgumentMessage([&] { ParseImpairment(s); }), message) << spec;
+  }
 }
 
 std::vector<DatagramFate> Fates(const TransportImpairment& impairment, std::uint64_t participant, int count) {
