@@ -13,6 +13,7 @@ started=$(date +%s)
 
 unit=(dsr_sync_tests dsr_unit_tests dsr_option_tests dsr_rtps_datagram_tests dsr_port_claim_tests
       dsr_placement_tests dsr_cli_tests dsr_support_tests dsr_sweep_tests dsr_node_options_tests
+      dsr_machine_host_tests
       dsr_protocol_agent_tests dsr_protocol_monitor_tests dsr_protocol_source_tests
       dsr_writer_thread_tests)
 

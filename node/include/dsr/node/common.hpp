@@ -31,7 +31,7 @@ using Clock = std::chrono::steady_clock;
 /// Inheritance only where a clock thread exists: contended, a PI mutex always goes through the
 /// kernel, which cost lockstep a quarter of its rate (970 against 1326 steps/s on grid:5x5).
 /// New code takes dsr::sync::Mutex(true) instead, which Clang's thread-safety analysis checks
-/// (docs/concurrency.md); this one stays while agent/, source/ and monitor/ still use it.
+/// (docs/concurrency.md); node::MachineHost and WriterThread do.
 class PiMutex {
  public:
   explicit PiMutex(bool inherit);
