@@ -18,6 +18,21 @@ include(GNUInstallDirs)
 add_library(dsr_warnings INTERFACE)
 target_compile_options(dsr_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion)
+# Clang checks the locking that sync/ annotates (docs/concurrency.md): a field touched without
+# the mutex that GUARDS it, or a function called without the one it REQUIRES, fails the build.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  target_compile_options(dsr_warnings INTERFACE -Wthread-safety -Werror=thread-safety)
+endif()
+
+# -DDSR_SANITIZE=thread: ThreadSanitizer on everything this project compiles (scripts/test-tsan.sh).
+set(DSR_SANITIZE "" CACHE STRING "Sanitizer for the whole build: empty or thread")
+set_property(CACHE DSR_SANITIZE PROPERTY STRINGS "" thread)
+if(DSR_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT DSR_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "DSR_SANITIZE=${DSR_SANITIZE}: only thread (or empty) is known")
+endif()
 
 # The fuzz build instruments everything it compiles, the libraries under test included.
 option(DSR_FUZZ "Build the libFuzzer targets of fuzz/ (clang; ASan and UBSan everywhere)" OFF)
@@ -58,6 +73,25 @@ if(DSR_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
+# Under TSan every executable gets sync/src/tsan_clocklock.cpp: Fast DDS's timed mutexes are then
+# seen by TSan (the file says how).
+if(DSR_SANITIZE STREQUAL "thread")
+  add_library(dsr_tsan_clocklock OBJECT sync/src/tsan_clocklock.cpp)
+  function(dsr_link_clocklock directory)
+    get_property(targets DIRECTORY ${directory} PROPERTY BUILDSYSTEM_TARGETS)
+    foreach(target ${targets})
+      get_target_property(type ${target} TYPE)
+      if(type STREQUAL "EXECUTABLE")
+        target_link_libraries(${target} PRIVATE dsr_tsan_clocklock)
+      endif()
+    endforeach()
+    get_property(subdirectories DIRECTORY ${directory} PROPERTY SUBDIRECTORIES)
+    foreach(subdirectory ${subdirectories})
+      dsr_link_clocklock(${subdirectory})
+    endforeach()
+  endfunction()
+endif()
+
 # cmake --install, the exported CMake package DsrConsensus, man pages and cpack -G DEB.
 include(cmake/install.cmake)
 
@@ -70,4 +104,8 @@ endif()
 option(DSR_WITH_PYTHON "Build the Python module dsr_consensus (pybind11)" ON)
 if(DSR_WITH_PYTHON)
   add_subdirectory(python)
+endif()
+
+if(DSR_SANITIZE STREQUAL "thread")
+  dsr_link_clocklock(${PROJECT_SOURCE_DIR})
 endif()
