@@ -111,25 +111,6 @@ void CustodyPublisher::Publish(std::uint32_t pause, std::uint32_t agent, const H
   writer_->Write(c);
 }
 
-PiMutex::PiMutex(bool inherit) {
-  pthread_mutexattr_t attributes;
-  pthread_mutexattr_init(&attributes);
-  pthread_mutexattr_setprotocol(&attributes, inherit ? PTHREAD_PRIO_INHERIT : PTHREAD_PRIO_NONE);
-  pthread_mutex_init(&mutex_, &attributes);
-  pthread_mutexattr_destroy(&attributes);
-}
-
-PiMutex::~PiMutex() { pthread_mutex_destroy(&mutex_); }
-
-void PiMutex::lock() {
-  const int error = pthread_mutex_lock(&mutex_);
-  if (error != 0) throw std::system_error(error, std::generic_category(), "pthread_mutex_lock");
-}
-
-void PiMutex::unlock() { pthread_mutex_unlock(&mutex_); }
-
-bool PiMutex::try_lock() { return pthread_mutex_trylock(&mutex_) == 0; }
-
 std::string RaiseClockThreadPriority(int priority) {
   if (priority == 0) return "";
   sched_param param{};

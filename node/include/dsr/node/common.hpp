@@ -24,28 +24,6 @@ namespace dsr::node {
 
 using Clock = std::chrono::steady_clock;
 
-/// A mutex with priority inheritance. The real-time clock thread (SCHED_FIFO) shares its node's
-/// state with DDS receive threads of normal priority: a receive thread holding the lock and
-/// preempted by another process would make the clock late; holding it, it now runs at the
-/// clock's priority until it lets go. Lockable, so std::lock_guard and std::unique_lock work.
-/// Inheritance only where a clock thread exists: contended, a PI mutex always goes through the
-/// kernel, which cost lockstep a quarter of its rate (970 against 1326 steps/s on grid:5x5).
-/// New code takes dsr::sync::Mutex(true) instead, which Clang's thread-safety analysis checks
-/// (docs/concurrency.md); node::MachineHost and WriterThread do.
-class PiMutex {
- public:
-  explicit PiMutex(bool inherit);
-  ~PiMutex();
-  PiMutex(const PiMutex&) = delete;
-  PiMutex& operator=(const PiMutex&) = delete;
-  void lock();
-  void unlock();
-  bool try_lock();
-
- private:
-  pthread_mutex_t mutex_;
-};
-
 /// Gives the calling thread SCHED_FIFO `priority` (0: leave it). Returns a warning, or "".
 std::string RaiseClockThreadPriority(int priority);
 
