@@ -6,6 +6,7 @@
 #include "dsr/core/partition.hpp"
 
 #include "agent_node.hpp"
+#include "dsr/cli/program_options.hpp"
 #include "dsr/dds/version.hpp"
 #include "dsr/node/convert.hpp"
 #include "dsr/node/forked.hpp"
@@ -34,15 +35,16 @@ int RunAgent(const dsr::cli::CommandLine& cli, const dsr::Scenario& scenario, in
 
 // --ids: every option checked once here, before any process starts, so that bad input is one
 // line and nothing half-started; then one forked process per agent.
-int RunAgents(const dsr::cli::CommandLine& cli, const dsr::Scenario& scenario) {
-  if (cli.has("id")) throw std::invalid_argument("--ids: not with --id");
-  if (cli.get<bool>("resume")) throw std::invalid_argument("--ids: not with --resume (resume one agent with --id)");
-  const std::vector<int> ids = dsr::node::ParseAgentIds(cli.get<std::string>("ids"), scenario.graph.size());
+int RunAgents(const dsr::cli::CommandLine& cli, const dsr::cli::AgentProgramOptions& own,
+              const dsr::Scenario& scenario) {
+  if (own.id) throw std::invalid_argument("--ids: not with --id");
+  if (own.resume) throw std::invalid_argument("--ids: not with --resume (resume one agent with --id)");
+  const std::vector<int> ids = dsr::node::ParseAgentIds(*own.ids, scenario.graph.size());
   auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(ids.front()));
   // Claimed once here, before the children join it each in turn: the claim lives while this
   // process waits for them.
   const auto ports = dsr::node::ClaimRunPorts(options, scenario.graph);
-  const std::string log_dir = cli.has("log-dir") ? cli.get<std::string>("log-dir") : "";
+  const std::string log_dir = own.log_dir.value_or("");
   if (!log_dir.empty() && access(log_dir.c_str(), W_OK) != 0)
     throw std::invalid_argument("--log-dir " + log_dir + ": not a writable directory");
   return dsr::node::RunForked(ids, log_dir, [&](int id) {
@@ -57,28 +59,19 @@ int main(int argc, char** argv) {
   return dsr::cli::RunMain("dsr-agent", [&] {
     dsr::cli::CommandLine cli("dsr-agent", "one agent of a distributed DSR consensus network");
     cli.set_version(dsr::dds::VersionWithFastDds());
-    cli.own().add_options()
-      ("id", dsr::cli::po::value<int>(), "this agent's id, 1-based as in the graph file")
-      ("ids", dsr::cli::po::value<std::string>(),
-          "instead of --id: start these agents, each its own process forked from this one ('all', or "
-          "ids and ranges like 1-12,20), wait for them and pass SIGINT/SIGTERM on; the forked "
-          "processes share the loaded libraries' pages, which runs lockstep faster than as many "
-          "separately started ones")
-      ("log-dir", dsr::cli::po::value<std::string>(),
-          "with --ids: each agent's output in DIR/agent-<id>.log instead of this process's")
-      ("resume", dsr::cli::po::bool_switch(),
-          "take the place of this agent, lost in a run paused for it (--on-fault wait): continue from "
-          "the state its listeners hold");
+    const dsr::cli::AgentOptionTable& table = dsr::cli::AgentOptionRows();
+    table.Declare(cli);
     if (!cli.Parse(argc, argv)) return 0;
+    const dsr::cli::AgentProgramOptions own = table.From(cli);
     const dsr::Scenario scenario = cli.BuildScenario();
-    if (cli.has("ids")) return RunAgents(cli, scenario);
-    if (cli.has("log-dir")) throw std::invalid_argument("--log-dir: only with --ids");
-    if (!cli.has("id")) throw std::invalid_argument("--id is required (1..n), or --ids");
-    const int id = cli.get<int>("id");
+    if (own.ids) return RunAgents(cli, own, scenario);
+    if (own.log_dir) throw std::invalid_argument("--log-dir: only with --ids");
+    if (!own.id) throw std::invalid_argument("--id is required (1..n), or --ids");
+    const int id = *own.id;
     if (id < 1 || id > scenario.graph.size())
       throw std::invalid_argument("--id " + std::to_string(id) + ": not an agent of " +
                                   scenario.graph.name() + " (1.." +
                                   std::to_string(scenario.graph.size()) + ")");
-    return RunAgent(cli, scenario, id, started, cli.get<bool>("resume"));
+    return RunAgent(cli, scenario, id, started, own.resume);
   });
 }

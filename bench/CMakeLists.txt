@@ -18,6 +18,7 @@ target_link_libraries(dsr-floor PRIVATE dsr_floor_ring dsr::cli dsr_warnings)
 add_executable(dsr-bench bench_main.cpp bench.cpp table.cpp)
 target_link_libraries(dsr-bench PRIVATE dsr::support dsr::cli dsr_warnings)
 # Fast DDS's headers only, for --version (dsr/dds/version.hpp): dsr-bench does not link it.
+target_include_directories(dsr-bench PRIVATE ${PROJECT_SOURCE_DIR}/dds/include)
 target_include_directories(dsr-bench SYSTEM PRIVATE $<TARGET_PROPERTY:fastrtps,INTERFACE_INCLUDE_DIRECTORIES>)
 add_dependencies(dsr-bench dsr-agent dsr-source dsr-monitor dsr-sim dsr-pingpong dsr-clock-floor dsr-floor)
 # dsr-bench runs the programs beside it (bench.cpp, Beside): installed, all are in bin/; here they

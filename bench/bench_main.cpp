@@ -15,6 +15,8 @@
 
 #include "bench.hpp"
 #include "dsr/cli/options.hpp"
+#include "dsr/cli/program_options.hpp"
+#include "dsr/cli/run_options.hpp"
 #include "dsr/dds/version.hpp"
 #include "dsr/support/domain_lease.hpp"
 #include "dsr/support/processes.hpp"
@@ -123,13 +125,14 @@ void AddInteropRow(const Scenario& s, const std::vector<std::string>& extra, std
 
 // The options dsr-bench gives every process it starts: the distributed-run options given to
 // dsr-bench itself, then the words of --extra.
-std::vector<std::string> ExtraOptions(const dsr::cli::CommandLine& cli) {
+std::vector<std::string> ExtraOptions(const dsr::config::RunSettings& run, const dsr::cli::BenchOptions& o) {
   std::vector<std::string> extra;
-  if (!cli.defaulted("cpu-affinity")) extra.insert(extra.end(), {"--cpu-affinity", cli.get<std::string>("cpu-affinity")});
+  if (run.given.cpu_affinity) extra.insert(extra.end(), {"--cpu-affinity", run.cpu_affinity.text});
   // Given only when asked for: --secure chooses its own transport.
-  if (!cli.defaulted("transport")) extra.insert(extra.end(), {"--transport", cli.get<std::string>("transport")});
-  if (cli.get<bool>("reliable")) extra.push_back("--reliable");
-  std::istringstream words(cli.get<std::string>("extra"));
+  if (run.given.transport)
+    extra.insert(extra.end(), {"--transport", dsr::cli::RunOptions().transport.WordOf(run.transport)});
+  if (run.reliable) extra.push_back("--reliable");
+  std::istringstream words(o.extra);
   for (std::string w; words >> w;) extra.push_back(w);
   return extra;
 }
@@ -149,11 +152,11 @@ struct SecureFiles {
   CertificateDirs made;
 };
 
-void MakeSecureFiles(const dsr::cli::CommandLine& cli, const fs::path& work, std::vector<std::string>& notes,
+void MakeSecureFiles(const dsr::cli::BenchOptions& o, const fs::path& work, std::vector<std::string>& notes,
                      SecureFiles& files) {
-  std::stringstream grids(cli.get<std::string>("secure-grids"));
+  std::stringstream grids(o.secure_grids);
   for (std::string g; std::getline(grids, g, ',');) {
-    std::stringstream protections(cli.get<std::string>("secure-streams"));
+    std::stringstream protections(o.secure_streams);
     bool first = true;
     for (std::string streams; std::getline(protections, streams, ','); first = false) {
       if (!first && AgentsOf(g) > 50) {  // a secure start of 100 agents alone takes a minute or more
@@ -174,10 +177,10 @@ void MakeSecureFiles(const dsr::cli::CommandLine& cli, const fs::path& work, std
 
 // The rows of --grids: each grid in lockstep, grid:5x5 with its levers and --interop beside it,
 // each grid of --secure-grids with its secure rows.
-std::vector<Scenario> LockstepScenarios(const dsr::cli::CommandLine& cli, const std::string& steps,
+std::vector<Scenario> LockstepScenarios(const dsr::cli::BenchOptions& o, const std::string& steps,
                                         const std::vector<std::string>& extra, const SecureFiles& secure) {
   std::vector<Scenario> scenarios;
-  std::stringstream grids(cli.get<std::string>("grids"));
+  std::stringstream grids(o.grids);
   for (std::string g; std::getline(grids, g, ',');) {
     const int agents = AgentsOf(g);
     // Every row runs the programs' defaults. Past 100 agents fewer steps, each costing n times more.
@@ -223,12 +226,12 @@ std::vector<Scenario> RealtimeScenarios(const std::string& dts_text, const std::
 }
 
 // This build's programs and, before them with --baseline-bin, the baseline's.
-std::vector<ProgramSet> ProgramSets(const dsr::cli::CommandLine& cli, std::vector<std::string>& notes) {
-  const std::string label = cli.get<std::string>("label"), baseline = cli.get<std::string>("baseline-label");
+std::vector<ProgramSet> ProgramSets(const dsr::cli::BenchOptions& o, std::vector<std::string>& notes) {
+  const std::string label = o.label, baseline = o.baseline_label;
   for (const auto& [option, text] : {std::pair{"--label", label}, std::pair{"--baseline-label", baseline}})
     if (text.empty() || text.find('|') != std::string::npos)
       throw std::invalid_argument(std::string(option) + ": must be a non-empty text without '|', got '" + text + "'");
-  const std::string dir = cli.get<std::string>("baseline-bin");
+  const std::string dir = o.baseline_bin;
   if (dir.empty()) return {dsr::bench::ThisBuild(label)};
   if (label == baseline) throw std::invalid_argument("--label and --baseline-label: both are '" + label + "'");
   std::string note;
@@ -347,45 +350,14 @@ void PrintPreamble(double p50, double p99, double hop_ms, int repeat, const std:
   std::cout << "\n";
 }
 
-void AddOptions(dsr::cli::CommandLine& cli) {
-  namespace po = dsr::cli::po;
-  // clang-format off
-  cli.own().add_options()
-    ("grids", po::value<std::string>()->default_value("3x3,5x5,7x7,10x10"), "square grids to run")
-    ("bench-steps", po::value<long long>()->default_value(5000), "lockstep steps per scenario")
-    ("first-domain", po::value<int>(),
-        "DDS domain of the ping-pong, the rows taking the next ones (default: free domains, leased in /tmp/dsr-domains)")
-    ("repeat", po::value<int>()->default_value(3), "runs of every row, taking turns; the table shows the median and each run")
-    ("work-dir", po::value<std::string>()->default_value("/tmp/dsr-bench"), "logs of failed runs")
-    ("extra", po::value<std::string>()->default_value(""), "more options for every process, e.g. \"--timeout 10\"")
-    ("realtime-dts", po::value<std::string>()->default_value("0.00075131,0.0015"),
-        "dt values [s] of the real-time runs on grid:5x5 (empty: none)")
-    ("secure-grids", po::value<std::string>()->default_value("3x3,5x5,10x10"),
-        "grids also run with DDS Security (--secure), beside their plain row, and grid:5x5 in real time "
-        "(empty: none)")
-    ("secure-streams", po::value<std::string>()->default_value("NONE,SIGN"),
-        "the streams' protections of the secure rows (make-security.sh --stream-protection): a row each; "
-        "past 50 agents only the first")
-    ("baseline-bin", po::value<std::string>()->default_value(""),
-        "a directory with dsr-agent, dsr-source, dsr-monitor (and dsr-sim) built from another commit: every "
-        "row is run by those too, the two taking turns in every round, shown side by side with the ratio "
-        "(bench/run.sh --baseline REV builds one)")
-    ("baseline-label", po::value<std::string>()->default_value("baseline"), "the name of --baseline-bin's rows")
-    ("peer-dir", po::value<std::string>()->default_value(""),
-        "a directory whose run.sh STEPS runs an external grid:5x5 lockstep and prints its steps/s: run in every "
-        "round right after grid:5x5, shown below the lockstep table against it (empty: none)")
-    ("label", po::value<std::string>()->default_value("this build"), "the name of this build's rows beside a baseline");
-  // clang-format on
-}
-
 // The DDS domains of the ping-pong and of each of `rows` rows: first..first + rows with
 // --first-domain, else leased like every test's (support/domain_lease.hpp, held in `leases` for
 // the whole benchmark), so a benchmark never shares a domain with a test or another benchmark.
-std::vector<int> BenchDomains(const dsr::cli::CommandLine& cli, size_t rows,
+std::vector<int> BenchDomains(const dsr::cli::BenchOptions& o, size_t rows,
                               std::vector<dsr::support::DomainLease>& leases) {
   std::vector<int> domains;
-  if (cli.has("first-domain")) {
-    const int first_domain = cli.get<int>("first-domain");
+  if (o.first_domain) {
+    const int first_domain = *o.first_domain;
     if (first_domain < 0 || first_domain + rows > 232)
       throw std::invalid_argument("--first-domain: " + std::to_string(first_domain) + " leaves no room for " +
                                   std::to_string(rows) + " rows in DDS domains 0..232");
@@ -402,22 +374,22 @@ std::vector<int> BenchDomains(const dsr::cli::CommandLine& cli, size_t rows,
 int Run(int argc, char** argv) {
   dsr::cli::CommandLine cli("dsr-bench", "benchmark of the distributed DSR network");
   cli.set_version(dsr::dds::VersionWithFastDds());
-  AddOptions(cli);
+  const dsr::cli::BenchOptionTable& table = dsr::cli::BenchOptionRows();
+  table.Declare(cli);
   if (!cli.Parse(argc, argv)) return 0;
-  const int repeat = cli.get<int>("repeat");
-  if (repeat < 1) throw std::invalid_argument("--repeat: must be at least 1, got " + std::to_string(repeat));
-  const std::string steps = std::to_string(cli.get<long long>("bench-steps"));
-  const std::vector<std::string> extra = ExtraOptions(cli);
+  const dsr::cli::BenchOptions o = table.From(cli);
+  const int repeat = o.repeat;
+  const std::string steps = std::to_string(o.bench_steps);
+  const std::vector<std::string> extra = ExtraOptions(cli.run(), o);
   std::vector<std::string> notes;
-  const std::vector<ProgramSet> sets = ProgramSets(cli, notes);
-  const fs::path work = cli.get<std::string>("work-dir") + "/" + std::to_string(getpid());
+  const std::vector<ProgramSet> sets = ProgramSets(o, notes);
+  const fs::path work = o.work_dir + "/" + std::to_string(getpid());
   SecureFiles secure;  // removed at the end, also on an error: they hold a CA's private key
-  MakeSecureFiles(cli, work, notes, secure);
-  const std::vector<Scenario> lockstep = LockstepScenarios(cli, steps, extra, secure);
-  const std::vector<Scenario> realtime =
-      RealtimeScenarios(cli.get<std::string>("realtime-dts"), steps, extra, secure);
+  MakeSecureFiles(o, work, notes, secure);
+  const std::vector<Scenario> lockstep = LockstepScenarios(o, steps, extra, secure);
+  const std::vector<Scenario> realtime = RealtimeScenarios(o.realtime_dts, steps, extra, secure);
   std::vector<dsr::support::DomainLease> leases;  // held until the benchmark ends
-  const std::vector<int> domains = BenchDomains(cli, lockstep.size() + realtime.size(), leases);
+  const std::vector<int> domains = BenchDomains(o, lockstep.size() + realtime.size(), leases);
   std::cerr << "dsr-bench: DDS domains";  // for a caller's /dev/shm check (bench_smoke_test.sh)
   for (int d : domains) std::cerr << ' ' << d;
   std::cerr << std::endl;
@@ -425,7 +397,7 @@ int Run(int argc, char** argv) {
   std::vector<Row> lockstep_rows = MakeRows(bench, lockstep, 0, sets);
   std::vector<Row> realtime_rows = MakeRows(bench, realtime, lockstep.size(), sets);
   LinkFloors(lockstep_rows);
-  const std::string peer_dir = cli.get<std::string>("peer-dir");
+  const std::string peer_dir = o.peer_dir;
   if (!peer_dir.empty()) {
     if (access((fs::path(peer_dir) / "run.sh").c_str(), R_OK) != 0)
       throw std::invalid_argument("--peer-dir: no readable run.sh in " + peer_dir);

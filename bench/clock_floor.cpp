@@ -6,21 +6,23 @@
 #include <iostream>
 
 #include "dsr/cli/options.hpp"
+#include "dsr/cli/program_options.hpp"
+#include "dsr/cli/run_options.hpp"
 #include "dsr/core/number_format.hpp"
 #include "dsr/dds/version.hpp"
 #include "dsr/node/common.hpp"
 
 int main(int argc, char** argv) {
   return dsr::cli::RunMain("dsr-clock-floor", [&] {
-    namespace po = dsr::cli::po;
     dsr::cli::CommandLine cli("dsr-clock-floor", "late wake-ups of one real-time clock thread alone");
     cli.set_version(dsr::dds::VersionWithFastDds());
-    cli.own().add_options()("periods", po::value<long long>()->default_value(5000), "periods to sleep through");
+    const dsr::cli::ClockFloorOptionTable& table = dsr::cli::ClockFloorOptionRows();
+    table.Declare(cli);
     if (!cli.Parse(argc, argv)) return 0;
-    const double dt = cli.get<double>("dt");
-    const long long periods = cli.get<long long>("periods");
+    const double dt = cli.scenario().dt;
+    const long long periods = table.periods.From(cli);
     if (!(dt > 0) || periods < 1) throw std::invalid_argument("--dt and --periods must be positive");
-    const std::string warning = dsr::node::RaiseClockThreadPriority(cli.get<int>("rt-priority"));
+    const std::string warning = dsr::node::RaiseClockThreadPriority(dsr::cli::RunOptions().rt_priority.From(cli));
     if (!warning.empty()) std::cerr << "dsr-clock-floor: " << warning << std::endl;
     const auto dt_ns = static_cast<std::int64_t>(dt * 1e9);
     const std::int64_t start = dsr::node::WallNs() + 10000000;

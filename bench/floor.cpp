@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "dsr/cli/options.hpp"
+#include "dsr/cli/program_options.hpp"
 #include "dsr/cli/run_options.hpp"
 #include "dsr/core/delivery.hpp"
 #include "dsr/core/dsr_law.hpp"
@@ -151,7 +152,7 @@ class Segment {
 struct FloorOptions {
   dsr::Scenario scenario;
   std::string csv;
-  dsr::node::CpuAffinity affinity;
+  dsr::config::CpuAffinity affinity;
   bool batch = true;
   std::int64_t timeout_ns = 0;        // the longest wait for one neighbour's step
   std::int64_t ready_timeout_ns = 0;  // the longest wait for the start barrier
@@ -215,7 +216,7 @@ class FloorAgent {
   // "auto" as an agent applies it: its part of the graph split into as many parts as this process
   // may use CPUs, on the k-th of those CPUs.
   int AutoCpu() const {
-    const std::vector<int> allowed = dsr::node::AllowedCpus();
+    const std::vector<int> allowed = dsr::config::AllowedCpus();
     const int part = dsr::PartitionAgents(s_.graph, static_cast<int>(allowed.size()))[static_cast<size_t>(id_ - 1)];
     return allowed[static_cast<size_t>(part) % allowed.size()];
   }
@@ -223,7 +224,7 @@ class FloorAgent {
   // --cpu-affinity as the agents of a distributed run apply it ("auto": neighbours on one core);
   // SCHED_BATCH only when asked for (FloorOptions::batch).
   void Place() {
-    using Kind = dsr::node::CpuAffinity::Kind;
+    using Kind = dsr::config::CpuAffinity::Kind;
     if (o_.affinity.kind != Kind::kNone) {
       cpu_set_t set;
       CPU_ZERO(&set);
@@ -531,18 +532,18 @@ int main(int argc, char** argv) {
     dsr::cli::CommandLine cli("dsr-floor",
                               "the lockstep of the same network and law without middleware: one process per "
                               "agent, POSIX shared memory and futexes");
-    cli.own().add_options()("csv", dsr::cli::po::value<std::string>(),
-                            "write the trajectory CSV (same contract as dsr-sim)");
+    const dsr::cli::FloorProgramOptionTable& own = dsr::cli::FloorProgramOptionRows();
+    own.Declare(cli);
     if (!cli.Parse(argc, argv)) return 0;
     const auto& table = dsr::cli::RunOptions();
-    if (table.mode.From(cli) != dsr::node::Mode::kLockstep)
+    if (table.mode.From(cli) != dsr::config::Mode::kLockstep)
       throw std::invalid_argument("--mode: dsr-floor runs the lockstep only");
-    FloorOptions o{cli.BuildScenario(), cli.has("csv") ? cli.get<std::string>("csv") : "",
+    FloorOptions o{cli.BuildScenario(), own.csv.From(cli).value_or(""),
                    table.cpu_affinity.From(cli, sysconf(_SC_NPROCESSORS_ONLN)),
                    // Normal scheduling unless --scheduling batch is given: under SCHED_BATCH the
                    // futex hand-offs between agents pinned to one core were several times slower
                    // (grid:3x3: 750-1220 against 6200-11900 steps/s, 2026-12-17).
-                   !cli.defaulted("scheduling") && table.scheduling.From(cli) == dsr::node::Scheduling::kBatch,
+                   !cli.defaulted(table.scheduling.name) && table.scheduling.From(cli) == dsr::config::Scheduling::kBatch,
                    Nanoseconds(table.timeout.From(cli)), Nanoseconds(table.ready_timeout.From(cli))};
     if (o.scenario.steps > UINT32_MAX - 1) throw std::invalid_argument("--steps: dsr-floor counts steps in 32 bits");
     return Floor(o).Run();

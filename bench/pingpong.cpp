@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dsr/cli/options.hpp"
+#include "dsr/cli/program_options.hpp"
 #include "dsr/dds/endpoints.hpp"
 #include "dsr/dds/version.hpp"
 #include "dsr/node/common.hpp"
@@ -20,16 +21,16 @@ using State = dsr_msgs::AgentStatePubSubType;
 using Clock = std::chrono::steady_clock;
 
 int Run(int argc, char** argv) {
-  namespace po = dsr::cli::po;
   dsr::cli::CommandLine cli("dsr-pingpong", "round-trip latency of one DDS hop");
   cli.set_version(dsr::dds::VersionWithFastDds());
-  cli.own().add_options()("role", po::value<std::string>()->default_value("ping"), "ping or pong")(
-      "count", po::value<int>()->default_value(5000), "round trips");
+  const dsr::cli::PingPongOptionTable& table = dsr::cli::PingPongOptionRows();
+  table.Declare(cli);
   if (!cli.Parse(argc, argv)) return 0;
+  const dsr::cli::PingPongOptions own = table.From(cli);
   const auto options = dsr::node::NodeOptionsFrom(cli, 2);
   dsr::node::ApplyScheduling(options.batch_scheduling);  // as the processes it is the floor of
-  const bool ping = cli.get<std::string>("role") == "ping";
-  const int count = cli.get<int>("count");
+  const bool ping = own.role == dsr::cli::PingRole::kPing;
+  const int count = own.count;
   dsr::node::InstallStopHandlers();
 
   dsr::dds::Participant participant(options.dds, ping ? "dsr-ping" : "dsr-pong");

@@ -139,9 +139,9 @@ install(EXPORT DsrConsensusCore NAMESPACE DsrConsensus:: FILE DsrConsensusCoreTa
 if(DSR_WITH_DDS)
   # The DDS layer (participant, typed endpoints, QoS, run control), with the protocol machines
   # and the IDL types it uses, for a program that joins a run's topics itself.
-  install(TARGETS dsr_dds dsr_protocol dsr_idl dsr_sync EXPORT DsrConsensusDds
+  install(TARGETS dsr_dds dsr_config dsr_protocol dsr_idl dsr_sync EXPORT DsrConsensusDds
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
-  install(DIRECTORY protocol/include/dsr dds/include/dsr sync/include/dsr DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  install(DIRECTORY config/include/dsr protocol/include/dsr dds/include/dsr sync/include/dsr DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
           COMPONENT development FILES_MATCHING PATTERN "*.hpp")
   install(FILES ${PROJECT_BINARY_DIR}/idl/generated/dsr_messages.h
                 ${PROJECT_BINARY_DIR}/idl/generated/dsr_messagesPubSubTypes.h

@@ -6,5 +6,5 @@ add_library(dsr::dds ALIAS dsr_dds)
 add_library(DsrConsensus::dds ALIAS dsr_dds)  # the name find_package(DsrConsensus COMPONENTS dds) gives
 target_include_directories(dsr_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(dsr_dds PUBLIC dsr::idl dsr::protocol dsr::sync fastrtps PRIVATE $<BUILD_INTERFACE:dsr_warnings>)
+target_link_libraries(dsr_dds PUBLIC dsr::config dsr::idl dsr::protocol dsr::sync fastrtps PRIVATE $<BUILD_INTERFACE:dsr_warnings>)
 set_target_properties(dsr_dds PROPERTIES EXPORT_NAME dds)

@@ -3,26 +3,28 @@
 #include <stdexcept>
 #include <string>
 
+#include "dsr/cli/option_table.hpp"
 #include "dsr/cli/options.hpp"
 #include "fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  namespace po = dsr::cli::po;
+  // Options of every kind a program's table has: a path, a number, a switch.
+  static const dsr::cli::Maybe<std::string> csv{"csv", "a path"};
+  static const dsr::cli::Maybe<int> id{"id", "an agent id"};
+  static const dsr::cli::Flag tune{"tune", "a switch"};
   const std::string text = dsr::fuzz::Text(data, size);
   const std::string file = "fuzz.ini";
   dsr::cli::CommandLine cli("dsr-fuzz", "fuzzing the INI options");
-  // clang-format off
-  cli.own().add_options()
-    ("csv", po::value<std::string>(), "a path")
-    ("id", po::value<int>(), "an agent id")
-    ("tune", po::bool_switch(), "a switch");
-  // clang-format on
+  csv.Declare(cli.own());
+  id.Declare(cli.own());
+  tune.Declare(cli.own());
   try {
     cli.ParseConfig(text, file);
     const dsr::ScenarioOptions options = cli.scenario();
     (void)options;
-    if (cli.has("id")) (void)cli.get<int>("id");
-    (void)cli.get<bool>("tune");
+    (void)csv.From(cli);
+    (void)id.From(cli);
+    (void)tune.From(cli);
   } catch (const std::invalid_argument& e) {
     dsr::fuzz::RequireFileMessage(e.what(), file, text);
   }

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "dsr/cli/options.hpp"
+#include "dsr/cli/program_options.hpp"
 #include "dsr/core/laplacian.hpp"
 #include "dsr/core/metrics.hpp"
 #include "dsr/core/number_format.hpp"
@@ -115,50 +116,37 @@ void PrintNeighbours(const dsr::Graph& graph) {
 
 int Run(int argc, char** argv) {
   dsr::cli::CommandLine cli("dsr-sim", "reference simulator of consensus with delayed self reinforcement");
-  // clang-format off
-  cli.own().add_options()
-    ("csv", dsr::cli::po::value<std::string>(), "write the trajectory CSV (step,t,zs,z1..zn)")
-    ("metrics-json", dsr::cli::po::value<std::string>(), "write the metrics as JSON")
-    ("dot", dsr::cli::po::value<std::string>(), "write the network as Graphviz DOT")
-    ("tune", dsr::cli::po::bool_switch(),
-        "print the best beta (and heavy-ball gains) for this graph; with --delay-steps or --delay-dist, for the delayed recursion")
-    ("paper", dsr::cli::po::bool_switch(),
-        "fit the ramp time Tr the paper does not state, then print the paper's values beside ours (Markdown)")
-    ("print-agents", dsr::cli::po::bool_switch(), "print the number of agents of --graph and exit")
-    ("print-neighbours", dsr::cli::po::bool_switch(),
-        "print one line per agent, \"I: j k ...\", its in-neighbours (\"source\" when pinned), and exit");
-  // clang-format on
-  dsr::DeclareSweepOptions(cli);
+  const dsr::cli::SimOptionTable& table = dsr::cli::SimOptionRows();
+  table.Declare(cli);
   if (!cli.Parse(argc, argv)) return 0;
-  if (dsr::WantsSweep(cli)) return dsr::RunSweep(cli);
-  if (cli.get<bool>("sweep-points")) return 0;  // no sweep: no points
-  if (cli.get<bool>("paper")) {
+  const dsr::cli::SimOptions options = table.From(cli);
+  if (options.sweep.wanted()) return dsr::RunSweep(cli.scenario(), options.sweep);
+  if (options.sweep.points) return 0;  // no sweep: no points
+  if (options.paper) {
     std::cout << dsr::PaperTable();
     return 0;
   }
   const dsr::Scenario s = cli.BuildScenario();
-  if (cli.has("dot")) {
+  if (options.dot) {
     const std::string dot = s.graph.ToDot();
-    dsr::WriteFileAtomically(cli.get<std::string>("dot"), [&](std::ostream& o) { o << dot; });
+    dsr::WriteFileAtomically(*options.dot, [&](std::ostream& o) { o << dot; });
   }
-  if (cli.get<bool>("print-agents")) {
+  if (options.print_agents) {
     std::cout << s.graph.size() << "\n";
     return 0;
   }
-  if (cli.get<bool>("print-neighbours")) {
+  if (options.print_neighbours) {
     PrintNeighbours(s.graph);
     return 0;
   }
-  if (cli.get<bool>("tune")) PrintTuning(s);
+  if (options.tune) PrintTuning(s);
 
   const dsr::Trajectory t = dsr::Simulate(s);
   const dsr::TransitionMetrics m = dsr::ComputeMetrics(t, s.zd());
-  if (cli.has("csv"))
-    dsr::WriteFileAtomically(cli.get<std::string>("csv"),
-                             [&](std::ostream& o) { dsr::WriteCsv(t, o); });
-  if (cli.has("metrics-json")) {
+  if (options.csv) dsr::WriteFileAtomically(*options.csv, [&](std::ostream& o) { dsr::WriteCsv(t, o); });
+  if (options.metrics_json) {
     const std::string json = dsr::MetricsJson(s.graph.size(), s.gamma_bar, s.gains.gamma, s.gains.beta, m);
-    dsr::WriteFileAtomically(cli.get<std::string>("metrics-json"), [&](std::ostream& o) { o << json; });
+    dsr::WriteFileAtomically(*options.metrics_json, [&](std::ostream& o) { o << json; });
   }
   std::cout << s.graph.name() << ": n = " << s.graph.size() << ", gamma_bar = " << FormatShort(s.gamma_bar)
             << ", gamma = " << FormatShort(s.gains.gamma) << ", beta = " << FormatShort(s.gains.beta)

@@ -17,34 +17,6 @@
 
 namespace dsr {
 
-namespace po = cli::po;
-
-void DeclareSweepOptions(cli::CommandLine& cli) {
-  // clang-format off
-  cli.own().add_options()
-    ("sweep", po::value<std::vector<std::string>>(),
-        "sweep a parameter: NAME=from:to:step or NAME=v1,v2,... (NAME: beta (also beta=tuned), "
-        "gamma, graph, zd, ramp-time, steps, profile); twice for a grid, the first outer; "
-        "none: no sweep, whatever --config says")
-    ("sweep-csv", po::value<std::string>(), "write the sweep's table as CSV, one row per point")
-    ("sweep-plot", po::value<std::string>(),
-        "draw settling steps and Delta* against the first swept parameter (PNG, gnuplot; "
-        "FILE.dat and FILE.gp beside it)")
-    ("sweep-steps", po::value<std::string>()->default_value("fixed"),
-        "fixed: every point runs --steps; auto: each point's horizon from its spectral radius "
-        "(1.5 x the asymptotic 2% steps + 1000, at least --steps), a steps column after status")
-    ("sweep-column", po::value<std::string>(),
-        "NAME=FILE: a column of your own after status, one line of FILE per point (launch/run.sh)")
-    ("sweep-points", po::bool_switch(),
-        "print each point, tab-separated: its number, its status and the options of its run; then exit");
-  // clang-format on
-}
-
-bool WantsSweep(const cli::CommandLine& cli) {
-  // `--sweep none` on the command line turns off a sweep of --config: launch/run.sh's points.
-  return cli.has("sweep") && cli.get<std::vector<std::string>>("sweep") != std::vector<std::string>{"none"};
-}
-
 namespace {
 
 sweep::Column ReadColumn(const std::string& spec, size_t rows) {
@@ -91,14 +63,12 @@ std::string GnuplotPath() {
   throw std::invalid_argument("--sweep-plot: gnuplot is not installed (scripts/install-deps.sh)");
 }
 
-bool AutoSteps(const cli::CommandLine& cli, const std::vector<sweep::Axis>& axes) {
-  const std::string mode = cli.get<std::string>("sweep-steps");
-  if (mode != "fixed" && mode != "auto")
-    throw std::invalid_argument("--sweep-steps " + Printable(mode) + ": expected fixed or auto");
+bool AutoSteps(cli::SweepSteps mode, const std::vector<sweep::Axis>& axes) {
+  if (mode != cli::SweepSteps::kAuto) return false;
   for (const sweep::Axis& axis : axes)
-    if (mode == "auto" && axis.name() == "steps")
+    if (axis.id() == sweep::ParameterId::kSteps)
       throw std::invalid_argument("--sweep-steps auto: steps is swept (--sweep steps=...)");
-  return mode == "auto";
+  return true;
 }
 
 std::string WithoutExtension(const std::string& path) {
@@ -130,8 +100,8 @@ void Plot(const ScenarioOptions& base, const std::vector<sweep::Axis>& axes,
   const std::string stem = WithoutExtension(png);
   bool graph_swept = false, profile_swept = false;
   for (const sweep::Axis& axis : axes) {
-    graph_swept = graph_swept || axis.name() == "graph";
-    profile_swept = profile_swept || axis.name() == "profile";
+    graph_swept = graph_swept || axis.id() == sweep::ParameterId::kGraph;
+    profile_swept = profile_swept || axis.id() == sweep::ParameterId::kProfile;
   }
   std::string scenario = graph_swept ? "" : base.graph;
   if (!profile_swept) scenario += (scenario.empty() ? "" : ", ") + base.profile;
@@ -152,18 +122,17 @@ void Plot(const ScenarioOptions& base, const std::vector<sweep::Axis>& axes,
 
 }  // namespace
 
-int RunSweep(const cli::CommandLine& cli) {
-  const std::vector<sweep::Axis> axes = sweep::ParseAxes(cli.get<std::vector<std::string>>("sweep"));
-  const ScenarioOptions base = cli.scenario();
-  const bool auto_steps = AutoSteps(cli, axes);
-  if (cli.get<bool>("sweep-points")) {
+int RunSweep(const ScenarioOptions& base, const cli::SweepOptions& options) {
+  const std::vector<sweep::Axis> axes = sweep::ParseAxes(options.specs);
+  const bool auto_steps = AutoSteps(options.steps, axes);
+  if (options.points) {
     PrintPoints(base, axes, auto_steps);
     return 0;
   }
-  if (cli.has("sweep-plot")) GnuplotPath();  // before the sweep, not after it
+  if (options.plot) GnuplotPath();  // before the sweep, not after it
   const size_t count = sweep::Points(axes).size();
   std::vector<sweep::Column> extra;
-  if (cli.has("sweep-column")) extra.push_back(ReadColumn(cli.get<std::string>("sweep-column"), count));
+  if (options.column) extra.push_back(ReadColumn(*options.column, count));
 
   const std::vector<sweep::Row> rows =
       sweep::RunPoints(base, axes, [&](size_t i, size_t n, const sweep::Point& point) {
@@ -186,14 +155,13 @@ int RunSweep(const cli::CommandLine& cli) {
                 << ": settling steps ~ " << FormatShort(fits[i]->prefactor) << " n^"
                 << FormatShort(fits[i]->exponent) << " (least squares of log steps on log n, "
                 << fits[i]->points << " points, R^2 " << FormatShort(fits[i]->r_squared) << ")\n";
-  if (cli.has("sweep-csv")) {
+  if (options.csv) {
     const std::string csv = sweep::Csv(axes, rows, extra);
-    WriteFileAtomically(cli.get<std::string>("sweep-csv"), [&](std::ostream& o) { o << csv; });
+    WriteFileAtomically(*options.csv, [&](std::ostream& o) { o << csv; });
   }
   const std::vector<sweep::Row> tuned = sweep::TunedBetaRows(base, axes, auto_steps);
   PrintTuned(axes, tuned);
-  if (cli.has("sweep-plot"))
-    Plot(base, axes, rows, curves, fits, tuned, cli.get<std::string>("sweep-plot"));
+  if (options.plot) Plot(base, axes, rows, curves, fits, tuned, *options.plot);
   return 0;
 }
 

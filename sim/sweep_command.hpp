@@ -1,15 +1,14 @@
 #pragma once
-// dsr-sim --sweep: its options, and the run of a sweep from the parsed command line.
-#include "dsr/cli/options.hpp"
+// dsr-sim --sweep: the run of a sweep from its options, read by dsr-sim's table
+// (dsr/cli/program_options.hpp).
+#include "dsr/cli/program_options.hpp"
+#include "dsr/core/scenario.hpp"
 
 namespace dsr {
 
-/// Adds --sweep, --sweep-csv, --sweep-plot, --sweep-column and --sweep-points to `cli`.
-void DeclareSweepOptions(cli::CommandLine& cli);
-/// Whether the command line (or its --config) asks for a sweep.
-bool WantsSweep(const cli::CommandLine& cli);
-/// Runs the sweep: the table on stdout, progress on stderr, the CSV and figure if asked; with
-/// --sweep-points only each point's status and options. Returns the exit status.
-int RunSweep(const cli::CommandLine& cli);
+/// Runs the sweep of `sweep` around `base`: the table on stdout, progress on stderr, the CSV and
+/// figure if asked; with --sweep-points only each point's status and options. Returns the exit
+/// status.
+int RunSweep(const ScenarioOptions& base, const cli::SweepOptions& sweep);
 
 }  // namespace dsr

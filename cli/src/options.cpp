@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dsr/cli/run_options.hpp"
+#include "dsr/cli/scenario_options.hpp"
 #include "dsr/core/exit_status.hpp"
 #include "dsr/core/number_format.hpp"
 #include "dsr/core/spectrum_cache.hpp"
@@ -28,35 +29,8 @@ CommandLine::CommandLine(std::string program, std::string summary)
       distributed_("Distributed run (dsr-agent, dsr-source, dsr-monitor; accepted and ignored by "
                    "dsr-sim, so one INI file serves every program)"),
       general_("General") {
-  const ScenarioOptions d;
+  ScenarioOptionRows().Declare(scenario_);
   // clang-format off
-  scenario_.add_options()
-    ("graph", po::value<std::string>()->default_value(d.graph),
-        "network: a graph file or a generator: grid:RxC (row-major ids), torus:RxC, ring:N, line:N, "
-        "complete:N, star:N, geometric:N:R:SEED, digraph:N:P:SEED (source on the last agent; "
-        "docs/graphs.md)")
-    ("write-graph", po::value<std::string>(),
-        "write the network of --graph as a graph file, which --graph FILE reads back bit for bit")
-    ("gamma", po::value<double>(), "update gain gamma (default gamma_bar / 2, Lemma 1)")
-    ("beta", po::value<double>()->default_value(d.beta, "0.95"),
-        "DSR gain beta (0 = standard consensus)")
-    ("profile", po::value<std::string>()->default_value(d.profile),
-        "source profile: step, ramp or csv:FILE (time,value rows in seconds)")
-    ("zd", po::value<double>()->default_value(d.zd, "0.02"), "desired consensus value Zd")
-    ("ramp-time", po::value<double>()->default_value(d.ramp_time, "0.25"),
-        "ramp duration Tr of the ramp profile [s]")
-    ("dt", po::value<double>()->default_value(d.dt, "7.5131e-4"), "time step dt [s]")
-    ("steps", po::value<long long>()->default_value(d.steps), "number of steps N (rows k = 0..N)")
-    ("delay-steps", po::value<int>()->default_value(d.delay_steps),
-        "neighbours' states and Zs arrive D steps late (docs/delay.md)")
-    ("delay-dist", po::value<std::string>(),
-        "a file of delay probabilities (lines p0, p1, ... or 'd p'), or a real-time run's metrics JSON (its "
-        "staleness_histogram_steps): each delivery's delay drawn from it")
-    ("loss", po::value<double>()->default_value(d.loss, "0"),
-        "probability that one neighbour's (or the source's) sample is lost; the newest held is used")
-    ("seed", po::value<unsigned long long>()->default_value(d.seed), "seed of the --loss and --delay-dist draws")
-    ("allow-unstable", po::bool_switch(),
-        "accept gamma >= gamma_bar and gains whose (delayed) recursion has a spectral radius >= 1");
   general_.add_options()
     ("config", po::value<std::string>(), "INI file with any of these options (key = value)")
     ("help,h", "print this help")
@@ -211,29 +185,15 @@ void CommandLine::StoreConfig(const std::string& text, const std::string& path) 
   }
 }
 
-ScenarioOptions CommandLine::scenario() const {
-  ScenarioOptions o;
-  o.graph = get<std::string>("graph");
-  if (has("gamma")) o.gamma = get<double>("gamma");
-  o.beta = get<double>("beta");
-  o.profile = get<std::string>("profile");
-  o.zd = get<double>("zd");
-  o.ramp_time = get<double>("ramp-time");
-  o.dt = get<double>("dt");
-  o.steps = get<long long>("steps");
-  o.delay_steps = get<int>("delay-steps");
-  if (has("delay-dist")) o.delay_dist = get<std::string>("delay-dist");
-  o.loss = get<double>("loss");
-  o.seed = get<unsigned long long>("seed");
-  o.allow_unstable = get<bool>("allow-unstable");
-  return o;
-}
+ScenarioOptions CommandLine::scenario() const { return ScenarioOptionRows().From(*this); }
+
+config::RunSettings CommandLine::run() const { return RunOptions().From(*this); }
 
 Scenario CommandLine::BuildScenario() const {
   Scenario s = Scenario::Build(scenario(), [](const Eigen::MatrixXd& k) { return CachedEigenvalues(k); });
-  if (has("write-graph")) {
+  if (const std::optional<std::string> file = ScenarioOptionRows().write_graph.From(*this)) {
     const std::string text = s.graph.ToText();
-    WriteFileAtomically(get<std::string>("write-graph"), [&](std::ostream& o) { o << text; });
+    WriteFileAtomically(*file, [&](std::ostream& o) { o << text; });
   }
   return s;
 }

@@ -1,5 +1,7 @@
 #include "dsr/cli/run_options.hpp"
 
+#include <unistd.h>
+
 #include <sstream>
 
 namespace dsr::cli {
@@ -8,9 +10,9 @@ void CpuList::Declare(po::options_description& into) const {
   into.add_options()(name, po::value<std::string>()->default_value(fallback), help);
 }
 
-node::CpuAffinity CpuList::Parse(const std::string& text, long cpus) const {
-  using Kind = node::CpuAffinity::Kind;
-  node::CpuAffinity affinity{Kind::kNone, {}, text};
+config::CpuAffinity CpuList::Parse(const std::string& text, long cpus) const {
+  using Kind = config::CpuAffinity::Kind;
+  config::CpuAffinity affinity{Kind::kNone, {}, text};
   if (text == "none") return affinity;
   affinity.kind = text == "auto" ? Kind::kAuto : Kind::kList;
   if (affinity.kind == Kind::kAuto) return affinity;
@@ -51,20 +53,19 @@ std::optional<TransportImpairment> ImpairSpec::From(const CommandLine& cli) cons
 namespace {
 
 RunOptionTable MakeTable() {
-  using dds::Discovery;
-  using dds::Transport;
-  using node::Delivery;
-  using node::Mode;
-  using node::OnFault;
-  using node::RtWrite;
-  using node::Scheduling;
-  using node::Topics;
-  const dds::DdsOptions d;
-  const dds::StreamQos s;
+  using config::Delivery;
+  using config::Discovery;
+  using config::Mode;
+  using config::OnFault;
+  using config::RtWrite;
+  using config::Scheduling;
+  using config::Topics;
+  using config::Transport;
+  using d = config::DdsDefaults;
   // clang-format off
   return {
-    {"domain", d.domain, "DDS domain id (0..232)", {}},  // checked by dds::Participant
-    {"run-id", d.run_id, "run name: part of every topic name and sample, so concurrent runs never mix"},
+    {"domain", d::kDomain, "DDS domain id (0..232)", {}},  // checked by dds::Participant
+    {"run-id", std::string(d::kRunId), "run name: part of every topic name and sample, so concurrent runs never mix"},
     {"dds-profile", std::nullopt,
         "Fast DDS XML file; its participant profile 'dsr_participant' (or default profile) "
         "replaces the loopback-only default"},
@@ -74,14 +75,14 @@ RunOptionTable MakeTable() {
         "default transports: auto (udp with data-sharing delivery, whose samples travel in shared "
         "memory anyway; shm+udp with transport delivery), shm+udp (shared memory + UDPv4 on "
         "127.0.0.1), shm, or udp"},
-    {"discovery", d.discovery,
+    {"discovery", d::kDiscovery,
         {{"server", Discovery::kServer}, {"simple", Discovery::kSimple}, {"graph", Discovery::kGraph}},
         "graph (each agent announces itself only to its neighbours, the source and the monitors, on "
         "ports of a block of participant ids its run claims on the host: discovery grows with the "
         "graph's degree, not n; needs UDP), simple (everyone announces to everyone over loopback "
         "unicast) or server (the source is the run's discovery server on 127.0.0.1, the others its "
         "clients; its work grows with n^2)"},
-    {"discovery-port", d.discovery_port,
+    {"discovery-port", d::kDiscoveryPort,
         "UDP port of the discovery server on 127.0.0.1 (0: derived from domain and run id, 6800..7299)",
         InRange(0, 65535, false)},
     {"placement", std::nullopt,
@@ -89,7 +90,7 @@ RunOptionTable MakeTable() {
         "'ADDRESS WHO...' (WHO: source, monitor, an agent id I or a range I-J; docs/multihost.md). "
         "Each process binds its host's address and announces itself to its peers' hosts; over "
         "several hosts the samples go by UDP and the ports are the domain's first block"},
-    {"agents-per-hub", d.agents_per_hub,
+    {"agents-per-hub", d::kAgentsPerHub,
         "under --discovery graph, the source and the monitor each take one DDS participant per block of "
         "this many agents, in one process (0: one participant each): a participant's discovery work grows "
         "with the participants it talks to, and DDS Security's handshake in Fast DDS 2.9 serves at most "
@@ -104,7 +105,7 @@ RunOptionTable MakeTable() {
     {"reliable", "reliable agent-state and source topics (default best-effort, "
         "a lost sample is recovered from the next one or a republish)"},
     {"timeout", 5.0, "longest wait for any one sample [s]; unless given, at least the liveliness"},
-    {"liveliness", s.liveliness_s, "a process whose streams are silent this long is reported lost [s]; "
+    {"liveliness", d::kLivelinessS, "a process whose streams are silent this long is reported lost [s]; "
         "unless given, at least 10 ms x participants (4.02 s for grid:20x20)"},
     {"on-fault", OnFault::kStop, {{"stop", OnFault::kStop}, {"wait", OnFault::kWait}},
         "an agent lost mid-run: stop (every process ends, non-zero, the record kept up to the fault) "
@@ -118,7 +119,7 @@ RunOptionTable MakeTable() {
     {"no-monitor", "run without a monitor process"},
     {"require-monitor", "the monitor lost (killed, or silent for --liveliness) is a "
         "fault that stops the run, like a lost agent; by default the run goes on without it"},
-    {"delivery", s.data_sharing ? Delivery::kDataSharing : Delivery::kTransport,
+    {"delivery", d::kDataSharing ? Delivery::kDataSharing : Delivery::kTransport,
         {{"data-sharing", Delivery::kDataSharing}, {"transport", Delivery::kTransport}},
         "how agent states travel on one host: data-sharing (Fast DDS zero-copy pools) or "
         "transport (shared-memory/UDP messages). Unless --delivery or --transport is given, a run of "
@@ -135,7 +136,7 @@ RunOptionTable MakeTable() {
         "real-time mode: who writes an agent's new state: clock (the clock thread itself, as soon "
         "as it has it) or thread (a writer thread of normal scheduling, once the clocks of the "
         "tick have run)"},
-    {"secure", d.secure_dir,
+    {"secure", std::string(),
         "DDS Security from DIR, made by security/make-security.sh: only processes with a certificate "
         "of its CA join, each process may use only its own topics, discovery and control are "
         "encrypted, the streams as DIR's governance says. Defaults to --transport udp and --discovery "
@@ -192,6 +193,46 @@ void RunOptionTable::Declare(po::options_description& into) const {
   impair.Declare(into);
   interop.Declare(into);
   ros2_names.Declare(into);
+}
+
+config::RunSettings RunOptionTable::From(const CommandLine& cli) const {
+  config::RunSettings r;
+  r.domain = domain.From(cli);
+  r.run_id = run_id.From(cli);
+  r.dds_profile = dds_profile.From(cli);
+  r.transport = transport.From(cli);
+  r.discovery = discovery.From(cli);
+  r.discovery_port = discovery_port.From(cli);
+  r.placement = placement.From(cli);
+  r.agents_per_hub = agents_per_hub.From(cli);
+  r.topics = topics.From(cli);
+  r.reliable = reliable.From(cli);
+  r.timeout = timeout.From(cli);
+  r.liveliness = liveliness.From(cli);
+  r.on_fault = on_fault.From(cli);
+  r.wait_timeout = wait_timeout.From(cli);
+  r.ready_timeout = ready_timeout.From(cli);
+  r.no_monitor = no_monitor.From(cli);
+  r.require_monitor = require_monitor.From(cli);
+  r.delivery = delivery.From(cli);
+  r.mode = mode.From(cli);
+  r.rt_priority = rt_priority.From(cli);
+  r.rt_write = rt_write.From(cli);
+  r.secure = secure.From(cli);
+  r.scheduling = scheduling.From(cli);
+  r.cpu_affinity = cpu_affinity.From(cli, sysconf(_SC_NPROCESSORS_ONLN));
+  r.impair = impair.From(cli);
+  r.interop = interop.From(cli);
+  r.ros2_names = ros2_names.From(cli);
+  r.given.transport = !cli.defaulted(transport.name);
+  r.given.discovery = !cli.defaulted(discovery.name);
+  r.given.delivery = !cli.defaulted(delivery.name);
+  r.given.timeout = !cli.defaulted(timeout.name);
+  r.given.liveliness = !cli.defaulted(liveliness.name);
+  r.given.ready_timeout = !cli.defaulted(ready_timeout.name);
+  r.given.scheduling = !cli.defaulted(scheduling.name);
+  r.given.cpu_affinity = !cli.defaulted(cpu_affinity.name);
+  return r;
 }
 
 const RunOptionTable& RunOptions() {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "dsr/cli/options.hpp"
 #include "dsr/cli/run_options.hpp"
 #include "dsr/dds/names.hpp"
 #include "dsr/dds/participant.hpp"
@@ -19,17 +20,16 @@ namespace {
 // protects (it refuses to share what it must sign or encrypt). The defaults below are measured
 // on grid:5x5 (docs/faults-and-security.md#its-cost); given explicitly, a combination Fast DDS
 // 2.9 cannot make is an error rather than ignored.
-void UseSecurity(const cli::CommandLine& cli, const std::string& identity, NodeOptions& o) {
-  const cli::RunOptionTable& table = cli::RunOptions();
+void UseSecurity(const config::RunSettings& run, const std::string& identity, NodeOptions& o) {
   o.dds.identity = identity;
   dds::SecurityFilesOf(o.dds);  // a missing file is named now, before any DDS work
   // Shared memory beside UDP delivers a protected sample on both, and each copy is decoded
   // before the duplicate is dropped: 612-687 steps/s on grid:3x3 against 1037-1050 over UDP.
-  if (cli.defaulted(table.transport.name)) o.dds.transport = dds::Transport::kUdp;
+  if (!run.given.transport) o.dds.transport = dds::Transport::kUdp;
   if (o.dds.discovery == dds::Discovery::kServer) {
     // Measured: with security on, the clients of a 2.9 discovery server never match an endpoint
     // (a secure discovery server came with Fast DDS 2.10).
-    if (!cli.defaulted(table.discovery.name))
+    if (run.given.discovery)
       throw std::invalid_argument(
           "--discovery server: Fast DDS 2.9 has no secure discovery server; "
           "use --discovery graph or simple with --secure");
@@ -68,13 +68,13 @@ double PlainLivelinessS(int processes) { return 0.01 * processes; }
 // port) leaves it locked, and Fast DDS 2.9 throws "Interprocess mutex timeout" in the next
 // process that takes it, a second or two later: measured, 2 of 6 resumed runs lost a second
 // agent that way with data sharing, none of many over UDP. UDP on loopback has no such lock.
-void WaitOverUdp(const cli::CommandLine& cli, NodeOptions& o) {
+void WaitOverUdp(const config::RunSettings& run, NodeOptions& o) {
   const cli::RunOptionTable& table = cli::RunOptions();
-  if (!cli.defaulted(table.delivery.name) && o.stream.data_sharing)
+  if (run.given.delivery && o.stream.data_sharing)
     throw std::invalid_argument(
         "--delivery data-sharing: not with --on-fault wait (a killed process can leave "
         "its shared-memory locks held); use --delivery transport");
-  if (!cli.defaulted(table.transport.name) && o.dds.transport != dds::Transport::kUdp)
+  if (run.given.transport && o.dds.transport != dds::Transport::kUdp)
     throw std::invalid_argument("--transport " + table.transport.WordOf(o.dds.transport) +
                                 ": not with --on-fault wait (a killed process can leave its shared-memory "
                                 "locks held); use --transport udp");
@@ -87,16 +87,16 @@ void WaitOverUdp(const cli::CommandLine& cli, NodeOptions& o) {
 // data sharing asked for explicitly is an error; by default the process switches to UDPv4 and
 // transport delivery (the participant says so). An XML profile is checked when it is loaded: it
 // must have UDPv4 transports only (dds::Participant).
-void ImpairOverUdp(const cli::CommandLine& cli, NodeOptions& o) {
+void ImpairOverUdp(const config::RunSettings& run, NodeOptions& o) {
   const cli::RunOptionTable& table = cli::RunOptions();
   if (!o.dds.secure_dir.empty())
     throw std::invalid_argument(
         "--impair: not with --secure (encrypted datagrams do not say which carry states)");
-  if (!cli.defaulted(table.transport.name) && o.dds.transport != dds::Transport::kUdp)
+  if (run.given.transport && o.dds.transport != dds::Transport::kUdp)
     throw std::invalid_argument("--transport " + table.transport.WordOf(o.dds.transport) +
                                 ": not with --impair (shared memory bypasses the impaired UDP path); "
                                 "use --transport udp");
-  if (!cli.defaulted(table.delivery.name) && o.stream.data_sharing)
+  if (run.given.delivery && o.stream.data_sharing)
     throw std::invalid_argument(
         "--delivery data-sharing: not with --impair (data sharing bypasses the impaired UDP path); "
         "use --delivery transport");
@@ -108,9 +108,9 @@ void ImpairOverUdp(const cli::CommandLine& cli, NodeOptions& o) {
 // and data sharing reach only the processes of one host, and Fast DDS 2.9 takes a peer whose
 // shared-memory locator it cannot open for one of its own host when the hosts share a name (the
 // namespaces of launch/multihost.sh): the samples go by UDP.
-void SpanHosts(const cli::CommandLine& cli, NodeOptions& o) {
+void SpanHosts(const config::RunSettings& run, NodeOptions& o) {
   const cli::RunOptionTable& table = cli::RunOptions();
-  const std::string file = "--placement " + table.placement.From(cli);
+  const std::string file = "--placement " + run.placement;
   if (o.dds.discovery != dds::Discovery::kGraph)
     throw std::invalid_argument(file + ": with --discovery graph only (its fixed ports are what a placement "
                                 "addresses)");
@@ -120,7 +120,7 @@ void SpanHosts(const cli::CommandLine& cli, NodeOptions& o) {
   if (o.dds.transport != dds::Transport::kAuto && o.dds.transport != dds::Transport::kUdp)
     throw std::invalid_argument("--transport " + table.transport.WordOf(o.dds.transport) + ": " + file +
                                 " spans hosts, which only UDP reaches; use --transport udp");
-  if (!cli.defaulted(table.delivery.name) && o.stream.data_sharing)
+  if (run.given.delivery && o.stream.data_sharing)
     throw std::invalid_argument("--delivery data-sharing: " + file +
                                 " spans hosts, which data sharing does not reach; use --delivery transport");
   o.dds.transport = dds::Transport::kUdp;
@@ -132,9 +132,8 @@ void SpanHosts(const cli::CommandLine& cli, NodeOptions& o) {
 // the states of several agents on one topic; simple discovery, transport delivery and state/I per
 // agent are plain RTPS, and UDP is the transport every implementation has. Options that undo one
 // of these, given explicitly, are an error rather than ignored.
-void UseInterop(const cli::CommandLine& cli, Topics topics, NodeOptions& o) {
-  const cli::RunOptionTable& table = cli::RunOptions();
-  if (!cli.defaulted(table.discovery.name) && o.dds.discovery == dds::Discovery::kServer)
+void UseInterop(const config::RunSettings& run, Topics topics, NodeOptions& o) {
+  if (run.given.discovery && o.dds.discovery == dds::Discovery::kServer)
     throw std::invalid_argument(
         "--discovery server: not with --interop (the discovery server is Fast DDS's own protocol); "
         "use --discovery simple");
@@ -142,7 +141,7 @@ void UseInterop(const cli::CommandLine& cli, Topics topics, NodeOptions& o) {
     throw std::invalid_argument(
         "--topics per-receiver: not with --interop (an agent's state would travel in its listeners' "
         "inboxes, not on a topic of its own); use --topics per-sender");
-  if (!cli.defaulted(table.delivery.name) && o.stream.data_sharing)
+  if (run.given.delivery && o.stream.data_sharing)
     throw std::invalid_argument(
         "--delivery data-sharing: not with --interop (Fast DDS's shared-memory pools, which no "
         "other DDS reads); use --delivery transport");
@@ -175,45 +174,43 @@ dds::Transport AutoTransport(const dds::StreamQos& stream) {
 constexpr int kSharedMemoryMostProcessesPerCpu = 250;
 
 // A crowded host: unless asked otherwise, the samples go by UDP and nothing waits on shared memory.
-void AvoidSharedMemoryWhenCrowded(const cli::CommandLine& cli, int processes, NodeOptions& o) {
-  const cli::RunOptionTable& table = cli::RunOptions();
+void AvoidSharedMemoryWhenCrowded(const config::RunSettings& run, int processes, NodeOptions& o) {
   if (processes <= kSharedMemoryMostProcessesPerCpu * std::max(AllowedCpuCount(), 1)) return;
-  if (!cli.defaulted(table.delivery.name) || !cli.defaulted(table.transport.name)) return;
+  if (run.given.delivery || run.given.transport) return;
   o.stream.data_sharing = false;
   o.dds.transport = dds::Transport::kUdp;
 }
 
 // Every option of the DDS layer, each checked by its row.
-dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
-  const cli::RunOptionTable& table = cli::RunOptions();
+dds::DdsOptions DdsOptionsFrom(const config::RunSettings& run, int processes) {
   dds::DdsOptions o;
-  o.domain = table.domain.From(cli);
-  o.run_id = table.run_id.From(cli);
-  o.profile_file = table.dds_profile.From(cli);
-  o.transport = table.transport.From(cli);
+  o.domain = run.domain;
+  o.run_id = run.run_id;
+  o.profile_file = run.dds_profile;
+  o.transport = run.transport;
   o.participants = processes + 8;
-  o.discovery = table.discovery.From(cli);
-  o.discovery_port = table.discovery_port.From(cli);
+  o.discovery = run.discovery;
+  o.discovery_port = run.discovery_port;
   if (o.discovery == dds::Discovery::kGraph && o.transport == dds::Transport::kShm) {
     // Shared memory alone announces on one port every participant listens to: there is no one
     // to leave out. UDP's unicast initial peers are what names the neighbours.
-    if (!cli.defaulted(table.discovery.name))
+    if (run.given.discovery)
       throw std::invalid_argument("--discovery graph: needs UDP (--transport shm+udp or udp); "
                                   "with --transport shm use --discovery simple");
     o.discovery = dds::Discovery::kSimple;
   }
   // A profile of the user's own replaces graph discovery: its participants find everyone anyway,
   // and a hub with several would be heard twice.
-  o.agents_per_hub = table.agents_per_hub.From(cli);
+  o.agents_per_hub = run.agents_per_hub;
   if (o.discovery != dds::Discovery::kGraph || !o.profile_file.empty()) o.agents_per_hub = 0;
-  const std::string placement = table.placement.From(cli);
+  const std::string placement = run.placement;
   if (!placement.empty()) {
     o.placement = dds::ReadPlacement(placement, processes - 2);
     o.placement.PlaceHubParticipants(dds::LayoutOf(o, processes - 2));
   }
-  o.secure_dir = table.secure.From(cli);
-  o.impairment = table.impair.From(cli);
-  o.ros2_names = table.ros2_names.From(cli);
+  o.secure_dir = run.secure;
+  o.impairment = run.impair;
+  o.ros2_names = run.ros2_names;
   // The permissions made by security/make-security.sh name the topics dsr/*/...
   if (o.ros2_names && !o.secure_dir.empty())
     throw std::invalid_argument("--ros2-names: not with --secure (its permissions name the topics dsr/*/...)");
@@ -224,11 +221,11 @@ dds::DdsOptions DdsOptionsFrom(const cli::CommandLine& cli, int processes) {
 // The delivery model (--delay-steps, --delay-dist, --loss) is the lockstep's: agents step on
 // the inputs the model says had arrived, from a history of their neighbours. A real-time clock
 // has delays of its own, and a resumed agent (--on-fault wait) would need those histories too.
-void CheckDelivery(const cli::CommandLine& cli, const NodeOptions& o) {
+void CheckDelivery(const ScenarioOptions& scenario, const NodeOptions& o) {
   std::string given;
-  if (cli.get<int>("delay-steps") != 0) given = "--delay-steps";
-  else if (cli.has("delay-dist")) given = "--delay-dist";
-  else if (cli.get<double>("loss") != 0.0) given = "--loss";
+  if (scenario.delay_steps != 0) given = "--delay-steps";
+  else if (!scenario.delay_dist.empty()) given = "--delay-dist";
+  else if (scenario.loss != 0.0) given = "--loss";
   if (given.empty()) return;
   if (o.realtime)
     throw std::invalid_argument(given + ": lockstep only (a real-time network has the delays of its clocks; docs/delay.md)");
@@ -239,55 +236,59 @@ void CheckDelivery(const cli::CommandLine& cli, const NodeOptions& o) {
 
 }  // namespace
 
-NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity) {
-  const cli::RunOptionTable& table = cli::RunOptions();
+NodeOptions NodeOptionsFrom(const config::RunSettings& run, const ScenarioOptions& scenario, int processes,
+                            const std::string& identity) {
   NodeOptions o;
-  o.dds = DdsOptionsFrom(cli, processes);
-  o.stream.reliable = table.reliable.From(cli);
-  o.stream.data_sharing = table.delivery.From(cli) == Delivery::kDataSharing;
-  AvoidSharedMemoryWhenCrowded(cli, processes, o);
-  o.wait_on_fault = table.on_fault.From(cli) == OnFault::kWait;
-  if (o.wait_on_fault) WaitOverUdp(cli, o);
-  if (o.dds.impairment) ImpairOverUdp(cli, o);
-  if (!o.dds.placement.empty()) SpanHosts(cli, o);
-  const Topics topics = table.topics.From(cli);
-  if (table.interop.From(cli)) UseInterop(cli, topics, o);
+  o.dds = DdsOptionsFrom(run, processes);
+  o.stream.reliable = run.reliable;
+  o.stream.data_sharing = run.delivery == Delivery::kDataSharing;
+  AvoidSharedMemoryWhenCrowded(run, processes, o);
+  o.wait_on_fault = run.on_fault == OnFault::kWait;
+  if (o.wait_on_fault) WaitOverUdp(run, o);
+  if (o.dds.impairment) ImpairOverUdp(run, o);
+  if (!o.dds.placement.empty()) SpanHosts(run, o);
+  const Topics topics = run.topics;
+  if (run.interop) UseInterop(run, topics, o);
   // auto: one inbox per agent, the faster layout, where it fits. DDS Security cannot tell the
   // writers of a shared inbox apart; the paused run of --on-fault wait is measured per sender,
   // which also ran faster over the UDP wait mode needs (1222 against 893 steps/s).
   // --interop: every agent's state on a topic of its own, which another DDS tool can read.
   o.per_receiver = topics == Topics::kPerReceiver ||
                    (topics == Topics::kAuto && o.dds.secure_dir.empty() && !o.wait_on_fault && !o.interop);
-  if (!o.dds.secure_dir.empty()) UseSecurity(cli, identity, o);
+  if (!o.dds.secure_dir.empty()) UseSecurity(run, identity, o);
   if (o.dds.transport == dds::Transport::kAuto) o.dds.transport = AutoTransport(o.stream);
-  o.timeout = table.timeout.From(cli);
-  o.stream.liveliness_s = std::chrono::duration<double>(table.liveliness.From(cli)).count();
-  if (cli.defaulted(table.liveliness.name))
+  o.timeout = run.timeout;
+  o.stream.liveliness_s = std::chrono::duration<double>(run.liveliness).count();
+  if (!run.given.liveliness)
     o.stream.liveliness_s = std::max(o.stream.liveliness_s, PlainLivelinessS(processes));
   // A sample awaited for less than a liveliness would call the run stalled before its silent
   // sender even counts as lost: grid:25x40 on 2 cores (10 s of liveliness) saw inputs 5 s late.
-  if (cli.defaulted(table.timeout.name))
+  if (!run.given.timeout)
     o.timeout = std::max(o.timeout, std::chrono::duration_cast<std::chrono::milliseconds>(
                                         std::chrono::duration<double>(o.stream.liveliness_s)));
-  o.ready_timeout = table.ready_timeout.From(cli);
-  o.ready_timeout_given = !cli.defaulted(table.ready_timeout.name);
+  o.ready_timeout = run.ready_timeout;
+  o.ready_timeout_given = run.given.ready_timeout;
   if (!o.ready_timeout_given)
     o.ready_timeout = std::max(o.ready_timeout, StartWait(processes, !o.dds.secure_dir.empty()));
-  o.expect_monitor = !table.no_monitor.From(cli);
-  o.require_monitor = table.require_monitor.From(cli);
+  o.expect_monitor = !run.no_monitor;
+  o.require_monitor = run.require_monitor;
   if (o.require_monitor && !o.expect_monitor)
     throw std::invalid_argument("--require-monitor: not possible with --no-monitor");
-  o.cpu_affinity = table.cpu_affinity.From(cli, sysconf(_SC_NPROCESSORS_ONLN));
-  o.batch_scheduling = table.scheduling.From(cli) == Scheduling::kBatch;
-  o.realtime = table.mode.From(cli) == Mode::kRealtime;
+  o.cpu_affinity = run.cpu_affinity;
+  o.batch_scheduling = run.scheduling == Scheduling::kBatch;
+  o.realtime = run.mode == Mode::kRealtime;
   if (o.wait_on_fault && o.realtime)
     throw std::invalid_argument(
         "--on-fault wait: lockstep only (a real-time network does not stop its clocks)");
-  o.wait_timeout = table.wait_timeout.From(cli);
-  o.rt_write_thread = table.rt_write.From(cli) == RtWrite::kThread;
-  o.rt_priority = table.rt_priority.From(cli);
-  CheckDelivery(cli, o);
+  o.wait_timeout = run.wait_timeout;
+  o.rt_write_thread = run.rt_write == RtWrite::kThread;
+  o.rt_priority = run.rt_priority;
+  CheckDelivery(scenario, o);
   return o;
+}
+
+NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity) {
+  return NodeOptionsFrom(cli.run(), cli.scenario(), processes, identity);
 }
 
 }  // namespace dsr::node

@@ -12,7 +12,7 @@ namespace dsr::sweep {
 namespace {
 
 bool SweepsGraph(const std::vector<Axis>& axes) {
-  return !axes.empty() && axes[0].name() == "graph";
+  return !axes.empty() && axes[0].id() == ParameterId::kGraph;
 }
 
 std::string Family(const std::string& graph_spec) {
@@ -41,8 +41,8 @@ std::string Fixed(double value, int decimals) {
 double XOf(const std::vector<Axis>& axes, const Row& row) {
   const Axis& axis = axes.at(0);
   const size_t index = row.point.at(0);
-  if (axis.name() == "graph") return row.n;
-  if (axis.name() == "beta") return row.beta;
+  if (axis.id() == ParameterId::kGraph) return row.n;
+  if (axis.id() == ParameterId::kBeta) return row.beta;
   if (axis.parameter->kind == Kind::kText) return static_cast<double>(index + 1);
   return axis.values.at(index).number;
 }

@@ -25,19 +25,19 @@ const std::vector<Parameter>& Parameters() {
   // One line per sweepable option: its name, its kind, whether beta=tuned applies, how it sets
   // the scenario.
   static const std::vector<Parameter> parameters = {
-      {"beta", Kind::kNumber, true, [](ScenarioOptions& o, const Value& v) { o.beta = v.number; }},
-      {"gamma", Kind::kNumber, false, [](ScenarioOptions& o, const Value& v) { o.gamma = v.number; }},
-      {"graph", Kind::kText, false, [](ScenarioOptions& o, const Value& v) { o.graph = v.text; }},
-      {"zd", Kind::kNumber, false, [](ScenarioOptions& o, const Value& v) { o.zd = v.number; }},
-      {"ramp-time", Kind::kNumber, false,
+      {ParameterId::kBeta, "beta", Kind::kNumber, true, [](ScenarioOptions& o, const Value& v) { o.beta = v.number; }},
+      {ParameterId::kGamma, "gamma", Kind::kNumber, false, [](ScenarioOptions& o, const Value& v) { o.gamma = v.number; }},
+      {ParameterId::kGraph, "graph", Kind::kText, false, [](ScenarioOptions& o, const Value& v) { o.graph = v.text; }},
+      {ParameterId::kZd, "zd", Kind::kNumber, false, [](ScenarioOptions& o, const Value& v) { o.zd = v.number; }},
+      {ParameterId::kRampTime, "ramp-time", Kind::kNumber, false,
        [](ScenarioOptions& o, const Value& v) { o.ramp_time = v.number; }},
-      {"steps", Kind::kInteger, false,
+      {ParameterId::kSteps, "steps", Kind::kInteger, false,
        [](ScenarioOptions& o, const Value& v) { o.steps = AsInteger(v); }},
-      {"profile", Kind::kText, false, [](ScenarioOptions& o, const Value& v) { o.profile = v.text; }},
-      {"delay-steps", Kind::kInteger, false,
+      {ParameterId::kProfile, "profile", Kind::kText, false, [](ScenarioOptions& o, const Value& v) { o.profile = v.text; }},
+      {ParameterId::kDelaySteps, "delay-steps", Kind::kInteger, false,
        [](ScenarioOptions& o, const Value& v) { o.delay_steps = static_cast<int>(AsInteger(v)); }},
-      {"loss", Kind::kNumber, false, [](ScenarioOptions& o, const Value& v) { o.loss = v.number; }},
-      {"seed", Kind::kInteger, false,
+      {ParameterId::kLoss, "loss", Kind::kNumber, false, [](ScenarioOptions& o, const Value& v) { o.loss = v.number; }},
+      {ParameterId::kSeed, "seed", Kind::kInteger, false,
        [](ScenarioOptions& o, const Value& v) { o.seed = static_cast<unsigned long long>(AsInteger(v)); }},
   };
   return parameters;

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "dsr/cli/option_table.hpp"
 #include "dsr/cli/options.hpp"
 #include "dsr/dds/endpoints.hpp"
 #include "dsr/node/common.hpp"
@@ -172,45 +173,44 @@ class Injector {
 };
 
 int Run(int argc, char** argv) {
-  namespace po = dsr::cli::po;
+  // The probe's own options, one row each.
+  static const dsr::cli::Text as_row{"as", std::string(""), "identity under --secure DIR (agent-I, source, monitor)"};
+  static const dsr::cli::Maybe<std::string> write_row{"write", "state/J: write forged states of agent J on it"};
+  static const dsr::cli::Words read_rows{"read", true, "topics to count samples on"};
+  static const dsr::cli::Words inject{
+      "inject", true,
+      "state/J or inbox/J...: write bad variants of the real states on the topic (agent J's, or any in-neighbour's on J's inbox)"};
+  static const dsr::cli::Number<std::uint32_t> claim{"claim", 0, "the agent id the wrong-sender variant names (0: J + 1)", {}};
+  static const dsr::cli::Number<int> participant_id{
+      "participant-id", -1, "its RTPS participant id (-1: Fast DDS picks the first free one, which may be a run's)", {}};
   dsr::cli::CommandLine cli("dsr-security-probe", "test-only intruder of a distributed run");
-  // clang-format off
-  cli.own().add_options()
-    ("as", po::value<std::string>()->default_value(""), "identity under --secure DIR (agent-I, source, monitor)")
-    ("write", po::value<std::string>(), "state/J: write forged states of agent J on it")
-    ("read", po::value<std::vector<std::string>>()->multitoken(), "topics to count samples on")
-    ("inject", po::value<std::vector<std::string>>()->multitoken(),
-     "state/J or inbox/J...: write bad variants of the real states on the topic (agent J's, or any in-neighbour's on J's inbox)")
-    ("claim", po::value<std::uint32_t>()->default_value(0),
-     "the agent id the wrong-sender variant names (0: J + 1)")
-    ("participant-id", po::value<int>()->default_value(-1),
-     "its RTPS participant id (-1: Fast DDS picks the first free one, which may be a run's)");
-  // clang-format on
+  as_row.Declare(cli.own());
+  write_row.Declare(cli.own());
+  read_rows.Declare(cli.own());
+  inject.Declare(cli.own());
+  claim.Declare(cli.own());
+  participant_id.Declare(cli.own());
   if (!cli.Parse(argc, argv)) return 0;
   dsr::node::InstallStopHandlers();
   // 120 processes: it announces itself to every participant id of a run up to grid:10x10.
-  const auto options = dsr::node::NodeOptionsFrom(cli, 120, cli.get<std::string>("as"));
-  Participant participant(dsr::dds::WithParticipantId(options.dds, cli.get<int>("participant-id")),
+  const auto options = dsr::node::NodeOptionsFrom(cli, 120, as_row.From(cli));
+  Participant participant(dsr::dds::WithParticipantId(options.dds, participant_id.From(cli)),
                           "dsr-security-probe");
   std::unique_ptr<dsr::dds::Writer<dsr_msgs::AgentStatePubSubType>> writer;
   dsr_msgs::AgentState forged;
-  if (cli.has("write")) {
-    const std::string suffix = cli.get<std::string>("write");
-    forged.agent(AgentOf(suffix));
+  if (const std::optional<std::string> suffix = write_row.From(cli)) {
+    forged.agent(AgentOf(*suffix));
     writer = std::make_unique<dsr::dds::Writer<dsr_msgs::AgentStatePubSubType>>(
-        participant, suffix, dsr::dds::StreamWriterQos(options.stream));
+        participant, *suffix, dsr::dds::StreamWriterQos(options.stream));
   }
   std::vector<std::unique_ptr<Tap>> taps;
-  if (cli.has("read"))
-    for (const std::string& suffix : cli.get<std::vector<std::string>>("read"))
-      taps.push_back(MakeTap(participant, suffix, options.stream));
+  for (const std::string& suffix : read_rows.From(cli)) taps.push_back(MakeTap(participant, suffix, options.stream));
   std::vector<std::unique_ptr<Injector>> injectors;
-  if (cli.has("inject"))
-    for (const std::string& suffix : cli.get<std::vector<std::string>>("inject")) {
-      const std::uint32_t claim = cli.get<std::uint32_t>("claim");
-      injectors.push_back(std::make_unique<Injector>(participant, suffix,
-                                                     claim ? claim : AgentOf(suffix, "--inject") + 1, options.stream));
-    }
+  for (const std::string& suffix : inject.From(cli)) {
+    const std::uint32_t named = claim.From(cli);
+    injectors.push_back(std::make_unique<Injector>(participant, suffix,
+                                                   named ? named : AgentOf(suffix, "--inject") + 1, options.stream));
+  }
   participant.Enable();
   std::cout << "probe: ready" << std::endl;
 

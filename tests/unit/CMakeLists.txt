@@ -28,7 +28,10 @@ target_compile_definitions(dsr_unit_tests PRIVATE DSR_TEST_DATA="${PROJECT_SOURC
 gtest_discover_tests(dsr_unit_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 120)
 
-add_executable(dsr_option_tests run_options_test.cpp version_test.cpp)
+add_executable(dsr_option_tests program_options_test.cpp run_options_test.cpp version_test.cpp)
+# The DDS and node layers' plain headers (dds_options.hpp, names.hpp, node_options.hpp), whose
+# defaults and enums the tables share: headers only, no Fast DDS linked.
+target_include_directories(dsr_option_tests PRIVATE ${PROJECT_SOURCE_DIR}/dds/include ${PROJECT_SOURCE_DIR}/node/include)
 target_link_libraries(dsr_option_tests PRIVATE dsr::cli GTest::gtest_main dsr_warnings)
 target_compile_definitions(dsr_option_tests PRIVATE DSR_PROJECT_VERSION="${PROJECT_VERSION}")
 gtest_discover_tests(dsr_option_tests DISCOVERY_MODE PRE_TEST

@@ -2,6 +2,7 @@
 // back typed, refuses a bad value with the message the programs print, and owns its default.
 #include "dsr/cli/run_options.hpp"
 #include "dsr/dds/names.hpp"
+#include "dsr/node/node_options.hpp"
 
 #include <gtest/gtest.h>
 

@@ -66,6 +66,50 @@ struct Number {
   }
 };
 
+/// A real number whose default --help shows as written (`shown`, e.g. "0.95"), not as Boost
+/// prints the double nearest it.
+struct Real {
+  const char* name;
+  double fallback;
+  const char* shown;
+  const char* help;
+
+  void Declare(po::options_description& into) const {
+    into.add_options()(name, po::value<double>()->default_value(fallback, shown), help);
+  }
+  double From(const CommandLine& cli) const { return cli.get<double>(name); }
+};
+
+/// A value without a default: none unless given.
+template <typename T>
+struct Maybe {
+  const char* name;
+  const char* help;
+
+  void Declare(po::options_description& into) const { into.add_options()(name, po::value<T>(), help); }
+  std::optional<T> From(const CommandLine& cli) const {
+    if (!cli.has(name)) return std::nullopt;
+    return cli.get<T>(name);
+  }
+};
+
+/// Texts, one per time the option is given (or, `multitoken`, the words after it); none unless
+/// given.
+struct Words {
+  const char* name;
+  bool multitoken;
+  const char* help;
+
+  void Declare(po::options_description& into) const {
+    auto* value = po::value<std::vector<std::string>>();
+    if (multitoken) value->multitoken();
+    into.add_options()(name, value, help);
+  }
+  std::vector<std::string> From(const CommandLine& cli) const {
+    return cli.has(name) ? cli.get<std::vector<std::string>>(name) : std::vector<std::string>{};
+  }
+};
+
 /// A check for Number<int>: "expected LOW..HIGH", with ", got VALUE" if `say_value`.
 inline std::function<std::string(int)> InRange(int low, int high, bool say_value = true) {
   return [=](int value) {

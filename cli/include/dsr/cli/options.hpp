@@ -4,6 +4,7 @@
 #include <functional>
 #include <string>
 
+#include "dsr/config/run_settings.hpp"
 #include "dsr/core/scenario.hpp"
 
 namespace dsr::cli {
@@ -17,7 +18,7 @@ class CommandLine {
   /// The program's own options, added by its main before Parse.
   po::options_description& own() { return own_; }
   /// What --version prints after the program's name: the project's version unless set (the DDS
-  /// programs add the Fast DDS they run on, dsr/dds/version.hpp).
+  /// programs add the Fast DDS they run on).
   void set_version(std::string version) { version_ = std::move(version); }
   /// Parses argv and, with --config FILE, an INI file (command line wins). Returns false when
   /// --help or --version was printed. Throws std::invalid_argument naming the option, file and line.
@@ -25,7 +26,10 @@ class CommandLine {
   /// Parses INI text as --config FILE does, `file_name` naming it in errors (tests, fuzzing).
   void ParseConfig(const std::string& text, const std::string& file_name);
 
+  /// The scenario options, read by their rows (dsr/cli/scenario_options.hpp).
   ScenarioOptions scenario() const;
+  /// The distributed-run options, read by their rows (dsr/cli/run_options.hpp).
+  config::RunSettings run() const;
   /// Scenario::Build(scenario()), then, with --write-graph FILE, its graph written to FILE
   /// (atomically: all or nothing), after the whole scenario is valid.
   Scenario BuildScenario() const;

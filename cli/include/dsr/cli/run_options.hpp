@@ -1,14 +1,14 @@
 #pragma once
 // The options of a distributed run, as one table. CommandLine declares them for every program
-// (dsr-sim accepts and ignores them, so one INI file serves every program); node::NodeOptionsFrom
-// reads them back through the same rows, typed and checked.
+// (dsr-sim accepts and ignores them, so one INI file serves every program); RunOptionTable::From
+// reads them back through the same rows, typed and checked, as the plain config::RunSettings
+// that config::NodeOptionsFrom takes.
 #include <optional>
 #include <string>
 
 #include "dsr/cli/option_table.hpp"
+#include "dsr/config/run_settings.hpp"
 #include "dsr/core/transport_impairment.hpp"
-#include "dsr/dds/dds_options.hpp"
-#include "dsr/node/node_options.hpp"
 
 namespace dsr::cli {
 
@@ -21,8 +21,8 @@ struct CpuList {
   void Declare(po::options_description& into) const;
   /// `text` with `cpus` CPUs online; else "--cpu-affinity: expected none, auto or CPUs in 0..N-1,
   /// got 'text'".
-  node::CpuAffinity Parse(const std::string& text, long cpus) const;
-  node::CpuAffinity From(const CommandLine& cli, long cpus) const {
+  config::CpuAffinity Parse(const std::string& text, long cpus) const;
+  config::CpuAffinity From(const CommandLine& cli, long cpus) const {
     return Parse(cli.get<std::string>(name), cpus);
   }
 };
@@ -43,26 +43,26 @@ struct RunOptionTable {
   Number<int> domain;
   Text run_id;
   Text dds_profile;
-  Choice<dds::Transport> transport;
-  Choice<dds::Discovery> discovery;
+  Choice<config::Transport> transport;
+  Choice<config::Discovery> discovery;
   Number<int> discovery_port;
   Text placement;
   Number<int> agents_per_hub;
-  Choice<node::Topics> topics;
+  Choice<config::Topics> topics;
   Flag reliable;
   Seconds timeout;
   Seconds liveliness;
-  Choice<node::OnFault> on_fault;
+  Choice<config::OnFault> on_fault;
   Seconds wait_timeout;
   Seconds ready_timeout;
   Flag no_monitor;
   Flag require_monitor;
-  Choice<node::Delivery> delivery;
-  Choice<node::Mode> mode;
+  Choice<config::Delivery> delivery;
+  Choice<config::Mode> mode;
   Number<int> rt_priority;
-  Choice<node::RtWrite> rt_write;
+  Choice<config::RtWrite> rt_write;
   Text secure;
-  Choice<node::Scheduling> scheduling;
+  Choice<config::Scheduling> scheduling;
   CpuList cpu_affinity;
   ImpairSpec impair;
   Flag interop;
@@ -70,10 +70,12 @@ struct RunOptionTable {
 
   /// Declares every row, in the order above.
   void Declare(po::options_description& into) const;
+  /// Every row read back, typed and checked, with which options were given.
+  config::RunSettings From(const CommandLine& cli) const;
 };
 
 /// The table. The defaults of settings that belong to the DDS layer (domain, run id, transport,
-/// discovery, stream QoS) are those of dds::DdsOptions and dds::StreamQos; the table owns the rest.
+/// discovery, stream QoS) are those of config::DdsOptions and config::StreamQos; the table owns the rest.
 const RunOptionTable& RunOptions();
 
 }  // namespace dsr::cli

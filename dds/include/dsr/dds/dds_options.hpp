@@ -1,53 +1,35 @@
 #pragma once
-// How a process joins the DDS network and sends its streams: plain settings, no Fast DDS header,
-// so the command-line table (dsr/cli/run_options.hpp) can name them without linking DDS.
+// How a process joins the DDS network and sends its streams: plain settings, no Fast DDS header.
+// Their enums and defaults are the plain layer's (dsr/config/run_settings.hpp), which the
+// command-line table parses into.
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "dsr/config/run_settings.hpp"
 #include "dsr/core/transport_impairment.hpp"
 #include "dsr/dds/placement.hpp"
 
 namespace dsr::dds {
 
-/// Transports of the safe default participant.
-enum class Transport {
-  /// The programs' default, resolved by node::NodeOptionsFrom: UDPv4 alone when the samples go by
-  /// data sharing, shared memory beside it otherwise. A participant given it uses both.
-  kAuto,
-  kShmUdp,  ///< shared memory plus UDPv4 on 127.0.0.1
-  kShm,     ///< shared memory only
-  kUdp,     ///< UDPv4 on 127.0.0.1 only
-};
-
-/// How participants find each other.
-enum class Discovery {
-  /// The source process is the run's discovery server and the others its clients. Fast DDS 2.9's
-  /// server relays every participant's and endpoint's announcement to every client: its work grows
-  /// with n^2, and grid:20x20 never started with it.
-  kServer,
-  /// Every participant announces itself to every other over loopback unicast.
-  kSimple,
-  /// The default. Simple discovery, but each participant announces itself only to the participants
-  /// it exchanges samples with (DdsOptions::peers, from the graph): an agent to its in- and
-  /// out-neighbours, the source and the monitors. Discovery grows with the graph's degree, not n.
-  /// Every participant has fixed ports, in a block of ids its run claims on the host (PortClaim).
-  kGraph,
-};
+/// Transports of the safe default participant, and how participants find each other: plain
+/// settings (dsr/config/run_settings.hpp), which the command line parses into.
+using Transport = config::Transport;
+using Discovery = config::Discovery;
 
 /// How a process joins the DDS network. The defaults here are the command line's defaults.
 struct DdsOptions {
-  int domain = 0;
-  std::string run_id = "dsr";
+  int domain = config::DdsDefaults::kDomain;
+  std::string run_id = config::DdsDefaults::kRunId;
   /// Optional Fast DDS XML file. Its participant profile "dsr_participant" (or its default
   /// profile) replaces the safe default below.
   std::string profile_file;
   Transport transport = Transport::kShmUdp;  ///< of the safe default
   /// Participants expected on this host: sizes unicast discovery (maxInitialPeersRange).
   int participants = 32;
-  Discovery discovery = Discovery::kGraph;
+  Discovery discovery = config::DdsDefaults::kDiscovery;
   /// UDP port of the discovery server on 127.0.0.1; 0 derives one from the domain and run id.
-  int discovery_port = 0;
+  int discovery_port = config::DdsDefaults::kDiscoveryPort;
   /// kGraph: the RTPS participant ids this participant announces itself to. Empty: every id
   /// below `participants`. Set by the programs from the graph (WithPeers).
   std::vector<int> peers;
@@ -57,7 +39,7 @@ struct DdsOptions {
   Placement placement;
   /// kGraph: the source and the monitor take one participant per block of this many agents
   /// (protocol::ParticipantLayout); 0: one each. Every process of a run must be given the same.
-  int agents_per_hub = 25;
+  int agents_per_hub = config::DdsDefaults::kAgentsPerHub;
   /// This participant is the discovery server (the source, with discovery kServer).
   bool discovery_server = false;
   /// The RTPS participant id, which fixes its well-known ports: the source 0, agent I is I, the
@@ -94,12 +76,12 @@ struct StreamQos {
   int depth = 32;
   /// Fast DDS data sharing (zero-copy pools, a listener thread per reader) rather than the
   /// transport (one receive thread per participant).
-  bool data_sharing = true;
+  bool data_sharing = config::DdsDefaults::kDataSharing;
   /// A live process sends on its stream at least every 20 ms (its state, or a republish while it
   /// waits); one silent this long is reported lost. Checked by the application: MANUAL_BY_TOPIC
   /// liveliness (AUTOMATIC never reports a SIGKILLed writer in 2.9.1) cost 40% of the lockstep
   /// rate here, since every sample restarts a timer.
-  double liveliness_s = 0.8;
+  double liveliness_s = config::DdsDefaults::kLivelinessS;
 };
 
 }  // namespace dsr::dds

@@ -22,8 +22,12 @@ struct Value {
 
 enum class Kind { kNumber, kInteger, kText };
 
-/// A parameter a sweep may vary: the option's name, its kind and how a value sets it.
+/// Which parameter an axis sweeps, compared as a value rather than by its option's name.
+enum class ParameterId { kBeta, kGamma, kGraph, kZd, kRampTime, kSteps, kProfile, kDelaySteps, kLoss, kSeed };
+
+/// A parameter a sweep may vary: which, the option's name, its kind and how a value sets it.
 struct Parameter {
+  ParameterId id;
   const char* name;
   Kind kind;
   bool accepts_tuned;
@@ -37,6 +41,7 @@ struct Axis {
   const Parameter* parameter = nullptr;
   std::vector<Value> values;
   std::string name() const { return parameter->name; }
+  ParameterId id() const { return parameter->id; }
 };
 
 /// At most this many sweeps (a grid of two).

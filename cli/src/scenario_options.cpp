@@ -1,0 +1,79 @@
+#include "dsr/cli/scenario_options.hpp"
+
+namespace dsr::cli {
+
+namespace {
+
+ScenarioOptionTable MakeTable() {
+  const ScenarioOptions d;
+  // clang-format off
+  return {
+    {"graph", d.graph,
+        "network: a graph file or a generator: grid:RxC (row-major ids), torus:RxC, ring:N, line:N, "
+        "complete:N, star:N, geometric:N:R:SEED, digraph:N:P:SEED (source on the last agent; "
+        "docs/graphs.md)"},
+    {"write-graph",
+        "write the network of --graph as a graph file, which --graph FILE reads back bit for bit"},
+    {"gamma", "update gain gamma (default gamma_bar / 2, Lemma 1)"},
+    {"beta", d.beta, "0.95", "DSR gain beta (0 = standard consensus)"},
+    {"profile", d.profile, "source profile: step, ramp or csv:FILE (time,value rows in seconds)"},
+    {"zd", d.zd, "0.02", "desired consensus value Zd"},
+    {"ramp-time", d.ramp_time, "0.25", "ramp duration Tr of the ramp profile [s]"},
+    {"dt", d.dt, "7.5131e-4", "time step dt [s]"},
+    {"steps", d.steps, "number of steps N (rows k = 0..N)", {}},
+    {"delay-steps", d.delay_steps, "neighbours' states and Zs arrive D steps late (docs/delay.md)", {}},
+    {"delay-dist",
+        "a file of delay probabilities (lines p0, p1, ... or 'd p'), or a real-time run's metrics JSON (its "
+        "staleness_histogram_steps): each delivery's delay drawn from it"},
+    {"loss", d.loss, "0",
+        "probability that one neighbour's (or the source's) sample is lost; the newest held is used"},
+    {"seed", d.seed, "seed of the --loss and --delay-dist draws", {}},
+    {"allow-unstable",
+        "accept gamma >= gamma_bar and gains whose (delayed) recursion has a spectral radius >= 1"},
+  };
+  // clang-format on
+}
+
+}  // namespace
+
+void ScenarioOptionTable::Declare(po::options_description& into) const {
+  graph.Declare(into);
+  write_graph.Declare(into);
+  gamma.Declare(into);
+  beta.Declare(into);
+  profile.Declare(into);
+  zd.Declare(into);
+  ramp_time.Declare(into);
+  dt.Declare(into);
+  steps.Declare(into);
+  delay_steps.Declare(into);
+  delay_dist.Declare(into);
+  loss.Declare(into);
+  seed.Declare(into);
+  allow_unstable.Declare(into);
+}
+
+ScenarioOptions ScenarioOptionTable::From(const CommandLine& cli) const {
+  ScenarioOptions o;
+  o.graph = graph.From(cli);
+  o.gamma = gamma.From(cli);
+  o.beta = beta.From(cli);
+  o.profile = profile.From(cli);
+  o.zd = zd.From(cli);
+  o.ramp_time = ramp_time.From(cli);
+  o.dt = dt.From(cli);
+  o.steps = steps.From(cli);
+  o.delay_steps = delay_steps.From(cli);
+  o.delay_dist = delay_dist.From(cli).value_or("");
+  o.loss = loss.From(cli);
+  o.seed = seed.From(cli);
+  o.allow_unstable = allow_unstable.From(cli);
+  return o;
+}
+
+const ScenarioOptionTable& ScenarioOptionRows() {
+  static const ScenarioOptionTable table = MakeTable();
+  return table;
+}
+
+}  // namespace dsr::cli
