@@ -7,7 +7,6 @@
 
 #include "dsr/cli/options.hpp"
 #include "dsr/cli/program_options.hpp"
-#include "dsr/cli/run_options.hpp"
 #include "dsr/core/number_format.hpp"
 #include "dsr/dds/version.hpp"
 #include "dsr/node/common.hpp"
@@ -22,7 +21,7 @@ int main(int argc, char** argv) {
     const double dt = cli.scenario().dt;
     const long long periods = table.periods.From(cli);
     if (!(dt > 0) || periods < 1) throw std::invalid_argument("--dt and --periods must be positive");
-    const std::string warning = dsr::node::RaiseClockThreadPriority(dsr::cli::RunOptions().rt_priority.From(cli));
+    const std::string warning = dsr::node::RaiseClockThreadPriority(cli.run().rt_priority);
     if (!warning.empty()) std::cerr << "dsr-clock-floor: " << warning << std::endl;
     const auto dt_ns = static_cast<std::int64_t>(dt * 1e9);
     const std::int64_t start = dsr::node::WallNs() + 10000000;

@@ -38,7 +38,6 @@
 
 #include "dsr/cli/options.hpp"
 #include "dsr/cli/program_options.hpp"
-#include "dsr/cli/run_options.hpp"
 #include "dsr/core/delivery.hpp"
 #include "dsr/core/dsr_law.hpp"
 #include "dsr/core/number_format.hpp"
@@ -535,16 +534,14 @@ int main(int argc, char** argv) {
     const dsr::cli::FloorProgramOptionTable& own = dsr::cli::FloorProgramOptionRows();
     own.Declare(cli);
     if (!cli.Parse(argc, argv)) return 0;
-    const auto& table = dsr::cli::RunOptions();
-    if (table.mode.From(cli) != dsr::config::Mode::kLockstep)
-      throw std::invalid_argument("--mode: dsr-floor runs the lockstep only");
-    FloorOptions o{cli.BuildScenario(), own.csv.From(cli).value_or(""),
-                   table.cpu_affinity.From(cli, sysconf(_SC_NPROCESSORS_ONLN)),
+    const dsr::config::RunSettings run = cli.run();
+    if (run.mode != dsr::config::Mode::kLockstep) throw std::invalid_argument("--mode: dsr-floor runs the lockstep only");
+    FloorOptions o{cli.BuildScenario(), own.csv.From(cli).value_or(""), run.cpu_affinity,
                    // Normal scheduling unless --scheduling batch is given: under SCHED_BATCH the
                    // futex hand-offs between agents pinned to one core were several times slower
                    // (grid:3x3: 750-1220 against 6200-11900 steps/s, 2026-12-17).
-                   !cli.defaulted(table.scheduling.name) && table.scheduling.From(cli) == dsr::config::Scheduling::kBatch,
-                   Nanoseconds(table.timeout.From(cli)), Nanoseconds(table.ready_timeout.From(cli))};
+                   run.given.scheduling && run.scheduling == dsr::config::Scheduling::kBatch,
+                   Nanoseconds(run.timeout), Nanoseconds(run.ready_timeout)};
     if (o.scenario.steps > UINT32_MAX - 1) throw std::invalid_argument("--steps: dsr-floor counts steps in 32 bits");
     return Floor(o).Run();
   });
