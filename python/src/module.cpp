@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dsr/cli/options.hpp"
+#include "dsr/cli/program_options.hpp"
 #include "dsr/core/laplacian.hpp"
 #include "dsr/core/metrics.hpp"
 #include "dsr/core/scenario.hpp"
@@ -53,11 +54,13 @@ auto Checked(Body body) -> decltype(body()) {
 // A dsr-sim command line parsed; `sweep` declares dsr-sim's --sweep too.
 struct Parsed {
   dsr::cli::CommandLine cli{"dsr-sim", "reference simulator of consensus with delayed self reinforcement"};
+  dsr::cli::SimOptions sim;  // with `sweep`: dsr-sim's own options (its --sweep), read through its table
   explicit Parsed(const std::vector<std::string>& args, bool sweep = false) {
-    if (sweep) cli.own().add_options()("sweep", dsr::cli::po::value<std::vector<std::string>>(), "sweep");
+    if (sweep) dsr::cli::SimOptionRows().Declare(cli);
     Argv argv(args);
     if (!cli.Parse(argv.argc(), argv.argv()))
       throw std::invalid_argument("--help and --version print, they do not run");
+    if (sweep) sim = dsr::cli::SimOptionRows().From(cli);
   }
 };
 
@@ -211,8 +214,8 @@ py::dict Stability(const std::string& spec, double gamma, double beta, int delay
 std::string SweepArgs(const std::vector<std::string>& args) {
   return Checked([&] {
     const Parsed parsed(args, true);
-    if (!parsed.cli.has("sweep")) throw std::invalid_argument("sweep: give at least one NAME=VALUES");
-    const auto axes = dsr::sweep::ParseAxes(parsed.cli.get<std::vector<std::string>>("sweep"));
+    if (parsed.sim.sweep.specs.empty()) throw std::invalid_argument("sweep: give at least one NAME=VALUES");
+    const auto axes = dsr::sweep::ParseAxes(parsed.sim.sweep.specs);
     const dsr::ScenarioOptions base = parsed.cli.scenario();
     std::vector<dsr::sweep::Row> rows;
     {
