@@ -57,8 +57,10 @@ TEST_F(FaultWaitInBlocks, AKilledAgentOfAnotherBlockResumedFinishesBitIdentical)
 
 void FaultWait::ResumeAgent5() {
   Start();
-  // A --resume for an agent that is alive is refused: the run is not paused for it.
-  Child& early = Resume(3, "early-resume.log", {"--ready-timeout", "2"});
+  // A --resume for an agent that is alive is refused: the run is not paused for it. The refusal
+  // comes once its endpoints have matched; 2 s was not always enough for that beside a unit-test
+  // run on 2 cores (agent 6 had not matched its state writer yet).
+  Child& early = Resume(3, "early-resume.log", {"--ready-timeout", "6"});
   const auto killed_at = KillMidRun("agent 5");
   ASSERT_TRUE(WaitForText(Path("monitor.log"), "monitor: run paused at step", seconds(20))) << ReadFile(Path("monitor.log"));
   const auto paused_at = std::chrono::steady_clock::now();
