@@ -3,6 +3,9 @@
 
 #include "agent_node.hpp"
 #include "dsr/node/convert.hpp"
+#include "dsr/node/clock.hpp"
+#include "dsr/node/scheduling.hpp"
+#include "dsr/node/watchdog.hpp"
 
 namespace dsr {
 

@@ -9,10 +9,12 @@
 
 #include "dsr/core/scenario.hpp"
 #include "dsr/dds/run_control.hpp"
-#include "dsr/node/common.hpp"
+#include "dsr/node/clock.hpp"
+#include "dsr/node/custody_publisher.hpp"
 #include "dsr/node/machine_host.hpp"
 #include "dsr/node/writer_thread.hpp"
 #include "dsr/protocol/agent_machine.hpp"
+#include "dsr/node/node_options.hpp"
 
 namespace dsr {
 

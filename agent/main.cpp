@@ -10,6 +10,11 @@
 #include "dsr/dds/version.hpp"
 #include "dsr/node/convert.hpp"
 #include "dsr/node/forked.hpp"
+#include "dsr/cli/options.hpp"
+#include "dsr/node/clock.hpp"
+#include "dsr/node/run_identity.hpp"
+#include "dsr/node/scheduling.hpp"
+#include "dsr/node/watchdog.hpp"
 
 namespace {
 

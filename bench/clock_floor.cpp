@@ -9,7 +9,8 @@
 #include "dsr/cli/program_options.hpp"
 #include "dsr/core/number_format.hpp"
 #include "dsr/dds/version.hpp"
-#include "dsr/node/common.hpp"
+#include "dsr/node/clock.hpp"
+#include "dsr/node/scheduling.hpp"
 
 int main(int argc, char** argv) {
   return dsr::cli::RunMain("dsr-clock-floor", [&] {

@@ -12,8 +12,11 @@
 #include "dsr/cli/program_options.hpp"
 #include "dsr/dds/endpoints.hpp"
 #include "dsr/dds/version.hpp"
-#include "dsr/node/common.hpp"
+#include "dsr/node/clock.hpp"
+#include "dsr/node/scheduling.hpp"
+#include "dsr/node/watchdog.hpp"
 #include "dsr_messagesPubSubTypes.h"
+#include "dsr/dds/qos.hpp"
 
 namespace {
 

@@ -10,10 +10,10 @@
 #include "dsr/core/scenario.hpp"
 #include "dsr/core/trajectory.hpp"
 #include "dsr/dds/run_control.hpp"
-#include "dsr/node/common.hpp"
 #include "dsr/node/hub_participants.hpp"
 #include "dsr/node/machine_host.hpp"
 #include "dsr/protocol/monitor_machine.hpp"
+#include "dsr/node/node_options.hpp"
 
 namespace dsr {
 

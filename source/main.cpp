@@ -5,6 +5,10 @@
 #include "dsr/dds/version.hpp"
 #include "dsr/node/convert.hpp"
 #include "source_node.hpp"
+#include "dsr/cli/options.hpp"
+#include "dsr/node/run_identity.hpp"
+#include "dsr/node/scheduling.hpp"
+#include "dsr/node/watchdog.hpp"
 
 int main(int argc, char** argv) {
   return dsr::cli::RunMain("dsr-source", [&] {

@@ -2,6 +2,12 @@
 
 #include "dsr/node/convert.hpp"
 #include "dsr/protocol/participant_ids.hpp"
+#include "dsr/dds/qos.hpp"
+#include "dsr/node/clock.hpp"
+#include "dsr/node/node_options.hpp"
+#include "dsr/node/run_identity.hpp"
+#include "dsr/node/scheduling.hpp"
+#include "dsr/node/watchdog.hpp"
 
 #include <iostream>
 #include <utility>

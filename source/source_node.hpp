@@ -9,10 +9,12 @@
 
 #include "dsr/core/scenario.hpp"
 #include "dsr/dds/run_control.hpp"
-#include "dsr/node/common.hpp"
+#include "dsr/node/clock.hpp"
+#include "dsr/node/custody_publisher.hpp"
 #include "dsr/node/hub_participants.hpp"
 #include "dsr/node/machine_host.hpp"
 #include "dsr/protocol/source_machine.hpp"
+#include "dsr/node/node_options.hpp"
 
 namespace dsr {
 

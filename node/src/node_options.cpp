@@ -9,7 +9,7 @@
 #include "dsr/cli/run_options.hpp"
 #include "dsr/dds/names.hpp"
 #include "dsr/dds/participant.hpp"
-#include "dsr/node/common.hpp"
+#include "dsr/node/scheduling.hpp"
 
 namespace dsr::node {
 

@@ -22,8 +22,10 @@
 #include "dsr/cli/option_table.hpp"
 #include "dsr/cli/options.hpp"
 #include "dsr/dds/endpoints.hpp"
-#include "dsr/node/common.hpp"
+#include "dsr/node/node_options.hpp"
+#include "dsr/node/watchdog.hpp"
 #include "dsr_messagesPubSubTypes.h"
+#include "dsr/dds/qos.hpp"
 
 namespace {
 

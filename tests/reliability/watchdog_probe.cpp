@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "dsr/cli/options.hpp"
-#include "dsr/node/common.hpp"
+#include "dsr/node/watchdog.hpp"
 
 namespace {
 

@@ -3,7 +3,7 @@
 // the silence that means lost; and the priority the source and the monitor take
 // (node::HubNiceLevels).
 #include "dsr/node/node_options.hpp"
-#include "dsr/node/common.hpp"
+#include "dsr/node/scheduling.hpp"
 #include "dsr/node/convert.hpp"
 
 #include <gtest/gtest.h>

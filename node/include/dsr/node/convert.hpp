@@ -5,7 +5,7 @@
 #include <chrono>
 
 #include "dsr/dds/run_control.hpp"
-#include "dsr/node/common.hpp"
+#include "dsr/node/node_options.hpp"
 #include "dsr/protocol/control.hpp"
 #include "dsr/protocol/effects.hpp"
 #include "dsr/protocol/messages.hpp"

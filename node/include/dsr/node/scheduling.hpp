@@ -1,0 +1,34 @@
+#pragma once
+// How a program asks the kernel for its CPUs and priorities: --cpu-affinity, --scheduling, the
+// hubs' nice levels, the real-time clock thread's SCHED_FIFO.
+#include <string>
+
+#include "dsr/node/node_options.hpp"
+
+namespace dsr::node {
+
+/// Gives the calling thread SCHED_FIFO `priority` (0: leave it). Returns a warning, or "".
+std::string RaiseClockThreadPriority(int priority);
+
+/// The CPUs this process may run on (its affinity mask, which a container's cpuset narrows):
+/// the parts "auto" splits the graph into.
+int AllowedCpuCount();
+
+/// Applies --cpu-affinity before any thread starts (DDS threads inherit it). `auto_cpu` is the
+/// part of the graph "auto" means for this process (0 .. AllowedCpuCount() - 1, the k-th
+/// allowed CPU), or -1 to leave it unpinned. Throws if the kernel refuses.
+void ApplyCpuAffinity(const CpuAffinity& affinity, int auto_cpu);
+
+/// Applies --scheduling before any thread starts (DDS threads inherit it): SCHED_BATCH when
+/// `batch`, else the process keeps normal scheduling. Throws if the kernel refuses.
+void ApplyScheduling(bool batch);
+
+/// How many nice levels the source and the monitor rise above the agents with `agents` agents.
+/// Each serves every agent, so its share of the CPU must grow with n while the kernel's fair
+/// share gives it 1/n of a saturated machine. Pure.
+int HubNiceLevels(int agents);
+/// Raises the calling process (before any thread starts: threads inherit it) by HubNiceLevels.
+/// Without the privilege (CAP_SYS_NICE or RLIMIT_NICE) says so in one line and goes on.
+void RaiseHubPriority(const std::string& program, int agents);
+
+}  // namespace dsr::node

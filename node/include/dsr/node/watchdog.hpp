@@ -1,0 +1,23 @@
+#pragma once
+// What keeps a program from hanging or ending untidily: the watchdog of its main thread, and the
+// SIGINT/SIGTERM flag its main loop looks at.
+#include <chrono>
+#include <string>
+
+namespace dsr::node {
+
+/// The last guard against a hang: a thread that ends the process (status 5, one line naming
+/// `program`) once the main thread has not called KeepAlive for as long as it last asked. Every
+/// wait of ours is bounded; this bounds the ones inside Fast DDS, e.g. a write blocked on a
+/// shared-memory lock that a SIGKILLed peer held (Fast DDS 2.9 never gives that lock back).
+void StartWatchdog(const std::string& program, std::chrono::milliseconds first_limit);
+/// The main thread is alive and will call again (or end) within `limit`.
+/// `doing` (a string that lives as long as the program) says what, for the watchdog's line.
+void KeepAlive(std::chrono::milliseconds limit, const char* doing = "its main loop");
+
+/// SIGINT and SIGTERM only set a flag; the main loop notices and ends cleanly.
+void InstallStopHandlers();
+bool StopRequested();
+int StopSignal();
+
+}  // namespace dsr::node

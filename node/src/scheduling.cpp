@@ -1,0 +1,80 @@
+#include "dsr/node/scheduling.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <system_error>
+#include <vector>
+
+namespace dsr::node {
+
+std::string RaiseClockThreadPriority(int priority) {
+  if (priority == 0) return "";
+  sched_param param{};
+  param.sched_priority = priority;
+  // Only this thread: the DDS threads keep normal scheduling and cannot starve the machine.
+  const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  return error == 0 ? "" : "cannot use SCHED_FIFO priority " + std::to_string(priority) + " (" +
+                               std::strerror(error) + "): the clock runs with normal scheduling";
+}
+
+int AllowedCpuCount() { return static_cast<int>(AllowedCpus().size()); }
+
+void ApplyCpuAffinity(const CpuAffinity& affinity, int auto_cpu) {
+  using Kind = CpuAffinity::Kind;
+  if (affinity.kind == Kind::kNone || (affinity.kind == Kind::kAuto && auto_cpu < 0)) return;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (affinity.kind == Kind::kAuto) {
+    // The k-th CPU this process may use, not CPU k: in a container's cpuset CPU 0 may be absent.
+    const std::vector<int> allowed = AllowedCpus();
+    CPU_SET(static_cast<size_t>(allowed[static_cast<size_t>(auto_cpu) % allowed.size()]), &set);
+  } else {
+    for (const int cpu : affinity.cpus) CPU_SET(static_cast<size_t>(cpu), &set);
+  }
+  if (sched_setaffinity(0, sizeof set, &set) != 0)
+    throw std::runtime_error("--cpu-affinity " + affinity.text + ": sched_setaffinity failed");
+}
+
+// 25 processes on 2 cores: a sample's write wakes its reader's thread, and under SCHED_OTHER the
+// woken thread preempts the writer, which then resumes only to wake the next reader. Under
+// SCHED_BATCH wake-ups do not preempt: the writer finishes the step's writes, and a reader woken
+// once finds several samples. Measured on grid:5x5 lockstep, per receiver: 1736-1853 against
+// 1546-1638 steps/s over six alternating runs; per sender 1240-1525 against 963-1383 (four).
+void ApplyScheduling(bool batch) {
+  if (!batch) return;
+  sched_param param{};
+  if (sched_setscheduler(0, SCHED_BATCH, &param) != 0)
+    throw std::runtime_error(std::string("--scheduling batch: sched_setscheduler failed (") + std::strerror(errno) + ")");
+}
+
+// Measured on grid:10x10 lockstep (2026-12-22, 2-core VM, 8 s of a graph-discovery run): the
+// monitor took 53 ticks of CPU, the source 17, an agent 17-18, so the monitor needs about 0.03
+// of an agent's CPU per agent it serves. Twice that, as a weight: the kernel's weights grow
+// 1.25 times a nice level. grid:20x20 (402 processes) ran to its end only with the hubs raised
+// (nice -15); at equal nice the monitor fell silent for 10 s at a time.
+int HubNiceLevels(int agents) {
+  constexpr double kHubWeightPerAgent = 0.06;
+  const double levels = std::log(kHubWeightPerAgent * agents) / std::log(1.25);
+  return static_cast<int>(std::lround(std::clamp(levels, 0.0, 20.0)));
+}
+
+void RaiseHubPriority(const std::string& program, int agents) {
+  const int levels = HubNiceLevels(agents);
+  if (levels == 0) return;
+  errno = 0;
+  const int now = getpriority(PRIO_PROCESS, 0);
+  if (errno != 0) return;
+  if (setpriority(PRIO_PROCESS, 0, now - levels) != 0)
+    std::cerr << program << ": cannot raise its CPU priority by " << levels << " nice levels for " << agents
+              << " agents (" << std::strerror(errno) << "; needs CAP_SYS_NICE or RLIMIT_NICE): on a saturated "
+              << "machine it may fall behind" << std::endl;
+}
+
+}  // namespace dsr::node
