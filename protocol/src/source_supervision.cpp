@@ -49,9 +49,12 @@ void SourceMachine::WatchMonitor(Time now, const SourceTick& tick) {
     return;
   }
   monitor_present_ = false;
-  monitor_lost_ = true;
   const auto monitor = tick.peers.find("monitor");
-  if (monitor != tick.peers.end() && monitor->second.finished) return;  // it holds the whole record
+  // Finished, it holds the whole record and left cleanly: no reader of ours lingers, and SHUTDOWN's
+  // flush keeps its full length (secure grid:20x20 on 2 cores: 1 of 400 agents had not
+  // acknowledged SHUTDOWN after the short flush of a lost reader, 2026-12-24).
+  if (monitor != tick.peers.end() && monitor->second.finished) return;
+  monitor_lost_ = true;
   if (config_.require_monitor) {
     if (fault_.empty()) fault_ = "the monitor " + how + after;
   } else {

@@ -384,6 +384,26 @@ TEST_F(SourceTest, AMonitorLateAtTheEndIsWaitedForAsLongAsTheTimeout) {
   EXPECT_EQ(out().stop->code(), 0);
 }
 
+TEST_F(SourceTest, AMonitorThatFinishedAndLeftKeepsTheFullShutdownFlush) {
+  SourceConfig config = SmallRun();
+  config.timing.timeout = seconds(4);
+  Make(config);
+  Start();
+  SourceTick tick = Everyone();
+  machine().OnMonitorBeat(now_, 42, false);
+  Tick(tick);  // the monitor is there
+  Finish(tick, "monitor");
+  Tick(tick);
+  machine().OnMonitorWritersGone();  // its process ends once it has sent FINISHED
+  tick.matches.beat_writers = 0;
+  Tick(tick);
+  for (const auto& name : {"agent 1", "agent 2", "agent 3"}) Finish(tick, name);
+  Tick(tick);
+  EXPECT_TRUE(Sent(ControlOut::Kind::kShutdown));
+  ASSERT_TRUE(out().stop);
+  EXPECT_EQ(out().stop->flush_ms, 4800);  // no lost reader: every live one acknowledges
+}
+
 TEST_F(SourceTest, AMonitorGoneAtTheEndIsNotWaitedFor) {
   SourceConfig config = SmallRun();
   config.steps = 5;
