@@ -13,7 +13,7 @@ add_library(dsr_floor_ring STATIC floor_ring.cpp)
 target_include_directories(dsr_floor_ring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dsr_floor_ring PRIVATE dsr_warnings)
 add_executable(dsr-floor floor.cpp)
-target_link_libraries(dsr-floor PRIVATE dsr_floor_ring dsr::cli dsr_warnings)
+target_link_libraries(dsr-floor PRIVATE dsr_floor_ring dsr::cli dsr::support dsr_warnings)
 
 add_executable(dsr-bench bench_main.cpp bench.cpp table.cpp)
 target_link_libraries(dsr-bench PRIVATE dsr::support dsr::cli dsr_warnings)

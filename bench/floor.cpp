@@ -12,7 +12,6 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/mman.h>
-#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/syscall.h>
@@ -44,6 +43,7 @@
 #include "dsr/core/partition.hpp"
 #include "dsr/core/scenario.hpp"
 #include "dsr/core/trajectory.hpp"
+#include "dsr/support/fork.hpp"
 #include "floor_ring.hpp"
 
 namespace {
@@ -346,22 +346,18 @@ class Floor {
   }
 
   int Run() {
-    sigset_t handled, old;
+    sigset_t handled;
     sigemptyset(&handled);
     sigaddset(&handled, SIGCHLD);
     sigaddset(&handled, SIGINT);
     sigaddset(&handled, SIGTERM);
-    sigprocmask(SIG_BLOCK, &handled, &old);  // taken by sigtimedwait below, never by a handler
+    sigprocmask(SIG_BLOCK, &handled, nullptr);  // taken by sigtimedwait below, never by a handler
     std::cout << std::flush;
     std::cerr << std::flush;
-    const pid_t parent = getpid();
     for (int id = 1; id <= n_; ++id) {
-      const pid_t pid = fork();
+      const pid_t pid = dsr::support::ForkTiedToParent(handled, SIGKILL);  // never outliving dsr-floor
       if (pid < 0) return Stop("fork failed for agent " + std::to_string(id) + ": " + std::strerror(errno), 1);
       if (pid == 0) {
-        sigprocmask(SIG_SETMASK, &old, nullptr);
-        prctl(PR_SET_PDEATHSIG, SIGKILL);  // the agents never outlive dsr-floor
-        if (getppid() != parent) _exit(1);
         int status = 1;
         try {
           status = FloorAgent(o_, segment_, ring_, id).Run();

@@ -35,7 +35,7 @@ if [ "${DSR_MULTIHOST_ROLE:-}" = host ]; then
   # --host-impair: what this host's processes send goes through the impaired transport.
   [ -s "$hostdir/impair" ] && profile+=(--impair "$(cat "$hostdir/impair")")
   pids=()
-  trap '[ ${#pids[@]} -eq 0 ] || dsr_stop "${pids[@]}"; exit 143' TERM INT
+  trap 'dsr_stop "${pids[@]}"; exit 143' TERM INT
   for i in "${ids[@]}"; do
     "$AGENT" --id "$i" "${common[@]}" "${profile[@]}" > "$hostdir/agent-$i.log" 2>&1 &
     pids+=($!)
@@ -84,7 +84,7 @@ if [ "${DSR_MULTIHOST_ROLE:-}" = switch ]; then
     ip -n "host$h" link set lo up
   done
   hosts_pids=()
-  trap '[ ${#hosts_pids[@]} -eq 0 ] || dsr_stop --grace 15 "${hosts_pids[@]}"; exit 143' TERM INT
+  trap 'dsr_stop --grace 15 "${hosts_pids[@]}"; exit 143' TERM INT
   for h in $(seq "$HOSTS"); do
     # A mount namespace per host, so each has its own /dev/shm.
     DSR_MULTIHOST_ROLE=host HOST=$h ip netns exec "host$h" unshare --mount -- "$self" &

@@ -161,32 +161,32 @@ int SourceNode::Run() {
 
 node::NextLook SourceNode::Look() {
   const protocol::Timing& timing = config_.timing;
-  const bool started = host_.Locked([](Machine& m, SourceEffects&) { return m.phase() >= Machine::Phase::kStepping; });
-  node::KeepAlive(node::Millis(started ? timing.LoopWatch() : timing.CoordinatorBarrierWatch()));
+  node::KeepAlive(node::Millis(started_ ? timing.LoopWatch() : timing.CoordinatorBarrierWatch()));
   auto tick = ReadTick();
   tick.pause_requests = control_.TakePauseRequests();
   tick.replacements = control_.TakeReplacements();
   tick.heard_again = control_.TakeHeardAgain();
-  const protocol::SourceOutbox aside = host_.Take([&](Machine& m, SourceEffects&) {
-    m.OnTick(node::Clock::now(), tick);
-    // Here, before the host writes the Zs: GO comes before the Zs it starts.
-    auto& controls = m.outbox().controls;
-    for (const auto& c : controls) control_.Send(c);
-    controls.clear();
-  });
+  const auto [aside, after] = host_.Take(
+      [&](Machine& m, SourceEffects&) {
+        m.OnTick(node::Clock::now(), tick);
+        // Here, before the host writes the Zs: GO comes before the Zs it starts.
+        auto& controls = m.outbox().controls;
+        for (const auto& c : controls) control_.Send(c);
+        controls.clear();
+      },
+      [](const Machine& m) { return AfterLook{m.phase() >= Machine::Phase::kStepping, m.ClockDue(), m.Pending()}; });
+  started_ = after.started;
   for (const auto& line : aside.log) node::Print(line);
   // Outside the lock: creating the custody writer waits for DDS threads (CustodyPublisher).
   for (const auto& c : aside.custody)
     custody_out_.at(static_cast<std::size_t>(participants_.layout().BlockOf(static_cast<int>(c.agent))))
         ->Publish(c.pause, c.agent, c.held);
   if (aside.stop) return node::NextLook::Done(Finish(*aside.stop));
-  const auto [clock_due, pending] =
-      host_.Locked([](Machine& m, SourceEffects&) { return std::make_pair(m.ClockDue(), m.Pending()); });
-  if (clock_due) {
+  if (after.clock_due) {
     RunClock();  // real time: the supervision goes on once the last Zs is out
     return node::NextLook::Within({});
   }
-  return node::NextLook::Within(pending ? std::chrono::milliseconds(0) : kTickEvery);
+  return node::NextLook::Within(after.pending ? std::chrono::milliseconds(0) : kTickEvery);
 }
 
 void SourceNode::RunClock() {

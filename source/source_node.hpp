@@ -60,6 +60,12 @@ class SourceNode {
   protocol::SourceTick ReadTick() const;
   /// One look: the machine's tick, its effects applied, the clock run when due.
   node::NextLook Look();
+  /// What a look reads of the machine once its outbox is set aside.
+  struct AfterLook {
+    bool started;    // stepping or past: the loop's watch, not the barrier's
+    bool clock_due;  // real time and stepping: the clock runs on this thread
+    bool pending;    // something left for the main thread: look again at once
+  };
   /// Real time: Zs[k+1] at slot k, on this thread raised to the clock's priority.
   void RunClock();
   /// Ends the run as `stop` says; returns the exit code.
@@ -77,6 +83,7 @@ class SourceNode {
   std::unique_ptr<SourceRecordWriter> record_writer_;
   std::vector<std::unique_ptr<node::CustodyPublisher>> custody_out_;  // one per block
   Host host_;
+  bool started_ = false;  // the main thread's own: what its last look saw
   // Last: their callbacks use everything above (and the destructor deletes them first).
   std::vector<std::unique_ptr<dds::Reader<dsr_msgs::AgentStatePubSubType>>> pinned_readers_;
   std::unique_ptr<dds::Reader<dsr_msgs::MonitorBeatPubSubType>> beat_reader_;  // none with --no-monitor

@@ -37,7 +37,7 @@ mkdir -p "$out"
 # The same options for every process: the run id keeps this run apart from any other.
 common=(--graph grid:3x3 --steps "$steps" --domain "$domain" --run-id "run-3x3-$$")
 pids=() names=()
-stop() { [ ${#pids[@]} -eq 0 ] || dsr_stop "${pids[@]}"; }  # every process this script started
+stop() { dsr_stop "${pids[@]}"; }  # every process this script started
 trap stop EXIT
 # Each process under a deadline: a run that hangs ends, the script reports it.
 limit=(timeout --kill-after=5 120)

@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,6 +13,7 @@
 #include <stdexcept>
 
 #include "dsr/core/exit_status.hpp"
+#include "dsr/support/fork.hpp"
 
 namespace dsr::node {
 
@@ -42,12 +42,8 @@ sigset_t ParentSignals() {
   return set;
 }
 
-// The child's side: its log, and an end with its parent's.
+// The child's side, once forked (tied to its parent by ForkTiedToParent): its log.
 void BecomeAgent(int id, const std::string& log_dir, pid_t parent) {
-  const sigset_t set = ParentSignals();
-  sigprocmask(SIG_UNBLOCK, &set, nullptr);
-  prctl(PR_SET_PDEATHSIG, SIGTERM);
-  if (getppid() != parent) raise(SIGTERM);  // the parent died before prctl took effect
   if (!log_dir.empty()) {
     const std::string path = log_dir + "/agent-" + std::to_string(id) + ".log";
     const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -148,7 +144,7 @@ int RunForked(const std::vector<int>& ids, const std::string& log_dir, const std
   };
   StartGate gate;
   for (int id : ids) {
-    const pid_t pid = fork();
+    const pid_t pid = support::ForkTiedToParent(set, SIGTERM);
     if (pid < 0) {
       std::cerr << "dsr-agent: cannot start agent " << id << " (fork failed); stopping the others" << std::endl;
       stopping = true;

@@ -14,7 +14,7 @@ dsr_lease_domain
 work=$(mktemp -d)
 pids=()
 cleanup() {  # SIGTERM first: a process killed outright leaves its shared-memory ports behind
-  [ ${#pids[@]} -eq 0 ] || dsr_stop --groups --grace 10 "${pids[@]}"
+  dsr_stop --groups --grace 10 "${pids[@]}"
   rm -rf "$work"
 }
 trap cleanup EXIT

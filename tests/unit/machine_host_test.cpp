@@ -38,6 +38,7 @@ class FakeMachine {
   void AskWake() { out_.wake = true; }
   void AskStop(int status) { out_.stop = status; }
   FakeOutbox& outbox() { return out_; }
+  const FakeOutbox& outbox() const { return out_; }
   const std::vector<int>& inputs() const { return inputs_; }
   const std::vector<Time>& times() const { return times_; }
   int ticks() const { return ticks_; }
@@ -166,6 +167,20 @@ TEST_F(HostTest, TakeWritesTheTicksSamplesBeforeSettingAside) {
   EXPECT_TRUE(aside.samples.empty());  // written, not handed to the main thread
   EXPECT_EQ(aside.stop, 0);
   EXPECT_EQ(Written(), std::vector<int>{3});
+}
+
+TEST_F(HostTest, TakeWithAfterReadsTheMachineOnceItsOutboxIsSetAside) {
+  const auto [aside, left] = host.Take([](FakeMachine& m, FakeEffects&) { m.AskControl("GO"); },
+                                       [](const FakeMachine& m) { return m.outbox().controls.size(); });
+  EXPECT_EQ(aside.controls, std::vector<std::string>{"GO"});
+  EXPECT_EQ(left, 0u);  // read after the setting aside, not before
+}
+
+TEST_F(HostTest, TakeWithAfterSeesTheEventsOwnChanges) {
+  const auto [aside, ticks] = host.Take([](FakeMachine& m, FakeEffects&) { m.OnTick(); },
+                                        [](const FakeMachine& m) { return m.ticks(); });
+  EXPECT_FALSE(aside.stop);
+  EXPECT_EQ(ticks, 1);
 }
 
 TEST_F(HostTest, TakeWithNothingPendingHandsOverNothing) {

@@ -89,6 +89,19 @@ class MachineHost {
     return aside;
   }
 
+  /// Take, and then, under the same lock and after the setting aside, `after(machine)`: what the
+  /// main thread reads of the machine once its look is done (one lock per look, not two).
+  template <typename Event, typename After>
+  std::pair<Outbox, std::invoke_result_t<After, const Machine&>> Take(Event&& event, After&& after)
+      EXCLUDES(mutex_) {
+    Outbox aside;
+    sync::MutexLock lock(mutex_);
+    event(machine_, effects_);
+    Drain();
+    effects_.SetAside(machine_.outbox(), aside);
+    return {std::move(aside), after(std::as_const(machine_))};
+  }
+
   /// The main thread's loop: `look()` until it returns a status, waiting between looks for a
   /// wake-up or its `within`. The notification count is read before each look, so a wake-up
   /// that comes while it looks ends the next wait at once.
