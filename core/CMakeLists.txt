@@ -1,6 +1,7 @@
 # The pure mathematics: graph, pinned Laplacian, Lemma 1, the DSR law, profiles, metrics,
 # tuning and the reference simulator. Eigen only: no DDS, no I/O beyond files it is handed.
 add_library(dsr_core STATIC
+  src/adaptive_beta.cpp
   src/custody.cpp
   src/delivery.cpp
   src/dsr_law.cpp

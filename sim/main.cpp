@@ -7,6 +7,7 @@
 #include "dsr/cli/options.hpp"
 #include "dsr/cli/program_options.hpp"
 #include "dsr/core/laplacian.hpp"
+#include "dsr/core/adaptive_beta.hpp"
 #include "dsr/core/metrics.hpp"
 #include "dsr/core/number_format.hpp"
 #include "dsr/core/scenario.hpp"
@@ -104,6 +105,19 @@ void PrintTuning(const dsr::Scenario& s) {
   }
 }
 
+// "beta adaptive (window W, lead L): 0 from step 0, 0.529 from step 40" (or "beta schedule F").
+std::string ScheduleLine(const dsr::Scenario& s, const dsr::BetaSchedule& schedule) {
+  std::string line = s.adaptive_beta ? "beta adaptive (window " + std::to_string(s.adaptive_beta->window_steps) +
+                                           ", lead " + std::to_string(s.adaptive_beta->lead_steps) + "):"
+                                     : std::string("beta schedule:");
+  const size_t shown = 8;
+  for (size_t i = 0; i < schedule.size() && i < shown; ++i)
+    line += std::string(i == 0 ? " " : ", ") + FormatShort(schedule[i].beta) + " from step " +
+            std::to_string(schedule[i].from_step);
+  if (schedule.size() > shown) line += ", ... (" + std::to_string(schedule.size()) + " rows)";
+  return line;
+}
+
 // What security/make-security.sh needs to write each agent's permissions: who it listens to.
 void PrintNeighbours(const dsr::Graph& graph) {
   for (const dsr::AgentRow& row : graph.rows()) {
@@ -126,7 +140,20 @@ int Run(int argc, char** argv) {
     std::cout << dsr::PaperTable();
     return 0;
   }
-  const dsr::Scenario s = cli.BuildScenario();
+  dsr::ScenarioOptions scenario = cli.scenario();
+  dsr::BetaSchedule replayed;
+  if (options.beta_schedule) {
+    if (scenario.adaptive_beta)
+      throw std::invalid_argument("--beta-schedule: replays a schedule in place of --beta adaptive: give one of them");
+    replayed = dsr::LoadBetaSchedule(*options.beta_schedule);
+    // A schedule from step 0 replaces --beta altogether (its check included).
+    if (replayed.front().from_step == 0) scenario.beta = replayed.front().beta;
+  }
+  dsr::Scenario s = cli.BuildScenario(scenario);
+  if (options.beta_schedule) {
+    if (!scenario.allow_unstable) dsr::CheckScheduleStable(s, replayed, *options.beta_schedule);
+    s.beta_schedule = std::move(replayed);
+  }
   if (options.dot) {
     const std::string dot = s.graph.ToDot();
     dsr::WriteFileAtomically(*options.dot, [&](std::ostream& o) { o << dot; });
@@ -141,17 +168,30 @@ int Run(int argc, char** argv) {
   }
   if (options.tune) PrintTuning(s);
 
-  const dsr::Trajectory t = dsr::Simulate(s);
+  dsr::BetaSchedule schedule;
+  const dsr::Trajectory t = dsr::Simulate(s, &schedule);
   const dsr::TransitionMetrics m = dsr::ComputeMetrics(t, s.zd());
   if (options.csv) dsr::WriteFileAtomically(*options.csv, [&](std::ostream& o) { dsr::WriteCsv(t, o); });
   if (options.metrics_json) {
-    const std::string json = dsr::MetricsJson(s.graph.size(), s.gamma_bar, s.gains.gamma, s.gains.beta, m);
+    // A steered beta adds its schedule; a fixed one leaves the JSON as it was.
+    std::vector<dsr::JsonExtra> extra;
+    if (!schedule.empty()) {
+      extra.push_back({"beta_mode", s.adaptive_beta ? "\"adaptive\"" : "\"schedule\""});
+      extra.push_back({"beta_schedule", dsr::BetaScheduleJson(schedule)});
+    }
+    const std::string json = dsr::MetricsJson(s.graph.size(), s.gamma_bar, s.gains.gamma, s.gains.beta, m, extra);
     dsr::WriteFileAtomically(*options.metrics_json, [&](std::ostream& o) { o << json; });
+  }
+  if (options.write_beta_schedule) {
+    if (schedule.empty()) schedule.push_back(dsr::BetaSwitch{0, s.gains.beta});
+    dsr::WriteFileAtomically(*options.write_beta_schedule,
+                             [&](std::ostream& o) { dsr::WriteBetaScheduleCsv(schedule, o); });
   }
   std::cout << s.graph.name() << ": n = " << s.graph.size() << ", gamma_bar = " << FormatShort(s.gamma_bar)
             << ", gamma = " << FormatShort(s.gains.gamma) << ", beta = " << FormatShort(s.gains.beta)
             << ", " << s.profile.description() << ", " << s.steps << " steps of " << FormatShort(s.dt)
             << " s" << (s.delivery.Immediate() ? std::string() : "; " + DeliveryLabel(s.delivery)) << "\n";
+  if (!schedule.empty()) std::cout << ScheduleLine(s, schedule) << "\n";
   if (m.settled)
     std::cout << "settled at k = " << m.settling_steps << " (T_s = " << FormatShort(m.settling_time)
               << " s), Delta = " << FormatShort(m.delta) << " (Zd Delta = " << FormatShort(m.delta_zd)

@@ -189,8 +189,10 @@ ScenarioOptions CommandLine::scenario() const { return ScenarioOptionRows().From
 
 config::RunSettings CommandLine::run() const { return RunOptions().From(*this); }
 
-Scenario CommandLine::BuildScenario() const {
-  Scenario s = Scenario::Build(scenario(), [](const Eigen::MatrixXd& k) { return CachedEigenvalues(k); });
+Scenario CommandLine::BuildScenario() const { return BuildScenario(scenario()); }
+
+Scenario CommandLine::BuildScenario(const ScenarioOptions& options) const {
+  Scenario s = Scenario::Build(options, [](const Eigen::MatrixXd& k) { return CachedEigenvalues(k); });
   if (const std::optional<std::string> file = ScenarioOptionRows().write_graph.From(*this)) {
     const std::string text = s.graph.ToText();
     WriteFileAtomically(*file, [&](std::ostream& o) { o << text; });

@@ -11,6 +11,8 @@ void SimOptionTable::Declare(CommandLine& cli) const {
   csv.Declare(into);
   metrics_json.Declare(into);
   dot.Declare(into);
+  beta_schedule.Declare(into);
+  write_beta_schedule.Declare(into);
   tune.Declare(into);
   paper.Declare(into);
   print_agents.Declare(into);
@@ -28,6 +30,8 @@ SimOptions SimOptionTable::From(const CommandLine& cli) const {
   o.csv = csv.From(cli);
   o.metrics_json = metrics_json.From(cli);
   o.dot = dot.From(cli);
+  o.beta_schedule = beta_schedule.From(cli);
+  o.write_beta_schedule = write_beta_schedule.From(cli);
   o.tune = tune.From(cli);
   o.paper = paper.From(cli);
   o.print_agents = print_agents.From(cli);
@@ -53,6 +57,10 @@ const SimOptionTable& SimOptionRows() {
     {"csv", "write the trajectory CSV (step,t,zs,z1..zn)"},
     {"metrics-json", "write the metrics as JSON"},
     {"dot", "write the network as Graphviz DOT"},
+    {"beta-schedule",
+        "replay a beta schedule CSV (from_step,beta rows: a monitor's beta-schedule.csv or "
+        "--write-beta-schedule's) in place of --beta"},
+    {"write-beta-schedule", "write the beta schedule the run used as CSV (with --beta adaptive: the rule's choices)"},
     {"tune", "print the best beta (and heavy-ball gains) for this graph; with --delay-steps or --delay-dist, for the delayed recursion"},
     {"paper", "fit the ramp time Tr the paper does not state, then print the paper's values beside ours (Markdown)"},
     {"print-agents", "print the number of agents of --graph and exit"},

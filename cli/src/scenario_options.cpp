@@ -1,6 +1,27 @@
 #include "dsr/cli/scenario_options.hpp"
 
+#include <cmath>
+#include <cstdlib>
+
 namespace dsr::cli {
+
+void BetaRow::Declare(po::options_description& into) const {
+  into.add_options()(name, po::value<std::string>()->default_value(shown), help);
+}
+
+BetaRow::Value BetaRow::From(const CommandLine& cli) const {
+  if (cli.defaulted(name)) return Value{fallback, false};
+  const std::string text = cli.get<std::string>(name);
+  if (text == "adaptive") return Value{0.0, true};
+  const size_t begin = text.find_first_not_of(" \t");
+  const size_t end = text.find_last_not_of(" \t");
+  const std::string number = begin == std::string::npos ? std::string() : text.substr(begin, end - begin + 1);
+  char* stop = nullptr;
+  const double value = std::strtod(number.c_str(), &stop);
+  if (number.empty() || *stop != '\0' || std::isnan(value))
+    throw std::invalid_argument("--" + std::string(name) + ": expected a number or adaptive, got '" + text + "'");
+  return Value{value, false};
+}
 
 namespace {
 
@@ -15,7 +36,12 @@ ScenarioOptionTable MakeTable() {
     {"write-graph",
         "write the network of --graph as a graph file, which --graph FILE reads back bit for bit"},
     {"gamma", "update gain gamma (default gamma_bar / 2, Lemma 1)"},
-    {"beta", d.beta, "0.95", "DSR gain beta (0 = standard consensus)"},
+    {"beta", d.beta, "0.95",
+        "DSR gain beta (0 = standard consensus), or adaptive: one beta for the network, chosen by the source from "
+        "the input staleness the agents measure (docs/delay.md)"},
+    {"beta-window", d.adaptive.window_steps, "--beta adaptive: steps per staleness summary (each agent's, to the source)",
+        {}},
+    {"beta-lead", d.adaptive.lead_steps, "--beta adaptive: steps from a window's end to the switch it announces", {}},
     {"profile", d.profile, "source profile: step, ramp or csv:FILE (time,value rows in seconds)"},
     {"zd", d.zd, "0.02", "desired consensus value Zd"},
     {"ramp-time", d.ramp_time, "0.25", "ramp duration Tr of the ramp profile [s]"},
@@ -41,6 +67,8 @@ void ScenarioOptionTable::Declare(po::options_description& into) const {
   write_graph.Declare(into);
   gamma.Declare(into);
   beta.Declare(into);
+  beta_window.Declare(into);
+  beta_lead.Declare(into);
   profile.Declare(into);
   zd.Declare(into);
   ramp_time.Declare(into);
@@ -57,7 +85,11 @@ ScenarioOptions ScenarioOptionTable::From(const CommandLine& cli) const {
   ScenarioOptions o;
   o.graph = graph.From(cli);
   o.gamma = gamma.From(cli);
-  o.beta = beta.From(cli);
+  const BetaRow::Value b = beta.From(cli);
+  o.beta = b.beta;
+  o.adaptive_beta = b.adaptive;
+  o.adaptive.window_steps = beta_window.From(cli);
+  o.adaptive.lead_steps = beta_lead.From(cli);
   o.profile = profile.From(cli);
   o.zd = zd.From(cli);
   o.ramp_time = ramp_time.From(cli);

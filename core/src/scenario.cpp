@@ -103,7 +103,7 @@ Scenario Scenario::Build(const ScenarioOptions& o,
   if (!std::isfinite(o.beta) || o.beta < 0.0)
     throw std::invalid_argument("--beta: must be a finite value >= 0, got " + FormatShort(o.beta));
   Scenario s{Graph::Load(o.graph), 0.0, {}, SourceProfile::FromSpec(o.profile, o.zd, o.ramp_time),
-             o.dt, o.steps, DeliveryOf(o)};
+             o.dt, o.steps, DeliveryOf(o), std::nullopt, {}};
   const Eigen::MatrixXd k = PinnedLaplacian(s.graph);
   const std::vector<std::complex<double>> eigenvalues = eigenvalues_of(k);
   s.gamma_bar = GammaBar(eigenvalues);
@@ -115,7 +115,17 @@ Scenario Scenario::Build(const ScenarioOptions& o,
                                 " is not below the stability bound gamma_bar = " +
                                 FormatExact(s.gamma_bar) +
                                 " of Lemma 1 (use --allow-unstable to run anyway)");
-  s.gains = DsrGains{gamma, o.beta};
+  // --beta adaptive starts at the standard law: stable wherever any beta is (the check below
+  // refuses the rest), and safe before anything is measured (docs/delay.md, "Adaptive beta").
+  s.gains = DsrGains{gamma, o.adaptive_beta ? 0.0 : o.beta};
+  if (o.adaptive_beta) {
+    if (o.adaptive.window_steps < 1 || o.adaptive.window_steps > 100000)
+      throw std::invalid_argument("--beta-window: expected 1..100000 steps, got " +
+                                  std::to_string(o.adaptive.window_steps));
+    if (o.adaptive.lead_steps < 1 || o.adaptive.lead_steps > 100000)
+      throw std::invalid_argument("--beta-lead: expected 1..100000 steps, got " + std::to_string(o.adaptive.lead_steps));
+    s.adaptive_beta = o.adaptive;
+  }
   if (!o.allow_unstable) CheckStable(o, s, k, eigenvalues);
   return s;
 }
@@ -165,6 +175,16 @@ std::uint64_t Scenario::Fingerprint() const {
     h.Add(delivery.loss);
     h.Add(delivery.seed);
   }
+  // Likewise a fixed beta: only --beta adaptive adds its rule's settings.
+  if (adaptive_beta) {
+    h.Add(std::uint64_t{0xada9b7a});
+    h.Add(adaptive_beta->window_steps);
+    h.Add(adaptive_beta->lead_steps);
+  }
+  for (const BetaSwitch& b : beta_schedule) {
+    h.Add(b.from_step);
+    h.Add(b.beta);
+  }
   return h.value();
 }
 
@@ -175,8 +195,12 @@ using EachStep = std::function<void(long long k, double zs, const std::vector<do
 // Steps every agent through DsrAgentLaw from the same Z[k], handing each step to `each_step`.
 // inputs(i, row, k, Z[k], Zs[k], neighbour_z) fills what agent i uses of its in-neighbours at
 // step k (row order) and returns the Zs it uses.
-template <typename Inputs>
-void StepAll(const Scenario& s, const EachStep& each_step, Inputs inputs) {
+struct NoBetaChange {
+  void operator()(long long, std::vector<DsrAgentLaw>&) const {}
+};
+
+template <typename Inputs, typename BeforeStep = NoBetaChange>
+void StepAll(const Scenario& s, const EachStep& each_step, Inputs inputs, BeforeStep before_step = {}) {
   const int n = s.graph.size();
   std::vector<DsrAgentLaw> agents;
   agents.reserve(static_cast<size_t>(n));
@@ -188,6 +212,7 @@ void StepAll(const Scenario& s, const EachStep& each_step, Inputs inputs) {
   each_step(0, zs, current);
   std::vector<double> neighbour_z;
   for (long long k = 0; k < s.steps; ++k) {
+    before_step(k, agents);
     for (DsrAgentLaw& agent : agents) {
       const auto i = static_cast<size_t>(agent.row().id - 1);
       neighbour_z.clear();
@@ -200,8 +225,65 @@ void StepAll(const Scenario& s, const EachStep& each_step, Inputs inputs) {
   }
 }
 
+// A beta schedule (given, or chosen as the run goes by the adaptive rule) applied to every agent
+// at the step it takes effect, and the staleness each agent counts for the rule.
+class BetaSteering {
+ public:
+  BetaSteering(const Scenario& s, BetaSchedule* out) : out_(out) {
+    if (s.adaptive_beta) {
+      rule_.emplace(MakeAdaptiveBetaRule(s));
+      counts_.resize(static_cast<size_t>(s.graph.size()));
+      Reset();
+    } else {
+      schedule_ = s.beta_schedule;
+    }
+  }
+  bool active() const { return rule_.has_value() || !schedule_.empty(); }
+  bool counting() const { return rule_.has_value(); }
+  // Agent i + 1 used an input of step `used` at update k.
+  void Count(size_t i, long long k, long long used) {
+    const long long stale = k - used;
+    StalenessCounts& c = counts_[i].counts;
+    if (stale < 0) ++c.newer;
+    else if (stale >= c.cap) ++c.capped;
+    else ++c.steps[static_cast<size_t>(stale)];
+  }
+  void operator()(long long k, std::vector<DsrAgentLaw>& agents) {
+    if (rule_ && rule_->EndsWindow(k)) {
+      std::vector<std::optional<StalenessSummary>> summaries(counts_.begin(), counts_.end());
+      const WindowVerdict verdict = rule_->Decide(rule_->WindowOf(k) - 1, summaries);
+      if (verdict.announced) schedule_.push_back(*verdict.announced);
+      Reset();
+    }
+    while (next_ < schedule_.size() && schedule_[next_].from_step <= k) {
+      for (DsrAgentLaw& agent : agents) agent.set_beta(schedule_[next_].beta);
+      ++next_;
+    }
+  }
+  void Finish() {
+    if (out_ == nullptr) return;
+    *out_ = rule_ ? rule_->schedule() : schedule_;
+  }
+
+ private:
+  void Reset() {
+    const long long window = rule_->WindowOf(next_window_start_);
+    for (size_t i = 0; i < counts_.size(); ++i) {
+      counts_[i] = StalenessSummary{static_cast<int>(i) + 1, window, StalenessCounts{}};
+      counts_[i].counts.steps.assign(32, 0);
+    }
+    next_window_start_ += rule_->settings().window_steps;
+  }
+  BetaSchedule* out_;
+  std::optional<AdaptiveBetaRule> rule_;
+  BetaSchedule schedule_;  // what is applied: the given one, or the rule's switches
+  size_t next_ = 0;
+  std::vector<StalenessSummary> counts_;
+  long long next_window_start_ = 0;
+};
+
 // What every agent has received of its in-neighbours and of the source (DelayLine).
-void SimulateDelivered(const Scenario& s, const EachStep& each_step) {
+void SimulateDelivered(const Scenario& s, const EachStep& each_step, BetaSchedule* schedule) {
   const int n = s.graph.size();
   std::vector<std::vector<DelayLine>> lanes(static_cast<size_t>(n));
   std::vector<DelayLine> source;
@@ -210,23 +292,68 @@ void SimulateDelivered(const Scenario& s, const EachStep& each_step) {
     for (const InLink& link : r.in) lanes[static_cast<size_t>(r.id - 1)].emplace_back(s.delivery, r.id, link.from);
     source.emplace_back(s.delivery, r.id, 0);
   }
-  StepAll(s, each_step,
-          [&](size_t i, const AgentRow& row, long long k, const std::vector<double>& current, double zs,
-              std::vector<double>& neighbour_z) {
-            for (size_t m = 0; m < row.in.size(); ++m) {
-              DelayLine& lane = lanes[i][m];
-              lane.Push(k, current[static_cast<size_t>(row.in[m].from - 1)]);
-              neighbour_z.push_back(lane.At(k));
-            }
-            source[i].Push(k, zs);
-            return source[i].At(k);
-          });
+  const auto inputs = [&](size_t i, const AgentRow& row, long long k, const std::vector<double>& current, double zs,
+                          std::vector<double>& neighbour_z) {
+    for (size_t m = 0; m < row.in.size(); ++m) {
+      DelayLine& lane = lanes[i][m];
+      lane.Push(k, current[static_cast<size_t>(row.in[m].from - 1)]);
+      neighbour_z.push_back(lane.At(k));
+    }
+    source[i].Push(k, zs);
+    return source[i].At(k);
+  };
+  BetaSteering steering(s, schedule);
+  if (!steering.active()) return StepAll(s, each_step, inputs);
+  StepAll(
+      s, each_step,
+      [&](size_t i, const AgentRow& row, long long k, const std::vector<double>& current, double zs,
+          std::vector<double>& neighbour_z) {
+        const double used_zs = inputs(i, row, k, current, zs, neighbour_z);
+        if (steering.counting()) {
+          // As an agent counts: each neighbour's input, and the source's if it feeds the agent.
+          for (const DelayLine& lane : lanes[i]) steering.Count(i, k, lane.held_step());
+          if (row.source_weight != 0.0) steering.Count(i, k, source[i].held_step());
+        }
+        return used_zs;
+      },
+      std::ref(steering));
+  steering.Finish();
 }
 
 }  // namespace
 
-void Simulate(const Scenario& s, const EachStep& each_step) {
-  if (!s.delivery.Immediate()) return SimulateDelivered(s, each_step);
+int InputsPerUpdate(const AgentRow& row) {
+  return static_cast<int>(row.in.size()) + (row.source_weight != 0.0 ? 1 : 0);
+}
+
+AdaptiveBetaRule MakeAdaptiveBetaRule(const Scenario& s) {
+  std::vector<int> inputs;
+  for (const AgentRow& row : s.graph.rows()) inputs.push_back(InputsPerUpdate(row));
+  Eigen::MatrixXd k = PinnedLaplacian(s.graph);
+  std::vector<std::complex<double>> eigenvalues = Eigenvalues(k);
+  return AdaptiveBetaRule(std::move(k), std::move(eigenvalues), s.gains.gamma,
+                          s.adaptive_beta.value_or(AdaptiveBetaSettings{}), s.gains.beta, std::move(inputs));
+}
+
+void CheckScheduleStable(const Scenario& s, const BetaSchedule& schedule, const std::string& file) {
+  const Eigen::MatrixXd k = PinnedLaplacian(s.graph);
+  const std::vector<std::complex<double>> eigenvalues = Eigenvalues(k);
+  for (int delay : s.delivery.Support()) {
+    const DelayedRecursion recursion(k, delay, eigenvalues);
+    for (const BetaSwitch& b : schedule) {
+      const double radius = recursion.SpectralRadius(s.gains.gamma, b.beta);
+      if (radius < 1.0) continue;
+      throw std::invalid_argument(file + ": beta " + FormatShort(b.beta) + " from step " + std::to_string(b.from_step) +
+                                  " (gamma " + FormatShort(s.gains.gamma) + ", delay " + std::to_string(delay) +
+                                  "): the recursion's spectral radius is " + FormatShort(radius) +
+                                  " >= 1 (unstable; use --allow-unstable to run anyway)");
+    }
+  }
+}
+
+void Simulate(const Scenario& s, const EachStep& each_step, BetaSchedule* schedule) {
+  if (!s.delivery.Immediate() || s.adaptive_beta || !s.beta_schedule.empty())
+    return SimulateDelivered(s, each_step, schedule);
   StepAll(s, each_step,
           [](size_t, const AgentRow& row, long long, const std::vector<double>& current, double zs,
              std::vector<double>& neighbour_z) {
@@ -235,15 +362,18 @@ void Simulate(const Scenario& s, const EachStep& each_step) {
           });
 }
 
-Trajectory Simulate(const Scenario& s) {
+Trajectory Simulate(const Scenario& s, BetaSchedule* schedule) {
   Trajectory t;
   t.dt = s.dt;
   t.zs.reserve(static_cast<size_t>(s.steps + 1));
   t.z.reserve(static_cast<size_t>(s.steps + 1));
-  Simulate(s, [&](long long, double zs, const std::vector<double>& z) {
-    t.zs.push_back(zs);
-    t.z.push_back(z);
-  });
+  Simulate(
+      s,
+      [&](long long, double zs, const std::vector<double>& z) {
+        t.zs.push_back(zs);
+        t.z.push_back(z);
+      },
+      schedule);
   return t;
 }
 

@@ -3,6 +3,7 @@
 # link no DDS, and carry the ctest label `unit`.
 
 add_executable(dsr_unit_tests
+  adaptive_beta_test.cpp
   bad_graphs.cpp
   custody_test.cpp
   delay_test.cpp

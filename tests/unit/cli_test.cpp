@@ -268,5 +268,34 @@ TEST_F(DsrSim, MalformedGeneratorSpec) {
   ExpectUsageError({"--graph", "geometric:20:0.05:1"}, "--graph geometric:20:0.05:1: not connected");
 }
 
+TEST_F(DsrSim, AdaptiveBetaWritesItsScheduleAndReplaysItBitForBit) {
+  const std::string schedule = dir_.File("schedule.csv");
+  const std::string adaptive_csv = dir_.File("adaptive.csv");
+  const std::string adaptive_json = dir_.File("adaptive.json");
+  const ChildResult a = Run({"--graph", "grid:3x3", "--steps", "300", "--delay-steps", "2", "--beta", "adaptive",
+                             "--write-beta-schedule", schedule, "--csv", adaptive_csv, "--metrics-json", adaptive_json});
+  ASSERT_EQ(a.exit_status, 0) << a.err;
+  EXPECT_TRUE(Contains(a.out, "beta adaptive (window 5, lead 5): 0 from step 0, ")) << a.out;
+  EXPECT_EQ(ReadFile(schedule).rfind("from_step,beta,announced_step,window,", 0), 0u);
+  EXPECT_TRUE(Contains(ReadFile(adaptive_json), "\"beta_mode\": \"adaptive\"")) << ReadFile(adaptive_json);
+  const std::string replay_csv = dir_.File("replay.csv");
+  const ChildResult r = Run({"--graph", "grid:3x3", "--steps", "300", "--delay-steps", "2", "--beta-schedule",
+                             schedule, "--csv", replay_csv});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(ReadFile(replay_csv), ReadFile(adaptive_csv));
+}
+
+TEST_F(DsrSim, BadBetaScheduleAndBetaWords) {
+  const std::string bad = dir_.Write("bad.csv", "from_step,beta\n0,0.3\n10,zero\n");
+  ExpectUsageError({"--beta-schedule", bad}, bad + ":3: beta: expected a finite number, got 'zero'");
+  ExpectUsageError({"--beta-schedule", dir_.File("none.csv")}, "none.csv: cannot open beta schedule file");
+  const std::string unstable = dir_.Write("unstable.csv", "from_step,beta\n0,0.3\n50,0.95\n");
+  ExpectUsageError({"--delay-steps", "1", "--beta-schedule", unstable},
+                   unstable + ": beta 0.95 from step 50 (gamma 0.138161, delay 1): the recursion's spectral radius");
+  ExpectUsageError({"--beta", "adaptiv"}, "--beta: expected a number or adaptive, got 'adaptiv'");
+  ExpectUsageError({"--beta", "adaptive", "--beta-schedule", bad}, "--beta-schedule: replays a schedule in place of");
+  ExpectUsageError({"--beta", "adaptive", "--beta-window", "0"}, "--beta-window: expected 1..100000 steps, got 0");
+}
+
 }  // namespace
 }  // namespace dsr::test

@@ -33,6 +33,8 @@ class CommandLine {
   /// Scenario::Build(scenario()), then, with --write-graph FILE, its graph written to FILE
   /// (atomically: all or nothing), after the whole scenario is valid.
   Scenario BuildScenario() const;
+  /// The same from options the caller adjusted (dsr-sim --beta-schedule: the schedule's first beta).
+  Scenario BuildScenario(const ScenarioOptions& options) const;
   bool has(const std::string& name) const { return values_.count(name) > 0; }
   /// True when `name` has its default value: given neither on the command line nor in --config.
   bool defaulted(const std::string& name) const { return !has(name) || values_[name].defaulted(); }

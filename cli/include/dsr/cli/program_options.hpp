@@ -37,6 +37,8 @@ struct SimOptions {
   std::optional<std::string> csv;
   std::optional<std::string> metrics_json;
   std::optional<std::string> dot;
+  std::optional<std::string> beta_schedule;        ///< replay this schedule CSV
+  std::optional<std::string> write_beta_schedule;  ///< write the schedule that ran
   bool tune = false;
   bool paper = false;
   bool print_agents = false;
@@ -48,6 +50,8 @@ struct SimOptionTable {
   Maybe<std::string> csv;
   Maybe<std::string> metrics_json;
   Maybe<std::string> dot;
+  Maybe<std::string> beta_schedule;
+  Maybe<std::string> write_beta_schedule;
   Flag tune;
   Flag paper;
   Flag print_agents;

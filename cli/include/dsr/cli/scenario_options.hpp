@@ -9,12 +9,31 @@
 
 namespace dsr::cli {
 
+/// --beta: a number, or the word `adaptive` (AdaptiveBetaRule). Declared as text so that the
+/// word gets through Boost; the help shows the default as written.
+struct BetaRow {
+  const char* name;
+  double fallback;
+  const char* shown;
+  const char* help;
+
+  struct Value {
+    double beta = 0.0;
+    bool adaptive = false;
+  };
+  void Declare(po::options_description& into) const;
+  /// The number or the word; else "--beta: expected a number or adaptive, got 'WORD'".
+  Value From(const CommandLine& cli) const;
+};
+
 /// Every scenario option, in the order of --help.
 struct ScenarioOptionTable {
   Text graph;
   Maybe<std::string> write_graph;
   Maybe<double> gamma;
-  Real beta;
+  BetaRow beta;
+  Number<long long> beta_window;
+  Number<long long> beta_lead;
   Text profile;
   Real zd;
   Real ramp_time;

@@ -41,6 +41,9 @@ class DsrAgentLaw {
   const DsrState& state() const { return state_; }
   const AgentRow& row() const { return row_; }
   const DsrGains& gains() const { return gains_; }
+  /// A new beta from the next Step on (a beta schedule, --beta adaptive): the state carries
+  /// Z[k-1] and v[k-1], which do not depend on beta, so the switch needs nothing else.
+  void set_beta(double beta) { gains_.beta = beta; }
 
  private:
   AgentRow row_;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "dsr/core/adaptive_beta.hpp"
 #include "dsr/core/delivery.hpp"
 #include "dsr/core/dsr_law.hpp"
 #include "dsr/core/graph.hpp"
@@ -26,6 +27,8 @@ struct ScenarioOptions {
   std::string graph = "grid:5x5";
   std::optional<double> gamma;  ///< default gamma_bar / 2
   double beta = kPaperBeta;
+  bool adaptive_beta = false;  ///< --beta adaptive: `beta` is ignored, the run starts at 0
+  AdaptiveBetaSettings adaptive;  ///< --beta-window, --beta-lead
   std::string profile = "step";
   double zd = kPaperZd;
   double ramp_time = 0.25;  ///< seconds
@@ -47,6 +50,10 @@ struct Scenario {
   double dt = 0.0;
   long long steps = 0;
   DeliveryModel delivery;  ///< immediate unless --delay-steps, --delay-dist or --loss
+  /// --beta adaptive: the rule's settings (gains.beta is its start beta, 0).
+  std::optional<AdaptiveBetaSettings> adaptive_beta;
+  /// dsr-sim --beta-schedule: the betas from their steps on (gains.beta before the first row).
+  BetaSchedule beta_schedule;
 
   /// Validates the options; throws std::invalid_argument naming the option or file. Refuses
   /// gains whose (delayed) recursion has a spectral radius >= 1 unless allow_unstable.
@@ -61,11 +68,21 @@ struct Scenario {
 };
 
 /// The reference simulator: every agent steps through DsrAgentLaw from the same Z[k], or under a
-/// delivery model from what each agent has received of its in-neighbours (DelayLine).
-Trajectory Simulate(const Scenario& scenario);
+/// delivery model from what each agent has received of its in-neighbours (DelayLine). With
+/// adaptive_beta, the AdaptiveBetaRule chooses from the staleness each agent counts; the
+/// schedule it ran (or beta_schedule, replayed) goes to `schedule` when given.
+Trajectory Simulate(const Scenario& scenario, BetaSchedule* schedule = nullptr);
 /// The same run handing each step to `each_step` (k, Zs[k], Z[k]) instead of keeping it.
 void Simulate(const Scenario& scenario,
-              const std::function<void(long long k, double zs, const std::vector<double>& z)>& each_step);
+              const std::function<void(long long k, double zs, const std::vector<double>& z)>& each_step,
+              BetaSchedule* schedule = nullptr);
+/// The inputs agent `row` uses per update: its in-neighbours, and the source if it feeds it.
+int InputsPerUpdate(const AgentRow& row);
+/// The rule an adaptive scenario runs (its gamma, graph and settings; start beta gains.beta).
+AdaptiveBetaRule MakeAdaptiveBetaRule(const Scenario& scenario);
+/// Refuses (std::invalid_argument naming `file`) a schedule with a beta whose recursion is
+/// unstable at a delay of the scenario's model, as Build refuses --beta.
+void CheckScheduleStable(const Scenario& scenario, const BetaSchedule& schedule, const std::string& file);
 /// The metrics of the simulated run, Simulate and ComputeMetrics without keeping the trajectory.
 TransitionMetrics SimulateMetrics(const Scenario& scenario);
 

@@ -1,0 +1,150 @@
+#pragma once
+// --beta adaptive: one beta for the whole network, chosen from the input staleness the agents
+// measure (docs/delay.md, "Adaptive beta"). Every agent counts, per window of W updates, the
+// staleness of each input it used (k minus the step of the input, as the real-time histogram
+// counts it); the rule merges the summaries of a window, maps them to a delay distribution
+// (DeliveryFromStaleness), tunes beta for it with the delay-aware tuning and keeps it only if
+// the delayed recursion is stable with a margin at every delay of that distribution. A switch
+// is announced at the end of window w, step (w + 1) W, for step (w + 1) W + lead: every agent
+// changes at the same step, so the network always runs one beta and the stability analysis of
+// that beta holds. Pure and deterministic: the source machine and dsr-sim run this one class,
+// so a lockstep run and its simulation choose the same bits.
+#include <cstdint>
+#include <iosfwd>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <complex>
+
+#include "dsr/core/measured_delay.hpp"
+
+namespace dsr {
+
+/// What every process of an adaptive run agrees on (part of the fingerprint).
+struct AdaptiveBetaSettings {
+  /// Updates per window: each agent sends one summary per window. Small enough that the first
+  /// choice comes early in a settling of some hundred steps, large enough that a window holds
+  /// more inputs than the 1% resolution of DeliveryFromStaleness needs (docs/delay.md).
+  long long window_steps = 5;
+  /// From the end of a window to the step the switch takes effect: the time for the summaries
+  /// to reach the source and the announcement every agent (lockstep: agents wait at that step
+  /// for it; real time: lead x dt must exceed the round trip).
+  long long lead_steps = 5;
+};
+
+/// The largest spectral radius a chosen beta may have at any measured delay. Below 1 by a
+/// margin: the measured distribution is an estimate, and a mode that decays by 0.1% a step is
+/// still decaying; the tuned betas of grid:5x5 at D = 1, 2 and 4 are inside it (0.9968, 0.9979,
+/// 0.9988). A beta over it is lowered until it fits, to 0 if it must.
+inline constexpr double kAdaptiveRadiusCeiling = 0.999;
+/// A chosen beta within this of the one in force changes nothing: no announcement.
+inline constexpr double kAdaptiveSwitchTolerance = 1e-3;
+
+/// One agent's summary of one window: the inputs it used, counted by staleness (cap 32).
+struct StalenessSummary {
+  int agent = 0;
+  long long window = 0;
+  StalenessCounts counts;
+};
+
+/// A beta in force from `from_step`, and the measurement behind it (the start row has none).
+struct BetaSwitch {
+  long long from_step = 0;
+  double beta = 0.0;
+  long long announced_step = 0;  ///< when it was chosen: the end of its window
+  long long window = -1;         ///< the window measured, -1 for the start beta
+  long long inputs = 0;          ///< inputs the window's summaries counted
+  double mean_staleness = 0.0;   ///< of those inputs, in steps
+  double mean_delay = 0.0;       ///< of the mapped delay distribution
+  double loss = 0.0;             ///< of the mapped distribution
+  int tuning_delay = 0;          ///< the delay beta was tuned at (the rounded mean)
+  double radius = 0.0;           ///< the worst spectral radius over the distribution's delays
+};
+using BetaSchedule = std::vector<BetaSwitch>;
+
+/// The beta of `schedule` at step k (`fallback` before its first row).
+double BetaAt(const BetaSchedule& schedule, long long k, double fallback);
+
+/// The schedule's CSV (docs/delay.md): a header, then one row per switch, doubles with 17
+/// significant digits so a replay runs the same bits.
+std::string BetaScheduleCsvHeader();
+void WriteBetaScheduleCsv(const BetaSchedule& schedule, std::ostream& out);
+/// Parses a schedule CSV: the header line, then rows whose first two fields are from_step (an
+/// integer >= 0, increasing) and beta (finite, >= 0); the other fields are read when present
+/// (a hand-written file may give only the two). '#' comment lines and blank lines are skipped.
+/// Errors are std::invalid_argument("FILE:LINE: ...").
+BetaSchedule ParseBetaSchedule(const std::string& text, const std::string& file_name);
+BetaSchedule LoadBetaSchedule(const std::string& path);
+/// The schedule as a JSON array (the monitor's "beta_schedule").
+std::string BetaScheduleJson(const BetaSchedule& schedule);
+
+/// What the rule did with one window.
+struct WindowVerdict {
+  enum class Kind {
+    kSwitch,   ///< a new beta: `announced` holds it
+    kSame,     ///< the chosen beta is the one in force
+    kMissing,  ///< an agent sent nothing for the window: the last beta is kept
+    kBad,      ///< a summary was malformed and dropped: the last beta is kept
+  };
+  Kind kind = Kind::kSame;
+  std::optional<BetaSwitch> announced;
+  std::string why;  ///< for kMissing and kBad: who and what
+};
+
+class AdaptiveBetaRule {
+ public:
+  /// `inputs_per_update[i]`: how many inputs agent i + 1 uses per update (its in-neighbours,
+  /// plus one when the source feeds it), to check each summary's total.
+  AdaptiveBetaRule(Eigen::MatrixXd k, std::vector<std::complex<double>> eigenvalues_of_k, double gamma,
+                   AdaptiveBetaSettings settings, double start_beta, std::vector<int> inputs_per_update);
+
+  /// The window whose updates include step k (k >= 0).
+  long long WindowOf(long long k) const { return k / settings_.window_steps; }
+  /// True when step k ends a window: the updates of window k / W - 1 are all done.
+  bool EndsWindow(long long k) const { return k > 0 && k % settings_.window_steps == 0; }
+
+  /// Decides window `window` from one summary per agent (index i for agent i + 1; none: the agent
+  /// was silent). A switch takes effect at (window + 1) W + lead, or at `earliest_step` if later
+  /// (a real-time source that decided late). Remembers what it announced.
+  WindowVerdict Decide(long long window, const std::vector<std::optional<StalenessSummary>>& summaries,
+                       long long earliest_step = 0);
+
+  /// The beta for a measured delivery: tuned at its rounded mean delay, then lowered until the
+  /// spectral radius at every delay of positive probability is at most kAdaptiveRadiusCeiling.
+  /// Cached per delay: the tuning is an eigenvalue problem per trial beta.
+  BetaSwitch Choose(const MeasuredDelivery& measured);
+
+  const AdaptiveBetaSettings& settings() const { return settings_; }
+  /// The start row and every switch announced so far.
+  const BetaSchedule& schedule() const { return schedule_; }
+  double announced_beta() const { return schedule_.back().beta; }
+  long long dropped_summaries() const { return dropped_; }
+  long long missing_windows() const { return missing_; }
+
+  /// Why a summary is malformed ("" if it is not): wrong agent or window, negative counts, or a
+  /// total other than W times the agent's inputs per update.
+  std::string CheckSummary(const StalenessSummary& summary, int agent, long long window) const;
+
+ private:
+  double TunedBeta(int delay);
+  double RadiusAt(int delay, double beta) const;
+
+  Eigen::MatrixXd k_;
+  std::vector<std::complex<double>> eigenvalues_;
+  double gamma_;
+  AdaptiveBetaSettings settings_;
+  std::vector<int> inputs_per_update_;
+  std::map<int, double> tuned_;  // by delay
+  // The choice depends only on the tuning delay and the delays of positive probability, not on
+  // their probabilities: cached by both, so a run of random delays tunes each case once.
+  std::map<std::vector<int>, std::pair<double, double>> chosen_;  // [tuning delay, support...] -> beta, radius
+  BetaSchedule schedule_;
+  long long dropped_ = 0;
+  long long missing_ = 0;
+};
+
+}  // namespace dsr
