@@ -284,6 +284,12 @@ NodeOptions NodeOptionsFrom(const config::RunSettings& run, const ScenarioOption
   o.rt_write_thread = run.rt_write == RtWrite::kThread;
   o.rt_priority = run.rt_priority;
   CheckDelivery(scenario, o);
+  // The rule runs in dsr-sim; the network does not carry the agents' summaries and the source's
+  // announcements: a run would keep beta 0 and differ from dsr-sim --beta adaptive.
+  if (scenario.adaptive_beta)
+    throw std::invalid_argument(
+        "--beta adaptive: dsr-sim only (the distributed network does not carry the staleness summaries and "
+        "beta announcements it needs; docs/delay.md); run dsr-sim --beta adaptive, or a number");
   return o;
 }
 

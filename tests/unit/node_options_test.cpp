@@ -79,6 +79,19 @@ TEST(NodeOptions, APlainStartWaitsLongerForLargeNetworksToo) {
   EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 402, "agent-1").ready_timeout, milliseconds(242406));
 }
 
+TEST(NodeOptions, AdaptiveBetaIsRefusedInOneLineByTheDistributedPrograms) {
+  const auto cli = Parsed({"--beta", "adaptive"});
+  try {
+    node::NodeOptionsFrom(*cli, 27, "agent-1");
+    ADD_FAILURE() << "--beta adaptive accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("--beta adaptive: dsr-sim only", 0), 0u) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  EXPECT_NO_THROW(node::NodeOptionsFrom(*Parsed({"--beta", "0.5"}), 27, "agent-1"));
+}
+
 TEST(NodeOptions, TheDefaultTransportFollowsTheDelivery) {
   using dds::Transport;
   auto transport = [](std::vector<std::string> args) {
