@@ -27,8 +27,9 @@ namespace dsr {
 /// What every process of an adaptive run agrees on (part of the fingerprint).
 struct AdaptiveBetaSettings {
   /// Updates per window: each agent sends one summary per window. Small enough that the first
-  /// choice comes early in a settling of some hundred steps, large enough that a window holds
-  /// more inputs than the 1% resolution of DeliveryFromStaleness needs (docs/delay.md).
+  /// choice comes early in an undelayed settling of about a hundred steps (W + lead = 10: within
+  /// 1.1 times the tuned beta on grid:5x5), large enough that a window holds more inputs than the
+  /// 1% resolution of DeliveryFromStaleness needs (docs/delay.md, "Adaptive beta").
   long long window_steps = 5;
   /// From the end of a window to the step the switch takes effect: the time for the summaries
   /// to reach the source and the announcement every agent (lockstep: agents wait at that step
@@ -38,8 +39,8 @@ struct AdaptiveBetaSettings {
 
 /// The largest spectral radius a chosen beta may have at any measured delay. Below 1 by a
 /// margin: the measured distribution is an estimate, and a mode that decays by 0.1% a step is
-/// still decaying; the tuned betas of grid:5x5 at D = 1, 2 and 4 are inside it (0.9968, 0.9979,
-/// 0.9988). A beta over it is lowered until it fits, to 0 if it must.
+/// still decaying; the tuned betas of grid:5x5 at D = 1, 2 and 4 are inside it (0.9958, 0.9978,
+/// 0.9987). A beta over it is lowered until it fits, to 0 if it must.
 inline constexpr double kAdaptiveRadiusCeiling = 0.999;
 /// A chosen beta within this of the one in force changes nothing: no announcement.
 inline constexpr double kAdaptiveSwitchTolerance = 1e-3;
