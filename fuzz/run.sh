@@ -10,7 +10,7 @@ seconds="${1:-60}"
 shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] ||
-  targets=(graph_file_fuzz graph_spec_fuzz profile_csv_fuzz trajectory_csv_fuzz config_ini_fuzz impair_spec_fuzz staleness_json_fuzz)
+  targets=(graph_file_fuzz graph_spec_fuzz profile_csv_fuzz trajectory_csv_fuzz config_ini_fuzz impair_spec_fuzz staleness_json_fuzz beta_schedule_fuzz)
 
 "$root/scripts/install-deps.sh"
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -211,6 +211,9 @@ BetaSwitch AdaptiveBetaRule::Choose(const MeasuredDelivery& measured) {
   choice.loss = measured.loss;
   choice.mean_staleness = measured.mean_staleness;
   choice.tuning_delay = static_cast<int>(std::lround(choice.mean_delay));
+  const BetaSwitch& in_force = schedule_.back();
+  if (in_force.window >= 0 && std::abs(choice.mean_delay - in_force.tuning_delay) <= kAdaptiveDelayHysteresis)
+    choice.tuning_delay = in_force.tuning_delay;
   if (std::find(delays.begin(), delays.end(), choice.tuning_delay) == delays.end())
     delays.push_back(choice.tuning_delay);
   std::vector<int> key{choice.tuning_delay};

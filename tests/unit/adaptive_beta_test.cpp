@@ -99,6 +99,33 @@ TEST(AdaptiveBetaRule, ABetaTooHighForARareLongDelayIsLoweredUnderTheCeiling) {
         << "delay " << delay;
 }
 
+// Delays of 2 and 3 steps alike: the mean wanders about 2.5 from window to window, and the rule
+// must not announce the betas of D = 2 and D = 3 by turns.
+TEST(AdaptiveBetaRule, AMeanDelayNearHalfWayDoesNotMakeItSwitchBackAndForth) {
+  const Scenario s = Grid("grid:3x3", 0, true);
+  AdaptiveBetaRule rule = MakeAdaptiveBetaRule(s);
+  const auto mixed = [&](long long window, int threes_in_ten) {
+    std::vector<std::optional<StalenessSummary>> summaries = Uniform(s, window, 2);
+    for (auto& summary : summaries) {
+      const std::int64_t all = summary->counts.steps[2];
+      summary->counts.steps[3] = all * threes_in_ten / 10;
+      summary->counts.steps[2] = all - summary->counts.steps[3];
+    }
+    return summaries;
+  };
+  EXPECT_EQ(rule.Decide(0, mixed(0, 4)).kind, WindowVerdict::Kind::kSwitch);
+  const size_t rows = rule.schedule().size();
+  for (long long w = 1; w <= 6; ++w) {
+    const WindowVerdict v = rule.Decide(w, mixed(w, w % 2 == 1 ? 6 : 4));
+    EXPECT_EQ(v.kind, WindowVerdict::Kind::kSame) << "window " << w;
+  }
+  EXPECT_EQ(rule.schedule().size(), rows);
+  EXPECT_EQ(rule.schedule().back().tuning_delay, 2);
+  // A mean that moves well away does change the tuning delay.
+  EXPECT_EQ(rule.Decide(7, Uniform(s, 7, 4)).kind, WindowVerdict::Kind::kSwitch);
+  EXPECT_EQ(rule.schedule().back().tuning_delay, 4);
+}
+
 TEST(AdaptiveBetaRule, ASilentAgentKeepsTheLastBeta) {
   const Scenario s = Grid("grid:3x3", 0, true);
   AdaptiveBetaRule rule = MakeAdaptiveBetaRule(s);

@@ -44,6 +44,10 @@ struct AdaptiveBetaSettings {
 inline constexpr double kAdaptiveRadiusCeiling = 0.999;
 /// A chosen beta within this of the one in force changes nothing: no announcement.
 inline constexpr double kAdaptiveSwitchTolerance = 1e-3;
+/// The delay beta is tuned at stays that of the beta in force while the measured mean delay is
+/// within this of it: a mean near 2.5 (delays of 2 and 3 steps alike) would otherwise round to 2
+/// and 3 in turn and announce two betas by turns, window after window.
+inline constexpr double kAdaptiveDelayHysteresis = 0.75;
 
 /// One agent's summary of one window: the inputs it used, counted by staleness (cap 32).
 struct StalenessSummary {
@@ -114,7 +118,8 @@ class AdaptiveBetaRule {
   WindowVerdict Decide(long long window, const std::vector<std::optional<StalenessSummary>>& summaries,
                        long long earliest_step = 0);
 
-  /// The beta for a measured delivery: tuned at its rounded mean delay, then lowered until the
+  /// The beta for a measured delivery: tuned at its rounded mean delay (or at the delay of the
+  /// beta in force while the mean is within kAdaptiveDelayHysteresis of it), then lowered until the
   /// spectral radius at every delay of positive probability is at most kAdaptiveRadiusCeiling.
   /// Cached per delay: the tuning is an eigenvalue problem per trial beta.
   BetaSwitch Choose(const MeasuredDelivery& measured);
