@@ -1,5 +1,7 @@
 #include "monitor_node.hpp"
 
+#include <filesystem>
+
 #include <iostream>
 #include <utility>
 
@@ -175,6 +177,11 @@ void MonitorNode::WriteFiles(const protocol::MonitorFiles& files) {
   if (csv_) csv_->Commit();
   if (!outputs_.metrics_json.empty())
     WriteFileAtomically(outputs_.metrics_json, [&](std::ostream& o) { o << summary.json; });
+  // --beta adaptive: the schedule as dsr-sim --beta-schedule replays it, beside the JSON.
+  if (!outputs_.metrics_json.empty() && !files.beta_schedule.empty()) {
+    const std::filesystem::path beside = std::filesystem::path(outputs_.metrics_json).parent_path() / "beta-schedule.csv";
+    WriteFileAtomically(beside.string(), [&](std::ostream& o) { WriteBetaScheduleCsv(files.beta_schedule, o); });
+  }
   if (outputs_.json) std::cout << summary.json << std::flush;
   for (const auto& line : summary.after) node::Print(line);
 }

@@ -3,6 +3,7 @@
 # No DDS, no threads, no clock: the DDS programs drive them.
 add_library(dsr_protocol STATIC
   src/agent_machine.cpp
+  src/beta_control.cpp
   src/agent_stepping.cpp
   src/agent_supervision.cpp
   src/control.cpp

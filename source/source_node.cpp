@@ -167,6 +167,8 @@ node::NextLook SourceNode::Look() {
   tick.pause_requests = control_.TakePauseRequests();
   tick.replacements = control_.TakeReplacements();
   tick.heard_again = control_.TakeHeardAgain();
+  for (const protocol::ControlMsg& c : control_.TakeSummaries())
+    tick.summaries.push_back(protocol::SummaryMsg{c.sender_id, c.step, c.instances});
   const protocol::SourceOutbox aside = host_.Take([&](Machine& m, SourceEffects&) {
     m.OnTick(node::Clock::now(), tick);
     // Here, before the host writes the Zs: GO comes before the Zs it starts.

@@ -260,9 +260,11 @@ class BetaSteering {
       ++next_;
     }
   }
-  void Finish() {
+  void Finish(long long steps) {
     if (out_ == nullptr) return;
     *out_ = rule_ ? rule_->schedule() : schedule_;
+    // The rows that take effect within the run (a switch announced near the end may not).
+    while (out_->size() > 1 && out_->back().from_step > steps) out_->pop_back();
   }
 
  private:
@@ -317,7 +319,7 @@ void SimulateDelivered(const Scenario& s, const EachStep& each_step, BetaSchedul
         return used_zs;
       },
       std::ref(steering));
-  steering.Finish();
+  steering.Finish(s.steps);
 }
 
 }  // namespace

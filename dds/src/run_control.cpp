@@ -31,6 +31,7 @@ std::uint64_t DrawInstance() {
 static_assert(static_cast<int>(dsr_msgs::READY) == static_cast<int>(protocol::ControlMsg::Kind::kReady));
 static_assert(static_cast<int>(dsr_msgs::REFUSE) == static_cast<int>(protocol::ControlMsg::Kind::kRefuse));
 static_assert(static_cast<int>(dsr_msgs::RESUME) == static_cast<int>(protocol::ControlMsg::Kind::kResume));
+static_assert(static_cast<int>(dsr_msgs::BETA) == static_cast<int>(protocol::ControlMsg::Kind::kBeta));
 
 protocol::ControlMsg ToMsg(const dsr_msgs::Control& c) {
   protocol::ControlMsg m;
@@ -155,6 +156,13 @@ void RunControl::Send(const protocol::ControlOut& c) {
       return Send(dsr_msgs::SHUTDOWN, c.step, c.text, c.time_ns);
     case Kind::kAbort:
       return Send(dsr_msgs::ABORT, c.step, c.text, c.time_ns);
+    case Kind::kSummary:
+    case Kind::kBeta: {
+      dsr_msgs::Control m;
+      Fill(m, c.kind == Kind::kSummary ? dsr_msgs::SUMMARY : dsr_msgs::BETA, c.step, c.text, 0);
+      m.instances() = c.words;
+      return Write(m);
+    }
   }
 }
 
@@ -241,6 +249,21 @@ std::vector<RunControl::Replacement> RunControl::TakeReplacements() {
 std::vector<RunControl::Pause> RunControl::TakeHeardAgain() {
   sync::MutexLock lock(mutex_);
   return book_.TakeHeardAgain();
+}
+
+std::vector<protocol::ControlMsg> RunControl::TakeSummaries() {
+  sync::MutexLock lock(mutex_);
+  return book_.TakeSummaries();
+}
+
+std::int64_t RunControl::beta_decided_through() const {
+  sync::MutexLock lock(mutex_);
+  return book_.beta_decided_through();
+}
+
+std::vector<std::uint64_t> RunControl::beta_schedule_words() const {
+  sync::MutexLock lock(mutex_);
+  return book_.beta_schedule_words();
 }
 
 std::uint64_t RunControl::InstanceOf(std::uint32_t agent) const {

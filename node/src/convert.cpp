@@ -137,6 +137,8 @@ protocol::ControlView ViewOf(const dds::RunControl& control, bool with_pauses) {
   if (with_pauses)
     v.pauses = control.pauses();
   v.resumed = control.resumed();
+  v.beta_decided_through = control.beta_decided_through();
+  if (v.beta_decided_through >= 0) v.beta_schedule_words = control.beta_schedule_words();
   return v;
 }
 

@@ -284,12 +284,11 @@ NodeOptions NodeOptionsFrom(const config::RunSettings& run, const ScenarioOption
   o.rt_write_thread = run.rt_write == RtWrite::kThread;
   o.rt_priority = run.rt_priority;
   CheckDelivery(scenario, o);
-  // The rule runs in dsr-sim; the network does not carry the agents' summaries and the source's
-  // announcements: a run would keep beta 0 and differ from dsr-sim --beta adaptive.
-  if (scenario.adaptive_beta)
+  // A real-time agent does not wait for the source's verdicts, and its clock's updates do not
+  // count their windows yet: the rule runs in lockstep (and in dsr-sim) only.
+  if (scenario.adaptive_beta && o.realtime)
     throw std::invalid_argument(
-        "--beta adaptive: dsr-sim only (the distributed network does not carry the staleness summaries and "
-        "beta announcements it needs; docs/delay.md); run dsr-sim --beta adaptive, or a number");
+        "--beta adaptive: lockstep only (a real-time network does not run the rule; docs/delay.md)");
   return o;
 }
 

@@ -60,6 +60,7 @@ AgentConfig AgentConfig::For(const Scenario& scenario, int id) {
   c.listeners = scenario.graph.Listeners(id);
   c.delivery = scenario.delivery;
   c.window = LockstepWindow(scenario.graph, id, scenario.delivery.MinDelay());
+  c.adaptive_beta = scenario.adaptive_beta;
   return c;
 }
 
@@ -81,6 +82,10 @@ AgentMachine::AgentMachine(AgentConfig config, Time created)
       latest_step_(in_ids_.size(), -1) {
   state_sample_.run = config_.run;
   state_sample_.agent = static_cast<std::uint32_t>(config_.id);
+  if (config_.adaptive_beta) {
+    window_staleness_.emplace(config_.adaptive_beta->window_steps);
+    beta_schedule_ = {BetaSwitch{0, config_.gains.beta}};  // the start, until the source says more
+  }
   report_.run = config_.run;
   report_.agent = static_cast<std::uint32_t>(config_.id);
   if (config_.dt > 0.0) updates_per_minute_ = std::max<std::int64_t>(1, std::llround(60.0 / config_.dt));
@@ -110,6 +115,7 @@ void AgentMachine::OnTick(Time now, const AgentTick& tick) {
       return AwaitResume(now, tick);
     case Phase::kStepping:
     case Phase::kFinished:
+      FollowBeta(now, tick.control);
       return Supervise(now, tick);
     case Phase::kStopped:
       return;

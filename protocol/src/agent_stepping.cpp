@@ -78,11 +78,19 @@ void AgentMachine::Advance(Time now) {
   if (phase_ != Phase::kStepping || config_.realtime) return;
   if (!delayed_source_.empty()) return AdvanceDelayed(now);
   const bool pinned = config_.pinned();
-  while (law_.state().k < config_.steps && neighbours_.Complete() && (!pinned || source_.Complete())) {
+  while (law_.state().k < config_.steps && neighbours_.Complete() && (!pinned || source_.Complete()) &&
+         BetaKnownFor(law_.state().k)) {
+    const std::int64_t k = law_.state().k;
     neighbours_.Take(gathered_.data());
     double zs = 0.0;
     if (pinned) source_.Take(&zs);
+    if (config_.adaptive_beta) {
+      SteerBeta(k);
+      for (size_t lane = 0; lane < gathered_.size(); ++lane) CountWindow(k, k);  // lockstep: every input of step k
+      if (pinned) CountWindow(k, k);
+    }
     law_.Step(gathered_.data(), zs);
+    if (config_.adaptive_beta) SummariseWindow(k);
     PublishState();
     last_progress_ = now;
   }
@@ -108,11 +116,59 @@ void AgentMachine::AdvanceDelayed(Time now) {
       source.Push(step, zs);
     }
     if (neighbours_.next_step() <= needed || (pinned && source_.next_step() <= needed)) return;
+    if (!BetaKnownFor(k)) return;
     for (size_t lane = 0; lane < delayed_.size(); ++lane) gathered_[lane] = delayed_[lane].At(k);
-    law_.Step(gathered_.data(), pinned ? source.At(k) : 0.0);
+    const double zs = pinned ? source.At(k) : 0.0;
+    if (config_.adaptive_beta) {
+      SteerBeta(k);
+      // As dsr-sim counts: the step each delay line gave, the source's when pinned.
+      for (const DelayLine& lane : delayed_) CountWindow(k, lane.held_step());
+      if (pinned) CountWindow(k, source.held_step());
+    }
+    law_.Step(gathered_.data(), zs);
+    if (config_.adaptive_beta) SummariseWindow(k);
     PublishState();
     last_progress_ = now;
   }
+}
+
+bool AgentMachine::BetaKnownFor(std::int64_t k) const {
+  if (!config_.adaptive_beta) return true;
+  // Window w's switch takes effect at (w + 1) W + lead: update k needs every window w with
+  // (w + 1) W + lead <= k decided, whatever the control topics' timing (lockstep's bits).
+  const std::int64_t w = config_.adaptive_beta->window_steps, lead = config_.adaptive_beta->lead_steps;
+  if (k - lead < w) return true;
+  return beta_decided_through_ >= (k - lead) / w - 1;
+}
+
+void AgentMachine::SteerBeta(std::int64_t k) {
+  while (beta_next_ < beta_schedule_.size() && beta_schedule_[beta_next_].from_step <= k)
+    law_.set_beta(beta_schedule_[beta_next_++].beta);
+}
+
+void AgentMachine::SummariseWindow(std::int64_t k) {
+  if (!window_staleness_) return;
+  const std::optional<StalenessCounts> done = window_staleness_->Done(k);
+  if (!done) return;
+  ControlOut summary;
+  summary.kind = ControlOut::Kind::kSummary;
+  summary.step = k / config_.adaptive_beta->window_steps;
+  summary.words = PackSummary(*done);
+  out_.Send(std::move(summary));
+  out_.wake = true;  // the source waits for every agent's summary before it decides
+}
+
+void AgentMachine::FollowBeta(Time now, const ControlView& control) {
+  if (!config_.adaptive_beta || control.beta_decided_through <= beta_decided_through_) return;
+  const std::optional<BetaSchedule> schedule = UnpackSchedule(control.beta_schedule_words);
+  if (!schedule || schedule->size() < beta_schedule_.size()) {
+    out_.Warn(name_ + ": a malformed beta schedule from the source for window " +
+              std::to_string(control.beta_decided_through) + ": ignored");
+    return;
+  }
+  beta_schedule_ = *schedule;
+  beta_decided_through_ = control.beta_decided_through;
+  Advance(now);  // an update may have waited for this verdict
 }
 
 void AgentMachine::PublishState() {

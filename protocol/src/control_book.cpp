@@ -137,6 +137,9 @@ void ControlBook::Up(const std::string& sender, const ControlMsg& c) {
     case ControlMsg::Kind::kResume:
       heard_again_.push_back(Pause{c.subject, c.pause, sender});
       break;
+    case ControlMsg::Kind::kSummary:
+      if (c.sender_role == static_cast<std::uint32_t>(Role::kAgent)) summaries_.push_back(c);
+      break;
     default:  // GO, SHUTDOWN and REFUSE go down, never up
       break;
   }
@@ -170,7 +173,14 @@ void ControlBook::Down(const ControlMsg& c) {
       if (resuming_ && self_.role == Role::kAgent && c.subject == self_.id && Mine(c)) resumed_ = true;
       break;
     }
-    default:  // READY and FINISHED go up
+    case ControlMsg::Kind::kBeta:
+      // Verdicts come in window order; a late repeat of an older one says nothing new.
+      if (c.step > beta_decided_through_) {
+        beta_decided_through_ = c.step;
+        beta_schedule_words_ = c.instances;
+      }
+      break;
+    default:  // READY, FINISHED and SUMMARY go up
       break;
   }
 }

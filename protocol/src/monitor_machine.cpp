@@ -1,4 +1,5 @@
 #include "dsr/protocol/monitor_machine.hpp"
+#include "dsr/protocol/beta_control.hpp"
 
 #include <algorithm>
 #include <iterator>
@@ -74,6 +75,10 @@ void MonitorMachine::Departure(std::string problem) {
 // ---- The start ----
 
 void MonitorMachine::OnTick(Time now, const MonitorTick& tick) {
+  if (tick.control.beta_decided_through > beta_decided_through_) {
+    beta_decided_through_ = tick.control.beta_decided_through;
+    beta_words_ = tick.control.beta_schedule_words;
+  }
   switch (phase_) {
     case Phase::kMatching:
       Match(now, tick);
@@ -294,6 +299,7 @@ void MonitorMachine::Finish(Time now) {
     files.run_s = SecondsOf(now - go_time_);
     for (const auto& r : reports_) files.reports.push_back(*r);
   }
+  files.beta_schedule = BetaScheduleRun();
   out_.files = std::move(files);
   Stop stop = Quit(ExitStatus::kSuccess, "");
   stop.flush_ms = Milliseconds(config_.timing.timeout);  // FINISHED must reach the source
@@ -312,7 +318,17 @@ void MonitorMachine::WriteIncomplete(const std::string& fault) {
   if (files.from == 0) files.metrics = MetricsSoFar();
   files.duplicates = book_.duplicates();
   files.fault = fault;
+  files.beta_schedule = BetaScheduleRun();
   out_.files = std::move(files);
+}
+
+BetaSchedule MonitorMachine::BetaScheduleRun() const {
+  if (!config_.scenario.adaptive_beta) return {};
+  BetaSchedule run{BetaSwitch{0, config_.scenario.gains.beta}};  // before any verdict: the start
+  if (const auto announced = UnpackSchedule(beta_words_)) run = *announced;
+  // As dsr-sim writes it: the rows that take effect within the run.
+  while (run.size() > 1 && run.back().from_step > config_.scenario.steps) run.pop_back();
+  return run;
 }
 
 void MonitorMachine::End(Stop stop) {

@@ -126,6 +126,13 @@ std::vector<JsonExtra> RealtimeSummary(const MonitorConfig& c, const std::vector
           {"lockstep_delta", JsonNumber(lockstep.delta)}};
 }
 
+// --beta adaptive: the schedule, as dsr-sim's JSON has it; nothing for a fixed beta.
+void AddBetaSchedule(const MonitorFiles& f, std::vector<JsonExtra>& extra) {
+  if (f.beta_schedule.empty()) return;
+  extra.push_back({"beta_mode", "\"adaptive\""});
+  extra.push_back({"beta_schedule", BetaScheduleJson(f.beta_schedule)});
+}
+
 MonitorSummary Complete(const MonitorConfig& c, const MonitorFiles& f) {
   MonitorSummary s;
   const auto steps = static_cast<long long>(c.scenario.steps);
@@ -143,6 +150,7 @@ MonitorSummary Complete(const MonitorConfig& c, const MonitorFiles& f) {
   } else {
     extra.push_back({"mode", "\"lockstep\""});
   }
+  AddBetaSchedule(f, extra);
   s.json = Metrics(c, m, extra);
   s.after.push_back(Said(c, "monitor: " + std::to_string(c.agents()) + " agents, " + std::to_string(steps) +
                                 " steps recorded in full; ready " + FormatShort(f.ready_s) + " s after launch, " +
@@ -185,6 +193,7 @@ MonitorSummary Incomplete(const MonitorConfig& c, const MonitorFiles& f) {
   if (f.from > 0) extra.push_back({"complete_from", std::to_string(f.from)});
   extra.push_back({"complete_through", std::to_string(f.through)});
   extra.push_back({"fault", Quoted(f.fault)});
+  AddBetaSchedule(f, extra);
   s.json = Metrics(c, m, extra);
   if (f.through < f.from)
     s.after.push_back({LogLine::Stream::kErr,

@@ -19,6 +19,7 @@ SourceConfig SourceConfig::For(const Scenario& scenario) {
   config.dt = scenario.dt;
   config.profile = scenario.profile;
   config.input_delay = scenario.delivery.MinDelay();
+  if (scenario.adaptive_beta) config.adaptive_rule.emplace(MakeAdaptiveBetaRule(scenario));
   return config;
 }
 
@@ -30,6 +31,7 @@ SourceMachine::SourceMachine(SourceConfig config, Time created)
       progress_(config_.pinned.size(), -1),
       last_heard_(config_.pinned.size()),
       presence_(config_.timing.liveliness) {
+  rule_ = config_.adaptive_rule;  // the one the machine runs (the config keeps its start)
   for (int id : config_.agents) peer_names_.push_back(PeerLabel(id));
   if (config_.expect_monitor) peer_names_.push_back("monitor");
   for (size_t i = 0; i < config_.pinned.size(); ++i) {
@@ -112,9 +114,47 @@ void SourceMachine::OnTick(Time now, const SourceTick& tick) {
       return AbortStart(now, tick);
     case Phase::kStepping:
     case Phase::kFinishing:
+      TakeSummaries(tick.summaries);
       return Supervise(now, tick);
     case Phase::kStopped:
       return;
+  }
+}
+
+void SourceMachine::TakeSummaries(const std::vector<SummaryMsg>& summaries) {
+  if (!rule_) return;
+  const size_t n = config_.agents.size();
+  for (const SummaryMsg& m : summaries) {
+    // A decided window's (a resumed agent repeating one) or an unknown agent's is ignored.
+    if (m.window < next_window_ || m.agent < 1 || m.agent > n) continue;
+    std::vector<std::optional<StalenessSummary>>& places = summaries_[m.window];
+    places.resize(n);
+    StalenessSummary summary{static_cast<int>(m.agent), m.window, {}};
+    if (const auto counts = UnpackSummary(m.words)) summary.counts = *counts;
+    else summary.counts.cap = 0;  // not 34 buckets: the rule drops it and counts it
+    places[m.agent - 1] = summary;
+  }
+  // In window order: lockstep agents wait at (w + 1) W + lead for window w's verdict, so every
+  // window is decided exactly as dsr-sim decides it, whenever its summaries arrive.
+  for (auto first = summaries_.begin(); first != summaries_.end() && first->first == next_window_;
+       first = summaries_.begin()) {
+    const auto& places = first->second;
+    if (std::any_of(places.begin(), places.end(), [](const auto& p) { return !p.has_value(); })) break;
+    const WindowVerdict verdict = rule_->Decide(next_window_, places);
+    if (verdict.kind == WindowVerdict::Kind::kSwitch)
+      out_.Say("source: beta " + FormatShort(verdict.announced->beta) + " from step " +
+               std::to_string(verdict.announced->from_step) + " (window " + std::to_string(next_window_) +
+               ": mean staleness " + FormatShort(verdict.announced->mean_staleness) + " steps, tuned at delay " +
+               std::to_string(verdict.announced->tuning_delay) + ")");
+    if (verdict.kind == WindowVerdict::Kind::kBad || verdict.kind == WindowVerdict::Kind::kMissing)
+      out_.Warn("source: " + verdict.why);
+    ControlOut beta;
+    beta.kind = ControlOut::Kind::kBeta;
+    beta.step = next_window_;
+    beta.words = PackSchedule(rule_->schedule());
+    out_.Send(std::move(beta));
+    summaries_.erase(first);
+    ++next_window_;
   }
 }
 

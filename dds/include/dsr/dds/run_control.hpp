@@ -81,6 +81,11 @@ class RunControl {
   std::vector<Replacement> TakeReplacements();
   /// Coordinator: agents reported heard again (RESUME up) since the last call, with who said so.
   std::vector<Pause> TakeHeardAgain();
+  /// Coordinator, --beta adaptive: the agents' SUMMARY messages since the last call.
+  std::vector<protocol::ControlMsg> TakeSummaries();
+  /// --beta adaptive (non-coordinators): the newest verdict's window (-1: none) and its schedule.
+  std::int64_t beta_decided_through() const;
+  std::vector<std::uint64_t> beta_schedule_words() const;
   /// Coordinator: the process accepted for `agent`, 0 if none.
   std::uint64_t InstanceOf(std::uint32_t agent) const;
   /// A monitor joining a run under way (--join) observes it: the GO that started the run does not

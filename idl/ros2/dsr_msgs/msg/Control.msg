@@ -8,6 +8,8 @@ uint32 ABORT=4
 uint32 REFUSE=5
 uint32 PAUSE=6
 uint32 RESUME=7
+uint32 SUMMARY=8
+uint32 BETA=9
 uint64 run_id
 uint64 fingerprint
 uint32 kind

@@ -16,6 +16,7 @@
 #include "dsr/core/dsr_law.hpp"
 #include "dsr/core/inbox.hpp"
 #include "dsr/core/scenario.hpp"
+#include "dsr/protocol/beta_control.hpp"
 #include "dsr/protocol/control.hpp"
 #include "dsr/protocol/drop_ledger.hpp"
 #include "dsr/protocol/effects.hpp"
@@ -40,6 +41,8 @@ struct AgentConfig : RunMode {
   DeliveryModel delivery;      ///< how late the inputs are used (immediate: as they come)
   std::string run_id;          ///< the run's name, for messages
   bool resume = false;  ///< take the place of this agent, lost in a paused run
+  /// --beta adaptive: a staleness summary per window up, and the source's schedule followed.
+  std::optional<AdaptiveBetaSettings> adaptive_beta;
 
   /// The graph's part: id, row, listeners, window, steps, gains and Z[0]; the rest as default.
   static AgentConfig For(const Scenario& scenario, int id);
@@ -176,6 +179,17 @@ class AgentMachine {
   void PublishState();
   void RecordState();
   void CountStaleness(std::int64_t k);
+  // --beta adaptive (agent_stepping.cpp).
+  /// Whether update k may run: every switch that could take effect by k has been decided.
+  bool BetaKnownFor(std::int64_t k) const;
+  /// The beta of the schedule at update k, set on the law; then update k's inputs counted.
+  void SteerBeta(std::int64_t k);
+  void CountWindow(std::int64_t k, std::int64_t used) {
+    if (window_staleness_) window_staleness_->Count(k, used);
+  }
+  /// After update k: the window's summary up, when k + 1 ends it.
+  void SummariseWindow(std::int64_t k);
+  void FollowBeta(Time now, const ControlView& control);
   void Lost(const std::string& who, const std::string& how);
   void LostAgent(int agent, const std::string& how);
   void Heard(int sender, size_t lane, Time now);
@@ -224,6 +238,11 @@ class AgentMachine {
   std::set<int> heard_again_;          // lost ones heard again: to report, once per loss
   std::vector<std::pair<int, std::string>> pause_requests_;
   PauseFollower pauses_;
+  // --beta adaptive.
+  std::optional<WindowStaleness> window_staleness_;
+  BetaSchedule beta_schedule_;        // what the source announced, the start row first
+  std::int64_t beta_decided_through_ = -1;  // the newest window the source decided
+  size_t beta_next_ = 0;              // the schedule's first row not yet set on the law
   // --resume.
   std::vector<int> holders_;  // who holds this agent's state (0: the source)
   std::map<int, CustodyMsg> custody_received_;  // by holder, the latest pause's

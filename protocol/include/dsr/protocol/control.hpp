@@ -57,6 +57,9 @@ struct ControlView {
   std::optional<std::string> refused;  ///< another process holds this identity
   std::vector<Pause> pauses;           ///< --on-fault wait: announced and not resumed
   bool resumed = false;                ///< dsr-agent --resume: the RESUME naming this process
+  /// --beta adaptive: the newest verdict's window (-1: none) and the schedule it announced.
+  std::int64_t beta_decided_through = -1;
+  std::vector<std::uint64_t> beta_schedule_words;
 };
 
 /// The pauses a process follows, from those the source announces (ControlView::pauses).

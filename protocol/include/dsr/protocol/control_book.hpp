@@ -26,7 +26,7 @@ std::string PeerName(Role role, std::uint32_t id);
 /// A sample of the control topics (dsr_msgs::Control, idl/dsr_messages.idl), field by field.
 struct ControlMsg {
   /// In the IDL's order (ControlKind).
-  enum class Kind { kReady, kGo, kFinished, kShutdown, kAbort, kRefuse, kPause, kResume };
+  enum class Kind { kReady, kGo, kFinished, kShutdown, kAbort, kRefuse, kPause, kResume, kSummary, kBeta };
   std::uint64_t run = 0;
   std::uint64_t fingerprint = 0;
   Kind kind = Kind::kReady;
@@ -38,7 +38,8 @@ struct ControlMsg {
   std::uint64_t instance = 0;  ///< the sender's process: a random token drawn at its start
   std::int64_t started_ns = 0;
   std::uint32_t pid = 0;
-  std::vector<std::uint64_t> instances;  ///< GO: the accepted ones; REFUSE, RESUME: the one meant
+  /// GO: the accepted ones; REFUSE, RESUME: the one meant; SUMMARY, BETA: their words (beta_control.hpp)
+  std::vector<std::uint64_t> instances;
   std::uint32_t subject = 0;             ///< PAUSE, RESUME: the agent lost or back
   std::uint32_t pause = 0;               ///< PAUSE, RESUME: which pause
 };
@@ -101,6 +102,11 @@ class ControlBook {
   std::vector<Replacement> TakeReplacements() { return std::exchange(replacements_, {}); }
   /// RESUME up: agents reported heard again, `text` naming who heard them.
   std::vector<Pause> TakeHeardAgain() { return std::exchange(heard_again_, {}); }
+  /// --beta adaptive: the SUMMARY messages that came up since the last call (words unchecked).
+  std::vector<ControlMsg> TakeSummaries() { return std::exchange(summaries_, {}); }
+  /// --beta adaptive, what came down: the newest verdict's window (-1: none) and its schedule.
+  std::int64_t beta_decided_through() const { return beta_decided_through_; }
+  const std::vector<std::uint64_t>& beta_schedule_words() const { return beta_schedule_words_; }
 
  private:
   /// Coordinator: whether `c` comes from the instance accepted for `sender`; fills the outcome's
@@ -128,6 +134,9 @@ class ControlBook {
   std::set<std::string> replacing_;              // coordinator: replaced, not yet READY
   std::vector<Replacement> replacements_;        // coordinator: replaced and READY, not yet taken
   std::vector<Pause> heard_again_;               // coordinator: RESUME up, not yet taken
+  std::vector<ControlMsg> summaries_;            // coordinator: SUMMARY up, not yet taken
+  std::int64_t beta_decided_through_ = -1;       // others: the newest BETA's window
+  std::vector<std::uint64_t> beta_schedule_words_;
   bool go_sent_ = false;                         // coordinator: the accepted instances are final
   std::vector<std::uint64_t> refused_instances_;  // coordinator: each refused once
   std::uint64_t coordinator_instance_ = 0;       // others: the source they follow

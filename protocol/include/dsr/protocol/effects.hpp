@@ -19,7 +19,7 @@ struct LogLine {
 
 /// A message on the run-control topics (dds::RunControl), up or down depending on the sender.
 struct ControlOut {
-  enum class Kind { kReady, kGo, kFinished, kShutdown, kAbort, kPause, kResume };
+  enum class Kind { kReady, kGo, kFinished, kShutdown, kAbort, kPause, kResume, kSummary, kBeta };
   Kind kind = Kind::kReady;
   std::int64_t step = 0;
   std::string text;
@@ -27,6 +27,7 @@ struct ControlOut {
   std::uint32_t agent = 0;      ///< kPause, kResume: the agent lost or back
   std::uint32_t pause = 0;      ///< kPause, kResume: which pause (0 when asking the source)
   std::uint64_t instance = 0;   ///< kResume from the source: the process to go on with
+  std::vector<std::uint64_t> words;  ///< kSummary, kBeta: the payload (protocol/beta_control.hpp)
 };
 
 /// The process ends. `line` (if any) goes to stderr first; with `leave`, the process first sends

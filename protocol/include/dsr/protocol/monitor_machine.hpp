@@ -91,6 +91,9 @@ struct MonitorFiles {
   double run_s = 0.0;    ///< kComplete: GO to the last record
   std::string fault;     ///< kIncomplete: why the run failed
   std::vector<ReportMsg> reports;  ///< kComplete in real time: every agent's, by agent
+  /// --beta adaptive: the source's schedule as last announced, the rows taking effect by the
+  /// last step (the JSON's "beta_schedule", beta-schedule.csv beside it).
+  BetaSchedule beta_schedule;
 };
 
 /// The files' account, made from MonitorFiles alone.
@@ -195,6 +198,9 @@ class MonitorMachine {
   bool departure_ = false;
   std::optional<Time> departure_seen_;
   std::vector<std::optional<ReportMsg>> reports_;  // real time, by agent
+  std::int64_t beta_decided_through_ = -1;        // --beta adaptive: the newest verdict's window
+  std::vector<std::uint64_t> beta_words_;         // and its schedule
+  BetaSchedule BetaScheduleRun() const;
   PauseFollower pauses_;
   bool said_from_ = false;  // "record complete from step K" said
   double ready_s_ = 0.0;

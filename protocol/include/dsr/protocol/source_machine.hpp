@@ -13,6 +13,7 @@
 #include "dsr/core/custody.hpp"
 #include "dsr/core/profile.hpp"
 #include "dsr/core/scenario.hpp"
+#include "dsr/protocol/beta_control.hpp"
 #include "dsr/protocol/control.hpp"
 #include "dsr/protocol/effects.hpp"
 #include "dsr/protocol/messages.hpp"
@@ -35,6 +36,8 @@ struct SourceConfig : RunMode {
   SourceProfile profile;
   /// In lockstep a pinned agent's Z[k] needs Zs[k-1-input_delay] (DeliveryModel::MinDelay).
   std::int64_t input_delay = 0;
+  /// --beta adaptive: the rule the source runs on the agents' summaries (its start row: beta 0).
+  std::optional<AdaptiveBetaRule> adaptive_rule;
 
   /// The graph's part: agents, pinned agents, steps, dt, the profile and the input delay; the
   /// rest as default.
@@ -67,6 +70,8 @@ struct SourceTick {
   std::vector<Replacement> replacements;
   std::vector<Pause> heard_again;  ///< text: who heard the agent
   std::optional<std::string> dds_failure;  ///< a DDS write or callback that threw
+  /// --beta adaptive: the agents' summaries that came up since the last tick.
+  std::vector<SummaryMsg> summaries;
 };
 
 struct SourceOutbox : CommonOutbox {
@@ -125,6 +130,8 @@ class SourceMachine {
   void OnClockTick(Time now);
 
   Phase phase() const { return phase_; }
+  /// --beta adaptive: the rule as it stands (its schedule, dropped and missing counts).
+  const std::optional<AdaptiveBetaRule>& adaptive_rule() const { return rule_; }
   const SourceOutbox& outbox() const { return out_; }
   SourceOutbox& outbox() { return out_; }
   const SourceConfig& config() const { return config_; }
@@ -143,6 +150,8 @@ class SourceMachine {
     std::string text;
   };
 
+  // --beta adaptive (source_machine.cpp): each window decided once every agent's summary is in.
+  void TakeSummaries(const std::vector<SummaryMsg>& summaries);
   // Start (source_machine.cpp).
   void Match(Time now, const SourceTick& tick);
   void AwaitReady(Time now, const SourceTick& tick);
@@ -211,6 +220,10 @@ class SourceMachine {
   std::vector<std::uint32_t> heard_again_;  // paused pinned agents the source heard again
   std::vector<std::uint32_t> custody_due_;  // paused pinned agents whose custody to publish
   bool agent_replaced_ = false;  // the lost process's control reader may linger, never acknowledging
+  std::optional<AdaptiveBetaRule> rule_;
+  // Summaries by window, one place per agent, until the window is decided.
+  std::map<long long, std::vector<std::optional<StalenessSummary>>> summaries_;
+  long long next_window_ = 0;
 };
 
 }  // namespace dsr::protocol
