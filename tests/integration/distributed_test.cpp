@@ -147,6 +147,26 @@ TEST_F(DistributedRun, DelayedLockstepWithLossesIsBitIdentical) {
   ExpectCleanRun(r);
 }
 
+// --beta adaptive: the agents' summaries, the source's verdicts, the switch at the same step in
+// every agent; equal to dsr-sim --beta adaptive and to dsr-sim replaying the monitor's schedule.
+TEST_F(DistributedRun, AdaptiveBetaIsBitIdenticalToDsrSimAndToTheReplayOfItsSchedule) {
+  const std::vector<std::string> delayed{"--graph", "grid:3x3", "--steps", "300", "--delay-steps", "2"};
+  std::vector<std::string> adaptive = delayed;
+  adaptive.insert(adaptive.end(), {"--beta", "adaptive"});
+  const RunResult r = Run(9, adaptive);
+  ExpectCleanRun(r);
+  const std::string schedule = ReadFile(Path("beta-schedule.csv"));
+  EXPECT_EQ(schedule.rfind("from_step,beta,announced_step,window,", 0), 0u) << schedule;
+  EXPECT_NE(schedule.find("\n10,0.53"), std::string::npos) << schedule;  // window 0's choice, from step 10
+  EXPECT_NE(r.metrics_json.find("\"beta_mode\": \"adaptive\""), std::string::npos) << r.metrics_json;
+  std::vector<std::string> replay = delayed;
+  replay.insert(replay.end(), {"--beta-schedule", Path("beta-schedule.csv")});
+  EXPECT_TRUE(SameBytes(r.csv, ReferenceCsv(replay, "replay.csv"))) << "the replay of the schedule differs";
+  std::vector<std::string> fixed = delayed;
+  fixed.insert(fixed.end(), {"--beta", "0"});
+  EXPECT_FALSE(SameBytes(r.csv, ReferenceCsv(fixed, "fixed.csv"))) << "the switch changed nothing";
+}
+
 TEST_F(DistributedRun, ReliableStreamsGiveTheSameBits) {
   const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--reliable"});
   ExpectCleanRun(r);

@@ -893,3 +893,87 @@ TEST(AgentDelayedLockstep, TheWindowGrowsWithTheDelay) {
 
 }  // namespace
 }  // namespace dsr::protocol
+
+namespace dsr::protocol {
+namespace {
+
+// --beta adaptive: a network of machines, their summaries decided by the rule the source runs
+// and the verdicts handed back on their control view, equals dsr-sim --beta adaptive bit for bit;
+// and no agent computes the step a verdict takes effect at before it has that verdict.
+TEST(AgentAdaptiveBeta, ANetworkOfMachinesWithTheRuleEqualsTheAdaptiveSimulatorBitForBit) {
+  for (int delay : {0, 2}) {
+    SCOPED_TRACE("delay " + std::to_string(delay));
+    ScenarioOptions o;
+    o.graph = "grid:3x3";
+    o.steps = 60;
+    o.delay_steps = delay;
+    o.adaptive_beta = true;
+    const Scenario scenario = Scenario::Build(o);
+    AdaptiveBetaRule rule = MakeAdaptiveBetaRule(scenario);
+    std::vector<std::unique_ptr<Agent>> agents;
+    for (int id = 1; id <= 9; ++id) agents.push_back(std::make_unique<Agent>(ConfigOf(scenario, id)));
+    std::map<int, std::vector<double>> recorded;
+    std::map<std::int64_t, std::vector<std::optional<StalenessSummary>>> summaries;
+    std::vector<StateMsg> wire;
+    auto drain = [&](Agent& a) {
+      for (const StateMsg& s : a.m.outbox().states) wire.push_back(s);
+      for (const RecordMsg& r : a.m.outbox().records)
+        recorded[static_cast<int>(r.agent)].insert(recorded[static_cast<int>(r.agent)].end(), r.values.begin(),
+                                                   r.values.end());
+      for (const ControlOut& c : a.m.outbox().controls) {
+        if (c.kind != ControlOut::Kind::kSummary) continue;
+        auto& places = summaries[c.step];
+        places.resize(9);
+        places[static_cast<size_t>(a.config.id - 1)] =
+            StalenessSummary{a.config.id, c.step, *UnpackSummary(c.words)};
+      }
+      a.m.outbox().Clear();
+    };
+    for (auto& a : agents) {
+      a->matches = AllMatched(a->config);
+      a->Step();
+      a->control.go = true;
+      a->Step();
+      drain(*a);
+    }
+    for (auto& a : agents)
+      if (a->config.pinned()) {
+        for (std::int64_t k = 0; k <= scenario.steps; ++k)
+          a->m.OnSource(a->now, {kRun, k, scenario.profile.At(k, scenario.dt)});
+        drain(*a);
+      }
+    std::int64_t decided = -1;
+    for (int round = 0; round < 1000; ++round) {
+      while (!wire.empty()) {
+        const StateMsg s = wire.front();
+        wire.erase(wire.begin());
+        for (auto& a : agents)
+          for (size_t lane = 0; lane < a->config.row.in.size(); ++lane)
+            if (a->config.row.in[lane].from == static_cast<int>(s.agent)) {
+              a->m.OnState(a->now, static_cast<int>(s.agent), lane, s);
+              drain(*a);
+            }
+      }
+      // Every agent waits at (w + 1) W + lead for window w's verdict.
+      for (auto& a : agents)
+        EXPECT_LE(a->m.state().k, (decided + 2) * 5 + 5) << "agent " << a->config.id << " ran past its verdict";
+      const auto next = summaries.find(decided + 1);
+      if (next == summaries.end() || std::any_of(next->second.begin(), next->second.end(),
+                                                 [](const auto& p) { return !p.has_value(); }))
+        break;
+      rule.Decide(decided + 1, next->second);
+      ++decided;
+      for (auto& a : agents) {
+        a->control.beta_decided_through = decided;
+        a->control.beta_schedule_words = PackSchedule(rule.schedule());
+        a->Step();
+        drain(*a);
+      }
+    }
+    EXPECT_GE(rule.schedule().size(), 2u);
+    ExpectSimulatorsBits(scenario, recorded);
+  }
+}
+
+}  // namespace
+}  // namespace dsr::protocol

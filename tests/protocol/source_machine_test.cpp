@@ -441,5 +441,65 @@ TEST_F(SourceTest, RealTimePublishesZsOnTheClockFromTheStartTime) {
   EXPECT_EQ(Steps().size(), 3u);
 }
 
+// --beta adaptive: the source decides window w once every agent's summary of it is in, in
+// window order, and announces each verdict with the whole schedule; a bad summary is dropped and
+// counted (the beta kept), a decided window's summary ignored.
+TEST_F(SourceTest, AdaptiveBetaDecidesEachWindowOnceEverySummaryIsIn) {
+  ScenarioOptions o;
+  o.graph = "grid:3x3";
+  o.steps = 100;
+  o.adaptive_beta = true;
+  const Scenario scenario = Scenario::Build(o);
+  SourceConfig config = SourceConfig::For(scenario);
+  const SourceConfig small = SmallRun();
+  config.run = small.run;
+  config.timing = small.timing;
+  Make(config);
+  Start();
+  const auto summary = [&](int agent, std::int64_t window, int staleness) {
+    StalenessCounts counts;
+    counts.steps.assign(32, 0);
+    counts.steps[static_cast<size_t>(staleness)] = 5 * InputsPerUpdate(scenario.graph.row(agent));
+    return SummaryMsg{static_cast<std::uint32_t>(agent), window, PackSummary(counts)};
+  };
+  const auto verdicts = [&] {
+    std::vector<ControlOut> sent;
+    for (const ControlOut& c : out().controls)
+      if (c.kind == ControlOut::Kind::kBeta) sent.push_back(c);
+    return sent;
+  };
+  SourceTick tick = Everyone();
+  for (int agent = 1; agent <= 8; ++agent) tick.summaries.push_back(summary(agent, 0, 2));
+  Tick(tick);
+  EXPECT_TRUE(verdicts().empty()) << "decided without agent 9";
+  tick.summaries.clear();
+  for (int agent = 1; agent <= 9; ++agent) tick.summaries.push_back(summary(agent, 1, 2));
+  tick.summaries.push_back(summary(9, 0, 2));
+  Tick(tick);
+  std::vector<ControlOut> sent = verdicts();
+  ASSERT_EQ(sent.size(), 2u);
+  EXPECT_EQ(sent[0].step, 0);
+  EXPECT_EQ(sent[1].step, 1);
+  const std::optional<BetaSchedule> schedule = UnpackSchedule(sent[0].words);
+  ASSERT_TRUE(schedule);
+  ASSERT_EQ(schedule->size(), 2u);
+  EXPECT_EQ((*schedule)[1].from_step, 10);
+  EXPECT_EQ((*schedule)[1].tuning_delay, 2);
+  EXPECT_EQ(sent[1].words, sent[0].words);  // window 1 measured the same: no new row
+  EXPECT_NE(Log().find("source: beta 0.53"), std::string::npos) << Log();
+  Drain();
+  tick.summaries.clear();
+  for (int agent = 1; agent <= 9; ++agent) tick.summaries.push_back(summary(agent, 2, 0));
+  tick.summaries[2].words.pop_back();  // agent 3's: 33 words
+  tick.summaries.push_back(summary(4, 0, 0));  // window 0 again: decided already
+  Tick(tick);
+  sent = verdicts();
+  ASSERT_EQ(sent.size(), 1u);
+  EXPECT_EQ(sent[0].step, 2);
+  EXPECT_EQ(UnpackSchedule(sent[0].words)->size(), 2u) << "a bad summary changed the beta";
+  EXPECT_NE(Log().find("agent 3's summary has 0 staleness buckets"), std::string::npos) << Log();
+  EXPECT_EQ(machine().adaptive_rule()->dropped_summaries(), 1);
+}
+
 }  // namespace
 }  // namespace dsr::protocol::test
