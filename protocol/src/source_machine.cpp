@@ -19,7 +19,18 @@ SourceConfig SourceConfig::For(const Scenario& scenario) {
   config.dt = scenario.dt;
   config.profile = scenario.profile;
   config.input_delay = scenario.delivery.MinDelay();
-  if (scenario.adaptive_beta) config.adaptive_rule.emplace(MakeAdaptiveBetaRule(scenario));
+  if (scenario.adaptive_beta) {
+    config.adaptive_rule.emplace(MakeAdaptiveBetaRule(scenario));
+    // The tuning is an eigenvalue problem per trial beta (a second for D = 2 on grid:5x5): done
+    // here, before the start, for every delay lockstep's staleness can show (0 to the model's
+    // largest), rather than mid-run, where the source's silence would look like its loss.
+    for (int delay = 0; delay <= scenario.delivery.MaxDelay(); ++delay) {
+      MeasuredDelivery fixed;
+      fixed.delay_pmf.assign(static_cast<size_t>(delay) + 1, 0.0);
+      fixed.delay_pmf.back() = 1.0;
+      config.adaptive_rule->Choose(fixed);
+    }
+  }
   return config;
 }
 
