@@ -201,12 +201,43 @@ double AdaptiveBetaRule::TunedBeta(int delay) {
   return beta;
 }
 
+double AdaptiveBetaRule::CeilingBeta(int delay) {
+  const auto known = ceiling_.find(delay);
+  if (known != ceiling_.end()) return known->second;
+  // The betas under the ceiling at a delay are taken to be an interval from 0, as
+  // LargestStableBeta takes the stable ones.
+  double fits = 0.0, too_high = 1.0;
+  if (!(RadiusAt(delay, 0.0) <= kAdaptiveRadiusCeiling)) {
+    too_high = 0.0;
+  } else {
+    while (too_high - fits > 1e-6) {
+      const double mid = (fits + too_high) / 2.0;
+      (RadiusAt(delay, mid) <= kAdaptiveRadiusCeiling ? fits : too_high) = mid;
+    }
+  }
+  ceiling_.emplace(delay, fits);
+  return fits;
+}
+
+void AdaptiveBetaRule::Prepare(int max_delay) {
+  for (int delay = 0; delay <= max_delay; ++delay) {
+    TunedBeta(delay);
+    CeilingBeta(delay);
+  }
+}
+
+double AdaptiveBetaRule::WorstRadius(const BetaSwitch&, double beta) const {
+  double radius = 0.0;
+  for (int d : support_) radius = std::max(radius, RadiusAt(d, beta));
+  return radius;
+}
+
 BetaSwitch AdaptiveBetaRule::Choose(const MeasuredDelivery& measured) {
   BetaSwitch choice;
-  std::vector<int> delays;
+  support_.clear();
   for (size_t d = 0; d < measured.delay_pmf.size(); ++d) {
     choice.mean_delay += static_cast<double>(d) * measured.delay_pmf[d];
-    if (measured.delay_pmf[d] > 0.0) delays.push_back(static_cast<int>(d));
+    if (measured.delay_pmf[d] > 0.0) support_.push_back(static_cast<int>(d));
   }
   choice.loss = measured.loss;
   choice.mean_staleness = measured.mean_staleness;
@@ -214,41 +245,11 @@ BetaSwitch AdaptiveBetaRule::Choose(const MeasuredDelivery& measured) {
   const BetaSwitch& in_force = schedule_.back();
   if (in_force.window >= 0 && std::abs(choice.mean_delay - in_force.tuning_delay) <= kAdaptiveDelayHysteresis)
     choice.tuning_delay = in_force.tuning_delay;
-  if (std::find(delays.begin(), delays.end(), choice.tuning_delay) == delays.end())
-    delays.push_back(choice.tuning_delay);
-  std::vector<int> key{choice.tuning_delay};
-  key.insert(key.end(), delays.begin(), delays.end());
-  const auto known = chosen_.find(key);
-  if (known != chosen_.end()) {
-    choice.beta = known->second.first;
-    choice.radius = known->second.second;
-    return choice;
-  }
-  const auto worst = [&](double beta) {
-    double radius = 0.0;
-    for (int d : delays) radius = std::max(radius, RadiusAt(d, beta));
-    return radius;
-  };
+  if (std::find(support_.begin(), support_.end(), choice.tuning_delay) == support_.end())
+    support_.push_back(choice.tuning_delay);
   double beta = TunedBeta(choice.tuning_delay);
-  double radius = worst(beta);
-  if (!(radius <= kAdaptiveRadiusCeiling)) {
-    // Lower it: the stable betas at a delay are an interval from 0 (as LargestStableBeta takes
-    // them), so bisect between 0 and the tuned value on "fits under the ceiling".
-    const double at_zero = worst(0.0);
-    if (!(at_zero <= kAdaptiveRadiusCeiling)) {
-      beta = 0.0, radius = at_zero;
-    } else {
-      double fits = 0.0, too_high = beta;
-      while (too_high - fits > 1e-6) {
-        const double mid = (fits + too_high) / 2.0;
-        (worst(mid) <= kAdaptiveRadiusCeiling ? fits : too_high) = mid;
-      }
-      beta = fits, radius = worst(fits);
-    }
-  }
+  for (int d : support_) beta = std::min(beta, CeilingBeta(d));
   choice.beta = beta;
-  choice.radius = radius;
-  chosen_.emplace(std::move(key), std::make_pair(beta, radius));
   return choice;
 }
 
@@ -307,6 +308,7 @@ WindowVerdict AdaptiveBetaRule::Decide(long long window, const std::vector<std::
     verdict.kind = WindowVerdict::Kind::kSame;
     return verdict;
   }
+  choice.radius = WorstRadius(choice, choice.beta);  // for the record: one radius per delay
   schedule_.push_back(choice);
   verdict.kind = WindowVerdict::Kind::kSwitch;
   verdict.announced = choice;

@@ -284,11 +284,6 @@ NodeOptions NodeOptionsFrom(const config::RunSettings& run, const ScenarioOption
   o.rt_write_thread = run.rt_write == RtWrite::kThread;
   o.rt_priority = run.rt_priority;
   CheckDelivery(scenario, o);
-  // A real-time agent does not wait for the source's verdicts, and its clock's updates do not
-  // count their windows yet: the rule runs in lockstep (and in dsr-sim) only.
-  if (scenario.adaptive_beta && o.realtime)
-    throw std::invalid_argument(
-        "--beta adaptive: lockstep only (a real-time network does not run the rule; docs/delay.md)");
   return o;
 }
 

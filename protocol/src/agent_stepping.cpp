@@ -142,8 +142,14 @@ bool AgentMachine::BetaKnownFor(std::int64_t k) const {
 }
 
 void AgentMachine::SteerBeta(std::int64_t k) {
-  while (beta_next_ < beta_schedule_.size() && beta_schedule_[beta_next_].from_step <= k)
-    law_.set_beta(beta_schedule_[beta_next_++].beta);
+  while (beta_next_ < beta_schedule_.size() && beta_schedule_[beta_next_].from_step <= k) {
+    const BetaSwitch& next = beta_schedule_[beta_next_++];
+    // Real time only (lockstep waits for the verdict): the announcement came after its step.
+    if (next.from_step < k)
+      out_.Warn(name_ + ": beta " + FormatShort(next.beta) + " announced for step " + std::to_string(next.from_step) +
+                " reached it at step " + std::to_string(k));
+    law_.set_beta(next.beta);
+  }
 }
 
 void AgentMachine::SummariseWindow(std::int64_t k) {
@@ -187,8 +193,17 @@ void AgentMachine::RecordState() {
 
 void AgentMachine::OnClockTick(Time now, bool late) {
   if (late) ++report_.late;
-  CountStaleness(law_.state().k);
+  const std::int64_t k = law_.state().k;
+  CountStaleness(k);
+  if (config_.adaptive_beta) {
+    SteerBeta(k);
+    // The newest input held of each in-neighbour and of the source, as the histogram counts
+    // them (nothing yet: older than Z[0]).
+    for (std::int64_t step : latest_step_) CountWindow(k, step);
+    if (config_.pinned()) CountWindow(k, latest_zs_step_);
+  }
   law_.Step(gathered_.data(), latest_zs_);
+  if (config_.adaptive_beta) SummariseWindow(k);
   ++report_.updates;
   PublishState();
   last_progress_ = now;

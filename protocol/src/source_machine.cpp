@@ -2,6 +2,8 @@
 // or on the real-time clock. Supervision and pauses: source_supervision.cpp.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <iterator>
 
 #include "dsr/core/number_format.hpp"
 #include "dsr/protocol/source_machine.hpp"
@@ -19,17 +21,9 @@ SourceConfig SourceConfig::For(const Scenario& scenario) {
   config.dt = scenario.dt;
   config.profile = scenario.profile;
   config.input_delay = scenario.delivery.MinDelay();
+  config.input_max_delay = scenario.delivery.MaxDelay();
   if (scenario.adaptive_beta) {
     config.adaptive_rule.emplace(MakeAdaptiveBetaRule(scenario));
-    // The tuning is an eigenvalue problem per trial beta (a second for D = 2 on grid:5x5): done
-    // here, before the start, for every delay lockstep's staleness can show (0 to the model's
-    // largest), rather than mid-run, where the source's silence would look like its loss.
-    for (int delay = 0; delay <= scenario.delivery.MaxDelay(); ++delay) {
-      MeasuredDelivery fixed;
-      fixed.delay_pmf.assign(static_cast<size_t>(delay) + 1, 0.0);
-      fixed.delay_pmf.back() = 1.0;
-      config.adaptive_rule->Choose(fixed);
-    }
   }
   return config;
 }
@@ -43,6 +37,11 @@ SourceMachine::SourceMachine(SourceConfig config, Time created)
       last_heard_(config_.pinned.size()),
       presence_(config_.timing.liveliness) {
   rule_ = config_.adaptive_rule;  // the one the machine runs (the config keeps its start)
+  // The tuning is an eigenvalue problem per trial beta (a second for D = 2 on grid:5x5): done
+  // here, before the start, for every delay lockstep's staleness can show (0 to the model's
+  // largest), and in real time up to 4 steps, rather than mid-run, where the source's silence
+  // would look like its loss.
+  if (rule_) rule_->Prepare(std::max<int>(config_.input_max_delay, config_.realtime ? 4 : 0));
   for (int id : config_.agents) peer_names_.push_back(PeerLabel(id));
   if (config_.expect_monitor) peer_names_.push_back("monitor");
   for (size_t i = 0; i < config_.pinned.size(); ++i) {
@@ -146,12 +145,30 @@ void SourceMachine::TakeSummaries(const std::vector<SummaryMsg>& summaries) {
     places[m.agent - 1] = summary;
   }
   // In window order: lockstep agents wait at (w + 1) W + lead for window w's verdict, so every
-  // window is decided exactly as dsr-sim decides it, whenever its summaries arrive.
-  for (auto first = summaries_.begin(); first != summaries_.end() && first->first == next_window_;
-       first = summaries_.begin()) {
+  // window is decided exactly as dsr-sim decides it, whenever its summaries arrive. In real time
+  // nobody waits: a window still short of a summary when a later one is complete had an agent
+  // silent, and is decided as such (the beta kept), and a switch comes no earlier than the
+  // lead, and 50 ms, after the step the source is at, for the announcement to reach everyone.
+  const auto complete = [](const std::vector<std::optional<StalenessSummary>>& places) {
+    return std::none_of(places.begin(), places.end(), [](const auto& p) { return !p.has_value(); });
+  };
+  long long earliest = 0;
+  if (config_.realtime) {
+    const auto margin = static_cast<long long>(std::ceil(0.05 / config_.dt));
+    earliest = published_ + std::max<long long>(rule_->settings().lead_steps, margin);
+  }
+  while (!summaries_.empty()) {
+    auto first = summaries_.begin();
+    if (first->first != next_window_) {
+      if (!config_.realtime) break;
+      first = summaries_.emplace(next_window_, std::vector<std::optional<StalenessSummary>>(n)).first;
+    }
     const auto& places = first->second;
-    if (std::any_of(places.begin(), places.end(), [](const auto& p) { return !p.has_value(); })) break;
-    const WindowVerdict verdict = rule_->Decide(next_window_, places);
+    if (!complete(places)) {
+      const bool later_complete = std::any_of(std::next(first), summaries_.end(), [&](const auto& w) { return complete(w.second); });
+      if (!config_.realtime || !later_complete) break;
+    }
+    const WindowVerdict verdict = rule_->Decide(next_window_, places, earliest);
     if (verdict.kind == WindowVerdict::Kind::kSwitch)
       out_.Say("source: beta " + FormatShort(verdict.announced->beta) + " from step " +
                std::to_string(verdict.announced->from_step) + " (window " + std::to_string(next_window_) +

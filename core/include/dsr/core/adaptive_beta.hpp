@@ -119,10 +119,13 @@ class AdaptiveBetaRule {
                        long long earliest_step = 0);
 
   /// The beta for a measured delivery: tuned at its rounded mean delay (or at the delay of the
-  /// beta in force while the mean is within kAdaptiveDelayHysteresis of it), then lowered until the
-  /// spectral radius at every delay of positive probability is at most kAdaptiveRadiusCeiling.
-  /// Cached per delay: the tuning is an eigenvalue problem per trial beta.
+  /// beta in force while the mean is within kAdaptiveDelayHysteresis of it), then lowered to the
+  /// largest beta whose spectral radius is at most kAdaptiveRadiusCeiling at every delay of
+  /// positive probability. Both are cached per delay (an eigenvalue problem per trial beta), so a
+  /// window costs lookups once its delays were seen. `radius` is filled for a switch only.
   BetaSwitch Choose(const MeasuredDelivery& measured);
+  /// Tunes every delay 0..max_delay ahead (the source, before the start).
+  void Prepare(int max_delay);
 
   const AdaptiveBetaSettings& settings() const { return settings_; }
   /// The start row and every switch announced so far.
@@ -137,7 +140,10 @@ class AdaptiveBetaRule {
 
  private:
   double TunedBeta(int delay);
+  /// The largest beta with a radius at most the ceiling at `delay` (bisection from 0, to 1e-6).
+  double CeilingBeta(int delay);
   double RadiusAt(int delay, double beta) const;
+  double WorstRadius(const BetaSwitch& choice, double beta) const;
 
   Eigen::MatrixXd k_;
   std::vector<std::complex<double>> eigenvalues_;
@@ -145,9 +151,8 @@ class AdaptiveBetaRule {
   AdaptiveBetaSettings settings_;
   std::vector<int> inputs_per_update_;
   std::map<int, double> tuned_;  // by delay
-  // The choice depends only on the tuning delay and the delays of positive probability, not on
-  // their probabilities: cached by both, so a run of random delays tunes each case once.
-  std::map<std::vector<int>, std::pair<double, double>> chosen_;  // [tuning delay, support...] -> beta, radius
+  std::map<int, double> ceiling_;  // by delay
+  std::vector<int> support_;       // the delays of the last Choose (for the switch's radius)
   BetaSchedule schedule_;
   long long dropped_ = 0;
   long long missing_ = 0;

@@ -36,6 +36,7 @@ struct SourceConfig : RunMode {
   SourceProfile profile;
   /// In lockstep a pinned agent's Z[k] needs Zs[k-1-input_delay] (DeliveryModel::MinDelay).
   std::int64_t input_delay = 0;
+  std::int64_t input_max_delay = 0;  ///< the model's largest delay (the adaptive rule prepares to it)
   /// --beta adaptive: the rule the source runs on the agents' summaries (its start row: beta 0).
   std::optional<AdaptiveBetaRule> adaptive_rule;
 
