@@ -303,7 +303,9 @@ WindowVerdict AdaptiveBetaRule::Decide(long long window, const std::vector<std::
   choice.window = window;
   choice.inputs = inputs;
   choice.announced_step = (window + 1) * settings_.window_steps;
-  choice.from_step = std::max(choice.announced_step + settings_.lead_steps, earliest_step);
+  // After the switch before it, too: a real-time source deciding several windows at once gives
+  // them one earliest step.
+  choice.from_step = std::max({choice.announced_step + settings_.lead_steps, earliest_step, schedule_.back().from_step + 1});
   if (std::abs(choice.beta - announced_beta()) <= kAdaptiveSwitchTolerance) {
     verdict.kind = WindowVerdict::Kind::kSame;
     return verdict;

@@ -126,6 +126,24 @@ TEST(AdaptiveBetaRule, AMeanDelayNearHalfWayDoesNotMakeItSwitchBackAndForth) {
   EXPECT_EQ(rule.schedule().back().tuning_delay, 4);
 }
 
+// A real-time source deciding several windows in one look gives them one earliest step: the
+// switches must still take effect at increasing steps (a replay refuses anything else).
+TEST(AdaptiveBetaRule, SwitchesDecidedTogetherTakeEffectAtIncreasingSteps) {
+  const Scenario s = Grid("grid:3x3", 0, true);
+  AdaptiveBetaRule rule = MakeAdaptiveBetaRule(s);
+  ASSERT_EQ(rule.Decide(0, Uniform(s, 0, 0), 500).kind, WindowVerdict::Kind::kSwitch);
+  ASSERT_EQ(rule.Decide(1, Uniform(s, 1, 4), 500).kind, WindowVerdict::Kind::kSwitch);
+  ASSERT_EQ(rule.Decide(2, Uniform(s, 2, 0), 500).kind, WindowVerdict::Kind::kSwitch);
+  const BetaSchedule& schedule = rule.schedule();
+  ASSERT_EQ(schedule.size(), 4u);
+  EXPECT_EQ(schedule[1].from_step, 500);
+  EXPECT_EQ(schedule[2].from_step, 501);
+  EXPECT_EQ(schedule[3].from_step, 502);
+  std::ostringstream csv;
+  WriteBetaScheduleCsv(schedule, csv);
+  EXPECT_EQ(ParseBetaSchedule(csv.str(), "s.csv").size(), 4u);
+}
+
 TEST(AdaptiveBetaRule, ASilentAgentKeepsTheLastBeta) {
   const Scenario s = Grid("grid:3x3", 0, true);
   AdaptiveBetaRule rule = MakeAdaptiveBetaRule(s);
