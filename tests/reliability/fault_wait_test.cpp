@@ -35,6 +35,7 @@ class FaultWait : public KilledNetwork {
   }
   /// Kills agent 5 mid-run, resumes it, and checks the run ends bit-identical.
   void ResumeAgent5();
+  std::vector<std::string> scenario_extra_;  // besides the graph and the steps, for dsr-sim too
 };
 
 double SecondsBetween(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
@@ -52,6 +53,20 @@ class FaultWaitInBlocks : public FaultWait {
 };
 
 TEST_F(FaultWait, AKilledAgentResumedFromWhatItsListenersHoldFinishesBitIdentical) { ResumeAgent5(); }
+
+// --beta adaptive: the resumed agent takes the schedule from the source's last verdict, its
+// first (short) window's summary is dropped with the beta kept, and the run still ends
+// bit-identical to dsr-sim --beta adaptive.
+class FaultWaitAdaptive : public FaultWait {
+ protected:
+  void SetUp() override {
+    FaultWait::SetUp();
+    scenario_extra_ = {"--beta", "adaptive"};
+    common_.insert(common_.end(), scenario_extra_.begin(), scenario_extra_.end());
+  }
+};
+
+TEST_F(FaultWaitAdaptive, AKilledAgentResumedFinishesBitIdenticalToTheAdaptiveSimulation) { ResumeAgent5(); }
 
 TEST_F(FaultWaitInBlocks, AKilledAgentOfAnotherBlockResumedFinishesBitIdentical) { ResumeAgent5(); }
 
@@ -90,7 +105,9 @@ void FaultWait::ResumeAgent5() {
 
   // The whole trajectory, the steps before the fault, those that died with agent 5's unsent
   // record batch and those after, bit for bit.
-  const std::string reference = ReferenceCsv({"--graph", "grid:3x3", "--steps", kSteps}, "sim.csv");
+  std::vector<std::string> scenario{"--graph", "grid:3x3", "--steps", kSteps};
+  scenario.insert(scenario.end(), scenario_extra_.begin(), scenario_extra_.end());
+  const std::string reference = ReferenceCsv(scenario, "sim.csv");
   ASSERT_FALSE(reference.empty());
   EXPECT_TRUE(SameBytes(ReadFile(Path("run.csv")), reference)) << "the resumed run differs from dsr-sim";
   std::cout << "measured: paused " << SecondsBetween(killed_at, paused_at) << " s after agent 5 was killed; the "
