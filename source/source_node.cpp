@@ -166,6 +166,8 @@ node::NextLook SourceNode::Look() {
   tick.pause_requests = control_.TakePauseRequests();
   tick.replacements = control_.TakeReplacements();
   tick.heard_again = control_.TakeHeardAgain();
+  for (const protocol::ControlMsg& c : control_.TakeSummaries())
+    tick.summaries.push_back(protocol::SummaryMsg{c.sender_id, c.step, c.instances});
   const auto [aside, after] = host_.Take(
       [&](Machine& m, SourceEffects&) {
         m.OnTick(node::Clock::now(), tick);
