@@ -16,9 +16,11 @@ add_library(dsr_core STATIC
   src/profile.cpp
   src/scenario.cpp
   src/spectrum_cache.cpp
+  src/swarm_metrics.cpp
   src/trajectory.cpp
   src/transport_impairment.cpp
-  src/tuning.cpp)
+  src/tuning.cpp
+  src/vector_scenario.cpp)
 add_library(dsr::core ALIAS dsr_core)
 add_library(DsrConsensus::core ALIAS dsr_core)  # the name find_package(DsrConsensus) gives
 # dsr/core/version.hpp: the project's version, for --version and for users of the package.

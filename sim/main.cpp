@@ -1,7 +1,9 @@
 // dsr-sim: the centralized reference simulator of the paper's network.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <stdexcept>
 #include <utility>
 
 #include "dsr/cli/options.hpp"
@@ -10,6 +12,8 @@
 #include "dsr/core/metrics.hpp"
 #include "dsr/core/number_format.hpp"
 #include "dsr/core/scenario.hpp"
+#include "dsr/core/swarm_metrics.hpp"
+#include "dsr/core/vector_scenario.hpp"
 #include "dsr/core/tuning.hpp"
 #include "paper.hpp"
 #include "sweep_command.hpp"
@@ -114,12 +118,79 @@ void PrintNeighbours(const dsr::Graph& graph) {
   }
 }
 
+// The metrics of a vector run, one line each: settling (vector, then per component), heading, formation.
+void PrintSwarmSummary(const dsr::VectorScenario& v, const dsr::SwarmMetrics& m) {
+  const dsr::Scenario& s = v.shared();
+  std::cout << s.graph.name() << ": n = " << s.graph.size() << ", dim = " << v.dim()
+            << ", gamma_bar = " << FormatShort(s.gamma_bar) << ", gamma = " << FormatShort(s.gains.gamma)
+            << ", beta = " << FormatShort(s.gains.beta) << ", " << v.Description() << ", " << s.steps
+            << " steps of " << FormatShort(s.dt) << " s"
+            << (s.delivery.Immediate() ? std::string() : "; " + DeliveryLabel(s.delivery)) << "\n";
+  auto settling = [&](const dsr::SwarmSettling& settled) {
+    return settled.settled ? "k = " + std::to_string(settled.settling_steps) : std::string("not settled");
+  };
+  std::cout << "vector settled (|Z_i - Zd| within 2% of |Zd|): " << settling(m.vector);
+  if (m.vector.settled) std::cout << " (T_s = " << FormatShort(m.settling_time) << " s)";
+  for (int c = 0; c < v.dim(); ++c)
+    std::cout << "; " << dsr::ComponentName(c) << " " << settling(m.component[static_cast<size_t>(c)]);
+  std::cout << "\n";
+  std::cout << "heading lag (every agent within 2 degrees of the source from the profile's end, k = "
+            << m.profile_end_step << "): "
+            << (m.aligned ? std::to_string(m.heading_lag_steps) + " steps (" + FormatShort(m.heading_lag_time) + " s)"
+                          : std::string("not aligned within the horizon"))
+            << "\n";
+  double low = m.turn_radius.front(), high = low;
+  for (double r : m.turn_radius) low = std::min(low, r), high = std::max(high, r);
+  std::cout << "turn radius: source " << FormatShort(m.source_turn_radius) << ", agents " << FormatShort(low)
+            << " .. " << FormatShort(high) << "; formation distortion: max " << FormatShort(m.formation_distortion_max)
+            << ", mean " << FormatShort(m.formation_distortion_mean) << "\n";
+}
+
+// --dim 2 or 3: every component through the scalar law (dsr/core/vector_scenario.hpp).
+int RunVector(const dsr::cli::CommandLine& cli, const dsr::cli::SimOptions& options) {
+  if (options.sweep.wanted())
+    throw std::invalid_argument("--sweep: sweeps run --dim 1 (the law is the same per component)");
+  if (options.tune)
+    throw std::invalid_argument("--tune: tunes the scalar law, --dim 1 (the same law runs per component)");
+  if (options.paper) throw std::invalid_argument("--paper: the paper's values are of --dim 1");
+  const dsr::VectorScenario v = cli.BuildVectorScenario();
+  const dsr::Scenario& s = v.shared();
+  if (options.dot) {
+    const std::string dot = s.graph.ToDot();
+    dsr::WriteFileAtomically(*options.dot, [&](std::ostream& o) { o << dot; });
+  }
+  if (options.print_agents) {
+    std::cout << s.graph.size() << "\n";
+    return 0;
+  }
+  if (options.print_neighbours) {
+    PrintNeighbours(s.graph);
+    return 0;
+  }
+  const dsr::VectorTrajectory t = dsr::Simulate(v);
+  dsr::SwarmMetricsAccumulator accumulator(s.graph, v.dim(), s.dt, v.Zd(), v.ProfileEndStep());
+  std::vector<double> zs, z;
+  for (long long k = 0; k <= t.steps(); ++k) {
+    t.Row(k, zs, z);
+    accumulator.Add(zs.data(), z.data());
+  }
+  const dsr::SwarmMetrics m = accumulator.Result();
+  if (options.csv) dsr::WriteFileAtomically(*options.csv, [&](std::ostream& o) { dsr::WriteCsv(t, o); });
+  if (options.metrics_json) {
+    const std::string json = dsr::SwarmMetricsJson(s.graph.size(), s.gamma_bar, s.gains.gamma, s.gains.beta, m);
+    dsr::WriteFileAtomically(*options.metrics_json, [&](std::ostream& o) { o << json; });
+  }
+  PrintSwarmSummary(v, m);
+  return 0;
+}
+
 int Run(int argc, char** argv) {
   dsr::cli::CommandLine cli("dsr-sim", "reference simulator of consensus with delayed self reinforcement");
   const dsr::cli::SimOptionTable& table = dsr::cli::SimOptionRows();
   table.Declare(cli);
   if (!cli.Parse(argc, argv)) return 0;
   const dsr::cli::SimOptions options = table.From(cli);
+  if (cli.scenario().dim != 1) return RunVector(cli, options);
   if (options.sweep.wanted()) return dsr::RunSweep(cli.scenario(), options.sweep);
   if (options.sweep.points) return 0;  // no sweep: no points
   if (options.paper) {

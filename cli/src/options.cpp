@@ -198,6 +198,15 @@ Scenario CommandLine::BuildScenario() const {
   return s;
 }
 
+VectorScenario CommandLine::BuildVectorScenario() const {
+  VectorScenario s = VectorScenario::Build(scenario(), [](const Eigen::MatrixXd& k) { return CachedEigenvalues(k); });
+  if (const std::optional<std::string> file = ScenarioOptionRows().write_graph.From(*this)) {
+    const std::string text = s.shared().graph.ToText();
+    WriteFileAtomically(*file, [&](std::ostream& o) { o << text; });
+  }
+  return s;
+}
+
 namespace {
 const char* terminating_program = "dsr";
 

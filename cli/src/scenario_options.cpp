@@ -1,8 +1,38 @@
 #include "dsr/cli/scenario_options.hpp"
 
+#include <stdexcept>
+#include <vector>
+
+#include "dsr/core/number_format.hpp"
+#include "dsr/core/vector_scenario.hpp"
+
 namespace dsr::cli {
 
 namespace {
+
+// --zd V or --zd X,Y[,Z]: each a number, at most three.
+std::vector<double> ZdValues(const std::string& text) {
+  // One value is refused in the words Boost.Program_options used when --zd was a double.
+  if (text.find(',') == std::string::npos) {
+    try {
+      return {ParseDouble(text, "--zd")};
+    } catch (const std::invalid_argument&) {
+      throw std::invalid_argument("the argument ('" + text + "') for option '--zd' is invalid");
+    }
+  }
+  std::vector<double> values;
+  size_t begin = 0;
+  while (true) {
+    const size_t comma = text.find(',', begin);
+    values.push_back(ParseDouble(text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin), "--zd"));
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  if (values.size() > static_cast<size_t>(kMaxDim))
+    throw std::invalid_argument("--zd: at most " + std::to_string(kMaxDim) + " components X,Y,Z, got " +
+                                std::to_string(values.size()));
+  return values;
+}
 
 ScenarioOptionTable MakeTable() {
   const ScenarioOptions d;
@@ -16,9 +46,16 @@ ScenarioOptionTable MakeTable() {
         "write the network of --graph as a graph file, which --graph FILE reads back bit for bit"},
     {"gamma", "update gain gamma (default gamma_bar / 2, Lemma 1)"},
     {"beta", d.beta, "0.95", "DSR gain beta (0 = standard consensus)"},
-    {"profile", d.profile, "source profile: step, ramp or csv:FILE (time,value rows in seconds)"},
-    {"zd", d.zd, "0.02", "desired consensus value Zd"},
-    {"ramp-time", d.ramp_time, "0.25", "ramp duration Tr of the ramp profile [s]"},
+    {"dim", d.dim,
+        "components D of every state (1, 2 or 3): 2 or 3 make Z_i, v_i and Zs vectors, the law per component "
+        "(dsr-sim only)", InRange(1, 3)},
+    {"profile", d.profile,
+        "source profile: step, ramp, turn (--dim 2 or 3) or csv:FILE (time,value rows in seconds; "
+        "time,x,y[,z] with --dim)"},
+    {"zd", std::string("0.02"), "desired consensus value Zd; X,Y[,Z] with --dim 2 or 3 (the turn's speed is |zd|)"},
+    {"turn-angle", d.turn_angle, "90",
+        "degrees the turn profile's heading turns from the x axis, in the ramp's shape over --ramp-time"},
+    {"ramp-time", d.ramp_time, "0.25", "ramp duration Tr of the ramp and turn profiles [s]"},
     {"dt", d.dt, "7.5131e-4", "time step dt [s]"},
     {"steps", d.steps, "number of steps N (rows k = 0..N)", {}},
     {"delay-steps", d.delay_steps, "neighbours' states and Zs arrive D steps late (docs/delay.md)", {}},
@@ -41,8 +78,10 @@ void ScenarioOptionTable::Declare(po::options_description& into) const {
   write_graph.Declare(into);
   gamma.Declare(into);
   beta.Declare(into);
+  dim.Declare(into);
   profile.Declare(into);
   zd.Declare(into);
+  turn_angle.Declare(into);
   ramp_time.Declare(into);
   dt.Declare(into);
   steps.Declare(into);
@@ -58,8 +97,12 @@ ScenarioOptions ScenarioOptionTable::From(const CommandLine& cli) const {
   o.graph = graph.From(cli);
   o.gamma = gamma.From(cli);
   o.beta = beta.From(cli);
+  o.dim = dim.From(cli);
   o.profile = profile.From(cli);
-  o.zd = zd.From(cli);
+  const std::vector<double> zd_values = ZdValues(zd.From(cli));
+  o.zd = zd_values.front();
+  if (zd_values.size() > 1) o.zd_components = zd_values;
+  o.turn_angle = turn_angle.From(cli);
   o.ramp_time = ramp_time.From(cli);
   o.dt = dt.From(cli);
   o.steps = steps.From(cli);

@@ -19,6 +19,13 @@ double AgentRow::SelfWeight() const {
   return sum + source_weight;
 }
 
+Graph Graph::WithInitialStates(std::vector<double> initial) const {
+  if (initial.size() != rows_.size()) throw std::logic_error("WithInitialStates: one value per agent expected");
+  Graph g = *this;
+  g.initial_ = std::move(initial);
+  return g;
+}
+
 std::vector<int> Graph::Listeners(int id) const {
   std::vector<int> out;
   for (const AgentRow& r : rows_)
@@ -170,6 +177,8 @@ Graph Graph::Parse(const std::string& text, const std::string& file) {
   g.name_ = file;
   std::set<std::pair<int, int>> edges;  // (to, from)
   std::vector<bool> has_initial;
+  std::vector<bool> has_position;
+  int first_position_line = 0;
   std::vector<int> last_line;  // per agent, the last line adding to K_ii
   bool any_source = false;
   std::istringstream in(text);
@@ -196,11 +205,12 @@ Graph Graph::Parse(const std::string& text, const std::string& file) {
       for (size_t i = 0; i < size; ++i) g.rows_[i].id = static_cast<int>(i + 1);
       g.initial_.assign(size, 0.0);
       has_initial.assign(size, false);
+      has_position.assign(size, false);
       last_line.assign(size, 0);
       continue;
     }
     const bool known = keyword == "edge" || keyword == "link" || keyword == "source" ||
-                       keyword == "initial";
+                       keyword == "initial" || keyword == "position";
     if (!known) Fail(file, line, "unknown keyword '" + keyword + "'");
     if (n == 0) Fail(file, line, "'agents N' must come first");
     if (keyword == "edge" || keyword == "link") {
@@ -227,6 +237,18 @@ Graph Graph::Parse(const std::string& text, const std::string& file) {
       r.source_weight = ParseWeight(words, 2, file, line);
       last_line[static_cast<size_t>(i - 1)] = line;
       any_source = true;
+    } else if (keyword == "position") {
+      ExpectWordCount(words, 4, 4, "position I X Y", file, line);
+      const int i = ParseId(words[1], n, file, line);
+      if (has_position[static_cast<size_t>(i - 1)]) Fail(file, line, "duplicate position for agent " + words[1]);
+      has_position[static_cast<size_t>(i - 1)] = true;
+      if (first_position_line == 0) {
+        first_position_line = line;
+        g.x_.assign(static_cast<size_t>(n), 0.0);
+        g.y_.assign(static_cast<size_t>(n), 0.0);
+      }
+      g.x_[static_cast<size_t>(i - 1)] = ParseNumber(words[2], file, line);
+      g.y_[static_cast<size_t>(i - 1)] = ParseNumber(words[3], file, line);
     } else {  // initial
       ExpectWordCount(words, 3, 3, "initial I Z0", file, line);
       const int i = ParseId(words[1], n, file, line);
@@ -238,6 +260,12 @@ Graph Graph::Parse(const std::string& text, const std::string& file) {
   }
   if (g.size() == 0) Fail(file, line, "no 'agents N' line");
   if (!any_source) Fail(file, line, "no source link: at least one 'source I' is needed");
+  // Positions are all or none: a formation with some agents on the layout grid and some placed
+  // by hand would mean nothing.
+  for (size_t i = 0; first_position_line != 0 && i < has_position.size(); ++i)
+    if (!has_position[i])
+      Fail(file, first_position_line,
+           "agent " + std::to_string(i + 1) + " has no position (once one 'position' is given, every agent needs one)");
   for (AgentRow& r : g.rows_) {
     std::sort(r.in.begin(), r.in.end(),
               [](const InLink& a, const InLink& b) { return a.from < b.from; });

@@ -102,6 +102,15 @@ Scenario Scenario::Build(const ScenarioOptions& o,
     throw std::invalid_argument("--steps: must be in 1..100000000, got " + std::to_string(o.steps));
   if (!std::isfinite(o.beta) || o.beta < 0.0)
     throw std::invalid_argument("--beta: must be a finite value >= 0, got " + FormatShort(o.beta));
+  // Vector states are simulated by dsr-sim (VectorScenario); a program that reaches this point
+  // with them runs scalar states only, and says so rather than run one component.
+  if (o.dim != 1)
+    throw std::invalid_argument("--dim " + std::to_string(o.dim) +
+                                ": vector states are simulated by dsr-sim only; this program runs --dim 1");
+  if (!o.zd_components.empty())
+    throw std::invalid_argument("--zd: " + std::to_string(o.zd_components.size()) +
+                                " components given for --dim 1 (give one value)");
+  if (o.profile == "turn") throw std::invalid_argument("--profile turn: needs --dim 2 or 3");
   Scenario s{Graph::Load(o.graph), 0.0, {}, SourceProfile::FromSpec(o.profile, o.zd, o.ramp_time),
              o.dt, o.steps, DeliveryOf(o)};
   const Eigen::MatrixXd k = PinnedLaplacian(s.graph);

@@ -19,10 +19,12 @@ add_executable(dsr_unit_tests
   reference.cpp
   scenario_test.cpp
   spectrum_cache_test.cpp
+  swarm_metrics_test.cpp
   temp_dir.cpp
   trajectory_test.cpp
   transport_impairment_test.cpp
-  tuning_test.cpp)
+  tuning_test.cpp
+  vector_scenario_test.cpp)
 target_link_libraries(dsr_unit_tests PRIVATE dsr::core GTest::gtest_main dsr_warnings)
 target_compile_definitions(dsr_unit_tests PRIVATE DSR_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 gtest_discover_tests(dsr_unit_tests DISCOVERY_MODE PRE_TEST

@@ -6,6 +6,7 @@
 
 #include "dsr/config/run_settings.hpp"
 #include "dsr/core/scenario.hpp"
+#include "dsr/core/vector_scenario.hpp"
 
 namespace dsr::cli {
 
@@ -33,6 +34,8 @@ class CommandLine {
   /// Scenario::Build(scenario()), then, with --write-graph FILE, its graph written to FILE
   /// (atomically: all or nothing), after the whole scenario is valid.
   Scenario BuildScenario() const;
+  /// VectorScenario::Build(scenario()) for --dim 2 or 3, with --write-graph as BuildScenario.
+  VectorScenario BuildVectorScenario() const;
   bool has(const std::string& name) const { return values_.count(name) > 0; }
   /// True when `name` has its default value: given neither on the command line nor in --config.
   bool defaulted(const std::string& name) const { return !has(name) || values_[name].defaulted(); }

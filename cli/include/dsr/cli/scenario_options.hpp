@@ -15,8 +15,10 @@ struct ScenarioOptionTable {
   Maybe<std::string> write_graph;
   Maybe<double> gamma;
   Real beta;
+  Number<int> dim;
   Text profile;
-  Real zd;
+  Text zd;  ///< one value, or X,Y[,Z] for a vector run
+  Real turn_angle;
   Real ramp_time;
   Real dt;
   Number<long long> steps;

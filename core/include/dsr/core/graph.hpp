@@ -32,6 +32,9 @@ class Graph {
   const std::vector<AgentRow>& rows() const { return rows_; }
   /// Initial states Z[0] (zero unless the graph file sets them).
   const std::vector<double>& initial() const { return initial_; }
+  /// The same network started from `initial` (n values) instead: a component of a vector run
+  /// whose agents start at the source's velocity (the swarm turn).
+  Graph WithInitialStates(std::vector<double> initial) const;
   /// Agents that listen to `id` (its out-neighbours), ascending.
   std::vector<int> Listeners(int id) const;
   /// Positions for the formation and the DOT layout: the grid for grid:RxC and torus:RxC, a

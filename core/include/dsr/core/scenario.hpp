@@ -28,6 +28,10 @@ struct ScenarioOptions {
   double beta = kPaperBeta;
   std::string profile = "step";
   double zd = kPaperZd;
+  /// --zd X,Y[,Z]: one value per component of a vector run (empty: `zd` alone was given).
+  std::vector<double> zd_components;
+  int dim = 1;               ///< components of each state: 1 is the scalar run, 2 or 3 a vector run
+  double turn_angle = 90.0;  ///< degrees the turn profile's heading turns (vector runs)
   double ramp_time = 0.25;  ///< seconds
   double dt = kPaperDt;
   long long steps = 2000;
@@ -48,7 +52,8 @@ struct Scenario {
   long long steps = 0;
   DeliveryModel delivery;  ///< immediate unless --delay-steps, --delay-dist or --loss
 
-  /// Validates the options; throws std::invalid_argument naming the option or file. Refuses
+  /// Validates the options; throws std::invalid_argument naming the option or file. A scalar
+  /// scenario: --dim 2 or 3, --zd X,Y and --profile turn are VectorScenario::Build's. Refuses
   /// gains whose (delayed) recursion has a spectral radius >= 1 unless allow_unstable.
   /// `eigenvalues_of` gives the eigenvalues of the pinned Laplacian, exactly as Eigenvalues does
   /// (CachedEigenvalues shares them between the processes of a host).
