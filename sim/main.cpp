@@ -170,11 +170,15 @@ int RunVector(const dsr::cli::CommandLine& cli, const dsr::cli::SimOptions& opti
   const dsr::VectorTrajectory t = dsr::Simulate(v);
   dsr::SwarmMetricsAccumulator accumulator(s.graph, v.dim(), s.dt, v.Zd(), v.ProfileEndStep());
   std::vector<double> zs, z;
+  std::string swarm_rows;
+  if (options.swarm_csv) swarm_rows = accumulator.SwarmCsvHeader() + "\n";
   for (long long k = 0; k <= t.steps(); ++k) {
     t.Row(k, zs, z);
     accumulator.Add(zs.data(), z.data());
+    if (options.swarm_csv) swarm_rows += accumulator.SwarmCsvRow(k) + "\n";
   }
   const dsr::SwarmMetrics m = accumulator.Result();
+  if (options.swarm_csv) dsr::WriteFileAtomically(*options.swarm_csv, [&](std::ostream& o) { o << swarm_rows; });
   if (options.csv) dsr::WriteFileAtomically(*options.csv, [&](std::ostream& o) { dsr::WriteCsv(t, o); });
   if (options.metrics_json) {
     const std::string json = dsr::SwarmMetricsJson(s.graph.size(), s.gamma_bar, s.gains.gamma, s.gains.beta, m);
@@ -191,6 +195,7 @@ int Run(int argc, char** argv) {
   if (!cli.Parse(argc, argv)) return 0;
   const dsr::cli::SimOptions options = table.From(cli);
   if (cli.scenario().dim != 1) return RunVector(cli, options);
+  if (options.swarm_csv) throw std::invalid_argument("--swarm-csv: the swarm's headings and positions need --dim 2 or 3");
   if (options.sweep.wanted()) return dsr::RunSweep(cli.scenario(), options.sweep);
   if (options.sweep.points) return 0;  // no sweep: no points
   if (options.paper) {

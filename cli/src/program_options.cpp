@@ -10,6 +10,7 @@ void SimOptionTable::Declare(CommandLine& cli) const {
   po::options_description& into = cli.own();
   csv.Declare(into);
   metrics_json.Declare(into);
+  swarm_csv.Declare(into);
   dot.Declare(into);
   tune.Declare(into);
   paper.Declare(into);
@@ -27,6 +28,7 @@ SimOptions SimOptionTable::From(const CommandLine& cli) const {
   SimOptions o;
   o.csv = csv.From(cli);
   o.metrics_json = metrics_json.From(cli);
+  o.swarm_csv = swarm_csv.From(cli);
   o.dot = dot.From(cli);
   o.tune = tune.From(cli);
   o.paper = paper.From(cli);
@@ -52,6 +54,9 @@ const SimOptionTable& SimOptionRows() {
   static const SimOptionTable table{
     {"csv", "write the trajectory CSV (step,t,zs,z1..zn)"},
     {"metrics-json", "write the metrics as JSON"},
+    {"swarm-csv",
+        "--dim 2 or 3: write per step the formation distortion, every heading [degrees] and every position "
+        "(step,t,distortion,heading_s,heading_1..n,x1,y1[,z1],...)"},
     {"dot", "write the network as Graphviz DOT"},
     {"tune", "print the best beta (and heavy-ball gains) for this graph; with --delay-steps or --delay-dist, for the delayed recursion"},
     {"paper", "fit the ramp time Tr the paper does not state, then print the paper's values beside ours (Markdown)"},

@@ -47,6 +47,31 @@ SwarmMetricsAccumulator::SwarmMetricsAccumulator(const Graph& graph, int dim, do
   for (const AgentRow& r : graph.rows())
     for (const InLink& link : r.in) pairs.emplace(std::min(r.id, link.from) - 1, std::max(r.id, link.from) - 1);
   pairs_.assign(pairs.begin(), pairs.end());
+  for (int id = 1; id <= n_; ++id)
+    for (int c = 0; c < dim; ++c)
+      initial_position_.push_back(c == 0 ? graph.PositionX(id) : c == 1 ? graph.PositionY(id) : 0.0);
+}
+
+double SwarmMetricsAccumulator::Position(int agent, int component) const {
+  const auto j = static_cast<size_t>((agent - 1) * dim_ + component);
+  return initial_position_.at(j) + shift_.at(j);
+}
+
+std::string SwarmMetricsAccumulator::SwarmCsvHeader() const {
+  static const char* const kNames[] = {"x", "y", "z"};
+  std::string header = "step,t,distortion,heading_s";
+  for (int i = 1; i <= n_; ++i) header += ",heading_" + std::to_string(i);
+  for (int i = 1; i <= n_; ++i)
+    for (int c = 0; c < dim_; ++c) header += std::string(",") + kNames[c] + std::to_string(i);
+  return header;
+}
+
+std::string SwarmMetricsAccumulator::SwarmCsvRow(long long k) const {
+  std::string row = std::to_string(k) + "," + FormatExact(static_cast<double>(k) * dt_) + "," + FormatExact(row_distortion_);
+  for (double heading : heading_) row += "," + FormatExact(heading * 180.0 / M_PI);
+  for (int i = 1; i <= n_; ++i)
+    for (int c = 0; c < dim_; ++c) row += "," + FormatExact(Position(i, c));
+  return row;
 }
 
 bool SwarmMetricsAccumulator::Aligned() const {

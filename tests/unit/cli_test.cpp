@@ -155,6 +155,40 @@ TEST_F(DsrSim, WritesCsvAndMetricsJson) {
   EXPECT_TRUE(Contains(metrics, "\"n\": 25,"));
 }
 
+TEST_F(DsrSim, VectorRunWritesTheCsvContractAndTheSwarmMetrics) {
+  const std::string csv = dir_.File("v.csv"), json = dir_.File("v.json"), swarm = dir_.File("s.csv");
+  const ChildResult r = Run({"--graph", "grid:3x3", "--dim", "2", "--profile", "turn", "--steps", "40", "--csv", csv,
+                             "--metrics-json", json, "--swarm-csv", swarm});
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_TRUE(Contains(r.out, "dim = 2")) << r.out;
+  EXPECT_TRUE(Contains(r.out, "heading lag")) << r.out;
+  const std::string table = ReadFile(csv);
+  EXPECT_EQ(LineCount(table), 41u + 1u);
+  EXPECT_EQ(table.substr(0, table.find('\n')).substr(0, 30), "step,t,zs_x,zs_y,z1_x,z1_y,z2_");
+  const std::string metrics = ReadFile(json);
+  for (const char* key : {"\"dim\": 2,", "\"heading_lag_steps\": ", "\"turn_radius\": [", "\"formation_distortion_max\": ",
+                          "\"formation_distortion_mean\": ", "\"settling_steps_y\": "})
+    EXPECT_TRUE(Contains(metrics, key)) << key;
+  const std::string rows = ReadFile(swarm);
+  EXPECT_EQ(LineCount(rows), 41u + 1u);
+  EXPECT_EQ(rows.rfind("step,t,distortion,heading_s,heading_1,", 0), 0u);
+}
+
+TEST_F(DsrSim, VectorBadInputIsOneLine) {
+  ExpectUsageError({"--dim", "4"}, "--dim: expected 1..3, got 4");
+  ExpectUsageError({"--dim", "2", "--zd", "0.02,0.01,0.0"}, "--zd: --dim 2 needs 2 components X,Y, got 3");
+  ExpectUsageError({"--dim", "3", "--zd", "0.02,0.01"}, "--zd: --dim 3 needs 3 components X,Y,Z, got 2");
+  ExpectUsageError({"--zd", "0.02,0.01"}, "--zd: 2 components given for --dim 1");
+  ExpectUsageError({"--dim", "2", "--profile", "turn", "--zd", "0,0"}, "--zd: a turn needs a non-zero speed |zd|");
+  ExpectUsageError({"--profile", "turn"}, "--profile turn: needs --dim 2 or 3");
+  ExpectUsageError({"--swarm-csv", dir_.File("s.csv")}, "--swarm-csv: the swarm's headings and positions need --dim 2 or 3");
+  ExpectUsageError({"--dim", "2", "--zd", "0.02,0", "--tune"}, "--tune: tunes the scalar law");
+  ExpectUsageError({"--dim", "2", "--zd", "0.02,0", "--sweep", "beta=0,0.5"}, "--sweep: sweeps run --dim 1");
+  const std::string profile = dir_.Write("p.csv", "time,x,y\n0,1,2\n0.5,3\n");
+  ExpectUsageError({"--dim", "2", "--profile", "csv:" + profile}, profile + ":3: expected 'time,x,y' (3 columns for --dim 2), got 2");
+}
+
 TEST_F(DsrSim, ConfigFileEqualsTheCommandLine) {
   const std::string config = dir_.Write("run.ini", "# the standard law, briefly\nbeta = 0\n"
                                                    "steps = 30\n");

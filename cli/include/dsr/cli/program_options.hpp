@@ -36,6 +36,7 @@ struct SweepOptions {
 struct SimOptions {
   std::optional<std::string> csv;
   std::optional<std::string> metrics_json;
+  std::optional<std::string> swarm_csv;  ///< --dim 2 or 3: per step the distortion, headings, positions
   std::optional<std::string> dot;
   bool tune = false;
   bool paper = false;
@@ -47,6 +48,7 @@ struct SimOptions {
 struct SimOptionTable {
   Maybe<std::string> csv;
   Maybe<std::string> metrics_json;
+  Maybe<std::string> swarm_csv;
   Maybe<std::string> dot;
   Flag tune;
   Flag paper;

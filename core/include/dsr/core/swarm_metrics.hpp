@@ -62,6 +62,12 @@ class SwarmMetricsAccumulator {
   const std::vector<double>& headings() const { return heading_; }
   /// X_i[k] - X_i[0] of the last row added, agent-major like `z`.
   const std::vector<double>& shifts() const { return shift_; }
+  /// X_i[k] of the last row added: the graph's position (x, y, then 0) plus its shift.
+  double Position(int agent, int component) const;
+  /// The header `step,t,distortion,heading_s,heading_1..n,x1,y1[,z1],...` of SwarmCsvRow.
+  std::string SwarmCsvHeader() const;
+  /// Row k (the last added) at time k dt: distortion, headings in degrees, positions.
+  std::string SwarmCsvRow(long long k) const;
 
  private:
   bool Aligned() const;
@@ -72,6 +78,7 @@ class SwarmMetricsAccumulator {
   long long profile_end_;
   double heading_tolerance_;  // radians
   std::vector<std::pair<int, int>> pairs_;  // 0-based (i, j), i < j, ascending
+  std::vector<double> initial_position_;    // agent-major, n x D
 
   long long rows_ = 0;
   std::vector<long long> component_first_inside_;
