@@ -65,6 +65,7 @@ set grid
 set size ratio -1
 set xlabel "x [m]"; set ylabel "y [m]"
 set xtics rotate by -45
+set key below horizontal
 set datafile separator whitespace
 set title "standard law (beta 0): paths, start (o) and end (x) formations"
 plot "$work/standard-paths.dat" using 1:2 with lines lc rgb "#999999" notitle, \
@@ -76,6 +77,7 @@ plot "$work/dsr-paths.dat" using 1:2 with lines lc rgb "#999999" notitle, \
      "" using (\$3 == 2 ? \$1 : NaN):2 with points pt 2 lc rgb "red" title "end"
 set size noratio
 set xtics norotate
+set key top right
 set datafile separator ","
 set xlabel "time t [s]"; set ylabel "heading [degrees]"
 set title "heading of every agent: standard law (red), DSR (blue), source (black)"
