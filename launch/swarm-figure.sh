@@ -55,7 +55,11 @@ for law in standard dsr; do
     }' "$work/$law.csv" >"$work/$law-paths.dat"
 done
 
-title="$(basename "$out"): $*"
+title="$(basename "$out"): $* ($(date -u +%F), $(nproc) cores)"
+# A tic step for the narrow path panels: about three tics over the wider of the two x ranges.
+xtic=$(awk 'NF >= 2 { if (!seen++ || $1 < lo) lo = $1; if (seen == 1 || $1 > hi) hi = $1 }
+  END { r = (hi - lo) / 3; if (r <= 0) r = 1; p = 10 ^ int(log(r) / log(10) - (r < 1)); m = r / p
+        print (m >= 5 ? 5 : m >= 2 ? 2 : 1) * p }' "$work/standard-paths.dat" "$work/dsr-paths.dat")
 gnuplot <<GP
 set terminal pngcairo size 1400,1000 font "sans,10"
 set output "$out.png"
@@ -64,7 +68,7 @@ set multiplot layout 2,2 title "$title (dsr-sim, --dim 2 --profile turn)"
 set grid
 set size ratio -1
 set xlabel "x [m]"; set ylabel "y [m]"
-set xtics rotate by -45
+set xtics $xtic rotate by -45
 set key below horizontal
 set datafile separator whitespace
 set title "standard law (beta 0): paths, start (o) and end (x) formations"
@@ -76,8 +80,8 @@ plot "$work/dsr-paths.dat" using 1:2 with lines lc rgb "#999999" notitle, \
      "" using (\$3 == 1 ? \$1 : NaN):2 with points pt 6 lc rgb "blue" title "start", \
      "" using (\$3 == 2 ? \$1 : NaN):2 with points pt 2 lc rgb "red" title "end"
 set size noratio
-set xtics norotate
-set key top right
+set xtics autofreq norotate
+set key inside top right
 set datafile separator ","
 set xlabel "time t [s]"; set ylabel "heading [degrees]"
 set title "heading of every agent: standard law (red), DSR (blue), source (black)"

@@ -79,6 +79,7 @@ std::vector<SourceProfile> SourceProfile::ParseCsvColumns(const std::string& tex
         throw std::invalid_argument(where + ": times must increase");
     }
   }
+  if (columns.front().empty()) throw std::invalid_argument(path + ": no (" + usage + ") rows");
   std::vector<SourceProfile> profiles;
   for (int c = 0; c < dim; ++c)
     profiles.push_back(Table(std::move(columns[static_cast<size_t>(c)]), path + " (" + kNames[c] + ")"));
