@@ -135,6 +135,12 @@ fi
 
 # The scenario is validated once here, with one clear line, before any process starts.
 n=$("$sim" "${sim_args[@]}" --print-agents) || exit 2
+# Vector states are simulated by dsr-sim only: refused here in one line, before any process starts.
+dim=$("$sim" "${sim_args[@]}" --print-dim) || exit 2
+if [ "$dim" != 1 ]; then
+  echo "run.sh: --dim $dim: vector states run in dsr-sim only (launch/swarm-figure.sh draws them); the distributed programs run --dim 1" >&2
+  exit 2
+fi
 dir="$runs/$name"
 mkdir -p "$dir"
 common=(--run-id "$name" "${pass[@]}")

@@ -153,6 +153,7 @@ int RunVector(const dsr::cli::CommandLine& cli, const dsr::cli::SimOptions& opti
   if (options.tune)
     throw std::invalid_argument("--tune: tunes the scalar law, --dim 1 (the same law runs per component)");
   if (options.paper) throw std::invalid_argument("--paper: the paper's values are of --dim 1");
+  if (options.sweep.points) return 0;  // no sweep: no points
   const dsr::VectorScenario v = cli.BuildVectorScenario();
   const dsr::Scenario& s = v.shared();
   if (options.dot) {
@@ -165,6 +166,10 @@ int RunVector(const dsr::cli::CommandLine& cli, const dsr::cli::SimOptions& opti
   }
   if (options.print_neighbours) {
     PrintNeighbours(s.graph);
+    return 0;
+  }
+  if (options.print_dim) {
+    std::cout << v.dim() << "\n";
     return 0;
   }
   const dsr::VectorTrajectory t = dsr::Simulate(v);
@@ -213,6 +218,10 @@ int Run(int argc, char** argv) {
   }
   if (options.print_neighbours) {
     PrintNeighbours(s.graph);
+    return 0;
+  }
+  if (options.print_dim) {
+    std::cout << "1\n";
     return 0;
   }
   if (options.tune) PrintTuning(s);

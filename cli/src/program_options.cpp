@@ -16,6 +16,7 @@ void SimOptionTable::Declare(CommandLine& cli) const {
   paper.Declare(into);
   print_agents.Declare(into);
   print_neighbours.Declare(into);
+  print_dim.Declare(into);
   sweep.Declare(into);
   sweep_csv.Declare(into);
   sweep_plot.Declare(into);
@@ -34,6 +35,7 @@ SimOptions SimOptionTable::From(const CommandLine& cli) const {
   o.paper = paper.From(cli);
   o.print_agents = print_agents.From(cli);
   o.print_neighbours = print_neighbours.From(cli);
+  o.print_dim = print_dim.From(cli);
   o.sweep.specs = sweep.From(cli);
   o.sweep.csv = sweep_csv.From(cli);
   o.sweep.plot = sweep_plot.From(cli);
@@ -62,6 +64,7 @@ const SimOptionTable& SimOptionRows() {
     {"paper", "fit the ramp time Tr the paper does not state, then print the paper's values beside ours (Markdown)"},
     {"print-agents", "print the number of agents of --graph and exit"},
     {"print-neighbours", "print one line per agent, \"I: j k ...\", its in-neighbours (\"source\" when pinned), and exit"},
+    {"print-dim", "print the components D of every state (--dim, once the scenario is valid) and exit"},
     {"sweep", false,
         "sweep a parameter: NAME=from:to:step or NAME=v1,v2,... (NAME: beta (also beta=tuned), "
         "gamma, graph, zd, ramp-time, steps, profile); twice for a grid, the first outer; "

@@ -4,35 +4,29 @@
 #include <vector>
 
 #include "dsr/core/number_format.hpp"
-#include "dsr/core/vector_scenario.hpp"
 
 namespace dsr::cli {
 
-namespace {
-
-// --zd V or --zd X,Y[,Z]: each a number, at most three.
-std::vector<double> ZdValues(const std::string& text) {
-  // One value is refused in the words Boost.Program_options used when --zd was a double.
-  if (text.find(',') == std::string::npos) {
-    try {
-      return {ParseDouble(text, "--zd")};
-    } catch (const std::invalid_argument&) {
-      throw std::invalid_argument("the argument ('" + text + "') for option '--zd' is invalid");
-    }
-  }
-  std::vector<double> values;
+void validate(boost::any& value, const std::vector<std::string>& tokens, ZdValue*, int) {
+  po::validators::check_first_occurrence(value);
+  const std::string& text = po::validators::get_single_string(tokens);
+  ZdValue zd;
   size_t begin = 0;
   while (true) {
     const size_t comma = text.find(',', begin);
-    values.push_back(ParseDouble(text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin), "--zd"));
+    const std::string token = text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    try {
+      zd.values.push_back(ParseDouble(token, "--zd"));
+    } catch (const std::invalid_argument&) {
+      throw po::invalid_option_value(text);  // Boost's words, as when --zd was a double
+    }
     if (comma == std::string::npos) break;
     begin = comma + 1;
   }
-  if (values.size() > static_cast<size_t>(kMaxDim))
-    throw std::invalid_argument("--zd: at most " + std::to_string(kMaxDim) + " components X,Y,Z, got " +
-                                std::to_string(values.size()));
-  return values;
+  value = zd;
 }
+
+namespace {
 
 ScenarioOptionTable MakeTable() {
   const ScenarioOptions d;
@@ -52,7 +46,7 @@ ScenarioOptionTable MakeTable() {
     {"profile", d.profile,
         "source profile: step, ramp, turn (--dim 2 or 3) or csv:FILE (time,value rows in seconds; "
         "time,x,y[,z] with --dim)"},
-    {"zd", std::string("0.02"), "desired consensus value Zd; X,Y[,Z] with --dim 2 or 3 (the turn's speed is |zd|)"},
+    {"zd", d.zd, "0.02", "desired consensus value Zd; X,Y[,Z] with --dim 2 or 3 (the turn's speed is |zd|)"},
     {"turn-angle", d.turn_angle, "90",
         "degrees the turn profile's heading turns from the x axis, in the ramp's shape over --ramp-time"},
     {"ramp-time", d.ramp_time, "0.25", "ramp duration Tr of the ramp and turn profiles [s]"},
@@ -99,7 +93,7 @@ ScenarioOptions ScenarioOptionTable::From(const CommandLine& cli) const {
   o.beta = beta.From(cli);
   o.dim = dim.From(cli);
   o.profile = profile.From(cli);
-  const std::vector<double> zd_values = ZdValues(zd.From(cli));
+  const std::vector<double> zd_values = zd.From(cli);
   o.zd = zd_values.front();
   if (zd_values.size() > 1) o.zd_components = zd_values;
   o.turn_angle = turn_angle.From(cli);

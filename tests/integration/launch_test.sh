@@ -11,6 +11,16 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 shm_before=$(dsr_shm_listing)
 name="launch-test-$$"
+# Vector states are dsr-sim's only: --dim 2 is refused in one line, before any process starts.
+set +e
+"$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-dim" --dim 2 --zd 0.02,0 \
+  > "$work/dim.log" 2>&1
+dim_status=$?
+set -e
+if [ "$dim_status" != 2 ] || [ "$(wc -l < "$work/dim.log")" != 1 ] || ! grep -q '^run.sh: --dim 2: ' "$work/dim.log" ||
+   [ -e "$work/$name-dim" ]; then
+  cat "$work/dim.log"; echo "launch_test: --dim 2 was not refused in one line (status $dim_status)" >&2; exit 1
+fi
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name" \
   --graph grid:3x3 --steps 300 --domain "$DSR_DOMAIN" > "$work/out.log" 2>&1 || {
   cat "$work/out.log"; echo "launch_test: run.sh failed" >&2; exit 1; }

@@ -175,6 +175,17 @@ TEST_F(DsrSim, VectorRunWritesTheCsvContractAndTheSwarmMetrics) {
   EXPECT_EQ(rows.rfind("step,t,distortion,heading_s,heading_1,", 0), 0u);
 }
 
+TEST_F(DsrSim, PrintDimAndNoSweepPointsForAVectorRun) {
+  ChildResult r = Run({"--dim", "3", "--zd", "1,2,3", "--print-dim"});
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(r.out, "3\n");
+  r = Run({"--print-dim"});
+  EXPECT_EQ(r.out, "1\n");
+  r = Run({"--dim", "2", "--zd", "1,2", "--sweep-points"});  // what launch/run.sh asks before a run
+  EXPECT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+}
+
 TEST_F(DsrSim, VectorBadInputIsOneLine) {
   ExpectUsageError({"--dim", "4"}, "--dim: expected 1..3, got 4");
   ExpectUsageError({"--dim", "2", "--zd", "0.02,0.01,0.0"}, "--zd: --dim 2 needs 2 components X,Y, got 3");

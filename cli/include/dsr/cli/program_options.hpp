@@ -42,6 +42,7 @@ struct SimOptions {
   bool paper = false;
   bool print_agents = false;
   bool print_neighbours = false;
+  bool print_dim = false;
   SweepOptions sweep;
 };
 
@@ -54,6 +55,7 @@ struct SimOptionTable {
   Flag paper;
   Flag print_agents;
   Flag print_neighbours;
+  Flag print_dim;
   Words sweep;
   Maybe<std::string> sweep_csv;
   Maybe<std::string> sweep_plot;

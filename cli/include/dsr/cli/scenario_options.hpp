@@ -3,11 +3,33 @@
 // ScenarioOptionTable::From reads them back typed as core's ScenarioOptions.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "dsr/cli/option_table.hpp"
 #include "dsr/core/scenario.hpp"
 
 namespace dsr::cli {
+
+/// --zd V or --zd X,Y[,Z]: its numbers, checked as Boost parses them (validate below), so a bad
+/// one is refused in Boost's words, with the file and line when it comes from --config.
+struct ZdValue {
+  std::vector<double> values;
+};
+/// Boost.Program_options' hook for ZdValue (found by argument-dependent lookup).
+void validate(boost::any& value, const std::vector<std::string>& tokens, ZdValue*, int);
+
+/// The --zd row: its default shown as written.
+struct ZdRow {
+  const char* name;
+  double fallback;
+  const char* shown;
+  const char* help;
+
+  void Declare(po::options_description& into) const {
+    into.add_options()(name, po::value<ZdValue>()->default_value(ZdValue{{fallback}}, shown), help);
+  }
+  std::vector<double> From(const CommandLine& cli) const { return cli.get<ZdValue>(name).values; }
+};
 
 /// Every scenario option, in the order of --help.
 struct ScenarioOptionTable {
@@ -17,7 +39,7 @@ struct ScenarioOptionTable {
   Real beta;
   Number<int> dim;
   Text profile;
-  Text zd;  ///< one value, or X,Y[,Z] for a vector run
+  ZdRow zd;  ///< one value, or X,Y[,Z] for a vector run
   Real turn_angle;
   Real ramp_time;
   Real dt;
