@@ -39,6 +39,7 @@ SwarmMetricsAccumulator::SwarmMetricsAccumulator(const Graph& graph, int dim, do
       component_first_inside_(static_cast<size_t>(dim), 0),
       shift_(static_cast<size_t>(n_ * dim), 0.0),
       heading_(static_cast<size_t>(n_ + 1), 0.0),
+      next_heading_(heading_),
       turned_path_(static_cast<size_t>(n_ + 1), 0.0),
       turned_squared_(static_cast<size_t>(n_ + 1), 0.0) {
   if (dim < 2 || dim > 3 || zd_.size() != static_cast<size_t>(dim))
@@ -83,21 +84,21 @@ bool SwarmMetricsAccumulator::Aligned() const {
 void SwarmMetricsAccumulator::Add(const double* zs, const double* z) {
   const long long k = rows_++;
   const auto d = static_cast<size_t>(dim_);
+  next_heading_[0] = Heading(zs);
+  for (int i = 0; i < n_; ++i) next_heading_[static_cast<size_t>(i + 1)] = Heading(z + static_cast<size_t>(i) * d);
   if (k > 0) {
     // The positions move by dt Z[k-1]: only once Z[k] exists is k-1 a step before the horizon.
     for (size_t j = 0; j < shift_.size(); ++j) shift_[j] += dt_ * previous_z_[j];
     // The step's path dt |Z[k-1]| and its heading change, weighted by that change.
-    auto turn = [&](size_t who, const double* velocity, const double* previous_velocity) {
-      const double turned = std::abs(Wrapped(Heading(velocity) - heading_[who]));
+    auto turn = [&](size_t who, const double* previous_velocity) {
+      const double turned = std::abs(Wrapped(next_heading_[who] - heading_[who]));
       turned_path_[who] += turned * (dt_ * Norm(previous_velocity, dim_));
       turned_squared_[who] += turned * turned;
     };
-    turn(0, zs, previous_zs_.data());
-    for (int i = 0; i < n_; ++i)
-      turn(static_cast<size_t>(i + 1), z + static_cast<size_t>(i) * d, previous_z_.data() + static_cast<size_t>(i) * d);
+    turn(0, previous_zs_.data());
+    for (int i = 0; i < n_; ++i) turn(static_cast<size_t>(i + 1), previous_z_.data() + static_cast<size_t>(i) * d);
   }
-  heading_[0] = Heading(zs);
-  for (int i = 0; i < n_; ++i) heading_[static_cast<size_t>(i + 1)] = Heading(z + static_cast<size_t>(i) * d);
+  heading_.swap(next_heading_);
 
   // Settling: the step after the last row outside the band.
   for (size_t c = 0; c < d; ++c) {

@@ -88,6 +88,7 @@ class SwarmMetricsAccumulator {
   std::vector<double> previous_zs_;
   std::vector<double> shift_;          // X[rows-1] - X[0]
   std::vector<double> heading_;        // [0] the source, [i] agent i, of row rows-1
+  std::vector<double> next_heading_;   // the row being added: each heading computed once
   std::vector<double> turned_path_;     // [0] the source, [i] agent i: sum |dtheta_k| dt |Z[k-1]|
   std::vector<double> turned_squared_;  // sum dtheta_k^2
   double row_distortion_ = 0.0;
