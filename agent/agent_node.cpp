@@ -21,9 +21,16 @@ std::vector<int> NeighbourIds(const AgentRow& row) {
   return ids;
 }
 
+// A vector run's components after x.
+std::vector<Scenario> MoreComponents(const std::optional<VectorScenario>& vector) {
+  if (!vector) return {};
+  return std::vector<Scenario>(vector->components.begin() + 1, vector->components.end());
+}
+
 protocol::AgentConfig ConfigOf(const Scenario& scenario, int id, const node::NodeOptions& options,
-                               const dds::Participant& participant, bool resume) {
-  protocol::AgentConfig c = protocol::AgentConfig::For(scenario, id);
+                               const dds::Participant& participant, bool resume,
+                               const std::optional<VectorScenario>& vector) {
+  protocol::AgentConfig c = protocol::AgentConfig::For(scenario, id, MoreComponents(vector));
   static_cast<protocol::RunMode&>(c) = node::RunModeOf(options, participant.run_hash());
   c.run_id = participant.run_id();
   c.resume = resume;
@@ -33,17 +40,18 @@ protocol::AgentConfig ConfigOf(const Scenario& scenario, int id, const node::Nod
 }  // namespace
 
 AgentNode::AgentNode(const Scenario& scenario, int id, const node::NodeOptions& options,
-                     node::Clock::time_point created, bool resume)
+                     node::Clock::time_point created, bool resume,
+                     const std::optional<VectorScenario>& vector)
     : options_(options),
       in_ids_(NeighbourIds(scenario.graph.row(id))),
       created_(created),
       participant_(dds::WithPeers(dds::WithParticipantId(options.dds, protocol::AgentParticipant(id)),
                                    dds::LayoutOf(options.dds, scenario.graph.size()).AgentPeers(scenario.graph, id)),
                    "dsr-agent-" + std::to_string(id)),
-      config_(ConfigOf(scenario, id, options, participant_, resume)),
+      config_(ConfigOf(scenario, id, options, participant_, resume, vector)),
       name_("agent " + std::to_string(id)),
       control_(participant_, dds::Role::kAgent, static_cast<std::uint32_t>(id),
-               node::RunFingerprint(scenario, options), false),
+               node::RunFingerprint(scenario, options, vector), false),
       host_(Machine(config_, created), AgentEffects{},
             options.realtime, participant_.signal()) {
   CreateStreams(scenario);

@@ -7,7 +7,10 @@
 #include <optional>
 #include <vector>
 
+#include <optional>
+
 #include "dsr/core/scenario.hpp"
+#include "dsr/core/vector_scenario.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/clock.hpp"
 #include "dsr/node/custody_publisher.hpp"
@@ -52,8 +55,10 @@ class AgentNode {
  public:
   /// `created` is when the process started, for the start-up timings in its log. `resume`:
   /// take the place of this agent, lost in a run paused for it (--on-fault wait).
+  /// `vector`: a vector run (--dim 2|3), whose component x is `scenario`; none for a scalar run.
   AgentNode(const Scenario& scenario, int id, const node::NodeOptions& options,
-            node::Clock::time_point created, bool resume = false);
+            node::Clock::time_point created, bool resume = false,
+            const std::optional<VectorScenario>& vector = std::nullopt);
   ~AgentNode();
   /// The whole run: barrier, lockstep or the real-time clock, to the end. The exit status.
   int Run();

@@ -20,7 +20,8 @@ namespace {
 
 // One agent of the network, in this process: what `--id I` runs, and each child of `--ids`.
 int RunAgent(const dsr::cli::CommandLine& cli, const dsr::Scenario& scenario, int id,
-             dsr::node::Clock::time_point started, bool resume) {
+             dsr::node::Clock::time_point started, bool resume,
+             const std::optional<dsr::VectorScenario>& vector) {
   dsr::node::InstallStopHandlers();
   auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "agent-" + std::to_string(id));
   const auto ports = dsr::node::ClaimRunPorts(options, scenario.graph);
@@ -31,7 +32,7 @@ int RunAgent(const dsr::cli::CommandLine& cli, const dsr::Scenario& scenario, in
     throw std::invalid_argument("--resume: needs --on-fault wait, like every process of the run it rejoins");
   dsr::node::StartWatchdog("agent " + std::to_string(id),
                            dsr::node::Millis(dsr::node::TimingOf(options).FirstWatch()));
-  dsr::AgentNode agent(scenario, id, options, started, resume);
+  dsr::AgentNode agent(scenario, id, options, started, resume, vector);
   const int status = agent.Run();
   // What is left: deleting the DDS entities.
   dsr::node::KeepAlive(dsr::node::Millis(dsr::node::TimingOf(options).TeardownWatch()), "deleting its DDS entities");
@@ -41,7 +42,7 @@ int RunAgent(const dsr::cli::CommandLine& cli, const dsr::Scenario& scenario, in
 // --ids: every option checked once here, before any process starts, so that bad input is one
 // line and nothing half-started; then one forked process per agent.
 int RunAgents(const dsr::cli::CommandLine& cli, const dsr::cli::AgentProgramOptions& own,
-              const dsr::Scenario& scenario) {
+              const dsr::Scenario& scenario, const std::optional<dsr::VectorScenario>& vector) {
   if (own.id) throw std::invalid_argument("--ids: not with --id");
   if (own.resume) throw std::invalid_argument("--ids: not with --resume (resume one agent with --id)");
   const std::vector<int> ids = dsr::node::ParseAgentIds(*own.ids, scenario.graph.size());
@@ -53,7 +54,7 @@ int RunAgents(const dsr::cli::CommandLine& cli, const dsr::cli::AgentProgramOpti
   if (!log_dir.empty() && access(log_dir.c_str(), W_OK) != 0)
     throw std::invalid_argument("--log-dir " + log_dir + ": not a writable directory");
   return dsr::node::RunForked(ids, log_dir, [&](int id) {
-    return RunAgent(cli, scenario, id, dsr::node::Clock::now(), false);
+    return RunAgent(cli, scenario, id, dsr::node::Clock::now(), false, vector);
   });
 }
 
@@ -68,8 +69,11 @@ int main(int argc, char** argv) {
     table.Declare(cli);
     if (!cli.Parse(argc, argv)) return 0;
     const dsr::cli::AgentProgramOptions own = table.From(cli);
-    const dsr::Scenario scenario = cli.BuildScenario();
-    if (own.ids) return RunAgents(cli, own, scenario);
+    // A vector run (--dim 2|3): its component x is the scenario of everything but the states.
+    std::optional<dsr::VectorScenario> vector;
+    if (cli.scenario().dim != 1) vector = cli.BuildVectorScenario();
+    const dsr::Scenario scenario = vector ? vector->shared() : cli.BuildScenario();
+    if (own.ids) return RunAgents(cli, own, scenario, vector);
     if (own.log_dir) throw std::invalid_argument("--log-dir: only with --ids");
     if (!own.id) throw std::invalid_argument("--id is required (1..n), or --ids");
     const int id = *own.id;
@@ -77,6 +81,6 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--id " + std::to_string(id) + ": not an agent of " +
                                   scenario.graph.name() + " (1.." +
                                   std::to_string(scenario.graph.size()) + ")");
-    return RunAgent(cli, scenario, id, started, own.resume);
+    return RunAgent(cli, scenario, id, started, own.resume, vector);
   });
 }

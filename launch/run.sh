@@ -135,11 +135,16 @@ fi
 
 # The scenario is validated once here, with one clear line, before any process starts.
 n=$("$sim" "${sim_args[@]}" --print-agents) || exit 2
-# Vector states are simulated by dsr-sim only: refused here in one line, before any process starts.
+# A vector run (--dim 2|3) is lockstep only: refused here in one line, before any process starts,
+# as each program would refuse it.
 dim=$("$sim" "${sim_args[@]}" --print-dim) || exit 2
 if [ "$dim" != 1 ]; then
-  echo "run.sh: --dim $dim: vector states run in dsr-sim only (launch/swarm-figure.sh draws them); the distributed programs run --dim 1" >&2
-  exit 2
+  case " ${pass[*]:-} " in
+    *" --mode realtime "*|*" --mode=realtime "*)
+      echo "run.sh: --dim $dim: distributed vector runs are lockstep only; --mode realtime runs --dim 1" >&2; exit 2 ;;
+    *" --on-fault wait "*|*" --on-fault=wait "*)
+      echo "run.sh: --dim $dim: --on-fault wait (custody, --resume) runs --dim 1" >&2; exit 2 ;;
+  esac
 fi
 dir="$runs/$name"
 mkdir -p "$dir"
@@ -249,7 +254,9 @@ if [ "$reference" = 1 ]; then
   fi
 fi
 "$sim" "${sim_args[@]}" --dot "$dir/network.dot" --print-agents >/dev/null
-if [ "$plots" = 1 ] && command -v gnuplot >/dev/null; then
+if [ "$plots" = 1 ] && [ "$dim" != 1 ]; then
+  echo "run.sh: --dim $dim: no plots of the vector CSV here (launch/swarm-figure.sh draws a swarm)"
+elif [ "$plots" = 1 ] && command -v gnuplot >/dev/null; then
   beta=$(awk '$1 == "\"beta\":" { v = $2; sub(/,$/, "", v); print v + 0 }' "$dir/metrics.json")
   "$plot" "$dir" "$name ($n agents, beta = $beta)" >/dev/null || echo "run.sh: plotting failed" >&2
 fi

@@ -16,7 +16,10 @@ int main(int argc, char** argv) {
     table.Declare(cli);
     if (!cli.Parse(argc, argv)) return 0;
     const dsr::cli::MonitorProgramOptions own = table.From(cli);
-    const dsr::Scenario scenario = cli.BuildScenario();
+    // A vector run (--dim 2|3): its component x is the scenario of everything but the record.
+    std::optional<dsr::VectorScenario> vector;
+    if (cli.scenario().dim != 1) vector = cli.BuildVectorScenario();
+    const dsr::Scenario scenario = vector ? vector->shared() : cli.BuildScenario();
     dsr::MonitorOutputs outputs;
     if (own.csv) outputs.csv = *own.csv;
     if (own.metrics_json) outputs.metrics_json = *own.metrics_json;
@@ -31,7 +34,7 @@ int main(int argc, char** argv) {
     dsr::node::RaiseHubPriority("monitor", scenario.graph.size());
     dsr::node::ApplyCpuAffinity(options.cpu_affinity, -1);  // "auto": free to run anywhere
     dsr::node::StartWatchdog("monitor", dsr::node::Millis(dsr::node::TimingOf(options).CoordinatorBarrierWatch()));
-    dsr::MonitorNode monitor(scenario, options, outputs);
+    dsr::MonitorNode monitor(scenario, options, outputs, vector);
     const int status = monitor.Run();
     // What is left: deleting the DDS entities.
     dsr::node::KeepAlive(dsr::node::Millis(dsr::node::TimingOf(options).TeardownWatch()), "deleting its DDS entities");

@@ -30,10 +30,12 @@ using std::chrono::milliseconds;
 constexpr milliseconds kTick{20};
 
 protocol::MonitorConfig ConfigFor(const Scenario& scenario, const node::NodeOptions& options,
-                                  const MonitorOutputs& outputs, std::uint64_t run, double start_wall) {
+                                  const MonitorOutputs& outputs, std::uint64_t run, double start_wall,
+                                  const std::optional<VectorScenario>& vector) {
   protocol::MonitorConfig c;
   static_cast<protocol::RunMode&>(c) = node::RunModeOf(options, run);
   c.scenario = scenario;
+  c.vector = vector;
   c.join = outputs.join;
   c.quiet = outputs.quiet;
   c.json = outputs.json;
@@ -43,17 +45,18 @@ protocol::MonitorConfig ConfigFor(const Scenario& scenario, const node::NodeOpti
 
 }  // namespace
 
-MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& options, MonitorOutputs outputs)
+MonitorNode::MonitorNode(const Scenario& scenario, const node::NodeOptions& options, MonitorOutputs outputs,
+                         const std::optional<VectorScenario>& vector)
     : options_(options),
       outputs_(std::move(outputs)),
       start_wall_(node::WallSeconds()),
       participants_(options.dds, dds::LayoutOf(options.dds, scenario.graph.size()), MonitorHub(outputs_.join),
                     "dsr-monitor"),
       participant_(participants_.home()),
-      control_(participant_, dds::Role::kMonitor, 0, node::RunFingerprint(scenario, options), false),
-      config_(ConfigFor(scenario, options, outputs_, participant_.run_hash(), start_wall_)),
+      control_(participant_, dds::Role::kMonitor, 0, node::RunFingerprint(scenario, options, vector), false),
+      config_(ConfigFor(scenario, options, outputs_, participant_.run_hash(), start_wall_, vector)),
       host_(Machine(config_), MonitorEffects{}, false, participant_.signal()) {
-  if (!outputs_.csv.empty()) csv_ = std::make_unique<CsvFile>(outputs_.csv, scenario.graph.size());
+  if (!outputs_.csv.empty()) csv_ = std::make_unique<CsvFile>(outputs_.csv, scenario.graph.size(), config_.dim());
   if (outputs_.join) control_.JoinAsObserver();
   beat_.run_id(participant_.run_hash());
   const protocol::ParticipantLayout& layout = participants_.layout();
@@ -86,6 +89,7 @@ void MonitorNode::OnRecord(const dsr_msgs::Record& r) {
     e.record.run = r.run_id();
     e.record.agent = r.agent();
     e.record.first_step = r.first_step();
+    e.record.component = r.axis();
     e.record.values.assign(r.values().begin(), r.values().end());  // the buffer is reused: no allocation
     m.OnRecord(node::Clock::now(), e.record);
   });
@@ -164,8 +168,12 @@ void MonitorNode::Beat(const protocol::BeatOut& beat) {
 void MonitorNode::AppendRows(const protocol::RecordRows& rows) {
   if (!csv_) return;
   const double dt = config_.scenario.dt;
-  for (size_t m = 0; m < rows.zs.size(); ++m)
-    csv_->Append(rows.first + static_cast<std::int64_t>(m), dt, rows.zs[m], rows.z[m]);
+  const auto dim = static_cast<size_t>(rows.dim);
+  for (size_t m = 0; m < rows.z.size(); ++m)
+    if (dim == 1)
+      csv_->Append(rows.first + static_cast<std::int64_t>(m), dt, rows.zs[m], rows.z[m]);
+    else
+      csv_->AppendVector(rows.first + static_cast<std::int64_t>(m), dt, rows.zs.data() + m * dim, rows.z[m].data());
 }
 
 void MonitorNode::WriteFiles(const protocol::MonitorFiles& files) {

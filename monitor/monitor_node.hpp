@@ -7,7 +7,10 @@
 #include <optional>
 #include <string>
 
+#include <optional>
+
 #include "dsr/core/scenario.hpp"
+#include "dsr/core/vector_scenario.hpp"
 #include "dsr/core/trajectory.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/hub_participants.hpp"
@@ -45,7 +48,9 @@ struct MonitorEffects {
 
 class MonitorNode {
  public:
-  MonitorNode(const Scenario& scenario, const node::NodeOptions& options, MonitorOutputs outputs);
+  /// `vector`: a vector run (--dim 2|3), whose component x is `scenario`; none for a scalar run.
+  MonitorNode(const Scenario& scenario, const node::NodeOptions& options, MonitorOutputs outputs,
+              const std::optional<VectorScenario>& vector = std::nullopt);
   ~MonitorNode();
   int Run();
 

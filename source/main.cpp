@@ -15,7 +15,10 @@ int main(int argc, char** argv) {
     dsr::cli::CommandLine cli("dsr-source", "the source of a distributed DSR consensus network");
     cli.set_version(dsr::dds::VersionWithFastDds());
     if (!cli.Parse(argc, argv)) return 0;
-    const dsr::Scenario scenario = cli.BuildScenario();
+    // A vector run (--dim 2|3): its component x is the scenario of everything but the values.
+    std::optional<dsr::VectorScenario> vector;
+    if (cli.scenario().dim != 1) vector = cli.BuildVectorScenario();
+    const dsr::Scenario scenario = vector ? vector->shared() : cli.BuildScenario();
     dsr::node::InstallStopHandlers();
     auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "source");
     const auto ports = dsr::node::ClaimRunPorts(options, scenario.graph);
@@ -28,7 +31,7 @@ int main(int argc, char** argv) {
                                                           [static_cast<size_t>(pinned)]);
     dsr::node::StartWatchdog("source",
                              dsr::node::Millis(dsr::node::TimingOf(options).CoordinatorBarrierWatch()));
-    dsr::SourceNode source(scenario, options);
+    dsr::SourceNode source(scenario, options, vector);
     const int status = source.Run();
     // What is left: deleting the DDS entities.
     dsr::node::KeepAlive(dsr::node::Millis(dsr::node::TimingOf(options).TeardownWatch()), "deleting its DDS entities");

@@ -29,21 +29,25 @@ constexpr auto kTickEvery = std::chrono::milliseconds(10);
 // The watchdog's margin over a final flush of the control topic.
 constexpr auto kFlushWatchMargin = std::chrono::seconds(5);
 
-protocol::SourceConfig ConfigFor(const Scenario& scenario, const node::NodeOptions& options, std::uint64_t run) {
-  auto config = protocol::SourceConfig::For(scenario);
+protocol::SourceConfig ConfigFor(const Scenario& scenario, const node::NodeOptions& options, std::uint64_t run,
+                                 const std::optional<VectorScenario>& vector) {
+  std::vector<Scenario> more;  // a vector run's components after x
+  if (vector) more.assign(vector->components.begin() + 1, vector->components.end());
+  auto config = protocol::SourceConfig::For(scenario, more);
   static_cast<protocol::RunMode&>(config) = node::RunModeOf(options, run);
   return config;
 }
 
 }  // namespace
 
-SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& options)
+SourceNode::SourceNode(const Scenario& scenario, const node::NodeOptions& options,
+                       const std::optional<VectorScenario>& vector)
     : options_(options),
       participants_(SourceDds(options.dds), dds::LayoutOf(options.dds, scenario.graph.size()),
                     protocol::Hub::kSource, "dsr-source"),
       participant_(participants_.home()),
-      config_(ConfigFor(scenario, options, participant_.run_hash())),
-      control_(participants_.All(), dds::Role::kSource, 0, node::RunFingerprint(scenario, options), true),
+      config_(ConfigFor(scenario, options, participant_.run_hash(), vector)),
+      control_(participants_.All(), dds::Role::kSource, 0, node::RunFingerprint(scenario, options, vector), true),
       host_(Machine(config_, created_), SourceEffects{}, options.realtime, participant_.signal()) {
   CreateWriters();
   CreateReaders();

@@ -7,7 +7,10 @@
 #include <optional>
 #include <vector>
 
+#include <optional>
+
 #include "dsr/core/scenario.hpp"
+#include "dsr/core/vector_scenario.hpp"
 #include "dsr/dds/run_control.hpp"
 #include "dsr/node/clock.hpp"
 #include "dsr/node/custody_publisher.hpp"
@@ -43,7 +46,9 @@ struct SourceEffects {
 
 class SourceNode {
  public:
-  SourceNode(const Scenario& scenario, const node::NodeOptions& options);
+  /// `vector`: a vector run (--dim 2|3), whose component x is `scenario`; none for a scalar run.
+  SourceNode(const Scenario& scenario, const node::NodeOptions& options,
+             const std::optional<VectorScenario>& vector = std::nullopt);
   ~SourceNode();
   /// The whole run; returns the exit code.
   int Run();

@@ -9,12 +9,13 @@
 namespace dsr {
 
 StepInbox::StepInbox(std::vector<int> senders, std::int64_t first_step, std::int64_t max_ahead,
-                     std::int64_t last_step)
+                     std::int64_t last_step, int width)
     : senders_(std::move(senders)),
       lanes_(senders_.size(), Lane{{}, {}, first_step - 1}),
       next_step_(first_step),
       max_ahead_(max_ahead),
-      last_step_(last_step) {}
+      last_step_(last_step),
+      width_(static_cast<size_t>(std::max(width, 1))) {}
 
 std::optional<size_t> StepInbox::LaneOf(int sender) const {
   // Few senders (the in-degree): a linear scan beats anything cleverer.
@@ -23,18 +24,19 @@ std::optional<size_t> StepInbox::LaneOf(int sender) const {
   return std::nullopt;
 }
 
-StepInbox::Offer StepInbox::Store(Lane& lane, std::int64_t step, double value) {
+bool StepInbox::SameAsHeld(const Lane& lane, size_t index, const double* value) const {
+  return std::memcmp(&lane.values[index * width_], value, width_ * sizeof(double)) == 0;
+}
+
+StepInbox::Offer StepInbox::Store(Lane& lane, std::int64_t step, const double* value) {
   if (step < next_step_) return Offer::kStale;
   const auto index = static_cast<size_t>(step - next_step_);
-  if (lane.values.size() <= index) {
-    lane.values.resize(index + 1, 0.0);
+  if (lane.present.size() <= index) {
+    lane.values.resize((index + 1) * width_, 0.0);
     lane.present.resize(index + 1, false);
   }
-  if (lane.present[index]) {
-    const bool same = std::memcmp(&lane.values[index], &value, sizeof value) == 0;
-    return same ? Offer::kDuplicate : Offer::kConflict;
-  }
-  lane.values[index] = value;
+  if (lane.present[index]) return SameAsHeld(lane, index, value) ? Offer::kDuplicate : Offer::kConflict;
+  std::copy(value, value + width_, lane.values.begin() + static_cast<std::ptrdiff_t>(index * width_));
   lane.present[index] = true;
   lane.latest = std::max(lane.latest, step);
   return Offer::kStored;
@@ -42,19 +44,23 @@ StepInbox::Offer StepInbox::Store(Lane& lane, std::int64_t step, double value) {
 
 StepInbox::Offer StepInbox::Put(int sender, std::int64_t step, double value,
                                 std::optional<double> previous) {
+  return Put(sender, step, &value, previous ? &*previous : nullptr);
+}
+
+StepInbox::Offer StepInbox::Put(int sender, std::int64_t step, const double* value, const double* previous) {
   const auto lane = LaneOf(sender);
   if (!lane) return Offer::kUnknownSender;
   // Judge the whole sample before storing any of it.
-  if (!std::isfinite(value) || (previous && !std::isfinite(*previous))) return Offer::kNotFinite;
+  const auto finite = [this](const double* v) { return std::all_of(v, v + width_, [](double x) { return std::isfinite(x); }); };
+  if (!finite(value) || (previous && !finite(previous))) return Offer::kNotFinite;
   if (step < next_step_) return Offer::kStale;  // before the subtraction below: no overflow
   if (step > last_step_ || step - next_step_ >= max_ahead_) return Offer::kTooFarAhead;
   if (previous && step > next_step_) {
     Lane& l = lanes_[*lane];
     const auto index = static_cast<size_t>(step - 1 - next_step_);
-    if (index < l.present.size() && l.present[index] &&
-        std::memcmp(&l.values[index], &*previous, sizeof(double)) != 0)
+    if (index < l.present.size() && l.present[index] && !SameAsHeld(l, index, previous))
       return Offer::kConflict;  // its Z[step-1] contradicts what we hold: keep neither
-    Store(l, step - 1, *previous);
+    Store(l, step - 1, previous);
   }
   return Store(lanes_[*lane], step, value);
 }
@@ -66,8 +72,10 @@ bool StepInbox::Complete() const {
 
 void StepInbox::Take(double* out) {
   for (size_t i = 0; i < lanes_.size(); ++i) {
-    out[i] = lanes_[i].values.front();
-    lanes_[i].values.pop_front();
+    for (size_t c = 0; c < width_; ++c) {
+      out[i * width_ + c] = lanes_[i].values.front();
+      lanes_[i].values.pop_front();
+    }
     lanes_[i].present.pop_front();
   }
   ++next_step_;

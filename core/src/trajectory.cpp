@@ -1,4 +1,5 @@
 #include "dsr/core/trajectory.hpp"
+#include "dsr/core/vector_scenario.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -96,8 +97,8 @@ void WriteFileAtomically(const std::string& path,
   }
 }
 
-CsvFile::CsvFile(std::string path, int agents)
-    : path_(std::move(path)), temporary_(TemporaryOf(path_)), agents_(agents) {}
+CsvFile::CsvFile(std::string path, int agents, int dim)
+    : path_(std::move(path)), temporary_(TemporaryOf(path_)), agents_(agents), dim_(dim) {}
 
 CsvFile::~CsvFile() {
   if (out_ && !committed_) {
@@ -108,13 +109,19 @@ CsvFile::~CsvFile() {
 
 void CsvFile::Open() {
   out_ = std::make_unique<std::ofstream>(temporary_, std::ios::binary | std::ios::trunc);
-  *out_ << CsvHeader(agents_) << '\n';
+  *out_ << (dim_ == 1 ? CsvHeader(agents_) : VectorCsvHeader(agents_, dim_)) << '\n';
   if (!*out_) throw std::runtime_error(path_ + ": cannot write");
 }
 
 void CsvFile::Append(long long k, double dt, double zs, const std::vector<double>& z) {
   if (!out_) Open();
   *out_ << CsvRow(k, dt, zs, z.data(), agents_) << '\n';
+  if (!*out_) throw std::runtime_error(path_ + ": cannot write");
+}
+
+void CsvFile::AppendVector(long long k, double dt, const double* zs, const double* z) {
+  if (!out_) Open();
+  *out_ << VectorCsvRow(k, dt, zs, z, agents_, dim_) << '\n';
   if (!*out_) throw std::runtime_error(path_ + ": cannot write");
 }
 

@@ -7,14 +7,35 @@
 
 namespace dsr::node {
 
-protocol::StateMsg FromDds(const dsr_msgs::AgentState& s) {
-  return {s.run_id(), s.agent(), s.step(), s.z(), s.z_prev(), s.v_prev()};
+namespace {
+
+// The IDL bounds the sequences by kMaxMoreComponents; a longer one is refused by the reader's
+// deserialisation, so the copy never overruns.
+protocol::MoreComponents MoreFrom(const std::vector<double>& values) {
+  protocol::MoreComponents more;
+  more.count = static_cast<std::uint32_t>(std::min(values.size(), protocol::kMaxMoreComponents));
+  std::copy_n(values.begin(), more.count, more.values.begin());
+  return more;
 }
 
-protocol::SourceMsg FromDds(const dsr_msgs::SourceValue& s) { return {s.run_id(), s.step(), s.zs()}; }
+void MoreTo(const protocol::MoreComponents& more, std::vector<double>& out) {
+  out.assign(more.values.begin(), more.values.begin() + more.count);
+}
+
+}  // namespace
+
+protocol::StateMsg FromDds(const dsr_msgs::AgentState& s) {
+  return {s.run_id(),           s.agent(),    s.step(), s.z(), s.z_prev(), s.v_prev(), MoreFrom(s.z_more()),
+          MoreFrom(s.z_prev_more()), MoreFrom(s.v_prev_more())};
+}
+
+protocol::SourceMsg FromDds(const dsr_msgs::SourceValue& s) {
+  return {s.run_id(), s.step(), s.zs(), MoreFrom(s.zs_more())};
+}
 
 protocol::RecordMsg FromDds(const dsr_msgs::Record& r) {
-  return {r.run_id(), r.agent(), r.first_step(), std::vector<double>(r.values().begin(), r.values().end())};
+  return {r.run_id(), r.agent(), r.first_step(), std::vector<double>(r.values().begin(), r.values().end()),
+          r.axis()};
 }
 
 protocol::CustodyMsg FromDds(const dsr_msgs::Custody& c) {
@@ -55,12 +76,16 @@ void ToDds(const protocol::StateMsg& s, dsr_msgs::AgentState& out) {
   out.z(s.z);
   out.z_prev(s.z_prev);
   out.v_prev(s.v_prev);
+  MoreTo(s.z_more, out.z_more());
+  MoreTo(s.z_prev_more, out.z_prev_more());
+  MoreTo(s.v_prev_more, out.v_prev_more());
 }
 
 void ToDds(const protocol::SourceMsg& s, dsr_msgs::SourceValue& out) {
   out.run_id(s.run);
   out.step(s.step);
   out.zs(s.zs);
+  MoreTo(s.zs_more, out.zs_more());
 }
 
 void ToDds(const protocol::RecordMsg& r, dsr_msgs::Record& out) {
@@ -68,6 +93,7 @@ void ToDds(const protocol::RecordMsg& r, dsr_msgs::Record& out) {
   out.agent(r.agent);
   out.first_step(r.first_step);
   out.values().assign(r.values.begin(), r.values.end());
+  out.axis(r.component);  // "component" is an IDL keyword
 }
 
 void ToDds(const protocol::CustodyMsg& c, dsr_msgs::Custody& out) {

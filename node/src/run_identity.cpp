@@ -23,7 +23,13 @@ std::unique_ptr<dds::PortClaim> ClaimRunPorts(NodeOptions& options, const Graph&
   return claim;
 }
 
-std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options) {
+std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& options,
+                             const std::optional<VectorScenario>& vector) {
+  std::uint64_t components = 0;
+  if (vector)  // x is `scenario`; y, z each by its own multiplier, and D by another
+    for (int c = 1; c < vector->dim(); ++c)
+      components ^= vector->components[static_cast<size_t>(c)].Fingerprint() * (0x94d049bb133111ebull + 2ull * static_cast<std::uint64_t>(c));
+  if (vector) components ^= static_cast<std::uint64_t>(vector->dim()) * 0x632be59bd9b4e019ull;
   // Mode and fault policy too: a process that would stop where the others wait breaks the run.
   // --interop too: a process started without it but with the same layout by explicit options
   // is named at the start barrier instead of quietly making the run's promise to other DDS untrue.
@@ -31,7 +37,7 @@ std::uint64_t RunFingerprint(const Scenario& scenario, const NodeOptions& option
   return scenario.Fingerprint() ^ (options.realtime ? 0x9e3779b97f4a7c15ull : 0ull) ^
          (options.wait_on_fault ? 0x5851f42d4c957f2dull : 0ull) ^ (options.per_receiver ? 0xd1b54a32d192ed03ull : 0ull) ^
          (options.interop ? 0x2545f4914f6cdd1dull : 0ull) ^
-         static_cast<std::uint64_t>(options.dds.agents_per_hub) * 0xbf58476d1ce4e5b9ull;
+         static_cast<std::uint64_t>(options.dds.agents_per_hub) * 0xbf58476d1ce4e5b9ull ^ components;
 }
 
 }  // namespace dsr::node

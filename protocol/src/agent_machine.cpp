@@ -48,7 +48,7 @@ void AgentOutbox::Clear() {
   wake = false;
 }
 
-AgentConfig AgentConfig::For(const Scenario& scenario, int id) {
+AgentConfig AgentConfig::For(const Scenario& scenario, int id, const std::vector<Scenario>& more) {
   AgentConfig c;
   c.id = id;
   c.agents = scenario.graph.size();
@@ -57,6 +57,7 @@ AgentConfig AgentConfig::For(const Scenario& scenario, int id) {
   c.row = scenario.graph.row(id);
   c.gains = scenario.gains;
   c.z0 = scenario.graph.initial()[static_cast<size_t>(id - 1)];
+  for (const Scenario& component : more) c.z0_more.push_back(component.graph.initial()[static_cast<size_t>(id - 1)]);
   c.listeners = scenario.graph.Listeners(id);
   c.delivery = scenario.delivery;
   c.window = LockstepWindow(scenario.graph, id, scenario.delivery.MinDelay());
@@ -70,9 +71,11 @@ AgentMachine::AgentMachine(AgentConfig config, Time created)
       in_ids_(NeighbourIds(config_.row)),
       phase_since_(created),
       law_(config_.row, config_.gains, config_.z0),
-      neighbours_(in_ids_, 0, config_.window, config_.steps),
-      source_({0}, 0, StepInbox::kUnbounded, config_.steps),
+      neighbours_(in_ids_, 0, config_.window, config_.steps, config_.dim()),
+      source_({0}, 0, StepInbox::kUnbounded, config_.steps, config_.dim()),
       gathered_(in_ids_.size(), 0.0),
+      inputs_(in_ids_.size() * static_cast<size_t>(config_.dim()), 0.0),
+      zs_(static_cast<size_t>(config_.dim()), 0.0),
       record_(config_.run, static_cast<std::uint32_t>(config_.id), config_.steps,
               StaggeredFirstBatch(config_.id, config_.agents)),
       drops_(name_),
@@ -81,14 +84,22 @@ AgentMachine::AgentMachine(AgentConfig config, Time created)
       latest_step_(in_ids_.size(), -1) {
   state_sample_.run = config_.run;
   state_sample_.agent = static_cast<std::uint32_t>(config_.id);
+  const auto more = static_cast<std::uint32_t>(config_.z0_more.size());
+  for (std::uint32_t c = 1; c <= more; ++c) {
+    laws_more_.emplace_back(config_.row, config_.gains, config_.z0_more[c - 1]);
+    records_more_.emplace_back(config_.run, static_cast<std::uint32_t>(config_.id), config_.steps,
+                               StaggeredFirstBatch(config_.id, config_.agents), c);
+  }
+  state_sample_.z_more.count = state_sample_.z_prev_more.count = state_sample_.v_prev_more.count = more;
   report_.run = config_.run;
   report_.agent = static_cast<std::uint32_t>(config_.id);
   if (config_.dt > 0.0) updates_per_minute_ = std::max<std::int64_t>(1, std::llround(60.0 / config_.dt));
   if (config_.wait_on_fault) custody_.assign(in_ids_.size(), StateCustody(config_.id));
   if (!config_.delivery.Immediate()) {
-    for (int sender : in_ids_) delayed_.emplace_back(config_.delivery, config_.id, sender);
-    delayed_source_.emplace_back(config_.delivery, config_.id, 0);
-    taken_.assign(in_ids_.size(), 0.0);
+    for (int sender : in_ids_)
+      for (int c = 0; c < config_.dim(); ++c) delayed_.emplace_back(config_.delivery, config_.id, sender);
+    for (int c = 0; c < config_.dim(); ++c) delayed_source_.emplace_back(config_.delivery, config_.id, 0);
+    taken_.assign(inputs_.size(), 0.0);
   }
   if (config_.resume) holders_ = HoldersOf(config_);
 }
@@ -315,7 +326,7 @@ std::string AgentMachine::AdoptCustody(Time now, std::uint32_t pause) {
   if (!point) return "the listeners of agent " + std::to_string(config_.id) + " disagree: " + error;
   if (point->state.k >= 0) {
     law_ = DsrAgentLaw(config_.row, config_.gains, point->state);
-    neighbours_ = StepInbox(in_ids_, point->state.k, config_.window, config_.steps);
+    neighbours_ = StepInbox(in_ids_, point->state.k, config_.window, config_.steps, config_.dim());
     source_ = StepInbox({0}, point->state.k, StepInbox::kUnbounded, config_.steps);
     out_.Say(name_ + ": resuming from step " + std::to_string(point->state.k) + " as " +
              PeerLabel(point->from_holder) + " holds it (Z[" + std::to_string(point->first) + ".." +

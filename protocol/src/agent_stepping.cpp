@@ -9,6 +9,34 @@
 
 namespace dsr::protocol {
 
+namespace {
+
+// A sample whose component count is not the run's is not of this run's kind: refused whole (as
+// not finite: garbage), before anything of it is stored.
+StepInbox::Offer PutState(StepInbox& inbox, const StateMsg& s) {
+  const auto more = static_cast<size_t>(inbox.width() - 1);
+  if (more == 0 && s.z_more.count == 0) return inbox.Put(static_cast<int>(s.agent), s.step, s.z, s.z_prev);
+  if (s.z_more.count != more || s.z_prev_more.count != more) return StepInbox::Offer::kNotFinite;
+  std::array<double, 1 + kMaxMoreComponents> z{}, z_prev{};
+  z[0] = s.z;
+  z_prev[0] = s.z_prev;
+  std::copy_n(s.z_more.values.begin(), more, z.begin() + 1);
+  std::copy_n(s.z_prev_more.values.begin(), more, z_prev.begin() + 1);
+  return inbox.Put(static_cast<int>(s.agent), s.step, z.data(), z_prev.data());
+}
+
+StepInbox::Offer PutSource(StepInbox& inbox, const SourceMsg& s) {
+  const auto more = static_cast<size_t>(inbox.width() - 1);
+  if (more == 0 && s.zs_more.count == 0) return inbox.Put(0, s.step, s.zs);
+  if (s.zs_more.count != more) return StepInbox::Offer::kNotFinite;
+  std::array<double, 1 + kMaxMoreComponents> zs{};
+  zs[0] = s.zs;
+  std::copy_n(s.zs_more.values.begin(), more, zs.begin() + 1);
+  return inbox.Put(0, s.step, zs.data(), nullptr);
+}
+
+}  // namespace
+
 void AgentMachine::OnInbox(Time now, const StateMsg& s) {
   for (size_t lane = 0; lane < in_ids_.size(); ++lane)
     if (in_ids_[lane] == static_cast<int>(s.agent)) return OnState(now, in_ids_[lane], lane, s);
@@ -32,7 +60,7 @@ void AgentMachine::OnState(Time now, int topic_agent, size_t lane, const StateMs
     Heard(topic_agent, lane, now);
     return StoreRealTime(lane, s);
   }
-  if (drops_.Offer(neighbours_.Put(topic_agent, s.step, s.z, s.z_prev), topic_agent, s.step, out_)) {
+  if (drops_.Offer(PutState(neighbours_, s), topic_agent, s.step, out_)) {
     Heard(topic_agent, lane, now);  // a bad sample is no sign of life
     if (!custody_.empty()) custody_[lane].Hold(s.step, s.z, s.z_prev, s.v_prev);
   }
@@ -59,7 +87,7 @@ void AgentMachine::OnSource(Time now, const SourceMsg& s) {
     return;
   }
   if (config_.resume && !resume_point_) return;  // the step to start from is not known yet
-  if (drops_.Offer(source_.Put(0, s.step, s.zs), 0, s.step, out_)) Heard(0, in_ids_.size(), now);
+  if (drops_.Offer(PutSource(source_, s), 0, s.step, out_)) Heard(0, in_ids_.size(), now);
   Advance(now);
 }
 
@@ -79,10 +107,10 @@ void AgentMachine::Advance(Time now) {
   if (!delayed_source_.empty()) return AdvanceDelayed(now);
   const bool pinned = config_.pinned();
   while (law_.state().k < config_.steps && neighbours_.Complete() && (!pinned || source_.Complete())) {
-    neighbours_.Take(gathered_.data());
-    double zs = 0.0;
-    if (pinned) source_.Take(&zs);
-    law_.Step(gathered_.data(), zs);
+    neighbours_.Take(inputs_.data());
+    std::fill(zs_.begin(), zs_.end(), 0.0);
+    if (pinned) source_.Take(zs_.data());
+    StepComponents(inputs_.data(), zs_.data());
     PublishState();
     last_progress_ = now;
   }
@@ -92,26 +120,35 @@ void AgentMachine::Advance(Time now) {
 // that far, in step order, into the delay lines, which give what had arrived by step k.
 void AgentMachine::AdvanceDelayed(Time now) {
   const bool pinned = config_.pinned();
-  DelayLine& source = delayed_source_.front();
+  const auto dim = static_cast<size_t>(config_.dim());
   while (law_.state().k < config_.steps) {
+    DelayLine& source = delayed_source_.front();
     const std::int64_t k = law_.state().k;
     const std::int64_t needed = source.NeededThrough(k);
     while (neighbours_.next_step() <= needed && neighbours_.Complete()) {
       const std::int64_t step = neighbours_.next_step();
       neighbours_.Take(taken_.data());
-      for (size_t lane = 0; lane < delayed_.size(); ++lane) delayed_[lane].Push(step, taken_[lane]);
+      for (size_t line = 0; line < delayed_.size(); ++line) delayed_[line].Push(step, taken_[line]);
     }
     while (pinned && source_.next_step() <= needed && source_.Complete()) {
       const std::int64_t step = source_.next_step();
-      double zs = 0.0;
-      source_.Take(&zs);
-      source.Push(step, zs);
+      source_.Take(zs_.data());
+      for (size_t c = 0; c < dim; ++c) delayed_source_[c].Push(step, zs_[c]);
     }
     if (neighbours_.next_step() <= needed || (pinned && source_.next_step() <= needed)) return;
-    for (size_t lane = 0; lane < delayed_.size(); ++lane) gathered_[lane] = delayed_[lane].At(k);
-    law_.Step(gathered_.data(), pinned ? source.At(k) : 0.0);
+    for (size_t line = 0; line < delayed_.size(); ++line) inputs_[line] = delayed_[line].At(k);
+    for (size_t c = 0; c < dim; ++c) zs_[c] = pinned ? delayed_source_[c].At(k) : 0.0;
+    StepComponents(inputs_.data(), zs_.data());
     PublishState();
     last_progress_ = now;
+  }
+}
+
+void AgentMachine::StepComponents(const double* inputs, const double* zs) {
+  const auto dim = static_cast<size_t>(config_.dim());
+  for (size_t c = 0; c < dim; ++c) {
+    for (size_t lane = 0; lane < gathered_.size(); ++lane) gathered_[lane] = inputs[lane * dim + c];
+    (c == 0 ? law_ : laws_more_[c - 1]).Step(gathered_.data(), zs[c]);
   }
 }
 
@@ -126,7 +163,17 @@ void AgentMachine::RecordState() {
   state_sample_.z = st.z;
   state_sample_.z_prev = st.z_prev;
   state_sample_.v_prev = st.v_prev;
-  if (config_.expect_monitor && record_.Add(st.k, st.z)) out_.records.push_back(record_.Take());
+  for (size_t c = 0; c < laws_more_.size(); ++c) {
+    const DsrState& more = laws_more_[c].state();
+    state_sample_.z_more.values[c] = more.z;
+    state_sample_.z_prev_more.values[c] = more.z_prev;
+    state_sample_.v_prev_more.values[c] = more.v_prev;
+  }
+  if (!config_.expect_monitor) return;
+  if (record_.Add(st.k, st.z)) out_.records.push_back(record_.Take());
+  // The components' batches fill in step with x's: due at the same steps.
+  for (size_t c = 0; c < laws_more_.size(); ++c)
+    if (records_more_[c].Add(st.k, laws_more_[c].state().z)) out_.records.push_back(records_more_[c].Take());
 }
 
 void AgentMachine::OnClockTick(Time now, bool late) {

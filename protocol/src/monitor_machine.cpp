@@ -30,8 +30,12 @@ int Milliseconds(Duration d) { return static_cast<int>(std::chrono::duration_cas
 
 MonitorMachine::MonitorMachine(MonitorConfig config)
     : config_(std::move(config)),
-      book_(config_.agents(), config_.scenario.steps),
+      book_(config_.agents(), config_.scenario.steps, config_.dim()),
       metrics_(config_.scenario.dt, config_.scenario.zd()) {
+  if (config_.vector) {
+    const VectorScenario& v = *config_.vector;
+    swarm_.emplace(v.shared().graph, v.dim(), v.shared().dt, v.Zd(), v.ProfileEndStep());
+  }
   if (config_.realtime) reports_.resize(static_cast<size_t>(config_.agents()));
 }
 
@@ -254,8 +258,11 @@ void MonitorMachine::DrainRows() {
   RecordRows rows = book_.Drain();
   if (rows.empty()) return;
   if (rows.first == 0 || metered_ > 0)  // a monitor that joined mid-run has no metrics
-    for (const std::vector<double>& z : rows.z) {
-      metrics_.Add(z);
+    for (size_t m = 0; m < rows.z.size(); ++m) {
+      if (swarm_)
+        swarm_->Add(rows.zs.data() + m * static_cast<size_t>(rows.dim), rows.z[m].data());
+      else
+        metrics_.Add(rows.z[m]);
       ++metered_;
     }
   if (!out_.rows) {
@@ -268,7 +275,12 @@ void MonitorMachine::DrainRows() {
 }
 
 TransitionMetrics MonitorMachine::MetricsSoFar() const {
-  return metered_ > 0 ? metrics_.Result() : TransitionMetrics{};
+  return metered_ > 0 && !swarm_ ? metrics_.Result() : TransitionMetrics{};
+}
+
+std::optional<SwarmMetrics> MonitorMachine::SwarmSoFar() const {
+  if (metered_ == 0 || !swarm_) return std::nullopt;
+  return swarm_->Result();
 }
 
 void MonitorMachine::Finish(Time now) {
@@ -290,6 +302,7 @@ void MonitorMachine::Finish(Time now) {
   } else {
     files.kind = MonitorFiles::Kind::kComplete;
     files.metrics = MetricsSoFar();
+    files.swarm = SwarmSoFar();
     files.ready_s = ready_s_;
     files.run_s = SecondsOf(now - go_time_);
     for (const auto& r : reports_) files.reports.push_back(*r);
@@ -309,7 +322,10 @@ void MonitorMachine::WriteIncomplete(const std::string& fault) {
   files.agents = config_.agents();
   files.through = book_.CompleteThrough();
   files.from = std::max<std::int64_t>(book_.CompleteFrom(), 0);  // > 0: joined mid-run
-  if (files.from == 0) files.metrics = MetricsSoFar();
+  if (files.from == 0) {
+    files.metrics = MetricsSoFar();
+    files.swarm = SwarmSoFar();
+  }
   files.duplicates = book_.duplicates();
   files.fault = fault;
   out_.files = std::move(files);

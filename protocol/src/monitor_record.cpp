@@ -3,10 +3,15 @@
 #include <algorithm>
 #include <cstring>
 
+#include "dsr/core/vector_scenario.hpp"
+
 namespace dsr::protocol {
 
-RecordBook::RecordBook(int agents, std::int64_t steps)
-    : steps_(steps), columns_(static_cast<size_t>(agents) + 1), latest_(static_cast<size_t>(agents), 0.0) {
+RecordBook::RecordBook(int agents, std::int64_t steps, int dim)
+    : steps_(steps),
+      dim_(static_cast<size_t>(std::max(dim, 1))),
+      columns_((static_cast<size_t>(agents) + 1) * dim_),
+      latest_(static_cast<size_t>(agents) * dim_, 0.0) {
   next_step_.assign(columns_, 0);
   first_step_.assign(columns_, -1);
 }
@@ -38,11 +43,21 @@ std::int64_t RecordBook::FirstDifferent(size_t column, std::int64_t first, const
   return -1;
 }
 
+std::string RecordBook::ColumnLabel(size_t column) const {
+  const std::string who = PeerLabel(static_cast<int>(column / dim_));
+  return dim_ == 1 ? who : who + " (" + ComponentName(static_cast<int>(column % dim_)) + ")";
+}
+
 RecordBook::Added RecordBook::Add(const RecordMsg& r) {
   using Kind = Added::Kind;
-  const auto column = static_cast<size_t>(r.agent);
-  if (column >= columns_) return {Kind::kRefused, "monitor: record from unknown agent " + std::to_string(column)};
-  const std::string who = PeerLabel(static_cast<int>(column));
+  if (r.component >= dim_)
+    return {Kind::kRefused, "monitor: record of component " + std::to_string(r.component) + " from " +
+                                PeerLabel(static_cast<int>(r.agent)) + " in a run of " + std::to_string(dim_) +
+                                (dim_ == 1 ? " component" : " components")};
+  const auto column = static_cast<size_t>(r.agent) * dim_ + r.component;
+  if (static_cast<size_t>(r.agent) * dim_ >= columns_)
+    return {Kind::kRefused, "monitor: record from unknown agent " + std::to_string(r.agent)};
+  const std::string who = ColumnLabel(column);
   if (r.first_step < 0)  // a process leaving after a fault says so before it goes
     return {Kind::kLeaving,
             "monitor: " + who + " left the run (record complete through step " + std::to_string(CompleteThrough()) + ")"};
@@ -83,11 +98,12 @@ std::int64_t RecordBook::CompleteFrom() const {
 
 std::string RecordBook::Laggard() const {
   const auto slowest = std::min_element(next_step_.begin(), next_step_.end());
-  return PeerLabel(static_cast<int>(slowest - next_step_.begin())) + " after step " + std::to_string(*slowest - 1);
+  return ColumnLabel(static_cast<size_t>(slowest - next_step_.begin())) + " after step " + std::to_string(*slowest - 1);
 }
 
 RecordRows RecordBook::Drain() {
   RecordRows rows;
+  rows.dim = static_cast<int>(dim_);
   const std::int64_t from = CompleteFrom();
   if (from < 0) return rows;
   const std::int64_t through = CompleteThrough();
@@ -99,8 +115,9 @@ RecordRows RecordBook::Drain() {
   rows.first = std::max(drained_through_ + 1, from);
   for (std::int64_t k = rows.first; k <= through; ++k) {
     std::vector<double>& row = pending_.front();
-    rows.zs.push_back(row[0]);
-    rows.z.emplace_back(row.begin() + 1, row.end());
+    const auto agents_from = static_cast<std::ptrdiff_t>(dim_);
+    rows.zs.insert(rows.zs.end(), row.begin(), row.begin() + agents_from);
+    rows.z.emplace_back(row.begin() + agents_from, row.end());
     kept_.push_back(std::move(row));
     if (static_cast<std::int64_t>(kept_.size()) > kKeptBehind) kept_.pop_front();
     pending_.pop_front();

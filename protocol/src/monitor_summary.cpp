@@ -21,13 +21,15 @@ void MonitorMachine::Readout(Time now, bool final_line) {
     last_readout_step_ = k;
     last_readout_time_ = now;
   }
+  // A vector run's readout is of component x (its values every dim()-th, agent-major).
+  const auto dim = static_cast<size_t>(config_.dim());
   double mean = 0.0, lo = z.front(), hi = z.front();
-  for (double zi : z) {
-    mean += zi;
-    lo = std::min(lo, zi);
-    hi = std::max(hi, zi);
+  for (size_t i = 0; i < z.size(); i += dim) {
+    mean += z[i];
+    lo = std::min(lo, z[i]);
+    hi = std::max(hi, z[i]);
   }
-  mean /= static_cast<double>(z.size());
+  mean /= static_cast<double>(z.size() / dim);
   const double zd = config_.scenario.zd();
   const std::int64_t steps = book_.steps();
   const bool inside = std::abs(lo - zd) <= 0.02 * std::abs(zd) && std::abs(hi - zd) <= 0.02 * std::abs(zd);
@@ -47,6 +49,17 @@ namespace {
 std::string Metrics(const MonitorConfig& c, const TransitionMetrics& m, const std::vector<JsonExtra>& extra) {
   const Scenario& s = c.scenario;
   return MetricsJson(s.graph.size(), s.gamma_bar, s.gains.gamma, s.gains.beta, m, extra);
+}
+
+/// A vector run's JSON: dsr-sim's swarm metrics of the rows (none recorded from step 0: the
+/// scalar object of no metrics, with `dim`), then `extra`.
+std::string Metrics(const MonitorConfig& c, const TransitionMetrics& m, const std::optional<SwarmMetrics>& swarm,
+                    std::vector<JsonExtra> extra) {
+  if (!c.vector) return Metrics(c, m, extra);
+  const Scenario& s = c.scenario;
+  if (swarm) return SwarmMetricsJson(s.graph.size(), s.gamma_bar, s.gains.gamma, s.gains.beta, *swarm, extra);
+  extra.insert(extra.begin(), {"dim", std::to_string(c.dim())});
+  return Metrics(c, TransitionMetrics{}, extra);
 }
 
 /// A human line (stdout, or stderr under --json).
@@ -143,11 +156,21 @@ MonitorSummary Complete(const MonitorConfig& c, const MonitorFiles& f) {
   } else {
     extra.push_back({"mode", "\"lockstep\""});
   }
-  s.json = Metrics(c, m, extra);
+  s.json = Metrics(c, m, f.swarm, extra);
   s.after.push_back(Said(c, "monitor: " + std::to_string(c.agents()) + " agents, " + std::to_string(steps) +
                                 " steps recorded in full; ready " + FormatShort(f.ready_s) + " s after launch, " +
                                 FormatShort(steps_per_s) + " steps/s"));
-  if (m.settled)
+  if (f.swarm) {
+    const SwarmMetrics& w = *f.swarm;
+    s.after.push_back(Said(c, w.vector.settled ? "monitor: the velocities settled at k = " +
+                                                     std::to_string(w.vector.settling_steps) + " (T_s = " +
+                                                     FormatShort(w.settling_time) + " s), heading lag " +
+                                                     (w.aligned ? std::to_string(w.heading_lag_steps) + " steps"
+                                                                : std::string("not aligned")) +
+                                                     ", formation distortion max " + FormatShort(w.formation_distortion_max)
+                                               : "monitor: the velocities did not settle within " +
+                                                     std::to_string(steps) + " steps"));
+  } else if (m.settled)
     s.after.push_back(Said(c, "monitor: settled at k = " + std::to_string(m.settling_steps) +
                                   " (T_s = " + FormatShort(m.settling_time) + " s), Delta = " + FormatShort(m.delta) +
                                   " (Zd Delta = " + FormatShort(m.delta_zd) + "), Delta* = " +
@@ -165,7 +188,7 @@ MonitorSummary Joined(const MonitorConfig& c, const MonitorFiles& f) {
                                      {"complete_from", std::to_string(f.from)},
                                      {"complete_through", std::to_string(f.through)},
                                      {"duplicate_records", std::to_string(f.duplicates)}};
-  s.json = Metrics(c, TransitionMetrics{}, extra);
+  s.json = Metrics(c, TransitionMetrics{}, std::nullopt, extra);
   s.after.push_back(Said(c, "monitor: " + std::to_string(c.agents()) + " agents, steps " + std::to_string(f.from) +
                                 ".." + steps + " recorded (joined mid-run: steps 0.." + std::to_string(f.from - 1) +
                                 " missing, marked incomplete; no metrics)"));
@@ -185,7 +208,7 @@ MonitorSummary Incomplete(const MonitorConfig& c, const MonitorFiles& f) {
   if (f.from > 0) extra.push_back({"complete_from", std::to_string(f.from)});
   extra.push_back({"complete_through", std::to_string(f.through)});
   extra.push_back({"fault", Quoted(f.fault)});
-  s.json = Metrics(c, m, extra);
+  s.json = Metrics(c, m, f.through >= 1 && f.from == 0 ? f.swarm : std::nullopt, extra);
   if (f.through < f.from)
     s.after.push_back({LogLine::Stream::kErr,
                        "monitor: run incomplete before any complete step; only the CSV header written, marked "

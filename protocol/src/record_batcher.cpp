@@ -4,10 +4,12 @@
 
 namespace dsr::protocol {
 
-RecordBatcher::RecordBatcher(std::uint64_t run, std::uint32_t column, std::int64_t last_step, size_t first_batch)
+RecordBatcher::RecordBatcher(std::uint64_t run, std::uint32_t column, std::int64_t last_step, size_t first_batch,
+                             std::uint32_t component)
     : last_step_(last_step), size_(first_batch) {
   batch_.run = run;
   batch_.agent = column;
+  batch_.component = component;
   batch_.values.reserve(kRecordBatch);
 }
 
@@ -28,6 +30,7 @@ RecordMsg RecordBatcher::Blank() const {
   RecordMsg blank;
   blank.run = batch_.run;
   blank.agent = batch_.agent;
+  blank.component = batch_.component;
   return blank;
 }
 

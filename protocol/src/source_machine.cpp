@@ -9,7 +9,7 @@
 
 namespace dsr::protocol {
 
-SourceConfig SourceConfig::For(const Scenario& scenario) {
+SourceConfig SourceConfig::For(const Scenario& scenario, const std::vector<Scenario>& more) {
   SourceConfig config;
   for (const AgentRow& r : scenario.graph.rows()) {
     config.agents.push_back(r.id);
@@ -18,6 +18,7 @@ SourceConfig SourceConfig::For(const Scenario& scenario) {
   config.steps = scenario.steps;
   config.dt = scenario.dt;
   config.profile = scenario.profile;
+  for (const Scenario& component : more) config.profile_more.push_back(component.profile);
   config.input_delay = scenario.delivery.MinDelay();
   return config;
 }
@@ -39,8 +40,11 @@ SourceMachine::SourceMachine(SourceConfig config, Time created)
   }
   if (config_.wait_on_fault) custody_.assign(config_.pinned.size(), StateCustody(0));
   sample_.run = config_.run;
+  sample_.zs_more.count = static_cast<std::uint32_t>(config_.profile_more.size());
+  for (std::uint32_t c = 1; c <= sample_.zs_more.count; ++c)
+    records_more_.emplace_back(config_.run, 0, config_.steps, kRecordBatch, c);
   out_.sources.reserve(static_cast<size_t>(kLookahead) + 1);  // a republish: the window
-  out_.records.reserve(2);
+  out_.records.reserve(2 * (1 + records_more_.size()));
 }
 
 int SourceMachine::PinnedIndex(std::int64_t agent) const {
@@ -246,6 +250,7 @@ void SourceMachine::PublishAhead(Time now) {
 void SourceMachine::Publish(std::int64_t k) {
   sample_.step = k;
   sample_.zs = config_.profile.At(k, config_.dt);
+  for (size_t c = 0; c < config_.profile_more.size(); ++c) sample_.zs_more.values[c] = config_.profile_more[c].At(k, config_.dt);
   out_.sources.push_back(sample_);
 }
 
@@ -253,7 +258,10 @@ void SourceMachine::PublishRecorded(std::int64_t k) {
   Publish(k);
   published_ = k;
   if (k >= config_.steps && phase_ == Phase::kStepping) phase_ = Phase::kFinishing;
-  if (config_.expect_monitor && record_.Add(k, sample_.zs)) out_.records.push_back(record_.Take());
+  if (!config_.expect_monitor) return;
+  if (record_.Add(k, sample_.zs)) out_.records.push_back(record_.Take());
+  for (size_t c = 0; c < records_more_.size(); ++c)  // due at the same steps as x's
+    if (records_more_[c].Add(k, sample_.zs_more.values[c])) out_.records.push_back(records_more_[c].Take());
 }
 
 void SourceMachine::Republish(Time now) {

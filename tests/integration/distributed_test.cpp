@@ -140,6 +140,102 @@ TEST_F(DistributedRun, DelayedLockstepOnADirectedGraphIsBitIdentical) {
                                 "undelayed.csv"));
 }
 
+// Vector states (--dim 2|3): each sample carries every component (x in the scalar fields, y[, z]
+// beside), each agent runs the unchanged law per component, and the monitor writes the vector CSV
+// and dsr-sim's swarm metrics, computed from the rows as they come.
+
+// Component c of a vector CSV (step,t,zs_x,zs_y[,zs_z],z1_x,...) as the scalar CSV's columns
+// step,t,zs,z1,...,zn: every value's text unchanged (both write 17 significant digits).
+std::string ComponentCsv(const std::string& vector_csv, int dim, int component) {
+  std::istringstream in(vector_csv);
+  std::string line, out;
+  bool header = true;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    const size_t agents = (cells.size() - 2) / static_cast<size_t>(dim) - 1;
+    std::string scalar = cells[0] + "," + cells[1] + ",";
+    scalar += header ? "zs" : cells[2 + static_cast<size_t>(component)];
+    for (size_t i = 1; i <= agents; ++i)
+      scalar += "," + (header ? "z" + std::to_string(i) : cells[2 + i * static_cast<size_t>(dim) + static_cast<size_t>(component)]);
+    out += scalar + "\n";
+    header = false;
+  }
+  return out;
+}
+
+// Every "key": value line of dsr-sim's metrics JSON is in the monitor's, with the same text.
+void ExpectSameMetrics(const std::string& monitor_json, const std::string& reference_json) {
+  std::istringstream in(reference_json);
+  int keys = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.find('"') == std::string::npos) continue;
+    if (line.back() == ',') line.pop_back();
+    ++keys;
+    EXPECT_NE(monitor_json.find(line), std::string::npos) << "dsr-sim's " << line << " not in:\n" << monitor_json;
+  }
+  EXPECT_GT(keys, 10) << reference_json;
+}
+
+TEST_F(DistributedRun, PlanarTurnOnTheGridIsBitIdenticalWithTheSwarmMetricsOfDsrSim) {
+  const std::vector<std::string> scenario{"--graph", "grid:3x3", "--dim", "2", "--profile", "turn",
+                                          "--ramp-time", "0.1", "--steps", "400"};
+  const RunResult r = Run(9, scenario);
+  ExpectCleanRun(r);
+  EXPECT_EQ(DataRows(r.csv), 401u);
+  EXPECT_EQ(r.csv.substr(0, r.csv.find('\n')), "step,t,zs_x,zs_y,z1_x,z1_y,z2_x,z2_y,z3_x,z3_y,z4_x,z4_y,z5_x,z5_y,"
+                                                 "z6_x,z6_y,z7_x,z7_y,z8_x,z8_y,z9_x,z9_y");
+  std::vector<std::string> with_metrics = scenario;
+  with_metrics.insert(with_metrics.end(), {"--metrics-json", Path("reference.json")});
+  ReferenceCsv(with_metrics, "reference-with-metrics.csv");
+  ExpectSameMetrics(r.metrics_json, ReadFile(Path("reference.json")));
+  EXPECT_NE(r.metrics_json.find("\"heading_lag_steps\""), std::string::npos) << r.metrics_json;
+}
+
+// Each component of the distributed run is the scalar run of that component's source, to the
+// last bit: on a directed graph, three components, every state used two steps late.
+TEST_F(DistributedRun, SpatialRunOnADirectedGraphWithDelayIsEachComponentsScalarRun) {
+  const std::vector<std::string> shared{"--graph", DSR_TEST_DATA "/directed6.txt", "--steps", "500",
+                                        "--beta", "0.5", "--delay-steps", "2"};
+  std::vector<std::string> scenario = shared;
+  scenario.insert(scenario.end(), {"--dim", "3", "--zd", "0.02,-0.01,0.005"});
+  const RunResult r = Run(6, scenario);
+  ExpectCleanRun(r);
+  EXPECT_EQ(DataRows(r.csv), 501u);
+  const char* zd[] = {"0.02", "-0.01", "0.005"};
+  for (int c = 0; c < 3; ++c) {
+    std::vector<std::string> scalar = shared;
+    scalar.insert(scalar.end(), {"--zd", zd[c]});
+    EXPECT_TRUE(SameBytes(ComponentCsv(r.csv, 3, c), ReferenceCsv(scalar, "scalar-" + std::to_string(c) + ".csv")))
+        << "component " << c;
+  }
+}
+
+// Without a delay too, the planar step: each component the scalar run of its --zd.
+TEST_F(DistributedRun, PlanarStepOnADirectedGraphIsEachComponentsScalarRun) {
+  const std::vector<std::string> shared{"--graph", DSR_TEST_DATA "/directed6.txt", "--steps", "400"};
+  std::vector<std::string> scenario = shared;
+  scenario.insert(scenario.end(), {"--dim", "2", "--zd", "0.02,-0.015"});
+  const RunResult r = Run(6, scenario);
+  ExpectCleanRun(r);
+  const char* zd[] = {"0.02", "-0.015"};
+  for (int c = 0; c < 2; ++c) {
+    std::vector<std::string> scalar = shared;
+    scalar.insert(scalar.end(), {"--zd", zd[c]});
+    EXPECT_TRUE(SameBytes(ComponentCsv(r.csv, 2, c), ReferenceCsv(scalar, "scalar-" + std::to_string(c) + ".csv")))
+        << "component " << c;
+  }
+}
+
+// Losses and random delays draw per link and step, not per component: a sample's components
+// arrive or are lost together, as in dsr-sim.
+TEST_F(DistributedRun, PlanarTurnWithDelayAndLossesIsBitIdentical) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--dim", "2", "--profile", "turn", "--steps", "300",
+                              "--beta", "0.3", "--delay-steps", "1", "--loss", "0.2", "--seed", "3"});
+  ExpectCleanRun(r);
+}
+
 // Seeded losses on top of a delay: the same draws in every agent as in dsr-sim.
 TEST_F(DistributedRun, DelayedLockstepWithLossesIsBitIdentical) {
   const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--beta", "0.3", "--delay-steps", "1",

@@ -11,16 +11,24 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 shm_before=$(dsr_shm_listing)
 name="launch-test-$$"
-# Vector states are dsr-sim's only: --dim 2 is refused in one line, before any process starts.
+# A distributed vector run is lockstep only: --dim 2 in real time is refused in one line, before
+# any process starts.
 set +e
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-dim" --dim 2 --zd 0.02,0 \
-  > "$work/dim.log" 2>&1
+  --mode realtime > "$work/dim.log" 2>&1
 dim_status=$?
 set -e
 if [ "$dim_status" != 2 ] || [ "$(wc -l < "$work/dim.log")" != 1 ] || ! grep -q '^run.sh: --dim 2: ' "$work/dim.log" ||
    [ -e "$work/$name-dim" ]; then
-  cat "$work/dim.log"; echo "launch_test: --dim 2 was not refused in one line (status $dim_status)" >&2; exit 1
+  cat "$work/dim.log"; echo "launch_test: --dim 2 --mode realtime was not refused in one line (status $dim_status)" >&2; exit 1
 fi
+# --dim 2: the distributed turn's vector CSV is dsr-sim's, bit for bit.
+"$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-planar" --no-plots \
+  --dim 2 --profile turn --graph grid:3x3 --steps 200 --domain "$DSR_DOMAIN" > "$work/planar.log" 2>&1 || {
+  cat "$work/planar.log"; echo "launch_test: run.sh --dim 2 failed" >&2; exit 1; }
+grep -q "bit-identical to dsr-sim" "$work/planar.log" || { cat "$work/planar.log"; exit 1; }
+head -1 "$work/$name-planar/trajectory.csv" | grep -q '^step,t,zs_x,zs_y,z1_x,z1_y,' ||
+  { echo "launch_test: --dim 2 wrote no vector CSV" >&2; exit 1; }
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name" \
   --graph grid:3x3 --steps 300 --domain "$DSR_DOMAIN" > "$work/out.log" 2>&1 || {
   cat "$work/out.log"; echo "launch_test: run.sh failed" >&2; exit 1; }

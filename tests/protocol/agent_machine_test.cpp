@@ -891,5 +891,143 @@ TEST(AgentDelayedLockstep, TheWindowGrowsWithTheDelay) {
   EXPECT_TRUE(Said(a.m.outbox(), "agent 5: dropped a step too far ahead from agent " + std::to_string(from) + " for step 6"));
 }
 
+// ---- Vector states (--dim 2) ----
+
+// A two-component agent: x in the scalar fields, y in the `*_more` ones.
+StateMsg PlanarState(int agent, std::int64_t step, double x, double y, double x_prev, double y_prev) {
+  StateMsg s{kRun, static_cast<std::uint32_t>(agent), step, x, x_prev, 0.0};
+  s.z_more.count = s.z_prev_more.count = s.v_prev_more.count = 1;
+  s.z_more.values[0] = y;
+  s.z_prev_more.values[0] = y_prev;
+  return s;
+}
+
+SourceMsg PlanarSource(std::int64_t step, double x, double y) {
+  SourceMsg s{kRun, step, x};
+  s.zs_more.count = 1;
+  s.zs_more.values[0] = y;
+  return s;
+}
+
+// The inputs of step k, lane by lane: component x and y differ, so a mix-up shows.
+double InputX(std::int64_t k, size_t lane) { return 0.001 * static_cast<double>(k) + 0.01 * static_cast<double>(lane); }
+double InputY(std::int64_t k, size_t lane) { return -0.002 * static_cast<double>(k) + 0.03 / (1.0 + static_cast<double>(lane)); }
+
+int PinnedAgent(const Scenario& s) {
+  for (const AgentRow& row : s.graph.rows())
+    if (row.source_weight != 0.0) return row.id;
+  return 0;
+}
+
+TEST(AgentVector, EachComponentStepsAsTheScalarMachineFedThatComponent) {
+  const Scenario s = Grid3x3(12);
+  const int id = PinnedAgent(s);  // the source's value is stepped too
+  AgentConfig planar_config = AgentConfig::For(s, id, {s});
+  planar_config.run = kRun;
+  planar_config.run_id = "test";
+  ASSERT_EQ(planar_config.dim(), 2);
+  Agent planar(planar_config), x(ConfigOf(s, id)), y(ConfigOf(s, id));
+  planar.Start();
+  x.Start();
+  y.Start();
+  const auto& in = planar_config.row.in;
+  for (std::int64_t k = 0; k < 12; ++k) {
+    for (size_t lane = 0; lane < in.size(); ++lane) {
+      const int from = in[lane].from;
+      const double x_prev = k > 0 ? InputX(k - 1, lane) : 0.0, y_prev = k > 0 ? InputY(k - 1, lane) : 0.0;
+      planar.m.OnState(planar.now, from, lane, PlanarState(from, k, InputX(k, lane), InputY(k, lane), x_prev, y_prev));
+      x.m.OnState(x.now, from, lane, x.StateOf(from, k, InputX(k, lane), x_prev));
+      y.m.OnState(y.now, from, lane, y.StateOf(from, k, InputY(k, lane), y_prev));
+    }
+    const double zs_x = 0.02, zs_y = -0.004 * static_cast<double>(k);
+    planar.m.OnSource(planar.now, PlanarSource(k, zs_x, zs_y));
+    x.m.OnSource(x.now, {kRun, k, zs_x});
+    y.m.OnSource(y.now, {kRun, k, zs_y});
+  }
+  ASSERT_EQ(planar.m.state().k, 12);
+  for (const auto& [component, scalar] : {std::pair<int, const Agent*>{0, &x}, {1, &y}}) {
+    const DsrState& got = planar.m.state(component);
+    const DsrState& want = scalar->m.state();
+    EXPECT_TRUE(SameBits(got.z, want.z)) << "component " << component;
+    EXPECT_TRUE(SameBits(got.z_prev, want.z_prev)) << "component " << component;
+    EXPECT_TRUE(SameBits(got.v_prev, want.v_prev)) << "component " << component;
+  }
+  // Every published state carries both components; the record has a batch per component.
+  const AgentOutbox& out = planar.m.outbox();
+  ASSERT_EQ(out.states.size(), 12u);
+  for (size_t m = 0; m < out.states.size(); ++m) {
+    EXPECT_EQ(out.states[m].z_more.count, 1u);
+    EXPECT_TRUE(SameBits(out.states[m].z, x.m.outbox().states[m].z));
+    EXPECT_TRUE(SameBits(out.states[m].z_more.values[0], y.m.outbox().states[m].z));
+    EXPECT_TRUE(SameBits(out.states[m].v_prev_more.values[0], y.m.outbox().states[m].v_prev));
+  }
+  // Each batch due: x's, then y's of the same steps, y's values those of the scalar machine's.
+  const std::vector<RecordMsg>& scalar_y = y.m.outbox().records;
+  ASSERT_EQ(out.records.size(), 2 * scalar_y.size());
+  for (size_t b = 0; b < scalar_y.size(); ++b) {
+    EXPECT_EQ(out.records[2 * b].component, 0u);
+    EXPECT_EQ(out.records[2 * b + 1].component, 1u);
+    EXPECT_EQ(out.records[2 * b + 1].first_step, scalar_y[b].first_step);
+    EXPECT_EQ(out.records[2 * b + 1].values, scalar_y[b].values);
+  }
+}
+
+TEST(AgentVector, ASampleWithoutEveryComponentIsRefusedWhole) {
+  const Scenario s = Grid3x3(5);
+  AgentConfig c = AgentConfig::For(s, PinnedAgent(s), {s});
+  c.run = kRun;
+  c.run_id = "test";
+  Agent a(c);
+  a.Start();
+  const auto& in = c.row.in;
+  for (size_t lane = 0; lane < in.size(); ++lane)  // scalar samples: no y
+    a.m.OnState(a.now, in[lane].from, lane, a.StateOf(in[lane].from, 0, 0.5));
+  a.m.OnSource(a.now, {kRun, 0, 0.02});
+  EXPECT_EQ(a.m.state().k, 0) << "stepped on samples missing a component";
+  for (size_t lane = 0; lane < in.size(); ++lane)
+    a.m.OnState(a.now, in[lane].from, lane, PlanarState(in[lane].from, 0, 0.5, 0.25, 0.0, 0.0));
+  a.m.OnSource(a.now, PlanarSource(0, 0.02, 0.01));
+  EXPECT_EQ(a.m.state().k, 1);
+}
+
+// Under a delivery model each component has its own delay lines, drawing the same deliveries:
+// the planar machine equals the scalar ones fed each component.
+TEST(AgentVector, DelayedComponentsStepAsTheScalarMachines) {
+  ScenarioOptions o;
+  o.graph = "grid:3x3";
+  o.steps = 15;
+  o.beta = 0.3;
+  o.delay_steps = 1;
+  o.loss = 0.3;
+  o.seed = 7;
+  const Scenario s = Scenario::Build(o);
+  const int id = PinnedAgent(s);
+  AgentConfig c = AgentConfig::For(s, id, {s});
+  c.run = kRun;
+  c.run_id = "test";
+  Agent planar(c), x(ConfigOf(s, id)), y(ConfigOf(s, id));
+  planar.Start();
+  x.Start();
+  y.Start();
+  const auto& in = c.row.in;
+  for (std::int64_t k = 0; k < 15; ++k) {
+    for (size_t lane = 0; lane < in.size(); ++lane) {
+      const int from = in[lane].from;
+      const double x_prev = k > 0 ? InputX(k - 1, lane) : 0.0, y_prev = k > 0 ? InputY(k - 1, lane) : 0.0;
+      planar.m.OnState(planar.now, from, lane, PlanarState(from, k, InputX(k, lane), InputY(k, lane), x_prev, y_prev));
+      x.m.OnState(x.now, from, lane, x.StateOf(from, k, InputX(k, lane), x_prev));
+      y.m.OnState(y.now, from, lane, y.StateOf(from, k, InputY(k, lane), y_prev));
+    }
+    planar.m.OnSource(planar.now, PlanarSource(k, 0.02, 0.001 * static_cast<double>(k)));
+    x.m.OnSource(x.now, {kRun, k, 0.02});
+    y.m.OnSource(y.now, {kRun, k, 0.001 * static_cast<double>(k)});
+  }
+  ASSERT_EQ(planar.m.state().k, x.m.state().k);
+  ASSERT_GT(planar.m.state().k, 10);
+  EXPECT_TRUE(SameBits(planar.m.state(0).z, x.m.state().z));
+  EXPECT_TRUE(SameBits(planar.m.state(1).z, y.m.state().z));
+  EXPECT_TRUE(SameBits(planar.m.state(1).v_prev, y.m.state().v_prev));
+}
+
 }  // namespace
 }  // namespace dsr::protocol

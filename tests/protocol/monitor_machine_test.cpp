@@ -627,5 +627,36 @@ TEST_F(MonitorMachineTest, BeatsFourTimesPerLiveliness) {
   EXPECT_EQ(beats, 4);
 }
 
+
+// A vector run's record: a column per (agent, component), rows of Zs's D values then the agents'
+// n x D agent-major, as the vector CSV and the swarm metrics take them.
+TEST(RecordBookVector, RowsHoldEveryComponentAgentMajor) {
+  RecordBook book(2, 1, 2);  // 2 agents, steps 0..1, D = 2
+  auto record = [](std::uint32_t agent, std::uint32_t component, std::vector<double> values) {
+    RecordMsg r;
+    r.run = kRun;
+    r.agent = agent;
+    r.component = component;
+    r.values = std::move(values);
+    return r;
+  };
+  for (std::uint32_t agent = 0; agent <= 2; ++agent)
+    for (std::uint32_t c = 0; c < 2; ++c) {
+      EXPECT_EQ(book.CompleteThrough(), -1);
+      const double base = 10.0 * agent + c;
+      EXPECT_EQ(book.Add(record(agent, c, {base, base + 0.5})).kind, RecordBook::Added::Kind::kStored);
+    }
+  EXPECT_EQ(book.CompleteThrough(), 1);
+  const RecordRows rows = book.Drain();
+  ASSERT_EQ(rows.rows(), 2);
+  EXPECT_EQ(rows.dim, 2);
+  EXPECT_EQ(rows.zs, (std::vector<double>{0.0, 1.0, 0.5, 1.5}));
+  EXPECT_EQ(rows.z[0], (std::vector<double>{10.0, 11.0, 20.0, 21.0}));
+  EXPECT_EQ(rows.z[1], (std::vector<double>{10.5, 11.5, 20.5, 21.5}));
+  const RecordBook::Added z_of_planar = book.Add(record(1, 2, {1.0}));
+  EXPECT_EQ(z_of_planar.kind, RecordBook::Added::Kind::kRefused);
+  EXPECT_EQ(z_of_planar.problem, "monitor: record of component 2 from agent 1 in a run of 2 components");
+}
+
 }  // namespace
 }  // namespace dsr::protocol

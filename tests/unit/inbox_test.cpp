@@ -186,4 +186,33 @@ TEST(PartitionAgents, IsTheSameEveryTimeAndCoversEveryPart) {
 }
 
 }  // namespace
+
+// A vector state's components are one sample: judged, stored and taken whole.
+TEST(StepInbox, TakesSamplesOfSeveralComponentsWhole) {
+  StepInbox inbox({2, 5}, 0, 1 << 20, StepInbox::kUnbounded, 2);
+  const double a[] = {1.0, -1.0}, b[] = {2.0, -2.0}, b_other_y[] = {2.0, -3.0};
+  EXPECT_EQ(inbox.Put(2, 0, a, nullptr), StepInbox::Offer::kStored);
+  EXPECT_FALSE(inbox.Complete());
+  EXPECT_EQ(inbox.Put(5, 0, b, nullptr), StepInbox::Offer::kStored);
+  EXPECT_EQ(inbox.Put(5, 0, b, nullptr), StepInbox::Offer::kDuplicate);
+  EXPECT_EQ(inbox.Put(5, 0, b_other_y, nullptr), StepInbox::Offer::kConflict) << "y alone differs";
+  const double nan_y[] = {3.0, std::nan("")};
+  EXPECT_EQ(inbox.Put(2, 1, nan_y, nullptr), StepInbox::Offer::kNotFinite);
+  ASSERT_TRUE(inbox.Complete());
+  double out[4] = {};
+  inbox.Take(out);
+  EXPECT_EQ(out[0], 1.0);
+  EXPECT_EQ(out[1], -1.0);
+  EXPECT_EQ(out[2], 2.0);
+  EXPECT_EQ(out[3], -2.0);
+  // Step 2 with its step 1 as `previous`: both held, each with both components.
+  const double two[] = {5.0, -5.0}, one[] = {4.0, -4.0};
+  EXPECT_EQ(inbox.Put(2, 2, two, one), StepInbox::Offer::kStored);
+  EXPECT_EQ(inbox.Put(5, 1, b, nullptr), StepInbox::Offer::kStored);
+  ASSERT_TRUE(inbox.Complete());
+  inbox.Take(out);
+  EXPECT_EQ(out[0], 4.0);
+  EXPECT_EQ(out[1], -4.0);
+}
+
 }  // namespace dsr

@@ -5,6 +5,8 @@
 #include "dsr/node/node_options.hpp"
 #include "dsr/node/scheduling.hpp"
 #include "dsr/node/convert.hpp"
+#include "dsr/node/run_identity.hpp"
+#include "dsr/core/vector_scenario.hpp"
 
 #include <gtest/gtest.h>
 
@@ -128,6 +130,41 @@ TEST(NodeOptions, TheStartStallGrowsWithTheLivelinessUnlessTheReadyTimeoutIsGive
             std::chrono::milliseconds(100200));  // liveliness 10.02 s
   EXPECT_EQ(node::TimingOf(node::NodeOptionsFrom(*Parsed({"--ready-timeout", "60"}), 27, "agent-1")).start_stall,
             protocol::Duration::zero());
+}
+
+
+// A distributed vector run is lockstep only, and its fingerprint holds D and every component.
+TEST(VectorRunOptions, RealTimeAndWaitingOnFaultsAreRefusedWithDimTwo) {
+  try {
+    node::NodeOptionsFrom(*Parsed({"--dim", "2", "--zd", "0.02,0", "--mode", "realtime"}), 11, "agent-1");
+    ADD_FAILURE() << "--dim 2 --mode realtime accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "--dim 2: distributed vector runs are lockstep only; --mode realtime runs --dim 1");
+  }
+  try {
+    node::NodeOptionsFrom(*Parsed({"--dim", "3", "--zd", "0.02,0,0", "--on-fault", "wait"}), 11, "agent-1");
+    ADD_FAILURE() << "--dim 3 --on-fault wait accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "--dim 3: --on-fault wait (custody, --resume) runs --dim 1");
+  }
+  EXPECT_NO_THROW(node::NodeOptionsFrom(*Parsed({"--dim", "2", "--zd", "0.02,0", "--delay-steps", "1", "--beta", "0.3"}),
+                                        11, "agent-1"));
+}
+
+TEST(VectorRunOptions, TheFingerprintTellsTheComponentsApart) {
+  auto vector_of = [](std::vector<std::string> args) {
+    return VectorScenario::Build(Parsed(std::move(args))->scenario());
+  };
+  const auto options = node::NodeOptionsFrom(*Parsed({}), 11, "agent-1");
+  const VectorScenario planar = vector_of({"--dim", "2", "--zd", "0.02,0.01"});
+  const VectorScenario other_y = vector_of({"--dim", "2", "--zd", "0.02,-0.01"});
+  const VectorScenario spatial = vector_of({"--dim", "3", "--zd", "0.02,0.01,0"});
+  const Scenario& x = planar.shared();
+  const std::uint64_t scalar = node::RunFingerprint(x, options);
+  EXPECT_EQ(scalar, node::RunFingerprint(x, options, std::nullopt)) << "a scalar run's fingerprint changed";
+  EXPECT_NE(node::RunFingerprint(x, options, planar), scalar);
+  EXPECT_NE(node::RunFingerprint(x, options, planar), node::RunFingerprint(other_y.shared(), options, other_y));
+  EXPECT_NE(node::RunFingerprint(x, options, planar), node::RunFingerprint(spatial.shared(), options, spatial));
 }
 
 }  // namespace

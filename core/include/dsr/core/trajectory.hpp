@@ -37,12 +37,15 @@ void WriteFileAtomically(const std::string& path,
 /// then `path` is untouched, and a file never committed is removed.
 class CsvFile {
  public:
-  CsvFile(std::string path, int agents);
+  /// `dim` 2 or 3: the vector CSV (VectorCsvHeader), rows by AppendVector.
+  CsvFile(std::string path, int agents, int dim = 1);
   ~CsvFile();
   CsvFile(const CsvFile&) = delete;
   CsvFile& operator=(const CsvFile&) = delete;
   /// Appends row `k` (the header goes first, on the first call or at Commit). Throws naming the path.
   void Append(long long k, double dt, double zs, const std::vector<double>& z);
+  /// A vector run's row `k`: `zs` D values, `z` n x D agent-major (VectorCsvRow).
+  void AppendVector(long long k, double dt, const double* zs, const double* z);
   /// The header and every row appended, under `path`. Throws naming the path.
   void Commit();
 
@@ -51,6 +54,7 @@ class CsvFile {
   std::string path_;
   std::string temporary_;
   int agents_;
+  int dim_;
   std::unique_ptr<std::ofstream> out_;
   bool committed_ = false;
 };

@@ -6,3 +6,7 @@ int64 step      # -1: the agent is leaving
 float64 z
 float64 z_prev
 float64 v_prev
+# --dim 2|3: components y[, z] of z, z_prev, v_prev (the fields above are x); empty for --dim 1
+float64[<=2] z_more
+float64[<=2] z_prev_more
+float64[<=2] v_prev_more

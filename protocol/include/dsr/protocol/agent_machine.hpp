@@ -35,6 +35,9 @@ struct AgentConfig : RunMode {
   AgentRow row;
   DsrGains gains;
   double z0 = 0.0;
+  /// A vector run (--dim 2|3): the components after x, each its Z[0] (x's is z0); empty for a
+  /// scalar run. The law is per component: the agent runs one DsrAgentLaw for each.
+  std::vector<double> z0_more;
   std::vector<int> listeners;  ///< the agents that listen to this one
   std::int64_t window = 0;     ///< of the neighbour inbox (LockstepWindow)
   DeliveryModel delivery;      ///< how late the inputs are used (immediate: as they come)
@@ -42,8 +45,11 @@ struct AgentConfig : RunMode {
   bool resume = false;  ///< take the place of this agent, lost in a paused run
 
   /// The graph's part: id, row, listeners, window, steps, gains and Z[0]; the rest as default.
-  static AgentConfig For(const Scenario& scenario, int id);
+  /// `more`: a vector run's components after x (`scenario`), for their Z[0].
+  static AgentConfig For(const Scenario& scenario, int id, const std::vector<Scenario>& more = {});
   bool pinned() const { return row.source_weight != 0.0; }
+  /// D, the components of each state.
+  int dim() const { return 1 + static_cast<int>(z0_more.size()); }
 };
 
 /// How far the agent's endpoints have matched (the start barrier). -1: no such endpoint.
@@ -134,7 +140,11 @@ class AgentMachine {
   Phase phase() const { return phase_; }
   const AgentOutbox& outbox() const { return out_; }
   AgentOutbox& outbox() { return out_; }
-  const DsrState& state() const { return law_.state(); }
+  const DsrState& state() const { return law_.state(); }  ///< component x
+  /// Component c's state (0: x, as state()).
+  const DsrState& state(int component) const {
+    return component == 0 ? law_.state() : laws_more_[static_cast<size_t>(component - 1)].state();
+  }
   const std::string& name() const { return name_; }
   Time created() const { return created_; }
   const AgentConfig& config() const { return config_; }
@@ -176,6 +186,9 @@ class AgentMachine {
   void PublishState();
   void RecordState();
   void CountStaleness(std::int64_t k);
+  /// One step of every component's law from the in-neighbours' states (row order, dim() values
+  /// each, as the inbox gives them) and the source's dim() values.
+  void StepComponents(const double* inputs, const double* zs);
   void Lost(const std::string& who, const std::string& how);
   void LostAgent(int agent, const std::string& how);
   void Heard(int sender, size_t lane, Time now);
@@ -190,16 +203,23 @@ class AgentMachine {
   bool first_tick_ = true;
   AgentOutbox out_;
 
-  DsrAgentLaw law_;
+  DsrAgentLaw law_;                     // component x
+  std::vector<DsrAgentLaw> laws_more_;  // a vector run's components y[, z]
   StepInbox neighbours_;
   StepInbox source_;
   std::vector<double> gathered_;
+  std::vector<double> inputs_;  // a vector run: the inbox's in-neighbour values, dim() per lane
+  std::vector<double> zs_;      // the source's dim() values of the step
   // A delivery model (--delay-steps, --delay-dist, --loss): what this agent has received of each
   // in-neighbour (row order) and of the source, fed from the inboxes in step order.
+  // A vector run has dim() lines per sender (delayed_[lane * dim() + c]): each draws the same
+  // deliveries (DeliveryModel::DelayOf does not depend on the value), so a sample's components
+  // arrive or are lost together, as in dsr-sim.
   std::vector<DelayLine> delayed_;
-  std::vector<DelayLine> delayed_source_;  // one, or none when the delivery is immediate
+  std::vector<DelayLine> delayed_source_;  // dim(), or none when the delivery is immediate
   std::vector<double> taken_;
   RecordBatcher record_;
+  std::vector<RecordBatcher> records_more_;  // a vector run's components y[, z]
   StateMsg state_sample_;
   DropLedger drops_;
   SilenceWatch silence_;  // in-neighbours (row order), then the source

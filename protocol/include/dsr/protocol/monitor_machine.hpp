@@ -13,6 +13,8 @@
 
 #include "dsr/core/metrics.hpp"
 #include "dsr/core/scenario.hpp"
+#include "dsr/core/swarm_metrics.hpp"
+#include "dsr/core/vector_scenario.hpp"
 #include "dsr/core/trajectory.hpp"
 #include "dsr/protocol/control.hpp"
 #include "dsr/protocol/effects.hpp"
@@ -29,13 +31,17 @@ constexpr Duration kReadoutRateWindow = milliseconds(100);
 
 /// What the monitor knows of its run before it starts.
 struct MonitorConfig : RunMode {
-  Scenario scenario;
+  Scenario scenario;  ///< a vector run: component x (vector->components[0])
+  /// A vector run (--dim 2|3): every component, for the record's columns and the swarm metrics;
+  /// none for a scalar run.
+  std::optional<VectorScenario> vector;
   bool join = false;             ///< --join: a run under way, no READY
   bool quiet = false;            ///< no live readout
   bool json = false;             ///< --json: stdout is the JSON's, the human lines go to stderr
   double launch_wall_s = 0.0;    ///< wall-clock seconds of the launch, for ready_s
 
   int agents() const { return scenario.graph.size(); }
+  int dim() const { return vector ? vector->dim() : 1; }
   /// Record writers, and heartbeat readers, of a complete barrier: every agent and the source.
   int writers() const { return agents() + 1; }
 };
@@ -86,6 +92,8 @@ struct MonitorFiles {
   std::int64_t through = -1;  ///< the last row's step (< from: no row)
   /// The rows' metrics, computed as they went out (from = 0 and a row at least: else empty).
   TransitionMetrics metrics;
+  /// A vector run's: the swarm metrics of the rows, as dsr-sim's (from = 0 and a row at least).
+  std::optional<SwarmMetrics> swarm;
   long long duplicates = 0;
   double ready_s = 0.0;  ///< kComplete: GO, in seconds after the launch
   double run_s = 0.0;    ///< kComplete: GO to the last record
@@ -171,6 +179,7 @@ class MonitorMachine {
   /// Hands the steps completed since the last call to the outbox and the metrics.
   void DrainRows();
   TransitionMetrics MetricsSoFar() const;
+  std::optional<SwarmMetrics> SwarmSoFar() const;
   void Beat(bool leaving);
   void Readout(Time now, bool final_line);
   /// A human line: stdout, or stderr under --json.
@@ -187,6 +196,8 @@ class MonitorMachine {
 
   RecordBook book_;
   MetricsAccumulator metrics_;  // fed the drained rows, from step 0 (not when joined mid-run)
+  // A vector run's metrics instead, fed the same rows as dsr-sim feeds its own.
+  std::optional<SwarmMetricsAccumulator> swarm_;
   std::int64_t metered_ = 0;    // rows fed to metrics_
   std::string problem_;  // the first gap or bad record: the run fails with it
   // A process leaving (its leaving record, or its writer gone) is what a fault does to its

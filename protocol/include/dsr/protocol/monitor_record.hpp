@@ -13,13 +13,17 @@
 
 namespace dsr::protocol {
 
-/// Complete steps drained from the book: row m is step first + m.
+/// Complete steps drained from the book: row m is step first + m. A vector run of D components:
+/// zs[m D + c] is Zs's component c, z[m] the agents' n x D values, agent-major (z[m][(i - 1) D + c]),
+/// as VectorCsvRow takes them.
 struct RecordRows {
   std::int64_t first = 0;
+  int dim = 1;
   std::vector<double> zs;
   std::vector<std::vector<double>> z;
   bool empty() const { return zs.empty(); }
-  std::int64_t last() const { return first + static_cast<std::int64_t>(zs.size()) - 1; }
+  std::int64_t rows() const { return static_cast<std::int64_t>(z.size()); }
+  std::int64_t last() const { return first + rows() - 1; }
 };
 
 class RecordBook {
@@ -28,8 +32,9 @@ class RecordBook {
   /// listeners hold at most 256 (dsr::StateCustody), so it re-sends no older ones.
   static constexpr std::int64_t kKeptBehind = 1024;
 
-  /// A run of `agents` agents and `steps` steps.
-  RecordBook(int agents, std::int64_t steps);
+  /// A run of `agents` agents and `steps` steps, each value of `dim` components: a column per
+  /// (agent, component), column agent D + c, so a row is Zs's D values then the agents' n x D.
+  RecordBook(int agents, std::int64_t steps, int dim = 1);
 
   /// What one batch did to the record. `problem` (kLeaving, kRefused) is the line the run fails with.
   struct Added {
@@ -53,7 +58,7 @@ class RecordBook {
   /// The complete steps not drained yet, from CompleteFrom() on (none before every column has
   /// a first step); the book keeps only the last kKeptBehind of them afterwards.
   RecordRows Drain();
-  /// Every agent's Z at the newest drained step (zeros before any).
+  /// Every agent's Z at the newest drained step (zeros before any; n x D agent-major).
   const std::vector<double>& Latest() const { return latest_; }
   /// Steps the book holds (pending and kept): bounded by the spread of the columns plus
   /// kKeptBehind, whatever the horizon.
@@ -68,7 +73,11 @@ class RecordBook {
   /// The first step of `values` that differs from what is held for steps first..next-1, or -1.
   std::int64_t FirstDifferent(size_t column, std::int64_t first, const std::vector<double>& values) const;
 
+  /// "agent 3", or "agent 3 (y)" in a vector run: who a column is, for messages.
+  std::string ColumnLabel(size_t column) const;
+
   const std::int64_t steps_;
+  const size_t dim_;
   const size_t columns_;
   std::deque<std::vector<double>> pending_;  // pending_[m] is step pending_first_ + m
   std::int64_t pending_first_ = 0;

@@ -9,9 +9,10 @@ namespace dsr::protocol {
 class RecordBatcher {
  public:
   /// Column `column` (0: the source, I: agent I) of a run of `last_step` steps. The first batch
-  /// holds `first_batch` values (1..kRecordBatch), the others kRecordBatch.
+  /// holds `first_batch` values (1..kRecordBatch), the others kRecordBatch. `component`: which
+  /// component of a vector run's column (0 x, 1 y, 2 z).
   RecordBatcher(std::uint64_t run, std::uint32_t column, std::int64_t last_step,
-                size_t first_batch = kRecordBatch);
+                size_t first_batch = kRecordBatch, std::uint32_t component = 0);
   /// Adds the value of step k; true when the batch is due (full, or k is the last step).
   bool Add(std::int64_t k, double value);
   bool empty() const { return batch_.values.empty(); }

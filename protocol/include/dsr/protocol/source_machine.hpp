@@ -33,12 +33,16 @@ struct SourceConfig : RunMode {
   std::int64_t steps = 0;
   double dt = 0.0;
   SourceProfile profile;
+  /// A vector run (--dim 2|3): the profiles of the components after x (`profile`); empty for a
+  /// scalar run. Each sample carries Zs[k] of every component.
+  std::vector<SourceProfile> profile_more;
   /// In lockstep a pinned agent's Z[k] needs Zs[k-1-input_delay] (DeliveryModel::MinDelay).
   std::int64_t input_delay = 0;
 
   /// The graph's part: agents, pinned agents, steps, dt, the profile and the input delay; the
   /// rest as default.
-  static SourceConfig For(const Scenario& scenario);
+  /// `more`: a vector run's components after x (`scenario`), for their profiles.
+  static SourceConfig For(const Scenario& scenario, const std::vector<Scenario>& more = {});
   /// The agents and the monitor (if expected): the processes that send READY and FINISHED.
   int Peers() const { return static_cast<int>(agents.size()) + (expect_monitor ? 1 : 0); }
 };
@@ -195,6 +199,7 @@ class SourceMachine {
   std::int64_t dt_ns_;
   SourceMsg sample_;             // the last Zs written: the farewell's template
   RecordBatcher record_;
+  std::vector<RecordBatcher> records_more_;  // a vector run's components y[, z]
   std::vector<std::int64_t> progress_;  // latest step seen from each pinned agent
   std::vector<Time> last_heard_;        // from each pinned agent, from GO on
   Time last_progress_;
