@@ -113,6 +113,15 @@ void AddOneByOneRow(const Scenario& s, std::vector<Scenario>& rows) {
   rows.push_back(one_by_one);
 }
 
+// What carrying a vector state costs: the same grid with --dim 2 (the turn), each sample two
+// components and each agent two laws; its vector CSV must equal dsr-sim's like every row's.
+void AddVectorRow(const Scenario& s, std::vector<Scenario>& rows) {
+  Scenario planar = s;
+  planar.label += ", --dim 2 (turn)";
+  planar.args.insert(planar.args.end(), {"--dim", "2", "--profile", "turn"});
+  rows.push_back(planar);
+}
+
 // What reading the run from another DDS costs: the same grid with --interop (simple discovery,
 // per-sender topics, transport delivery, docs/interop.md), unless the caller set it.
 void AddInteropRow(const Scenario& s, const std::vector<std::string>& extra, std::vector<Scenario>& rows) {
@@ -194,6 +203,7 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::BenchOptions& o, const s
     if (g == "5x5") {
       AddLeverRows(s, extra, scenarios);
       AddOneByOneRow(s, scenarios);
+      AddVectorRow(s, scenarios);
       AddInteropRow(s, extra, scenarios);
     }
     if (const auto it = secure.by_grid.find(g); it != secure.by_grid.end()) AddSecureRows(s, it->second, scenarios);

@@ -4,7 +4,9 @@
  *   cyclone-probe read --domain D --run-id R --state TOPIC --agent I --source TOPIC --csv SIM.CSV
  *                      --until STEP [--ros2] [--timeout S]
  *     reads agent I's states and the source values of a running --interop network and checks
- *     every value, bit for bit, against dsr-sim's CSV (z = Z_I[k], z_prev = Z_I[k-1], zs = Zs[k]).
+ *     every value, bit for bit, against dsr-sim's CSV (z = Z_I[k], z_prev = Z_I[k-1], zs = Zs[k]);
+ *     a vector CSV (--dim 2|3: zs_x,zs_y,...) checks every component, y[, z] in z_more,
+ *     z_prev_more and zs_more.
  *     Prints each sample with its doubles as hex floats (%a). Exit 0 when it read at least one
  *     state and one source value at steps >= STEP and every value equals the CSV's; else 1.
  *   cyclone-probe inject --domain D --run-id R --state TOPIC --agent I --claim J [--ros2]
@@ -81,12 +83,12 @@ static uint64_t run_hash(const char *run_id) {
   return hash;
 }
 
-/* dsr-sim's CSV: step,t,zs,z1,...,zn, every number printed with 17 significant digits, so
- * strtod gives back the very double. */
+/* dsr-sim's CSV: step,t,zs,z1,...,zn, or with D components step,t,zs_x,zs_y[,zs_z],z1_x,...,
+ * every number printed with 17 significant digits, so strtod gives back the very double. */
 typedef struct {
   long long steps;
-  int agents;
-  double *zs, *z; /* z[k * agents + (i - 1)] */
+  int agents, dim;
+  double *zs, *z; /* zs[k * dim + c], z[(k * agents + (i - 1)) * dim + c] */
 } trajectory;
 
 static trajectory read_csv(const char *path) {
@@ -96,21 +98,29 @@ static trajectory read_csv(const char *path) {
   char *line = NULL;
   size_t size = 0;
   if (getline(&line, &size, file) < 0) usage_error("empty CSV");
-  for (const char *c = line; *c; ++c) t.agents += *c == ',';
-  t.agents -= 2;
+  int commas = 0;
+  for (const char *c = line; *c; ++c) commas += *c == ',';
+  t.dim = 0;
+  for (const char *c = strstr(line, "zs_"); c; c = strstr(c + 1, "zs_")) ++t.dim;
+  if (t.dim == 0) t.dim = 1;
+  t.agents = (commas - 1) / t.dim - 1; /* step, t, then (1 + agents) dim values */
+  const int values = (1 + t.agents) * t.dim;
   long long capacity = 0;
   while (getline(&line, &size, file) > 0) {
     if (t.steps == capacity) {
       capacity = capacity ? 2 * capacity : 1024;
-      t.zs = realloc(t.zs, (size_t)capacity * sizeof(double));
-      t.z = realloc(t.z, (size_t)capacity * (size_t)t.agents * sizeof(double));
+      t.zs = realloc(t.zs, (size_t)capacity * (size_t)t.dim * sizeof(double));
+      t.z = realloc(t.z, (size_t)capacity * (size_t)t.agents * (size_t)t.dim * sizeof(double));
     }
     char *cursor = line;
     const long long k = strtoll(cursor, &cursor, 10);
     if (k != t.steps) usage_error("CSV rows out of order");
     strtod(cursor + 1, &cursor); /* t */
-    t.zs[k] = strtod(cursor + 1, &cursor);
-    for (int i = 0; i < t.agents; ++i) t.z[k * t.agents + i] = strtod(cursor + 1, &cursor);
+    for (int v = 0; v < values; ++v) {
+      const double value = strtod(cursor + 1, &cursor);
+      if (v < t.dim) t.zs[k * t.dim + v] = value;
+      else t.z[(k * t.agents) * t.dim + (v - t.dim)] = value;
+    }
     ++t.steps;
   }
   free(line);
@@ -149,6 +159,19 @@ static dds_entity_t make_topic(dds_entity_t participant, const dds_topic_descrip
 static double seconds_since(dds_time_t start) { return (double)(dds_time() - start) / 1e9; }
 
 static bool same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
+
+/* Component c of agent `agent`'s Z[k] in the CSV. */
+static double z_of(const trajectory *t, long long k, int agent, int c) {
+  return t->z[(k * t->agents + (agent - 1)) * t->dim + c];
+}
+
+/* The components after x of a sample: every one of them the CSV's, and D - 1 of them. */
+static bool same_more(uint32_t length, const double *buffer, const trajectory *t, const double *want_x) {
+  if (length != (uint32_t)(t->dim - 1)) return false;
+  for (int c = 1; c < t->dim; ++c)
+    if (!same_bits(buffer[c - 1], want_x[c])) return false;
+  return true;
+}
 
 static int read_run(const options *o) {
   const trajectory t = read_csv(o->csv);
@@ -198,8 +221,12 @@ static int read_run(const options *o) {
       if (s->run_id != run) { ++other_runs; continue; }
       if (s->step < 1 || s->step >= t.steps) continue;  /* -1: leaving; 0: the initial state */
       const long long k = s->step;
-      const double want = t.z[k * t.agents + (o->agent - 1)], want_prev = t.z[(k - 1) * t.agents + (o->agent - 1)];
-      const bool ok = s->agent == (uint32_t)o->agent && same_bits(s->z, want) && same_bits(s->z_prev, want_prev);
+      double want_all[3], want_prev_all[3];
+      for (int c = 0; c < t.dim; ++c) want_all[c] = z_of(&t, k, o->agent, c), want_prev_all[c] = z_of(&t, k - 1, o->agent, c);
+      const double want = want_all[0], want_prev = want_prev_all[0];
+      const bool ok = s->agent == (uint32_t)o->agent && same_bits(s->z, want) && same_bits(s->z_prev, want_prev) &&
+                      same_more(s->z_more._length, s->z_more._buffer, &t, want_all) &&
+                      same_more(s->z_prev_more._length, s->z_prev_more._buffer, &t, want_prev_all);
       printf("state agent %" PRIu32 " step %" PRId64 " z %a z_prev %a v_prev %a%s\n", s->agent, s->step, s->z, s->z_prev,
              s->v_prev, ok ? "" : " DIFFERS");
       if (!ok) printf("  dsr-sim: z %a z_prev %a\n", want, want_prev), ++wrong;
@@ -215,9 +242,10 @@ static int read_run(const options *o) {
       const dsr_msgs_SourceValue *s = samples[i];
       if (s->run_id != run) { ++other_runs; continue; }
       if (s->step < 0 || s->step >= t.steps) continue;
-      const bool ok = same_bits(s->zs, t.zs[s->step]);
+      const double *want = &t.zs[s->step * t.dim];
+      const bool ok = same_bits(s->zs, want[0]) && same_more(s->zs_more._length, s->zs_more._buffer, &t, want);
       printf("source step %" PRId64 " zs %a%s\n", s->step, s->zs, ok ? "" : " DIFFERS");
-      if (!ok) printf("  dsr-sim: zs %a\n", t.zs[s->step]), ++wrong;
+      if (!ok) printf("  dsr-sim: zs %a\n", want[0]), ++wrong;
       ++sources;
       if (s->step > last_source) last_source = s->step;
     }

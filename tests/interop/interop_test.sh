@@ -3,7 +3,7 @@
 # grid:3x3 --interop lockstep network, reads agent 5's states and the source's values and finds
 # them bit-identical to dsr-sim's; a second one writes forged samples on state/3, which agents 2
 # and 6 drop and count; the run's CSV equals dsr-sim's byte for byte and every process exits 0.
-# Then the same under --ros2-names; a process without --interop named by the fingerprint; the
+# Then the same under --ros2-names, and with --dim 2 (every component read); a process without --interop named by the fingerprint; the
 # options that contradict --interop refused.
 # Run by ctest inside tests/integration/in_netns.sh (a namespace with only `lo`).
 set -euo pipefail
@@ -117,6 +117,15 @@ run_watched plain "$run" "dsr/interop_$$/state/" "dsr/interop_$$/source" --inter
 ros_run="interop-ros-$$"
 ros_token="interop_ros_$$"
 run_watched ros2 "$ros_run" "rt/dsr/$ros_token/state/agent_" "rt/dsr/$ros_token/source" --interop --ros2-names
+
+# A vector state (--dim 2, the turn): Cyclone reads x in z, z_prev and zs and y in z_more,
+# z_prev_more and zs_more, each bit-identical to dsr-sim's vector CSV.
+steps=1500
+scenario=(--graph grid:3x3 --steps "$steps" --dim 2 --profile turn)
+"$sim" "${scenario[@]}" --csv "$work/sim.csv" > "$work/sim.log" 2>&1 || { cat "$work/sim.log"; fail "dsr-sim --dim 2 failed"; }
+run_watched planar "interop-planar-$$" "dsr/interop_planar_$$/state/" "dsr/interop_planar_$$/source" --interop
+steps=4000
+scenario=(--graph grid:3x3 --steps "$steps")
 
 # --interop is part of the fingerprint: agent 5 with the same layout by explicit options but
 # without --interop (a run id without '-', so the topic names agree) is named by everyone, and
