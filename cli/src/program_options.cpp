@@ -10,6 +10,7 @@ void SimOptionTable::Declare(CommandLine& cli) const {
   po::options_description& into = cli.own();
   csv.Declare(into);
   metrics_json.Declare(into);
+  swarm_csv.Declare(into);
   dot.Declare(into);
   beta_schedule.Declare(into);
   write_beta_schedule.Declare(into);
@@ -17,6 +18,7 @@ void SimOptionTable::Declare(CommandLine& cli) const {
   paper.Declare(into);
   print_agents.Declare(into);
   print_neighbours.Declare(into);
+  print_dim.Declare(into);
   sweep.Declare(into);
   sweep_csv.Declare(into);
   sweep_plot.Declare(into);
@@ -29,6 +31,7 @@ SimOptions SimOptionTable::From(const CommandLine& cli) const {
   SimOptions o;
   o.csv = csv.From(cli);
   o.metrics_json = metrics_json.From(cli);
+  o.swarm_csv = swarm_csv.From(cli);
   o.dot = dot.From(cli);
   o.beta_schedule = beta_schedule.From(cli);
   o.write_beta_schedule = write_beta_schedule.From(cli);
@@ -36,6 +39,7 @@ SimOptions SimOptionTable::From(const CommandLine& cli) const {
   o.paper = paper.From(cli);
   o.print_agents = print_agents.From(cli);
   o.print_neighbours = print_neighbours.From(cli);
+  o.print_dim = print_dim.From(cli);
   o.sweep.specs = sweep.From(cli);
   o.sweep.csv = sweep_csv.From(cli);
   o.sweep.plot = sweep_plot.From(cli);
@@ -56,6 +60,9 @@ const SimOptionTable& SimOptionRows() {
   static const SimOptionTable table{
     {"csv", "write the trajectory CSV (step,t,zs,z1..zn)"},
     {"metrics-json", "write the metrics as JSON"},
+    {"swarm-csv",
+        "--dim 2 or 3: write per step the formation distortion, every heading [degrees] and every position "
+        "(step,t,distortion,heading_s,heading_1..n,x1,y1[,z1],...)"},
     {"dot", "write the network as Graphviz DOT"},
     {"beta-schedule",
         "replay a beta schedule CSV (from_step,beta rows: a monitor's beta-schedule.csv or "
@@ -65,6 +72,7 @@ const SimOptionTable& SimOptionRows() {
     {"paper", "fit the ramp time Tr the paper does not state, then print the paper's values beside ours (Markdown)"},
     {"print-agents", "print the number of agents of --graph and exit"},
     {"print-neighbours", "print one line per agent, \"I: j k ...\", its in-neighbours (\"source\" when pinned), and exit"},
+    {"print-dim", "print the components D of every state (--dim, once the scenario is valid) and exit"},
     {"sweep", false,
         "sweep a parameter: NAME=from:to:step or NAME=v1,v2,... (NAME: beta (also beta=tuned), "
         "gamma, graph, zd, ramp-time, steps, profile); twice for a grid, the first outer; "

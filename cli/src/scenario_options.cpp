@@ -2,6 +2,10 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
+#include <vector>
+
+#include "dsr/core/number_format.hpp"
 
 namespace dsr::cli {
 
@@ -23,6 +27,25 @@ BetaRow::Value BetaRow::From(const CommandLine& cli) const {
   return Value{value, false};
 }
 
+void validate(boost::any& value, const std::vector<std::string>& tokens, ZdValue*, int) {
+  po::validators::check_first_occurrence(value);
+  const std::string& text = po::validators::get_single_string(tokens);
+  ZdValue zd;
+  size_t begin = 0;
+  while (true) {
+    const size_t comma = text.find(',', begin);
+    const std::string token = text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    try {
+      zd.values.push_back(ParseDouble(token, "--zd"));
+    } catch (const std::invalid_argument&) {
+      throw po::invalid_option_value(text);  // Boost's words, as when --zd was a double
+    }
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  value = zd;
+}
+
 namespace {
 
 ScenarioOptionTable MakeTable() {
@@ -42,9 +65,16 @@ ScenarioOptionTable MakeTable() {
     {"beta-window", d.adaptive.window_steps, "--beta adaptive: steps per staleness summary (each agent's, to the source)",
         {}},
     {"beta-lead", d.adaptive.lead_steps, "--beta adaptive: steps from a window's end to the switch it announces", {}},
-    {"profile", d.profile, "source profile: step, ramp or csv:FILE (time,value rows in seconds)"},
-    {"zd", d.zd, "0.02", "desired consensus value Zd"},
-    {"ramp-time", d.ramp_time, "0.25", "ramp duration Tr of the ramp profile [s]"},
+    {"dim", d.dim,
+        "components D of every state (1, 2 or 3): 2 or 3 make Z_i, v_i and Zs vectors, the law per component "
+        "(dsr-sim and lockstep runs)", InRange(1, 3)},
+    {"profile", d.profile,
+        "source profile: step, ramp, turn (--dim 2 or 3) or csv:FILE (time,value rows in seconds; "
+        "time,x,y[,z] with --dim)"},
+    {"zd", d.zd, "0.02", "desired consensus value Zd; X,Y[,Z] with --dim 2 or 3 (the turn's speed is |zd|)"},
+    {"turn-angle", d.turn_angle, "90",
+        "degrees the turn profile's heading turns from the x axis, in the ramp's shape over --ramp-time"},
+    {"ramp-time", d.ramp_time, "0.25", "ramp duration Tr of the ramp and turn profiles [s]"},
     {"dt", d.dt, "7.5131e-4", "time step dt [s]"},
     {"steps", d.steps, "number of steps N (rows k = 0..N)", {}},
     {"delay-steps", d.delay_steps, "neighbours' states and Zs arrive D steps late (docs/delay.md)", {}},
@@ -69,8 +99,10 @@ void ScenarioOptionTable::Declare(po::options_description& into) const {
   beta.Declare(into);
   beta_window.Declare(into);
   beta_lead.Declare(into);
+  dim.Declare(into);
   profile.Declare(into);
   zd.Declare(into);
+  turn_angle.Declare(into);
   ramp_time.Declare(into);
   dt.Declare(into);
   steps.Declare(into);
@@ -90,8 +122,12 @@ ScenarioOptions ScenarioOptionTable::From(const CommandLine& cli) const {
   o.adaptive_beta = b.adaptive;
   o.adaptive.window_steps = beta_window.From(cli);
   o.adaptive.lead_steps = beta_lead.From(cli);
+  o.dim = dim.From(cli);
   o.profile = profile.From(cli);
-  o.zd = zd.From(cli);
+  const std::vector<double> zd_values = zd.From(cli);
+  o.zd = zd_values.front();
+  if (zd_values.size() > 1) o.zd_components = zd_values;
+  o.turn_angle = turn_angle.From(cli);
   o.ramp_time = ramp_time.From(cli);
   o.dt = dt.From(cli);
   o.steps = steps.From(cli);

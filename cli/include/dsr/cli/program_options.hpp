@@ -36,6 +36,7 @@ struct SweepOptions {
 struct SimOptions {
   std::optional<std::string> csv;
   std::optional<std::string> metrics_json;
+  std::optional<std::string> swarm_csv;  ///< --dim 2 or 3: per step the distortion, headings, positions
   std::optional<std::string> dot;
   std::optional<std::string> beta_schedule;        ///< replay this schedule CSV
   std::optional<std::string> write_beta_schedule;  ///< write the schedule that ran
@@ -43,12 +44,14 @@ struct SimOptions {
   bool paper = false;
   bool print_agents = false;
   bool print_neighbours = false;
+  bool print_dim = false;
   SweepOptions sweep;
 };
 
 struct SimOptionTable {
   Maybe<std::string> csv;
   Maybe<std::string> metrics_json;
+  Maybe<std::string> swarm_csv;
   Maybe<std::string> dot;
   Maybe<std::string> beta_schedule;
   Maybe<std::string> write_beta_schedule;
@@ -56,6 +59,7 @@ struct SimOptionTable {
   Flag paper;
   Flag print_agents;
   Flag print_neighbours;
+  Flag print_dim;
   Words sweep;
   Maybe<std::string> sweep_csv;
   Maybe<std::string> sweep_plot;
