@@ -102,11 +102,11 @@ Scenario Scenario::Build(const ScenarioOptions& o,
     throw std::invalid_argument("--steps: must be in 1..100000000, got " + std::to_string(o.steps));
   if (!std::isfinite(o.beta) || o.beta < 0.0)
     throw std::invalid_argument("--beta: must be a finite value >= 0, got " + FormatShort(o.beta));
-  // Vector states are simulated by dsr-sim (VectorScenario); a program that reaches this point
+  // Vector states are built by VectorScenario; a program that reaches this point
   // with them runs scalar states only, and says so rather than run one component.
   if (o.dim != 1)
     throw std::invalid_argument("--dim " + std::to_string(o.dim) +
-                                ": vector states are simulated by dsr-sim only; this program runs --dim 1");
+                                ": vector states run in dsr-sim and the lockstep network, not here; this program runs --dim 1");
   if (!o.zd_components.empty())
     throw std::invalid_argument("--zd: " + std::to_string(o.zd_components.size()) +
                                 " components given for --dim 1 (give one value)");

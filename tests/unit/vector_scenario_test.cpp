@@ -145,7 +145,7 @@ TEST(VectorScenario, BadInputNamesTheOption) {
 TEST(VectorScenario, ScalarBuildRefusesWhatOnlyVectorsHave) {
   ScenarioOptions o;
   o.dim = 2;
-  EXPECT_TRUE(Contains(InvalidArgumentMessage([&] { Scenario::Build(o); }), "--dim 2: vector states are simulated by dsr-sim only"));
+  EXPECT_TRUE(Contains(InvalidArgumentMessage([&] { Scenario::Build(o); }), "--dim 2: vector states run in dsr-sim and the lockstep network, not here"));
   o.dim = 1;
   o.zd_components = {0.02, 0.01};
   EXPECT_EQ(InvalidArgumentMessage([&] { Scenario::Build(o); }), "--zd: 2 components given for --dim 1 (give one value)");
