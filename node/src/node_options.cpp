@@ -155,15 +155,16 @@ void UseInterop(const config::RunSettings& run, Topics topics, NodeOptions& o) {
   o.stream.data_sharing = false;
 }
 
-// --transport auto. Data sharing carries the samples in shared memory whatever the transport, which
-// is left with discovery and the reliable streams' acknowledgements: a shared-memory transport
-// beside UDP then only costs. Measured (2026-12-22, the 2-core VM, launch/run.sh, alternating):
-// grid:10x10 ready in 3.1-3.9 s over UDP against 4.2-5.3 s with shared memory beside it, 331-359
-// steps/s against 260-338; grid:5x5 2061-2094 steps/s against 2006-2072, real time at dt 0.75 ms
-// 0.25-0.29% late against 0.36%. Transport delivery keeps shared memory, its faster path.
-dds::Transport AutoTransport(const dds::StreamQos& stream) {
-  return stream.data_sharing ? dds::Transport::kUdp : dds::Transport::kShmUdp;
-}
+// --transport auto: UDP alone. Data sharing carries the samples in shared memory whatever the
+// transport, which is left with discovery and the reliable streams' acknowledgements: a
+// shared-memory transport beside UDP there only cost (2026-12-22, the 2-core VM, launch/run.sh,
+// alternating: grid:10x10 ready in 3.1-3.9 s over UDP against 4.2-5.3 s with shared memory beside
+// it). When the samples go by the transport (--delivery transport, --interop), Fast DDS 2.9's
+// shared-memory transport was the slow path: grid:5x5 lockstep, launch/run.sh, one after the
+// other on 2026-12-24: --interop 1839 steps/s over UDP against 288 with shared memory beside it,
+// --delivery transport 1532 against 282 (its sends kept throwing out of
+// SharedMemTransport::find_port, perf). `--transport shm+udp` keeps it on request.
+dds::Transport AutoTransport() { return dds::Transport::kUdp; }
 
 // Fast DDS 2.9 gives up on a lock of its shared memory (data sharing's pools, the shared-memory
 // transport's ports) after 1 s, a limit compiled into it, and throws. With many processes to a
@@ -256,7 +257,7 @@ NodeOptions NodeOptionsFrom(const config::RunSettings& run, const ScenarioOption
   o.per_receiver = topics == Topics::kPerReceiver ||
                    (topics == Topics::kAuto && o.dds.secure_dir.empty() && !o.wait_on_fault && !o.interop);
   if (!o.dds.secure_dir.empty()) UseSecurity(run, identity, o);
-  if (o.dds.transport == dds::Transport::kAuto) o.dds.transport = AutoTransport(o.stream);
+  if (o.dds.transport == dds::Transport::kAuto) o.dds.transport = AutoTransport();
   o.timeout = run.timeout;
   o.stream.liveliness_s = std::chrono::duration<double>(run.liveliness).count();
   if (!run.given.liveliness)

@@ -120,7 +120,7 @@ run_watched ros2 "$ros_run" "rt/dsr/$ros_token/state/agent_" "rt/dsr/$ros_token/
 
 # A vector state (--dim 2, the turn): Cyclone reads x in z, z_prev and zs and y in z_more,
 # z_prev_more and zs_more, each bit-identical to dsr-sim's vector CSV.
-steps=1500
+steps=4000  # as long as the scalar runs: the injector must match before the run ends
 scenario=(--graph grid:3x3 --steps "$steps" --dim 2 --profile turn)
 "$sim" "${scenario[@]}" --csv "$work/sim.csv" > "$work/sim.log" 2>&1 || { cat "$work/sim.log"; fail "dsr-sim --dim 2 failed"; }
 run_watched planar "interop-planar-$$" "dsr/interop_planar_$$/state/" "dsr/interop_planar_$$/source" --interop

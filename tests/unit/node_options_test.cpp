@@ -94,18 +94,18 @@ TEST(NodeOptions, AdaptiveBetaIsLockstepOnly) {
   }
 }
 
-TEST(NodeOptions, TheDefaultTransportFollowsTheDelivery) {
+TEST(NodeOptions, TheDefaultTransportIsUdpWhateverTheDelivery) {
   using dds::Transport;
   auto transport = [](std::vector<std::string> args) {
     return node::NodeOptionsFrom(*Parsed(std::move(args)), 27, "agent-1").dds.transport;
   };
   EXPECT_EQ(transport({}), Transport::kUdp) << "data sharing carries the samples";
-  EXPECT_EQ(transport({"--delivery", "transport"}), Transport::kShmUdp);
-  EXPECT_EQ(transport({"--interop"}), Transport::kShmUdp) << "--interop delivers by the transport";
+  EXPECT_EQ(transport({"--delivery", "transport"}), Transport::kUdp);
+  EXPECT_EQ(transport({"--interop"}), Transport::kUdp) << "--interop delivers by the transport, over UDP";
   EXPECT_EQ(transport({"--impair", "loss=0.1"}), Transport::kUdp);
   EXPECT_EQ(transport({"--on-fault", "wait"}), Transport::kUdp);
   EXPECT_EQ(transport({"--transport", "shm+udp"}), Transport::kShmUdp) << "a given transport is kept";
-  EXPECT_EQ(transport({"--transport", "auto", "--delivery", "transport"}), Transport::kShmUdp);
+  EXPECT_EQ(transport({"--transport", "auto", "--delivery", "transport"}), Transport::kUdp);
   SecureDir secure;
   EXPECT_EQ(transport({"--secure", secure.path()}), Transport::kUdp);
 }
