@@ -160,6 +160,28 @@ void PrintSwarmSummary(const dsr::VectorScenario& v, const dsr::SwarmMetrics& m)
             << ", mean " << FormatShort(m.formation_distortion_mean) << "\n";
 }
 
+// --dot FILE is written; --print-agents, --print-neighbours and --print-dim print and end the
+// run (true): what launch/run.sh asks of the network before it starts any process.
+bool PrintedTheNetwork(const dsr::cli::SimOptions& options, const dsr::Graph& graph, int dim) {
+  if (options.dot) {
+    const std::string dot = graph.ToDot();
+    dsr::WriteFileAtomically(*options.dot, [&](std::ostream& o) { o << dot; });
+  }
+  if (options.print_agents) {
+    std::cout << graph.size() << "\n";
+    return true;
+  }
+  if (options.print_neighbours) {
+    PrintNeighbours(graph);
+    return true;
+  }
+  if (options.print_dim) {
+    std::cout << dim << "\n";
+    return true;
+  }
+  return false;
+}
+
 // --dim 2 or 3: every component through the scalar law (dsr/core/vector_scenario.hpp).
 int RunVector(const dsr::cli::CommandLine& cli, const dsr::cli::SimOptions& options) {
   if (options.sweep.wanted())
@@ -172,22 +194,7 @@ int RunVector(const dsr::cli::CommandLine& cli, const dsr::cli::SimOptions& opti
   if (options.sweep.points) return 0;  // no sweep: no points
   const dsr::VectorScenario v = cli.BuildVectorScenario();
   const dsr::Scenario& s = v.shared();
-  if (options.dot) {
-    const std::string dot = s.graph.ToDot();
-    dsr::WriteFileAtomically(*options.dot, [&](std::ostream& o) { o << dot; });
-  }
-  if (options.print_agents) {
-    std::cout << s.graph.size() << "\n";
-    return 0;
-  }
-  if (options.print_neighbours) {
-    PrintNeighbours(s.graph);
-    return 0;
-  }
-  if (options.print_dim) {
-    std::cout << v.dim() << "\n";
-    return 0;
-  }
+  if (PrintedTheNetwork(options, s.graph, v.dim())) return 0;
   const dsr::VectorTrajectory t = dsr::Simulate(v);
   dsr::SwarmMetricsAccumulator accumulator(s.graph, v.dim(), s.dt, v.Zd(), v.ProfileEndStep());
   std::vector<double> zs, z;
@@ -237,22 +244,7 @@ int Run(int argc, char** argv) {
     if (!scenario.allow_unstable) dsr::CheckScheduleStable(s, replayed, *options.beta_schedule);
     s.beta_schedule = std::move(replayed);
   }
-  if (options.dot) {
-    const std::string dot = s.graph.ToDot();
-    dsr::WriteFileAtomically(*options.dot, [&](std::ostream& o) { o << dot; });
-  }
-  if (options.print_agents) {
-    std::cout << s.graph.size() << "\n";
-    return 0;
-  }
-  if (options.print_neighbours) {
-    PrintNeighbours(s.graph);
-    return 0;
-  }
-  if (options.print_dim) {
-    std::cout << "1\n";
-    return 0;
-  }
+  if (PrintedTheNetwork(options, s.graph, 1)) return 0;
   if (options.tune) PrintTuning(s);
 
   dsr::BetaSchedule schedule;

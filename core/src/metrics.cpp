@@ -96,6 +96,10 @@ std::string MetricsJson(int n, double gamma_bar, double gamma, double beta,
                         const TransitionMetrics& m, const std::vector<JsonExtra>& extra) {
   std::vector<JsonExtra> fields = MetricsFields(n, gamma_bar, gamma, beta, m);
   fields.insert(fields.end(), extra.begin(), extra.end());
+  return JsonObjectText(fields);
+}
+
+std::string JsonObjectText(const std::vector<JsonExtra>& fields) {
   std::ostringstream json;
   json << "{";
   for (size_t i = 0; i < fields.size(); ++i)

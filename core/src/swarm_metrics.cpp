@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 
 #include "dsr/core/number_format.hpp"
@@ -206,12 +205,7 @@ std::string SwarmMetricsJson(int n, double gamma_bar, double gamma, double beta,
                  {"formation_distortion_mean", JsonNumber(m.formation_distortion_mean)},
                  {"turn_radius", radii}});
   fields.insert(fields.end(), extra.begin(), extra.end());
-  std::ostringstream json;
-  json << "{";
-  for (size_t i = 0; i < fields.size(); ++i)
-    json << (i == 0 ? "\n" : ",\n") << "  \"" << fields[i].key << "\": " << fields[i].value;
-  json << "\n}\n";
-  return json.str();
+  return JsonObjectText(fields);
 }
 
 }  // namespace dsr

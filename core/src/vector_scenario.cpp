@@ -63,9 +63,13 @@ VectorScenario VectorScenario::Build(
     profiles = SourceProfile::LoadCsvColumns(o.profile.substr(4), dim);
   } else {
     for (int c = 0; c < dim; ++c) {
-      const double zd_c = zd[static_cast<size_t>(c)];
-      if (turn) profiles.push_back(SourceProfile::TurnComponent(Norm(zd), o.turn_angle, o.ramp_time, c));
-      else if (o.profile == "ramp") profiles.push_back(SourceProfile::Ramp(zd_c, o.ramp_time));
+      // A turn may be given one speed (zd has one value then): only step and ramp read zd[c].
+      if (turn) {
+        profiles.push_back(SourceProfile::TurnComponent(Norm(zd), o.turn_angle, o.ramp_time, c));
+        continue;
+      }
+      const double zd_c = zd.at(static_cast<size_t>(c));
+      if (o.profile == "ramp") profiles.push_back(SourceProfile::Ramp(zd_c, o.ramp_time));
       else profiles.push_back(SourceProfile::Step(zd_c));
     }
   }

@@ -42,7 +42,7 @@ SourceMachine::SourceMachine(SourceConfig config, Time created)
   // here, before the start, for every delay lockstep's staleness can show (0 to the model's
   // largest), and in real time up to 4 steps, rather than mid-run, where the source's silence
   // would look like its loss.
-  if (rule_) rule_->Prepare(std::max<int>(config_.input_max_delay, config_.realtime ? 4 : 0));
+  if (rule_) rule_->Prepare(static_cast<int>(std::max<std::int64_t>(config_.input_max_delay, config_.realtime ? 4 : 0)));
   for (int id : config_.agents) peer_names_.push_back(PeerLabel(id));
   if (config_.expect_monitor) peer_names_.push_back("monitor");
   for (size_t i = 0; i < config_.pinned.size(); ++i) {

@@ -77,13 +77,13 @@ struct Agent {
     m.outbox().Clear();
   }
   StateMsg StateOf(int agent, std::int64_t step, double z, double z_prev = 0.0) const {
-    return {kRun, static_cast<std::uint32_t>(agent), step, z, z_prev, 0.0};
+    return {kRun, static_cast<std::uint32_t>(agent), step, z, z_prev, 0.0, {}, {}, {}};
   }
   // Every in-neighbour's Z[k] and the source's Zs[k] (if pinned).
   void Feed(std::int64_t k, double z) {
     for (size_t lane = 0; lane < config.row.in.size(); ++lane)
       m.OnState(now, config.row.in[lane].from, lane, StateOf(config.row.in[lane].from, k, z, z));
-    if (config.pinned()) m.OnSource(now, {kRun, k, 1.0});
+    if (config.pinned()) m.OnSource(now, {kRun, k, 1.0, {}});
   }
 
   AgentConfig config;
@@ -375,7 +375,7 @@ TEST(AgentStepping, ANetworkOfMachinesEqualsTheSimulatorBitForBit) {
     drain(*a);
   }
   for (std::int64_t k = 0; k <= scenario.steps; ++k)
-    agents[8]->m.OnSource(agents[8]->now, {kRun, k, scenario.profile.At(k, scenario.dt)});
+    agents[8]->m.OnSource(agents[8]->now, {kRun, k, scenario.profile.At(k, scenario.dt), {}});
   drain(*agents[8]);
   while (!wire.empty()) {
     const StateMsg s = wire.front();
@@ -437,7 +437,7 @@ TEST(AgentSupervision, ASilentNeighbourIsAFaultTheAgentLeavesWith) {
 TEST(AgentSupervision, ALeavingNeighbourOrSourceStopsTheAgentAtOnce) {
   Agent a(ConfigOf(Grid3x3(), 9));  // pinned
   a.Start();
-  a.m.OnSource(a.now, {kRun, kLeavingStep, 0.0});
+  a.m.OnSource(a.now, {kRun, kLeavingStep, 0.0, {}});
   EXPECT_TRUE(a.m.outbox().wake);
   a.Step();
   ASSERT_TRUE(a.m.outbox().stop);
@@ -798,7 +798,7 @@ std::map<int, std::vector<double>> RunNetworkOfMachines(const Scenario& scenario
   }
   for (auto& a : agents)
     if (a->config.pinned()) {
-      for (std::int64_t k = 0; k <= scenario.steps; ++k) a->m.OnSource(a->now, {kRun, k, scenario.profile.At(k, scenario.dt)});
+      for (std::int64_t k = 0; k <= scenario.steps; ++k) a->m.OnSource(a->now, {kRun, k, scenario.profile.At(k, scenario.dt), {}});
       drain(*a);
     }
   std::mt19937 order(order_seed);
@@ -895,7 +895,7 @@ TEST(AgentDelayedLockstep, TheWindowGrowsWithTheDelay) {
 
 // A two-component agent: x in the scalar fields, y in the `*_more` ones.
 StateMsg PlanarState(int agent, std::int64_t step, double x, double y, double x_prev, double y_prev) {
-  StateMsg s{kRun, static_cast<std::uint32_t>(agent), step, x, x_prev, 0.0};
+  StateMsg s{kRun, static_cast<std::uint32_t>(agent), step, x, x_prev, 0.0, {}, {}, {}};
   s.z_more.count = s.z_prev_more.count = s.v_prev_more.count = 1;
   s.z_more.values[0] = y;
   s.z_prev_more.values[0] = y_prev;
@@ -903,7 +903,7 @@ StateMsg PlanarState(int agent, std::int64_t step, double x, double y, double x_
 }
 
 SourceMsg PlanarSource(std::int64_t step, double x, double y) {
-  SourceMsg s{kRun, step, x};
+  SourceMsg s{kRun, step, x, {}};
   s.zs_more.count = 1;
   s.zs_more.values[0] = y;
   return s;
@@ -941,8 +941,8 @@ TEST(AgentVector, EachComponentStepsAsTheScalarMachineFedThatComponent) {
     }
     const double zs_x = 0.02, zs_y = -0.004 * static_cast<double>(k);
     planar.m.OnSource(planar.now, PlanarSource(k, zs_x, zs_y));
-    x.m.OnSource(x.now, {kRun, k, zs_x});
-    y.m.OnSource(y.now, {kRun, k, zs_y});
+    x.m.OnSource(x.now, {kRun, k, zs_x, {}});
+    y.m.OnSource(y.now, {kRun, k, zs_y, {}});
   }
   ASSERT_EQ(planar.m.state().k, 12);
   for (const auto& [component, scalar] : {std::pair<int, const Agent*>{0, &x}, {1, &y}}) {
@@ -982,7 +982,7 @@ TEST(AgentVector, ASampleWithoutEveryComponentIsRefusedWhole) {
   const auto& in = c.row.in;
   for (size_t lane = 0; lane < in.size(); ++lane)  // scalar samples: no y
     a.m.OnState(a.now, in[lane].from, lane, a.StateOf(in[lane].from, 0, 0.5));
-  a.m.OnSource(a.now, {kRun, 0, 0.02});
+  a.m.OnSource(a.now, {kRun, 0, 0.02, {}});
   EXPECT_EQ(a.m.state().k, 0) << "stepped on samples missing a component";
   for (size_t lane = 0; lane < in.size(); ++lane)
     a.m.OnState(a.now, in[lane].from, lane, PlanarState(in[lane].from, 0, 0.5, 0.25, 0.0, 0.0));
@@ -1019,8 +1019,8 @@ TEST(AgentVector, DelayedComponentsStepAsTheScalarMachines) {
       y.m.OnState(y.now, from, lane, y.StateOf(from, k, InputY(k, lane), y_prev));
     }
     planar.m.OnSource(planar.now, PlanarSource(k, 0.02, 0.001 * static_cast<double>(k)));
-    x.m.OnSource(x.now, {kRun, k, 0.02});
-    y.m.OnSource(y.now, {kRun, k, 0.001 * static_cast<double>(k)});
+    x.m.OnSource(x.now, {kRun, k, 0.02, {}});
+    y.m.OnSource(y.now, {kRun, k, 0.001 * static_cast<double>(k), {}});
   }
   ASSERT_EQ(planar.m.state().k, x.m.state().k);
   ASSERT_GT(planar.m.state().k, 10);
@@ -1077,7 +1077,7 @@ TEST(AgentAdaptiveBeta, ANetworkOfMachinesWithTheRuleEqualsTheAdaptiveSimulatorB
     for (auto& a : agents)
       if (a->config.pinned()) {
         for (std::int64_t k = 0; k <= scenario.steps; ++k)
-          a->m.OnSource(a->now, {kRun, k, scenario.profile.At(k, scenario.dt)});
+          a->m.OnSource(a->now, {kRun, k, scenario.profile.At(k, scenario.dt), {}});
         drain(*a);
       }
     std::int64_t decided = -1;

@@ -67,7 +67,7 @@ Graph RandomReachableGraph(unsigned seed, int n) {
 Scenario MakeScenario(const Graph& graph, double gamma, double beta, const SourceProfile& profile,
                       long long steps, double dt) {
   const double gamma_bar = GammaBar(Eigenvalues(PinnedLaplacian(graph)));
-  return Scenario{graph, gamma_bar, DsrGains{gamma, beta}, profile, dt, steps, DeliveryModel{}};
+  return Scenario{graph, gamma_bar, DsrGains{gamma, beta}, profile, dt, steps, DeliveryModel{}, std::nullopt, {}};
 }
 
 Scenario MakeScenarioAtFraction(const Graph& graph, double fraction, double beta,

@@ -51,6 +51,9 @@ struct JsonExtra {
   std::string value;
 };
 
+/// `fields` as one JSON object, a key a line, in their order: the metrics files' layout.
+std::string JsonObjectText(const std::vector<JsonExtra>& fields);
+
 /// The JSON metrics object's keys and formatted values, in its order (CSV columns, say).
 std::vector<JsonExtra> MetricsFields(int n, double gamma_bar, double gamma, double beta,
                                      const TransitionMetrics& m);
