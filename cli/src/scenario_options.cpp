@@ -9,22 +9,22 @@
 
 namespace dsr::cli {
 
-void BetaRow::Declare(po::options_description& into) const {
-  into.add_options()(name, po::value<std::string>()->default_value(shown), help);
-}
-
-BetaRow::Value BetaRow::From(const CommandLine& cli) const {
-  if (cli.defaulted(name)) return Value{fallback, false};
-  const std::string text = cli.get<std::string>(name);
-  if (text == "adaptive") return Value{0.0, true};
-  const size_t begin = text.find_first_not_of(" \t");
-  const size_t end = text.find_last_not_of(" \t");
-  const std::string number = begin == std::string::npos ? std::string() : text.substr(begin, end - begin + 1);
-  char* stop = nullptr;
-  const double value = std::strtod(number.c_str(), &stop);
-  if (number.empty() || *stop != '\0' || std::isnan(value))
-    throw std::invalid_argument("--" + std::string(name) + ": expected a number or adaptive, got '" + text + "'");
-  return Value{value, false};
+void validate(boost::any& value, const std::vector<std::string>& tokens, BetaValue*, int) {
+  po::validators::check_first_occurrence(value);
+  const std::string& text = po::validators::get_single_string(tokens);
+  if (text == "adaptive") {
+    value = BetaValue{0.0, true};
+    return;
+  }
+  try {
+    value = BetaValue{ParseDouble(text, "--beta"), false};
+  } catch (const std::invalid_argument&) {
+    // Boost names the option (and StoreConfig the file and line) when it passes this on.
+    po::error_with_option_name error("the argument ('%value%') for option '%canonical_option%' is invalid: "
+                                     "expected a number or adaptive");
+    error.set_substitute("value", text);
+    throw error;
+  }
 }
 
 void validate(boost::any& value, const std::vector<std::string>& tokens, ZdValue*, int) {

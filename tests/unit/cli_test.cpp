@@ -115,6 +115,7 @@ TEST_F(DsrSim, ConfigFileSyntaxErrorsNameTheLine) {
       {"beta = 0.5\nbeta = 0.25\n", ":2: option 'beta' set twice (first on line 1)"},
       {"steps = %value%\n", ":1: invalid use of option 'steps'"},        // Boost's what() looped
       {"steps = many\n", ":1: the argument ('many') for option 'steps' is invalid"},
+      {"graph = grid:3x3\nbeta = 0.9n\n", ":2: the argument ('0.9n') for option 'beta' is invalid: expected a number or adaptive"},
       {"run-id = a\x01\ncolour\x01 = red\n", ":2: unknown option 'colour\\x01'"},
   };
   int index = 0;
@@ -337,7 +338,8 @@ TEST_F(DsrSim, BadBetaScheduleAndBetaWords) {
   const std::string unstable = dir_.Write("unstable.csv", "from_step,beta\n0,0.3\n50,0.95\n");
   ExpectUsageError({"--delay-steps", "1", "--beta-schedule", unstable},
                    unstable + ": beta 0.95 from step 50 (gamma 0.138161, delay 1): the recursion's spectral radius");
-  ExpectUsageError({"--beta", "adaptiv"}, "--beta: expected a number or adaptive, got 'adaptiv'");
+  ExpectUsageError({"--beta", "adaptiv"},
+                   "the argument ('adaptiv') for option '--beta' is invalid: expected a number or adaptive");
   ExpectUsageError({"--beta", "adaptive", "--beta-schedule", bad}, "--beta-schedule: replays a schedule in place of");
   ExpectUsageError({"--beta", "adaptive", "--beta-window", "0"}, "--beta-window: expected 1..100000 steps, got 0");
 }

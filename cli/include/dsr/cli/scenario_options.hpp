@@ -10,21 +10,28 @@
 
 namespace dsr::cli {
 
-/// --beta: a number, or the word `adaptive` (AdaptiveBetaRule). Declared as text so that the
-/// word gets through Boost; the help shows the default as written.
+/// --beta B or --beta adaptive (AdaptiveBetaRule), checked as Boost parses it (validate below),
+/// so a bad one is refused with its --config file and line.
+struct BetaValue {
+  double beta = 0.0;
+  bool adaptive = false;
+};
+/// Boost.Program_options' hook for BetaValue: "the argument ('WORD') for option '--beta' is
+/// invalid: expected a number or adaptive".
+void validate(boost::any& value, const std::vector<std::string>& tokens, BetaValue*, int);
+
+/// The --beta row: its default shown as written.
 struct BetaRow {
   const char* name;
   double fallback;
   const char* shown;
   const char* help;
 
-  struct Value {
-    double beta = 0.0;
-    bool adaptive = false;
-  };
-  void Declare(po::options_description& into) const;
-  /// The number or the word; else "--beta: expected a number or adaptive, got 'WORD'".
-  Value From(const CommandLine& cli) const;
+  using Value = BetaValue;
+  void Declare(po::options_description& into) const {
+    into.add_options()(name, po::value<BetaValue>()->default_value(BetaValue{fallback, false}, shown), help);
+  }
+  Value From(const CommandLine& cli) const { return cli.get<BetaValue>(name); }
 };
 
 /// --zd V or --zd X,Y[,Z]: its numbers, checked as Boost parses them (validate below), so a bad
