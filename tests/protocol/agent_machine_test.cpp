@@ -913,6 +913,21 @@ SourceMsg PlanarSource(std::int64_t step, double x, double y) {
 double InputX(std::int64_t k, size_t lane) { return 0.001 * static_cast<double>(k) + 0.01 * static_cast<double>(lane); }
 double InputY(std::int64_t k, size_t lane) { return -0.002 * static_cast<double>(k) + 0.03 / (1.0 + static_cast<double>(lane)); }
 
+// Step k's inputs to a D = 2 machine and to the two scalar machines fed its components x and y.
+void FeedPlanarAndScalars(Agent& planar, Agent& x, Agent& y, std::int64_t k, double zs_x, double zs_y) {
+  const auto& in = planar.config.row.in;
+  for (size_t lane = 0; lane < in.size(); ++lane) {
+    const int from = in[lane].from;
+    const double x_prev = k > 0 ? InputX(k - 1, lane) : 0.0, y_prev = k > 0 ? InputY(k - 1, lane) : 0.0;
+    planar.m.OnState(planar.now, from, lane, PlanarState(from, k, InputX(k, lane), InputY(k, lane), x_prev, y_prev));
+    x.m.OnState(x.now, from, lane, x.StateOf(from, k, InputX(k, lane), x_prev));
+    y.m.OnState(y.now, from, lane, y.StateOf(from, k, InputY(k, lane), y_prev));
+  }
+  planar.m.OnSource(planar.now, PlanarSource(k, zs_x, zs_y));
+  x.m.OnSource(x.now, {kRun, k, zs_x, {}});
+  y.m.OnSource(y.now, {kRun, k, zs_y, {}});
+}
+
 int PinnedAgent(const Scenario& s) {
   for (const AgentRow& row : s.graph.rows())
     if (row.source_weight != 0.0) return row.id;
@@ -930,20 +945,7 @@ TEST(AgentVector, EachComponentStepsAsTheScalarMachineFedThatComponent) {
   planar.Start();
   x.Start();
   y.Start();
-  const auto& in = planar_config.row.in;
-  for (std::int64_t k = 0; k < 12; ++k) {
-    for (size_t lane = 0; lane < in.size(); ++lane) {
-      const int from = in[lane].from;
-      const double x_prev = k > 0 ? InputX(k - 1, lane) : 0.0, y_prev = k > 0 ? InputY(k - 1, lane) : 0.0;
-      planar.m.OnState(planar.now, from, lane, PlanarState(from, k, InputX(k, lane), InputY(k, lane), x_prev, y_prev));
-      x.m.OnState(x.now, from, lane, x.StateOf(from, k, InputX(k, lane), x_prev));
-      y.m.OnState(y.now, from, lane, y.StateOf(from, k, InputY(k, lane), y_prev));
-    }
-    const double zs_x = 0.02, zs_y = -0.004 * static_cast<double>(k);
-    planar.m.OnSource(planar.now, PlanarSource(k, zs_x, zs_y));
-    x.m.OnSource(x.now, {kRun, k, zs_x, {}});
-    y.m.OnSource(y.now, {kRun, k, zs_y, {}});
-  }
+  for (std::int64_t k = 0; k < 12; ++k) FeedPlanarAndScalars(planar, x, y, k, 0.02, -0.004 * static_cast<double>(k));
   ASSERT_EQ(planar.m.state().k, 12);
   for (const auto& [component, scalar] : {std::pair<int, const Agent*>{0, &x}, {1, &y}}) {
     const DsrState& got = planar.m.state(component);
@@ -1009,19 +1011,7 @@ TEST(AgentVector, DelayedComponentsStepAsTheScalarMachines) {
   planar.Start();
   x.Start();
   y.Start();
-  const auto& in = c.row.in;
-  for (std::int64_t k = 0; k < 15; ++k) {
-    for (size_t lane = 0; lane < in.size(); ++lane) {
-      const int from = in[lane].from;
-      const double x_prev = k > 0 ? InputX(k - 1, lane) : 0.0, y_prev = k > 0 ? InputY(k - 1, lane) : 0.0;
-      planar.m.OnState(planar.now, from, lane, PlanarState(from, k, InputX(k, lane), InputY(k, lane), x_prev, y_prev));
-      x.m.OnState(x.now, from, lane, x.StateOf(from, k, InputX(k, lane), x_prev));
-      y.m.OnState(y.now, from, lane, y.StateOf(from, k, InputY(k, lane), y_prev));
-    }
-    planar.m.OnSource(planar.now, PlanarSource(k, 0.02, 0.001 * static_cast<double>(k)));
-    x.m.OnSource(x.now, {kRun, k, 0.02, {}});
-    y.m.OnSource(y.now, {kRun, k, 0.001 * static_cast<double>(k), {}});
-  }
+  for (std::int64_t k = 0; k < 15; ++k) FeedPlanarAndScalars(planar, x, y, k, 0.02, 0.001 * static_cast<double>(k));
   ASSERT_EQ(planar.m.state().k, x.m.state().k);
   ASSERT_GT(planar.m.state().k, 10);
   EXPECT_TRUE(SameBits(planar.m.state(0).z, x.m.state().z));
