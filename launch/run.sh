@@ -135,13 +135,11 @@ fi
 
 # The scenario is validated once here, with one clear line, before any process starts.
 n=$("$sim" "${sim_args[@]}" --print-agents) || exit 2
-# A vector run (--dim 2|3) is lockstep only: refused here in one line, before any process starts,
-# as each program would refuse it.
+# A vector run (--dim 2|3) runs lockstep or real time, not --on-fault wait: refused here in one
+# line, before any process starts, as each program would refuse it.
 dim=$("$sim" "${sim_args[@]}" --print-dim) || exit 2
 if [ "$dim" != 1 ]; then
   case " ${pass[*]:-} " in
-    *" --mode realtime "*|*" --mode=realtime "*)
-      echo "run.sh: --dim $dim: distributed vector runs are lockstep only; --mode realtime runs --dim 1" >&2; exit 2 ;;
     *" --on-fault wait "*|*" --on-fault=wait "*)
       echo "run.sh: --dim $dim: --on-fault wait (custody, --resume) runs --dim 1" >&2; exit 2 ;;
   esac

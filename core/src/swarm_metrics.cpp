@@ -208,4 +208,16 @@ std::string SwarmMetricsJson(int n, double gamma_bar, double gamma, double beta,
   return JsonObjectText(fields);
 }
 
+SwarmMetrics SimulateSwarmMetrics(const VectorScenario& scenario) {
+  const Scenario& s = scenario.shared();
+  const VectorTrajectory t = Simulate(scenario);
+  SwarmMetricsAccumulator accumulator(s.graph, scenario.dim(), s.dt, scenario.Zd(), scenario.ProfileEndStep());
+  std::vector<double> zs, z;
+  for (long long k = 0; k <= t.steps(); ++k) {
+    t.Row(k, zs, z);
+    accumulator.Add(zs.data(), z.data());
+  }
+  return accumulator.Result();
+}
+
 }  // namespace dsr

@@ -281,11 +281,9 @@ NodeOptions NodeOptionsFrom(const config::RunSettings& run, const ScenarioOption
   if (o.wait_on_fault && o.realtime)
     throw std::invalid_argument(
         "--on-fault wait: lockstep only (a real-time network does not stop its clocks)");
-  // A vector run's wire carries lockstep (with any delivery model and --impair); the real-time
-  // clock's newest inputs and --on-fault wait's custody and resume are of one component.
-  if (scenario.dim != 1 && o.realtime)
-    throw std::invalid_argument("--dim " + std::to_string(scenario.dim) +
-                                ": distributed vector runs are lockstep only; --mode realtime runs --dim 1");
+  // A vector run's wire carries lockstep (with any delivery model and --impair) and real time
+  // (every component of the newest sample); --on-fault wait's custody and resume are of one
+  // component.
   if (scenario.dim != 1 && o.wait_on_fault)
     throw std::invalid_argument("--dim " + std::to_string(scenario.dim) +
                                 ": --on-fault wait (custody, --resume) runs --dim 1");

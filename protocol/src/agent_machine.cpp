@@ -82,7 +82,9 @@ AgentMachine::AgentMachine(AgentConfig config, Time created)
       drops_(name_),
       silence_(in_ids_.size() + (config_.pinned() ? 1 : 0)),
       presence_(config_.timing.liveliness),
-      latest_step_(in_ids_.size(), -1) {
+      latest_step_(in_ids_.size(), -1),
+      latest_z_(in_ids_.size() * static_cast<size_t>(config_.dim()), 0.0),
+      latest_zs_(static_cast<size_t>(config_.dim()), 0.0) {
   state_sample_.run = config_.run;
   state_sample_.agent = static_cast<std::uint32_t>(config_.id);
   if (config_.adaptive_beta) {

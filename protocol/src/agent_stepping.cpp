@@ -35,6 +35,22 @@ StepInbox::Offer PutSource(StepInbox& inbox, const SourceMsg& s) {
   return inbox.Put(0, s.step, zs.data(), nullptr);
 }
 
+// Real time: a sample is stored only whole, every component finite and as many as the run's
+// (one of another kind is garbage, refused as not finite, as PutState refuses it).
+bool FiniteOfWidth(const StateMsg& s, int dim) {
+  const auto more = static_cast<size_t>(dim - 1);
+  if (s.z_more.count != more || !std::isfinite(s.z)) return false;
+  return std::all_of(s.z_more.values.begin(), s.z_more.values.begin() + static_cast<std::ptrdiff_t>(more),
+                     [](double v) { return std::isfinite(v); });
+}
+
+bool FiniteOfWidth(const SourceMsg& s, int dim) {
+  const auto more = static_cast<size_t>(dim - 1);
+  if (s.zs_more.count != more || !std::isfinite(s.zs)) return false;
+  return std::all_of(s.zs_more.values.begin(), s.zs_more.values.begin() + static_cast<std::ptrdiff_t>(more),
+                     [](double v) { return std::isfinite(v); });
+}
+
 }  // namespace
 
 void AgentMachine::OnInbox(Time now, const StateMsg& s) {
@@ -54,7 +70,8 @@ void AgentMachine::OnState(Time now, int topic_agent, size_t lane, const StateMs
     return Lost("agent " + std::to_string(s.agent), "left the run");
   if (config_.resume && !resume_point_) return;  // the step to start from is not known yet
   if (config_.realtime) {
-    if (!std::isfinite(s.z)) return drops_.Drop(DropLedger::kNotFinite, PeerLabel(topic_agent), s.step, out_);
+    if (!FiniteOfWidth(s, config_.dim()))
+      return drops_.Drop(DropLedger::kNotFinite, PeerLabel(topic_agent), s.step, out_);
     if (s.step > config_.steps)
       return drops_.Drop(DropLedger::kTooFarAhead, PeerLabel(topic_agent), s.step, out_);
     Heard(topic_agent, lane, now);
@@ -70,19 +87,24 @@ void AgentMachine::OnState(Time now, int topic_agent, size_t lane, const StateMs
 void AgentMachine::StoreRealTime(size_t lane, const StateMsg& s) {
   if (s.step <= latest_step_[lane]) return;  // keep the newest state of each neighbour
   latest_step_[lane] = s.step;
-  gathered_[lane] = s.z;
+  // Every component of the one sample: a sample's components arrive together, so the clock
+  // steps each component with the same step's inputs.
+  const auto dim = static_cast<size_t>(config_.dim());
+  latest_z_[lane * dim] = s.z;
+  for (size_t c = 1; c < dim; ++c) latest_z_[lane * dim + c] = s.z_more.values[c - 1];
 }
 
 void AgentMachine::OnSource(Time now, const SourceMsg& s) {
   if (s.run != config_.run) return drops_.Drop(DropLedger::kOtherRun, "source", s.step, out_);
   if (s.step == kLeavingStep) return Lost("the source", "left the run");
   if (config_.realtime) {
-    if (!std::isfinite(s.zs)) return drops_.Drop(DropLedger::kNotFinite, "the source", s.step, out_);
+    if (!FiniteOfWidth(s, config_.dim())) return drops_.Drop(DropLedger::kNotFinite, "the source", s.step, out_);
     if (s.step > config_.steps) return drops_.Drop(DropLedger::kTooFarAhead, "the source", s.step, out_);
     Heard(0, in_ids_.size(), now);
     if (s.step > latest_zs_step_) {
       latest_zs_step_ = s.step;
-      latest_zs_ = s.zs;
+      latest_zs_[0] = s.zs;
+      for (size_t c = 1; c < latest_zs_.size(); ++c) latest_zs_[c] = s.zs_more.values[c - 1];
     }
     return;
   }
@@ -250,7 +272,7 @@ void AgentMachine::OnClockTick(Time now, bool late) {
     for (std::int64_t step : latest_step_) CountWindow(k, step);
     if (config_.pinned()) CountWindow(k, latest_zs_step_);
   }
-  law_.Step(gathered_.data(), latest_zs_);
+  StepComponents(latest_z_.data(), latest_zs_.data());
   if (config_.adaptive_beta) SummariseWindow(k);
   ++report_.updates;
   PublishState();

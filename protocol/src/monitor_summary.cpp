@@ -88,9 +88,35 @@ std::string HistogramLine(const StalenessHistogram& h) {
   return line.empty() ? "none" : line;
 }
 
-/// The real-time clocks' account against what the same scenario reaches in lockstep.
+std::string SettlingTime(const SwarmMetrics& m) {
+  return m.vector.settled ? FormatShort(m.settling_time) + " s" : "not settled";
+}
+
+std::string HeadingLag(const SwarmMetrics& m) {
+  return m.aligned ? std::to_string(m.heading_lag_steps) + " steps" : "not aligned";
+}
+
+/// A vector run's real time against its lockstep run: settling of the vector, heading lag and
+/// formation distortion, as lines and as the lockstep_* keys beside the swarm metrics.
+std::vector<JsonExtra> SwarmAgainstLockstep(const MonitorConfig& c, const std::optional<SwarmMetrics>& realtime,
+                                            std::vector<LogLine>& lines) {
+  const SwarmMetrics lockstep = SimulateSwarmMetrics(*c.vector);
+  lines.push_back(Said(c, "monitor:            settling time   heading lag   formation distortion max"));
+  if (realtime)
+    lines.push_back(Said(c, "monitor: real time  " + SettlingTime(*realtime) + "      " + HeadingLag(*realtime) +
+                                "      " + FormatShort(realtime->formation_distortion_max)));
+  lines.push_back(Said(c, "monitor: lockstep   " + SettlingTime(lockstep) + "      " + HeadingLag(lockstep) +
+                              "      " + FormatShort(lockstep.formation_distortion_max)));
+  return {{"lockstep_settling_time", lockstep.vector.settled ? JsonNumber(lockstep.settling_time) : "null"},
+          {"lockstep_heading_lag_steps", lockstep.aligned ? std::to_string(lockstep.heading_lag_steps) : "null"},
+          {"lockstep_formation_distortion_max", JsonNumber(lockstep.formation_distortion_max)}};
+}
+
+/// The real-time clocks' account against what the same scenario reaches in lockstep (a vector
+/// run: its swarm metrics against the lockstep run's).
 std::vector<JsonExtra> RealtimeSummary(const MonitorConfig& c, const std::vector<ReportMsg>& reports,
-                                       const TransitionMetrics& realtime, std::vector<LogLine>& lines) {
+                                       const TransitionMetrics& realtime, const std::optional<SwarmMetrics>& swarm,
+                                       std::vector<LogLine>& lines) {
   long long updates = 0, late = 0, stale_sum = 0, stale_max = 0, inputs = 0, fresh = 0;
   StalenessHistogram histogram;
   for (const auto& r : reports) {
@@ -102,11 +128,9 @@ std::vector<JsonExtra> RealtimeSummary(const MonitorConfig& c, const std::vector
     fresh += r.fresh_inputs;
     histogram.Merge(r.stale_counts);
   }
-  const TransitionMetrics lockstep = SimulateMetrics(c.scenario);
   const double late_fraction = updates ? static_cast<double>(late) / static_cast<double>(updates) : 0.0;
   const double mean_stale = inputs ? static_cast<double>(stale_sum) / static_cast<double>(inputs) : 0.0;
   const double fresh_fraction = inputs ? static_cast<double>(fresh) / static_cast<double>(inputs) : 0.0;
-  auto settled = [](const TransitionMetrics& m, double v) { return m.settled ? JsonNumber(v) : "null"; };
   // Percentiles of the merged histogram: -1 stands for newer than k, kCap for kCap or older.
   const bool counted = histogram.Total() > 0;
   auto percentile = [&](int p) { return counted ? std::to_string(histogram.Percentile(p)) : std::string("null"); };
@@ -120,10 +144,7 @@ std::vector<JsonExtra> RealtimeSummary(const MonitorConfig& c, const std::vector
                               std::to_string(stale_max) + " steps (" + FormatShort(100.0 * fresh_fraction) +
                               "% as fresh as lockstep)"));
   lines.push_back(Said(c, "monitor: inputs per staleness [steps]: " + HistogramLine(histogram)));
-  lines.push_back(Said(c, "monitor:            settling time   Delta*"));
-  lines.push_back(Said(c, "monitor: real time  " + SettlingTime(realtime) + "      " + FormatShort(realtime.delta_star)));
-  lines.push_back(Said(c, "monitor: lockstep   " + SettlingTime(lockstep) + "      " + FormatShort(lockstep.delta_star)));
-  return {{"mode", "\"realtime\""},
+  std::vector<JsonExtra> extra{{"mode", "\"realtime\""},
           {"updates", std::to_string(updates)},
           {"late_updates", std::to_string(late)},
           {"late_fraction", JsonNumber(late_fraction)},
@@ -133,10 +154,21 @@ std::vector<JsonExtra> RealtimeSummary(const MonitorConfig& c, const std::vector
           {"staleness_p90_steps", percentile(90)},
           {"staleness_p99_steps", percentile(99)},
           {"staleness_histogram_steps", HistogramJson(histogram)},
-          {"fresh_input_fraction", JsonNumber(fresh_fraction)},
-          {"lockstep_settling_time", settled(lockstep, lockstep.settling_time)},
-          {"lockstep_delta_star", settled(lockstep, lockstep.delta_star)},
-          {"lockstep_delta", JsonNumber(lockstep.delta)}};
+          {"fresh_input_fraction", JsonNumber(fresh_fraction)}};
+  if (c.vector) {
+    const std::vector<JsonExtra> against = SwarmAgainstLockstep(c, swarm, lines);
+    extra.insert(extra.end(), against.begin(), against.end());
+    return extra;
+  }
+  const TransitionMetrics lockstep = SimulateMetrics(c.scenario);
+  auto settled = [](const TransitionMetrics& m, double v) { return m.settled ? JsonNumber(v) : "null"; };
+  lines.push_back(Said(c, "monitor:            settling time   Delta*"));
+  lines.push_back(Said(c, "monitor: real time  " + SettlingTime(realtime) + "      " + FormatShort(realtime.delta_star)));
+  lines.push_back(Said(c, "monitor: lockstep   " + SettlingTime(lockstep) + "      " + FormatShort(lockstep.delta_star)));
+  extra.push_back({"lockstep_settling_time", settled(lockstep, lockstep.settling_time)});
+  extra.push_back({"lockstep_delta_star", settled(lockstep, lockstep.delta_star)});
+  extra.push_back({"lockstep_delta", JsonNumber(lockstep.delta)});
+  return extra;
 }
 
 // --beta adaptive: the schedule, as dsr-sim's JSON has it; nothing for a fixed beta.
@@ -158,7 +190,7 @@ MonitorSummary Complete(const MonitorConfig& c, const MonitorFiles& f) {
                                {"complete", "true"},
                                {"duplicate_records", std::to_string(f.duplicates)}};
   if (c.realtime) {
-    const auto summary = RealtimeSummary(c, f.reports, m, s.before);
+    const auto summary = RealtimeSummary(c, f.reports, m, f.swarm, s.before);
     extra.insert(extra.end(), summary.begin(), summary.end());
   } else {
     extra.push_back({"mode", "\"lockstep\""});

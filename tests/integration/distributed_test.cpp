@@ -376,6 +376,37 @@ TEST_F(DistributedRun, RealTimeModeWithTheClockWritingPerSenderRecordsEveryStep)
   EXPECT_NE(r.metrics_json.find("\"updates\": 3600"), std::string::npos) << r.metrics_json;
 }
 
+// Real time with --dim 2: each clock tick steps both components with the newest sample held (a
+// sample's components arrive together). As for D = 1: every step of every component recorded,
+// the lateness reported, and the swarm metrics beside the lockstep run's.
+TEST_F(DistributedRun, PlanarTurnInRealTimeRecordsEveryStepOfEveryComponent) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--dim", "2", "--profile", "turn", "--ramp-time", "0.1",
+                              "--steps", "400", "--dt", "0.003", "--mode", "realtime"});
+  ExpectCleanRun(r, false);
+  EXPECT_EQ(DataRows(r.csv), 401u);
+  EXPECT_EQ(r.csv.substr(0, r.csv.find('\n')), r.reference_csv.substr(0, r.reference_csv.find('\n')));
+  // The source's columns are its profile, in real time as in lockstep: equal to dsr-sim's.
+  for (int c = 0; c < 2; ++c) {
+    const std::string got = ComponentCsv(r.csv, 2, c), want = ComponentCsv(r.reference_csv, 2, c);
+    std::istringstream got_rows(got), want_rows(want);
+    size_t rows = 0;
+    for (std::string a, b; std::getline(got_rows, a) && std::getline(want_rows, b); ++rows) {
+      const auto zs = [](const std::string& row) {
+        const size_t first = row.find(',');
+        const size_t second = row.find(',', first + 1);
+        return row.substr(0, row.find(',', second + 1));
+      };
+      ASSERT_EQ(zs(a), zs(b)) << "component " << c << ", row " << rows;
+    }
+    EXPECT_EQ(rows, 402u) << "component " << c;
+  }
+  for (const char* key : {"\"mode\": \"realtime\"", "\"dim\": 2", "\"late_fraction\"", "\"staleness_mean_steps\"",
+                          "\"staleness_histogram_steps\": {\"<=-1\": ", "\"fresh_input_fraction\"",
+                          "\"heading_lag_steps\"", "\"formation_distortion_max\"", "\"lockstep_settling_time\"",
+                          "\"lockstep_heading_lag_steps\"", "\"updates\": 3600"})
+    EXPECT_NE(r.metrics_json.find(key), std::string::npos) << key << " in\n" << r.metrics_json;
+}
+
 // The impaired transport's account in an agent's log: "... N state datagrams to a destination: D
 // dropped (...". {N, D}, or {0, 0} if the line is missing.
 std::pair<long, long> ImpairedAccount(const std::string& log) {

@@ -11,16 +11,16 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 shm_before=$(dsr_shm_listing)
 name="launch-test-$$"
-# A distributed vector run is lockstep only: --dim 2 in real time is refused in one line, before
-# any process starts.
+# A distributed vector run does not wait on faults: --dim 2 --on-fault wait is refused in one
+# line, before any process starts.
 set +e
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-dim" --dim 2 --zd 0.02,0 \
-  --mode realtime > "$work/dim.log" 2>&1
+  --on-fault wait > "$work/dim.log" 2>&1
 dim_status=$?
 set -e
 if [ "$dim_status" != 2 ] || [ "$(wc -l < "$work/dim.log")" != 1 ] || ! grep -q '^run.sh: --dim 2: ' "$work/dim.log" ||
    [ -e "$work/$name-dim" ]; then
-  cat "$work/dim.log"; echo "launch_test: --dim 2 --mode realtime was not refused in one line (status $dim_status)" >&2; exit 1
+  cat "$work/dim.log"; echo "launch_test: --dim 2 --on-fault wait was not refused in one line (status $dim_status)" >&2; exit 1
 fi
 # --dim 2: the distributed turn's vector CSV is dsr-sim's, bit for bit.
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-planar" --no-plots \

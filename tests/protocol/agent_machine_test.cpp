@@ -1019,6 +1019,101 @@ TEST(AgentVector, DelayedComponentsStepAsTheScalarMachines) {
   EXPECT_TRUE(SameBits(planar.m.state(1).v_prev, y.m.state().v_prev));
 }
 
+// Real time (--mode realtime): the clock's update steps every component with the newest sample
+// held of each in-neighbour and of the source, a sample's components together; each component
+// as the scalar clock fed that component. Some lanes fall silent, samples come late and out of
+// order, so the inputs of a tick are of different steps.
+TEST(AgentVector, TheRealTimeClockStepsEachComponentAsTheScalarClock) {
+  const Scenario s = Grid3x3(30);
+  const int id = PinnedAgent(s);
+  AgentConfig c = AgentConfig::For(s, id, {s});
+  c.run = kRun;
+  c.run_id = "test";
+  c.realtime = true;
+  AgentConfig scalar = ConfigOf(s, id);
+  scalar.realtime = true;
+  Agent planar(c), x(scalar), y(scalar);
+  planar.Start();
+  x.Start();
+  y.Start();
+  std::mt19937 draw(11);
+  const auto& in = c.row.in;
+  for (std::int64_t k = 0; k < 30; ++k) {
+    for (size_t lane = 0; lane < in.size(); ++lane) {
+      const std::int64_t step = std::max<std::int64_t>(0, k - static_cast<std::int64_t>(draw() % 4));
+      if (draw() % 3 == 0) continue;  // nothing from this lane at this tick
+      const int from = in[lane].from;
+      planar.m.OnState(planar.now, from, lane, PlanarState(from, step, InputX(step, lane), InputY(step, lane), 0.0, 0.0));
+      x.m.OnState(x.now, from, lane, x.StateOf(from, step, InputX(step, lane)));
+      y.m.OnState(y.now, from, lane, y.StateOf(from, step, InputY(step, lane)));
+    }
+    if (draw() % 2 == 0) {
+      const std::int64_t step = std::max<std::int64_t>(0, k - static_cast<std::int64_t>(draw() % 3));
+      const double zs_x = 0.02, zs_y = 0.001 * static_cast<double>(step);
+      planar.m.OnSource(planar.now, PlanarSource(step, zs_x, zs_y));
+      x.m.OnSource(x.now, {kRun, step, zs_x, {}});
+      y.m.OnSource(y.now, {kRun, step, zs_y, {}});
+    }
+    planar.m.OnClockTick(planar.now, false);
+    x.m.OnClockTick(x.now, false);
+    y.m.OnClockTick(y.now, false);
+    for (const auto& [component, one] : {std::pair<int, const Agent*>{0, &x}, {1, &y}}) {
+      const DsrState& got = planar.m.state(component);
+      const DsrState& want = one->m.state();
+      ASSERT_EQ(got.k, want.k);
+      EXPECT_TRUE(SameBits(got.z, want.z)) << "component " << component << " at k = " << k;
+      EXPECT_TRUE(SameBits(got.z_prev, want.z_prev)) << "component " << component << " at k = " << k;
+      EXPECT_TRUE(SameBits(got.v_prev, want.v_prev)) << "component " << component << " at k = " << k;
+    }
+  }
+  // Every state published carries both components, as the scalar clocks published them.
+  const AgentOutbox& out = planar.m.outbox();
+  ASSERT_EQ(out.states.size(), 30u);
+  for (size_t m = 0; m < out.states.size(); ++m) {
+    EXPECT_EQ(out.states[m].z_more.count, 1u);
+    EXPECT_TRUE(SameBits(out.states[m].z, x.m.outbox().states[m].z));
+    EXPECT_TRUE(SameBits(out.states[m].z_more.values[0], y.m.outbox().states[m].z));
+  }
+  EXPECT_EQ(out.records.size(), 2 * y.m.outbox().records.size());
+}
+
+// In real time too a sample of another width (or a component not finite) is garbage: dropped
+// whole, the newest held input unchanged.
+TEST(AgentVector, TheRealTimeClockRefusesASampleWithoutEveryComponent) {
+  const Scenario s = Grid3x3(5);
+  const int id = PinnedAgent(s);
+  AgentConfig c = AgentConfig::For(s, id, {s});
+  c.run = kRun;
+  c.run_id = "test";
+  c.realtime = true;
+  AgentConfig scalar = ConfigOf(s, id);
+  scalar.realtime = true;
+  Agent planar(c), x(scalar), y(scalar);
+  planar.Start();
+  x.Start();
+  y.Start();
+  const auto& in = c.row.in;
+  for (size_t lane = 0; lane < in.size(); ++lane) {
+    const int from = in[lane].from;
+    planar.m.OnState(planar.now, from, lane, PlanarState(from, 0, 0.5, 0.25, 0.0, 0.0));
+    planar.m.OnState(planar.now, from, lane, planar.StateOf(from, 1, 9.0));  // no y: refused
+    StateMsg not_finite = PlanarState(from, 2, 9.0, std::nan(""), 0.0, 0.0);
+    planar.m.OnState(planar.now, from, lane, not_finite);
+    x.m.OnState(x.now, from, lane, x.StateOf(from, 0, 0.5));
+    y.m.OnState(y.now, from, lane, y.StateOf(from, 0, 0.25));
+  }
+  planar.m.OnSource(planar.now, PlanarSource(0, 0.02, 0.01));
+  planar.m.OnSource(planar.now, {kRun, 1, 9.0, {}});  // no y: refused
+  x.m.OnSource(x.now, {kRun, 0, 0.02, {}});
+  y.m.OnSource(y.now, {kRun, 0, 0.01, {}});
+  planar.m.OnClockTick(planar.now, false);
+  x.m.OnClockTick(x.now, false);
+  y.m.OnClockTick(y.now, false);
+  EXPECT_TRUE(SameBits(planar.m.state(0).z, x.m.state().z));
+  EXPECT_TRUE(SameBits(planar.m.state(1).z, y.m.state().z));
+  EXPECT_TRUE(Said(planar.m.outbox(), "dropped a non-finite value from agent")) << "the refusals not reported";
+}
+
 }  // namespace
 }  // namespace dsr::protocol
 

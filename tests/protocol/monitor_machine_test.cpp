@@ -431,6 +431,62 @@ TEST_F(MonitorMachineTest, RealTimeSummaryOnceEveryReportCame) {
   EXPECT_TRUE(Has(s.json, "\"31\": 0, \">=32\": 0},\n  \"fresh_input_fraction\": 0.75,")) << s.json;
 }
 
+// A vector run (--dim 2) in real time: the record of every component, the swarm metrics of the
+// rows recorded, and the real time against the lockstep run's swarm metrics. The rows fed here
+// are lockstep's, so both sides agree.
+TEST_F(MonitorMachineTest, RealTimeVectorRunComparesTheSwarmWithLockstep) {
+  ScenarioOptions options;
+  options.graph = "grid:2x2";
+  options.steps = kSteps;
+  options.dim = 2;
+  options.profile = "turn";
+  options.ramp_time = 0.05;
+  MonitorConfig c = Config();
+  c.vector = VectorScenario::Build(options);
+  c.scenario = c.vector->shared();
+  c.realtime = true;
+  MonitorMachine m(c);
+  MonitorTick matched = Matched();
+  matched.matches.report_writers = 4;
+  Tick(m, matched);
+  Tick(m, Go());
+  m.outbox().Clear();
+  const VectorTrajectory t = Simulate(*c.vector);
+  for (std::uint32_t column = 0; column < 5; ++column)
+    for (std::uint32_t component = 0; component < 2; ++component)
+      for (std::int64_t k = 0; k <= kSteps; k += kRecordBatch) {
+        RecordMsg r;
+        r.run = kRun;
+        r.agent = column;
+        r.component = component;
+        r.first_step = k;
+        const Trajectory& one = t.components[component];
+        for (std::int64_t step = k; step < k + static_cast<std::int64_t>(kRecordBatch) && step <= kSteps; ++step)
+          r.values.push_back(column == 0 ? one.zs[static_cast<size_t>(step)]
+                                         : one.z[static_cast<size_t>(step)][column - 1]);
+        m.OnRecord(now_, r);
+      }
+  for (std::uint32_t agent = 1; agent <= 4; ++agent)
+    m.OnReport(now_, ReportMsg{kRun, agent, 200, 0, 0, 0, 600, 600, {}});
+  Tick(m, Go());
+  ASSERT_TRUE(m.outbox().files);
+  EXPECT_EQ(m.outbox().stop->code(), 0);
+  ASSERT_TRUE(m.outbox().files->swarm);
+  const MonitorSummary s = Summarize(m.config(), *m.outbox().files);
+  ASSERT_EQ(s.before.size(), 5u);
+  EXPECT_EQ(s.before[2].text, "monitor:            settling time   heading lag   formation distortion max");
+  EXPECT_EQ(s.before[3].text.rfind("monitor: real time  ", 0), 0u);
+  EXPECT_EQ(s.before[3].text.substr(20), s.before[4].text.substr(20)) << "lockstep's rows, lockstep's metrics";
+  const SwarmMetrics lockstep = SimulateSwarmMetrics(*c.vector);
+  EXPECT_TRUE(Has(s.json, "\"mode\": \"realtime\",\n  \"updates\": 800,")) << s.json;
+  EXPECT_TRUE(Has(s.json, "\"heading_lag_steps\": ")) << s.json;
+  EXPECT_TRUE(Has(s.json, "\"lockstep_heading_lag_steps\": " +
+                              (lockstep.aligned ? std::to_string(lockstep.heading_lag_steps) : "null")))
+      << s.json;
+  EXPECT_TRUE(Has(s.json, "\"lockstep_formation_distortion_max\": ")) << s.json;
+  EXPECT_FALSE(Has(s.json, "\"lockstep_delta_star\"")) << "the scalar comparison in a vector run:\n" << s.json;
+}
+
 TEST_F(MonitorMachineTest, StopSignalKeepsEveryCompleteStep) {
   MonitorMachine m(Config());
   StartRecording(m);

@@ -441,6 +441,32 @@ TEST_F(SourceTest, RealTimePublishesZsOnTheClockFromTheStartTime) {
   EXPECT_EQ(Steps().size(), 3u);
 }
 
+// A vector run (--dim 2) in real time: each clock tick publishes every component of Zs[k] in
+// one sample, and the record has a batch per component.
+TEST_F(SourceTest, RealTimePublishesEveryComponentOfZsOnTheClock) {
+  SourceConfig config = SmallRun();
+  config.realtime = true;
+  config.steps = 3;
+  config.profile = SourceProfile::TurnComponent(0.02, 90.0, 0.002, 0);
+  config.profile_more = {SourceProfile::TurnComponent(0.02, 90.0, 0.002, 1)};
+  Make(config);
+  Tick(Everyone());
+  ASSERT_TRUE(Sent(ControlOut::Kind::kGo));
+  for (int k = 0; k < 3; ++k) machine().OnClockTick(now_);
+  const std::vector<SourceMsg>& sent = out().sources;
+  ASSERT_EQ(sent.size(), 4u);  // Zs[0] at GO, then one a tick
+  for (const SourceMsg& s : sent) {
+    EXPECT_EQ(s.zs, config.profile.At(s.step, config.dt)) << "step " << s.step;
+    ASSERT_EQ(s.zs_more.count, 1u);
+    EXPECT_EQ(s.zs_more.values[0], config.profile_more[0].At(s.step, config.dt)) << "step " << s.step;
+  }
+  EXPECT_NE(sent[3].zs_more.values[0], sent[0].zs_more.values[0]) << "y did not turn";
+  ASSERT_EQ(out().records.size(), 2u);  // the last step closes a batch of each component
+  EXPECT_EQ(out().records[0].component, 0u);
+  EXPECT_EQ(out().records[1].component, 1u);
+  EXPECT_EQ(out().records[1].values.size(), 4u);
+}
+
 // --beta adaptive: the source decides window w once every agent's summary of it is in, in
 // window order, and announces each verdict with the whole schedule; a bad summary is dropped and
 // counted (the beta kept), a decided window's summary ignored.

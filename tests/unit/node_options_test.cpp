@@ -146,14 +146,13 @@ TEST(NodeOptions, TheStartStallGrowsWithTheLivelinessUnlessTheReadyTimeoutIsGive
 }
 
 
-// A distributed vector run is lockstep only, and its fingerprint holds D and every component.
-TEST(VectorRunOptions, RealTimeAndWaitingOnFaultsAreRefusedWithDimTwo) {
-  try {
-    node::NodeOptionsFrom(*Parsed({"--dim", "2", "--zd", "0.02,0", "--mode", "realtime"}), 11, "agent-1");
-    ADD_FAILURE() << "--dim 2 --mode realtime accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "--dim 2: distributed vector runs are lockstep only; --mode realtime runs --dim 1");
-  }
+// A distributed vector run runs lockstep or real time, not --on-fault wait yet; its fingerprint
+// holds D and every component.
+TEST(VectorRunOptions, RealTimeIsAcceptedAndWaitingOnFaultsRefusedWithDimTwo) {
+  EXPECT_TRUE(node::NodeOptionsFrom(*Parsed({"--dim", "2", "--zd", "0.02,0", "--mode", "realtime"}), 11, "agent-1")
+                  .realtime);
+  EXPECT_TRUE(node::NodeOptionsFrom(*Parsed({"--dim", "3", "--zd", "0.02,0,0.01", "--mode", "realtime"}), 11, "agent-1")
+                  .realtime);
   try {
     node::NodeOptionsFrom(*Parsed({"--dim", "3", "--zd", "0.02,0,0", "--on-fault", "wait"}), 11, "agent-1");
     ADD_FAILURE() << "--dim 3 --on-fault wait accepted";

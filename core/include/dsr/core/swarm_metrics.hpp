@@ -10,6 +10,7 @@
 
 #include "dsr/core/graph.hpp"
 #include "dsr/core/metrics.hpp"
+#include "dsr/core/vector_scenario.hpp"
 
 namespace dsr {
 
@@ -95,6 +96,10 @@ class SwarmMetricsAccumulator {
   double distortion_max_ = 0.0;
   double distortion_sum_ = 0.0;
 };
+
+/// The swarm metrics of the lockstep run of `scenario` (dsr-sim's), every row of Simulate added
+/// in order.
+SwarmMetrics SimulateSwarmMetrics(const VectorScenario& scenario);
 
 /// The vector run's JSON metrics object: n, dim, gamma_bar, gamma, beta, settled,
 /// settling_steps, settling_time, settled_x, settling_steps_x, ..., profile_end_step, aligned,

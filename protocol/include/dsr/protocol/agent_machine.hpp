@@ -245,9 +245,11 @@ class AgentMachine {
   Time wait_since_progress_;  // last_progress_ when republish_wait_ was last reset
   Time last_event_;  // the time of the newest event or tick: LookAgainWithin's now
   Time last_watch_;
-  // Real time: the newest input from each in-neighbour (row order) and from the source.
+  // Real time: the newest input from each in-neighbour (row order) and from the source, every
+  // component of it (latest_z_[lane * dim() + c], latest_zs_[c]).
   std::vector<std::int64_t> latest_step_;
-  double latest_zs_ = 0.0;
+  std::vector<double> latest_z_;
+  std::vector<double> latest_zs_;
   std::int64_t latest_zs_step_ = -1;
   ReportMsg report_;
   std::int64_t updates_per_minute_ = 1;
