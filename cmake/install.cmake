@@ -58,7 +58,7 @@ dsr_install_script(security/make-security.sh dsr-make-security)
 if(DSR_WITH_DDS)
   dsr_install_script(launch/run.sh dsr-run)
   dsr_install_script(launch/multihost.sh dsr-multihost)
-  install(PROGRAMS launch/shm-left-behind.sh launch/sweep.sh launch/lib.sh DESTINATION ${DSR_LIBEXECDIR} COMPONENT runtime)
+  install(PROGRAMS launch/shm-left-behind.sh launch/sweep.sh launch/lib.sh launch/swarm-plot.sh DESTINATION ${DSR_LIBEXECDIR} COMPONENT runtime)
 endif()
 
 # --- Data ---------------------------------------------------------------------------------------

@@ -19,11 +19,11 @@ installed=0  # rewritten by the install
 if [ "$installed" = 1 ]; then
   root="" build="${DSR_BUILD_DIR:-}" runs="$PWD/runs"
   plot="$here/dsr-plot" sweep_script="$libexec/sweep.sh"
-  lib="$libexec/lib.sh"
+  lib="$libexec/lib.sh" swarm_plot="$libexec/swarm-plot.sh"
 else
   root=$(cd "$here/.." && pwd) build="${DSR_BUILD_DIR:-$root/build}" runs="$root/runs"
   plot="$root/launch/plot.sh"
-  sweep_script="$root/launch/sweep.sh" lib="$root/launch/lib.sh"
+  sweep_script="$root/launch/sweep.sh" lib="$root/launch/lib.sh" swarm_plot="$root/launch/swarm-plot.sh"
 fi
 name="run-$(date +%Y%m%d-%H%M%S)-$$"
 do_build=1
@@ -88,7 +88,18 @@ if [ "$compare" = 1 ]; then
     if [ "${pass[$i]}" = --beta ]; then beta="${pass[$((i + 1))]}"; ((++i)); else others+=("${pass[$i]}"); fi
   done
   # Tuned at beta 0, which every delay leaves stable: the best beta does not depend on the chosen one.
-  tuned=$("$sim" "${others[@]}" --beta 0 --tune | awk '/best beta/ { sub(/.*beta /, ""); sub(/:.*/, ""); print; exit }')
+  # A vector run is tuned as its scalar law (the same law per component): without its --dim,
+  # --zd, --profile, --turn-angle and --ramp-time.
+  cmp_dim=$("$sim" "${others[@]}" --print-dim) || exit 2
+  scalar=()
+  for ((i = 0; i < ${#others[@]}; ++i)); do
+    case "${others[$i]}" in
+      --dim|--zd|--profile|--turn-angle|--ramp-time) [ "$cmp_dim" != 1 ] && { ((++i)); continue; } ;;
+      --dim=*|--zd=*|--profile=*|--turn-angle=*|--ramp-time=*) [ "$cmp_dim" != 1 ] && continue ;;
+    esac
+    scalar+=("${others[$i]}")
+  done
+  tuned=$("$sim" "${scalar[@]}" --beta 0 --tune | awk '/best beta/ { sub(/.*beta /, ""); sub(/:.*/, ""); print; exit }')
   flags=(--no-build --runs-dir "$runs")
   [ -n "$build" ] && flags+=(--build-dir "$build")
   [ "$reference" = 0 ] && flags+=(--no-reference)
@@ -100,6 +111,30 @@ if [ "$compare" = 1 ]; then
   done
   json() { awk -v key="\"$2\":" '$1 == key { v = $2; sub(/,$/, "", v); print v }' "$runs/$name-$1/metrics.json"; }
   echo
+  if [ "$cmp_dim" != 1 ]; then
+    # A vector run: the swarm's metrics of the three distributed runs, and its figure drawn from
+    # their swarm.csv (each computed from the run's trajectory.csv: dsr-sim --swarm-from).
+    echo "| law | beta | settling time T_s [s] | heading lag [steps] | turn radius, mean [m] | formation distortion, max [m] | distortion / standard |"
+    echo "|---|---|---|---|---|---|---|"
+    for law in standard dsr tuned; do
+      awk -v law="$law" -v b="$(json $law beta)" -v ts="$(json $law settling_time)" -v s="$(json $law settled)" \
+          -v lag="$(json $law heading_lag_steps)" -v al="$(json $law aligned)" -v r="$(json $law turn_radius_mean)" \
+          -v d="$(json $law formation_distortion_max)" -v d0="$(json standard formation_distortion_max)" 'BEGIN {
+        tss = s == "true" ? sprintf("%.4g", ts) : "not settled"
+        lags = al == "true" ? lag : "not aligned"
+        ratio = d0 > 0 ? d / d0 : 0
+        printf "| %s | %.4g | %s | %s | %.4g | %.4g | %.3f |\n", law, b, tss, lags, r, d, ratio }'
+    done
+    if [ "$plots" = 1 ] && [ "$cmp_dim" = 2 ] && command -v gnuplot >/dev/null; then
+      "$swarm_plot" "$runs/$name-compare.png" \
+        "$name: ${others[*]} ($(date -u +%F), $(nproc) cores) (distributed, --dim 2)" \
+        "$runs/$name-standard/swarm.csv" "$runs/$name-dsr/swarm.csv" "$beta" "$runs/$name-tuned/swarm.csv" "$tuned"
+      echo "run.sh --compare: the swarm's paths, headings and distortion in $runs/$name-compare.png"
+    elif [ "$plots" = 1 ] && [ "$cmp_dim" != 2 ]; then
+      echo "run.sh --compare: --dim $cmp_dim: the swarm figure draws the plane (--dim 2); swarm.csv of each run beside"
+    fi
+    exit 0
+  fi
   echo "| law | beta | settling time T_s [s] | Delta | Zd * Delta | Delta* [1/s] | T_s / standard | Delta* / standard |"
   echo "|---|---|---|---|---|---|---|---|"
   for law in standard dsr tuned; do
@@ -252,8 +287,11 @@ if [ "$reference" = 1 ]; then
   fi
 fi
 "$sim" "${sim_args[@]}" --dot "$dir/network.dot" --print-agents >/dev/null
-if [ "$plots" = 1 ] && [ "$dim" != 1 ]; then
-  echo "run.sh: --dim $dim: no plots of the vector CSV here (launch/swarm-figure.sh draws a swarm)"
+if [ "$dim" != 1 ]; then
+  # The swarm per step (distortion, headings, positions) of the recorded trajectory, for the
+  # figure of --compare.
+  "$sim" "${sim_args[@]}" --swarm-from "$dir/trajectory.csv" --swarm-csv "$dir/swarm.csv" >/dev/null
+  echo "run.sh: --dim $dim: the swarm per step in $dir/swarm.csv (run.sh --compare --dim 2 draws the swarm figure)"
 elif [ "$plots" = 1 ] && command -v gnuplot >/dev/null; then
   beta=$(awk '$1 == "\"beta\":" { v = $2; sub(/,$/, "", v); print v + 0 }' "$dir/metrics.json")
   "$plot" "$dir" "$name ($n agents, beta = $beta)" >/dev/null || echo "run.sh: plotting failed" >&2

@@ -1,7 +1,9 @@
 // dsr-sim: the centralized reference simulator of the paper's network.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <stdexcept>
 #include <utility>
@@ -182,6 +184,40 @@ bool PrintedTheNetwork(const dsr::cli::SimOptions& options, const dsr::Graph& gr
   return false;
 }
 
+// --swarm-from FILE: the rows of a vector CSV (the contract's header for `agents` and `dim`,
+// steps 0, 1, ... in order, at most `steps`), each handed to `add` as Zs's D values and the
+// agents' n x D agent-major. A distributed run's values are written with 17 significant digits,
+// so they read back to the same doubles.
+void ForEachVectorRow(const std::string& path, int agents, int dim, long long steps,
+                      const std::function<void(long long, const double*, const double*)>& add) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("--swarm-from " + path + ": cannot read it");
+  std::string line;
+  const std::string header = dsr::VectorCsvHeader(agents, dim);
+  if (!std::getline(in, line) || line != header)
+    throw std::invalid_argument("--swarm-from " + path + ":1: expected the header of --dim " + std::to_string(dim) +
+                                " on " + std::to_string(agents) + " agents (" + header.substr(0, 24) + "...)");
+  const auto width = static_cast<size_t>(dim);
+  std::vector<double> cells(2 + width * static_cast<size_t>(agents + 1));
+  long long k = 0;
+  for (long long number = 2; std::getline(in, line); ++number, ++k) {
+    const std::string where = "--swarm-from " + path + ":" + std::to_string(number) + ": ";
+    if (k > steps) throw std::invalid_argument(where + "more rows than --steps " + std::to_string(steps));
+    const char* at = line.c_str();
+    for (size_t c = 0; c < cells.size(); ++c) {
+      char* end = nullptr;
+      cells[c] = std::strtod(at, &end);
+      const char expected = c + 1 == cells.size() ? '\0' : ',';
+      if (end == at || *end != expected)
+        throw std::invalid_argument(where + "expected " + std::to_string(cells.size()) + " numbers");
+      at = end + 1;
+    }
+    if (cells[0] != static_cast<double>(k)) throw std::invalid_argument(where + "expected step " + std::to_string(k));
+    add(k, cells.data() + 2, cells.data() + 2 + width);
+  }
+  if (k == 0) throw std::invalid_argument("--swarm-from " + path + ": no rows");
+}
+
 // --dim 2 or 3: every component through the scalar law (dsr/core/vector_scenario.hpp).
 int RunVector(const dsr::cli::CommandLine& cli, const dsr::cli::SimOptions& options) {
   if (options.sweep.wanted())
@@ -195,19 +231,27 @@ int RunVector(const dsr::cli::CommandLine& cli, const dsr::cli::SimOptions& opti
   const dsr::VectorScenario v = cli.BuildVectorScenario();
   const dsr::Scenario& s = v.shared();
   if (PrintedTheNetwork(options, s.graph, v.dim())) return 0;
-  const dsr::VectorTrajectory t = dsr::Simulate(v);
   dsr::SwarmMetricsAccumulator accumulator(s.graph, v.dim(), s.dt, v.Zd(), v.ProfileEndStep());
-  std::vector<double> zs, z;
   std::string swarm_rows;
   if (options.swarm_csv) swarm_rows = accumulator.SwarmCsvHeader() + "\n";
-  for (long long k = 0; k <= t.steps(); ++k) {
-    t.Row(k, zs, z);
-    accumulator.Add(zs.data(), z.data());
+  const auto add = [&](long long k, const double* zs, const double* z) {
+    accumulator.Add(zs, z);
     if (options.swarm_csv) swarm_rows += accumulator.SwarmCsvRow(k) + "\n";
+  };
+  if (options.swarm_from) {
+    if (options.csv) throw std::invalid_argument("--csv: with --swarm-from, the trajectory is that file's");
+    ForEachVectorRow(*options.swarm_from, s.graph.size(), v.dim(), s.steps, add);
+  } else {
+    const dsr::VectorTrajectory t = dsr::Simulate(v);
+    std::vector<double> zs, z;
+    for (long long k = 0; k <= t.steps(); ++k) {
+      t.Row(k, zs, z);
+      add(k, zs.data(), z.data());
+    }
+    if (options.csv) dsr::WriteFileAtomically(*options.csv, [&](std::ostream& o) { dsr::WriteCsv(t, o); });
   }
   const dsr::SwarmMetrics m = accumulator.Result();
   if (options.swarm_csv) dsr::WriteFileAtomically(*options.swarm_csv, [&](std::ostream& o) { o << swarm_rows; });
-  if (options.csv) dsr::WriteFileAtomically(*options.csv, [&](std::ostream& o) { dsr::WriteCsv(t, o); });
   if (options.metrics_json) {
     const std::string json = dsr::SwarmMetricsJson(s.graph.size(), s.gamma_bar, s.gains.gamma, s.gains.beta, m);
     dsr::WriteFileAtomically(*options.metrics_json, [&](std::ostream& o) { o << json; });
@@ -224,6 +268,7 @@ int Run(int argc, char** argv) {
   const dsr::cli::SimOptions options = table.From(cli);
   if (cli.scenario().dim != 1) return RunVector(cli, options);
   if (options.swarm_csv) throw std::invalid_argument("--swarm-csv: the swarm's headings and positions need --dim 2 or 3");
+  if (options.swarm_from) throw std::invalid_argument("--swarm-from: the swarm's headings and positions need --dim 2 or 3");
   if (options.sweep.wanted()) return dsr::RunSweep(cli.scenario(), options.sweep);
   if (options.sweep.points) return 0;  // no sweep: no points
   if (options.paper) {

@@ -11,6 +11,7 @@ void SimOptionTable::Declare(CommandLine& cli) const {
   csv.Declare(into);
   metrics_json.Declare(into);
   swarm_csv.Declare(into);
+  swarm_from.Declare(into);
   dot.Declare(into);
   beta_schedule.Declare(into);
   write_beta_schedule.Declare(into);
@@ -32,6 +33,7 @@ SimOptions SimOptionTable::From(const CommandLine& cli) const {
   o.csv = csv.From(cli);
   o.metrics_json = metrics_json.From(cli);
   o.swarm_csv = swarm_csv.From(cli);
+  o.swarm_from = swarm_from.From(cli);
   o.dot = dot.From(cli);
   o.beta_schedule = beta_schedule.From(cli);
   o.write_beta_schedule = write_beta_schedule.From(cli);
@@ -63,6 +65,9 @@ const SimOptionTable& SimOptionRows() {
     {"swarm-csv",
         "--dim 2 or 3: write per step the formation distortion, every heading [degrees] and every position "
         "(step,t,distortion,heading_s,heading_1..n,x1,y1[,z1],...)"},
+    {"swarm-from",
+        "--dim 2 or 3: take the rows of this vector CSV (a distributed run's trajectory.csv, steps 0..K) "
+        "in place of the simulation, for --swarm-csv, --metrics-json and the summary"},
     {"dot", "write the network as Graphviz DOT"},
     {"beta-schedule",
         "replay a beta schedule CSV (from_step,beta rows: a monitor's beta-schedule.csv or "

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # launch/run.sh end to end on a small graph: exit 0, bit-identical to dsr-sim, every output and
-# figure written, no process left behind, /dev/shm as before; then real time, --compare, and two
-# runs at once that each take a free domain.
+# figure written, no process left behind, /dev/shm as before; then real time, --compare (D = 1
+# and 2), and two runs at once that each take a free domain.
 set -euo pipefail
 build="$1"
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -81,6 +81,23 @@ for law in standard dsr tuned; do
 done
 if command -v gnuplot >/dev/null; then
   [ -s "$work/$name-cmp-compare.png" ] || { echo "launch_test: compare.png missing" >&2; exit 1; }
+fi
+# --compare --dim 2: the three distributed turns, the swarm's table, and the swarm figure drawn
+# from their swarm.csv, each the swarm of its trajectory.csv and so dsr-sim's to the byte.
+"$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-swarm" --compare \
+  --dim 2 --profile turn --graph grid:3x3 --steps 200 --domain "$DSR_DOMAIN" > "$work/swarm.log" 2>&1 || {
+  cat "$work/swarm.log"; echo "launch_test: run.sh --compare --dim 2 failed" >&2; exit 1; }
+[ "$(grep -c "bit-identical to dsr-sim" "$work/swarm.log")" = 3 ] || { cat "$work/swarm.log"; exit 1; }
+for law in standard dsr tuned; do
+  grep -q "^| $law | .* | .* | .* | .* | .* | .* |$" "$work/swarm.log" ||
+    { cat "$work/swarm.log"; echo "launch_test: --dim 2: no $law row" >&2; exit 1; }
+done
+"$build/sim/dsr-sim" --dim 2 --profile turn --graph grid:3x3 --steps 200 --beta 0.95 \
+  --swarm-csv "$work/swarm-reference.csv" >/dev/null
+cmp -s "$work/$name-swarm-dsr/swarm.csv" "$work/swarm-reference.csv" ||
+  { echo "launch_test: --dim 2: the run's swarm.csv differs from dsr-sim --swarm-csv" >&2; exit 1; }
+if command -v gnuplot >/dev/null; then
+  [ -s "$work/$name-swarm-compare.png" ] || { echo "launch_test: the swarm figure is missing" >&2; exit 1; }
 fi
 # Two runs at once without --domain: each takes a free domain of its own, and both are bit-identical.
 for i in 1 2; do

@@ -176,6 +176,33 @@ TEST_F(DsrSim, VectorRunWritesTheCsvContractAndTheSwarmMetrics) {
   EXPECT_EQ(rows.rfind("step,t,distortion,heading_s,heading_1,", 0), 0u);
 }
 
+// --swarm-from: the swarm of a trajectory read back (a distributed run's): the same rows give the
+// same swarm CSV and metrics, to the last digit, as the simulation they were written from.
+TEST_F(DsrSim, SwarmFromAVectorCsvEqualsTheSwarmOfTheSimulation) {
+  const std::vector<std::string> scenario{"--graph", "grid:3x3", "--dim", "2", "--profile", "turn", "--steps", "60",
+                                          "--beta", "0.5"};
+  const std::string csv = dir_.File("v.csv");
+  std::vector<std::string> simulated = scenario;
+  simulated.insert(simulated.end(), {"--csv", csv, "--swarm-csv", dir_.File("a.csv"), "--metrics-json", dir_.File("a.json")});
+  ASSERT_EQ(Run(simulated).exit_status, 0);
+  std::vector<std::string> read = scenario;
+  read.insert(read.end(), {"--swarm-from", csv, "--swarm-csv", dir_.File("b.csv"), "--metrics-json", dir_.File("b.json")});
+  const ChildResult r = Run(read);
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  EXPECT_TRUE(Contains(r.out, "heading lag")) << r.out;
+  EXPECT_EQ(ReadFile(dir_.File("a.csv")), ReadFile(dir_.File("b.csv")));
+  EXPECT_EQ(ReadFile(dir_.File("a.json")), ReadFile(dir_.File("b.json")));
+  // Bad input: one line naming the option (and the file's line).
+  ExpectUsageError({"--graph", "grid:2x2", "--dim", "2", "--profile", "turn", "--steps", "60", "--swarm-from", csv},
+                   "--swarm-from " + csv + ":1: expected the header of --dim 2 on 4 agents");
+  ExpectUsageError({"--graph", "grid:3x3", "--dim", "2", "--profile", "turn", "--steps", "30", "--swarm-from", csv},
+                   "--swarm-from " + csv + ":33: more rows than --steps 30");
+  const std::string cut = dir_.Write("cut.csv", ReadFile(csv).substr(0, ReadFile(csv).find('\n')) + "\n0,0,1\n");
+  ExpectUsageError({"--graph", "grid:3x3", "--dim", "2", "--profile", "turn", "--swarm-from", cut},
+                   "--swarm-from " + cut + ":2: expected 22 numbers");
+  ExpectUsageError({"--swarm-from", csv}, "--swarm-from: the swarm's headings and positions need --dim 2 or 3");
+}
+
 TEST_F(DsrSim, PrintDimAndNoSweepPointsForAVectorRun) {
   ChildResult r = Run({"--dim", "3", "--zd", "1,2,3", "--print-dim"});
   EXPECT_EQ(r.exit_status, 0) << r.err;

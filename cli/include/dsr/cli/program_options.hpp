@@ -37,6 +37,7 @@ struct SimOptions {
   std::optional<std::string> csv;
   std::optional<std::string> metrics_json;
   std::optional<std::string> swarm_csv;  ///< --dim 2 or 3: per step the distortion, headings, positions
+  std::optional<std::string> swarm_from;  ///< --dim 2 or 3: the rows of this vector CSV, not simulated ones
   std::optional<std::string> dot;
   std::optional<std::string> beta_schedule;        ///< replay this schedule CSV
   std::optional<std::string> write_beta_schedule;  ///< write the schedule that ran
@@ -52,6 +53,7 @@ struct SimOptionTable {
   Maybe<std::string> csv;
   Maybe<std::string> metrics_json;
   Maybe<std::string> swarm_csv;
+  Maybe<std::string> swarm_from;
   Maybe<std::string> dot;
   Maybe<std::string> beta_schedule;
   Maybe<std::string> write_beta_schedule;
