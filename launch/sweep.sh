@@ -97,7 +97,9 @@ done 3< "$dir/points.tsv"
 printf '\rrun.sh --sweep: %s points run\033[K\n' "$count" >&2
 
 table=(--sweep-column "bit_identical=$dir/bit_identical.txt" --sweep-csv "$dir/sweep.csv")
-[ "$plots" = 1 ] && command -v gnuplot >/dev/null && table+=(--sweep-plot "$dir/sweep.png")
+# A vector run's sweep (--dim 2|3) is a table of the swarm's metrics: no settling figure.
+dim=$("$sim" "${base[@]}" --print-dim) || exit 2
+[ "$plots" = 1 ] && [ "$dim" = 1 ] && command -v gnuplot >/dev/null && table+=(--sweep-plot "$dir/sweep.png")
 "$sim" "${pass[@]}" "${table[@]}" 2>/dev/null | tee "$dir/sweep.txt"
 identical=$(grep -cx yes "$dir/bit_identical.txt" || true)
 echo "run.sh --sweep: $identical of $count points bit-identical to dsr-sim; results in $dir (sweep.csv$([ -f "$dir/sweep.png" ] && echo ", sweep.png"), points/)"

@@ -220,13 +220,20 @@ void ForEachVectorRow(const std::string& path, int agents, int dim, long long st
 
 // --dim 2 or 3: every component through the scalar law (dsr/core/vector_scenario.hpp).
 int RunVector(const dsr::cli::CommandLine& cli, const dsr::cli::SimOptions& options) {
-  if (options.sweep.wanted())
-    throw std::invalid_argument("--sweep: sweeps run --dim 1 (the law is the same per component)");
   if (options.tune)
     throw std::invalid_argument("--tune: tunes the scalar law, --dim 1 (the same law runs per component)");
   if (options.paper) throw std::invalid_argument("--paper: the paper's values are of --dim 1");
   if (options.beta_schedule || options.write_beta_schedule)
     throw std::invalid_argument("--beta-schedule, --write-beta-schedule: schedules of --beta adaptive, which runs --dim 1 only");
+  if (options.sweep.wanted()) {
+    // A point's swarm metrics per row; the figure of a vector sweep is launch/swarm-sweep.sh's.
+    if (options.sweep.plot)
+      throw std::invalid_argument("--sweep-plot: draws settling steps and Delta* of --dim 1 (a --dim " +
+                                  std::to_string(cli.scenario().dim) + " sweep: its CSV)");
+    if (options.swarm_csv || options.swarm_from || options.csv)
+      throw std::invalid_argument("--sweep: a sweep writes its table (--sweep-csv), not a run's --csv, --swarm-csv or --swarm-from");
+    return dsr::RunSweep(cli.scenario(), options.sweep);
+  }
   if (options.sweep.points) return 0;  // no sweep: no points
   const dsr::VectorScenario v = cli.BuildVectorScenario();
   const dsr::Scenario& s = v.shared();

@@ -147,6 +147,13 @@ int RunSweep(const ScenarioOptions& base, const cli::SweepOptions& options) {
   std::cerr << "\rdsr-sim: sweep of " << count << " points done\033[K\n";
   std::cout << sweep::Table(axes, rows, extra);
 
+  if (base.dim != 1) {  // a vector sweep: the swarm's table, no growth fit nor tuned row of the scalar law
+    if (options.csv) {
+      const std::string csv = sweep::Csv(axes, rows, extra);
+      WriteFileAtomically(*options.csv, [&](std::ostream& o) { o << csv; });
+    }
+    return 0;
+  }
   const std::vector<sweep::Curve> curves = sweep::Curves(axes, rows);
   const auto fits = sweep::GrowthFits(axes, curves);
   for (size_t i = 0; i < fits.size(); ++i)

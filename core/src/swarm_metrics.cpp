@@ -166,8 +166,17 @@ SwarmMetrics SwarmMetricsAccumulator::Result() const {
   return m;
 }
 
-std::string SwarmMetricsJson(int n, double gamma_bar, double gamma, double beta, const SwarmMetrics& m,
-                             const std::vector<JsonExtra>& extra) {
+namespace {
+
+double MeanOf(const std::vector<double>& values) {
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
+}
+
+}  // namespace
+
+std::vector<JsonExtra> SwarmMetricsFields(int n, double gamma_bar, double gamma, double beta, const SwarmMetrics& m) {
   static const char* const kNames[] = {"x", "y", "z"};
   auto steps_or_null = [](const SwarmSettling& s) { return s.settled ? std::to_string(s.settling_steps) : "null"; };
   std::vector<JsonExtra> fields = {
@@ -183,15 +192,9 @@ std::string SwarmMetricsJson(int n, double gamma_bar, double gamma, double beta,
     fields.push_back({std::string("settled_") + kNames[c], m.component[c].settled ? "true" : "false"});
     fields.push_back({std::string("settling_steps_") + kNames[c], steps_or_null(m.component[c])});
   }
-  double low = std::numeric_limits<double>::infinity(), high = -low, sum = 0.0;
-  std::string radii = "[";
-  for (size_t i = 0; i < m.turn_radius.size(); ++i) {
-    const double r = m.turn_radius[i];
-    low = std::min(low, r), high = std::max(high, r), sum += r;
-    radii += (i == 0 ? "" : ", ") + JsonNumber(r);
-  }
-  radii += "]";
-  const double mean = m.turn_radius.empty() ? 0.0 : sum / static_cast<double>(m.turn_radius.size());
+  double low = std::numeric_limits<double>::infinity(), high = -low;
+  for (const double r : m.turn_radius) low = std::min(low, r), high = std::max(high, r);
+  const double mean = MeanOf(m.turn_radius);
   fields.insert(fields.end(),
                 {{"profile_end_step", std::to_string(m.profile_end_step)},
                  {"aligned", m.aligned ? "true" : "false"},
@@ -202,8 +205,16 @@ std::string SwarmMetricsJson(int n, double gamma_bar, double gamma, double beta,
                  {"turn_radius_mean", JsonNumber(mean)},
                  {"turn_radius_max", JsonNumber(high)},
                  {"formation_distortion_max", JsonNumber(m.formation_distortion_max)},
-                 {"formation_distortion_mean", JsonNumber(m.formation_distortion_mean)},
-                 {"turn_radius", radii}});
+                 {"formation_distortion_mean", JsonNumber(m.formation_distortion_mean)}});
+  return fields;
+}
+
+std::string SwarmMetricsJson(int n, double gamma_bar, double gamma, double beta, const SwarmMetrics& m,
+                             const std::vector<JsonExtra>& extra) {
+  std::vector<JsonExtra> fields = SwarmMetricsFields(n, gamma_bar, gamma, beta, m);
+  std::string radii = "[";
+  for (size_t i = 0; i < m.turn_radius.size(); ++i) radii += (i == 0 ? "" : ", ") + JsonNumber(m.turn_radius[i]);
+  fields.push_back({"turn_radius", radii + "]"});
   fields.insert(fields.end(), extra.begin(), extra.end());
   return JsonObjectText(fields);
 }

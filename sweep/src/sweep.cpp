@@ -39,6 +39,8 @@ const std::vector<Parameter>& Parameters() {
       {ParameterId::kLoss, "loss", Kind::kNumber, false, [](ScenarioOptions& o, const Value& v) { o.loss = v.number; }},
       {ParameterId::kSeed, "seed", Kind::kInteger, false,
        [](ScenarioOptions& o, const Value& v) { o.seed = static_cast<unsigned long long>(AsInteger(v)); }},
+      {ParameterId::kTurnAngle, "turn-angle", Kind::kNumber, false,
+       [](ScenarioOptions& o, const Value& v) { o.turn_angle = v.number; }},
   };
   return parameters;
 }
@@ -224,10 +226,13 @@ long long AutoHorizon(const Scenario& s, long long floor) {
   return std::max(floor, static_cast<long long>(std::min(horizon, 1e8)));
 }
 
-Scenario BuildPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point,
-                    bool auto_steps) {
+namespace {
+
+// `base` with each axis' value; `tuned`: beta=tuned is among them (the options then at beta 0).
+ScenarioOptions PointOptions(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point,
+                             bool& tuned) {
   ScenarioOptions options = base;
-  bool tuned = false;
+  tuned = false;
   for (size_t a = 0; a < axes.size(); ++a) {
     const Value& v = axes[a].values.at(point.at(a));
     axes[a].parameter->apply(options, v);
@@ -236,6 +241,29 @@ Scenario BuildPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, 
   // Built at beta 0, stable at every delay, when beta=tuned replaces it: the best beta of the
   // point's recursion (its fixed delay's; losses and delay distributions are not modelled there).
   if (tuned) options.beta = 0.0;
+  return options;
+}
+
+}  // namespace
+
+VectorScenario BuildVectorPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point,
+                                bool auto_steps) {
+  bool tuned = false;
+  ScenarioOptions options = PointOptions(base, axes, point, tuned);
+  VectorScenario v = VectorScenario::Build(options);
+  // The same law per component: the scalar law's tuned beta and horizon, set on every component.
+  Scenario x = v.shared();
+  if (tuned) x.gains.beta = options.beta = TunedBeta(x);
+  if (auto_steps) options.steps = AutoHorizon(x, options.steps);
+  if (tuned || auto_steps) v = VectorScenario::Build(options);
+  return v;
+}
+
+Scenario BuildPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point,
+                    bool auto_steps) {
+  if (base.dim != 1) return BuildVectorPoint(base, axes, point, auto_steps).shared();
+  bool tuned = false;
+  const ScenarioOptions options = PointOptions(base, axes, point, tuned);
   Scenario s = Scenario::Build(options);
   if (tuned) s.gains.beta = TunedBeta(s);
   if (auto_steps) s.steps = AutoHorizon(s, options.steps);
@@ -268,14 +296,20 @@ Row RunPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const P
              bool auto_steps) {
   Row row;
   row.point = point;
+  row.dim = base.dim;
   try {
-    const Scenario s = BuildPoint(base, axes, point, auto_steps);
+    std::optional<VectorScenario> vector;
+    if (base.dim != 1) vector = BuildVectorPoint(base, axes, point, auto_steps);
+    const Scenario s = vector ? vector->shared() : BuildPoint(base, axes, point, auto_steps);
     row.n = s.graph.size();
     row.steps = s.steps;
     row.gamma_bar = s.gamma_bar;
     row.gamma = s.gains.gamma;
     row.beta = s.gains.beta;
-    row.metrics = SimulateMetrics(s);
+    if (vector)
+      row.swarm = SimulateSwarmMetrics(*vector);
+    else
+      row.metrics = SimulateMetrics(s);
   } catch (const std::invalid_argument& e) {
     row.status = Printable(e.what());
   }
@@ -315,7 +349,20 @@ std::vector<std::string> LeadingFields(const std::vector<Axis>& axes, const std:
 }
 
 std::vector<JsonExtra> Fields(const Row& row) {
+  if (row.dim != 1) {
+    SwarmMetrics none;  // a header's, or a point that did not run: the fields of D components
+    none.dim = row.dim;
+    none.component.resize(static_cast<size_t>(row.dim));
+    return SwarmMetricsFields(row.n, row.gamma_bar, row.gamma, row.beta, row.swarm ? *row.swarm : none);
+  }
   return MetricsFields(row.n, row.gamma_bar, row.gamma, row.beta, row.metrics);
+}
+
+// The rows' D (a sweep's points share it): its header is that D's.
+Row HeaderRow(const std::vector<Row>& rows) {
+  Row header;
+  header.dim = rows.empty() ? 1 : rows.front().dim;
+  return header;
 }
 
 }  // namespace
@@ -327,7 +374,7 @@ std::string Csv(const std::vector<Axis>& axes, const std::vector<Row>& rows,
   for (const Axis& axis : axes) header.push_back(axis.name());
   header.push_back("status");
   for (const Column& c : extra) header.push_back(c.name);
-  for (const JsonExtra& f : Fields(Row{})) header.push_back(f.key);
+  for (const JsonExtra& f : Fields(HeaderRow(rows))) header.push_back(f.key);
   const size_t metric_columns = header.size() - axes.size() - 1 - extra.size();
   auto write = [&](const std::vector<std::string>& fields) {
     for (size_t i = 0; i < fields.size(); ++i) csv << (i == 0 ? "" : ",") << CsvField(fields[i]);
@@ -352,12 +399,24 @@ std::string Table(const std::vector<Axis>& axes, const std::vector<Row>& rows,
   for (const Axis& axis : axes) header.push_back(axis.name());
   header.push_back("status");
   for (const Column& c : extra) header.push_back(c.name);
-  for (const char* name : {"n", "beta", "settling_steps", "delta_star"}) header.push_back(name);
+  const bool vector = HeaderRow(rows).dim != 1;
+  if (vector)
+    for (const char* name : {"n", "beta", "settling_steps", "heading_lag_steps", "formation_distortion_max"})
+      header.push_back(name);
+  else
+    for (const char* name : {"n", "beta", "settling_steps", "delta_star"}) header.push_back(name);
   cells.push_back(header);
   for (size_t r = 0; r < rows.size(); ++r) {
     const Row& row = rows[r];
     std::vector<std::string> line = LeadingFields(axes, rows, r, extra);
-    if (row.ok()) {
+    if (row.ok() && row.swarm) {
+      const SwarmMetrics& m = *row.swarm;
+      line.push_back(std::to_string(row.n));
+      line.push_back(FormatShort(row.beta));
+      line.push_back(m.vector.settled ? std::to_string(m.vector.settling_steps) : "not settled");
+      line.push_back(m.aligned ? std::to_string(m.heading_lag_steps) : "not aligned");
+      line.push_back(FormatShort(m.formation_distortion_max));
+    } else if (row.ok()) {
       line.push_back(std::to_string(row.n));
       line.push_back(FormatShort(row.beta));
       line.push_back(row.metrics.settled ? std::to_string(row.metrics.settling_steps) : "not settled");

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # launch/run.sh --sweep end to end: a small beta sweep on grid:3x3, every point a distributed run;
 # the CSV has a row per point, each bit-identical to dsr-sim, with the metrics dsr-sim's own sweep
-# gives; a point that cannot run is a row with its reason; nothing left in /dev/shm.
+# gives; the same for a --dim 2 turn swept over its angle; a point that cannot run is a row with its reason; nothing left in /dev/shm.
 set -euo pipefail
 build="$1"
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -36,6 +36,19 @@ done
 if command -v gnuplot >/dev/null; then
   [ -s "$work/$name/sweep.png" ] || fail "sweep.png missing"
 fi
+
+# --dim 2: the turn swept over the angle, each point a distributed planar run bit-identical to
+# dsr-sim, the table the swarm's metrics of dsr-sim's own vector sweep.
+"$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-turn" \
+  --graph grid:3x3 --dim 2 --profile turn --steps 200 --sweep turn-angle=30,90 --domain "$DSR_DOMAIN" \
+  > "$work/out.log" 2>&1 || fail "run.sh --sweep turn-angle=... --dim 2 failed"
+csv="$work/$name-turn/sweep.csv"
+head -1 "$csv" | grep -q '^turn-angle,status,bit_identical,n,dim,gamma_bar,gamma,beta,settled,settling_steps,.*,heading_lag_steps,' ||
+  fail "--dim 2 sweep.csv header: $(head -1 "$csv")"
+[ "$(tail -n +2 "$csv" | awk -F, '$2 == "ok" && $3 == "yes"' | wc -l)" = 2 ] || fail "--dim 2: not 2 rows bit-identical"
+"$build/sim/dsr-sim" --graph grid:3x3 --dim 2 --profile turn --steps 200 --sweep turn-angle=30,90 \
+  --sweep-csv "$work/turn-ref.csv" >/dev/null 2>&1
+[ "$(cut -d, -f4- "$csv")" = "$(cut -d, -f3- "$work/turn-ref.csv")" ] || fail "--dim 2: metrics differ from dsr-sim's sweep"
 
 # A point that cannot run (gamma above gamma_bar) is a row with the reason; the others run.
 "$root/launch/run.sh" --no-build --build-dir "$build" --runs-dir "$work" --name "$name-bad" --no-plots \

@@ -223,7 +223,11 @@ TEST_F(DsrSim, VectorBadInputIsOneLine) {
   ExpectUsageError({"--profile", "turn"}, "--profile turn: needs --dim 2 or 3");
   ExpectUsageError({"--swarm-csv", dir_.File("s.csv")}, "--swarm-csv: the swarm's headings and positions need --dim 2 or 3");
   ExpectUsageError({"--dim", "2", "--zd", "0.02,0", "--tune"}, "--tune: tunes the scalar law");
-  ExpectUsageError({"--dim", "2", "--zd", "0.02,0", "--sweep", "beta=0,0.5"}, "--sweep: sweeps run --dim 1");
+  ExpectUsageError({"--dim", "2", "--zd", "0.02,0", "--sweep", "beta=0,0.5", "--sweep-plot", dir_.File("s.png")},
+                   "--sweep-plot: draws settling steps and Delta* of --dim 1");
+  ExpectUsageError({"--dim", "2", "--zd", "0.02,0", "--sweep", "beta=0,0.5", "--csv", dir_.File("v.csv")},
+                   "--sweep: a sweep writes its table");
+  ExpectUsageError({"--dim", "2", "--profile", "turn", "--sweep", "turn-angle=30,x"}, "--sweep turn-angle=30,x: 'x' is not a number");
   const std::string profile = dir_.Write("p.csv", "time,x,y\n0,1,2\n0.5,3\n");
   ExpectUsageError({"--dim", "2", "--profile", "csv:" + profile}, profile + ":3: expected 'time,x,y' (3 columns for --dim 2), got 2");
 }

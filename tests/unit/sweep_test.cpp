@@ -90,6 +90,42 @@ TEST(SweepSpec, MalformedIsOneLineNamingSweepAndTheForm) {
   }
 }
 
+// A vector run's sweep (--dim 2): turn-angle and ramp-time axes, each row the swarm metrics of
+// the point's VectorScenario (every component at the point's beta, tuned: the scalar law's), the
+// CSV in SwarmMetricsFields' names.
+TEST(SweepVector, RowsAreTheSwarmMetricsOfEachPoint) {
+  ScenarioOptions base;
+  base.graph = "grid:2x2";
+  base.steps = 300;
+  base.dim = 2;
+  base.profile = "turn";
+  const std::vector<Axis> axes = ParseAxes({"turn-angle=45,120", "beta=0,tuned"});
+  const std::vector<Row> rows = RunPoints(base, axes);
+  ASSERT_EQ(rows.size(), 4u);
+  for (const Row& row : rows) {
+    ASSERT_TRUE(row.ok()) << row.status;
+    ASSERT_TRUE(row.swarm);
+    EXPECT_EQ(row.dim, 2);
+    ScenarioOptions by_hand = base;
+    by_hand.turn_angle = row.point[0] == 0 ? 45.0 : 120.0;
+    by_hand.beta = row.beta;
+    const SwarmMetrics want = SimulateSwarmMetrics(VectorScenario::Build(by_hand));
+    EXPECT_EQ(row.swarm->formation_distortion_max, want.formation_distortion_max);
+    EXPECT_EQ(row.swarm->heading_lag_steps, want.heading_lag_steps);
+    EXPECT_EQ(row.swarm->vector.settling_steps, want.vector.settling_steps);
+  }
+  const VectorScenario tuned = BuildVectorPoint(base, axes, {1, 1});
+  EXPECT_EQ(tuned.components[1].gains.beta, rows[3].beta) << "every component at the tuned beta";
+  EXPECT_EQ(tuned.components[1].gains.beta, BestBeta(Eigenvalues(PinnedLaplacian(tuned.shared().graph)),
+                                                     tuned.shared().gains.gamma).beta);
+  const std::string csv = Csv(axes, rows);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')).rfind("turn-angle,beta,status,n,dim,gamma_bar,gamma,beta,settled,", 0), 0u) << csv;
+  EXPECT_TRUE(Contains(csv.substr(0, csv.find('\n')), ",heading_lag_steps,"));
+  EXPECT_FALSE(Contains(csv, "[")) << "no per-agent array in the sweep's CSV";
+  EXPECT_TRUE(Contains(Table(axes, rows), "heading_lag_steps"));
+  EXPECT_EQ(PointArguments(axes, {0, 0}, nullptr), (std::vector<std::string>{"--turn-angle", "45", "--beta", "0"}));
+}
+
 TEST(SweepPoints, TwoSweepsAreAGridTheFirstOuter) {
   const std::vector<Axis> axes = ParseAxes({"zd=1,2 beta=0,0.5,0.9"});
   const std::vector<Point> points = Points(axes);

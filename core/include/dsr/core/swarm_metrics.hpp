@@ -101,6 +101,10 @@ class SwarmMetricsAccumulator {
 /// in order.
 SwarmMetrics SimulateSwarmMetrics(const VectorScenario& scenario);
 
+/// The fields of SwarmMetricsJson but the per-agent turn_radius array, in its order (a sweep's
+/// CSV columns).
+std::vector<JsonExtra> SwarmMetricsFields(int n, double gamma_bar, double gamma, double beta, const SwarmMetrics& m);
+
 /// The vector run's JSON metrics object: n, dim, gamma_bar, gamma, beta, settled,
 /// settling_steps, settling_time, settled_x, settling_steps_x, ..., profile_end_step, aligned,
 /// heading_lag_steps, heading_lag_time, source_turn_radius, turn_radius_min, _mean, _max,

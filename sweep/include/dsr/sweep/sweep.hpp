@@ -8,6 +8,8 @@
 
 #include "dsr/core/metrics.hpp"
 #include "dsr/core/scenario.hpp"
+#include "dsr/core/swarm_metrics.hpp"
+#include "dsr/core/vector_scenario.hpp"
 
 namespace dsr::sweep {
 
@@ -23,7 +25,9 @@ struct Value {
 enum class Kind { kNumber, kInteger, kText };
 
 /// Which parameter an axis sweeps, compared as a value rather than by its option's name.
-enum class ParameterId { kBeta, kGamma, kGraph, kZd, kRampTime, kSteps, kProfile, kDelaySteps, kLoss, kSeed };
+enum class ParameterId {
+  kBeta, kGamma, kGraph, kZd, kRampTime, kSteps, kProfile, kDelaySteps, kLoss, kSeed, kTurnAngle
+};
 
 /// A parameter a sweep may vary: which, the option's name, its kind and how a value sets it.
 struct Parameter {
@@ -69,6 +73,10 @@ long long AutoHorizon(const Scenario& scenario, long long floor);
 /// point cannot run (an invalid graph, gamma above gamma_bar without --allow-unstable, ...).
 Scenario BuildPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point,
                     bool auto_steps = false);
+/// A vector run's point (`base.dim` 2 or 3): as BuildPoint, every component with the tuned beta
+/// and the horizon. BuildPoint of such a base is this point's component x.
+VectorScenario BuildVectorPoint(const ScenarioOptions& base, const std::vector<Axis>& axes, const Point& point,
+                                bool auto_steps = false);
 /// The command-line options that make a single run of the point: `--NAME VALUE` per axis, a tuned
 /// beta as the exact number of `scenario` (so the run is bit-identical), and `--steps N` of
 /// `scenario` with `auto_steps`.
@@ -85,6 +93,8 @@ struct Row {
   long long steps = 0;  ///< the horizon it ran
   double gamma_bar = 0.0, gamma = 0.0, beta = 0.0;
   TransitionMetrics metrics;
+  int dim = 1;  ///< a vector run's D: its metrics are `swarm`'s, `metrics` unset
+  std::optional<SwarmMetrics> swarm;
   bool ok() const { return status == "ok"; }
 };
 /// Builds, simulates and measures one point; a point that cannot run is a row with its reason.
@@ -101,11 +111,12 @@ struct Column {
   std::vector<std::string> values;
 };
 /// The CSV: the swept columns by name, status, the extra columns, then MetricsJson's keys with
-/// its number formatting (empty for a point that did not run). Fields quoted where needed.
+/// its number formatting (a vector sweep: SwarmMetricsFields'; empty for a point that did not
+/// run). Fields quoted where needed.
 std::string Csv(const std::vector<Axis>& axes, const std::vector<Row>& rows,
                 const std::vector<Column>& extra = {});
 /// A short aligned text table of the same rows: the swept values, status, n, beta, settling
-/// steps and Delta*.
+/// steps and Delta* (a vector sweep: settling steps, heading lag and the largest distortion).
 std::string Table(const std::vector<Axis>& axes, const std::vector<Row>& rows,
                   const std::vector<Column>& extra = {});
 
