@@ -1,5 +1,7 @@
 // Real-time mode: the agent updates on its own clock every dt with the newest inputs it holds.
+#include <algorithm>
 #include <iostream>
+#include <iterator>
 
 #include "agent_node.hpp"
 #include "dsr/node/convert.hpp"
@@ -41,27 +43,45 @@ void AgentNode::RunClock() {
   const std::int64_t start = control_.start_ns();
   const auto keep_alive = node::Millis(config_.timing.ClockWatch());
   dsr_msgs::AgentState sample;
+  // --beta adaptive: the main thread does not look while the clock runs (it runs the clock), so
+  // the clock follows the source's verdicts and sends its window summaries itself.
+  ClockBeta beta;
   for (std::int64_t k = 0; k < steps; ++k) {
     if (node::StopRequested() || control_.abort_reason()) return;  // the next tick says so
     const std::int64_t due = start + k * dt_ns;
     node::SleepUntilWallNs(due);
     node::KeepAlive(keep_alive, "its real-time clock");
-    if (!ClockStep(due, dt_ns, sample)) return;  // a fault: the next tick leaves the run
+    if (config_.adaptive_beta) {
+      // A verdict's words are copied only when a newer one came (once a window at most).
+      const std::int64_t decided = control_.beta_decided_through();
+      if (decided > beta.seen) {
+        beta.seen = decided;
+        beta.words = control_.beta_schedule_words();
+        beta.fresh = true;
+      }
+    }
+    if (!ClockStep(due, dt_ns, sample, beta)) return;  // a fault: the next tick leaves the run
     // Outside the host's lock: a write wakes every listener, and the receive threads storing
     // neighbour states must not wait for that.
     if (state_out)
       state_out->Post(sample);
     else
       state_writer_->Write(sample);
+    for (const protocol::ControlOut& c : beta.summaries) control_.Send(c);  // as the window ends
+    beta.summaries.clear();
   }
   state_out.reset();  // the last state written before the report
   host_.Locked([](Machine& m, AgentEffects&) { m.OnClockDone(); });
 }
 
-bool AgentNode::ClockStep(std::int64_t due_ns, std::int64_t dt_ns, dsr_msgs::AgentState& sample) {
+bool AgentNode::ClockStep(std::int64_t due_ns, std::int64_t dt_ns, dsr_msgs::AgentState& sample, ClockBeta& beta) {
   return host_.Locked([&](Machine& m, AgentEffects&) {
     if (m.Stopping()) return false;
     const auto now = node::Clock::now();
+    if (beta.fresh) {
+      m.OnBetaVerdict(now, beta.seen, beta.words);
+      beta.fresh = false;
+    }
     m.OnClockTick(now, node::WallNs() - due_ns > dt_ns);  // late: more than a period after its time
     if (m.WatchDue(now)) {
       FeedBeats(m, now);
@@ -70,6 +90,12 @@ bool AgentNode::ClockStep(std::int64_t due_ns, std::int64_t dt_ns, dsr_msgs::Age
     protocol::AgentOutbox& out = m.outbox();
     node::ToDds(out.states.back(), sample);
     out.states.clear();  // written by the caller, outside the lock
+    // The window's summary, sent by the caller too; any other control waits for the main thread.
+    if (!out.controls.empty()) {
+      const auto summary = [](const protocol::ControlOut& c) { return c.kind == protocol::ControlOut::Kind::kSummary; };
+      std::copy_if(out.controls.begin(), out.controls.end(), std::back_inserter(beta.summaries), summary);
+      out.controls.erase(std::remove_if(out.controls.begin(), out.controls.end(), summary), out.controls.end());
+    }
     return true;
   });
 }

@@ -79,9 +79,18 @@ class AgentNode {
   /// One look of the main thread: the machine's tick, then what it set aside, sent.
   node::NextLook Look();
   void RunClock();  // real-time mode: one update every dt on this agent's clock
-  /// The update due at `due_ns` (wall clock), under the host's lock; the new state into
-  /// `sample`. False if the machine is stopping.
-  bool ClockStep(std::int64_t due_ns, std::int64_t dt_ns, dsr_msgs::AgentState& sample);
+  /// --beta adaptive on the clock thread: the newest verdict read from the control topic (fresh:
+  /// not yet given to the machine), and the summaries the update left to send.
+  struct ClockBeta {
+    std::int64_t seen = -1;
+    std::vector<std::uint64_t> words;
+    bool fresh = false;
+    std::vector<protocol::ControlOut> summaries;
+  };
+  /// The update due at `due_ns` (wall clock), under the host's lock, a fresh verdict given to
+  /// the machine first; the new state into `sample`, a window's summary into `beta`. False if
+  /// the machine is stopping.
+  bool ClockStep(std::int64_t due_ns, std::int64_t dt_ns, dsr_msgs::AgentState& sample, ClockBeta& beta);
   void SendAside(const protocol::AgentOutbox& aside);
   int Finish(const protocol::AgentOutbox& aside);  // the exit status
   void Leave(const protocol::AgentOutbox& aside);

@@ -199,6 +199,12 @@ void SourceNode::RunClock() {
   const std::string warning = node::RaiseClockThreadPriority(options_.rt_priority);
   if (!warning.empty()) std::cerr << "source: " << warning << std::endl;
   const auto watch = node::Millis(config_.timing.ClockWatch());
+  // --beta adaptive: the main thread does not look while it runs the clock, so the clock decides
+  // the windows as their summaries come, and sends the verdicts.
+  const bool adaptive = config_.adaptive_rule.has_value();
+  std::vector<protocol::SummaryMsg> summaries;
+  std::vector<protocol::ControlOut> controls;
+  std::vector<protocol::LogLine> log;
   // A stop or an ABORT ends the clock; the next tick reports it.
   while (!node::StopRequested() && !control_.abort_reason()) {
     const std::optional<std::int64_t> due = host_.Locked([](Machine& m, SourceEffects&) { return m.NextSlotNs(); });
@@ -206,7 +212,25 @@ void SourceNode::RunClock() {
     node::SleepUntilWallNs(*due);
     node::KeepAlive(watch);
     host_.Locked([](Machine& m, SourceEffects&) { m.OnClockTick(node::Clock::now()); });
+    if (adaptive) FollowSummaries(summaries, controls, log);
   }
+}
+
+void SourceNode::FollowSummaries(std::vector<protocol::SummaryMsg>& summaries,
+                                 std::vector<protocol::ControlOut>& controls, std::vector<protocol::LogLine>& log) {
+  for (const protocol::ControlMsg& c : control_.TakeSummaries())
+    summaries.push_back(protocol::SummaryMsg{c.sender_id, c.step, c.instances});
+  host_.Locked([&](Machine& m, SourceEffects&) {
+    m.OnClockSummaries(node::Clock::now(), summaries);
+    controls.swap(m.outbox().controls);
+    log.swap(m.outbox().log);
+  });
+  summaries.clear();
+  // Outside the lock: the writes wait for DDS threads.
+  for (const protocol::LogLine& line : log) node::Print(line);
+  for (const protocol::ControlOut& c : controls) control_.Send(c);
+  controls.clear();
+  log.clear();
 }
 
 void SourceNode::Leave() {

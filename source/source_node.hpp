@@ -73,6 +73,11 @@ class SourceNode {
   };
   /// Real time: Zs[k+1] at slot k, on this thread raised to the clock's priority.
   void RunClock();
+  /// --beta adaptive, the clock thread after each slot: the summaries that came to the machine,
+  /// and its verdicts and log lines sent and printed with the lock released (the buffers keep
+  /// their capacity).
+  void FollowSummaries(std::vector<protocol::SummaryMsg>& summaries, std::vector<protocol::ControlOut>& controls,
+                       std::vector<protocol::LogLine>& log);
   /// Ends the run as `stop` says; returns the exit code.
   int Finish(const protocol::Stop& stop);
   /// The farewell sample, then the stream writers deleted: the pinned agents stop at once.

@@ -179,8 +179,15 @@ std::string AdaptiveBetaRule::CheckSummary(const StalenessSummary& summary, int 
   bool negative = c.newer < 0 || c.capped < 0;
   for (std::int64_t n : c.steps) negative = negative || n < 0;
   if (negative) return "agent " + std::to_string(agent) + "'s summary has a negative count";
-  const long long expected =
-      settings_.window_steps * static_cast<long long>(inputs_per_update_.at(static_cast<size_t>(agent - 1)));
+  const long long per_update = inputs_per_update_.at(static_cast<size_t>(agent - 1));
+  const long long expected = settings_.window_steps * per_update;
+  if (delay_bound_ >= 0) {  // real time: the on-time updates of the window, a whole number of them
+    if (c.Total() > expected || (per_update > 0 && c.Total() % per_update != 0))
+      return "agent " + std::to_string(agent) + "'s summary counts " + std::to_string(c.Total()) +
+             " inputs, not a whole number of updates of " + std::to_string(per_update) + " up to " +
+             std::to_string(expected);
+    return "";
+  }
   if (c.Total() != expected)
     return "agent " + std::to_string(agent) + "'s summary counts " + std::to_string(c.Total()) + " inputs, not " +
            std::to_string(expected) + " (" + std::to_string(settings_.window_steps) + " updates)";
@@ -224,6 +231,11 @@ void AdaptiveBetaRule::Prepare(int max_delay) {
     TunedBeta(delay);
     CeilingBeta(delay);
   }
+}
+
+void AdaptiveBetaRule::SetRealTime(int delay_bound) {
+  if (delay_bound < 0 || delay_bound > 30) throw std::invalid_argument("adaptive beta: a delay bound of 0 to 30 steps");
+  delay_bound_ = delay_bound;
 }
 
 double AdaptiveBetaRule::WorstRadius(const BetaSwitch&, double beta) const {
@@ -290,16 +302,45 @@ WindowVerdict AdaptiveBetaRule::Decide(long long window, const std::vector<std::
     return verdict;
   }
   const long long inputs = merged.Total();
-  MeasuredDelivery measured;
-  try {
-    measured = DeliveryFromStaleness(merged, "window " + std::to_string(window));
-  } catch (const std::invalid_argument& e) {  // every input 32 or more steps old
+  if (inputs == 0) {  // real time: every update of the window late, in every agent
     ++missing_;
     verdict.kind = WindowVerdict::Kind::kMissing;
-    verdict.why = std::string(e.what()) + ": beta kept";
+    verdict.why = "no on-time update in window " + std::to_string(window) + ": beta kept";
     return verdict;
   }
-  BetaSwitch choice = Choose(measured);
+  BetaSwitch choice;
+  long long beyond = 0;
+  if (delay_bound_ >= 0) {
+    beyond = merged.capped;
+    for (size_t s = static_cast<size_t>(delay_bound_) + 1; s < merged.steps.size(); ++s) beyond += merged.steps[s];
+  }
+  if (delay_bound_ >= 0 && static_cast<double>(beyond) > kAdaptiveBeyondShare * static_cast<double>(inputs)) {
+    // Older than every delay tuned for: the standard law, stable wherever any beta is.
+    double sum = 0.0;
+    for (size_t s = 0; s < merged.steps.size(); ++s) sum += static_cast<double>(s) * static_cast<double>(merged.steps[s]);
+    sum += static_cast<double>(merged.cap) * static_cast<double>(merged.capped);
+    choice.mean_staleness = sum / static_cast<double>(inputs);
+    choice.mean_delay = choice.mean_staleness;
+    choice.tuning_delay = -1;  // none: beyond the bound
+    choice.beta = 0.0;
+    support_.clear();
+  } else {
+    if (delay_bound_ >= 0) {  // what is older than the bound is counted as lost
+      merged.capped = beyond;
+      merged.cap = delay_bound_ + 1;
+      merged.steps.resize(static_cast<size_t>(merged.cap));
+    }
+    MeasuredDelivery measured;
+    try {
+      measured = DeliveryFromStaleness(merged, "window " + std::to_string(window));
+    } catch (const std::invalid_argument& e) {  // every input 32 or more steps old
+      ++missing_;
+      verdict.kind = WindowVerdict::Kind::kMissing;
+      verdict.why = std::string(e.what()) + ": beta kept";
+      return verdict;
+    }
+    choice = Choose(measured);
+  }
   choice.window = window;
   choice.inputs = inputs;
   choice.announced_step = (window + 1) * settings_.window_steps;

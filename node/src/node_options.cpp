@@ -293,12 +293,6 @@ NodeOptions NodeOptionsFrom(const config::RunSettings& run, const ScenarioOption
   o.rt_write_thread = run.rt_write == RtWrite::kThread;
   o.rt_priority = run.rt_priority;
   CheckDelivery(scenario, o);
-  // Measured on grid:5x5 at dt = 3 ms: the clock runs on the agent's main thread, which sends
-  // the window summaries only after the clock ends, and a real-time window's stalls put delays
-  // of tens of steps among the measured ones, whose tuning would stall the source for seconds.
-  if (scenario.adaptive_beta && o.realtime)
-    throw std::invalid_argument(
-        "--beta adaptive: lockstep only (the real-time network does not run the rule yet; docs/delay.md)");
   return o;
 }
 

@@ -173,10 +173,14 @@ bool AgentMachine::BetaKnownFor(std::int64_t k) const {
 void AgentMachine::SteerBeta(std::int64_t k) {
   while (beta_next_ < beta_schedule_.size() && beta_schedule_[beta_next_].from_step <= k) {
     const BetaSwitch& next = beta_schedule_[beta_next_++];
-    // Real time only (lockstep waits for the verdict): the announcement came after its step.
-    if (next.from_step < k)
+    // Real time only (lockstep waits for the verdict): the announcement came after its step. Set
+    // at once, counted and said.
+    if (next.from_step < k) {
+      ++beta_late_;
       out_.Warn(name_ + ": beta " + FormatShort(next.beta) + " announced for step " + std::to_string(next.from_step) +
                 " reached it at step " + std::to_string(k));
+    }
+    if (next.window >= 0) beta_applied_.push_back({next.from_step, next.beta, k});
     law_.set_beta(next.beta);
     for (DsrAgentLaw& more : laws_more_) more.set_beta(next.beta);  // one beta for every component
   }
@@ -195,15 +199,19 @@ void AgentMachine::SummariseWindow(std::int64_t k) {
 }
 
 void AgentMachine::FollowBeta(Time now, const ControlView& control) {
-  if (!config_.adaptive_beta || control.beta_decided_through <= beta_decided_through_) return;
-  const std::optional<BetaSchedule> schedule = UnpackSchedule(control.beta_schedule_words);
+  OnBetaVerdict(now, control.beta_decided_through, control.beta_schedule_words);
+}
+
+void AgentMachine::OnBetaVerdict(Time now, std::int64_t decided_through, const std::vector<std::uint64_t>& words) {
+  if (!config_.adaptive_beta || decided_through <= beta_decided_through_) return;
+  const std::optional<BetaSchedule> schedule = UnpackSchedule(words);
   if (!schedule || schedule->size() < beta_schedule_.size()) {
-    out_.Warn(name_ + ": a malformed beta schedule from the source for window " +
-              std::to_string(control.beta_decided_through) + ": ignored");
+    out_.Warn(name_ + ": a malformed beta schedule from the source for window " + std::to_string(decided_through) +
+              ": ignored");
     return;
   }
   beta_schedule_ = *schedule;
-  beta_decided_through_ = control.beta_decided_through;
+  beta_decided_through_ = decided_through;
   Advance(now);  // an update may have waited for this verdict
 }
 
@@ -246,9 +254,15 @@ void AgentMachine::OnClockTick(Time now, bool late) {
   if (config_.adaptive_beta) {
     SteerBeta(k);
     // The newest input held of each in-neighbour and of the source, as the histogram counts
-    // them (nothing yet: older than Z[0]).
-    for (std::int64_t step : latest_step_) CountWindow(k, step);
-    if (config_.pinned()) CountWindow(k, latest_zs_step_);
+    // them (nothing yet: older than Z[0]). Not those of a late update: the clock itself was
+    // late, a stall of this machine (after one, the catching-up updates hold inputs tens of steps
+    // old), not a delay of the network, which leaves the clock on time.
+    if (late) {
+      ++late_uncounted_;
+    } else {
+      for (std::int64_t step : latest_step_) CountWindow(k, step);
+      if (config_.pinned()) CountWindow(k, latest_zs_step_);
+    }
   }
   law_.Step(gathered_.data(), latest_zs_);
   if (config_.adaptive_beta) SummariseWindow(k);
@@ -281,6 +295,17 @@ void AgentMachine::OnClockDone() {
   out_.Say(name_ + ": real time: " + std::to_string(report_.late) + " of " + std::to_string(config_.steps) +
            " updates late (" + FormatShort(late_percent) + "%), mean input staleness " + FormatShort(mean) +
            " steps, max " + std::to_string(report_.stale_max));
+  if (!config_.adaptive_beta) return;
+  // What the law ran: each switch's step and beta (17 digits, as the monitor's schedule has
+  // them), and the update it was set at when that was later.
+  std::string applied;
+  for (const AppliedBeta& a : beta_applied_) {
+    applied += " " + std::to_string(a.from_step) + "=" + FormatExact(a.beta);
+    if (a.at_update != a.from_step) applied += "@" + std::to_string(a.at_update);
+  }
+  out_.Say(name_ + ": beta schedule applied:" + (applied.empty() ? " none" : applied) + " (" +
+           std::to_string(beta_late_) + " late; the inputs of " + std::to_string(late_uncounted_) +
+           " late updates not counted)");
 }
 
 }  // namespace dsr::protocol

@@ -42,7 +42,10 @@ SourceMachine::SourceMachine(SourceConfig config, Time created)
   // here, before the start, for every delay lockstep's staleness can show (0 to the model's
   // largest), and in real time up to 4 steps, rather than mid-run, where the source's silence
   // would look like its loss.
-  if (rule_) rule_->Prepare(static_cast<int>(std::max<std::int64_t>(config_.input_max_delay, config_.realtime ? 4 : 0)));
+  const int prepared = static_cast<int>(std::max<std::int64_t>(config_.input_max_delay, config_.realtime ? kBetaRealTimeDelayBound : 0));
+  if (rule_) rule_->Prepare(prepared);
+  // Real time: windows of the on-time updates, and no delay tuned mid-run (AdaptiveBetaRule).
+  if (rule_ && config_.realtime) rule_->SetRealTime(prepared);
   for (int id : config_.agents) peer_names_.push_back(PeerLabel(id));
   if (config_.expect_monitor) peer_names_.push_back("monitor");
   for (size_t i = 0; i < config_.pinned.size(); ++i) {
@@ -135,6 +138,16 @@ void SourceMachine::OnTick(Time now, const SourceTick& tick) {
   }
 }
 
+void SourceMachine::OnClockSummaries(Time, const std::vector<SummaryMsg>& summaries) {
+  if (Started()) TakeSummaries(summaries);
+}
+
+std::int64_t SourceMachine::BetaMarginSteps() const {
+  if (!rule_) return 0;
+  const auto margin = static_cast<std::int64_t>(std::ceil(SecondsOf(kBetaRealTimeMargin) / config_.dt));
+  return std::max<std::int64_t>(rule_->settings().lead_steps, margin);
+}
+
 void SourceMachine::TakeSummaries(const std::vector<SummaryMsg>& summaries) {
   if (!rule_) return;
   const size_t n = config_.agents.size();
@@ -150,42 +163,43 @@ void SourceMachine::TakeSummaries(const std::vector<SummaryMsg>& summaries) {
   }
   // In window order: lockstep agents wait at (w + 1) W + lead for window w's verdict, so every
   // window is decided exactly as dsr-sim decides it, whenever its summaries arrive. In real time
-  // nobody waits: a window still short of a summary when a later one is complete had an agent
-  // silent, and is decided as such (the beta kept), and a switch comes no earlier than the
-  // lead, and 50 ms, after the step the source is at, for the announcement to reach everyone.
+  // nobody waits: a window still short of a summary the margin after its end had an agent silent
+  // (or too late), and is decided as it stands (the beta kept, counted); a switch comes no earlier
+  // than the margin after the step the source is at, for the announcement to reach everyone, and
+  // none is decided that would come after the run's last step.
   const auto complete = [](const std::vector<std::optional<StalenessSummary>>& places) {
     return std::none_of(places.begin(), places.end(), [](const auto& p) { return !p.has_value(); });
   };
-  long long earliest = 0;
-  if (config_.realtime) {
-    const auto margin = static_cast<long long>(std::ceil(0.05 / config_.dt));
-    earliest = published_ + std::max<long long>(rule_->settings().lead_steps, margin);
-  }
-  while (!summaries_.empty()) {
-    auto first = summaries_.begin();
-    if (first->first != next_window_) {
-      if (!config_.realtime) break;
-      first = summaries_.emplace(next_window_, std::vector<std::optional<StalenessSummary>>(n)).first;
-    }
-    const auto& places = first->second;
-    if (!complete(places)) {
-      const bool later_complete = std::any_of(std::next(first), summaries_.end(), [&](const auto& w) { return complete(w.second); });
-      if (!config_.realtime || !later_complete) break;
-    }
+  const long long w_steps = rule_->settings().window_steps;
+  const std::int64_t margin = config_.realtime ? BetaMarginSteps() : 0;
+  const long long earliest = config_.realtime ? published_ + margin : 0;
+  while (true) {
+    if (config_.realtime && std::max(earliest, (next_window_ + 1) * w_steps + rule_->settings().lead_steps) >= config_.steps)
+      break;
+    const auto found = summaries_.find(next_window_);
+    const bool in = found != summaries_.end() && complete(found->second);
+    const bool overdue = config_.realtime && published_ >= (next_window_ + 1) * w_steps + margin;
+    if (!in && !overdue) break;
+    const std::vector<std::optional<StalenessSummary>> places =
+        found != summaries_.end() ? found->second : std::vector<std::optional<StalenessSummary>>(n);
     const WindowVerdict verdict = rule_->Decide(next_window_, places, earliest);
     if (verdict.kind == WindowVerdict::Kind::kSwitch)
       out_.Say("source: beta " + FormatShort(verdict.announced->beta) + " from step " +
                std::to_string(verdict.announced->from_step) + " (window " + std::to_string(next_window_) +
                ": mean staleness " + FormatShort(verdict.announced->mean_staleness) + " steps, tuned at delay " +
                std::to_string(verdict.announced->tuning_delay) + ")");
-    if (verdict.kind == WindowVerdict::Kind::kBad || verdict.kind == WindowVerdict::Kind::kMissing)
-      out_.Warn("source: " + verdict.why);
+    if (verdict.kind == WindowVerdict::Kind::kBad || verdict.kind == WindowVerdict::Kind::kMissing) {
+      // In real time a silent agent makes every window one: the first few said, all counted.
+      if (!config_.realtime || beta_warnings_ < kBetaWarningsSaid) out_.Warn("source: " + verdict.why);
+      if (config_.realtime && ++beta_warnings_ == kBetaWarningsSaid)
+        out_.Warn("source: further windows kept for a missing or bad summary are counted, not said");
+    }
     ControlOut beta;
     beta.kind = ControlOut::Kind::kBeta;
     beta.step = next_window_;
     beta.words = PackSchedule(rule_->schedule());
     out_.Send(std::move(beta));
-    summaries_.erase(first);
+    if (found != summaries_.end()) summaries_.erase(found);
     ++next_window_;
   }
 }
@@ -302,7 +316,13 @@ void SourceMachine::OnClockTick(Time now) {
   if (!ClockDue()) return;
   PublishRecorded(published_ + 1);
   last_progress_ = now;
-  if (phase_ == Phase::kFinishing) last_republish_ = now;  // the supervision starts now
+  if (phase_ != Phase::kFinishing) return;
+  last_republish_ = now;  // the supervision starts now
+  if (rule_)
+    out_.Say("source: beta: " + std::to_string(next_window_) + " windows decided, " +
+             std::to_string(rule_->schedule().size() - 1) + " switches, " + std::to_string(rule_->missing_windows()) +
+             " windows kept for a missing summary, " + std::to_string(rule_->dropped_summaries()) +
+             " summaries dropped");
 }
 
 void SourceMachine::PublishAhead(Time now) {

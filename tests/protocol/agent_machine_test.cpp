@@ -1103,5 +1103,77 @@ TEST(AgentAdaptiveBeta, ANetworkOfMachinesWithTheRuleEqualsTheAdaptiveSimulatorB
   }
 }
 
+// --- --beta adaptive in real time ---
+
+AgentConfig AdaptiveRealTime(int id) {
+  ScenarioOptions o;
+  o.graph = "grid:3x3";
+  o.steps = 40;
+  o.adaptive_beta = true;
+  AgentConfig c = ConfigOf(Scenario::Build(o), id);
+  c.realtime = true;
+  c.dt = 0.003;
+  return c;
+}
+
+std::vector<ControlOut> Summaries(const AgentOutbox& out) {
+  std::vector<ControlOut> sent;
+  for (const ControlOut& c : out.controls)
+    if (c.kind == ControlOut::Kind::kSummary) sent.push_back(c);
+  return sent;
+}
+
+// The clock's window summary goes out with the update that ends the window (the shell sends it
+// from the clock thread at once), counting the on-time updates only: a late update is a stall of
+// this machine, and its inputs are left out, counted.
+TEST(AgentAdaptiveRealTime, SendsEachWindowsSummaryAsItEndsWithoutTheLateUpdates) {
+  const AgentConfig c = AdaptiveRealTime(5);
+  const long long inputs = static_cast<long long>(c.row.in.size()) + (c.pinned() ? 1 : 0);
+  Agent a(c);
+  a.Start();
+  for (std::int64_t k = 0; k < 4; ++k) {
+    a.Feed(k, 1.0);  // every input of update k: step k, 0 old
+    a.m.OnClockTick(a.now, k == 2);  // update 2 late
+    EXPECT_TRUE(Summaries(a.m.outbox()).empty()) << "a summary before the window ended, at update " << k;
+  }
+  a.Feed(4, 1.0);
+  a.m.OnClockTick(a.now, false);
+  const std::vector<ControlOut> sent = Summaries(a.m.outbox());
+  ASSERT_EQ(sent.size(), 1u);
+  EXPECT_EQ(sent[0].step, 0);
+  const std::optional<StalenessCounts> counts = UnpackSummary(sent[0].words);
+  ASSERT_TRUE(counts);
+  EXPECT_EQ(counts->Total(), 4 * inputs);  // 4 of the 5 updates
+  EXPECT_EQ(counts->steps[0], 4 * inputs);
+  EXPECT_EQ(a.m.late_uncounted(), 1);
+  EXPECT_TRUE(a.m.outbox().wake);
+}
+
+// A verdict that reaches the clock after the step it names is set at once, counted and said; one
+// that comes ahead is set at its step. The account at the end lists what the law ran.
+TEST(AgentAdaptiveRealTime, ALateAnnouncementIsSetAtOnceAndCounted) {
+  Agent a(AdaptiveRealTime(5));
+  a.Start();
+  BetaSchedule schedule{BetaSwitch{0, 0.0}};
+  schedule.push_back(BetaSwitch{3, 0.5, 0, 0});
+  for (std::int64_t k = 0; k < 5; ++k) a.m.OnClockTick(a.now, false);
+  a.m.OnBetaVerdict(a.now, 0, PackSchedule(schedule));  // for step 3, at step 5
+  a.m.OnClockTick(a.now, false);
+  schedule.push_back(BetaSwitch{9, 0.25, 5, 1});
+  a.m.OnBetaVerdict(a.now, 1, PackSchedule(schedule));  // for step 9, at step 6: ahead
+  a.m.OnBetaVerdict(a.now, 1, PackSchedule({BetaSwitch{0, 0.0}}));  // the same window again: nothing
+  for (std::int64_t k = 6; k < 12; ++k) a.m.OnClockTick(a.now, false);
+  ASSERT_EQ(a.m.beta_applied().size(), 2u);
+  EXPECT_EQ(a.m.beta_applied()[0].from_step, 3);
+  EXPECT_EQ(a.m.beta_applied()[0].at_update, 5);
+  EXPECT_EQ(a.m.beta_applied()[1].from_step, 9);
+  EXPECT_EQ(a.m.beta_applied()[1].at_update, 9);
+  EXPECT_EQ(a.m.beta_applied()[1].beta, 0.25);
+  EXPECT_EQ(a.m.beta_late(), 1);
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: beta 0.5 announced for step 3 reached it at step 5"));
+  a.m.OnClockDone();
+  EXPECT_TRUE(Said(a.m.outbox(), "agent 5: beta schedule applied: 3=0.5@5 9=0.25 (1 late; the inputs of 0 late updates not counted)"));
+}
+
 }  // namespace
 }  // namespace dsr::protocol

@@ -501,5 +501,81 @@ TEST_F(SourceTest, AdaptiveBetaDecidesEachWindowOnceEverySummaryIsIn) {
   EXPECT_EQ(machine().adaptive_rule()->dropped_summaries(), 1);
 }
 
+// --beta adaptive in real time: nobody waits for a verdict. The clock thread hands the summaries
+// over after each slot; a window is decided once all are in, or at its deadline, the margin
+// (50 ms, 17 steps at dt = 3 ms) after its end, with what came: a silent agent keeps the beta in
+// force, counted. A switch takes effect no earlier than the margin after the source's step, and
+// none is decided that would fall after the run's end.
+TEST_F(SourceTest, AdaptiveBetaInRealTimeDecidesAtTheDeadlineAndAnnouncesAhead) {
+  ScenarioOptions o;
+  o.graph = "grid:3x3";
+  o.steps = 60;
+  o.dt = 0.003;
+  o.adaptive_beta = true;
+  const Scenario scenario = Scenario::Build(o);
+  SourceConfig config = SourceConfig::For(scenario);
+  const SourceConfig small = SmallRun();
+  config.run = small.run;
+  config.timing = small.timing;
+  config.realtime = true;
+  Make(config);
+  Start();
+  ASSERT_EQ(machine().BetaMarginSteps(), 17);
+  const auto summary = [&](int agent, std::int64_t window, int staleness) {
+    StalenessCounts counts;
+    counts.steps.assign(32, 0);
+    counts.steps[static_cast<size_t>(staleness)] = 5 * InputsPerUpdate(scenario.graph.row(agent));
+    return SummaryMsg{static_cast<std::uint32_t>(agent), window, PackSummary(counts)};
+  };
+  const auto verdicts = [&] {
+    std::vector<ControlOut> sent;
+    for (const ControlOut& c : out().controls)
+      if (c.kind == ControlOut::Kind::kBeta) sent.push_back(c);
+    return sent;
+  };
+  const auto slot = [&](const std::vector<SummaryMsg>& summaries) {
+    machine().OnClockTick(now_);
+    machine().OnClockSummaries(now_, summaries);
+  };
+  // Window 0 (updates 0..4): agent 9 silent.
+  std::vector<SummaryMsg> up;
+  for (int agent = 1; agent <= 8; ++agent) up.push_back(summary(agent, 0, 2));
+  for (int k = 1; k <= 21; ++k) slot(k == 5 ? up : std::vector<SummaryMsg>{});
+  EXPECT_TRUE(verdicts().empty()) << "decided before the deadline";
+  slot({});  // Zs[22] out: 5 + 17
+  std::vector<ControlOut> sent = verdicts();
+  ASSERT_EQ(sent.size(), 1u);
+  EXPECT_EQ(sent[0].step, 0);
+  EXPECT_EQ(UnpackSchedule(sent[0].words)->size(), 1u) << "the beta changed without agent 9";
+  EXPECT_EQ(machine().adaptive_rule()->missing_windows(), 1);
+  EXPECT_NE(Log().find("source: no summary of window 0 from agent 9: beta kept"), std::string::npos) << Log();
+  Drain();
+  // Windows 1 to 3 silent altogether: each decided at its deadline, the beta kept.
+  for (int k = 23; k <= 37; ++k) slot({});
+  EXPECT_EQ(verdicts().size(), 3u);
+  EXPECT_EQ(machine().adaptive_rule()->missing_windows(), 4);
+  Drain();
+  // Window 4, complete at Zs[38]: decided at once, the switch 17 steps ahead of the source.
+  up.clear();
+  for (int agent = 1; agent <= 9; ++agent) up.push_back(summary(agent, 4, 2));
+  slot(up);
+  sent = verdicts();
+  ASSERT_EQ(sent.size(), 1u);
+  const std::optional<BetaSchedule> schedule = UnpackSchedule(sent[0].words);
+  ASSERT_TRUE(schedule);
+  ASSERT_EQ(schedule->size(), 2u);
+  EXPECT_EQ((*schedule)[1].from_step, 38 + 17);
+  EXPECT_EQ((*schedule)[1].tuning_delay, 2);
+  Drain();
+  // Window 5's switch would come after step 60: not decided, whatever comes.
+  up.clear();
+  for (int agent = 1; agent <= 9; ++agent) up.push_back(summary(agent, 5, 0));
+  for (int k = 39; k <= 60; ++k) slot(k == 43 ? up : std::vector<SummaryMsg>{});  // at Zs[43]: 43 + 17 = 60
+  EXPECT_TRUE(verdicts().empty());
+  EXPECT_NE(Log().find("source: beta: 5 windows decided, 1 switches, 4 windows kept for a missing summary, 0 summaries dropped"),
+            std::string::npos)
+      << Log();
+}
+
 }  // namespace
 }  // namespace dsr::protocol::test

@@ -292,5 +292,58 @@ TEST(AdaptiveScenario, IsPartOfTheFingerprintAndStartsAtTheStandardLaw) {
   }
 }
 
+// Real time (SetRealTime): a VM stall, seen through the windows of the on-time updates, neither
+// makes the rule tune a delay it did not prepare nor leaves a timid beta after it; a delay that
+// really grew beyond the bound chooses the standard law; a window of fewer on-time updates than W
+// is taken, one with none is missing.
+TEST(AdaptiveBetaRule, RealTimeABoundedRuleIsRobustToAStallAndFollowsAGrownDelay) {
+  const Scenario s = Grid("grid:3x3", 0, true);
+  AdaptiveBetaRule rule = MakeAdaptiveBetaRule(s);
+  rule.Prepare(4);
+  rule.SetRealTime(4);
+  const WindowVerdict fresh = rule.Decide(0, Uniform(s, 0, 2));
+  ASSERT_EQ(fresh.kind, WindowVerdict::Kind::kSwitch);
+  const double tuned = fresh.announced->beta;
+  EXPECT_EQ(fresh.announced->tuning_delay, 2);
+  // A stall: 3% of the window's inputs 58 steps old (capped at 32). Counted as lost: no delay
+  // beyond the bound is tuned (that took seconds), the beta stays.
+  std::vector<std::optional<StalenessSummary>> stall = Uniform(s, 1, 2);
+  long long total = 0;
+  for (const auto& summary : stall) total += summary->counts.Total();
+  const long long old = total * 3 / 100;
+  stall[0]->counts.steps[2] -= old;
+  stall[0]->counts.capped += old;
+  EXPECT_EQ(rule.Decide(1, stall).kind, WindowVerdict::Kind::kSame);
+  // Every input of a window 20 steps old (the delay grew, or a long stall with on-time updates):
+  // beyond the bound, the standard law; the next window of 2-step inputs tunes again.
+  const WindowVerdict grown = rule.Decide(2, Uniform(s, 2, 20));
+  ASSERT_EQ(grown.kind, WindowVerdict::Kind::kSwitch);
+  EXPECT_EQ(grown.announced->beta, 0.0);
+  EXPECT_EQ(grown.announced->tuning_delay, -1);
+  EXPECT_EQ(grown.announced->mean_staleness, 20.0);
+  const WindowVerdict back = rule.Decide(3, Uniform(s, 3, 2));
+  ASSERT_EQ(back.kind, WindowVerdict::Kind::kSwitch);
+  EXPECT_EQ(back.announced->beta, tuned) << "a timid beta outlived the stall";
+  // Late updates left out: 3 of the 5 updates counted is a summary; 0 of 5 in every agent is a
+  // window without a measurement; 7 inputs of an agent with 4 a bad one.
+  const auto partial = [&](long long window) {
+    std::vector<std::optional<StalenessSummary>> three = Uniform(s, window, 2);
+    for (auto& summary : three) summary->counts.steps[2] = summary->counts.steps[2] * 3 / 5;
+    return three;
+  };
+  EXPECT_EQ(rule.Decide(4, partial(4)).kind, WindowVerdict::Kind::kSame);
+  std::vector<std::optional<StalenessSummary>> none = Uniform(s, 5, 2);
+  for (auto& summary : none) summary->counts.steps[2] = 0;
+  EXPECT_EQ(rule.Decide(5, none).kind, WindowVerdict::Kind::kMissing);
+  EXPECT_EQ(rule.missing_windows(), 1);
+  std::vector<std::optional<StalenessSummary>> odd = Uniform(s, 6, 2);
+  odd[4]->counts.steps[2] = InputsPerUpdate(s.graph.row(5)) + 3;
+  EXPECT_EQ(rule.Decide(6, odd).kind, WindowVerdict::Kind::kBad);
+  EXPECT_EQ(rule.dropped_summaries(), 1);
+  // In lockstep (no SetRealTime) the short window is bad, as before.
+  AdaptiveBetaRule lockstep = MakeAdaptiveBetaRule(s);
+  EXPECT_EQ(lockstep.Decide(0, partial(0)).kind, WindowVerdict::Kind::kBad);
+}
+
 }  // namespace
 }  // namespace dsr

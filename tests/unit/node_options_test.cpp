@@ -81,17 +81,9 @@ TEST(NodeOptions, APlainStartWaitsLongerForLargeNetworksToo) {
   EXPECT_EQ(node::NodeOptionsFrom(*Parsed({}), 402, "agent-1").ready_timeout, milliseconds(242406));
 }
 
-TEST(NodeOptions, AdaptiveBetaIsLockstepOnly) {
+TEST(NodeOptions, AdaptiveBetaRunsInLockstepAndInRealTime) {
   EXPECT_NO_THROW(node::NodeOptionsFrom(*Parsed({"--beta", "adaptive"}), 27, "agent-1"));
-  const auto cli = Parsed({"--beta", "adaptive", "--mode", "realtime"});
-  try {
-    node::NodeOptionsFrom(*cli, 27, "agent-1");
-    ADD_FAILURE() << "--beta adaptive accepted in real time";
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.rfind("--beta adaptive: lockstep only", 0), 0u) << what;
-    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-  }
+  EXPECT_TRUE(node::NodeOptionsFrom(*Parsed({"--beta", "adaptive", "--mode", "realtime"}), 27, "agent-1").realtime);
 }
 
 TEST(NodeOptions, TheDefaultTransportIsUdpWhateverTheDelivery) {

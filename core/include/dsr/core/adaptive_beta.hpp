@@ -48,6 +48,10 @@ inline constexpr double kAdaptiveSwitchTolerance = 1e-3;
 /// within this of it: a mean near 2.5 (delays of 2 and 3 steps alike) would otherwise round to 2
 /// and 3 in turn and announce two betas by turns, window after window.
 inline constexpr double kAdaptiveDelayHysteresis = 0.75;
+/// Real time: the share of a window's inputs older than the delays the source prepared over which
+/// the window is taken as a delay beyond them (the standard law, beta 0, is chosen); a smaller
+/// share is counted as lost, as DeliveryFromStaleness counts what it cannot resolve.
+inline constexpr double kAdaptiveBeyondShare = 0.05;
 
 /// One agent's summary of one window: the inputs it used, counted by staleness (cap 32).
 struct StalenessSummary {
@@ -126,6 +130,15 @@ class AdaptiveBetaRule {
   BetaSwitch Choose(const MeasuredDelivery& measured);
   /// Tunes every delay 0..max_delay ahead (the source, before the start).
   void Prepare(int max_delay);
+  /// Real time (a --mode realtime source). A summary may count fewer than W updates, a whole
+  /// number of them: an agent leaves out the inputs of its clock's late updates (a stall of its
+  /// own machine, not a delay of the network; after a VM stall a 5-step window held inputs 58
+  /// steps old), and a window with no update counted is missing. The delays tuned for are
+  /// bounded by `delay_bound` (what Prepare tuned): a window with more than kAdaptiveBeyondShare
+  /// of its inputs older chooses the standard law, beta 0 (a delay that really grew is not
+  /// ignored), a smaller share older is counted as lost; so a window never tunes mid-run, which
+  /// is seconds of an eigenvalue problem under the source's lock.
+  void SetRealTime(int delay_bound);
 
   const AdaptiveBetaSettings& settings() const { return settings_; }
   /// The start row and every switch announced so far.
@@ -156,6 +169,7 @@ class AdaptiveBetaRule {
   BetaSchedule schedule_;
   long long dropped_ = 0;
   long long missing_ = 0;
+  int delay_bound_ = -1;  // real time: the largest delay tuned for (-1: lockstep, no bound)
 };
 
 }  // namespace dsr

@@ -139,6 +139,23 @@ class AgentMachine {
   void OnWatch(Time now, const Health& health);
   /// After the last update: the clock's account (for the monitor and the log).
   void OnClockDone();
+  /// --beta adaptive: the source's newest verdict (its window) and the schedule it announced, as
+  /// the control topic holds them; the clock thread's look at it before each update in real
+  /// time, the main thread's tick in lockstep. An older or equal window changes nothing.
+  void OnBetaVerdict(Time now, std::int64_t decided_through, const std::vector<std::uint64_t>& words);
+  /// The newest window the source decided, as this agent knows it (-1: none).
+  std::int64_t beta_decided_through() const { return beta_decided_through_; }
+  /// Real time: the switches set on the law, each with the update it was set at; late ones
+  /// (after their step: the announcement came after it) counted.
+  struct AppliedBeta {
+    std::int64_t from_step = 0;
+    double beta = 0.0;
+    std::int64_t at_update = 0;
+  };
+  const std::vector<AppliedBeta>& beta_applied() const { return beta_applied_; }
+  std::int64_t beta_late() const { return beta_late_; }
+  /// Real time: the late updates whose inputs the window summaries left out.
+  std::int64_t late_uncounted() const { return late_uncounted_; }
 
   Phase phase() const { return phase_; }
   const AgentOutbox& outbox() const { return out_; }
@@ -263,6 +280,9 @@ class AgentMachine {
   BetaSchedule beta_schedule_;        // what the source announced, the start row first
   std::int64_t beta_decided_through_ = -1;  // the newest window the source decided
   size_t beta_next_ = 0;              // the schedule's first row not yet set on the law
+  std::vector<AppliedBeta> beta_applied_;  // the switches set on the law, the start row excluded
+  std::int64_t beta_late_ = 0;        // of those, set after their step
+  std::int64_t late_uncounted_ = 0;   // real time: late updates left out of the summaries
   // --resume.
   std::vector<int> holders_;  // who holds this agent's state (0: the source)
   std::map<int, CustodyMsg> custody_received_;  // by holder, the latest pause's

@@ -133,6 +133,15 @@ class SourceMachine {
   std::optional<std::int64_t> NextSlotNs() const;
   bool ClockDue() const { return config_.realtime && phase_ == Phase::kStepping; }
   void OnClockTick(Time now);
+  /// Real time, --beta adaptive: the clock thread's look at the summaries after each slot (the
+  /// main thread does not tick while the clock runs): each window is decided once every agent's
+  /// summary of it is in, or, at the latest, BetaMarginSteps() after its end with what came (a
+  /// silent agent: the beta kept, counted); a switch takes effect no earlier than the margin
+  /// after the step the source is at, for the announcement to reach every agent first.
+  void OnClockSummaries(Time now, const std::vector<SummaryMsg>& summaries);
+  /// Real time: the steps from a window's end to its deadline, and from a verdict to the step a
+  /// switch takes effect at: the lead, and at least kBetaRealTimeMargin of the clock.
+  std::int64_t BetaMarginSteps() const;
 
   Phase phase() const { return phase_; }
   /// --beta adaptive: the rule as it stands (its schedule, dropped and missing counts).
@@ -230,6 +239,7 @@ class SourceMachine {
   // Summaries by window, one place per agent, until the window is decided.
   std::map<long long, std::vector<std::optional<StalenessSummary>>> summaries_;
   long long next_window_ = 0;
+  long long beta_warnings_ = 0;  // real time: windows kept for a missing or bad summary, said
 };
 
 }  // namespace dsr::protocol

@@ -33,6 +33,16 @@ constexpr Duration kAbortFlush = milliseconds(300);
 constexpr Duration kClockWatchEvery = milliseconds(10);
 /// Real time: step 0 starts this long after GO, so every process has heard GO by then.
 constexpr Duration kRealTimeStartDelay = milliseconds(300);
+/// Real time, --beta adaptive: the source decides a window at the latest this long (and the lead)
+/// after its end, and a switch takes effect no earlier than this after the source's verdict: the
+/// summaries' way up and the announcement's way down, each a control sample written and read
+/// by threads that wake within milliseconds (2-core VM, grid:5x5: docs/delay.md).
+constexpr Duration kBetaRealTimeMargin = milliseconds(50);
+/// Real time: the largest delay in steps the source tunes beta for, before the start (tuning a
+/// delay of D steps on grid:5x5 is an eigenvalue problem of 25 (D + 2) per trial beta).
+constexpr int kBetaRealTimeDelayBound = 4;
+/// Real time: how many windows kept for a missing or bad summary the source says one by one.
+constexpr long long kBetaWarningsSaid = 5;
 /// A stopped process's last records: deleting its DDS entities and writing a long run's files.
 constexpr Duration kTeardownLimit = seconds(10);
 constexpr Duration kWriteFilesLimit = std::chrono::minutes(30);
