@@ -226,16 +226,19 @@ double AdaptiveBetaRule::CeilingBeta(int delay) {
   return fits;
 }
 
-void AdaptiveBetaRule::Prepare(int max_delay) {
-  for (int delay = 0; delay <= max_delay; ++delay) {
-    TunedBeta(delay);
-    CeilingBeta(delay);
-  }
+void AdaptiveBetaRule::Prepare(int max_delay) { Prepare(max_delay, max_delay); }
+
+void AdaptiveBetaRule::Prepare(int max_delay, int max_ceiling_delay) {
+  for (int delay = 0; delay <= max_delay; ++delay) TunedBeta(delay);
+  for (int delay = 0; delay <= std::max(max_delay, max_ceiling_delay); ++delay) CeilingBeta(delay);
 }
 
-void AdaptiveBetaRule::SetRealTime(int delay_bound) {
-  if (delay_bound < 0 || delay_bound > 30) throw std::invalid_argument("adaptive beta: a delay bound of 0 to 30 steps");
-  delay_bound_ = delay_bound;
+void AdaptiveBetaRule::SetRealTime(int tuned_bound, int ceiling_bound, int merged) {
+  if (tuned_bound < 0 || ceiling_bound < tuned_bound || ceiling_bound > 30 || merged < 1)
+    throw std::invalid_argument("adaptive beta: real-time bounds 0 <= tuned <= ceiling <= 30, merging >= 1 window");
+  tuned_bound_ = tuned_bound;
+  delay_bound_ = ceiling_bound;
+  merged_ = static_cast<size_t>(merged);
 }
 
 double AdaptiveBetaRule::WorstRadius(const BetaSwitch&, double beta) const {
@@ -259,7 +262,8 @@ BetaSwitch AdaptiveBetaRule::Choose(const MeasuredDelivery& measured) {
     choice.tuning_delay = in_force.tuning_delay;
   if (std::find(support_.begin(), support_.end(), choice.tuning_delay) == support_.end())
     support_.push_back(choice.tuning_delay);
-  double beta = TunedBeta(choice.tuning_delay);
+  // Real time: no tuning mid-run; past the delays tuned for, the largest beta the ceiling allows.
+  double beta = tuned_bound_ >= 0 && choice.tuning_delay > tuned_bound_ ? 1.0 : TunedBeta(choice.tuning_delay);
   for (int d : support_) beta = std::min(beta, CeilingBeta(d));
   choice.beta = beta;
   return choice;
@@ -301,6 +305,15 @@ WindowVerdict AdaptiveBetaRule::Decide(long long window, const std::vector<std::
     verdict.why = missing + ": beta kept";
     return verdict;
   }
+  if (delay_bound_ >= 0 && merged.Total() > 0) {  // real time: with the windows measured before it
+    recent_.push_back(merged);
+    if (recent_.size() > merged_) recent_.erase(recent_.begin());
+    for (size_t r = 0; r + 1 < recent_.size(); ++r) {
+      merged.newer += recent_[r].newer;
+      merged.capped += recent_[r].capped;
+      for (size_t s = 0; s < 32; ++s) merged.steps[s] += recent_[r].steps[s];
+    }
+  }
   const long long inputs = merged.Total();
   if (inputs == 0) {  // real time: every update of the window late, in every agent
     ++missing_;
@@ -309,8 +322,18 @@ WindowVerdict AdaptiveBetaRule::Decide(long long window, const std::vector<std::
     return verdict;
   }
   BetaSwitch choice;
-  long long beyond = 0;
+  long long beyond = 0, lost = 0;
   if (delay_bound_ >= 0) {
+    // The oldest kAdaptiveTailShare of the inputs: lost, not delays.
+    auto trim = static_cast<long long>(kAdaptiveTailShare * static_cast<double>(inputs));
+    const auto take = [&](std::int64_t& bucket) {
+      const long long taken = std::min<long long>(bucket, trim);
+      bucket -= taken;
+      trim -= taken;
+      lost += taken;
+    };
+    take(merged.capped);
+    for (size_t s = merged.steps.size(); s-- > 0 && trim > 0;) take(merged.steps[s]);
     beyond = merged.capped;
     for (size_t s = static_cast<size_t>(delay_bound_) + 1; s < merged.steps.size(); ++s) beyond += merged.steps[s];
   }
@@ -319,14 +342,14 @@ WindowVerdict AdaptiveBetaRule::Decide(long long window, const std::vector<std::
     double sum = 0.0;
     for (size_t s = 0; s < merged.steps.size(); ++s) sum += static_cast<double>(s) * static_cast<double>(merged.steps[s]);
     sum += static_cast<double>(merged.cap) * static_cast<double>(merged.capped);
-    choice.mean_staleness = sum / static_cast<double>(inputs);
+    choice.mean_staleness = sum / static_cast<double>(inputs - lost);
     choice.mean_delay = choice.mean_staleness;
     choice.tuning_delay = -1;  // none: beyond the bound
     choice.beta = 0.0;
     support_.clear();
   } else {
     if (delay_bound_ >= 0) {  // what is older than the bound is counted as lost
-      merged.capped = beyond;
+      merged.capped = beyond + lost;
       merged.cap = delay_bound_ + 1;
       merged.steps.resize(static_cast<size_t>(merged.cap));
     }

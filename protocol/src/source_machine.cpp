@@ -43,9 +43,10 @@ SourceMachine::SourceMachine(SourceConfig config, Time created)
   // largest), and in real time up to 4 steps, rather than mid-run, where the source's silence
   // would look like its loss.
   const int prepared = static_cast<int>(std::max<std::int64_t>(config_.input_max_delay, config_.realtime ? kBetaRealTimeDelayBound : 0));
-  if (rule_) rule_->Prepare(prepared);
-  // Real time: windows of the on-time updates, and no delay tuned mid-run (AdaptiveBetaRule).
-  if (rule_ && config_.realtime) rule_->SetRealTime(prepared);
+  const int ceilings = config_.realtime ? std::max(prepared, kBetaRealTimeCeilingBound) : prepared;
+  if (rule_) rule_->Prepare(prepared, ceilings);
+  // Real time: windows of the on-time updates, merged, and no delay tuned mid-run (AdaptiveBetaRule).
+  if (rule_ && config_.realtime) rule_->SetRealTime(prepared, ceilings, kBetaRealTimeWindowsMerged);
   for (int id : config_.agents) peer_names_.push_back(PeerLabel(id));
   if (config_.expect_monitor) peer_names_.push_back("monitor");
   for (size_t i = 0; i < config_.pinned.size(); ++i) {

@@ -300,7 +300,7 @@ TEST(AdaptiveBetaRule, RealTimeABoundedRuleIsRobustToAStallAndFollowsAGrownDelay
   const Scenario s = Grid("grid:3x3", 0, true);
   AdaptiveBetaRule rule = MakeAdaptiveBetaRule(s);
   rule.Prepare(4);
-  rule.SetRealTime(4);
+  rule.SetRealTime(4, 4, 1);  // each window on its own
   const WindowVerdict fresh = rule.Decide(0, Uniform(s, 0, 2));
   ASSERT_EQ(fresh.kind, WindowVerdict::Kind::kSwitch);
   const double tuned = fresh.announced->beta;
@@ -343,6 +343,37 @@ TEST(AdaptiveBetaRule, RealTimeABoundedRuleIsRobustToAStallAndFollowsAGrownDelay
   // In lockstep (no SetRealTime) the short window is bad, as before.
   AdaptiveBetaRule lockstep = MakeAdaptiveBetaRule(s);
   EXPECT_EQ(lockstep.Decide(0, partial(0)).kind, WindowVerdict::Kind::kBad);
+}
+
+// Real time merges a window with the measured ones before it: fresh inputs after a window of
+// 2-step ones measure a mean of 1, and a delay past the tuned ones takes the ceiling's beta.
+TEST(AdaptiveBetaRule, RealTimeMergesTheLastWindowsAndTunesNoDelayMidRun) {
+  const Scenario s = Grid("grid:3x3", 0, true);
+  AdaptiveBetaRule rule = MakeAdaptiveBetaRule(s);
+  rule.Prepare(2, 6);
+  rule.SetRealTime(2, 6, 2);
+  ASSERT_EQ(rule.Decide(0, Uniform(s, 0, 2)).announced->tuning_delay, 2);
+  const WindowVerdict one = rule.Decide(1, Uniform(s, 1, 0));
+  ASSERT_EQ(one.kind, WindowVerdict::Kind::kSwitch);
+  EXPECT_NEAR(one.announced->mean_staleness, 1.0, 0.15);  // the oldest 2% counted as lost
+  long long window_inputs = 0;
+  for (const auto& summary : Uniform(s, 1, 0)) window_inputs += summary->counts.Total();
+  EXPECT_EQ(one.announced->inputs, 2 * window_inputs);
+  EXPECT_EQ(one.announced->tuning_delay, 1);
+  AdaptiveBetaRule check = MakeAdaptiveBetaRule(s);
+  const WindowVerdict at_one = check.Decide(0, Uniform(s, 0, 1));
+  EXPECT_LT(one.announced->beta, at_one.announced->beta);  // lowered under the ceiling at delay 2
+  EXPECT_LE(one.announced->radius, kAdaptiveRadiusCeiling);
+  // Windows of 5-step inputs, past the tuned bound (2) once two are merged: the largest beta
+  // under the ceiling at 5, no lower than the tuned one at 5, with no tuning at 5 done.
+  rule.Decide(2, Uniform(s, 2, 5));
+  rule.Decide(3, Uniform(s, 3, 5));
+  EXPECT_EQ(rule.Decide(4, Uniform(s, 4, 5)).kind, WindowVerdict::Kind::kSame);
+  AdaptiveBetaRule lockstep = MakeAdaptiveBetaRule(s);
+  lockstep.Prepare(6);
+  EXPECT_GE(rule.announced_beta(), lockstep.Decide(0, Uniform(s, 0, 5)).announced->beta);
+  EXPECT_GT(rule.announced_beta(), 0.0);
+  EXPECT_LE(rule.schedule().back().radius, kAdaptiveRadiusCeiling);
 }
 
 }  // namespace

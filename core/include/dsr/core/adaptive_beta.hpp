@@ -52,6 +52,11 @@ inline constexpr double kAdaptiveDelayHysteresis = 0.75;
 /// the window is taken as a delay beyond them (the standard law, beta 0, is chosen); a smaller
 /// share is counted as lost, as DeliveryFromStaleness counts what it cannot resolve.
 inline constexpr double kAdaptiveBeyondShare = 0.05;
+/// Real time: the share of a window's inputs, the oldest, counted as lost before the delays are
+/// read: the clocks' scheduling puts a thin tail of old inputs into every window (2026-12-24,
+/// grid:5x5, dt = 3 ms, --impair delay=6, 8% of the updates late: p50 2, p90 5, p99 8 steps),
+/// and a delay of positive probability lowers beta under its ceiling however rare it is.
+inline constexpr double kAdaptiveTailShare = 0.02;
 
 /// One agent's summary of one window: the inputs it used, counted by staleness (cap 32).
 struct StalenessSummary {
@@ -130,15 +135,21 @@ class AdaptiveBetaRule {
   BetaSwitch Choose(const MeasuredDelivery& measured);
   /// Tunes every delay 0..max_delay ahead (the source, before the start).
   void Prepare(int max_delay);
+  /// Tunes every delay 0..max_delay ahead, and the ceiling of every delay up to
+  /// max_ceiling_delay (real time: the delays a window's tail may show).
+  void Prepare(int max_delay, int max_ceiling_delay);
   /// Real time (a --mode realtime source). A summary may count fewer than W updates, a whole
   /// number of them: an agent leaves out the inputs of its clock's late updates (a stall of its
   /// own machine, not a delay of the network; after a VM stall a 5-step window held inputs 58
-  /// steps old), and a window with no update counted is missing. The delays tuned for are
-  /// bounded by `delay_bound` (what Prepare tuned): a window with more than kAdaptiveBeyondShare
-  /// of its inputs older chooses the standard law, beta 0 (a delay that really grew is not
-  /// ignored), a smaller share older is counted as lost; so a window never tunes mid-run, which
-  /// is seconds of an eigenvalue problem under the source's lock.
-  void SetRealTime(int delay_bound);
+  /// steps old), and a window with no update counted is missing. A window is decided on its
+  /// counts merged with those of the `merged - 1` windows before it that were measured (real
+  /// time's tails, a few inputs 5 to 8 steps old, come and go window by window). The delays are
+  /// bounded by what Prepare did, so no window tunes mid-run (seconds of an eigenvalue problem
+  /// under the source's lock): more than kAdaptiveBeyondShare of the inputs older than
+  /// `ceiling_bound` chooses the standard law, beta 0 (a delay that really grew is not ignored),
+  /// a smaller share is counted as lost; a mean delay over `tuned_bound` takes the largest beta
+  /// under the ceiling at every delay instead of a tuned one.
+  void SetRealTime(int tuned_bound, int ceiling_bound, int merged);
 
   const AdaptiveBetaSettings& settings() const { return settings_; }
   /// The start row and every switch announced so far.
@@ -169,7 +180,10 @@ class AdaptiveBetaRule {
   BetaSchedule schedule_;
   long long dropped_ = 0;
   long long missing_ = 0;
-  int delay_bound_ = -1;  // real time: the largest delay tuned for (-1: lockstep, no bound)
+  int delay_bound_ = -1;  // real time: the largest delay with a ceiling (-1: lockstep, no bound)
+  int tuned_bound_ = -1;  // real time: the largest delay tuned for
+  size_t merged_ = 1;     // real time: the windows a decision merges
+  std::vector<StalenessCounts> recent_;  // real time: the last measured windows, oldest first
 };
 
 }  // namespace dsr

@@ -39,8 +39,13 @@ constexpr Duration kRealTimeStartDelay = milliseconds(300);
 /// by threads that wake within milliseconds (2-core VM, grid:5x5: docs/delay.md).
 constexpr Duration kBetaRealTimeMargin = milliseconds(50);
 /// Real time: the largest delay in steps the source tunes beta for, before the start (tuning a
-/// delay of D steps on grid:5x5 is an eigenvalue problem of 25 (D + 2) per trial beta).
+/// delay of D steps on grid:5x5 is an eigenvalue problem of 25 (D + 2) per trial beta), and the
+/// largest whose stability ceiling it finds (a bisection: cheaper), for a window's tail: at
+/// dt = 3 ms with --impair delay=6, p50 2, p90 5, p99 8 steps on the loaded 2-core VM.
 constexpr int kBetaRealTimeDelayBound = 4;
+constexpr int kBetaRealTimeCeilingBound = 8;
+/// Real time: the windows (of W updates) a decision merges.
+constexpr int kBetaRealTimeWindowsMerged = 4;
 /// Real time: how many windows kept for a missing or bad summary the source says one by one.
 constexpr long long kBetaWarningsSaid = 5;
 /// A stopped process's last records: deleting its DDS entities and writing a long run's files.
