@@ -263,6 +263,59 @@ TEST_F(DistributedRun, AdaptiveBetaIsBitIdenticalToDsrSimAndToTheReplayOfItsSche
   EXPECT_FALSE(SameBytes(r.csv, ReferenceCsv(fixed, "fixed.csv"))) << "the switch changed nothing";
 }
 
+// --beta adaptive in real time, over the impaired transport (6 ms at dt = 3 ms: 2 steps): the
+// summaries go up as the windows end and the verdicts come down while the clocks run. What real
+// time lets one assert: the run settles; every agent's law ran the switches of the monitor's
+// schedule, those beta at those steps (a late one, set when it came, is counted in its line);
+// the schedule file is a valid replay file.
+TEST_F(DistributedRun, AdaptiveBetaInRealTimeRunsTheMonitorsScheduleInEveryAgent) {
+  const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "1500", "--dt", "0.003", "--mode", "realtime",
+                              "--liveliness", "3", "--beta", "adaptive", "--impair", "delay=6"});
+  ExpectCleanRun(r, false);
+  EXPECT_EQ(DataRows(r.csv), 1501u);
+  EXPECT_NE(r.metrics_json.find("\"settled\": true"), std::string::npos) << r.metrics_json;
+  EXPECT_NE(r.metrics_json.find("\"beta_mode\": \"adaptive\""), std::string::npos) << r.metrics_json;
+  // The schedule's rows after the start, "from_step=beta" as the agents list them (both 17 digits).
+  std::istringstream rows(ReadFile(Path("beta-schedule.csv")));
+  std::string row, expected;
+  std::getline(rows, row);
+  EXPECT_EQ(row.rfind("from_step,beta,announced_step,window,", 0), 0u) << row;
+  std::getline(rows, row);
+  EXPECT_EQ(row.rfind("0,0,", 0), 0u) << "the start row: " << row;
+  while (std::getline(rows, row)) {
+    const size_t first = row.find(','), second = row.find(',', first + 1);
+    expected += " " + row.substr(0, first) + "=" + row.substr(first + 1, second - first - 1);
+  }
+  EXPECT_FALSE(expected.empty()) << "no switch in the run";
+  // A valid replay file: dsr-sim runs it.
+  const std::string replay = ReferenceCsv({"--graph", "grid:3x3", "--steps", "1500", "--dt", "0.003", "--beta-schedule",
+                                           Path("beta-schedule.csv")},
+                                          "replay.csv");
+  EXPECT_EQ(DataRows(replay), 1501u);
+  int agents = 0;
+  for (const Child& c : r.children) {
+    if (c.name.rfind("agent", 0) != 0) continue;
+    ++agents;
+    const std::string log = ReadFile(c.log);
+    const std::string mark = ": beta schedule applied:";
+    const size_t at = log.find(mark);
+    ASSERT_NE(at, std::string::npos) << c.name << ":\n" << log;
+    std::string applied = log.substr(at + mark.size(), log.find(" (", at) - at - mark.size());
+    // A late switch is listed with "@" and the update it was set at: the same switch.
+    std::string same;
+    for (size_t i = 0; i < applied.size(); ++i) {
+      if (applied[i] != '@') {
+        same += applied[i];
+        continue;
+      }
+      while (i + 1 < applied.size() && applied[i + 1] != ' ') ++i;
+    }
+    EXPECT_EQ(same, expected) << c.name << " ran other betas than the monitor's schedule";
+  }
+  EXPECT_EQ(agents, 9);
+  EXPECT_NE(r.metrics_json.find("\"beta_schedule\": [{\"from_step\": 0,"), std::string::npos) << r.metrics_json;
+}
+
 TEST_F(DistributedRun, ReliableStreamsGiveTheSameBits) {
   const RunResult r = Run(9, {"--graph", "grid:3x3", "--steps", "300", "--reliable"});
   ExpectCleanRun(r);
