@@ -195,11 +195,16 @@ void SourceMachine::TakeSummaries(const std::vector<SummaryMsg>& summaries) {
       if (config_.realtime && ++beta_warnings_ == kBetaWarningsSaid)
         out_.Warn("source: further windows kept for a missing or bad summary are counted, not said");
     }
-    ControlOut beta;
-    beta.kind = ControlOut::Kind::kBeta;
-    beta.step = next_window_;
-    beta.words = PackSchedule(rule_->schedule());
-    out_.Send(std::move(beta));
+    // Lockstep agents wait for every verdict; real-time ones only follow the switches, and the
+    // whole schedule on every window (hundreds of rows, to every process each 15 ms) made the
+    // clocks late.
+    if (!config_.realtime || verdict.kind == WindowVerdict::Kind::kSwitch) {
+      ControlOut beta;
+      beta.kind = ControlOut::Kind::kBeta;
+      beta.step = next_window_;
+      beta.words = PackSchedule(rule_->schedule());
+      out_.Send(std::move(beta));
+    }
     if (found != summaries_.end()) summaries_.erase(found);
     ++next_window_;
   }

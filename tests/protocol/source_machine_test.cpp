@@ -542,25 +542,24 @@ TEST_F(SourceTest, AdaptiveBetaInRealTimeDecidesAtTheDeadlineAndAnnouncesAhead) 
   for (int agent = 1; agent <= 8; ++agent) up.push_back(summary(agent, 0, 2));
   for (int k = 1; k <= 21; ++k) slot(k == 5 ? up : std::vector<SummaryMsg>{});
   EXPECT_TRUE(verdicts().empty()) << "decided before the deadline";
-  slot({});  // Zs[22] out: 5 + 17
-  std::vector<ControlOut> sent = verdicts();
-  ASSERT_EQ(sent.size(), 1u);
-  EXPECT_EQ(sent[0].step, 0);
-  EXPECT_EQ(UnpackSchedule(sent[0].words)->size(), 1u) << "the beta changed without agent 9";
+  slot({});  // Zs[22] out: 5 + 17. Decided, the beta kept: nothing to announce in real time.
+  EXPECT_TRUE(verdicts().empty());
+  EXPECT_EQ(machine().adaptive_rule()->schedule().size(), 1u) << "the beta changed without agent 9";
   EXPECT_EQ(machine().adaptive_rule()->missing_windows(), 1);
   EXPECT_NE(Log().find("source: no summary of window 0 from agent 9: beta kept"), std::string::npos) << Log();
   Drain();
   // Windows 1 to 3 silent altogether: each decided at its deadline, the beta kept.
   for (int k = 23; k <= 37; ++k) slot({});
-  EXPECT_EQ(verdicts().size(), 3u);
+  EXPECT_TRUE(verdicts().empty());
   EXPECT_EQ(machine().adaptive_rule()->missing_windows(), 4);
   Drain();
   // Window 4, complete at Zs[38]: decided at once, the switch 17 steps ahead of the source.
   up.clear();
   for (int agent = 1; agent <= 9; ++agent) up.push_back(summary(agent, 4, 2));
   slot(up);
-  sent = verdicts();
+  const std::vector<ControlOut> sent = verdicts();
   ASSERT_EQ(sent.size(), 1u);
+  EXPECT_EQ(sent[0].step, 4);
   const std::optional<BetaSchedule> schedule = UnpackSchedule(sent[0].words);
   ASSERT_TRUE(schedule);
   ASSERT_EQ(schedule->size(), 2u);

@@ -355,7 +355,7 @@ TEST(AdaptiveBetaRule, RealTimeMergesTheLastWindowsAndTunesNoDelayMidRun) {
   ASSERT_EQ(rule.Decide(0, Uniform(s, 0, 2)).announced->tuning_delay, 2);
   const WindowVerdict one = rule.Decide(1, Uniform(s, 1, 0));
   ASSERT_EQ(one.kind, WindowVerdict::Kind::kSwitch);
-  EXPECT_NEAR(one.announced->mean_staleness, 1.0, 0.15);  // the oldest 2% counted as lost
+  EXPECT_NEAR(one.announced->mean_staleness, 1.0, 0.3);  // the oldest 5% counted as lost, at the cap
   long long window_inputs = 0;
   for (const auto& summary : Uniform(s, 1, 0)) window_inputs += summary->counts.Total();
   EXPECT_EQ(one.announced->inputs, 2 * window_inputs);

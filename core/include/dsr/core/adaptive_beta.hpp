@@ -51,12 +51,13 @@ inline constexpr double kAdaptiveDelayHysteresis = 0.75;
 /// Real time: the share of a window's inputs older than the delays the source prepared over which
 /// the window is taken as a delay beyond them (the standard law, beta 0, is chosen); a smaller
 /// share is counted as lost, as DeliveryFromStaleness counts what it cannot resolve.
-inline constexpr double kAdaptiveBeyondShare = 0.05;
+inline constexpr double kAdaptiveBeyondShare = 0.10;
 /// Real time: the share of a window's inputs, the oldest, counted as lost before the delays are
 /// read: the clocks' scheduling puts a thin tail of old inputs into every window (2026-12-24,
-/// grid:5x5, dt = 3 ms, --impair delay=6, 8% of the updates late: p50 2, p90 5, p99 8 steps),
-/// and a delay of positive probability lowers beta under its ceiling however rare it is.
-inline constexpr double kAdaptiveTailShare = 0.02;
+/// grid:5x5, dt = 3 ms, --impair delay=6, 9% of the updates late: p50 2, p90 6, p99 14 steps,
+/// 5.4% older than 8), and a delay of positive probability lowers beta under its ceiling however
+/// rare it is: with 2% the rule ran beta 0 for 42% of the steps of that run.
+inline constexpr double kAdaptiveTailShare = 0.05;
 
 /// One agent's summary of one window: the inputs it used, counted by staleness (cap 32).
 struct StalenessSummary {
