@@ -1019,25 +1019,40 @@ TEST(AgentVector, DelayedComponentsStepAsTheScalarMachines) {
   EXPECT_TRUE(SameBits(planar.m.state(1).v_prev, y.m.state().v_prev));
 }
 
+// Real time, the pinned agent of a scenario three times over, started: a D = 2 machine and the
+// scalar machines of its x and of its y.
+struct RealTimePlanar {
+  explicit RealTimePlanar(const Scenario& s)
+      : config(PlanarConfig(s)), planar(config), x(ScalarConfig(s)), y(ScalarConfig(s)) {
+    planar.Start();
+    x.Start();
+    y.Start();
+  }
+  static AgentConfig PlanarConfig(const Scenario& s) {
+    AgentConfig c = AgentConfig::For(s, PinnedAgent(s), {s});
+    c.run = kRun;
+    c.run_id = "test";
+    c.realtime = true;
+    return c;
+  }
+  static AgentConfig ScalarConfig(const Scenario& s) {
+    AgentConfig c = ConfigOf(s, PinnedAgent(s));
+    c.realtime = true;
+    return c;
+  }
+  AgentConfig config;
+  Agent planar, x, y;
+};
+
 // Real time (--mode realtime): the clock's update steps every component with the newest sample
 // held of each in-neighbour and of the source, a sample's components together; each component
 // as the scalar clock fed that component. Some lanes fall silent, samples come late and out of
 // order, so the inputs of a tick are of different steps.
 TEST(AgentVector, TheRealTimeClockStepsEachComponentAsTheScalarClock) {
-  const Scenario s = Grid3x3(30);
-  const int id = PinnedAgent(s);
-  AgentConfig c = AgentConfig::For(s, id, {s});
-  c.run = kRun;
-  c.run_id = "test";
-  c.realtime = true;
-  AgentConfig scalar = ConfigOf(s, id);
-  scalar.realtime = true;
-  Agent planar(c), x(scalar), y(scalar);
-  planar.Start();
-  x.Start();
-  y.Start();
+  RealTimePlanar agents(Grid3x3(30));
+  Agent &planar = agents.planar, &x = agents.x, &y = agents.y;
   std::mt19937 draw(11);
-  const auto& in = c.row.in;
+  const auto& in = agents.config.row.in;
   for (std::int64_t k = 0; k < 30; ++k) {
     for (size_t lane = 0; lane < in.size(); ++lane) {
       const std::int64_t step = std::max<std::int64_t>(0, k - static_cast<std::int64_t>(draw() % 4));
@@ -1080,19 +1095,9 @@ TEST(AgentVector, TheRealTimeClockStepsEachComponentAsTheScalarClock) {
 // In real time too a sample of another width (or a component not finite) is garbage: dropped
 // whole, the newest held input unchanged.
 TEST(AgentVector, TheRealTimeClockRefusesASampleWithoutEveryComponent) {
-  const Scenario s = Grid3x3(5);
-  const int id = PinnedAgent(s);
-  AgentConfig c = AgentConfig::For(s, id, {s});
-  c.run = kRun;
-  c.run_id = "test";
-  c.realtime = true;
-  AgentConfig scalar = ConfigOf(s, id);
-  scalar.realtime = true;
-  Agent planar(c), x(scalar), y(scalar);
-  planar.Start();
-  x.Start();
-  y.Start();
-  const auto& in = c.row.in;
+  RealTimePlanar agents(Grid3x3(5));
+  Agent &planar = agents.planar, &x = agents.x, &y = agents.y;
+  const auto& in = agents.config.row.in;
   for (size_t lane = 0; lane < in.size(); ++lane) {
     const int from = in[lane].from;
     planar.m.OnState(planar.now, from, lane, PlanarState(from, 0, 0.5, 0.25, 0.0, 0.0));

@@ -467,6 +467,23 @@ TEST_F(SourceTest, RealTimePublishesEveryComponentOfZsOnTheClock) {
   EXPECT_EQ(out().records[1].values.size(), 4u);
 }
 
+// --beta adaptive: agent's summary of a window of W = 5 steps whose every input was `staleness`
+// steps old.
+SummaryMsg WindowSummary(const Scenario& scenario, int agent, std::int64_t window, int staleness) {
+  StalenessCounts counts;
+  counts.steps.assign(32, 0);
+  counts.steps[static_cast<size_t>(staleness)] = 5 * InputsPerUpdate(scenario.graph.row(agent));
+  return SummaryMsg{static_cast<std::uint32_t>(agent), window, PackSummary(counts)};
+}
+
+// The beta verdicts among what the source sent.
+std::vector<ControlOut> BetaVerdicts(const SourceOutbox& out) {
+  std::vector<ControlOut> sent;
+  for (const ControlOut& c : out.controls)
+    if (c.kind == ControlOut::Kind::kBeta) sent.push_back(c);
+  return sent;
+}
+
 // --beta adaptive: the source decides window w once every agent's summary of it is in, in
 // window order, and announces each verdict with the whole schedule; a bad summary is dropped and
 // counted (the beta kept), a decided window's summary ignored.
@@ -483,17 +500,9 @@ TEST_F(SourceTest, AdaptiveBetaDecidesEachWindowOnceEverySummaryIsIn) {
   Make(config);
   Start();
   const auto summary = [&](int agent, std::int64_t window, int staleness) {
-    StalenessCounts counts;
-    counts.steps.assign(32, 0);
-    counts.steps[static_cast<size_t>(staleness)] = 5 * InputsPerUpdate(scenario.graph.row(agent));
-    return SummaryMsg{static_cast<std::uint32_t>(agent), window, PackSummary(counts)};
+    return WindowSummary(scenario, agent, window, staleness);
   };
-  const auto verdicts = [&] {
-    std::vector<ControlOut> sent;
-    for (const ControlOut& c : out().controls)
-      if (c.kind == ControlOut::Kind::kBeta) sent.push_back(c);
-    return sent;
-  };
+  const auto verdicts = [&] { return BetaVerdicts(out()); };
   SourceTick tick = Everyone();
   for (int agent = 1; agent <= 8; ++agent) tick.summaries.push_back(summary(agent, 0, 2));
   Tick(tick);
@@ -548,17 +557,9 @@ TEST_F(SourceTest, AdaptiveBetaInRealTimeDecidesAtTheDeadlineAndAnnouncesAhead) 
   Start();
   ASSERT_EQ(machine().BetaMarginSteps(), 17);
   const auto summary = [&](int agent, std::int64_t window, int staleness) {
-    StalenessCounts counts;
-    counts.steps.assign(32, 0);
-    counts.steps[static_cast<size_t>(staleness)] = 5 * InputsPerUpdate(scenario.graph.row(agent));
-    return SummaryMsg{static_cast<std::uint32_t>(agent), window, PackSummary(counts)};
+    return WindowSummary(scenario, agent, window, staleness);
   };
-  const auto verdicts = [&] {
-    std::vector<ControlOut> sent;
-    for (const ControlOut& c : out().controls)
-      if (c.kind == ControlOut::Kind::kBeta) sent.push_back(c);
-    return sent;
-  };
+  const auto verdicts = [&] { return BetaVerdicts(out()); };
   const auto slot = [&](const std::vector<SummaryMsg>& summaries) {
     machine().OnClockTick(now_);
     machine().OnClockSummaries(now_, summaries);
