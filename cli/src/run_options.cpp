@@ -153,7 +153,8 @@ RunOptionTable MakeTable() {
         "loss=P,delay=MS,jitter=MS,seed=S (each key optional): drop each state or source datagram this "
         "process sends with probability P, and send the others after a delay uniform in "
         "[delay-jitter, delay+jitter] ms, seeded by S and the participant id; discovery, heartbeats and "
-        "ACKNACKs pass untouched. Runs over UDPv4 only with transport delivery (see docs/impairments.md)"},
+        "ACKNACKs pass untouched; then ';at=S,loss=P,delay=MS,jitter=MS' phases change the link S s after the "
+        "process's first impaired datagram. Runs over UDPv4 only with transport delivery (see docs/impairments.md)"},
     {"interop", "let any RTPS implementation (Cyclone DDS, RTI, ROS 2 tools) discover and read the run: "
         "--discovery simple, --topics per-sender, --delivery transport, UDP kept (see docs/interop.md; "
         "every process of the run must say it)"},

@@ -53,57 +53,108 @@ std::uint64_t Mix(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
+// The keys of one phase of a spec; `first`: the spec's first phase (seed, no at), else a later one
+// (at, no seed). A key not given is 0.
+struct Phase {
+  double at_s = 0.0, loss = 0.0, delay_ms = 0.0, jitter_ms = 0.0;
+  std::uint64_t seed = 0;
+};
+
+Phase ParsePhase(const std::string& part, const std::string& spec, bool first) {
+  const std::string keys = first ? kKeys : "at, loss, delay, jitter";
+  if (part.empty()) Refuse("expected KEY=VALUE[,KEY=VALUE...] with keys " + keys + ", got '" + Printable(part) + "'" +
+                           (part == spec ? "" : " in '" + Printable(spec) + "'"));
+  Phase phase;
+  std::set<std::string> seen;
+  std::stringstream items(part);
+  for (std::string item; std::getline(items, item, ',');) {
+    const size_t eq = item.find('=');
+    if (item.empty() || eq == std::string::npos || eq == 0)
+      Refuse("expected KEY=VALUE with keys " + keys + ", got '" + Printable(item) + "' in '" + Printable(spec) + "'");
+    const std::string key = item.substr(0, eq);
+    const std::string value = item.substr(eq + 1);
+    if (!seen.insert(key).second) Refuse(Printable(key) + " given twice in '" + Printable(part) + "'");
+    if (key == "loss") {
+      phase.loss = Number(key, value);
+      if (phase.loss < 0.0 || phase.loss > 1.0) Refuse("loss=" + Printable(value) + ": expected a probability in [0, 1]");
+    } else if (key == "delay") {
+      phase.delay_ms = Milliseconds(key, value);
+    } else if (key == "jitter") {
+      phase.jitter_ms = Milliseconds(key, value);
+    } else if (key == "seed" && first) {
+      phase.seed = Seed(value);
+    } else if (key == "at" && !first) {
+      phase.at_s = Number(key, value);
+      if (!(phase.at_s > 0.0) || phase.at_s > kMaxImpairAtS)
+        Refuse("at=" + Printable(value) + ": expected seconds in (0, " + FormatShort(kMaxImpairAtS) + "]");
+    } else if (key == "seed" || key == "at") {
+      Refuse(key + "=" + Printable(value) + ": " +
+             (key == "seed" ? "the first phase's only (one seed for the run)" : "a later phase's only (after ';')"));
+    } else {
+      Refuse("unknown key '" + Printable(key) + "' (keys: " + keys + ")");
+    }
+  }
+  if (part.back() == ',') Refuse("expected KEY=VALUE after the last ',' in '" + Printable(part) + "'");
+  if (!first && !seen.count("at")) Refuse("'" + Printable(part) + "': a later phase needs at=SECONDS");
+  if (phase.jitter_ms > phase.delay_ms)
+    Refuse("jitter=" + FormatShort(phase.jitter_ms) + " exceeds delay=" + FormatShort(phase.delay_ms) +
+           " (the delay is uniform in [delay - jitter, delay + jitter])");
+  return phase;
+}
+
+std::string PhaseSpec(double loss, double delay_ms, double jitter_ms) {
+  return "loss=" + FormatShort(loss) + ",delay=" + FormatShort(delay_ms) + ",jitter=" + FormatShort(jitter_ms);
+}
+
 }  // namespace
 
 TransportImpairment ParseImpairment(const std::string& spec) {
   if (spec.empty()) Refuse("expected KEY=VALUE[,KEY=VALUE...] with keys " + std::string(kKeys) + ", got ''");
+  if (spec.back() == ';') Refuse("expected a phase after the last ';' in '" + Printable(spec) + "'");
   TransportImpairment impairment;
-  std::set<std::string> seen;
-  std::stringstream items(spec);
-  for (std::string item; std::getline(items, item, ',');) {
-    const size_t eq = item.find('=');
-    if (item.empty() || eq == std::string::npos || eq == 0)
-      Refuse("expected KEY=VALUE with keys " + std::string(kKeys) + ", got '" + Printable(item) + "' in '" +
-             Printable(spec) + "'");
-    const std::string key = item.substr(0, eq);
-    const std::string value = item.substr(eq + 1);
-    if (!seen.insert(key).second) Refuse(Printable(key) + " given twice in '" + Printable(spec) + "'");
-    if (key == "loss") {
-      impairment.loss = Number(key, value);
-      if (impairment.loss < 0.0 || impairment.loss > 1.0)
-        Refuse("loss=" + Printable(value) + ": expected a probability in [0, 1]");
-    } else if (key == "delay") {
-      impairment.delay_ms = Milliseconds(key, value);
-    } else if (key == "jitter") {
-      impairment.jitter_ms = Milliseconds(key, value);
-    } else if (key == "seed") {
-      impairment.seed = Seed(value);
-    } else {
-      Refuse("unknown key '" + Printable(key) + "' (keys: " + kKeys + ")");
-    }
+  std::stringstream parts(spec);
+  std::string part;
+  std::getline(parts, part, ';');
+  const Phase first = ParsePhase(part, spec, true);
+  impairment.loss = first.loss;
+  impairment.delay_ms = first.delay_ms;
+  impairment.jitter_ms = first.jitter_ms;
+  impairment.seed = first.seed;
+  while (std::getline(parts, part, ';')) {
+    const Phase later = ParsePhase(part, spec, false);
+    if (!impairment.later.empty() && later.at_s <= impairment.later.back().at_s)
+      Refuse("at=" + FormatShort(later.at_s) + ": the phases' times must increase (after at=" +
+             FormatShort(impairment.later.back().at_s) + ")");
+    impairment.later.push_back({later.at_s, later.loss, later.delay_ms, later.jitter_ms});
   }
-  if (spec.back() == ',') Refuse("expected KEY=VALUE after the last ',' in '" + Printable(spec) + "'");
-  if (impairment.jitter_ms > impairment.delay_ms)
-    Refuse("jitter=" + FormatShort(impairment.jitter_ms) + " exceeds delay=" + FormatShort(impairment.delay_ms) +
-           " (the delay is uniform in [delay - jitter, delay + jitter])");
   return impairment;
 }
 
 std::string SpecOf(const TransportImpairment& impairment) {
-  return "loss=" + FormatShort(impairment.loss) + ",delay=" + FormatShort(impairment.delay_ms) +
-         ",jitter=" + FormatShort(impairment.jitter_ms) + ",seed=" + std::to_string(impairment.seed);
+  std::string spec = PhaseSpec(impairment.loss, impairment.delay_ms, impairment.jitter_ms) +
+                     ",seed=" + std::to_string(impairment.seed);
+  for (const ImpairmentChange& c : impairment.later)
+    spec += ";at=" + FormatShort(c.at_s) + "," + PhaseSpec(c.loss, c.delay_ms, c.jitter_ms);
+  return spec;
 }
 
 // Seed and participant mixed apart first, so seed s of participant p is no neighbour of seed s + 1.
 ImpairmentDice::ImpairmentDice(const TransportImpairment& impairment, std::uint64_t participant_id)
     : impairment_(impairment), bits_(Mix(impairment.seed) ^ Mix(~participant_id)) {}
 
-DatagramFate ImpairmentDice::Next() {
+DatagramFate ImpairmentDice::Next(double seconds) {
   const double loss_draw = bits_.Uniform();
   const double delay_draw = bits_.Uniform();
+  double loss = impairment_.loss, delay_ms = impairment_.delay_ms, jitter_ms = impairment_.jitter_ms;
+  for (const ImpairmentChange& c : impairment_.later) {
+    if (c.at_s > seconds) break;
+    loss = c.loss;
+    delay_ms = c.delay_ms;
+    jitter_ms = c.jitter_ms;
+  }
   DatagramFate fate;
-  fate.dropped = loss_draw < impairment_.loss;  // loss = 1: every draw in [0, 1) drops
-  fate.delay_ms = impairment_.delay_ms + impairment_.jitter_ms * (2.0 * delay_draw - 1.0);
+  fate.dropped = loss_draw < loss;  // loss = 1: every draw in [0, 1) drops
+  fate.delay_ms = delay_ms + jitter_ms * (2.0 * delay_draw - 1.0);
   fate.delay_ms = std::max(fate.delay_ms, 0.0);  // rounding at jitter = delay
   return fate;
 }

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <thread>
 
 #include "dsr/core/number_format.hpp"
@@ -137,6 +138,9 @@ class ImpairedTransport : public fdrtps::ChainingTransport {
 
  private:
   void DelayLoop() EXCLUDES(mutex_);
+  double SecondsSinceFirst() const REQUIRES(mutex_) {
+    return std::chrono::duration<double>(Clock::now() - *first_impaired_).count();
+  }
 
   sync::Mutex mutex_;
   sync::CondVar wake_;
@@ -144,6 +148,9 @@ class ImpairedTransport : public fdrtps::ChainingTransport {
   std::vector<Held> held_ GUARDED_BY(mutex_);  // a heap, the next due first
   std::uint64_t order_ GUARDED_BY(mutex_) = 0;
   bool stopping_ GUARDED_BY(mutex_) = false;
+  // The first impaired datagram's time: the origin of --impair's phases (";at=S,..."), about the
+  // run's GO in every process (an agent's first state, the source's first Zs).
+  std::optional<Clock::time_point> first_impaired_ GUARDED_BY(mutex_);
   std::shared_ptr<ImpairedTraffic> traffic_;
   std::thread thread_;  // last: it starts once everything above is built
 };
@@ -185,11 +192,12 @@ bool ImpairedTransport::send(frtps::SenderResource* low, const frtps::octet* byt
   {  // the lock's scope: the delay thread is woken after it
     sync::MutexLock lock(mutex_);
     if (!traffic_->Carries(bytes, size)) return low->send(bytes, size, begin, end, timeout);
+    if (!first_impaired_) first_impaired_ = Clock::now();  // --impair's later phases count from here
     // Each destination is its own link: its own loss draw and its own delay.
     for (frtps::LocatorsIterator& at = *begin; at != *end; ++at) {
       const frtps::Locator_t destination = *at;
       if (!low_level_transport_->IsLocatorSupported(destination)) continue;
-      const DatagramFate fate = dice_.Next();
+      const DatagramFate fate = dice_.Next(SecondsSinceFirst());
       traffic_->Count(fate);
       if (fate.dropped) continue;  // lost on the way: for Fast DDS it was sent
       if (fate.delay_ms <= 0.0) {

@@ -144,5 +144,66 @@ TEST(ImpairmentDice, TheDelaysOfASeedDoNotDependOnTheLoss) {
     }
 }
 
+// --impair's later phases: the link changes at given times after the first impaired datagram.
+TEST(ImpairmentSpec, LaterPhasesChangeTheLinkAndReadBack) {
+  const TransportImpairment i = ParseImpairment("delay=0,seed=4;at=3,delay=6;at=7.5,loss=0.1,delay=2,jitter=1");
+  EXPECT_EQ(i.delay_ms, 0.0);
+  EXPECT_EQ(i.seed, 4u);
+  ASSERT_EQ(i.later.size(), 2u);
+  EXPECT_EQ(i.later[0].at_s, 3.0);
+  EXPECT_EQ(i.later[0].delay_ms, 6.0);
+  EXPECT_EQ(i.later[0].loss, 0.0);
+  EXPECT_EQ(i.later[1].at_s, 7.5);
+  EXPECT_EQ(i.later[1].loss, 0.1);
+  EXPECT_EQ(i.later[1].jitter_ms, 1.0);
+  EXPECT_TRUE(i.Delays());
+  EXPECT_TRUE(ParseImpairment("loss=0.1;at=2,delay=1").Delays()) << "a later phase's delay counts";
+  const std::string written = SpecOf(i);
+  EXPECT_EQ(written, "loss=0,delay=0,jitter=0,seed=4;at=3,loss=0,delay=6,jitter=0;at=7.5,loss=0.1,delay=2,jitter=1");
+  EXPECT_EQ(SpecOf(ParseImpairment(written)), written);
+}
+
+TEST(ImpairmentSpec, BadPhasesSayWhatIsWrong) {
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"delay=1;", "expected a phase after the last ';' in 'delay=1;'"},
+      {"delay=1;delay=6", "'delay=6': a later phase needs at=SECONDS"},
+      {"delay=1;at=0,delay=6", "at=0: expected seconds in (0, 86400]"},
+      {"delay=1;at=-2,delay=6", "at=-2: expected seconds in (0, 86400]"},
+      {"delay=1;at=x,delay=6", "at=x: expected a number"},
+      {"delay=1;at=5,delay=6;at=5,delay=2", "at=5: the phases' times must increase (after at=5)"},
+      {"delay=1;at=5,delay=6;at=4,delay=2", "at=4: the phases' times must increase (after at=5)"},
+      {"at=3,delay=1", "at=3: a later phase's only (after ';')"},
+      {"delay=1;at=3,seed=2", "seed=2: the first phase's only (one seed for the run)"},
+      {"delay=1;at=3,jitter=2", "jitter=2 exceeds delay=0 (the delay is uniform in [delay - jitter, delay + jitter])"},
+      {"delay=1;;at=3,delay=2", "expected KEY=VALUE[,KEY=VALUE...] with keys at, loss, delay, jitter, got '' in "
+                                "'delay=1;;at=3,delay=2'"},
+      {"delay=1;at=3,drop=1", "unknown key 'drop' (keys: at, loss, delay, jitter)"},
+  };
+  for (const auto& [spec, message] : cases)
+    EXPECT_EQ(InvalidArgumentMessage([&] { ParseImpairment(spec); }), message) << spec;
+}
+
+// The dice draw the same numbers whatever the phase; the phase in force at a datagram's time
+// decides what they mean.
+TEST(ImpairmentDice, ThePhaseInForceDecidesEachFate) {
+  const TransportImpairment phased = ParseImpairment("delay=1,seed=6;at=2,delay=6;at=4,loss=1,delay=6");
+  ImpairmentDice dice(phased, 3);
+  for (int i = 0; i < 100; ++i) {
+    const double t = 0.06 * i;  // 0 to 5.94 s
+    const DatagramFate fate = dice.Next(t);
+    if (t < 2.0) {
+      EXPECT_FALSE(fate.dropped);
+      EXPECT_EQ(fate.delay_ms, 1.0) << t;
+    } else if (t < 4.0) {
+      EXPECT_FALSE(fate.dropped);
+      EXPECT_EQ(fate.delay_ms, 6.0) << t;
+    } else {
+      EXPECT_TRUE(fate.dropped) << t;
+    }
+  }
+  // Before its first change a phased spec is its first phase, draw for draw.
+  EXPECT_TRUE(SameFates(Fates(phased, 3, 500), Fates(ParseImpairment("delay=1,seed=6"), 3, 500)));
+}
+
 }  // namespace
 }  // namespace dsr::test
