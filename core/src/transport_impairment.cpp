@@ -134,7 +134,7 @@ std::string SpecOf(const TransportImpairment& impairment) {
   std::string spec = PhaseSpec(impairment.loss, impairment.delay_ms, impairment.jitter_ms) +
                      ",seed=" + std::to_string(impairment.seed);
   for (const ImpairmentChange& c : impairment.later)
-    spec += ";at=" + FormatShort(c.at_s) + "," + PhaseSpec(c.loss, c.delay_ms, c.jitter_ms);
+    spec += ";at=" + FormatExact(c.at_s) + "," + PhaseSpec(c.loss, c.delay_ms, c.jitter_ms);  // exact: the order kept
   return spec;
 }
 
