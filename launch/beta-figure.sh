@@ -55,6 +55,7 @@ set title "beta in force"
 plot $(join "${betas[@]}")
 set yrange [*:*]
 set logscale y
+set yrange [1e-17:1e4]  # a diverging run leaves at the top
 set format y "10^{%L}"
 set ylabel "max_i |z_i - Zs| / |Zs|"
 set title "the largest relative error (2% band dashed)"
