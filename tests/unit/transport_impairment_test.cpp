@@ -179,8 +179,10 @@ TEST(ImpairmentSpec, BadPhasesSayWhatIsWrong) {
                                 "'delay=1;;at=3,delay=2'"},
       {"delay=1;at=3,drop=1", "unknown key 'drop' (keys: at, loss, delay, jitter)"},
   };
-  for (const auto& [spec, message] : cases)
-    EXPECT_EQ(InvalidArgumentMessage([&] { ParseImpairment(spec); }), message) << spec;
+  for (const auto& [spec, message] : cases) {
+    const std::string& s = spec;  // a structured binding is not a lambda's to capture in C++17
+    EXPECT_EQ(InvalidArgumentMessage([&] { ParseImpairment(s); }), message) << spec;
+  }
 }
 
 // The dice draw the same numbers whatever the phase; the phase in force at a datagram's time
