@@ -56,7 +56,7 @@ std::uint64_t Mix(std::uint64_t z) {
 // The keys of one phase of a spec; `first`: the spec's first phase (seed, no at), else a later one
 // (at, no seed). A key not given is 0.
 struct Phase {
-  double at_s = 0.0, loss = 0.0, delay_ms = 0.0, jitter_ms = 0.0;
+  ImpairmentChange link;  // at_s 0 for the first phase
   std::uint64_t seed = 0;
 };
 
@@ -75,17 +75,17 @@ Phase ParsePhase(const std::string& part, const std::string& spec, bool first) {
     const std::string value = item.substr(eq + 1);
     if (!seen.insert(key).second) Refuse(Printable(key) + " given twice in '" + Printable(part) + "'");
     if (key == "loss") {
-      phase.loss = Number(key, value);
-      if (phase.loss < 0.0 || phase.loss > 1.0) Refuse("loss=" + Printable(value) + ": expected a probability in [0, 1]");
+      phase.link.loss = Number(key, value);
+      if (phase.link.loss < 0.0 || phase.link.loss > 1.0) Refuse("loss=" + Printable(value) + ": expected a probability in [0, 1]");
     } else if (key == "delay") {
-      phase.delay_ms = Milliseconds(key, value);
+      phase.link.delay_ms = Milliseconds(key, value);
     } else if (key == "jitter") {
-      phase.jitter_ms = Milliseconds(key, value);
+      phase.link.jitter_ms = Milliseconds(key, value);
     } else if (key == "seed" && first) {
       phase.seed = Seed(value);
     } else if (key == "at" && !first) {
-      phase.at_s = Number(key, value);
-      if (!(phase.at_s > 0.0) || phase.at_s > kMaxImpairAtS)
+      phase.link.at_s = Number(key, value);
+      if (!(phase.link.at_s > 0.0) || phase.link.at_s > kMaxImpairAtS)
         Refuse("at=" + Printable(value) + ": expected seconds in (0, " + FormatShort(kMaxImpairAtS) + "]");
     } else if (key == "seed" || key == "at") {
       Refuse(key + "=" + Printable(value) + ": " +
@@ -96,8 +96,8 @@ Phase ParsePhase(const std::string& part, const std::string& spec, bool first) {
   }
   if (part.back() == ',') Refuse("expected KEY=VALUE after the last ',' in '" + Printable(part) + "'");
   if (!first && !seen.count("at")) Refuse("'" + Printable(part) + "': a later phase needs at=SECONDS");
-  if (phase.jitter_ms > phase.delay_ms)
-    Refuse("jitter=" + FormatShort(phase.jitter_ms) + " exceeds delay=" + FormatShort(phase.delay_ms) +
+  if (phase.link.jitter_ms > phase.link.delay_ms)
+    Refuse("jitter=" + FormatShort(phase.link.jitter_ms) + " exceeds delay=" + FormatShort(phase.link.delay_ms) +
            " (the delay is uniform in [delay - jitter, delay + jitter])");
   return phase;
 }
@@ -116,16 +116,16 @@ TransportImpairment ParseImpairment(const std::string& spec) {
   std::string part;
   std::getline(parts, part, ';');
   const Phase first = ParsePhase(part, spec, true);
-  impairment.loss = first.loss;
-  impairment.delay_ms = first.delay_ms;
-  impairment.jitter_ms = first.jitter_ms;
+  impairment.loss = first.link.loss;
+  impairment.delay_ms = first.link.delay_ms;
+  impairment.jitter_ms = first.link.jitter_ms;
   impairment.seed = first.seed;
   while (std::getline(parts, part, ';')) {
-    const Phase later = ParsePhase(part, spec, false);
+    const ImpairmentChange later = ParsePhase(part, spec, false).link;
     if (!impairment.later.empty() && later.at_s <= impairment.later.back().at_s)
       Refuse("at=" + FormatShort(later.at_s) + ": the phases' times must increase (after at=" +
              FormatShort(impairment.later.back().at_s) + ")");
-    impairment.later.push_back({later.at_s, later.loss, later.delay_ms, later.jitter_ms});
+    impairment.later.push_back(later);
   }
   return impairment;
 }

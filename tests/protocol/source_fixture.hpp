@@ -32,6 +32,15 @@ inline SourceConfig SmallRun() {
   return config;
 }
 
+/// The source of `scenario`, with SmallRun's run id and timeouts.
+inline SourceConfig SmallRunOf(const Scenario& scenario) {
+  SourceConfig config = SourceConfig::For(scenario);
+  const SourceConfig small = SmallRun();
+  config.run = small.run;
+  config.timing = small.timing;
+  return config;
+}
+
 class SourceTest : public ::testing::Test {
  protected:
   static constexpr std::int64_t kWallNs = 1'800'000'000'000'000'000;

@@ -493,11 +493,7 @@ TEST_F(SourceTest, AdaptiveBetaDecidesEachWindowOnceEverySummaryIsIn) {
   o.steps = 100;
   o.adaptive_beta = true;
   const Scenario scenario = Scenario::Build(o);
-  SourceConfig config = SourceConfig::For(scenario);
-  const SourceConfig small = SmallRun();
-  config.run = small.run;
-  config.timing = small.timing;
-  Make(config);
+  Make(SmallRunOf(scenario));
   Start();
   const auto summary = [&](int agent, std::int64_t window, int staleness) {
     return WindowSummary(scenario, agent, window, staleness);
@@ -548,10 +544,7 @@ TEST_F(SourceTest, AdaptiveBetaInRealTimeDecidesAtTheDeadlineAndAnnouncesAhead) 
   o.dt = 0.003;
   o.adaptive_beta = true;
   const Scenario scenario = Scenario::Build(o);
-  SourceConfig config = SourceConfig::For(scenario);
-  const SourceConfig small = SmallRun();
-  config.run = small.run;
-  config.timing = small.timing;
+  SourceConfig config = SmallRunOf(scenario);
   config.realtime = true;
   Make(config);
   Start();
