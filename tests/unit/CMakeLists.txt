@@ -51,8 +51,10 @@ gtest_discover_tests(dsr_rtps_datagram_tests DISCOVERY_MODE PRE_TEST
 add_executable(dsr_port_claim_tests port_claim_test.cpp temp_dir.cpp ${PROJECT_SOURCE_DIR}/dds/src/port_claim.cpp)
 target_include_directories(dsr_port_claim_tests PRIVATE ${PROJECT_SOURCE_DIR}/dds/include)
 target_link_libraries(dsr_port_claim_tests PRIVATE GTest::gtest_main dsr_warnings)
+# One at a time: each case probes and binds the same domains' UDP ports, and ctest -j would let
+# one case's probe see another's socket as a port held by another program.
 gtest_discover_tests(dsr_port_claim_tests DISCOVERY_MODE PRE_TEST
-                     PROPERTIES LABELS unit TIMEOUT 60)
+                     PROPERTIES LABELS unit TIMEOUT 60 RESOURCE_LOCK dsr_port_claim_udp_ports)
 
 # The placement of a run's processes on hosts: its source alone, no Fast DDS.
 add_executable(dsr_placement_tests placement_test.cpp ${PROJECT_SOURCE_DIR}/dds/src/placement.cpp)
