@@ -143,10 +143,16 @@ void SourceMachine::OnClockSummaries(Time, const std::vector<SummaryMsg>& summar
   if (Started()) TakeSummaries(summaries);
 }
 
-std::int64_t SourceMachine::BetaMarginSteps() const {
+std::int64_t SourceMachine::BetaDeadlineSteps() const {
   if (!rule_) return 0;
-  const auto margin = static_cast<std::int64_t>(std::ceil(SecondsOf(kBetaRealTimeMargin) / config_.dt));
-  return std::max<std::int64_t>(rule_->settings().lead_steps, margin);
+  const auto deadline = static_cast<std::int64_t>(std::ceil(SecondsOf(kBetaSummaryDeadline) / config_.dt));
+  return std::max<std::int64_t>(rule_->settings().lead_steps, deadline);
+}
+
+std::int64_t SourceMachine::BetaMarginSteps(std::int64_t window_lateness) const {
+  std::int64_t lateness = std::max<std::int64_t>(window_lateness, 0);
+  for (std::int64_t earlier : recent_lateness_) lateness = std::max(lateness, earlier);
+  return kBetaMarginFactor * lateness + kBetaMarginExtraSteps;
 }
 
 void SourceMachine::TakeSummaries(const std::vector<SummaryMsg>& summaries) {
@@ -155,40 +161,49 @@ void SourceMachine::TakeSummaries(const std::vector<SummaryMsg>& summaries) {
   for (const SummaryMsg& m : summaries) {
     // A decided window's (a resumed agent repeating one) or an unknown agent's is ignored.
     if (m.window < next_window_ || m.agent < 1 || m.agent > n) continue;
-    std::vector<std::optional<StalenessSummary>>& places = summaries_[m.window];
-    places.resize(n);
+    WindowInbox& inbox = summaries_[m.window];
+    inbox.places.resize(n);
+    inbox.last_arrival = std::max(inbox.last_arrival, published_);
     StalenessSummary summary{static_cast<int>(m.agent), m.window, {}};
     if (const auto counts = UnpackSummary(m.words)) summary.counts = *counts;
     else summary.counts.cap = 0;  // not 34 buckets: the rule drops it and counts it
-    places[m.agent - 1] = summary;
+    inbox.places[m.agent - 1] = summary;
   }
-  // In window order: lockstep agents wait at (w + 1) W + lead for window w's verdict, so every
-  // window is decided exactly as dsr-sim decides it, whenever its summaries arrive. In real time
-  // nobody waits: a window still short of a summary the margin after its end had an agent silent
-  // (or too late), and is decided as it stands (the beta kept, counted); a switch comes no earlier
-  // than the margin after the step the source is at, for the announcement to reach everyone, and
-  // none is decided that would come after the run's last step.
+  DecideWindows();
+}
+
+// In window order: lockstep agents wait at (w + 1) W + lead for window w's verdict, so every
+// window is decided exactly as dsr-sim decides it, whenever its summaries arrive. In real time
+// nobody waits: a window still short of a summary at its deadline had an agent silent (or too
+// late), and is decided as it stands (the beta kept, counted); a switch comes no earlier than the
+// margin after the step the source is at, for the announcement to reach everyone, and none is
+// decided that would come after the run's last step.
+void SourceMachine::DecideWindows() {
   const auto complete = [](const std::vector<std::optional<StalenessSummary>>& places) {
     return std::none_of(places.begin(), places.end(), [](const auto& p) { return !p.has_value(); });
   };
   const long long w_steps = rule_->settings().window_steps;
-  const std::int64_t margin = config_.realtime ? BetaMarginSteps() : 0;
-  const long long earliest = config_.realtime ? published_ + margin : 0;
   while (true) {
-    if (config_.realtime && std::max(earliest, (next_window_ + 1) * w_steps + rule_->settings().lead_steps) >= config_.steps)
-      break;
+    const std::int64_t window_end = (next_window_ + 1) * w_steps;
     const auto found = summaries_.find(next_window_);
-    const bool in = found != summaries_.end() && complete(found->second);
-    const bool overdue = config_.realtime && published_ >= (next_window_ + 1) * w_steps + margin;
+    const std::int64_t lateness = found != summaries_.end() ? found->second.last_arrival - window_end : -1;
+    const std::int64_t earliest = config_.realtime ? published_ + BetaMarginSteps(lateness) : 0;
+    if (config_.realtime && std::max<std::int64_t>(earliest, window_end + rule_->settings().lead_steps) >= config_.steps) break;
+    const bool in = found != summaries_.end() && complete(found->second.places);
+    const bool overdue = config_.realtime && published_ >= window_end + BetaDeadlineSteps();
     if (!in && !overdue) break;
     const std::vector<std::optional<StalenessSummary>> places =
-        found != summaries_.end() ? found->second : std::vector<std::optional<StalenessSummary>>(n);
+        found != summaries_.end() ? found->second.places : std::vector<std::optional<StalenessSummary>>(config_.agents.size());
     const WindowVerdict verdict = rule_->Decide(next_window_, places, earliest);
     if (verdict.kind == WindowVerdict::Kind::kSwitch)
       out_.Say("source: beta " + FormatShort(verdict.announced->beta) + " from step " +
                std::to_string(verdict.announced->from_step) + " (window " + std::to_string(next_window_) +
-               ": mean staleness " + FormatShort(verdict.announced->mean_staleness) + " steps, tuned at delay " +
-               std::to_string(verdict.announced->tuning_delay) + ")");
+               ": mean staleness " + FormatShort(verdict.announced->mean_staleness) + " steps, " +
+               (verdict.announced->tuning_delay < 0 ? "over " + FormatShort(100 * kAdaptiveBeyondShare) +
+                                                          "% of its inputs older than every delay prepared: the standard law"
+                                                    : "tuned at delay " + std::to_string(verdict.announced->tuning_delay)) +
+               (config_.realtime && lateness >= 0 ? "; its last summary in " + std::to_string(lateness) + " steps after its end" : "") +
+               ")");
     if (verdict.kind == WindowVerdict::Kind::kBad || verdict.kind == WindowVerdict::Kind::kMissing) {
       // In real time a silent agent makes every window one: the first few said, all counted.
       if (!config_.realtime || beta_warnings_ < kBetaWarningsSaid) out_.Warn("source: " + verdict.why);
@@ -205,9 +220,15 @@ void SourceMachine::TakeSummaries(const std::vector<SummaryMsg>& summaries) {
       beta.words = PackSchedule(rule_->schedule());
       out_.Send(std::move(beta));
     }
+    if (config_.realtime && lateness >= 0) RememberLateness(lateness);
     if (found != summaries_.end()) summaries_.erase(found);
     ++next_window_;
   }
+}
+
+void SourceMachine::RememberLateness(std::int64_t lateness) {
+  recent_lateness_.push_back(lateness);
+  if (recent_lateness_.size() >= static_cast<size_t>(kBetaRealTimeWindowsMerged)) recent_lateness_.pop_front();
 }
 
 void SourceMachine::Enter(Phase phase, Time now) {

@@ -533,10 +533,11 @@ TEST_F(SourceTest, AdaptiveBetaDecidesEachWindowOnceEverySummaryIsIn) {
 }
 
 // --beta adaptive in real time: nobody waits for a verdict. The clock thread hands the summaries
-// over after each slot; a window is decided once all are in, or at its deadline, the margin
-// (50 ms, 17 steps at dt = 3 ms) after its end, with what came: a silent agent keeps the beta in
-// force, counted. A switch takes effect no earlier than the margin after the source's step, and
-// none is decided that would fall after the run's end.
+// over after each slot; a window is decided once all are in, or at its deadline (50 ms, 17 steps
+// at dt = 3 ms, after its end) with what came: a silent agent keeps the beta in force, counted. A
+// switch takes effect no earlier than the margin after the source's step: twice the summaries'
+// lateness (the most of the window and the three decided before it) and two steps. None is
+// decided that would fall after the run's end.
 TEST_F(SourceTest, AdaptiveBetaInRealTimeDecidesAtTheDeadlineAndAnnouncesAhead) {
   ScenarioOptions o;
   o.graph = "grid:3x3";
@@ -548,7 +549,8 @@ TEST_F(SourceTest, AdaptiveBetaInRealTimeDecidesAtTheDeadlineAndAnnouncesAhead) 
   config.realtime = true;
   Make(config);
   Start();
-  ASSERT_EQ(machine().BetaMarginSteps(), 17);
+  ASSERT_EQ(machine().BetaDeadlineSteps(), 17);
+  ASSERT_EQ(machine().BetaMarginSteps(-1), 2) << "nothing measured: the two steps alone";
   const auto summary = [&](int agent, std::int64_t window, int staleness) {
     return WindowSummary(scenario, agent, window, staleness);
   };
@@ -557,9 +559,14 @@ TEST_F(SourceTest, AdaptiveBetaInRealTimeDecidesAtTheDeadlineAndAnnouncesAhead) 
     machine().OnClockTick(now_);
     machine().OnClockSummaries(now_, summaries);
   };
+  const auto all_of_window = [&](std::int64_t window, int staleness) {
+    std::vector<SummaryMsg> up;
+    for (int agent = 1; agent <= 9; ++agent) up.push_back(summary(agent, window, staleness));
+    return up;
+  };
   // Window 0 (updates 0..4): agent 9 silent.
-  std::vector<SummaryMsg> up;
-  for (int agent = 1; agent <= 8; ++agent) up.push_back(summary(agent, 0, 2));
+  std::vector<SummaryMsg> up = all_of_window(0, 2);
+  up.pop_back();
   for (int k = 1; k <= 21; ++k) slot(k == 5 ? up : std::vector<SummaryMsg>{});
   EXPECT_TRUE(verdicts().empty()) << "decided before the deadline";
   slot({});  // Zs[22] out: 5 + 17. Decided, the beta kept: nothing to announce in real time.
@@ -568,30 +575,68 @@ TEST_F(SourceTest, AdaptiveBetaInRealTimeDecidesAtTheDeadlineAndAnnouncesAhead) 
   EXPECT_EQ(machine().adaptive_rule()->missing_windows(), 1);
   EXPECT_NE(Log().find("source: no summary of window 0 from agent 9: beta kept"), std::string::npos) << Log();
   Drain();
-  // Windows 1 to 3 silent altogether: each decided at its deadline, the beta kept.
-  for (int k = 23; k <= 37; ++k) slot({});
-  EXPECT_TRUE(verdicts().empty());
+  // Windows 1 to 3 silent altogether: each decided at its deadline, the beta kept. Window 4 (ends
+  // at 25) is in at Zs[28], 3 steps after its end, and waits for window 3's deadline, Zs[37]:
+  // decided then, its switch 2 * 3 + 2 steps ahead of the source.
+  for (int k = 23; k <= 37; ++k) slot(k == 28 ? all_of_window(4, 2) : std::vector<SummaryMsg>{});
   EXPECT_EQ(machine().adaptive_rule()->missing_windows(), 4);
-  Drain();
-  // Window 4, complete at Zs[38]: decided at once, the switch 17 steps ahead of the source.
-  up.clear();
-  for (int agent = 1; agent <= 9; ++agent) up.push_back(summary(agent, 4, 2));
-  slot(up);
   const std::vector<ControlOut> sent = verdicts();
   ASSERT_EQ(sent.size(), 1u);
   EXPECT_EQ(sent[0].step, 4);
   const std::optional<BetaSchedule> schedule = UnpackSchedule(sent[0].words);
   ASSERT_TRUE(schedule);
   ASSERT_EQ(schedule->size(), 2u);
-  EXPECT_EQ((*schedule)[1].from_step, 38 + 17);
+  EXPECT_EQ((*schedule)[1].from_step, 37 + 8);
   EXPECT_EQ((*schedule)[1].tuning_delay, 2);
+  EXPECT_NE(Log().find("its last summary in 3 steps after its end"), std::string::npos) << Log();
   Drain();
-  // Window 5's switch would come after step 60: not decided, whatever comes.
-  up.clear();
-  for (int agent = 1; agent <= 9; ++agent) up.push_back(summary(agent, 5, 0));
-  for (int k = 39; k <= 60; ++k) slot(k == 43 ? up : std::vector<SummaryMsg>{});  // at Zs[43]: 43 + 17 = 60
+  // Window 5 (ends at 30), in at Zs[45], 15 steps late: its switch, 32 steps ahead, would come
+  // after step 60: not decided, whatever comes.
+  for (int k = 38; k <= 60; ++k) slot(k == 45 ? all_of_window(5, 0) : std::vector<SummaryMsg>{});
   EXPECT_TRUE(verdicts().empty());
   EXPECT_NE(Log().find("source: beta: 5 windows decided, 1 switches, 4 windows kept for a missing summary, 0 summaries dropped"),
+            std::string::npos)
+      << Log();
+}
+
+// The margin follows the measured lateness: window 0's last summary 4 steps after its end puts
+// its switch 2 * 4 + 2 steps ahead of the source, and the next three windows are decided with that
+// margin still; then summaries 1 step late give 2 * 1 + 2. A stall's window runs the standard law,
+// and the source says why.
+TEST_F(SourceTest, AdaptiveBetaInRealTimeAnnouncesAsFarAheadAsTheSummariesCameLate) {
+  ScenarioOptions o;
+  o.graph = "grid:3x3";
+  o.steps = 200;
+  o.dt = 0.003;
+  o.adaptive_beta = true;
+  const Scenario scenario = Scenario::Build(o);
+  SourceConfig config = SmallRunOf(scenario);
+  config.realtime = true;
+  Make(config);
+  Start();
+  constexpr int kWindows = 9;
+  std::vector<std::vector<SummaryMsg>> due(60);  // what the source reads at each slot
+  std::vector<int> decided_at(kWindows);
+  for (int w = 0; w < kWindows; ++w) {
+    decided_at[w] = 5 * (w + 1) + (w == 0 ? 4 : 1);
+    const int staleness = w == 8 ? 12 : 0;  // window 8: a stall, every input older than 8 steps
+    for (int agent = 1; agent <= 9; ++agent)
+      due[agent == 5 ? decided_at[w] : 5 * (w + 1) + 1].push_back(WindowSummary(scenario, agent, w, staleness));
+  }
+  std::vector<std::int64_t> margins;  // after each window's decision
+  for (int k = 1; k < 60; ++k) {
+    machine().OnClockTick(now_);
+    machine().OnClockSummaries(now_, due[k]);
+    if (std::find(decided_at.begin(), decided_at.end(), k) != decided_at.end())
+      margins.push_back(machine().BetaMarginSteps(-1));
+  }
+  EXPECT_EQ(margins, (std::vector<std::int64_t>{10, 10, 10, 4, 4, 4, 4, 4, 4})) << Log();
+  const BetaSchedule& schedule = machine().adaptive_rule()->schedule();
+  ASSERT_EQ(schedule.size(), 3u) << "fresh windows: one switch, to the beta tuned for no delay; the stall: beta 0";
+  EXPECT_EQ(schedule[1].from_step, 9 + 10);
+  EXPECT_EQ(schedule[2].beta, 0.0);
+  EXPECT_NE(Log().find("(window 8: mean staleness 2.52632 steps, over 10% of its inputs older than every delay "
+                       "prepared: the standard law; its last summary in 1 steps after its end)"),
             std::string::npos)
       << Log();
 }

@@ -5,6 +5,7 @@
 // pauses of --on-fault wait and the end (SHUTDOWN, or ABORT). The adapter (source/source_node)
 // feeds it events with the time and applies what it leaves in its outbox.
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <optional>
 #include <string>
@@ -135,13 +136,18 @@ class SourceMachine {
   void OnClockTick(Time now);
   /// Real time, --beta adaptive: the clock thread's look at the summaries after each slot (the
   /// main thread does not tick while the clock runs): each window is decided once every agent's
-  /// summary of it is in, or, at the latest, BetaMarginSteps() after its end with what came (a
-  /// silent agent: the beta kept, counted); a switch takes effect no earlier than the margin
-  /// after the step the source is at, for the announcement to reach every agent first.
+  /// summary of it is in, or, at the latest, BetaDeadlineSteps() after its end with what came (a
+  /// silent agent: the beta kept, counted); a switch takes effect no earlier than
+  /// BetaMarginSteps() after the step the source is at, for the announcement to reach every
+  /// agent first.
   void OnClockSummaries(Time now, const std::vector<SummaryMsg>& summaries);
-  /// Real time: the steps from a window's end to its deadline, and from a verdict to the step a
-  /// switch takes effect at: the lead, and at least kBetaRealTimeMargin of the clock.
-  std::int64_t BetaMarginSteps() const;
+  /// Real time: the steps from a window's end to its deadline: the lead, and at least
+  /// kBetaSummaryDeadline of the clock.
+  std::int64_t BetaDeadlineSteps() const;
+  /// Real time: the steps from a verdict to the earliest step its switch may take effect at, from
+  /// the summaries' lateness measured so far (kBetaMarginFactor), `window_lateness` that of the
+  /// window being decided (-1: none of its summaries came).
+  std::int64_t BetaMarginSteps(std::int64_t window_lateness) const;
 
   Phase phase() const { return phase_; }
   /// --beta adaptive: the rule as it stands (its schedule, dropped and missing counts).
@@ -166,6 +172,9 @@ class SourceMachine {
 
   // --beta adaptive (source_machine.cpp): each window decided once every agent's summary is in.
   void TakeSummaries(const std::vector<SummaryMsg>& summaries);
+  /// --beta adaptive: decides the windows whose summaries are in (or, in real time, overdue).
+  void DecideWindows();
+  void RememberLateness(std::int64_t lateness);
   // Start (source_machine.cpp).
   void Match(Time now, const SourceTick& tick);
   void AwaitReady(Time now, const SourceTick& tick);
@@ -237,7 +246,12 @@ class SourceMachine {
   bool agent_replaced_ = false;  // the lost process's control reader may linger, never acknowledging
   std::optional<AdaptiveBetaRule> rule_;
   // Summaries by window, one place per agent, until the window is decided.
-  std::map<long long, std::vector<std::optional<StalenessSummary>>> summaries_;
+  struct WindowInbox {
+    std::vector<std::optional<StalenessSummary>> places;
+    std::int64_t last_arrival = -1;  // the source's step when the latest of them came
+  };
+  std::map<long long, WindowInbox> summaries_;
+  std::deque<std::int64_t> recent_lateness_;  // real time: of the windows decided last, newest last
   long long next_window_ = 0;
   long long beta_warnings_ = 0;  // real time: windows kept for a missing or bad summary, said
 };

@@ -34,10 +34,16 @@ constexpr Duration kClockWatchEvery = milliseconds(10);
 /// Real time: step 0 starts this long after GO, so every process has heard GO by then.
 constexpr Duration kRealTimeStartDelay = milliseconds(300);
 /// Real time, --beta adaptive: the source decides a window at the latest this long (and the lead)
-/// after its end, and a switch takes effect no earlier than this after the source's verdict: the
-/// summaries' way up and the announcement's way down, each a control sample written and read
-/// by threads that wake within milliseconds (2-core VM, grid:5x5: docs/delay.md).
-constexpr Duration kBetaRealTimeMargin = milliseconds(50);
+/// after its end, with the summaries that came: an agent still silent then is counted as missing.
+constexpr Duration kBetaSummaryDeadline = milliseconds(50);
+/// Real time, --beta adaptive: a switch takes effect at least kBetaMarginFactor times the
+/// summaries' measured lateness plus kBetaMarginExtraSteps after the source's verdict. The
+/// lateness (steps from a window's end to the source's slot that held its last summary, the most
+/// of that window and the kBetaRealTimeWindowsMerged - 1 before it) is the way up; the verdict's way
+/// down is the same kind of control sample, written by one clock thread and read by another before
+/// its next update, so twice the way up and two steps cover it on a link that jitters.
+constexpr int kBetaMarginFactor = 2;
+constexpr int kBetaMarginExtraSteps = 2;
 /// Real time: the largest delay in steps the source tunes beta for, before the start (tuning a
 /// delay of D steps on grid:5x5 is an eigenvalue problem of 25 (D + 2) per trial beta), and the
 /// largest whose stability ceiling it finds (a bisection: cheaper), for a window's tail: at
