@@ -532,23 +532,32 @@ TEST_F(SourceTest, AdaptiveBetaDecidesEachWindowOnceEverySummaryIsIn) {
   EXPECT_EQ(machine().adaptive_rule()->dropped_summaries(), 1);
 }
 
+// A real-time grid:3x3 run of `steps` at dt = 3 ms with --beta adaptive, started: its scenario.
+class AdaptiveRealTimeSourceTest : public SourceTest {
+ protected:
+  Scenario StartAdaptiveInRealTime(std::int64_t steps) {
+    ScenarioOptions o;
+    o.graph = "grid:3x3";
+    o.steps = steps;
+    o.dt = 0.003;
+    o.adaptive_beta = true;
+    const Scenario scenario = Scenario::Build(o);
+    SourceConfig config = SmallRunOf(scenario);
+    config.realtime = true;
+    Make(config);
+    Start();
+    return scenario;
+  }
+};
+
 // --beta adaptive in real time: nobody waits for a verdict. The clock thread hands the summaries
 // over after each slot; a window is decided once all are in, or at its deadline (50 ms, 17 steps
 // at dt = 3 ms, after its end) with what came: a silent agent keeps the beta in force, counted. A
 // switch takes effect no earlier than the margin after the source's step: twice the summaries'
 // lateness (the most of the window and the three decided before it) and two steps. None is
 // decided that would fall after the run's end.
-TEST_F(SourceTest, AdaptiveBetaInRealTimeDecidesAtTheDeadlineAndAnnouncesAhead) {
-  ScenarioOptions o;
-  o.graph = "grid:3x3";
-  o.steps = 60;
-  o.dt = 0.003;
-  o.adaptive_beta = true;
-  const Scenario scenario = Scenario::Build(o);
-  SourceConfig config = SmallRunOf(scenario);
-  config.realtime = true;
-  Make(config);
-  Start();
+TEST_F(AdaptiveRealTimeSourceTest, DecidesAtTheDeadlineAndAnnouncesAhead) {
+  const Scenario scenario = StartAdaptiveInRealTime(60);
   ASSERT_EQ(machine().BetaDeadlineSteps(), 17);
   ASSERT_EQ(machine().BetaMarginSteps(-1), 2) << "nothing measured: the two steps alone";
   const auto summary = [&](int agent, std::int64_t window, int staleness) {
@@ -603,17 +612,8 @@ TEST_F(SourceTest, AdaptiveBetaInRealTimeDecidesAtTheDeadlineAndAnnouncesAhead) 
 // its switch 2 * 4 + 2 steps ahead of the source, and the next three windows are decided with that
 // margin still; then summaries 1 step late give 2 * 1 + 2. A stall's window runs the standard law,
 // and the source says why.
-TEST_F(SourceTest, AdaptiveBetaInRealTimeAnnouncesAsFarAheadAsTheSummariesCameLate) {
-  ScenarioOptions o;
-  o.graph = "grid:3x3";
-  o.steps = 200;
-  o.dt = 0.003;
-  o.adaptive_beta = true;
-  const Scenario scenario = Scenario::Build(o);
-  SourceConfig config = SmallRunOf(scenario);
-  config.realtime = true;
-  Make(config);
-  Start();
+TEST_F(AdaptiveRealTimeSourceTest, AnnouncesAsFarAheadAsTheSummariesCameLate) {
+  const Scenario scenario = StartAdaptiveInRealTime(200);
   constexpr int kWindows = 9;
   std::vector<std::vector<SummaryMsg>> due(60);  // what the source reads at each slot
   std::vector<int> decided_at(kWindows);
