@@ -46,6 +46,20 @@ AgentMatches AllMatched(const AgentConfig& c) {
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// A D = 2 machine's published states: `count` of them, each component's z and v_prev those the
+// scalar machines `x` and `y` published.
+void ExpectStatesOfBothComponents(const AgentOutbox& planar, const AgentOutbox& x, const AgentOutbox& y,
+                                  size_t count) {
+  ASSERT_EQ(planar.states.size(), count);
+  for (size_t m = 0; m < count; ++m) {
+    EXPECT_EQ(planar.states[m].z_more.count, 1u);
+    EXPECT_TRUE(SameBits(planar.states[m].z, x.states[m].z)) << "state " << m;
+    EXPECT_TRUE(SameBits(planar.states[m].v_prev, x.states[m].v_prev)) << "state " << m;
+    EXPECT_TRUE(SameBits(planar.states[m].z_more.values[0], y.states[m].z)) << "state " << m;
+    EXPECT_TRUE(SameBits(planar.states[m].v_prev_more.values[0], y.states[m].v_prev)) << "state " << m;
+  }
+}
+
 bool Said(const AgentOutbox& out, const std::string& text) {
   for (const LogLine& line : out.log)
     if (line.text.find(text) != std::string::npos) return true;
@@ -956,13 +970,7 @@ TEST(AgentVector, EachComponentStepsAsTheScalarMachineFedThatComponent) {
   }
   // Every published state carries both components; the record has a batch per component.
   const AgentOutbox& out = planar.m.outbox();
-  ASSERT_EQ(out.states.size(), 12u);
-  for (size_t m = 0; m < out.states.size(); ++m) {
-    EXPECT_EQ(out.states[m].z_more.count, 1u);
-    EXPECT_TRUE(SameBits(out.states[m].z, x.m.outbox().states[m].z));
-    EXPECT_TRUE(SameBits(out.states[m].z_more.values[0], y.m.outbox().states[m].z));
-    EXPECT_TRUE(SameBits(out.states[m].v_prev_more.values[0], y.m.outbox().states[m].v_prev));
-  }
+  ExpectStatesOfBothComponents(out, x.m.outbox(), y.m.outbox(), 12);
   // Each batch due: x's, then y's of the same steps, y's values those of the scalar machine's.
   const std::vector<RecordMsg>& scalar_y = y.m.outbox().records;
   ASSERT_EQ(out.records.size(), 2 * scalar_y.size());
@@ -1083,12 +1091,7 @@ TEST(AgentVector, TheRealTimeClockStepsEachComponentAsTheScalarClock) {
   }
   // Every state published carries both components, as the scalar clocks published them.
   const AgentOutbox& out = planar.m.outbox();
-  ASSERT_EQ(out.states.size(), 30u);
-  for (size_t m = 0; m < out.states.size(); ++m) {
-    EXPECT_EQ(out.states[m].z_more.count, 1u);
-    EXPECT_TRUE(SameBits(out.states[m].z, x.m.outbox().states[m].z));
-    EXPECT_TRUE(SameBits(out.states[m].z_more.values[0], y.m.outbox().states[m].z));
-  }
+  ExpectStatesOfBothComponents(out, x.m.outbox(), y.m.outbox(), 30);
   EXPECT_EQ(out.records.size(), 2 * y.m.outbox().records.size());
 }
 
