@@ -5,6 +5,7 @@
 #include "dsr/core/number_format.hpp"
 #include "dsr/node/convert.hpp"
 #include "dsr/protocol/participant_ids.hpp"
+#include "dsr/dds/names.hpp"
 #include "dsr/dds/qos.hpp"
 #include "dsr/node/clock.hpp"
 #include "dsr/node/node_options.hpp"
@@ -76,13 +77,16 @@ AgentNode::~AgentNode() {
 
 void AgentNode::CreateStreams(const Scenario& scenario) {
   const int id = config_.id;
-  std::vector<std::string> out_topics{"state/" + std::to_string(id)};
   if (options_.per_receiver) {
-    out_topics.clear();
-    for (int listener : scenario.graph.Listeners(id)) out_topics.push_back("inbox/" + std::to_string(listener));
-    if (config_.pinned()) out_topics.push_back("inbox/source");
+    std::vector<std::string> listeners;
+    for (int listener : scenario.graph.Listeners(id)) listeners.push_back(dds::InboxPartition(listener));
+    if (config_.pinned()) listeners.push_back(dds::InboxPartition(0));
+    state_writer_ = std::make_unique<AgentStateWriter>(participant_, dds::kInboxTopic,
+                                                       dds::StreamWriterQos(options_.stream), listeners);
+  } else {
+    state_writer_ = std::make_unique<AgentStateWriter>(participant_, "state/" + std::to_string(id),
+                                                       dds::StreamWriterQos(options_.stream));
   }
-  state_writer_ = std::make_unique<AgentStateWriter>(participant_, out_topics, dds::StreamWriterQos(options_.stream));
   if (options_.expect_monitor) {
     record_writer_ = std::make_unique<AgentRecordWriter>(participant_, "record", dds::RecordWriterQos());
     CreateWatchReaders();
@@ -131,10 +135,11 @@ void AgentNode::CreateNeighbourReaders() {
     // told apart by its writer going: its silence or its "leaving" sample names it.
     if (!in_ids_.empty())
       neighbour_readers_.push_back(std::make_unique<StateReader>(
-          participant_, "inbox/" + std::to_string(id), dds::StreamReaderQos(options_.stream),
+          participant_, dds::kInboxTopic, dds::StreamReaderQos(options_.stream),
           [this](const dsr_msgs::AgentState& s) {
             host_.Post({static_cast<int>(s.agent()), AgentMail::kInbox, s, {}});
-          }));
+          },
+          StateReader::LeftCallback{}, std::vector<std::string>{dds::InboxPartition(id)}));
     return;
   }
   for (size_t lane = 0; lane < in_ids_.size(); ++lane)

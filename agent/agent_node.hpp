@@ -21,7 +21,7 @@
 
 namespace dsr {
 
-using AgentStateWriter = dds::FanOutWriter<dsr_msgs::AgentStatePubSubType>;
+using AgentStateWriter = dds::Writer<dsr_msgs::AgentStatePubSubType>;
 using AgentRecordWriter = dds::Writer<dsr_msgs::RecordPubSubType>;
 
 /// A sample a receive thread hands to the machine (node::MachineHost::Post).
@@ -113,7 +113,7 @@ class AgentNode {
   node::Noted<node::Clock::time_point> last_beat_;
   node::Noted<bool> beat_leaving_;
   // Last: their callbacks use everything above (and the destructor deletes them first).
-  // Per sender: one reader per in-neighbour (row order); per receiver: one, on inbox/<id>.
+  // Per sender: one reader per in-neighbour (row order); per receiver: one, on inbox in agent-<id>.
   std::vector<std::unique_ptr<StateReader>> neighbour_readers_;
   std::unique_ptr<dds::Reader<dsr_msgs::SourceValuePubSubType>> source_reader_;
   std::unique_ptr<dds::Reader<dsr_msgs::MonitorBeatPubSubType>> beat_reader_;  // none with --no-monitor

@@ -2,6 +2,7 @@
 
 #include "dsr/node/convert.hpp"
 #include "dsr/protocol/participant_ids.hpp"
+#include "dsr/dds/names.hpp"
 #include "dsr/dds/qos.hpp"
 #include "dsr/node/clock.hpp"
 #include "dsr/node/node_options.hpp"
@@ -99,8 +100,9 @@ void SourceNode::CreateReaders() {
     for (int block = 0; block < participants_.blocks(); ++block) {
       if (!pinned_in[static_cast<std::size_t>(block)]) continue;
       pinned_readers_.push_back(std::make_unique<StateReader>(
-          participants_.OfBlock(block), "inbox/source", dds::StreamReaderQos(options_.stream),
-          [this](const dsr_msgs::AgentState& s) { host_.Post({static_cast<int>(s.agent()), node::FromDds(s)}); }));
+          participants_.OfBlock(block), dds::kInboxTopic, dds::StreamReaderQos(options_.stream),
+          [this](const dsr_msgs::AgentState& s) { host_.Post({static_cast<int>(s.agent()), node::FromDds(s)}); },
+          StateReader::LeftCallback{}, std::vector<std::string>{dds::InboxPartition(0)}));
     }
     return;
   }

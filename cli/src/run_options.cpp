@@ -98,8 +98,9 @@ RunOptionTable MakeTable() {
         InRange(0, 1000000)},
     {"topics", Topics::kAuto,
         {{"auto", Topics::kAuto}, {"per-receiver", Topics::kPerReceiver}, {"per-sender", Topics::kPerSender}},
-        "where agent states travel: per-receiver (agent I writes its state to inbox/J of each "
-        "listener J and reads only inbox/I: one receive thread per agent, 20-50% faster; not with "
+        "where agent states travel: per-receiver (one topic, inbox: agent I writes its state once, in "
+        "the partitions of its listeners, and reads only its own: one write and one receive thread "
+        "per agent and step, 20-50% faster; not with "
         "--secure), per-sender (agent I writes state/I, read by its listeners) or auto "
         "(per-receiver, but per-sender with --secure or --on-fault wait)"},
     {"reliable", "reliable agent-state and source topics (default best-effort, "

@@ -4,6 +4,8 @@
 #include <fastdds/dds/domain/qos/DomainParticipantFactoryQos.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -455,7 +457,7 @@ int OwnOrSpareId(const DdsOptions& options) {
 // The DDS topics whose DATA --impair impairs: the agent states and the source values.
 bool IsStreamTopic(const std::string& suffix) {
   auto starts = [&](const char* prefix) { return suffix.rfind(prefix, 0) == 0; };
-  return suffix == "source" || starts("state/") || starts("inbox/");
+  return suffix == "source" || suffix == kInboxTopic || starts("state/");
 }
 
 }  // namespace
@@ -495,6 +497,30 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create publisher/subscriber");
+}
+
+fdds::Publisher* Participant::PublisherIn(const std::vector<std::string>& partitions) {
+  if (partitions.empty()) return publisher_;
+  fdds::Publisher*& publisher = partition_publishers_[partitions];
+  if (!publisher) {
+    fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
+    for (const std::string& name : partitions) qos.partition().push_back(name.c_str());
+    publisher = participant_->create_publisher(qos);
+    if (!publisher) throw std::runtime_error("cannot create a publisher in partition " + partitions.front() + " and the others");
+  }
+  return publisher;
+}
+
+fdds::Subscriber* Participant::SubscriberIn(const std::vector<std::string>& partitions) {
+  if (partitions.empty()) return subscriber_;
+  fdds::Subscriber*& subscriber = partition_subscribers_[partitions];
+  if (!subscriber) {
+    fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+    for (const std::string& name : partitions) qos.partition().push_back(name.c_str());
+    subscriber = participant_->create_subscriber(qos);
+    if (!subscriber) throw std::runtime_error("cannot create a subscriber in partition " + partitions.front() + " and the others");
+  }
+  return subscriber;
 }
 
 void Participant::Enable() {

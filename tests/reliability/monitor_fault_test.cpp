@@ -135,15 +135,17 @@ TEST_F(MonitorFault, AMonitorRestartedAfterAKillRecordsTheRestOfTheRunExactly) {
 }
 
 // A second monitor beside the first (--join: a participant id of its own); both record to the end.
+// The run is long enough (about 17 s at grid:3x3's 8700 steps/s) for the second to join it under
+// way: at 30000 steps it ended before the second matched.
 TEST_F(MonitorFault, ASecondMonitorBesideTheFirstRecordsFromWhereItJoined) {
-  Start("30000");
+  Start("150000");
   ASSERT_TRUE(WaitForText(Path("monitor.log"), "within 2%", seconds(60))) << ReadFile(Path("monitor.log"));
   SpawnSecondMonitor({"--join"});
   ASSERT_TRUE(group_.WaitAll(seconds(120))) << "some process had to be killed\n" << AllLogs();
   for (const Child& c : group_.children()) EXPECT_EQ(c.status, 0) << c.name << "\n" << ReadFile(c.log);
   EXPECT_NE(ReadFile(Path("monitor-2.log")).find("monitor: joining a run under way"), std::string::npos);
-  EXPECT_NE(ReadFile(Path("monitor.log")).find("30000 steps recorded in full"), std::string::npos);
-  ExpectSecondRecordEqualsTheSimulatorFrom("30000");
+  EXPECT_NE(ReadFile(Path("monitor.log")).find("150000 steps recorded in full"), std::string::npos);
+  ExpectSecondRecordEqualsTheSimulatorFrom("150000");
   EXPECT_TRUE(SharedMemoryLeft().empty()) << "/dev/shm entries left behind";
 }
 

@@ -22,6 +22,7 @@
 #include "dsr/cli/option_table.hpp"
 #include "dsr/cli/options.hpp"
 #include "dsr/dds/endpoints.hpp"
+#include "dsr/dds/names.hpp"
 #include "dsr/node/node_options.hpp"
 #include "dsr/node/watchdog.hpp"
 #include "dsr_messagesPubSubTypes.h"
@@ -75,11 +76,19 @@ std::uint32_t AgentOf(const std::string& suffix, const std::string& option = "--
 }
 
 // Whose real states an --inject topic carries: agent J's on state/J, any in-neighbour's (0) on
-// the inbox inbox/J (--topics per-receiver).
+// agent J's inbox, inbox/J (--topics per-receiver).
 std::uint32_t FollowedOn(const std::string& suffix) {
   if (suffix.rfind("inbox/", 0) == 0 && suffix.size() > 6 && std::isdigit(static_cast<unsigned char>(suffix[6])))
     return 0;
   return AgentOf(suffix, "--inject");
+}
+
+// The DDS topic and partitions of an --inject topic: inbox/J is agent J's partition of the one
+// inbox topic (dds::InboxPartition), state/J a topic of its own.
+std::string TopicOf(const std::string& suffix) { return FollowedOn(suffix) == 0 ? dsr::dds::kInboxTopic : suffix; }
+std::vector<std::string> PartitionsOf(const std::string& suffix) {
+  if (FollowedOn(suffix) != 0) return {};
+  return {dsr::dds::InboxPartition(std::stoi(suffix.substr(6)))};
 }
 
 constexpr double kForged = 1.0e6;  // far from any agent's value: marks what the probe wrote
@@ -92,9 +101,9 @@ class Injector {
       : agent_(FollowedOn(suffix)),
         claimed_sender_(claimed_sender),
         run_hash_(participant.run_hash()),
-        writer_(participant, suffix, dsr::dds::StreamWriterQos(stream)),
-        reader_(participant, suffix, dsr::dds::StreamReaderQos(stream),
-                [this](const dsr_msgs::AgentState& s) { OnState(s); }) {}
+        writer_(participant, TopicOf(suffix), dsr::dds::StreamWriterQos(stream), PartitionsOf(suffix)),
+        reader_(participant, TopicOf(suffix), dsr::dds::StreamReaderQos(stream),
+                [this](const dsr_msgs::AgentState& s) { OnState(s); }, {}, PartitionsOf(suffix)) {}
 
   /// Writes the next bad sample, if a real state has been seen yet.
   void InjectOne() {

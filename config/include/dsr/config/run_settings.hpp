@@ -42,7 +42,7 @@ enum class Discovery {
 /// --topics: where agent states travel.
 enum class Topics {
   kAuto,         ///< per receiver, but per sender with --secure or --on-fault wait
-  kPerReceiver,  ///< agent I writes inbox/J of each listener J and reads inbox/I only
+  kPerReceiver,  ///< one topic `inbox`: agent I writes in its listeners' partitions, reads in its own
   kPerSender,    ///< agent I writes state/I, read by its listeners
 };
 

@@ -18,16 +18,25 @@
 namespace dsr::dds {
 
 
+/// "inbox in agent-2, agent-4": a topic and its partitions, for messages.
+inline std::string Described(const std::string& topic, const std::vector<std::string>& partitions) {
+  std::string text = topic;
+  for (size_t i = 0; i < partitions.size(); ++i) text += (i == 0 ? " in " : ", ") + partitions[i];
+  return text;
+}
+
 template <typename PubSubType>
 class Writer : public fdds::DataWriterListener {
  public:
   using Sample = typename PubSubType::type;
 
-  Writer(Participant& participant, const std::string& topic, const fdds::DataWriterQos& qos)
-      : participant_(participant), topic_(topic) {
+  /// `partitions`: the DDS partitions it writes in (none: the default one).
+  Writer(Participant& participant, const std::string& topic, const fdds::DataWriterQos& qos,
+         const std::vector<std::string>& partitions = {})
+      : participant_(participant), topic_(Described(topic, partitions)) {
     fdds::Topic* t = participant.TopicFor(topic, fdds::TypeSupport(new PubSubType()));
-    writer_ = participant.publisher()->create_datawriter(t, qos, this,
-                                                         fdds::StatusMask::publication_matched());
+    publisher_ = participant.PublisherIn(partitions);
+    writer_ = publisher_->create_datawriter(t, qos, this, fdds::StatusMask::publication_matched());
     if (!writer_)
       throw std::runtime_error("cannot create a writer on " + topic + participant.refusal_hint());
     participant.NoteWriter(topic, *writer_);
@@ -36,7 +45,7 @@ class Writer : public fdds::DataWriterListener {
   ~Writer() override {
     participant_.ForgetEndpoint(writer_);
     writer_->set_listener(nullptr);
-    participant_.publisher()->delete_datawriter(writer_);
+    publisher_->delete_datawriter(writer_);
   }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -73,6 +82,7 @@ class Writer : public fdds::DataWriterListener {
  private:
   Participant& participant_;
   std::string topic_;
+  fdds::Publisher* publisher_ = nullptr;
   fdds::DataWriter* writer_ = nullptr;
   std::atomic<int> matched_{0};
   std::atomic<bool> broken_{false};
@@ -87,16 +97,18 @@ class Reader : public fdds::DataReaderListener {
   /// A matched writer went away; the argument is how many remain matched.
   using LeftCallback = std::function<void(int remaining)>;
 
+  /// `partitions`: the DDS partitions it reads in (none: the default one).
   Reader(Participant& participant, const std::string& topic, const fdds::DataReaderQos& qos,
-         Callback on_sample, LeftCallback on_writer_left = {})
+         Callback on_sample, LeftCallback on_writer_left = {}, const std::vector<std::string>& partitions = {})
       : participant_(participant),
-        topic_(topic),
+        topic_(Described(topic, partitions)),
         on_sample_(std::move(on_sample)),
         on_writer_left_(std::move(on_writer_left)) {
     fdds::Topic* t = participant.TopicFor(topic, fdds::TypeSupport(new PubSubType()));
     fdds::StatusMask mask = fdds::StatusMask::data_available();
     mask << fdds::StatusMask::subscription_matched();
-    reader_ = participant.subscriber()->create_datareader(t, qos, this, mask);
+    subscriber_ = participant.SubscriberIn(partitions);
+    reader_ = subscriber_->create_datareader(t, qos, this, mask);
     if (!reader_)
       throw std::runtime_error("cannot create a reader on " + topic + participant.refusal_hint());
     participant.NoteEndpoint(reader_, "a reader on " + topic);
@@ -105,7 +117,7 @@ class Reader : public fdds::DataReaderListener {
   ~Reader() override {
     participant_.ForgetEndpoint(reader_);
     reader_->set_listener(nullptr);
-    participant_.subscriber()->delete_datareader(reader_);
+    subscriber_->delete_datareader(reader_);
   }
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -133,32 +145,9 @@ class Reader : public fdds::DataReaderListener {
   Callback on_sample_;
   LeftCallback on_writer_left_;
   Sample sample_;
+  fdds::Subscriber* subscriber_ = nullptr;
   fdds::DataReader* reader_ = nullptr;
   std::atomic<int> matched_{0};
-};
-
-/// One sample to several topics, one writer each (topics named after their readers).
-template <typename PubSubType>
-class FanOutWriter {
- public:
-  using Sample = typename PubSubType::type;
-  FanOutWriter(Participant& participant, const std::vector<std::string>& topics, const fdds::DataWriterQos& qos) {
-    for (const std::string& t : topics) writers_.push_back(std::make_unique<Writer<PubSubType>>(participant, t, qos));
-  }
-  bool Write(Sample& sample) {
-    bool ok = true;
-    for (auto& w : writers_) ok = w->Write(sample) && ok;
-    return ok;
-  }
-  /// Readers matched, over all the topics.
-  int matched() const {
-    int n = 0;
-    for (const auto& w : writers_) n += w->matched();
-    return n;
-  }
-
- private:
-  std::vector<std::unique_ptr<Writer<PubSubType>>> writers_;
 };
 
 }  // namespace dsr::dds

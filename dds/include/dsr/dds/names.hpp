@@ -36,6 +36,15 @@ inline std::string Ros2RunToken(const std::string& run_id) {
   return token;
 }
 
+/// --topics per-receiver: every agent state travels on one topic, `inbox`, each writer in the
+/// DDS partitions of its listeners and each inbox reader in its own, so one write reaches exactly
+/// the readers of its listeners (one write per step, not one per listener). `receiver` 0 is the
+/// source.
+inline constexpr const char* kInboxTopic = "inbox";
+inline std::string InboxPartition(int receiver) {
+  return receiver == 0 ? "source" : "agent-" + std::to_string(receiver);
+}
+
 /// The topic names of a run.
 enum class Naming {
   kFastDds,   ///< `dsr/<run id>/state/5`: any run id
@@ -48,7 +57,7 @@ inline Naming NamingOf(const DdsOptions& options) {
   return options.portable_names ? Naming::kPortable : Naming::kFastDds;
 }
 
-/// The DDS topic name of `suffix` (`state/5`, `control/up`, `inbox/source`) in run `run_id`.
+/// The DDS topic name of `suffix` (`state/5`, `control/up`, `inbox`) in run `run_id`.
 /// For ROS 2 each all-digit token, an agent id, is written `agent_<I>` (a ROS 2 token may not
 /// start with a digit): `rt/dsr/run_1/state/agent_5`, shown by ROS 2 tools as
 /// `/dsr/run_1/state/agent_5`.

@@ -91,7 +91,7 @@ class Participant {
   void Enable();
   bool enabled() const { return enabled_; }
   /// A writer was made on topic `suffix`: under --impair, the DATA of the state and source
-  /// writers (state/I, inbox/J, inbox/source, source) goes through the impaired transport.
+  /// writers (state/I, inbox, source) goes through the impaired transport.
   void NoteWriter(const std::string& suffix, const fdds::DataWriter& writer);
   /// An endpoint made before Enable(), described as "a writer on state/5": Fast DDS refuses an
   /// endpoint of a disabled participant (one DDS Security does not permit, say) only as it
@@ -100,6 +100,10 @@ class Participant {
   void ForgetEndpoint(const fdds::Entity* endpoint);
   fdds::Publisher* publisher() { return publisher_; }
   fdds::Subscriber* subscriber() { return subscriber_; }
+  /// The publisher (subscriber) in DDS partitions `partitions`, made once per set; the default
+  /// one for none. An endpoint in partitions matches only those sharing one of them.
+  fdds::Publisher* PublisherIn(const std::vector<std::string>& partitions);
+  fdds::Subscriber* SubscriberIn(const std::vector<std::string>& partitions);
   std::uint64_t run_hash() const { return run_hash_; }
   const std::string& run_id() const { return run_id_; }
   int domain() const { return static_cast<int>(participant_->get_domain_id()); }
@@ -135,6 +139,8 @@ class Participant {
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::vector<std::string>, fdds::Publisher*> partition_publishers_;
+  std::map<std::vector<std::string>, fdds::Subscriber*> partition_subscribers_;
   std::string run_id_;
   std::uint64_t run_hash_;
   Naming naming_;

@@ -47,8 +47,8 @@ struct NodeOptions {
   /// --interop: simple discovery, per-sender topics, transport delivery, UDP, so that other DDS
   /// implementations can discover and read the run. Part of the run's fingerprint.
   bool interop{};
-  /// --topics, resolved: agent I writes its state on inbox/J of each listener J and reads
-  /// inbox/I only (per receiver), or it writes state/I, read by its listeners.
+  /// --topics, resolved: agent I writes its state once on `inbox` in the partitions of its
+  /// listeners and reads it in its own (per receiver), or it writes state/I, read by its listeners.
   bool per_receiver{};
   CpuAffinity cpu_affinity;
   bool batch_scheduling{};  ///< --scheduling batch
