@@ -499,27 +499,27 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
   if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create publisher/subscriber");
 }
 
+// Publishers and subscribers are made once per set of partitions: Fast DDS takes PARTITION from
+// them, not from an endpoint.
 fdds::Publisher* Participant::PublisherIn(const std::vector<std::string>& partitions) {
   if (partitions.empty()) return publisher_;
   fdds::Publisher*& publisher = partition_publishers_[partitions];
-  if (!publisher) {
-    fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
-    for (const std::string& name : partitions) qos.partition().push_back(name.c_str());
-    publisher = participant_->create_publisher(qos);
-    if (!publisher) throw std::runtime_error("cannot create a publisher in partition " + partitions.front() + " and the others");
-  }
+  if (publisher) return publisher;
+  fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
+  for (const std::string& name : partitions) qos.partition().push_back(name.c_str());
+  publisher = participant_->create_publisher(qos);
+  if (!publisher) throw std::runtime_error("cannot create a publisher of " + Described("writers", partitions));
   return publisher;
 }
 
 fdds::Subscriber* Participant::SubscriberIn(const std::vector<std::string>& partitions) {
   if (partitions.empty()) return subscriber_;
   fdds::Subscriber*& subscriber = partition_subscribers_[partitions];
-  if (!subscriber) {
-    fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
-    for (const std::string& name : partitions) qos.partition().push_back(name.c_str());
-    subscriber = participant_->create_subscriber(qos);
-    if (!subscriber) throw std::runtime_error("cannot create a subscriber in partition " + partitions.front() + " and the others");
-  }
+  if (subscriber) return subscriber;
+  fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  for (const std::string& name : partitions) qos.partition().push_back(name.c_str());
+  subscriber = participant_->create_subscriber(qos);
+  if (!subscriber) throw std::runtime_error("cannot create a subscriber of " + Described("readers", partitions));
   return subscriber;
 }
 

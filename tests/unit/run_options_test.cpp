@@ -227,6 +227,15 @@ TEST(RunOptions, TextAndFlags) {
   EXPECT_TRUE(t.interop.From(*FromIni("interop = true\n")));
 }
 
+// Per receiver, every state on one inbox topic: an agent's inbox is its partition, the source's
+// "source"; messages name a topic with its partitions.
+TEST(TopicNames, TheInboxPartitions) {
+  EXPECT_EQ(dds::InboxPartition(12), "agent-12");
+  EXPECT_EQ(dds::InboxPartition(0), "source");
+  EXPECT_EQ(dds::Described("inbox", {"agent-2", "agent-4"}), "inbox in agent-2, agent-4");
+  EXPECT_EQ(dds::Described("state/5", {}), "state/5");
+}
+
 // The topic names of a run (dds/names.hpp): ours, what every DDS accepts, and ROS 2's.
 TEST(TopicNames, OursPortableAndRos2) {
   using dds::Naming;
@@ -234,8 +243,8 @@ TEST(TopicNames, OursPortableAndRos2) {
   EXPECT_EQ(TopicName("run-1.a", "state/5", Naming::kFastDds), "dsr/run-1.a/state/5");
   EXPECT_EQ(TopicName("run-1.a", "state/5", Naming::kPortable), "dsr/run_1_a/state/5");
   EXPECT_EQ(TopicName("run-1.a", "state/5", Naming::kRos2), "rt/dsr/run_1_a/state/agent_5");
-  EXPECT_EQ(TopicName("dsr", "inbox/12", Naming::kRos2), "rt/dsr/dsr/inbox/agent_12");
-  EXPECT_EQ(TopicName("dsr", "inbox/source", Naming::kRos2), "rt/dsr/dsr/inbox/source");
+  EXPECT_EQ(TopicName("dsr", "state/12/x", Naming::kRos2), "rt/dsr/dsr/state/agent_12/x");
+  EXPECT_EQ(TopicName("dsr", dds::kInboxTopic, Naming::kRos2), "rt/dsr/dsr/inbox");
   EXPECT_EQ(TopicName("dsr", "control/up", Naming::kRos2), "rt/dsr/dsr/control/up");
   EXPECT_EQ(TopicName("dsr", "source", Naming::kRos2), "rt/dsr/dsr/source");
   EXPECT_EQ(dds::Ros2TypeName("dsr_msgs::AgentState"), "dsr_msgs::msg::dds_::AgentState_");

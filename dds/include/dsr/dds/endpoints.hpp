@@ -18,13 +18,6 @@
 namespace dsr::dds {
 
 
-/// "inbox in agent-2, agent-4": a topic and its partitions, for messages.
-inline std::string Described(const std::string& topic, const std::vector<std::string>& partitions) {
-  std::string text = topic;
-  for (size_t i = 0; i < partitions.size(); ++i) text += (i == 0 ? " in " : ", ") + partitions[i];
-  return text;
-}
-
 template <typename PubSubType>
 class Writer : public fdds::DataWriterListener {
  public:
@@ -38,7 +31,7 @@ class Writer : public fdds::DataWriterListener {
     publisher_ = participant.PublisherIn(partitions);
     writer_ = publisher_->create_datawriter(t, qos, this, fdds::StatusMask::publication_matched());
     if (!writer_)
-      throw std::runtime_error("cannot create a writer on " + topic + participant.refusal_hint());
+      throw std::runtime_error("cannot create a writer on " + topic_ + participant.refusal_hint());
     participant.NoteWriter(topic, *writer_);
     participant.NoteEndpoint(writer_, "a writer on " + topic);
   }
@@ -110,7 +103,7 @@ class Reader : public fdds::DataReaderListener {
     subscriber_ = participant.SubscriberIn(partitions);
     reader_ = subscriber_->create_datareader(t, qos, this, mask);
     if (!reader_)
-      throw std::runtime_error("cannot create a reader on " + topic + participant.refusal_hint());
+      throw std::runtime_error("cannot create a reader on " + topic_ + participant.refusal_hint());
     participant.NoteEndpoint(reader_, "a reader on " + topic);
   }
   /// Deleting the reader waits for a callback in progress: after this, none runs.

@@ -4,6 +4,7 @@
 // and echo the run without a bridge. Plain functions, no Fast DDS header.
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "dsr/dds/dds_options.hpp"
 
@@ -43,6 +44,13 @@ inline std::string Ros2RunToken(const std::string& run_id) {
 inline constexpr const char* kInboxTopic = "inbox";
 inline std::string InboxPartition(int receiver) {
   return receiver == 0 ? "source" : "agent-" + std::to_string(receiver);
+}
+
+/// "inbox in agent-2, agent-4": a topic and its partitions, for messages.
+inline std::string Described(const std::string& topic, const std::vector<std::string>& partitions) {
+  std::string text = topic;
+  for (size_t i = 0; i < partitions.size(); ++i) text += (i == 0 ? " in " : ", ") + partitions[i];
+  return text;
 }
 
 /// The topic names of a run.
