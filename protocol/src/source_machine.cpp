@@ -11,6 +11,23 @@
 
 namespace dsr::protocol {
 
+namespace {
+
+// "source: beta 0.529045 from step 10 (window 0: mean staleness 1.75 steps, tuned at delay 2; its
+// last summary in 1 steps after its end)"; `lateness` -1: not said (lockstep, or none came).
+std::string SwitchLine(const BetaSwitch& s, long long window, std::int64_t lateness) {
+  const std::string chosen = s.tuning_delay < 0 ? "over " + FormatShort(100 * kAdaptiveBeyondShare) +
+                                                      "% of its inputs older than every delay prepared: the standard law"
+                                                : "tuned at delay " + std::to_string(s.tuning_delay);
+  const std::string late =
+      lateness >= 0 ? "; its last summary in " + std::to_string(lateness) + " steps after its end" : "";
+  return "source: beta " + FormatShort(s.beta) + " from step " + std::to_string(s.from_step) + " (window " +
+         std::to_string(window) + ": mean staleness " + FormatShort(s.mean_staleness) + " steps, " + chosen +
+         late + ")";
+}
+
+}  // namespace
+
 SourceConfig SourceConfig::For(const Scenario& scenario, const std::vector<Scenario>& more) {
   SourceConfig config;
   for (const AgentRow& r : scenario.graph.rows()) {
@@ -188,22 +205,17 @@ void SourceMachine::DecideWindows() {
     const auto found = summaries_.find(next_window_);
     const std::int64_t lateness = found != summaries_.end() ? found->second.last_arrival - window_end : -1;
     const std::int64_t earliest = config_.realtime ? published_ + BetaMarginSteps(lateness) : 0;
-    if (config_.realtime && std::max<std::int64_t>(earliest, window_end + rule_->settings().lead_steps) >= config_.steps) break;
+    const std::int64_t lockstep_step = window_end + rule_->settings().lead_steps;
+    if (config_.realtime && std::max(earliest, lockstep_step) >= config_.steps) break;
     const bool in = found != summaries_.end() && complete(found->second.places);
     const bool overdue = config_.realtime && published_ >= window_end + BetaDeadlineSteps();
     if (!in && !overdue) break;
     const std::vector<std::optional<StalenessSummary>> places =
-        found != summaries_.end() ? found->second.places : std::vector<std::optional<StalenessSummary>>(config_.agents.size());
+        found != summaries_.end() ? found->second.places
+                                  : std::vector<std::optional<StalenessSummary>>(config_.agents.size());
     const WindowVerdict verdict = rule_->Decide(next_window_, places, earliest);
     if (verdict.kind == WindowVerdict::Kind::kSwitch)
-      out_.Say("source: beta " + FormatShort(verdict.announced->beta) + " from step " +
-               std::to_string(verdict.announced->from_step) + " (window " + std::to_string(next_window_) +
-               ": mean staleness " + FormatShort(verdict.announced->mean_staleness) + " steps, " +
-               (verdict.announced->tuning_delay < 0 ? "over " + FormatShort(100 * kAdaptiveBeyondShare) +
-                                                          "% of its inputs older than every delay prepared: the standard law"
-                                                    : "tuned at delay " + std::to_string(verdict.announced->tuning_delay)) +
-               (config_.realtime && lateness >= 0 ? "; its last summary in " + std::to_string(lateness) + " steps after its end" : "") +
-               ")");
+      out_.Say(SwitchLine(*verdict.announced, next_window_, config_.realtime ? lateness : -1));
     if (verdict.kind == WindowVerdict::Kind::kBad || verdict.kind == WindowVerdict::Kind::kMissing) {
       // In real time a silent agent makes every window one: the first few said, all counted.
       if (!config_.realtime || beta_warnings_ < kBetaWarningsSaid) out_.Warn("source: " + verdict.why);
