@@ -501,13 +501,19 @@ Participant::Participant(const DdsOptions& options, const std::string& name)
 
 // Publishers and subscribers are made once per set of partitions: Fast DDS takes PARTITION from
 // them, not from an endpoint.
+namespace {
+template <typename Qos>
+Qos InPartitions(Qos qos, const std::vector<std::string>& partitions) {
+  for (const std::string& name : partitions) qos.partition().push_back(name.c_str());
+  return qos;
+}
+}  // namespace
+
 fdds::Publisher* Participant::PublisherIn(const std::vector<std::string>& partitions) {
   if (partitions.empty()) return publisher_;
   fdds::Publisher*& publisher = partition_publishers_[partitions];
-  if (publisher) return publisher;
-  fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
-  for (const std::string& name : partitions) qos.partition().push_back(name.c_str());
-  publisher = participant_->create_publisher(qos);
+  if (!publisher)
+    publisher = participant_->create_publisher(InPartitions(fdds::PUBLISHER_QOS_DEFAULT, partitions));
   if (!publisher) throw std::runtime_error("cannot create a publisher of " + Described("writers", partitions));
   return publisher;
 }
@@ -515,10 +521,8 @@ fdds::Publisher* Participant::PublisherIn(const std::vector<std::string>& partit
 fdds::Subscriber* Participant::SubscriberIn(const std::vector<std::string>& partitions) {
   if (partitions.empty()) return subscriber_;
   fdds::Subscriber*& subscriber = partition_subscribers_[partitions];
-  if (subscriber) return subscriber;
-  fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
-  for (const std::string& name : partitions) qos.partition().push_back(name.c_str());
-  subscriber = participant_->create_subscriber(qos);
+  if (!subscriber)
+    subscriber = participant_->create_subscriber(InPartitions(fdds::SUBSCRIBER_QOS_DEFAULT, partitions));
   if (!subscriber) throw std::runtime_error("cannot create a subscriber of " + Described("readers", partitions));
   return subscriber;
 }

@@ -98,8 +98,6 @@ class Participant {
   /// enables it, and Enable() then throws "cannot create <what>" and the refusal hint.
   void NoteEndpoint(const fdds::Entity* endpoint, std::string what);
   void ForgetEndpoint(const fdds::Entity* endpoint);
-  fdds::Publisher* publisher() { return publisher_; }
-  fdds::Subscriber* subscriber() { return subscriber_; }
   /// The publisher (subscriber) in DDS partitions `partitions`, made once per set; the default
   /// one for none. An endpoint in partitions matches only those sharing one of them.
   fdds::Publisher* PublisherIn(const std::vector<std::string>& partitions);
