@@ -222,7 +222,7 @@ std::string AgentMachine::BarrierMissing(const AgentMatches& m) const {
   if (config_.per_receiver) {
     const int in = static_cast<int>(in_ids_.size());
     if (!m.neighbour_writers.empty() && m.neighbour_writers[0] < in)
-      missing += " " + std::to_string(in - m.neighbour_writers[0]) + " in-neighbour(s) on inbox/" +
+      missing += " " + std::to_string(in - m.neighbour_writers[0]) + " in-neighbour(s) on inbox in agent-" +
                  std::to_string(config_.id) + ";";
   } else {
     for (size_t lane = 0; lane < m.neighbour_writers.size(); ++lane)

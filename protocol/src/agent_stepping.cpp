@@ -57,7 +57,7 @@ void AgentMachine::OnInbox(Time now, const StateMsg& s) {
   for (size_t lane = 0; lane < in_ids_.size(); ++lane)
     if (in_ids_[lane] == static_cast<int>(s.agent)) return OnState(now, in_ids_[lane], lane, s);
   drops_.Drop(DropLedger::kUnknownSender,
-              PeerLabel(static_cast<int>(s.agent)) + " on inbox/" + std::to_string(config_.id), s.step, out_);
+              PeerLabel(static_cast<int>(s.agent)) + " on inbox in agent-" + std::to_string(config_.id), s.step, out_);
 }
 
 void AgentMachine::OnState(Time now, int topic_agent, size_t lane, const StateMsg& s) {

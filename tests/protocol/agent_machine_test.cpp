@@ -210,7 +210,7 @@ TEST(AgentBarrier, PerReceiverCountsTheInboxWriters) {
   a.Step();
   a.Step(31s);
   ASSERT_TRUE(a.m.outbox().stop);
-  EXPECT_NE(a.m.outbox().stop->line.find("1 in-neighbour(s) on inbox/5;"), std::string::npos);
+  EXPECT_NE(a.m.outbox().stop->line.find("1 in-neighbour(s) on inbox in agent-5;"), std::string::npos);
 }
 
 TEST(AgentBarrier, ARefusalBeforeGoIsBadInputAndAnAbortAFailure) {
@@ -555,11 +555,11 @@ TEST(AgentSupervision, ADdsFailureIsAFault) {
   a.Start();
   a.m.OnTick(a.now, [&] {
     AgentTick t = a.Tick();
-    t.health.dds_failure = "writing inbox/2 failed: Interprocess mutex timeout";
+    t.health.dds_failure = "writing inbox in agent-2 failed: Interprocess mutex timeout";
     return t;
   }());
   ASSERT_TRUE(a.m.outbox().stop);
-  EXPECT_EQ(a.m.outbox().stop->line, "agent 5: writing inbox/2 failed: Interprocess mutex timeout");
+  EXPECT_EQ(a.m.outbox().stop->line, "agent 5: writing inbox in agent-2 failed: Interprocess mutex timeout");
   EXPECT_EQ(a.m.outbox().stop->code(), 4);
 }
 
