@@ -84,8 +84,10 @@ TEST_F(Wire, ASecondAgentWithTheSameIdRefusesBeforeTheStartAndTheRunGoesOn) {
 }
 
 // The same, joining a run under way: the GO it finds names the other agent 5, so it never steps.
+// The run is long enough (about 14 s at grid:3x3's 7000-9000 steps/s) to still be under way when
+// the duplicate has discovered it: 20000 steps ended before, on a loaded machine.
 TEST_F(Wire, ASecondAgentJoiningARunUnderWayRefusesAndChangesNoBit) {
-  const std::vector<std::string> scenario{"--graph", "grid:3x3", "--steps", "20000"};
+  const std::vector<std::string> scenario{"--graph", "grid:3x3", "--steps", "100000"};
   ProcessGroup network, duplicate;
   for (int id = 1; id <= 9; ++id) SpawnAgent(network, id, scenario);
   SpawnSourceAndMonitor(network, scenario);
