@@ -48,12 +48,22 @@ void MonitorMachine::OnRecord(Time now, const RecordMsg& r) {
   RecordBook::Added added = book_.Add(r);
   if (added.kind == RecordBook::Added::Kind::kLeaving) return Departure(std::move(added.problem));
   if (!added.problem.empty()) Problem(std::move(added.problem));
+  NoteIfComplete(now);
 }
 
 void MonitorMachine::OnReport(Time now, const ReportMsg& r) {
   if (r.run != config_.run || !config_.realtime || phase_ == Phase::kStopped) return;
   if (r.agent >= 1 && r.agent <= reports_.size()) reports_[r.agent - 1] = r;
   last_record_ = now;
+  NoteIfComplete(now);
+}
+
+// The run's time ends with the sample that completes the record, not at the main thread's next
+// look (up to a tick later: 20 ms on a 0.7 s run), which is woken for it.
+void MonitorMachine::NoteIfComplete(Time now) {
+  if (phase_ != Phase::kRecording || complete_at_ || !Complete()) return;
+  complete_at_ = now;
+  out_.wake = true;
 }
 
 void MonitorMachine::OnRecordWritersGone(int remaining) {
@@ -309,7 +319,7 @@ void MonitorMachine::Finish(Time now) {
     files.metrics = MetricsSoFar();
     files.swarm = SwarmSoFar();
     files.ready_s = ready_s_;
-    files.run_s = SecondsOf(now - go_time_);
+    files.run_s = SecondsOf(complete_at_.value_or(now) - go_time_);
     for (const auto& r : reports_) files.reports.push_back(*r);
   }
   files.beta_schedule = BetaScheduleRun();

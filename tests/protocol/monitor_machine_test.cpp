@@ -163,8 +163,9 @@ TEST_F(MonitorMachineTest, GoSeenAlreadyJoinsWithoutReady) {
 TEST_F(MonitorMachineTest, CompleteRecordSendsFinishedAndHandsOverTheFiles) {
   MonitorMachine m(Config());
   StartRecording(m);
-  Feed(m, 0, kSteps);
   Advance(milliseconds(500));
+  Feed(m, 0, kSteps);
+  Advance(milliseconds(20));  // the main thread's look comes later: the run's time ends at the record
   Tick(m, Go());
   const MonitorOutbox& out = m.outbox();
   ASSERT_EQ(out.controls.size(), 1u);
@@ -186,6 +187,16 @@ TEST_F(MonitorMachineTest, CompleteRecordSendsFinishedAndHandsOverTheFiles) {
   EXPECT_TRUE(s.before.empty());
   ASSERT_FALSE(s.after.empty());
   EXPECT_EQ(s.after[0].text, "monitor: 4 agents, 200 steps recorded in full; ready 1.5 s after launch, 400 steps/s");
+}
+
+TEST_F(MonitorMachineTest, TheRecordThatCompletesTheRunWakesTheMainThread) {
+  MonitorMachine m(Config());
+  StartRecording(m);
+  Feed(m, 0, 191);
+  Feed(m, 192, kSteps, 4);
+  EXPECT_FALSE(m.outbox().wake) << "one column short: the next look will do";
+  m.OnRecord(now_, Batch(4, 192, kSteps - 191));
+  EXPECT_TRUE(m.outbox().wake) << "the run is over: no need to wait for the next look";
 }
 
 TEST_F(MonitorMachineTest, GapIsTheLostRecordProblem) {

@@ -171,6 +171,7 @@ class MonitorMachine {
   void FollowPauses(Time now, const ControlView& control);
   void SayCompleteFrom();
   bool Complete() const;
+  void NoteIfComplete(Time now);
   std::string Failure(Time now, const MonitorTick& tick, bool complete) const;
   void Problem(std::string problem);
   void Departure(std::string problem);
@@ -216,6 +217,7 @@ class MonitorMachine {
   bool said_from_ = false;  // "record complete from step K" said
   double ready_s_ = 0.0;
   Time go_time_, last_record_;
+  std::optional<Time> complete_at_;  // the sample that completed the record (the run's end)
   std::optional<Time> last_beat_;
   // The readout.
   std::optional<Time> last_print_;
