@@ -297,6 +297,7 @@ void AgentMachine::AwaitResume(Time now, const AgentTick& tick) {
            " s after start");
   StartStepping(now);
   PublishResumed();
+  SendLostSummaries(std::max(beta_decided_through_, tick.control.beta_decided_through));
   Advance(now);
 }
 
@@ -344,6 +345,27 @@ std::string AgentMachine::AdoptCustody(Time now, std::uint32_t pause) {
   }
   resume_point_ = std::move(point);
   return "";
+}
+
+// --beta adaptive: the summaries of the windows that ended before the resume step and that the
+// source has not decided may have died with the lost process, and lockstep waits for every one.
+// This process did not count them: it says so with an empty summary, which the source drops,
+// keeping the beta (as for its own first window, which starts late), unless the lost process's
+// came first.
+void AgentMachine::SendLostSummaries(std::int64_t decided_through) {
+  if (!config_.adaptive_beta || !resume_point_) return;
+  const std::int64_t window_steps = config_.adaptive_beta->window_steps;
+  const std::int64_t ended_before = law_.state().k / window_steps;  // windows 0..ended_before-1
+  StalenessCounts none;
+  none.steps.assign(static_cast<size_t>(none.cap), 0);
+  for (std::int64_t w = std::max<std::int64_t>(decided_through + 1, 0); w < ended_before; ++w) {
+    ControlOut summary;
+    summary.kind = ControlOut::Kind::kSummary;
+    summary.step = w;
+    summary.words = PackSummary(none);
+    out_.Send(std::move(summary));
+    out_.wake = true;
+  }
 }
 
 void AgentMachine::PublishResumed() {

@@ -181,6 +181,9 @@ void SourceMachine::TakeSummaries(const std::vector<SummaryMsg>& summaries) {
     WindowInbox& inbox = summaries_[m.window];
     inbox.places.resize(n);
     inbox.last_arrival = std::max(inbox.last_arrival, published_);
+    // The first of an agent's summaries of a window is its: a resumed agent's empty one for a
+    // window its lost process had already summarised changes nothing.
+    if (inbox.places[m.agent - 1]) continue;
     StalenessSummary summary{static_cast<int>(m.agent), m.window, {}};
     if (const auto counts = UnpackSummary(m.words)) summary.counts = *counts;
     else summary.counts.cap = 0;  // not 34 buckets: the rule drops it and counts it

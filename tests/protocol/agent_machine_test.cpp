@@ -637,6 +637,14 @@ TEST(AgentPause, ALostNeighbourHeardAgainIsReportedOnce) {
   EXPECT_TRUE(Said(a.m.outbox(), "agent 5: agent 2 heard again: it was not lost"));
 }
 
+// The window summaries among what an agent sent.
+std::vector<ControlOut> Summaries(const AgentOutbox& out) {
+  std::vector<ControlOut> sent;
+  for (const ControlOut& c : out.controls)
+    if (c.kind == ControlOut::Kind::kSummary) sent.push_back(c);
+  return sent;
+}
+
 AgentConfig Resuming(int id) {
   AgentConfig c = Waiting(id);
   c.resume = true;
@@ -678,6 +686,40 @@ TEST(AgentResume, TakesTheStateItsListenersAgreeOnAndResendsTheRecord) {
   ASSERT_EQ(a.m.outbox().records.size(), 1u);
   EXPECT_EQ(a.m.outbox().records[0].first_step, 0);
   EXPECT_EQ(a.m.outbox().records[0].values.size(), 8u);
+}
+
+// --beta adaptive: the summaries of the windows that ended before the resume step died with the
+// lost process if it had not sent them; lockstep waits for each. The resumed agent says it has
+// none of the undecided ones (an empty summary); its own first window, short, comes as it ends.
+TEST(AgentResume, AnAdaptiveAgentSendsAnEmptySummaryOfEachUndecidedWindowBeforeItsStep) {
+  ScenarioOptions o;
+  o.graph = "grid:3x3";
+  o.steps = 40;
+  o.adaptive_beta = true;
+  AgentConfig c = ConfigOf(Scenario::Build(o), 5);
+  c.wait_on_fault = true;
+  c.resume = true;
+  Agent a(c);
+  a.matches = AllMatched(a.config);
+  a.Step();
+  a.control.pauses = {{5, 2, "lost"}};
+  for (int holder : {2, 4, 6, 8}) a.m.OnCustody(HeldBy(holder, 5, 2, 17));  // windows 0..2 ended before
+  a.Step();
+  ASSERT_EQ(a.m.phase(), Phase::kAwaitingResume);
+  a.m.outbox().Clear();
+  a.control.resumed = true;
+  a.control.beta_decided_through = 0;
+  a.control.beta_schedule_words = PackSchedule(BetaSchedule{BetaSwitch{0, 0.0}});
+  a.Step();
+  ASSERT_EQ(a.m.phase(), Phase::kStepping);
+  std::vector<std::int64_t> windows;
+  for (const ControlOut& summary : Summaries(a.m.outbox())) {
+    windows.push_back(summary.step);
+    const std::optional<StalenessCounts> counts = UnpackSummary(summary.words);
+    ASSERT_TRUE(counts);
+    EXPECT_EQ(counts->Total(), 0);
+  }
+  EXPECT_EQ(windows, (std::vector<std::int64_t>{1, 2})) << "window 0 is decided, window 3 is its own";
 }
 
 TEST(AgentResume, RefusedWhenTheRunIsNotPausedForIt) {
@@ -1217,13 +1259,6 @@ AgentConfig AdaptiveRealTime(int id) {
   c.realtime = true;
   c.dt = 0.003;
   return c;
-}
-
-std::vector<ControlOut> Summaries(const AgentOutbox& out) {
-  std::vector<ControlOut> sent;
-  for (const ControlOut& c : out.controls)
-    if (c.kind == ControlOut::Kind::kSummary) sent.push_back(c);
-  return sent;
 }
 
 // The clock's window summary goes out with the update that ends the window (the shell sends it

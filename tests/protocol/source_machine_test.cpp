@@ -532,6 +532,35 @@ TEST_F(SourceTest, AdaptiveBetaDecidesEachWindowOnceEverySummaryIsIn) {
   EXPECT_EQ(machine().adaptive_rule()->dropped_summaries(), 1);
 }
 
+// A resumed agent sends an empty summary of each undecided window that ended before its resume
+// step, which its lost process may or may not have sent: an agent's first summary of a window is
+// the one decided with, an empty one alone drops the window's (the beta kept).
+TEST_F(SourceTest, AdaptiveBetaDecidesWithTheFirstOfAnAgentsSummariesOfAWindow) {
+  ScenarioOptions o;
+  o.graph = "grid:3x3";
+  o.steps = 100;
+  o.adaptive_beta = true;
+  const Scenario scenario = Scenario::Build(o);
+  Make(SmallRunOf(scenario));
+  Start();
+  SummaryMsg empty = WindowSummary(scenario, 5, 0, 0);
+  StalenessCounts none;
+  none.steps.assign(32, 0);
+  empty.words = PackSummary(none);
+  SourceTick tick = Everyone();
+  for (int agent = 1; agent <= 9; ++agent) tick.summaries.push_back(WindowSummary(scenario, agent, 0, 2));
+  tick.summaries.push_back(empty);  // after its lost process's of window 0
+  empty.window = 1;
+  tick.summaries.push_back(empty);  // before any other of window 1
+  for (int agent = 1; agent <= 9; ++agent) tick.summaries.push_back(WindowSummary(scenario, agent, 1, 2));
+  Tick(tick);
+  const std::vector<ControlOut> sent = BetaVerdicts(out());
+  ASSERT_EQ(sent.size(), 2u);
+  EXPECT_EQ(UnpackSchedule(sent[0].words)->size(), 2u) << "window 0 decided with the lost process's summary";
+  EXPECT_EQ(machine().adaptive_rule()->dropped_summaries(), 1) << "window 1's: the empty one";
+  EXPECT_NE(Log().find("agent 5's summary counts 0 inputs"), std::string::npos) << Log();
+}
+
 // A real-time grid:3x3 run of `steps` at dt = 3 ms with --beta adaptive, started: its scenario.
 class AdaptiveRealTimeSourceTest : public SourceTest {
  protected:

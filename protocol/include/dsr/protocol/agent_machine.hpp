@@ -186,6 +186,7 @@ class AgentMachine {
   void StartStepping(Time now);
   std::string AdoptCustody(Time now, std::uint32_t pause);
   void PublishResumed();
+  void SendLostSummaries(std::int64_t decided_through);
   // Supervision (agent_supervision.cpp).
   void Supervise(Time now, const AgentTick& tick);
   void FollowPauses(Time now, const ControlView& control);
