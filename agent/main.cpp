@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
     std::optional<dsr::VectorScenario> vector;
     if (cli.scenario().dim != 1) vector = cli.BuildVectorScenario();
     const dsr::Scenario scenario = vector ? vector->shared() : cli.BuildScenario();
+    dsr::node::ShareCodeLayout("dsr-agent", dsr::node::SharedCodeLayout(cli.run()), argv);
     if (own.ids) return RunAgents(cli, own, scenario, vector);
     if (own.log_dir) throw std::invalid_argument("--log-dir: only with --ids");
     if (!own.id) throw std::invalid_argument("--id is required (1..n), or --ids");

@@ -105,11 +105,15 @@ void AddLeverRows(const Scenario& s, const std::vector<std::string>& extra, std:
 }
 
 // The agents started one by one (dsr-agent --id I each), as a user starting the programs by
-// hand does, beside the default of launch/run.sh: forked by one dsr-agent --ids.
-void AddOneByOneRow(const Scenario& s, std::vector<Scenario>& rows) {
+// hand does, beside the default of launch/run.sh: forked by one dsr-agent --ids. And what the
+// randomized code layout costs there (forked agents share their parent's layout either way).
+void AddOneByOneRows(const Scenario& s, std::vector<Scenario>& rows) {
   Scenario one_by_one = s;
   one_by_one.label += ", agents started one by one (--id)";
   one_by_one.forked = false;
+  rows.push_back(one_by_one);
+  one_by_one.label += ", --code-layout random";
+  one_by_one.args.insert(one_by_one.args.end(), {"--code-layout", "random"});
   rows.push_back(one_by_one);
 }
 
@@ -202,7 +206,7 @@ std::vector<Scenario> LockstepScenarios(const dsr::cli::BenchOptions& o, const s
     scenarios.push_back(plain);
     if (g == "5x5") {
       AddLeverRows(s, extra, scenarios);
-      AddOneByOneRow(s, scenarios);
+      AddOneByOneRows(s, scenarios);
       AddVectorRow(s, scenarios);
       AddInteropRow(s, extra, scenarios);
     }

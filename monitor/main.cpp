@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
     std::optional<dsr::VectorScenario> vector;
     if (cli.scenario().dim != 1) vector = cli.BuildVectorScenario();
     const dsr::Scenario scenario = vector ? vector->shared() : cli.BuildScenario();
+    dsr::node::ShareCodeLayout("dsr-monitor", dsr::node::SharedCodeLayout(cli.run()), argv);
     dsr::MonitorOutputs outputs;
     if (own.csv) outputs.csv = *own.csv;
     if (own.metrics_json) outputs.metrics_json = *own.metrics_json;

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
     std::optional<dsr::VectorScenario> vector;
     if (cli.scenario().dim != 1) vector = cli.BuildVectorScenario();
     const dsr::Scenario scenario = vector ? vector->shared() : cli.BuildScenario();
+    dsr::node::ShareCodeLayout("dsr-source", dsr::node::SharedCodeLayout(cli.run()), argv);
     dsr::node::InstallStopHandlers();
     auto options = dsr::node::NodeOptionsFrom(cli, scenario.graph.size() + 2, "source");
     const auto ports = dsr::node::ClaimRunPorts(options, scenario.graph);

@@ -57,6 +57,7 @@ RunOptionTable MakeTable() {
   using config::Discovery;
   using config::Mode;
   using config::OnFault;
+  using config::CodeLayout;
   using config::RtWrite;
   using config::Scheduling;
   using config::Topics;
@@ -150,6 +151,13 @@ RunOptionTable MakeTable() {
         "auto (agents on the cores of a spectral split of the graph, the source with its pinned "
         "agent: a lockstep's wake-ups then stay on one core), none (the scheduler places them) or a "
         "CPU list like 0,1"},
+    {"code-layout", CodeLayout::kAuto,
+        {{"auto", CodeLayout::kAuto}, {"shared", CodeLayout::kShared}, {"random", CodeLayout::kRandom}},
+        "shared (the program maps its code and libraries at the same addresses as every other "
+        "program of the run, as setarch -R: the CPU's branch predictors then carry over from one "
+        "process to the next on a core, 30% faster lockstep with the agents started one by one), "
+        "random (the kernel's address-space randomization, the hardening against memory-corruption "
+        "exploits) or auto (shared, but random with --secure)"},
     {"impair",
         "loss=P,delay=MS,jitter=MS,seed=S (each key optional): drop each state or source datagram this "
         "process sends with probability P, and send the others after a delay uniform in "
@@ -192,6 +200,7 @@ void RunOptionTable::Declare(po::options_description& into) const {
   secure.Declare(into);
   scheduling.Declare(into);
   cpu_affinity.Declare(into);
+  code_layout.Declare(into);
   impair.Declare(into);
   interop.Declare(into);
   ros2_names.Declare(into);
@@ -223,6 +232,7 @@ config::RunSettings RunOptionTable::From(const CommandLine& cli) const {
   r.secure = secure.From(cli);
   r.scheduling = scheduling.From(cli);
   r.cpu_affinity = cpu_affinity.From(cli, sysconf(_SC_NPROCESSORS_ONLN));
+  r.code_layout = code_layout.From(cli);
   r.impair = impair.From(cli);
   r.interop = interop.From(cli);
   r.ros2_names = ros2_names.From(cli);

@@ -298,4 +298,9 @@ NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const st
   return NodeOptionsFrom(cli.run(), cli.scenario(), processes, identity);
 }
 
+bool SharedCodeLayout(const config::RunSettings& run) {
+  return run.code_layout == config::CodeLayout::kShared ||
+         (run.code_layout == config::CodeLayout::kAuto && run.secure.empty());
+}
+
 }  // namespace dsr::node

@@ -2,7 +2,9 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <sys/personality.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -52,6 +54,28 @@ void ApplyScheduling(bool batch) {
   sched_param param{};
   if (sched_setscheduler(0, SCHED_BATCH, &param) != 0)
     throw std::runtime_error(std::string("--scheduling batch: sched_setscheduler failed (") + std::strerror(errno) + ")");
+}
+
+// Every process on a core runs the same Fast DDS code for each sample. Mapped at the same
+// addresses in each, that code finds the branch predictors (indexed by virtual address) trained
+// by the process before it; randomized, each process retrains them at every wake-up. Measured on
+// lockstep grid:5x5 with the agents started one by one (2026-12-24, 2-core VM, 6000 steps, two
+// rounds alternating): 3082-3167 steps/s shared against 2352-2465 random. Agents forked by one
+// dsr-agent --ids share their parent's layout either way.
+void ShareCodeLayout(const std::string& program, bool shared, char** argv) {
+  if (!shared) return;
+  const int persona = personality(0xffffffff);
+  if (persona == -1 || (persona & ADDR_NO_RANDOMIZE) != 0) return;
+  if (personality(static_cast<unsigned long>(persona) | ADDR_NO_RANDOMIZE) == -1) {
+    std::cerr << program << ": --code-layout shared: the kernel refused (" << std::strerror(errno)
+              << "); running with the randomized layout" << std::endl;
+    return;
+  }
+  execv("/proc/self/exe", argv);
+  const int error = errno;
+  personality(static_cast<unsigned long>(persona));
+  std::cerr << program << ": --code-layout shared: cannot run /proc/self/exe again (" << std::strerror(error)
+            << "); running with the randomized layout" << std::endl;
 }
 
 // Measured on grid:10x10 lockstep (2026-12-22, 2-core VM, 8 s of a graph-discovery run): the

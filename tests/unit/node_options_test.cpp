@@ -10,8 +10,14 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/personality.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,6 +29,15 @@ namespace dsr::test {
 namespace {
 
 using std::chrono::milliseconds;
+
+// This test program run again by node::ShareCodeLayout (the test below): before any test, it
+// writes whether it runs without address-space randomization to the file the variable names.
+[[maybe_unused]] const bool kReportedPersonality = [] {
+  const char* report = std::getenv("DSR_TEST_REPORT_PERSONALITY");
+  if (report == nullptr) return false;
+  std::ofstream(report) << ((personality(0xffffffff) & ADDR_NO_RANDOMIZE) != 0 ? "fixed" : "random");
+  std::_Exit(0);
+}();
 
 std::unique_ptr<cli::CommandLine> Parsed(std::vector<std::string> args) {
   auto cli = std::make_unique<cli::CommandLine>("dsr-test", "the derived options under test");
@@ -169,6 +184,56 @@ TEST(VectorRunOptions, TheFingerprintTellsTheComponentsApart) {
   EXPECT_NE(node::RunFingerprint(x, options, planar), scalar);
   EXPECT_NE(node::RunFingerprint(x, options, planar), node::RunFingerprint(other_y.shared(), options, other_y));
   EXPECT_NE(node::RunFingerprint(x, options, planar), node::RunFingerprint(spatial.shared(), options, spatial));
+}
+
+TEST(NodeOptions, TheCodeLayoutIsSharedUnlessTheRunIsSecure) {
+  SecureDir secure;
+  EXPECT_TRUE(node::SharedCodeLayout(Parsed({})->run()));
+  EXPECT_FALSE(node::SharedCodeLayout(Parsed({"--secure", secure.path()})->run()))
+      << "a secure run keeps the hardening";
+  EXPECT_TRUE(node::SharedCodeLayout(Parsed({"--secure", secure.path(), "--code-layout", "shared"})->run()));
+  EXPECT_FALSE(node::SharedCodeLayout(Parsed({"--code-layout", "random"})->run()));
+}
+
+// The program runs again, in the same process, without address-space randomization.
+TEST(NodeOptions, ASharedCodeLayoutRunsTheProgramAgainWithoutRandomization) {
+  TempDir dir;
+  const std::string report = dir.File("personality");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    setenv("DSR_TEST_REPORT_PERSONALITY", report.c_str(), 1);
+    personality(static_cast<unsigned long>(personality(0xffffffff)) & ~static_cast<unsigned long>(ADDR_NO_RANDOMIZE));
+    std::string name = "dsr-test";
+    char* argv[] = {name.data(), nullptr};
+    node::ShareCodeLayout("dsr-test", true, argv);
+    std::_Exit(3);  // not run again
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(ReadFile(report), "fixed");
+}
+
+TEST(NodeOptions, AProcessAlreadyWithoutRandomizationOrARandomLayoutGoesOn) {
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::string name = "dsr-test";
+    char* argv[] = {name.data(), nullptr};
+    const unsigned long persona = static_cast<unsigned long>(personality(0xffffffff));
+    personality(persona & ~static_cast<unsigned long>(ADDR_NO_RANDOMIZE));
+    node::ShareCodeLayout("dsr-test", false, argv);  // random: nothing to do
+    if ((personality(0xffffffff) & ADDR_NO_RANDOMIZE) != 0) std::_Exit(4);
+    personality(persona | ADDR_NO_RANDOMIZE);
+    node::ShareCodeLayout("dsr-test", true, argv);  // fixed already: returns
+    std::_Exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
 }  // namespace

@@ -64,6 +64,7 @@ struct RunOptionTable {
   Text secure;
   Choice<config::Scheduling> scheduling;
   CpuList cpu_affinity;
+  Choice<config::CodeLayout> code_layout;
   ImpairSpec impair;
   Flag interop;
   Flag ros2_names;

@@ -70,6 +70,13 @@ enum class Scheduling {
   kNormal,  ///< SCHED_OTHER
 };
 
+/// --code-layout: where the kernel maps a program's code.
+enum class CodeLayout {
+  kAuto,    ///< shared, but random with --secure
+  kShared,  ///< the same addresses in every process (no address-space randomization)
+  kRandom,  ///< the kernel's randomized layout
+};
+
 /// --rt-write: who writes an agent's new state in real-time mode.
 enum class RtWrite {
   kThread,  ///< a writer thread of normal scheduling
@@ -142,6 +149,7 @@ struct RunSettings {
   std::string secure;  ///< a directory, or "" for none
   Scheduling scheduling = Scheduling::kBatch;
   CpuAffinity cpu_affinity;
+  CodeLayout code_layout = CodeLayout::kAuto;
   std::optional<TransportImpairment> impair;
   bool interop = false;
   bool ros2_names = false;

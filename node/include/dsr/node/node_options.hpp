@@ -63,6 +63,8 @@ struct NodeOptions {
 /// under --secure DIR: agent-<I>, source or monitor.
 NodeOptions NodeOptionsFrom(const config::RunSettings& run, const ScenarioOptions& scenario, int processes,
                             const std::string& identity = "");
+/// --code-layout, resolved: shared, or auto without --secure.
+bool SharedCodeLayout(const config::RunSettings& run);
 /// The same, from the settings and scenario `cli` parsed (cli.run(), cli.scenario()).
 NodeOptions NodeOptionsFrom(const cli::CommandLine& cli, int processes, const std::string& identity = "");
 

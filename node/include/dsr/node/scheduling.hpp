@@ -1,6 +1,6 @@
 #pragma once
-// How a program asks the kernel for its CPUs and priorities: --cpu-affinity, --scheduling, the
-// hubs' nice levels, the real-time clock thread's SCHED_FIFO.
+// How a program asks the kernel for its CPUs, priorities and code layout: --cpu-affinity,
+// --scheduling, --code-layout, the hubs' nice levels, the real-time clock thread's SCHED_FIFO.
 #include <string>
 
 #include "dsr/node/node_options.hpp"
@@ -22,6 +22,13 @@ void ApplyCpuAffinity(const CpuAffinity& affinity, int auto_cpu);
 /// Applies --scheduling before any thread starts (DDS threads inherit it): SCHED_BATCH when
 /// `batch`, else the process keeps normal scheduling. Throws if the kernel refuses.
 void ApplyScheduling(bool batch);
+
+/// --code-layout shared: unless the process already runs without address-space randomization,
+/// turns it off (personality ADDR_NO_RANDOMIZE, as setarch -R) and runs the program again from
+/// the start, in this process (same pid, `argv`, environment), where the call then returns at
+/// once. Call it before the process opens anything (ports, files, DDS). If the kernel refuses,
+/// says so in one line and goes on with the randomized layout.
+void ShareCodeLayout(const std::string& program, bool shared, char** argv);
 
 /// How many nice levels the source and the monitor rise above the agents with `agents` agents.
 /// Each serves every agent, so its share of the CPU must grow with n while the kernel's fair
