@@ -71,6 +71,14 @@ void ShareCodeLayout(const std::string& program, bool shared, char** argv) {
               << "); running with the randomized layout" << std::endl;
     return;
   }
+  // By its path, so that the process keeps its name (the kernel names it after the file run:
+  // "exe" for /proc/self/exe); by /proc/self/exe if that path is gone (a rebuild meanwhile).
+  char path[4096];
+  const ssize_t length = readlink("/proc/self/exe", path, sizeof path - 1);
+  if (length > 0) {
+    path[length] = '\0';
+    execv(path, argv);
+  }
   execv("/proc/self/exe", argv);
   const int error = errno;
   personality(static_cast<unsigned long>(persona));

@@ -31,11 +31,15 @@ namespace {
 using std::chrono::milliseconds;
 
 // This test program run again by node::ShareCodeLayout (the test below): before any test, it
-// writes whether it runs without address-space randomization to the file the variable names.
+// writes whether it runs without address-space randomization, and its name, to the file the
+// variable names.
 [[maybe_unused]] const bool kReportedPersonality = [] {
   const char* report = std::getenv("DSR_TEST_REPORT_PERSONALITY");
   if (report == nullptr) return false;
-  std::ofstream(report) << ((personality(0xffffffff) & ADDR_NO_RANDOMIZE) != 0 ? "fixed" : "random");
+  std::ifstream comm("/proc/self/comm");
+  std::string name;
+  std::getline(comm, name);
+  std::ofstream(report) << ((personality(0xffffffff) & ADDR_NO_RANDOMIZE) != 0 ? "fixed " : "random ") << name;
   std::_Exit(0);
 }();
 
@@ -213,7 +217,10 @@ TEST(NodeOptions, ASharedCodeLayoutRunsTheProgramAgainWithoutRandomization) {
   ASSERT_EQ(waitpid(child, &status, 0), child);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
-  EXPECT_EQ(ReadFile(report), "fixed");
+  std::ifstream comm("/proc/self/comm");
+  std::string name;
+  std::getline(comm, name);
+  EXPECT_EQ(ReadFile(report), "fixed " + name) << "run again without randomization, under its own name";
 }
 
 TEST(NodeOptions, AProcessAlreadyWithoutRandomizationOrARandomLayoutGoesOn) {
