@@ -62,7 +62,7 @@ int RunAgents(const dsr::cli::CommandLine& cli, const dsr::cli::AgentProgramOpti
 
 int main(int argc, char** argv) {
   const auto started = dsr::node::Clock::now();
-  return dsr::cli::RunMain("dsr-agent", [&] {
+  const int code = dsr::cli::RunMain("dsr-agent", [&] {
     dsr::cli::CommandLine cli("dsr-agent", "one agent of a distributed DSR consensus network");
     cli.set_version(dsr::dds::VersionWithFastDds());
     const dsr::cli::AgentOptionTable& table = dsr::cli::AgentOptionRows();
@@ -84,4 +84,5 @@ int main(int argc, char** argv) {
                                   std::to_string(scenario.graph.size()) + ")");
     return RunAgent(cli, scenario, id, started, own.resume, vector);
   });
+  dsr::node::EndProcess(code);  // the libraries' static destructors skipped
 }

@@ -9,7 +9,7 @@
 #include "dsr/node/watchdog.hpp"
 
 int main(int argc, char** argv) {
-  return dsr::cli::RunMain("dsr-monitor", [&] {
+  const int code = dsr::cli::RunMain("dsr-monitor", [&] {
     dsr::cli::CommandLine cli("dsr-monitor", "records and shows a distributed DSR consensus run");
     cli.set_version(dsr::dds::VersionWithFastDds());
     const dsr::cli::MonitorOptionTable& table = dsr::cli::MonitorOptionRows();
@@ -41,4 +41,5 @@ int main(int argc, char** argv) {
     dsr::node::KeepAlive(dsr::node::Millis(dsr::node::TimingOf(options).TeardownWatch()), "deleting its DDS entities");
     return status;
   });
+  dsr::node::EndProcess(code);  // the libraries' static destructors skipped
 }

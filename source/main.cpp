@@ -11,7 +11,7 @@
 #include "dsr/node/watchdog.hpp"
 
 int main(int argc, char** argv) {
-  return dsr::cli::RunMain("dsr-source", [&] {
+  const int code = dsr::cli::RunMain("dsr-source", [&] {
     dsr::cli::CommandLine cli("dsr-source", "the source of a distributed DSR consensus network");
     cli.set_version(dsr::dds::VersionWithFastDds());
     if (!cli.Parse(argc, argv)) return 0;
@@ -38,4 +38,5 @@ int main(int argc, char** argv) {
     dsr::node::KeepAlive(dsr::node::Millis(dsr::node::TimingOf(options).TeardownWatch()), "deleting its DDS entities");
     return status;
   });
+  dsr::node::EndProcess(code);  // the libraries' static destructors skipped
 }

@@ -5,8 +5,12 @@
 #include <atomic>
 #include <csignal>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <thread>
+
+#include <fastdds/dds/log/Log.hpp>
 
 #include "dsr/core/exit_status.hpp"
 #include "dsr/node/clock.hpp"
@@ -67,5 +71,14 @@ void InstallStopHandlers() {
 
 bool StopRequested() { return stop_signal.load() != 0; }
 int StopSignal() { return stop_signal.load(); }
+
+void EndProcess(int status) {
+  eprosima::fastdds::dds::Log::Flush();
+  std::cout.flush();
+  std::cerr.flush();
+  std::clog.flush();
+  std::fflush(nullptr);
+  std::_Exit(status);
+}
 
 }  // namespace dsr::node

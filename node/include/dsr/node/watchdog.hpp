@@ -15,6 +15,12 @@ void StartWatchdog(const std::string& program, std::chrono::milliseconds first_l
 /// `doing` (a string that lives as long as the program) says what, for the watchdog's line.
 void KeepAlive(std::chrono::milliseconds limit, const char* doing = "its main loop");
 
+/// The end of a DDS program, its entities deleted and its files written: Fast DDS's log, the
+/// streams and stdio flushed, then _exit(status), without the static destructors. Those of the
+/// libraries cost about 5 ms of CPU a process (perf: __cxa_finalize walking Fast DDS's
+/// thousands of exit handlers), 120 ms of a grid:5x5 run's end.
+[[noreturn]] void EndProcess(int status);
+
 /// SIGINT and SIGTERM only set a flag; the main loop notices and ends cleanly.
 void InstallStopHandlers();
 bool StopRequested();
