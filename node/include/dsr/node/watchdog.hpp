@@ -17,8 +17,8 @@ void KeepAlive(std::chrono::milliseconds limit, const char* doing = "its main lo
 
 /// The end of a DDS program, its entities deleted and its files written: Fast DDS's log, the
 /// streams and stdio flushed, then _exit(status), without the static destructors. Those of the
-/// libraries cost about 5 ms of CPU a process (perf: __cxa_finalize walking Fast DDS's
-/// thousands of exit handlers), 120 ms of a grid:5x5 run's end.
+/// libraries cost a few ms of CPU a process (perf: __cxa_finalize walking Fast DDS's exit
+/// handlers): 60-120 ms of the 480 a 20-step grid:5x5 run spent from GO on (docs/design.md).
 [[noreturn]] void EndProcess(int status);
 
 /// SIGINT and SIGTERM only set a flag; the main loop notices and ends cleanly.
