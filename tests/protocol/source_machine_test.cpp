@@ -476,6 +476,15 @@ SummaryMsg WindowSummary(const Scenario& scenario, int agent, std::int64_t windo
   return SummaryMsg{static_cast<std::uint32_t>(agent), window, PackSummary(counts)};
 }
 
+// A lockstep grid:3x3 of 100 steps with --beta adaptive.
+Scenario AdaptiveLockstep() {
+  ScenarioOptions o;
+  o.graph = "grid:3x3";
+  o.steps = 100;
+  o.adaptive_beta = true;
+  return Scenario::Build(o);
+}
+
 // The beta verdicts among what the source sent.
 std::vector<ControlOut> BetaVerdicts(const SourceOutbox& out) {
   std::vector<ControlOut> sent;
@@ -488,11 +497,7 @@ std::vector<ControlOut> BetaVerdicts(const SourceOutbox& out) {
 // window order, and announces each verdict with the whole schedule; a bad summary is dropped and
 // counted (the beta kept), a decided window's summary ignored.
 TEST_F(SourceTest, AdaptiveBetaDecidesEachWindowOnceEverySummaryIsIn) {
-  ScenarioOptions o;
-  o.graph = "grid:3x3";
-  o.steps = 100;
-  o.adaptive_beta = true;
-  const Scenario scenario = Scenario::Build(o);
+  const Scenario scenario = AdaptiveLockstep();
   Make(SmallRunOf(scenario));
   Start();
   const auto summary = [&](int agent, std::int64_t window, int staleness) {
@@ -536,11 +541,7 @@ TEST_F(SourceTest, AdaptiveBetaDecidesEachWindowOnceEverySummaryIsIn) {
 // step, which its lost process may or may not have sent: an agent's first summary of a window is
 // the one decided with, an empty one alone drops the window's (the beta kept).
 TEST_F(SourceTest, AdaptiveBetaDecidesWithTheFirstOfAnAgentsSummariesOfAWindow) {
-  ScenarioOptions o;
-  o.graph = "grid:3x3";
-  o.steps = 100;
-  o.adaptive_beta = true;
-  const Scenario scenario = Scenario::Build(o);
+  const Scenario scenario = AdaptiveLockstep();
   Make(SmallRunOf(scenario));
   Start();
   SummaryMsg empty = WindowSummary(scenario, 5, 0, 0);
