@@ -53,11 +53,11 @@ std::optional<TransportImpairment> ImpairSpec::From(const CommandLine& cli) cons
 namespace {
 
 RunOptionTable MakeTable() {
+  using config::CodeLayout;
   using config::Delivery;
   using config::Discovery;
   using config::Mode;
   using config::OnFault;
-  using config::CodeLayout;
   using config::RtWrite;
   using config::Scheduling;
   using config::Topics;

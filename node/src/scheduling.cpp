@@ -58,10 +58,10 @@ void ApplyScheduling(bool batch) {
 
 // Every process on a core runs the same Fast DDS code for each sample. Mapped at the same
 // addresses in each, that code finds the branch predictors (indexed by virtual address) trained
-// by the process before it; randomized, each process retrains them at every wake-up. Measured on
-// lockstep grid:5x5 with the agents started one by one (2026-12-24, 2-core VM, 6000 steps, two
-// rounds alternating): 3082-3167 steps/s shared against 2352-2465 random. Agents forked by one
-// dsr-agent --ids share their parent's layout either way.
+// by the process before it; randomized, each process retrains them at every wake-up. Lockstep
+// grid:5x5 with the agents started one by one: 2908 steps/s shared against 2233 random
+// (2026-12-24, 2-core VM, dsr-bench, docs/performance.md). Agents forked by one dsr-agent --ids
+// share their parent's layout either way.
 void ShareCodeLayout(const std::string& program, bool shared, char** argv) {
   if (!shared) return;
   const int persona = personality(0xffffffff);

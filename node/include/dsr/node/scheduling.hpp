@@ -26,8 +26,8 @@ void ApplyScheduling(bool batch);
 /// --code-layout shared: unless the process already runs without address-space randomization,
 /// turns it off (personality ADDR_NO_RANDOMIZE, as setarch -R) and runs the program again from
 /// the start, in this process (same pid, name, `argv`, environment), where the call then
-/// returns at once. Call it before the process opens anything (ports, files, DDS). If the kernel refuses,
-/// says so in one line and goes on with the randomized layout.
+/// returns at once. Call it before the process opens anything (ports, files, DDS). If the
+/// kernel refuses, says so in one line and goes on with the randomized layout.
 void ShareCodeLayout(const std::string& program, bool shared, char** argv);
 
 /// How many nice levels the source and the monitor rise above the agents with `agents` agents.
