@@ -61,6 +61,7 @@ int RunAgents(const dsr::cli::CommandLine& cli, const dsr::cli::AgentProgramOpti
 }  // namespace
 
 int main(int argc, char** argv) {
+  dsr::node::ShareCodeLayoutEarly("dsr-agent", argv);
   const auto started = dsr::node::Clock::now();
   const int code = dsr::cli::RunMain("dsr-agent", [&] {
     dsr::cli::CommandLine cli("dsr-agent", "one agent of a distributed DSR consensus network");

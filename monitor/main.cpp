@@ -9,6 +9,7 @@
 #include "dsr/node/watchdog.hpp"
 
 int main(int argc, char** argv) {
+  dsr::node::ShareCodeLayoutEarly("dsr-monitor", argv);
   const int code = dsr::cli::RunMain("dsr-monitor", [&] {
     dsr::cli::CommandLine cli("dsr-monitor", "records and shows a distributed DSR consensus run");
     cli.set_version(dsr::dds::VersionWithFastDds());

@@ -11,6 +11,7 @@
 #include "dsr/node/watchdog.hpp"
 
 int main(int argc, char** argv) {
+  dsr::node::ShareCodeLayoutEarly("dsr-source", argv);
   const int code = dsr::cli::RunMain("dsr-source", [&] {
     dsr::cli::CommandLine cli("dsr-source", "the source of a distributed DSR consensus network");
     cli.set_version(dsr::dds::VersionWithFastDds());

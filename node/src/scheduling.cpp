@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <cstdlib>
 #include <iostream>
 #include <system_error>
 #include <vector>
@@ -62,17 +63,16 @@ void ApplyScheduling(bool batch) {
 // grid:5x5 with the agents started one by one: 2908 steps/s shared against 2233 random
 // (2026-12-24, 2-core VM, dsr-bench, docs/performance.md). Agents forked by one dsr-agent --ids
 // share their parent's layout either way.
-void ShareCodeLayout(const std::string& program, bool shared, char** argv) {
-  if (!shared) return;
-  const int persona = personality(0xffffffff);
-  if (persona == -1 || (persona & ADDR_NO_RANDOMIZE) != 0) return;
-  if (personality(static_cast<unsigned long>(persona) | ADDR_NO_RANDOMIZE) == -1) {
-    std::cerr << program << ": --code-layout shared: the kernel refused (" << std::strerror(errno)
-              << "); running with the randomized layout" << std::endl;
-    return;
-  }
-  // By its path, so that the process keeps its name (the kernel names it after the file run:
-  // "exe" for /proc/self/exe); by /proc/self/exe if that path is gone (a rebuild meanwhile).
+namespace {
+
+// Set in the environment when ShareCodeLayout turned the randomization off: the layout is then
+// its own to give back (a user's setarch -R, as the TSan job's, is left alone).
+constexpr const char* kFixedByUs = "DSR_CODE_LAYOUT_FIXED";
+
+// Runs the program again in this process, by its path so that the process keeps its name (the
+// kernel names it after the file run: "exe" for /proc/self/exe), by /proc/self/exe if that path
+// is gone (a rebuild meanwhile). Returns only if neither could run.
+int RunAgain(char** argv) {
   char path[4096];
   const ssize_t length = readlink("/proc/self/exe", path, sizeof path - 1);
   if (length > 0) {
@@ -80,10 +80,50 @@ void ShareCodeLayout(const std::string& program, bool shared, char** argv) {
     execv(path, argv);
   }
   execv("/proc/self/exe", argv);
-  const int error = errno;
-  personality(static_cast<unsigned long>(persona));
-  std::cerr << program << ": --code-layout shared: cannot run /proc/self/exe again (" << std::strerror(error)
-            << "); running with the randomized layout" << std::endl;
+  return errno;
+}
+
+}  // namespace
+
+void ShareCodeLayout(const std::string& program, bool shared, char** argv) {
+  const int persona = personality(0xffffffff);
+  if (persona == -1) return;
+  const bool fixed = (persona & ADDR_NO_RANDOMIZE) != 0;
+  if (fixed == shared || (!shared && std::getenv(kFixedByUs) == nullptr)) return;
+  const auto flags = static_cast<unsigned long>(persona);
+  const auto wanted = shared ? flags | ADDR_NO_RANDOMIZE : flags & ~static_cast<unsigned long>(ADDR_NO_RANDOMIZE);
+  const std::string what = std::string("--code-layout ") + (shared ? "shared" : "random");
+  if (personality(wanted) == -1) {
+    std::cerr << program << ": " << what << ": the kernel refused (" << std::strerror(errno)
+              << "); running with the layout it has" << std::endl;
+    return;
+  }
+  if (shared) setenv(kFixedByUs, "1", 1);
+  else unsetenv(kFixedByUs);
+  const int error = RunAgain(argv);
+  personality(flags);
+  if (shared) unsetenv(kFixedByUs);
+  else setenv(kFixedByUs, "1", 1);
+  std::cerr << program << ": " << what << ": cannot run /proc/self/exe again (" << std::strerror(error)
+            << "); running with the layout it has" << std::endl;
+}
+
+bool ArgumentsAskSharedLayout(char** argv) {
+  bool random = false, secure = false, shared = false;
+  for (char** arg = argv + 1; *arg != nullptr; ++arg) {
+    const std::string a = *arg;
+    const std::string next = arg[1] != nullptr ? arg[1] : "";
+    if (a == "--config" || a.rfind("--config=", 0) == 0 || a == "--help" || a == "-h" || a == "--version")
+      return false;  // the layout may be in the file; nothing to run
+    if (a.rfind("--secure", 0) == 0 && a.rfind("--secure-", 0) != 0) secure = true;
+    if (a == "--code-layout=random" || (a == "--code-layout" && next == "random")) random = true;
+    if (a == "--code-layout=shared" || (a == "--code-layout" && next == "shared")) shared = true;
+  }
+  return !random && (shared || !secure);
+}
+
+void ShareCodeLayoutEarly(const std::string& program, char** argv) {
+  if (ArgumentsAskSharedLayout(argv)) ShareCodeLayout(program, true, argv);
 }
 
 // Measured on grid:10x10 lockstep (2026-12-22, 2-core VM, 8 s of a graph-discovery run): the

@@ -30,16 +30,17 @@ namespace {
 
 using std::chrono::milliseconds;
 
-// This test program run again by node::ShareCodeLayout (the test below): before any test, it
-// writes whether it runs without address-space randomization, and its name, to the file the
-// variable names.
+// This test program run again by node::ShareCodeLayout (the tests below): before any test, it
+// writes its layout, its name and whether the marker of a layout fixed by ShareCodeLayout is
+// set, to the file the variable names.
 [[maybe_unused]] const bool kReportedPersonality = [] {
   const char* report = std::getenv("DSR_TEST_REPORT_PERSONALITY");
   if (report == nullptr) return false;
   std::ifstream comm("/proc/self/comm");
   std::string name;
   std::getline(comm, name);
-  std::ofstream(report) << ((personality(0xffffffff) & ADDR_NO_RANDOMIZE) != 0 ? "fixed " : "random ") << name;
+  std::ofstream(report) << ((personality(0xffffffff) & ADDR_NO_RANDOMIZE) != 0 ? "fixed " : "random ") << name
+                        << (std::getenv("DSR_CODE_LAYOUT_FIXED") != nullptr ? " marked" : " unmarked");
   std::_Exit(0);
 }();
 
@@ -199,48 +200,76 @@ TEST(NodeOptions, TheCodeLayoutIsSharedUnlessTheRunIsSecure) {
   EXPECT_FALSE(node::SharedCodeLayout(Parsed({"--code-layout", "random"})->run()));
 }
 
-// The program runs again, in the same process, without address-space randomization.
-TEST(NodeOptions, ASharedCodeLayoutRunsTheProgramAgainWithoutRandomization) {
+// Sets the layout (and the marker of a layout ShareCodeLayout fixed) of this process.
+void SetLayout(bool fixed, bool marked) {
+  const auto persona = static_cast<unsigned long>(personality(0xffffffff));
+  personality(fixed ? persona | ADDR_NO_RANDOMIZE : persona & ~static_cast<unsigned long>(ADDR_NO_RANDOMIZE));
+  if (marked) setenv("DSR_CODE_LAYOUT_FIXED", "1", 1);
+  else unsetenv("DSR_CODE_LAYOUT_FIXED");
+}
+
+// In a child with layout `fixed` (`marked`), ShareCodeLayout(`shared`): what the test program,
+// run again, reported ("" if it was not run again), and the child's exit status (3: not run
+// again).
+std::pair<std::string, int> ShareInAChild(bool fixed, bool marked, bool shared) {
   TempDir dir;
   const std::string report = dir.File("personality");
   const pid_t child = fork();
-  ASSERT_GE(child, 0);
   if (child == 0) {
     setenv("DSR_TEST_REPORT_PERSONALITY", report.c_str(), 1);
-    personality(static_cast<unsigned long>(personality(0xffffffff)) & ~static_cast<unsigned long>(ADDR_NO_RANDOMIZE));
+    SetLayout(fixed, marked);
     std::string name = "dsr-test";
     char* argv[] = {name.data(), nullptr};
-    node::ShareCodeLayout("dsr-test", true, argv);
-    std::_Exit(3);  // not run again
+    node::ShareCodeLayout("dsr-test", shared, argv);
+    std::_Exit(3);
   }
   int status = 0;
-  ASSERT_EQ(waitpid(child, &status, 0), child);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+  waitpid(child, &status, 0);
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return {code == 0 ? ReadFile(report) : "", code};
+}
+
+std::string OwnName() {
   std::ifstream comm("/proc/self/comm");
   std::string name;
   std::getline(comm, name);
-  EXPECT_EQ(ReadFile(report), "fixed " + name) << "run again without randomization, under its own name";
+  return name;
 }
 
-TEST(NodeOptions, AProcessAlreadyWithoutRandomizationOrARandomLayoutGoesOn) {
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    std::string name = "dsr-test";
-    char* argv[] = {name.data(), nullptr};
-    const unsigned long persona = static_cast<unsigned long>(personality(0xffffffff));
-    personality(persona & ~static_cast<unsigned long>(ADDR_NO_RANDOMIZE));
-    node::ShareCodeLayout("dsr-test", false, argv);  // random: nothing to do
-    if ((personality(0xffffffff) & ADDR_NO_RANDOMIZE) != 0) std::_Exit(4);
-    personality(persona | ADDR_NO_RANDOMIZE);
-    node::ShareCodeLayout("dsr-test", true, argv);  // fixed already: returns
-    std::_Exit(0);
-  }
-  int status = 0;
-  ASSERT_EQ(waitpid(child, &status, 0), child);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
+// The program runs again, in the same process, under its own name, without address-space
+// randomization, marked as fixed by ShareCodeLayout.
+TEST(NodeOptions, ASharedCodeLayoutRunsTheProgramAgainWithoutRandomization) {
+  EXPECT_EQ(ShareInAChild(false, false, true), std::make_pair("fixed " + OwnName() + " marked", 0));
+}
+
+// --code-layout random (or --secure) where the early guess had fixed it: run again randomized.
+TEST(NodeOptions, ALayoutItFixedIsRandomizedAgainWhenTheOptionsSayRandom) {
+  EXPECT_EQ(ShareInAChild(true, true, false), std::make_pair("random " + OwnName() + " unmarked", 0));
+}
+
+TEST(NodeOptions, ALayoutAlreadyAsAskedOrFixedByTheUserGoesOn) {
+  EXPECT_EQ(ShareInAChild(false, false, false).second, 3) << "random already";
+  EXPECT_EQ(ShareInAChild(true, true, true).second, 3) << "fixed already";
+  EXPECT_EQ(ShareInAChild(true, false, false).second, 3) << "a user's setarch -R is kept";
+}
+
+// What main can tell from the command line alone, before parsing: the common case runs once.
+TEST(NodeOptions, TheCommandLineAloneAsksTheSharedLayoutUnlessItSaysOtherwise) {
+  const auto asks = [](std::vector<std::string> args) {
+    args.insert(args.begin(), "dsr-agent");
+    std::vector<char*> argv;
+    for (std::string& arg : args) argv.push_back(arg.data());
+    argv.push_back(nullptr);
+    return node::ArgumentsAskSharedLayout(argv.data());
+  };
+  EXPECT_TRUE(asks({"--id", "3", "--graph", "grid:20x20"}));
+  EXPECT_TRUE(asks({"--code-layout", "shared", "--secure", "certs"}));
+  EXPECT_FALSE(asks({"--code-layout", "random"}));
+  EXPECT_FALSE(asks({"--code-layout=random"}));
+  EXPECT_FALSE(asks({"--secure", "certs"}));
+  EXPECT_FALSE(asks({"--secure=certs"}));
+  EXPECT_FALSE(asks({"--config", "run.ini"})) << "the file may say otherwise: decided after parsing";
+  EXPECT_FALSE(asks({"--help"}));
 }
 
 }  // namespace

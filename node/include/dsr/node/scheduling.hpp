@@ -23,12 +23,21 @@ void ApplyCpuAffinity(const CpuAffinity& affinity, int auto_cpu);
 /// `batch`, else the process keeps normal scheduling. Throws if the kernel refuses.
 void ApplyScheduling(bool batch);
 
-/// --code-layout shared: unless the process already runs without address-space randomization,
-/// turns it off (personality ADDR_NO_RANDOMIZE, as setarch -R) and runs the program again from
-/// the start, in this process (same pid, name, `argv`, environment), where the call then
-/// returns at once. Call it before the process opens anything (ports, files, DDS). If the
-/// kernel refuses, says so in one line and goes on with the randomized layout.
+/// --code-layout, resolved (`shared`): unless the process already runs so, turns address-space
+/// randomization off (personality ADDR_NO_RANDOMIZE, as setarch -R), or back on where this
+/// function turned it off, and runs the program again from the start in this process (same pid,
+/// name, `argv`, environment but a marker), where the call then returns at once. A layout fixed
+/// by the user (setarch -R) is kept. Call it before the process opens anything (ports, files,
+/// DDS). If the kernel refuses, says so in one line and goes on with the layout it has.
 void ShareCodeLayout(const std::string& program, bool shared, char** argv);
+/// Whether the command line alone asks the shared layout: no --config, no --code-layout random,
+/// no --secure without --code-layout shared, nothing to run (--help, --version). Pure.
+bool ArgumentsAskSharedLayout(char** argv);
+/// ShareCodeLayout(program, true) first thing in main, before the options are parsed and the
+/// scenario built, when ArgumentsAskSharedLayout: the program then runs those once, not twice
+/// (grid:20x20's 400 agents started one by one: 17.7 s to spawn randomized, 24.8 s re-running
+/// after the scenario). The call after parsing corrects a guess the options contradict.
+void ShareCodeLayoutEarly(const std::string& program, char** argv);
 
 /// How many nice levels the source and the monitor rise above the agents with `agents` agents.
 /// Each serves every agent, so its share of the CPU must grow with n while the kernel's fair
