@@ -57,17 +57,12 @@ void ApplyScheduling(bool batch) {
     throw std::runtime_error(std::string("--scheduling batch: sched_setscheduler failed (") + std::strerror(errno) + ")");
 }
 
-// Every process on a core runs the same Fast DDS code for each sample. Mapped at the same
-// addresses in each, that code finds the branch predictors (indexed by virtual address) trained
-// by the process before it; randomized, each process retrains them at every wake-up. Lockstep
-// grid:5x5 with the agents started one by one: 2908 steps/s shared against 2233 random
-// (2026-12-24, 2-core VM, dsr-bench, docs/performance.md). Agents forked by one dsr-agent --ids
-// share their parent's layout either way.
 namespace {
 
-// Set in the environment when ShareCodeLayout turned the randomization off: the layout is then
-// its own to give back (a user's setarch -R, as the TSan job's, is left alone).
-constexpr const char* kFixedByUs = "DSR_CODE_LAYOUT_FIXED";
+// What ShareCodeLayout did, in the environment of the program it ran again: "fixed" (it turned
+// the randomization off: its own to give back; a user's setarch -R, as the TSan job's, is left
+// alone) or "random" (it gave it back: no early guess again, which would loop).
+constexpr const char* kLayoutMarker = "DSR_CODE_LAYOUT";
 
 // Runs the program again in this process, by its path so that the process keeps its name (the
 // kernel names it after the file run: "exe" for /proc/self/exe), by /proc/self/exe if that path
@@ -83,13 +78,24 @@ int RunAgain(char** argv) {
   return errno;
 }
 
+bool Marked(const char* value) {
+  const char* marker = std::getenv(kLayoutMarker);
+  return marker != nullptr && std::string(marker) == value;
+}
+
 }  // namespace
 
+// Every process on a core runs the same Fast DDS code for each sample. Mapped at the same
+// addresses in each, that code finds the branch predictors (indexed by virtual address) trained
+// by the process before it; randomized, each process retrains them at every wake-up. Lockstep
+// grid:5x5 with the agents started one by one: 2908 steps/s shared against 2233 random
+// (2026-12-24, 2-core VM, dsr-bench, docs/performance.md). Agents forked by one dsr-agent --ids
+// share their parent's layout either way.
 void ShareCodeLayout(const std::string& program, bool shared, char** argv) {
   const int persona = personality(0xffffffff);
   if (persona == -1) return;
   const bool fixed = (persona & ADDR_NO_RANDOMIZE) != 0;
-  if (fixed == shared || (!shared && std::getenv(kFixedByUs) == nullptr)) return;
+  if (fixed == shared || (!shared && !Marked("fixed"))) return;
   const auto flags = static_cast<unsigned long>(persona);
   const auto wanted = shared ? flags | ADDR_NO_RANDOMIZE : flags & ~static_cast<unsigned long>(ADDR_NO_RANDOMIZE);
   const std::string what = std::string("--code-layout ") + (shared ? "shared" : "random");
@@ -98,12 +104,13 @@ void ShareCodeLayout(const std::string& program, bool shared, char** argv) {
               << "); running with the layout it has" << std::endl;
     return;
   }
-  if (shared) setenv(kFixedByUs, "1", 1);
-  else unsetenv(kFixedByUs);
+  const char* before = std::getenv(kLayoutMarker);
+  const std::string kept = before != nullptr ? before : "";
+  setenv(kLayoutMarker, shared ? "fixed" : "random", 1);
   const int error = RunAgain(argv);
   personality(flags);
-  if (shared) unsetenv(kFixedByUs);
-  else setenv(kFixedByUs, "1", 1);
+  if (before != nullptr) setenv(kLayoutMarker, kept.c_str(), 1);
+  else unsetenv(kLayoutMarker);
   std::cerr << program << ": " << what << ": cannot run /proc/self/exe again (" << std::strerror(error)
             << "); running with the layout it has" << std::endl;
 }
@@ -123,7 +130,7 @@ bool ArgumentsAskSharedLayout(char** argv) {
 }
 
 void ShareCodeLayoutEarly(const std::string& program, char** argv) {
-  if (ArgumentsAskSharedLayout(argv)) ShareCodeLayout(program, true, argv);
+  if (!Marked("random") && ArgumentsAskSharedLayout(argv)) ShareCodeLayout(program, true, argv);
 }
 
 // Measured on grid:10x10 lockstep (2026-12-22, 2-core VM, 8 s of a graph-discovery run): the

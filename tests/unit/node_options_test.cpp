@@ -40,7 +40,7 @@ using std::chrono::milliseconds;
   std::string name;
   std::getline(comm, name);
   std::ofstream(report) << ((personality(0xffffffff) & ADDR_NO_RANDOMIZE) != 0 ? "fixed " : "random ") << name
-                        << (std::getenv("DSR_CODE_LAYOUT_FIXED") != nullptr ? " marked" : " unmarked");
+                        << " " << (std::getenv("DSR_CODE_LAYOUT") != nullptr ? std::getenv("DSR_CODE_LAYOUT") : "unmarked");
   std::_Exit(0);
 }();
 
@@ -204,8 +204,8 @@ TEST(NodeOptions, TheCodeLayoutIsSharedUnlessTheRunIsSecure) {
 void SetLayout(bool fixed, bool marked) {
   const auto persona = static_cast<unsigned long>(personality(0xffffffff));
   personality(fixed ? persona | ADDR_NO_RANDOMIZE : persona & ~static_cast<unsigned long>(ADDR_NO_RANDOMIZE));
-  if (marked) setenv("DSR_CODE_LAYOUT_FIXED", "1", 1);
-  else unsetenv("DSR_CODE_LAYOUT_FIXED");
+  if (marked) setenv("DSR_CODE_LAYOUT", "fixed", 1);
+  else unsetenv("DSR_CODE_LAYOUT");
 }
 
 // In a child with layout `fixed` (`marked`), ShareCodeLayout(`shared`): what the test program,
@@ -239,18 +239,35 @@ std::string OwnName() {
 // The program runs again, in the same process, under its own name, without address-space
 // randomization, marked as fixed by ShareCodeLayout.
 TEST(NodeOptions, ASharedCodeLayoutRunsTheProgramAgainWithoutRandomization) {
-  EXPECT_EQ(ShareInAChild(false, false, true), std::make_pair("fixed " + OwnName() + " marked", 0));
+  EXPECT_EQ(ShareInAChild(false, false, true), std::make_pair("fixed " + OwnName() + " fixed", 0));
 }
 
 // --code-layout random (or --secure) where the early guess had fixed it: run again randomized.
 TEST(NodeOptions, ALayoutItFixedIsRandomizedAgainWhenTheOptionsSayRandom) {
-  EXPECT_EQ(ShareInAChild(true, true, false), std::make_pair("random " + OwnName() + " unmarked", 0));
+  EXPECT_EQ(ShareInAChild(true, true, false), std::make_pair("random " + OwnName() + " random", 0));
 }
 
 TEST(NodeOptions, ALayoutAlreadyAsAskedOrFixedByTheUserGoesOn) {
   EXPECT_EQ(ShareInAChild(false, false, false).second, 3) << "random already";
   EXPECT_EQ(ShareInAChild(true, true, true).second, 3) << "fixed already";
   EXPECT_EQ(ShareInAChild(true, false, false).second, 3) << "a user's setarch -R is kept";
+}
+
+// The options said random where the command line alone looked shared (an abbreviated
+// --code-layout or --secure): run again randomized, main must not guess shared again.
+TEST(NodeOptions, NoGuessAfterTheRandomizationWasGivenBack) {
+  const pid_t child = fork();
+  if (child == 0) {
+    SetLayout(false, false);
+    setenv("DSR_CODE_LAYOUT", "random", 1);
+    std::string name = "dsr-test";
+    char* argv[] = {name.data(), nullptr};
+    node::ShareCodeLayoutEarly("dsr-test", argv);
+    std::_Exit(3);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << "run again";
 }
 
 // What main can tell from the command line alone, before parsing: the common case runs once.

@@ -26,7 +26,7 @@ void ApplyScheduling(bool batch);
 /// --code-layout, resolved (`shared`): unless the process already runs so, turns address-space
 /// randomization off (personality ADDR_NO_RANDOMIZE, as setarch -R), or back on where this
 /// function turned it off, and runs the program again from the start in this process (same pid,
-/// name, `argv`, environment but a marker), where the call then returns at once. A layout fixed
+/// name, `argv`, environment but a marker, DSR_CODE_LAYOUT), where the call then returns at once. A layout fixed
 /// by the user (setarch -R) is kept. Call it before the process opens anything (ports, files,
 /// DDS). If the kernel refuses, says so in one line and goes on with the layout it has.
 void ShareCodeLayout(const std::string& program, bool shared, char** argv);
@@ -34,7 +34,7 @@ void ShareCodeLayout(const std::string& program, bool shared, char** argv);
 /// no --secure without --code-layout shared, nothing to run (--help, --version). Pure.
 bool ArgumentsAskSharedLayout(char** argv);
 /// ShareCodeLayout(program, true) first thing in main, before the options are parsed and the
-/// scenario built, when ArgumentsAskSharedLayout: the program then runs those once, not twice
+/// scenario built, when ArgumentsAskSharedLayout (and no later call gave the randomization back): the program then runs those once, not twice
 /// (grid:20x20's 400 agents started one by one: 17.7 s to spawn randomized, 24.8 s re-running
 /// after the scenario). The call after parsing corrects a guess the options contradict.
 void ShareCodeLayoutEarly(const std::string& program, char** argv);
