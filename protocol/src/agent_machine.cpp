@@ -358,14 +358,7 @@ void AgentMachine::SendLostSummaries(std::int64_t decided_through) {
   const std::int64_t ended_before = law_.state().k / window_steps;  // windows 0..ended_before-1
   StalenessCounts none;
   none.steps.assign(static_cast<size_t>(none.cap), 0);
-  for (std::int64_t w = std::max<std::int64_t>(decided_through + 1, 0); w < ended_before; ++w) {
-    ControlOut summary;
-    summary.kind = ControlOut::Kind::kSummary;
-    summary.step = w;
-    summary.words = PackSummary(none);
-    out_.Send(std::move(summary));
-    out_.wake = true;
-  }
+  for (std::int64_t w = std::max<std::int64_t>(decided_through + 1, 0); w < ended_before; ++w) SendSummary(w, none);
 }
 
 void AgentMachine::PublishResumed() {

@@ -211,11 +211,14 @@ void AgentMachine::SteerBeta(std::int64_t k) {
 void AgentMachine::SummariseWindow(std::int64_t k) {
   if (!window_staleness_) return;
   const std::optional<StalenessCounts> done = window_staleness_->Done(k);
-  if (!done) return;
+  if (done) SendSummary(k / config_.adaptive_beta->window_steps, *done);
+}
+
+void AgentMachine::SendSummary(std::int64_t window, const StalenessCounts& counts) {
   ControlOut summary;
   summary.kind = ControlOut::Kind::kSummary;
-  summary.step = k / config_.adaptive_beta->window_steps;
-  summary.words = PackSummary(*done);
+  summary.step = window;
+  summary.words = PackSummary(counts);
   out_.Send(std::move(summary));
   out_.wake = true;  // the source waits for every agent's summary before it decides
 }

@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,16 +31,21 @@ namespace {
 
 using std::chrono::milliseconds;
 
+// The process's name, as ps shows it.
+std::string OwnName() {
+  std::ifstream comm("/proc/self/comm");
+  std::string name;
+  std::getline(comm, name);
+  return name;
+}
+
 // This test program run again by node::ShareCodeLayout (the tests below): before any test, it
 // writes its layout, its name and whether the marker of a layout fixed by ShareCodeLayout is
 // set, to the file the variable names.
 [[maybe_unused]] const bool kReportedPersonality = [] {
   const char* report = std::getenv("DSR_TEST_REPORT_PERSONALITY");
   if (report == nullptr) return false;
-  std::ifstream comm("/proc/self/comm");
-  std::string name;
-  std::getline(comm, name);
-  std::ofstream(report) << ((personality(0xffffffff) & ADDR_NO_RANDOMIZE) != 0 ? "fixed " : "random ") << name
+  std::ofstream(report) << ((personality(0xffffffff) & ADDR_NO_RANDOMIZE) != 0 ? "fixed " : "random ") << OwnName()
                         << " " << (std::getenv("DSR_CODE_LAYOUT") != nullptr ? std::getenv("DSR_CODE_LAYOUT") : "unmarked");
   std::_Exit(0);
 }();
@@ -200,40 +206,34 @@ TEST(NodeOptions, TheCodeLayoutIsSharedUnlessTheRunIsSecure) {
   EXPECT_FALSE(node::SharedCodeLayout(Parsed({"--code-layout", "random"})->run()));
 }
 
-// Sets the layout (and the marker of a layout ShareCodeLayout fixed) of this process.
-void SetLayout(bool fixed, bool marked) {
-  const auto persona = static_cast<unsigned long>(personality(0xffffffff));
-  personality(fixed ? persona | ADDR_NO_RANDOMIZE : persona & ~static_cast<unsigned long>(ADDR_NO_RANDOMIZE));
-  if (marked) setenv("DSR_CODE_LAYOUT", "fixed", 1);
-  else unsetenv("DSR_CODE_LAYOUT");
-}
-
-// In a child with layout `fixed` (`marked`), ShareCodeLayout(`shared`): what the test program,
-// run again, reported ("" if it was not run again), and the child's exit status (3: not run
-// again).
-std::pair<std::string, int> ShareInAChild(bool fixed, bool marked, bool shared) {
+// In a child with layout `fixed` and ShareCodeLayout's marker `marker` (nullptr: none), `call`
+// with the argv {"dsr-test"}: what the test program, run again, reported ("" if it was not run
+// again), and the child's exit status (3: not run again).
+std::pair<std::string, int> InAChild(bool fixed, const char* marker, const std::function<void(char**)>& call) {
   TempDir dir;
   const std::string report = dir.File("personality");
   const pid_t child = fork();
   if (child == 0) {
     setenv("DSR_TEST_REPORT_PERSONALITY", report.c_str(), 1);
-    SetLayout(fixed, marked);
+    const auto persona = static_cast<unsigned long>(personality(0xffffffff));
+    personality(fixed ? persona | ADDR_NO_RANDOMIZE : persona & ~static_cast<unsigned long>(ADDR_NO_RANDOMIZE));
+    if (marker != nullptr) setenv("DSR_CODE_LAYOUT", marker, 1);
+    else unsetenv("DSR_CODE_LAYOUT");
     std::string name = "dsr-test";
     char* argv[] = {name.data(), nullptr};
-    node::ShareCodeLayout("dsr-test", shared, argv);
+    call(argv);
     std::_Exit(3);
   }
   int status = 0;
-  waitpid(child, &status, 0);
+  EXPECT_EQ(waitpid(child, &status, 0), child);
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return {code == 0 ? ReadFile(report) : "", code};
 }
 
-std::string OwnName() {
-  std::ifstream comm("/proc/self/comm");
-  std::string name;
-  std::getline(comm, name);
-  return name;
+// The same with ShareCodeLayout(`shared`), the marker "fixed" when `marked`.
+std::pair<std::string, int> ShareInAChild(bool fixed, bool marked, bool shared) {
+  return InAChild(fixed, marked ? "fixed" : nullptr,
+                  [shared](char** argv) { node::ShareCodeLayout("dsr-test", shared, argv); });
 }
 
 // The program runs again, in the same process, under its own name, without address-space
@@ -256,18 +256,8 @@ TEST(NodeOptions, ALayoutAlreadyAsAskedOrFixedByTheUserGoesOn) {
 // The options said random where the command line alone looked shared (an abbreviated
 // --code-layout or --secure): run again randomized, main must not guess shared again.
 TEST(NodeOptions, NoGuessAfterTheRandomizationWasGivenBack) {
-  const pid_t child = fork();
-  if (child == 0) {
-    SetLayout(false, false);
-    setenv("DSR_CODE_LAYOUT", "random", 1);
-    std::string name = "dsr-test";
-    char* argv[] = {name.data(), nullptr};
-    node::ShareCodeLayoutEarly("dsr-test", argv);
-    std::_Exit(3);
-  }
-  int status = 0;
-  ASSERT_EQ(waitpid(child, &status, 0), child);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << "run again";
+  const auto early = [](char** argv) { node::ShareCodeLayoutEarly("dsr-test", argv); };
+  EXPECT_EQ(InAChild(false, "random", early).second, 3) << "run again";
 }
 
 // What main can tell from the command line alone, before parsing: the common case runs once.

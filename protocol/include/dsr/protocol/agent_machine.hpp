@@ -217,6 +217,7 @@ class AgentMachine {
   }
   /// After update k: the window's summary up, when k + 1 ends it.
   void SummariseWindow(std::int64_t k);
+  void SendSummary(std::int64_t window, const StalenessCounts& counts);
   void FollowBeta(Time now, const ControlView& control);
   /// One step of every component's law from the in-neighbours' states (row order, dim() values
   /// each, as the inbox gives them) and the source's dim() values.
