@@ -1,5 +1,6 @@
 #include "dsr/core/number_format.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cctype>
 #include <cstdio>
@@ -8,16 +9,31 @@
 
 namespace dsr {
 
+namespace {
+
+// std::to_chars with a precision prints what printf prints in the "C" locale (the standard says
+// so; number_format_test checks it against snprintf), about three times faster than %.17g: the
+// monitor formats every agent's state of every step while the run goes on.
+void AppendGeneral(std::string& out, double value, int precision) {
+  char buffer[32];  // "-1.2345678901234567e-308" is 24
+  const char* end = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, precision).ptr;
+  out.append(buffer, static_cast<std::size_t>(end - buffer));
+}
+
+}  // namespace
+
+void AppendExact(std::string& out, double value) { AppendGeneral(out, value, 17); }
+
 std::string FormatExact(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
+  std::string text;
+  AppendExact(text, value);
+  return text;
 }
 
 std::string FormatShort(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", value);
-  return buffer;
+  std::string text;
+  AppendGeneral(text, value, 6);
+  return text;
 }
 
 std::string Printable(const std::string& text) {

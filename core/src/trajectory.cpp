@@ -23,12 +23,12 @@ std::string CsvHeader(int agents) {
 std::string CsvRow(long long k, double dt, double zs, const double* z, int agents) {
   std::string row = std::to_string(k);
   row += ',';
-  row += FormatExact(static_cast<double>(k) * dt);
+  AppendExact(row, static_cast<double>(k) * dt);
   row += ',';
-  row += FormatExact(zs);
+  AppendExact(row, zs);
   for (int i = 0; i < agents; ++i) {
     row += ',';
-    row += FormatExact(z[i]);
+    AppendExact(row, z[i]);
   }
   return row;
 }

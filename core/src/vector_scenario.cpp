@@ -144,14 +144,14 @@ std::string VectorCsvHeader(int agents, int dim) {
 std::string VectorCsvRow(long long k, double dt, const double* zs, const double* z, int agents, int dim) {
   std::string row = std::to_string(k);
   row += ',';
-  row += FormatExact(static_cast<double>(k) * dt);
+  AppendExact(row, static_cast<double>(k) * dt);
   for (int c = 0; c < dim; ++c) {
     row += ',';
-    row += FormatExact(zs[c]);
+    AppendExact(row, zs[c]);
   }
   for (int j = 0; j < agents * dim; ++j) {
     row += ',';
-    row += FormatExact(z[j]);
+    AppendExact(row, z[j]);
   }
   return row;
 }

@@ -16,6 +16,7 @@ add_executable(dsr_unit_tests
   laplacian_test.cpp
   measured_delay_test.cpp
   metrics_test.cpp
+  number_format_test.cpp
   profile_test.cpp
   reference.cpp
   scenario_test.cpp

@@ -5,6 +5,8 @@ namespace dsr {
 
 /// 17 significant digits: parsing the text gives back the same double bit for bit.
 std::string FormatExact(double value);
+/// FormatExact(value) appended to `out`, without a string of its own.
+void AppendExact(std::string& out, double value);
 /// Up to 6 significant digits, for labels and messages.
 std::string FormatShort(double value);
 /// FormatExact, or null for NaN and infinities (JSON has no such numbers).
