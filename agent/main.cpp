@@ -53,8 +53,12 @@ int RunAgents(const dsr::cli::CommandLine& cli, const dsr::cli::AgentProgramOpti
   const std::string log_dir = own.log_dir.value_or("");
   if (!log_dir.empty() && access(log_dir.c_str(), W_OK) != 0)
     throw std::invalid_argument("--log-dir " + log_dir + ": not a writable directory");
-  return dsr::node::RunForked(ids, log_dir, [&](int id) {
-    return RunAgent(cli, scenario, id, dsr::node::Clock::now(), false, vector);
+  return dsr::node::RunForked(ids, log_dir, [&](int id) -> int {
+    // A child ends where its agent ends. Returning would run the destructors of what the parent
+    // built before the fork (the command line, the scenario), each free writing to a page shared
+    // with the parent, so a copy-on-write fault: ~CommandLine alone was 4.6% of an agent's CPU
+    // after GO in a 20-step grid:5x5 run (perf record -a --call-graph dwarf, 2026-12-24).
+    dsr::node::EndProcess(RunAgent(cli, scenario, id, dsr::node::Clock::now(), false, vector));
   });
 }
 
