@@ -20,17 +20,9 @@ std::string CsvHeader(int agents) {
   return header;
 }
 
+// A scalar run's row is a vector run's of one component: step, t, zs, z1..zn.
 std::string CsvRow(long long k, double dt, double zs, const double* z, int agents) {
-  std::string row = std::to_string(k);
-  row += ',';
-  AppendExact(row, static_cast<double>(k) * dt);
-  row += ',';
-  AppendExact(row, zs);
-  for (int i = 0; i < agents; ++i) {
-    row += ',';
-    AppendExact(row, z[i]);
-  }
-  return row;
+  return VectorCsvRow(k, dt, &zs, z, agents, 1);
 }
 
 void WriteCsv(const Trajectory& trajectory, std::ostream& out) {
