@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <sys/file.h>
@@ -106,17 +107,20 @@ std::vector<ClaimFile> ClaimFiles(const std::string& directory) {
 
 bool Overlap(const Claim& a, const Claim& b) { return a.FirstPort() < b.EndPort() && b.FirstPort() < a.EndPort(); }
 
-// The first port of `claim` some socket of this host holds (another DDS program's participant, say),
-// or 0 if every one is free.
-int FirstHeldPort(const Claim& claim) {
+// The first port of `claim` some socket of this host holds on `address` (another DDS program's
+// participant, say), or 0 if every one is free. The probe binds `address`, the one the run's
+// participants will bind, never the wildcard: for its instant a wildcard socket would be a run
+// listening on every interface, and it would also count ports held only on other addresses.
+int FirstHeldPort(const Claim& claim, const std::string& address, const std::string& directory) {
+  sockaddr_in probe{};
+  probe.sin_family = AF_INET;
+  if (inet_pton(AF_INET, address.c_str(), &probe.sin_addr) != 1)
+    throw Failure(directory, "not an IPv4 address to bind: " + address);
   for (int port = claim.FirstPort(); port < claim.EndPort() && port <= kHighestPort; ++port) {
     const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     if (fd < 0) return 0;  // cannot tell: the participants check their own ports
-    sockaddr_in any{};
-    any.sin_family = AF_INET;
-    any.sin_addr.s_addr = htonl(INADDR_ANY);
-    any.sin_port = htons(static_cast<std::uint16_t>(port));
-    const bool taken = bind(fd, reinterpret_cast<const sockaddr*>(&any), sizeof any) != 0 && errno == EADDRINUSE;
+    probe.sin_port = htons(static_cast<std::uint16_t>(port));
+    const bool taken = bind(fd, reinterpret_cast<const sockaddr*>(&probe), sizeof probe) != 0 && errno == EADDRINUSE;
     close(fd);
     if (taken) return port;
   }
@@ -130,7 +134,8 @@ std::string Describe(const Claim& c) {
 
 }  // namespace
 
-PortClaim::PortClaim(int domain, const std::string& run_id, int ids, int first_id, const std::string& directory) {
+PortClaim::PortClaim(int domain, const std::string& run_id, int ids, int first_id, const std::string& directory,
+                     const std::string& address) {
   MakeDirectory(directory);
   Exclusive registry(directory + "/registry.lock", directory);  // one claim at a time on this host
   std::vector<ClaimFile> files = ClaimFiles(directory);
@@ -168,7 +173,7 @@ PortClaim::PortClaim(int domain, const std::string& run_id, int ids, int first_i
         moved = true;
       }
       if (moved || first_id >= 0) continue;  // a fixed block's ports are checked by its participants
-      if (const int held = FirstHeldPort(mine)) {
+      if (const int held = FirstHeldPort(mine, address, directory)) {
         mine.first = (held - PortOf(domain, 0)) / 2 + 1;  // past the participant id that port belongs to
         moved = true;
       }

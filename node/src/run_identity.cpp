@@ -15,8 +15,11 @@ std::unique_ptr<dds::PortClaim> ClaimRunPorts(NodeOptions& options, const Graph&
   // Over several hosts every host must give a participant the same ports: the domain's first block.
   const int first_id = options.dds.placement.SpansHosts() ? 0 : -1;
   const int ids = dds::LayoutOf(options.dds, graph.size()).Count();
+  // On one host every participant binds one address: loopback, or the placement's only host.
+  const std::string address = options.dds.placement.empty() ? dds::PortClaim::kLoopback
+                                                            : options.dds.placement.address_of.front();
   auto claim = std::make_unique<dds::PortClaim>(options.dds.domain, options.dds.run_id, ids + kSpareParticipantIds,
-                                                first_id);
+                                                first_id, dds::PortClaim::kDirectory, address);
   options.dds.first_id = claim->first_id();
   options.dds.claim_file = claim->file();
   options.dds.spare_id = ids;

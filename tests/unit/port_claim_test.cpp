@@ -76,6 +76,27 @@ TEST(PortClaim, APortAnotherProgramHoldsIsSkipped) {
   close(fd);
 }
 
+// The probe binds the participants' own address: a port held on another address of the host is
+// no clash, since the run's sockets would not clash with it either.
+TEST(PortClaim, OnlyPortsHeldOnTheRunsOwnAddressAreSkipped) {
+  TempDir registry;
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  ASSERT_EQ(inet_pton(AF_INET, "127.0.0.2", &address.sin_addr), 1);
+  address.sin_port = htons(static_cast<std::uint16_t>(PortClaim::PortOf(kDomain, 2)));  // id 2's metatraffic port
+  ASSERT_EQ(bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address), 0);
+  EXPECT_EQ(PortClaim(kDomain, "run-a", 10, -1, registry.path()).first_id(), 0) << "held on 127.0.0.2 only";
+  EXPECT_EQ(PortClaim(kDomain, "run-b", 10, -1, registry.path(), "127.0.0.2").first_id(), 3);
+  close(fd);
+}
+
+TEST(PortClaim, AnAddressThatIsNotIPv4IsRefusedNamingIt) {
+  TempDir registry;
+  EXPECT_EQ(MessageOf([&] { PortClaim(kDomain, "run-a", 10, -1, registry.path(), "localhost"); }),
+            "port claim in " + registry.path() + ": not an IPv4 address to bind: localhost");
+}
+
 TEST(PortClaim, AFixedBlockOnAnotherRunsPortsIsRefusedNamingIt) {
   TempDir registry;
   PortClaim a(kDomain, "run-a", 28, -1, registry.path());

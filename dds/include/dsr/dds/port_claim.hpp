@@ -13,13 +13,16 @@ namespace dsr::dds {
 class PortClaim {
  public:
   static constexpr const char* kDirectory = "/tmp/dsr-ports";
+  static constexpr const char* kLoopback = "127.0.0.1";
 
   /// Joins run `run_id`'s claim in `domain`, or claims the lowest block of `ids` participant ids
   /// whose ports no other live claim of this host overlaps. With `first_id` >= 0 the block must
   /// start there (several hosts agree on their ports only so): a live claim of another run on it
-  /// is refused. Throws std::runtime_error naming the clash or the directory.
+  /// is refused. A new block also skips ports some socket of this host holds on `address`, the
+  /// IPv4 address the run's participants bind. Throws std::runtime_error naming the clash or the
+  /// directory.
   PortClaim(int domain, const std::string& run_id, int ids, int first_id = -1,
-            const std::string& directory = kDirectory);
+            const std::string& directory = kDirectory, const std::string& address = kLoopback);
   ~PortClaim();
   PortClaim(const PortClaim&) = delete;
   PortClaim& operator=(const PortClaim&) = delete;
