@@ -21,12 +21,11 @@ using dsr::support::ReadFile;
 
 namespace {
 
-// utime + stime of a live process, in seconds.
-double CpuSecondsOf(pid_t pid) {
-  const std::vector<std::string> fields = dsr::support::StatFields(pid);
-  if (fields.size() < 13) return 0.0;
-  return (std::stod(fields[11]) + std::stod(fields[12])) / static_cast<double>(sysconf(_SC_CLK_TCK));
-}
+// The CPU a live process has spent, in seconds, on the count of wait4's total at its end, from
+// which it is subtracted. /proc/PID/stat's utime and stime, whole clock ticks rounded down each,
+// read 8-18 ms low a process (2026-12-25, the project's 2-core VM), and that CPU spent before GO
+// was counted as spent after it: about 2.6 us per agent-step of a 5000-step grid:5x5 row.
+double CpuSecondsOf(pid_t pid) { return dsr::support::ProcessCpuSeconds(pid); }
 
 // The last non-empty line of a log, cut to a readable length: what a program that stopped at
 // once said about why.

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <mutex>
 #include <set>
@@ -402,6 +403,13 @@ SocketReport InspectSockets(pid_t pid) {
     if (group != "010000E0") report.multicast_groups.push_back(Ipv4FromProc(group));
   }
   return report;
+}
+
+double ProcessCpuSeconds(pid_t pid) {
+  clockid_t clock{};
+  timespec spent{};
+  if (clock_getcpuclockid(pid, &clock) != 0 || clock_gettime(clock, &spent) != 0) return 0.0;
+  return static_cast<double>(spent.tv_sec) + 1e-9 * static_cast<double>(spent.tv_nsec);
 }
 
 MemoryUsage ReadMemory(pid_t pid) {

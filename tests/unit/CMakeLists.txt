@@ -78,8 +78,8 @@ gtest_discover_tests(dsr_cli_tests DISCOVERY_MODE PRE_TEST
 
 # The DDS domain lease of the multi-process tests and the benchmark (support/domain_lease.hpp), the
 # one fork (support/fork.hpp),
-# each test in a private lock directory, and the /dev/shm owners told by name (processes.hpp).
-add_executable(dsr_support_tests domain_lease_test.cpp fork_test.cpp shared_memory_test.cpp temp_dir.cpp)
+# each test in a private lock directory, the /dev/shm owners told by name and a process's CPU (processes.hpp).
+add_executable(dsr_support_tests domain_lease_test.cpp fork_test.cpp process_cpu_test.cpp shared_memory_test.cpp temp_dir.cpp)
 target_link_libraries(dsr_support_tests PRIVATE dsr::support GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_support_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 60)

@@ -63,6 +63,10 @@ std::vector<pid_t> ChildrenOf(pid_t parent);
 /// The fields of /proc/PID/stat after the command name: [0] is field 3 (the state), [1] field 4
 /// (the parent), [11] and [12] fields 14 and 15 (utime, stime). Empty if the process is gone.
 std::vector<std::string> StatFields(pid_t pid);
+/// The CPU time a live process has spent, all its threads' (ended ones too), in seconds to the
+/// nanosecond: its process CPU clock, on the same count as wait4's rusage at its end. 0 if it is
+/// gone. (/proc/PID/stat's utime and stime are whole clock ticks, each rounded down.)
+double ProcessCpuSeconds(pid_t pid);
 
 std::string ReadFile(const std::string& path);
 /// Polls `path` until it contains `text` or `timeout` passes; returns whether it did.
