@@ -74,7 +74,10 @@ void FaultWait::ResumeAgent5() {
   Start();
   // A --resume for an agent that is alive is refused: the run is not paused for it. The refusal
   // comes once its endpoints have matched; 2 s was not always enough for that beside a unit-test
-  // run on 2 cores (agent 6 had not matched its state writer yet).
+  // run on 2 cores (agent 6 had not matched its state writer yet). It starts once agent 3 holds
+  // its participant: started before it, the resume took agent 3's ports and agent 3 a spare id,
+  // which its neighbours' graph discovery never reached, and the start barrier was never met.
+  ASSERT_TRUE(WaitForText(Path("agent-3.log"), "DDS entities created", seconds(30))) << ReadFile(Path("agent-3.log"));
   Child& early = Resume(3, "early-resume.log", {"--ready-timeout", "6"});
   const auto killed_at = KillMidRun("agent 5");
   ASSERT_TRUE(WaitForText(Path("monitor.log"), "monitor: run paused at step", seconds(20))) << ReadFile(Path("monitor.log"));
