@@ -16,16 +16,11 @@ namespace dsr::bench {
 
 namespace fs = std::filesystem;
 using dsr::support::Child;
+using dsr::support::ProcessCpuSeconds;
 using dsr::support::ProcessGroup;
 using dsr::support::ReadFile;
 
 namespace {
-
-// The CPU a live process has spent, in seconds, on the count of wait4's total at its end, from
-// which it is subtracted. /proc/PID/stat's utime and stime, whole clock ticks rounded down each,
-// read 8-18 ms low a process (2026-12-25, the project's 2-core VM), and that CPU spent before GO
-// was counted as spent after it: about 2.6 us per agent-step of a 5000-step grid:5x5 row.
-double CpuSecondsOf(pid_t pid) { return dsr::support::ProcessCpuSeconds(pid); }
 
 // The last non-empty line of a log, cut to a readable length: what a program that stopped at
 // once said about why.
@@ -61,13 +56,17 @@ class RunSampler {
   void operator()() {
     const auto now = std::chrono::steady_clock::now();
     // GO is looked for at every poll and sampled at once: a small grid's whole run can take less
-    // than one sampling period.
+    // than one sampling period. Each process's CPU clock, on the count of wait4's total at its
+    // end, from which it is subtracted: /proc/PID/stat's utime and stime, whole clock ticks
+    // rounded down each, read 8-18 ms low a process (2026-12-25, the project's 2-core VM), and
+    // that CPU spent before GO was counted as spent after it (about 2.6 us per agent-step of a
+    // 5000-step grid:5x5 row).
     if (cpu_at_go < 0) {
       if (ReadFile(source_log_).find(" GO ") == std::string::npos) return;
       cpu_at_go = 0;
-      for (const Child& c : group_.children()) cpu_at_go += CpuSecondsOf(c.pid);
+      for (const Child& c : group_.children()) cpu_at_go += ProcessCpuSeconds(c.pid);
       if (forked_)  // a live child's CPU is not yet in its parent's
-        for (pid_t agent : AgentPids()) cpu_at_go += CpuSecondsOf(agent);
+        for (pid_t agent : AgentPids()) cpu_at_go += ProcessCpuSeconds(agent);
     } else if (now - last_sample_ < std::chrono::milliseconds(250)) {
       return;
     }
