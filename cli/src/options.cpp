@@ -165,6 +165,8 @@ void CommandLine::StoreConfig(const std::string& text, const std::string& path) 
     if (!inserted)
       throw std::invalid_argument(where + ": option '" + entry.key + "' set twice (first on line " +
                                   std::to_string(first->second->line) + ")");
+    // The command line wins: a value it gave is not this entry's, and its errors are not this line's.
+    if (defaulted(entry.key)) config_origin_[entry.key] = where;
     po::option option(entry.key, {entry.value});
     option.original_tokens = {entry.key, entry.value};
     parsed.options.push_back(option);
@@ -183,6 +185,11 @@ void CommandLine::StoreConfig(const std::string& text, const std::string& path) 
   } catch (const po::error& e) {
     throw std::invalid_argument(path + ": " + Printable(e.what()));
   }
+}
+
+std::string CommandLine::OriginOf(const std::string& name) const {
+  const auto found = config_origin_.find(name);
+  return found == config_origin_.end() ? std::string() : found->second + ": ";
 }
 
 ScenarioOptions CommandLine::scenario() const { return ScenarioOptionRows().From(*this); }

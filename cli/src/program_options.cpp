@@ -45,13 +45,15 @@ SimOptions SimOptionTable::From(const CommandLine& cli) const {
   o.sweep.specs = sweep.From(cli);
   o.sweep.csv = sweep_csv.From(cli);
   o.sweep.plot = sweep_plot.From(cli);
-  const std::string steps = cli.get<std::string>(sweep_steps.name);
-  try {
-    o.sweep.steps = sweep_steps.Parse(steps);
-  } catch (const std::invalid_argument&) {
-    throw std::invalid_argument("--" + std::string(sweep_steps.name) + " " + Printable(steps) +
-                                ": expected fixed or auto");
-  }
+  o.sweep.steps = ReadAt(cli, sweep_steps.name, [&] {
+    const std::string steps = cli.get<std::string>(sweep_steps.name);
+    try {
+      return sweep_steps.Parse(steps);
+    } catch (const std::invalid_argument&) {
+      throw std::invalid_argument("--" + std::string(sweep_steps.name) + " " + Printable(steps) +
+                                  ": expected fixed or auto");
+    }
+  });
   o.sweep.column = sweep_column.From(cli);
   o.sweep.points = sweep_points.From(cli);
   return o;

@@ -47,7 +47,7 @@ std::optional<TransportImpairment> ImpairSpec::Parse(const std::string& text) co
 
 std::optional<TransportImpairment> ImpairSpec::From(const CommandLine& cli) const {
   if (!cli.has(name)) return std::nullopt;
-  return Parse(cli.get<std::string>(name));
+  return ReadAt(cli, name, [&] { return Parse(cli.get<std::string>(name)); });
 }
 
 namespace {

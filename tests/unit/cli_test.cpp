@@ -117,12 +117,26 @@ TEST_F(DsrSim, ConfigFileSyntaxErrorsNameTheLine) {
       {"steps = many\n", ":1: the argument ('many') for option 'steps' is invalid"},
       {"graph = grid:3x3\nbeta = 0.9n\n", ":2: the argument ('0.9n') for option 'beta' is invalid: expected a number or adaptive"},
       {"run-id = a\x01\ncolour\x01 = red\n", ":2: unknown option 'colour\\x01'"},
+      // Values Boost reads but a row's check rejects: the message lacked the file and line.
+      {"# a flat run\ndim = 0000\n", ":2: --dim: expected 1..3, got 0"},
+      {"sweep = beta=0,1\nsweep-steps = often\n", ":2: --sweep-steps often: expected fixed or auto"},
   };
   int index = 0;
   for (const Bad& c : cases) {
     const std::string path = dir_.Write("bad" + std::to_string(index++) + ".ini", c.text);
     ExpectUsageError({"--config", path}, path + c.where_and_what);
   }
+}
+
+// The command line wins over --config: its value is the one checked, and its error names no line.
+TEST_F(DsrSim, ConfigFileValueOverriddenOnTheCommandLine) {
+  const std::string flat = dir_.Write("flat.ini", "dim = 0\n");
+  const ChildResult planar_run = Run({"--config", flat, "--dim", "2", "--zd", "1,0", "--print-dim"});
+  EXPECT_EQ(planar_run.out, "2\n") << planar_run.err;
+  const std::string planar = dir_.Write("planar.ini", "dim = 2\n");
+  const ChildResult r = Run({"--config", planar, "--dim", "5"});
+  EXPECT_EQ(r.exit_status, 2);
+  EXPECT_EQ(r.err, "dsr-sim: --dim: expected 1..3, got 5\n");
 }
 
 TEST_F(DsrSim, ConfigFileSemicolonComments) {  // were "invalid line" errors from Boost

@@ -13,6 +13,19 @@
 
 namespace dsr::cli {
 
+/// `read()`, a row reading its value; a rejection (std::invalid_argument) of a value that a --config
+/// file gave starts with that file and line.
+template <typename Read>
+auto ReadAt(const CommandLine& cli, const char* name, const Read& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const std::invalid_argument& e) {
+    const std::string origin = cli.OriginOf(name);
+    if (origin.empty()) throw;
+    throw std::invalid_argument(origin + e.what());
+  }
+}
+
 /// An option whose value is one of a few words, each standing for a value of the enum `E`.
 template <typename E>
 struct Choice {
@@ -37,7 +50,9 @@ struct Choice {
       expected += std::string(i == 0 ? "" : i + 1 == words.size() ? " or " : ", ") + words[i].word;
     throw std::invalid_argument("--" + std::string(name) + ": expected " + expected + ", got '" + word + "'");
   }
-  E From(const CommandLine& cli) const { return Parse(cli.get<std::string>(name)); }
+  E From(const CommandLine& cli) const {
+    return ReadAt(cli, name, [&] { return Parse(cli.get<std::string>(name)); });
+  }
   /// The word of `value`, as the command line spells it.
   std::string WordOf(E value) const {
     for (const Word& w : words)
@@ -59,10 +74,12 @@ struct Number {
     into.add_options()(name, po::value<T>()->default_value(fallback), help);
   }
   T From(const CommandLine& cli) const {
-    const T value = cli.get<T>(name);
-    const std::string why = check ? check(value) : "";
-    if (!why.empty()) throw std::invalid_argument("--" + std::string(name) + ": " + why);
-    return value;
+    return ReadAt(cli, name, [&] {
+      const T value = cli.get<T>(name);
+      const std::string why = check ? check(value) : "";
+      if (!why.empty()) throw std::invalid_argument("--" + std::string(name) + ": " + why);
+      return value;
+    });
   }
 };
 
@@ -130,10 +147,12 @@ struct Seconds {
   }
   /// Whole milliseconds; else "--name: must be in (0, 86400] seconds".
   std::chrono::milliseconds From(const CommandLine& cli) const {
-    const double s = cli.get<double>(name);
-    if (!(s > 0.0) || s > 86400.0)
-      throw std::invalid_argument("--" + std::string(name) + ": must be in (0, 86400] seconds");
-    return std::chrono::milliseconds(static_cast<long long>(s * 1000.0));
+    return ReadAt(cli, name, [&] {
+      const double s = cli.get<double>(name);
+      if (!(s > 0.0) || s > 86400.0)
+        throw std::invalid_argument("--" + std::string(name) + ": must be in (0, 86400] seconds");
+      return std::chrono::milliseconds(static_cast<long long>(s * 1000.0));
+    });
   }
 };
 

@@ -2,6 +2,7 @@
 // Command-line and INI options shared by every program (Boost.Program_options).
 #include <boost/program_options.hpp>
 #include <functional>
+#include <map>
 #include <string>
 
 #include "dsr/config/run_settings.hpp"
@@ -46,6 +47,9 @@ class CommandLine {
     return values_[name].as<T>();
   }
   const std::string& program() const { return program_; }
+  /// "FILE:LINE: " when the value of `name` came from a --config file, else "": the start of an
+  /// error about that value, so that it names the line to fix.
+  std::string OriginOf(const std::string& name) const;
 
  private:
   void CheckConfigKey(const std::string& key, const std::string& where) const;
@@ -58,6 +62,7 @@ class CommandLine {
   po::options_description distributed_;
   po::options_description general_;
   po::variables_map values_;
+  std::map<std::string, std::string> config_origin_;  ///< option -> "FILE:LINE" that set it
 };
 
 /// Runs `body`, turning any exception into one line "program: message" and exit status 2.

@@ -23,7 +23,7 @@ struct CpuList {
   /// got 'text'".
   config::CpuAffinity Parse(const std::string& text, long cpus) const;
   config::CpuAffinity From(const CommandLine& cli, long cpus) const {
-    return Parse(cli.get<std::string>(name), cpus);
+    return ReadAt(cli, name, [&] { return Parse(cli.get<std::string>(name), cpus); });
   }
 };
 
