@@ -1,7 +1,7 @@
 # The benchmark: dsr-bench runs the distributed scenarios and prints one table;
 # dsr-pingpong measures the machine's one-hop floor in the same run. See bench/run.sh.
 add_executable(dsr-pingpong pingpong.cpp)
-target_link_libraries(dsr-pingpong PRIVATE dsr::node dsr_warnings)
+target_link_libraries(dsr-pingpong PRIVATE dsr_semaphore_post dsr::node dsr_warnings)
 
 # dsr-clock-floor: how often one real-time clock thread alone wakes late on this machine.
 add_executable(dsr-clock-floor clock_floor.cpp)

@@ -91,8 +91,8 @@ gtest_discover_tests(dsr_sweep_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 120)
 
 # dsr::sync: the annotated mutex, its scoped lock and condition variable (docs/concurrency.md).
-add_executable(dsr_sync_tests sync_test.cpp)
-target_link_libraries(dsr_sync_tests PRIVATE dsr::sync GTest::gtest_main dsr_warnings)
+add_executable(dsr_sync_tests sync_test.cpp semaphore_post_test.cpp)
+target_link_libraries(dsr_sync_tests PRIVATE dsr::sync dsr_semaphore_post GTest::gtest_main dsr_warnings)
 gtest_discover_tests(dsr_sync_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES LABELS unit TIMEOUT 60)
 
