@@ -112,7 +112,6 @@ void ExpectNoLostWakeUp(int pshared, bool short_waits) {
           ++lost;
           return;
         }
-        // Every thread asked to stop when all are taken: a last token for each waiter still in.
       }
     });
   for (int p = 0; p < kPosters; ++p)
