@@ -17,6 +17,8 @@ import sys
 import time
 
 PROGRAMS = ("dsr-agent", "dsr-source", "dsr-monitor")
+with open("/proc/sys/kernel/pid_max") as f:
+    PID_MAX = int(f.read())  # thread ids are handed out upwards from the process's and wrap here
 
 
 def programs_running():
@@ -41,7 +43,7 @@ def read_threads():
     threads = {}
     for pid, program in programs_running().items():
         try:
-            tids = sorted(os.listdir(f"/proc/{pid}/task"), key=int)
+            tids = sorted(os.listdir(f"/proc/{pid}/task"), key=lambda tid: (int(tid) - int(pid)) % PID_MAX)
             for index, tid in enumerate(tids):
                 with open(f"/proc/{pid}/task/{tid}/schedstat") as f:
                     cpu_ns = int(f.read().split()[0])

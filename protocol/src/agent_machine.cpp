@@ -140,7 +140,11 @@ Duration AgentMachine::LookAgainWithin() const {
   if (starting) return kStartLookEvery;
   const Time due = std::max(last_progress_, last_republish_) +
                    (wait_since_progress_ == last_progress_ ? republish_wait_ : config_.timing.republish_after);
-  const Duration look = std::min({due - last_event_, kSteppingLookEvery, config_.timing.liveliness / 4});
+  // Stepping, the samples wake the machine and a stop signal wakes the main thread: the look of
+  // its own is for the monitor's presence and the peers' silence, each judged over a liveliness.
+  // A look every 200 ms (a quarter of the default liveliness) was 0.8-1.0 us of each agent-step
+  // of grid:20x20 on the 2-core VM, where the step itself costs 30.
+  const Duration look = std::min(due - last_event_, config_.timing.liveliness);
   return std::max<Duration>(look, milliseconds(1));
 }
 

@@ -27,9 +27,34 @@ TEST(Watchdog, EndsAProcessWhoseMainThreadIsStuckWithStatusFiveAndOneLine) {
   EXPECT_EQ(group.at("probe").status, 5) << out;
   EXPECT_NE(out.find("probe: stuck"), std::string::npos) << out;  // it was alive, then stuck
   EXPECT_NE(out.find("watchdog probe: the main thread has been stuck past its limit"), std::string::npos) << out;
-  // Alive for 1 s, then a limit of 0.3 s and a check every 0.2 s; generous for a busy machine.
+  // Alive for 1 s, then a limit of 0.3 s; generous for a busy machine.
   EXPECT_GT(after_s, 1.0);
   EXPECT_LT(after_s, 10.0);
+  fs::remove(log);
+}
+
+// The watchdog sleeps until the deadline it saw; a KeepAlive bringing it nearer wakes it.
+TEST(Watchdog, SeesALimitBroughtNearerAtOnce) {
+  const std::string log = (fs::temp_directory_path() / ("dsr-nearer-" + std::to_string(getpid()) + ".log")).string();
+  ProcessGroup group;
+  group.Spawn("probe", {DSR_WATCHDOG_PROBE, "--nearer"}, log);
+  ASSERT_TRUE(group.WaitAll(std::chrono::seconds(30))) << "the watchdog slept to its first limit of 60 s";
+  const std::string out = ReadFile(log);
+  EXPECT_EQ(group.at("probe").status, 5) << out;
+  EXPECT_NE(out.find("watchdog probe: the main thread has been stuck past its limit"), std::string::npos) << out;
+  fs::remove(log);
+}
+
+// A main loop that waits long between its looks still notices SIGINT at once: the handler posts,
+// the watchdog's thread wakes the loop.
+TEST(Watchdog, AStopSignalWakesTheMainLoop) {
+  const std::string log = (fs::temp_directory_path() / ("dsr-stop-wake-" + std::to_string(getpid()) + ".log")).string();
+  ProcessGroup group;
+  group.Spawn("probe", {DSR_WATCHDOG_PROBE, "--signal"}, log);
+  ASSERT_TRUE(group.WaitAll(std::chrono::seconds(90)));
+  const std::string out = ReadFile(log);
+  EXPECT_EQ(group.at("probe").status, 0) << out;
+  EXPECT_EQ(out, "probe: woken by SIGINT\n");
   fs::remove(log);
 }
 

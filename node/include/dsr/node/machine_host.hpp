@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "dsr/dds/participant.hpp"
+#include "dsr/node/watchdog.hpp"
 #include "dsr/sync/mutex.hpp"
 
 namespace dsr::node {
@@ -104,9 +105,11 @@ class MachineHost {
 
   /// The main thread's loop: `look()` until it returns a status, waiting between looks for a
   /// wake-up or its `within`. The notification count is read before each look, so a wake-up
-  /// that comes while it looks ends the next wait at once.
+  /// that comes while it looks ends the next wait at once. A stop signal is such a wake-up
+  /// (WakeOnStopSignal): the looks need not come often for it.
   template <typename Look>
   int Loop(Look&& look) {
+    const StopSignalWake wake([this] { signal_.Notify(); });
     while (true) {
       const std::uint64_t seen = signal_.generation();
       const NextLook next = look();

@@ -2,7 +2,9 @@
 // What keeps a program from hanging or ending untidily: the watchdog of its main thread, and the
 // SIGINT/SIGTERM flag its main loop looks at.
 #include <chrono>
+#include <functional>
 #include <string>
+#include <utility>
 
 namespace dsr::node {
 
@@ -25,5 +27,17 @@ void KeepAlive(std::chrono::milliseconds limit, const char* doing = "its main lo
 void InstallStopHandlers();
 bool StopRequested();
 int StopSignal();
+/// After a stop signal the watchdog's thread (StartWatchdog) calls `wake` (nullptr: nothing), so
+/// a main loop that waits long between looks notices the signal at once. `wake` runs on that
+/// thread; setting another waits for a call under way.
+void WakeOnStopSignal(std::function<void()> wake);
+/// WakeOnStopSignal(wake) for its scope, nullptr after it (also when it is left by an exception).
+class StopSignalWake {
+ public:
+  explicit StopSignalWake(std::function<void()> wake) { WakeOnStopSignal(std::move(wake)); }
+  ~StopSignalWake() { WakeOnStopSignal(nullptr); }
+  StopSignalWake(const StopSignalWake&) = delete;
+  StopSignalWake& operator=(const StopSignalWake&) = delete;
+};
 
 }  // namespace dsr::node

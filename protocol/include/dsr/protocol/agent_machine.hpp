@@ -124,8 +124,8 @@ class AgentMachine {
   /// The main thread, whenever woken and at least every LookAgainWithin().
   void OnTick(Time now, const AgentTick& tick);
   /// The longest the main thread may wait for a wake-up before its next OnTick, as of the last
-  /// event: until the next republish is due once the agent steps (at most kSteppingLookEvery and
-  /// a quarter of the liveliness), kStartLookEvery while it waits to start.
+  /// event: until the next republish is due once the agent steps (at most a liveliness),
+  /// kStartLookEvery while it waits to start.
   Duration LookAgainWithin() const;
 
   // Real time: the clock thread's update of step k -> k+1 with the newest inputs held. After

@@ -19,9 +19,6 @@ using std::chrono::seconds;
 /// (the run stalled: a peer silent for 3 s); doubling the wait after each republish took the
 /// run from 9 s to 24 s.
 constexpr Duration kRepublishAfter = milliseconds(20);
-/// Once it steps, an agent's main thread looks at least this often whatever else it waits for: a
-/// stop signal is noticed within it.
-constexpr Duration kSteppingLookEvery = milliseconds(250);
 /// Before the first step every agent only waits for matches and GO, and each of those wakes its
 /// main thread; the look it takes on its own is for the ready timeout, a stop signal and the
 /// watchdog. At 20 ms, 400 waiting agents woke 20 000 times a second and kept the 2 cores busy
