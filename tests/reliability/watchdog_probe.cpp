@@ -7,8 +7,8 @@
 //                                status 5 at once, not after the minute;
 //   dsr-watchdog-probe --signal  raises SIGINT while its main loop would wait 60 s: status 0
 //                                when the watchdog's thread woke the loop.
-#include <csignal>
 #include <chrono>
+#include <csignal>
 #include <cstdint>
 #include <cstdlib>
 #include <iostream>

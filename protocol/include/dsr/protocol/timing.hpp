@@ -20,8 +20,8 @@ using std::chrono::seconds;
 /// run from 9 s to 24 s.
 constexpr Duration kRepublishAfter = milliseconds(20);
 /// Before the first step every agent only waits for matches and GO, and each of those wakes its
-/// main thread; the look it takes on its own is for the ready timeout, a stop signal and the
-/// watchdog. At 20 ms, 400 waiting agents woke 20 000 times a second and kept the 2 cores busy
+/// main thread, as a stop signal does; the look it takes on its own is for the ready timeout and
+/// the watchdog. At 20 ms, 400 waiting agents woke 20 000 times a second and kept the 2 cores busy
 /// while they were still discovering each other (grid:20x20, 2026-12-22).
 constexpr Duration kStartLookEvery = milliseconds(200);
 /// How long an ABORT is given to reach the others: a dead peer never acknowledges.
