@@ -326,7 +326,10 @@ void SourceMachine::AbortStart(Time now, const SourceTick& tick) {
   if (!tick.stop_signal && tick.matches.control_readers < config_.Peers() &&
       now - phase_since_ < config_.timing.timeout)
     return;
-  Abort(start_abort_, ExitStatus::kFailed);
+  // Every peer is alive, waiting at its barrier, so each acknowledges once it has matched our
+  // writer on its side too, which can come later than ours with theirs: a peer that had not when
+  // 300 ms were up heard nothing and waited out its own barrier (the monitor, on a loaded host).
+  Abort(start_abort_, ExitStatus::kFailed, false, config_.timing.timeout);
 }
 
 void SourceMachine::Go(Time now, const SourceTick& tick) {

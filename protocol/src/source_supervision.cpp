@@ -105,13 +105,13 @@ void SourceMachine::PinnedLost(Time now, int agent, const std::string& how) {
     fault_ = what;
 }
 
-void SourceMachine::Abort(const std::string& message, ExitStatus status, bool leave) {
+void SourceMachine::Abort(const std::string& message, ExitStatus status, bool leave, Duration flush) {
   Stop stop;
   stop.status = status;
   stop.line = message;
   stop.leave = leave;
   stop.abort = true;
-  stop.flush_ms = detail::Milliseconds(kAbortFlush);  // a dead peer never acknowledges
+  stop.flush_ms = detail::Milliseconds(flush);
   End(std::move(stop));
 }
 

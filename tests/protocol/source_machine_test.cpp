@@ -142,6 +142,9 @@ TEST_F(SourceTest, AnAbortBeforeGoWaitsForThePeersToMatchTheControlWriter) {
   ASSERT_TRUE(out().stop);
   EXPECT_EQ(out().stop->line, "agent 2 runs a different scenario");
   EXPECT_EQ(out().stop->code(), 3);
+  // Every peer is alive before the start: each is given the --timeout to acknowledge the ABORT.
+  EXPECT_TRUE(out().stop->abort);
+  EXPECT_EQ(out().stop->flush_ms, 1000);
 }
 
 TEST_F(SourceTest, AStopSignalBeforeGoEndsWithoutAnAbort) {

@@ -201,8 +201,9 @@ class SourceMachine {
   void PinnedLost(Time now, int agent, const std::string& how);
   void Leave();  // the fault: leaving samples, ABORT, status 4
   void Shutdown();
-  /// Stop::line is `message`; the adapter prints it after "source: " and sends it as ABORT.
-  void Abort(const std::string& message, ExitStatus status, bool leave = false);
+  /// Stop::line is `message`; the adapter prints it after "source: " and sends it as ABORT, then
+  /// waits up to `flush` for every matched reader to acknowledge it.
+  void Abort(const std::string& message, ExitStatus status, bool leave = false, Duration flush = kAbortFlush);
   // --on-fault wait (source_supervision.cpp).
   void FollowFaults(Time now, const SourceTick& tick);
   void PublishCustody();

@@ -24,7 +24,7 @@ constexpr Duration kRepublishAfter = milliseconds(20);
 /// the watchdog. At 20 ms, 400 waiting agents woke 20 000 times a second and kept the 2 cores busy
 /// while they were still discovering each other (grid:20x20, 2026-12-22).
 constexpr Duration kStartLookEvery = milliseconds(200);
-/// How long an ABORT is given to reach the others: a dead peer never acknowledges.
+/// How long an ABORT under way is given to reach the others: a dead peer never acknowledges.
 constexpr Duration kAbortFlush = milliseconds(300);
 /// The real-time clock watches its peers this often: plenty against the 0.8 s silence limit.
 constexpr Duration kClockWatchEvery = milliseconds(10);
